@@ -1,0 +1,47 @@
+"""dqcad: parametric CAD scripting with dual-quaternion frames."""
+
+from dqcad.errors import (
+    DqcadError,
+    ExportError,
+    GeometryError,
+    InputError,
+    KernelError,
+    MissingDependencyError,
+    ModelError,
+)
+from dqcad.tolerances import Tolerance, get_tolerance, tolerance
+from dqcad.algebra import DualQuaternion
+from dqcad.interpolation import dlb, lerp, sclerp
+from dqcad.curves import bezier_curve, bspline_curve, curve_velocity
+from dqcad.surfaces import bezier_surface, bspline_surface
+from dqcad.dsl import *  # noqa: F403
+from dqcad.dsl import __all__ as _dsl_all
+from dqcad.bodies import *  # noqa: F403
+from dqcad.bodies import __all__ as _bodies_all
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DqcadError",
+    "DualQuaternion",
+    "ExportError",
+    "GeometryError",
+    "InputError",
+    "KernelError",
+    "MissingDependencyError",
+    "ModelError",
+    "Tolerance",
+    "__version__",
+    "bezier_curve",
+    "bezier_surface",
+    "bspline_curve",
+    "bspline_surface",
+    "curve_velocity",
+    "dlb",
+    "get_tolerance",
+    "lerp",
+    "sclerp",
+    "tolerance",
+    *_dsl_all,
+    *_bodies_all,
+]

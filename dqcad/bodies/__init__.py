@@ -1,0 +1,3 @@
+"""dqcad.bodies package."""
+
+__all__: list[str] = []

@@ -1,0 +1,3 @@
+"""dqcad.cli package."""
+
+__all__: list[str] = []

@@ -1,0 +1,3 @@
+"""dqcad.dsl package."""
+
+__all__: list[str] = []

@@ -1,0 +1,115 @@
+"""Dual-quaternion interpolation: LERP, DLB and ScLERP, broadcasting over batches."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+
+from dqcad.algebra import (
+    DualQuaternion,
+    _dqconj,
+    _dqmul,
+    _exp,
+    _log,
+    _normalize,
+    as_dual_quaternion_array,
+    check_array,
+)
+from dqcad.errors import InputError
+
+Method = Literal["lerp", "dlb", "sclerp"]
+METHODS: tuple[str, ...] = ("lerp", "dlb", "sclerp")
+
+
+def check_method(method: Any) -> str:
+    """Return ``method`` when it names an interpolation, else raise listing the choices."""
+    if method not in METHODS:
+        raise InputError(f"expected method one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    return method
+
+
+# Array kernels (trusted input: unit dual quaternions for dlb/sclerp, t broadcastable to the
+# batch).  The evaluators call these directly so that no validation repeats inside loops.
+
+
+def _lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return a + t[..., None] * (b - a)
+
+
+def _flip_towards(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``b`` with each element negated where its real part points away from ``a``'s."""
+    dot = np.einsum("...i,...i->...", a[..., :4], b[..., :4])
+    return b * np.where(dot < 0.0, -1.0, 1.0)[..., None]
+
+
+def _dlb(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    b = _flip_towards(a, b)
+    return _normalize(a + t[..., None] * (b - a))
+
+
+def _sclerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    # A (A* B)^t along the shortest screw (_log takes the short way), renormalised so the
+    # orthogonality defect cannot grow from level to level inside De Casteljau.
+    rel = _dqmul(_dqconj(a), b)
+    return _normalize(_dqmul(a, _exp(t[..., None] * _log(rel))))
+
+
+KERNELS = {"lerp": _lerp, "dlb": _dlb, "sclerp": _sclerp}
+
+
+def _prepare(a: Any, b: Any, t: Any, unit: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a = as_dual_quaternion_array(a, "first dual quaternions (a)")
+    b = as_dual_quaternion_array(b, "second dual quaternions (b)")
+    t = check_array(t, (), "interpolation parameters t")
+    if unit:
+        a, b = _normalize(a), _normalize(b)
+    try:
+        np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
+    except ValueError:
+        raise InputError(
+            f"expected a, b and t with broadcastable batch shapes, got {a.shape[:-1]}, "
+            f"{b.shape[:-1]} and {t.shape}"
+        ) from None
+    return a, b, t
+
+
+def lerp(a: Any, b: Any, t: Any) -> DualQuaternion:
+    """The paper's LERP: the raw linear blend ``(1 - t) a + t b`` in R^8.
+
+    The result is generally not a unit dual quaternion; every geometric accessor of
+    :class:`~dqcad.DualQuaternion` normalises it.  LERP is sign-sensitive: ``b`` is *not*
+    flipped towards ``a`` (the curve evaluators align the signs of a control net once).
+
+    Parameters
+    ----------
+    a, b : DualQuaternion or array_like, shape (..., 8)
+    t : float or array_like, broadcasting against the batch shapes of ``a`` and ``b``
+
+    Returns
+    -------
+    DualQuaternion
+    """
+    a, b, t = _prepare(a, b, t, unit=False)
+    return DualQuaternion._trusted(_lerp(a, b, t))
+
+
+def dlb(a: Any, b: Any, t: Any) -> DualQuaternion:
+    """Dual-quaternion linear blending (Kavan et al.): ``N((1 - t) a + t b')``.
+
+    ``b'`` is ``b`` or ``-b``, whichever is nearer ``a`` (the shortest path); ``N`` is the full
+    normalisation.  Inputs are normalised first.  Returns unit dual quaternions.
+    """
+    a, b, t = _prepare(a, b, t, unit=True)
+    return DualQuaternion._trusted(_dlb(a, b, t))
+
+
+def sclerp(a: Any, b: Any, t: Any) -> DualQuaternion:
+    """Screw linear interpolation ``a (a^-1 b)^t`` along the shortest screw.
+
+    Constant linear and angular speed along one screw axis; negating ``a`` or ``b`` changes
+    nothing.  At exactly 180 degrees of relative rotation two screws are equally short and
+    either may be returned.  Inputs are normalised first.  Returns unit dual quaternions.
+    """
+    a, b, t = _prepare(a, b, t, unit=True)
+    return DualQuaternion._trusted(_sclerp(a, b, t))

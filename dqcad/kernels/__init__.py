@@ -1,0 +1,3 @@
+"""dqcad.kernels package."""
+
+__all__: list[str] = []

@@ -1,0 +1,319 @@
+"""Least-squares B-spline fitting of exact point grids, in numpy, for the B-rep kernel."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dqcad.errors import GeometryError, InputError
+
+#: Degree of the fitted B-spline faces in both directions (cubic: C2, and what every CAD system
+#: reads without conversion).
+FIT_DEGREE: int = 3
+
+#: Share of the tolerance given to the fit across the profile; the rest goes along the path.
+#: The two errors add up at most, because B-spline values are convex combinations of poles.
+PROFILE_SHARE: float = 0.5
+
+
+@dataclass(frozen=True)
+class SplineAxis:
+    """One parameter direction of a tensor-product B-spline.
+
+    Attributes
+    ----------
+    degree : int
+    knots : ndarray, shape (r,)
+        Distinct knots, increasing, from 0 to 1.
+    multiplicities : ndarray of int, shape (r,)
+        Clamped: ``degree + 1`` at both ends, 1 inside.  Periodic: all 1.
+    periodic : bool
+    """
+
+    degree: int
+    knots: np.ndarray
+    multiplicities: np.ndarray
+    periodic: bool
+
+    @property
+    def pole_count(self) -> int:
+        """Number of distinct poles (for a periodic axis the wrapped ones are not repeated)."""
+        total = int(self.multiplicities.sum())
+        if self.periodic:
+            return total - int(self.multiplicities[-1])
+        return total - self.degree - 1
+
+    def flat_knots(self) -> np.ndarray:
+        """Return the full knot vector (multiplicities expanded, periodic ones unwrapped)."""
+        if not self.periodic:
+            return np.repeat(self.knots, self.multiplicities)
+        p = self.degree
+        inner = self.knots[:-1]
+        m = inner.size
+        extended = np.concatenate([inner[m - p :] - 1.0, inner, inner[: p + 1] + 1.0])
+        return extended
+
+    def basis(self, x: np.ndarray) -> np.ndarray:
+        """Return the basis matrix, shape (len(x), pole_count), for parameters x in [0, 1]."""
+        flat = self.flat_knots()
+        raw = _basis_matrix(flat, self.degree, np.asarray(x, dtype=float), self.periodic)
+        if not self.periodic:
+            return raw
+        m = self.pole_count
+        folded = np.zeros((raw.shape[0], m))
+        columns = np.arange(raw.shape[1]) % m
+        np.add.at(folded.T, columns, raw.T)
+        return folded
+
+
+@dataclass(frozen=True)
+class SplineSurface:
+    """A fitted tensor-product B-spline surface.
+
+    Attributes
+    ----------
+    poles : ndarray, shape (mu, mv, 3)
+        Poles; the first index runs across the profile (u), the second along the path (v).
+    u, v : SplineAxis
+    max_error : float
+        Largest distance from the fitted surface to the input points, in mm.
+    """
+
+    poles: np.ndarray
+    u: SplineAxis
+    v: SplineAxis
+    max_error: float
+
+    def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Return surface points on the grid ``u x v``, shape (len(v), len(u), 3)."""
+        bu = self.u.basis(u)
+        bv = self.v.basis(v)
+        return np.einsum("vj,ui,ijc->vuc", bv, bu, self.poles)
+
+
+def _basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray, periodic: bool) -> np.ndarray:
+    """Cox-de Boor recursion for every basis function at once, shape (len(x), len(flat)-degree-1)."""
+    if periodic:
+        lo, hi = flat[degree], flat[-degree - 1]
+    else:
+        lo, hi = flat[0], flat[-1]
+    x = np.clip(x, lo, hi)
+    left = flat[:-1][None, :]
+    right = flat[1:][None, :]
+    xs = x[:, None]
+    n = ((xs >= left) & (xs < right)).astype(float)
+    # The right end of the domain belongs to the last non-empty span.
+    at_end = x >= hi
+    if np.any(at_end):
+        span = np.nonzero((flat[:-1] < hi) & (flat[1:] >= hi))[0][-1]
+        n[at_end, :] = 0.0
+        n[at_end, span] = 1.0
+    for d in range(1, degree + 1):
+        t0 = flat[: -d - 1]
+        t1 = flat[d:-1]
+        t2 = flat[1:-d]
+        t3 = flat[d + 1 :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = np.where(t1 > t0, (xs - t0) / np.where(t1 > t0, t1 - t0, 1.0), 0.0)
+            b = np.where(t3 > t2, (t3 - xs) / np.where(t3 > t2, t3 - t2, 1.0), 0.0)
+        n = a * n[:, :-1] + b * n[:, 1:]
+    return n
+
+
+def chord_parameters(points: np.ndarray, periodic: bool) -> np.ndarray:
+    """Return normalised chord-length parameters of point rows, averaged over the rows.
+
+    Parameters
+    ----------
+    points : ndarray, shape (r, n, 3)
+        ``r`` rows of ``n`` corresponding points.
+    periodic : bool
+        When true the rows are closed loops (the last point joins the first) and the
+        parameters cover [0, 1).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    closed = np.concatenate([points, points[:, :1]], axis=1) if periodic else points
+    steps = np.linalg.norm(np.diff(closed, axis=1), axis=2)
+    lengths = steps.sum(axis=1, keepdims=True)
+    if np.any(lengths <= 0.0):
+        raise GeometryError(
+            f"expected rows of distinct points to fit a surface, got a row of length 0 "
+            f"(row {int(np.argmin(lengths))} of {points.shape[0]})"
+        )
+    cumulative = np.concatenate([np.zeros((points.shape[0], 1)), np.cumsum(steps, axis=1)], axis=1)
+    mean = (cumulative / lengths).mean(axis=0)
+    mean = mean / mean[-1]
+    if np.any(np.diff(mean) <= 0.0):
+        raise GeometryError("expected distinct consecutive points along each row, got repeated ones")
+    return mean[:-1] if periodic else mean
+
+
+def make_axis(params: np.ndarray, poles: int, degree: int, periodic: bool) -> SplineAxis:
+    """Return a knot layout for ``poles`` poles that puts data in every span.
+
+    Knots follow the quantiles of the data parameters (Piegl and Tiller, The NURBS Book,
+    eq. 9.69), so spans are short where the input sampling is dense, which is where the
+    exact surface bends.
+    """
+    n = params.size
+    if periodic:
+        # Data on [0, 1) wraps; the knots are quantiles of the data parameters.
+        positions = np.arange(poles) * n / poles
+        inner = np.interp(positions, np.arange(n), params)
+        inner[0] = 0.0
+        knots = np.append(inner, 1.0)
+        return SplineAxis(degree, knots, np.ones(knots.size, dtype=np.int64), True)
+    spans = poles - degree
+    positions = np.arange(1, spans) * (n - 1) / spans
+    inner = np.interp(positions, np.arange(n), params)
+    knots = np.concatenate([[0.0], inner, [1.0]])
+    mults = np.ones(knots.size, dtype=np.int64)
+    mults[0] = mults[-1] = degree + 1
+    return SplineAxis(degree, knots, mults, False)
+
+
+def fit_rows(
+    rows: np.ndarray, params: np.ndarray, axis: SplineAxis
+) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares fit of every row with one spline axis; clamped ends interpolate.
+
+    Parameters
+    ----------
+    rows : ndarray, shape (r, n, c)
+    params : ndarray, shape (n,)
+    axis : SplineAxis
+
+    Returns
+    -------
+    poles : ndarray, shape (r, m, c)
+    error : ndarray, shape (r, n)
+        Distance from each fitted value to its data point.
+    """
+    basis = axis.basis(params)
+    r, n, c = rows.shape
+    rhs = np.moveaxis(rows, 1, 0).reshape(n, r * c)
+    if axis.periodic:
+        solution = np.linalg.lstsq(basis, rhs, rcond=None)[0]
+    else:
+        # Fixing the end poles to the end points keeps boundary curves exact: the corner
+        # columns that neighbouring faces share, and the end sections that bound the caps.
+        ends = np.stack([rhs[0], rhs[-1]])
+        inner_rhs = rhs - basis[:, [0, -1]] @ ends
+        inner = np.linalg.lstsq(basis[:, 1:-1], inner_rhs, rcond=None)[0]
+        solution = np.concatenate([ends[:1], inner, ends[1:]])
+    poles = np.moveaxis(solution.reshape(-1, r, c), 0, 1)
+    fitted = np.einsum("nm,rmc->rnc", basis, poles)
+    return poles, np.linalg.norm(fitted - rows, axis=2)
+
+
+def fit_direction(
+    rows: np.ndarray, params: np.ndarray, periodic: bool, tolerance: float, degree: int
+) -> tuple[np.ndarray, SplineAxis, float]:
+    """Fit rows with the fewest poles (from a growing sequence) that meet the tolerance.
+
+    Degree 1 with two poles is tried first, so straight profile edges and straight paths
+    become exactly ruled faces.
+
+    Returns
+    -------
+    poles : ndarray, shape (r, m, 3)
+    axis : SplineAxis
+    error : float
+        Largest distance from the fitted rows to the data.
+    """
+    n = params.size
+    if not periodic:
+        axis = make_axis(params, 2, 1, False)
+        poles, error = fit_rows(rows, params, axis)
+        if error.max() <= tolerance:
+            return poles, axis, float(error.max())
+    deg = min(degree, n - 1) if not periodic else min(degree, n - 1)
+    if deg < 1 or (periodic and n < 3):
+        raise GeometryError(
+            f"expected at least {3 if periodic else 2} points along a face direction, got {n}"
+        )
+    limit = n
+    count = max(deg + 1, 4 if periodic else deg + 1)
+    count = min(count, limit)
+    while True:
+        axis = make_axis(params, count, deg, periodic)
+        poles, error = fit_rows(rows, params, axis)
+        worst = float(error.max())
+        if worst <= tolerance or count >= limit:
+            return poles, axis, worst
+        # Grow geometrically (the cost of a fit is tiny next to the file size it saves) but
+        # in proportion to how far off the fit is: a cubic's error falls like count**-4.
+        factor = min(2.0, max(1.15, (worst / tolerance) ** 0.25 * 1.05))
+        count = min(limit, max(count + 1, int(np.ceil(count * factor))))
+
+
+def fit_surface(
+    grid: np.ndarray,
+    tolerance: float,
+    periodic_u: bool = False,
+    periodic_v: bool = False,
+    degree: int = FIT_DEGREE,
+    v_params: np.ndarray | None = None,
+) -> SplineSurface:
+    """Fit one B-spline surface to a grid of exact points.
+
+    Parameters
+    ----------
+    grid : ndarray, shape (k, n, 3)
+        ``k`` sections along the path, ``n`` points across one profile edge.  A periodic
+        direction lists each point once (the first is not repeated at the end).
+    tolerance : float
+        Largest allowed distance from the surface to any grid point, in mm.
+    periodic_u, periodic_v : bool
+        Whether the profile edge (u) or the path (v) is a closed loop.
+    degree : int
+        Spline degree in both directions (straight directions drop to 1).
+    v_params : ndarray, shape (k,), optional
+        Parameters of the sections along the path in [0, 1] ([0, 1) when periodic); chord
+        length of the section centroids by default.
+
+    Returns
+    -------
+    SplineSurface
+
+    Raises
+    ------
+    InputError
+        For a grid of the wrong shape or with non-finite values.
+    GeometryError
+        For degenerate rows (repeated points, zero length).
+    """
+    grid = np.asarray(grid, dtype=float)
+    if grid.ndim != 3 or grid.shape[2] != 3:
+        raise InputError(f"expected a point grid with shape (k, n, 3), got {grid.shape}")
+    if not np.all(np.isfinite(grid)):
+        raise InputError("expected finite grid points, got NaN or inf")
+    k, n, _ = grid.shape
+    if k < 2 + periodic_v or n < 2 + periodic_u:
+        raise InputError(
+            f"expected at least {2 + periodic_v} sections of {2 + periodic_u} points, got {k} x {n}"
+        )
+    u_params = chord_parameters(grid, periodic_u)
+    if v_params is None:
+        centroids = grid.mean(axis=1)[None]
+        if np.ptp(centroids, axis=1).max() <= 0.0:
+            centroids = grid[:, :1].transpose(1, 0, 2)
+        v_params = chord_parameters(centroids, periodic_v)
+    else:
+        v_params = np.asarray(v_params, dtype=float)
+        span = v_params[-1] - v_params[0]
+        v_params = (v_params - v_params[0]) / (span if not periodic_v else 1.0)
+    profile_tol = tolerance * PROFILE_SHARE
+    q, u_axis, u_error = fit_direction(grid, u_params, periodic_u, profile_tol, degree)
+    # q: (k, mu, 3) -> fit each pole column along the path.
+    columns = np.moveaxis(q, 1, 0)
+    poles, v_axis, _ = fit_direction(
+        columns, v_params, periodic_v, max(tolerance - u_error, tolerance * 0.05), degree
+    )
+    surface = SplineSurface(poles, u_axis, v_axis, 0.0)
+    error = float(np.linalg.norm(surface.evaluate(u_params, v_params) - grid, axis=2).max())
+    return SplineSurface(poles, u_axis, v_axis, error)
