@@ -1,5 +1,11 @@
 """dqcad: parametric CAD scripting with dual-quaternion frames."""
 
+from dqcad.algebra import DualQuaternion
+from dqcad.bodies import *  # noqa: F403
+from dqcad.bodies import __all__ as _bodies_all
+from dqcad.curves import bezier_curve, bspline_curve, curve_velocity
+from dqcad.dsl import *  # noqa: F403
+from dqcad.dsl import __all__ as _dsl_all
 from dqcad.errors import (
     DqcadError,
     ExportError,
@@ -9,15 +15,9 @@ from dqcad.errors import (
     MissingDependencyError,
     ModelError,
 )
-from dqcad.tolerances import Tolerance, get_tolerance, tolerance
-from dqcad.algebra import DualQuaternion
 from dqcad.interpolation import dlb, lerp, sclerp
-from dqcad.curves import bezier_curve, bspline_curve, curve_velocity
 from dqcad.surfaces import bezier_surface, bspline_surface
-from dqcad.dsl import *  # noqa: F403
-from dqcad.dsl import __all__ as _dsl_all
-from dqcad.bodies import *  # noqa: F403
-from dqcad.bodies import __all__ as _bodies_all
+from dqcad.tolerances import Tolerance, get_tolerance, tolerance
 
 __version__ = "0.1.0"
 
