@@ -1,5 +1,7 @@
 """dqcad: parametric CAD scripting with dual-quaternion frames."""
 
+# `dqcad.export` is imported here, while `import dqcad` runs, so that the package attribute is
+# the function: a later `import dqcad.export` finds the module loaded and does not rebind it.
 from dqcad.algebra import DualQuaternion
 from dqcad.bodies import *  # noqa: F403
 from dqcad.bodies import __all__ as _bodies_all
@@ -15,7 +17,9 @@ from dqcad.errors import (
     MissingDependencyError,
     ModelError,
 )
+from dqcad.export import export
 from dqcad.interpolation import dlb, lerp, sclerp
+from dqcad.models import Param
 from dqcad.surfaces import bezier_surface, bspline_surface
 from dqcad.tolerances import Tolerance, get_tolerance, tolerance
 
@@ -30,6 +34,7 @@ __all__ = [
     "KernelError",
     "MissingDependencyError",
     "ModelError",
+    "Param",
     "Tolerance",
     "__version__",
     "bezier_curve",
@@ -38,6 +43,7 @@ __all__ = [
     "bspline_surface",
     "curve_velocity",
     "dlb",
+    "export",
     "get_tolerance",
     "lerp",
     "sclerp",

@@ -108,45 +108,27 @@ def _rotation_matrix(r: np.ndarray) -> np.ndarray:
 
 
 def _quaternion_from_rotation_matrix(m: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(..., 4)`` from rotation matrices (Shepperd's branch selection)."""
-    shape = m.shape[:-2]
-    m = m.reshape(-1, 3, 3)
-    tr = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
-    diag = np.stack((tr, m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]), axis=-1)
-    branch = np.argmax(diag, axis=-1)
-    q = np.empty((m.shape[0], 4))
-    # Each branch divides by the largest component, which is never small.
-    b = branch == 0
-    s = np.sqrt(1.0 + tr[b]) * 2.0
-    q[b] = np.stack(
-        (0.25 * s, (m[b, 2, 1] - m[b, 1, 2]) / s, (m[b, 0, 2] - m[b, 2, 0]) / s,
-         (m[b, 1, 0] - m[b, 0, 1]) / s),
-        axis=-1,
-    )
-    b = branch == 1
-    s = np.sqrt(1.0 + m[b, 0, 0] - m[b, 1, 1] - m[b, 2, 2]) * 2.0
-    q[b] = np.stack(
-        ((m[b, 2, 1] - m[b, 1, 2]) / s, 0.25 * s, (m[b, 0, 1] + m[b, 1, 0]) / s,
-         (m[b, 0, 2] + m[b, 2, 0]) / s),
-        axis=-1,
-    )
-    b = branch == 2
-    s = np.sqrt(1.0 + m[b, 1, 1] - m[b, 0, 0] - m[b, 2, 2]) * 2.0
-    q[b] = np.stack(
-        ((m[b, 0, 2] - m[b, 2, 0]) / s, (m[b, 0, 1] + m[b, 1, 0]) / s, 0.25 * s,
-         (m[b, 1, 2] + m[b, 2, 1]) / s),
-        axis=-1,
-    )
-    b = branch == 3
-    s = np.sqrt(1.0 + m[b, 2, 2] - m[b, 0, 0] - m[b, 1, 1]) * 2.0
-    q[b] = np.stack(
-        ((m[b, 1, 0] - m[b, 0, 1]) / s, (m[b, 0, 2] + m[b, 2, 0]) / s,
-         (m[b, 1, 2] + m[b, 2, 1]) / s, 0.25 * s),
-        axis=-1,
-    )
-    q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    q[q[:, 0] < 0] *= -1.0
-    return q.reshape(*shape, 4)
+    """Unit quaternions ``(..., 4)``, ``w >= 0``, of rotation matrices ``(..., 3, 3)``.
+
+    Shepperd's method: of four formulas for ``4 q_k q`` (one per component) use the one whose
+    ``q_k`` is largest, so that the division is never by a small number.
+    """
+    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
+    a, b, c = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
+    d, e, f = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
+    candidates = np.stack(
+        (
+            np.stack((1.0 + m00 + m11 + m22, a, b, c), axis=-1),
+            np.stack((a, 1.0 + m00 - m11 - m22, d, e), axis=-1),
+            np.stack((b, d, 1.0 - m00 + m11 - m22, f), axis=-1),
+            np.stack((c, e, f, 1.0 - m00 - m11 + m22), axis=-1),
+        ),
+        axis=-2,
+    )  # row k is 4 q_k q; its diagonal entry is 4 q_k^2
+    k = np.argmax(np.diagonal(candidates, axis1=-2, axis2=-1), axis=-1)
+    q = np.take_along_axis(candidates, k[..., None, None], axis=-2)[..., 0, :]
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0.0, -q, q)
 
 
 def _log(q: np.ndarray) -> np.ndarray:
@@ -228,13 +210,15 @@ def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
     try:
         a = np.asarray(x, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"expected {name} as numbers with shape (..., "
-                         f"{', '.join(map(str, last))}), got {type(x).__name__}: {exc}") from None
-    if a.ndim < len(last) or a.shape[a.ndim - len(last):] != last:
+        raise InputError(
+            f"expected {name} as numbers with shape (..., "
+            f"{', '.join(map(str, last))}), got {type(x).__name__}: {exc}"
+        ) from None
+    if a.ndim < len(last) or a.shape[a.ndim - len(last) :] != last:
         raise InputError(
             f"expected {name} with shape (..., {', '.join(map(str, last))}), got {a.shape}"
         )
-    finite = np.isfinite(a).reshape(*a.shape[: a.ndim - len(last)], -1).all(axis=-1)
+    finite = np.isfinite(a).all(axis=tuple(range(a.ndim - len(last), a.ndim)))
     if not finite.all():
         bad = int(np.flatnonzero(~finite.reshape(-1))[0])
         raise InputError(
@@ -256,19 +240,29 @@ def check_dual_quaternions(x: Any, name: str = "dual quaternions") -> np.ndarray
     return a
 
 
-def check_unit_dual_quaternions(x: Any, name: str = "dual quaternions") -> np.ndarray:
-    """Validate and normalise: non-unit frames are normalised (documented), zero ones rejected."""
-    return _normalize(check_dual_quaternions(x, name))
-
-
 def as_dual_quaternion_array(x: Any, name: str = "dual quaternions") -> np.ndarray:
     """Array ``(..., 8)`` of a DualQuaternion, ``(..., 8)`` array or ``(..., 4, 4)`` matrices."""
     if isinstance(x, DualQuaternion):
         return x._data
-    a = np.asarray(x, dtype=float) if not isinstance(x, np.ndarray) else x
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(
+            f"expected {name} as numbers with shape (..., 8) or (..., 4, 4), "
+            f"got {type(x).__name__}: {exc}"
+        ) from None
     if a.ndim >= 2 and a.shape[-2:] == (4, 4):
         return DualQuaternion.from_matrix(a)._data
     return check_dual_quaternions(a, name)
+
+
+def _broadcast_batch(*named: tuple[str, tuple[int, ...]]) -> tuple[int, ...]:
+    """The broadcast of several batch shapes, or an error naming each input's shape."""
+    try:
+        return np.broadcast_shapes(*(shape for _, shape in named))
+    except ValueError:
+        listing = ", ".join(f"{name} {shape}" for name, shape in named)
+        raise InputError(f"expected broadcastable batch shapes, got {listing}") from None
 
 
 # ----------------------------------------------------------------------------------------------
@@ -284,12 +278,19 @@ class DualQuaternion:
     data : array_like, shape (..., 8)
         Components ``(w, x, y, z, dw, dx, dy, dz)``, real part first, Hamilton product.  The pose
         ``x -> R x + t`` is ``q_r + eps q_d`` with ``q_d = 1/2 (0, t) q_r``.  Values are stored as
-        given (a LERP blend is not unit); every geometric accessor normalises.
+        given (a LERP blend is not unit); every geometric accessor normalises.  Non-finite
+        values and a zero real part are errors naming the first offending index.
 
     Notes
     -----
-    ``a * b`` composes like matrices: apply ``b`` first, then ``a``.  ``np.asarray(dq)`` returns
-    the ``(..., 8)`` array (read-only).  Indexing, ``len`` and iteration act on the leading axes.
+    ``a * b`` composes like matrices: apply ``b`` first, then ``a``; batch shapes broadcast.
+    ``np.asarray(dq)`` returns the ``(..., 8)`` array (read-only).  Indexing, ``len`` and
+    iteration act on the leading batch axes.  ``q`` and ``-q`` are the same transform.
+
+    Three conjugates are kept apart: :meth:`quaternion_conjugate` ``(w,-x,-y,-z, dw,-dx,-dy,-dz)``
+    (the inverse of a unit value), :meth:`dual_conjugate` ``q_r - eps q_d`` and
+    :meth:`combined_conjugate` ``(w,-x,-y,-z, -dw,dx,dy,dz)``, which transforms points:
+    ``q (1 + eps p) q_combined`` has dual vector part ``R p + t``.
 
     References
     ----------
@@ -298,7 +299,9 @@ class DualQuaternion:
     """
 
     __slots__ = ("_data",)
-    __array_priority__ = 20
+    # Opt out of numpy's operators: ``ndarray * dq`` raises instead of silently multiplying
+    # component-wise (``np.asarray(dq)`` still gives the array).
+    __array_ufunc__ = None
 
     def __init__(self, data: Any) -> None:
         a = check_dual_quaternions(data)
@@ -319,15 +322,21 @@ class DualQuaternion:
 
     @classmethod
     def identity(cls, shape: int | Sequence[int] = ()) -> DualQuaternion:
-        """Identity transforms of the given batch ``shape``."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
-        a = np.zeros((*shape, 8))
+        """Identity transforms with batch ``shape`` (an int or a tuple of non-negative ints)."""
+        dims = (shape,) if isinstance(shape, int | np.integer) else shape
+        try:
+            dims = tuple(dims)
+        except TypeError:
+            dims = (shape,)
+        if any(isinstance(d, bool) or not isinstance(d, int | np.integer) or d < 0 for d in dims):
+            raise InputError(f"expected a batch shape of non-negative ints, got {shape!r}")
+        a = np.zeros((*dims, 8))
         a[..., 0] = 1.0
         return cls._trusted(a)
 
     @classmethod
     def from_translation(cls, translation: Any) -> DualQuaternion:
-        """Pure translations ``(..., 3)``."""
+        """Pure translations ``x -> x + t`` from ``translation`` of shape ``(..., 3)``."""
         t = check_array(translation, (3,), "translations")
         r = np.zeros((*t.shape[:-1], 4))
         r[..., 0] = 1.0
@@ -335,9 +344,10 @@ class DualQuaternion:
 
     @classmethod
     def from_quaternion(cls, quaternion: Any, translation: Any = None) -> DualQuaternion:
-        """Rotations by quaternions ``(..., 4)`` in ``(w, x, y, z)`` order, then ``translation``.
+        """Rotations ``quaternion`` ``(..., 4)`` in ``(w, x, y, z)`` order, then ``translation``.
 
-        The quaternion is normalised; a zero quaternion is an error.
+        ``quaternion`` is normalised here (a zero one is an error naming its index);
+        ``translation`` ``(..., 3)`` is applied after the rotation and broadcasts against it.
         """
         q = check_array(quaternion, (4,), "quaternions (w, x, y, z)")
         n = np.linalg.norm(q, axis=-1)
@@ -348,13 +358,19 @@ class DualQuaternion:
             )
         q = q / n[..., None]
         t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
+        _broadcast_batch(("quaternions", q.shape[:-1]), ("translations", t.shape[:-1]))
         return cls._trusted(_from_rotation_translation(q, t))
 
     @classmethod
     def from_axis_angle(
         cls, axis: Any, angle: Any, degrees: bool = False, translation: Any = None
     ) -> DualQuaternion:
-        """Rotations by ``angle`` about ``axis`` ``(..., 3)`` through the origin, then ``translation``."""
+        """Rotations by ``angle`` about ``axis`` through the origin, then ``translation``.
+
+        ``axis`` ``(..., 3)`` has any non-zero length (a zero one is an error naming its index);
+        ``angle`` ``(...)`` is right-handed, in radians unless ``degrees``; ``translation``
+        ``(..., 3)`` is applied after the rotation.  The three inputs broadcast.
+        """
         ax = check_array(axis, (3,), "rotation axes")
         n = np.linalg.norm(ax, axis=-1)
         if (n < ZERO_NORM).any():
@@ -363,24 +379,36 @@ class DualQuaternion:
                 f"expected a non-zero rotation axis, got a zero vector{_index_text(bad, n.shape)}"
             )
         ang = check_array(angle, (), "rotation angles")
+        t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
+        shape = _broadcast_batch(
+            ("rotation axes", n.shape),
+            ("rotation angles", ang.shape),
+            ("translations", t.shape[:-1]),
+        )
         if degrees:
             ang = np.deg2rad(ang)
-        half = 0.5 * ang
-        q = np.concatenate(
-            (np.cos(half)[..., None] * np.ones((*n.shape, 1)),
-             np.sin(half)[..., None] * ax / n[..., None]),
-            axis=-1,
-        )
-        t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
+        half = 0.5 * np.broadcast_to(ang, shape)
+        unit = np.broadcast_to(ax / n[..., None], (*shape, 3))
+        q = np.concatenate((np.cos(half)[..., None], np.sin(half)[..., None] * unit), axis=-1)
         return cls._trusted(_from_rotation_translation(q, t))
 
     @classmethod
     def from_euler(cls, seq: str, angles: Any, degrees: bool = False) -> DualQuaternion:
-        """Rotations from Euler angles, scipy's convention.
+        """Rotations from Euler angles in scipy's convention (no translation).
 
-        ``seq`` is three axes from ``xyz``: lower case extrinsic (about the fixed axes, first
-        letter applied first), upper case intrinsic (about the moving axes).  ``angles`` has
-        shape ``(..., len(seq))``.
+        Parameters
+        ----------
+        seq : str
+            One to three axes from ``xyz``: lower case extrinsic (about the fixed axes, the first
+            letter applied first), upper case intrinsic (about the moving axes), like
+            ``scipy.spatial.transform.Rotation.from_euler``.
+        angles : array_like, shape (..., len(seq))
+            Radians unless ``degrees``; a one-axis ``seq`` also takes a float or ``(...)``.
+        degrees : bool
+
+        Returns
+        -------
+        DualQuaternion, shape (...)
         """
         if (
             not isinstance(seq, str)
@@ -392,8 +420,12 @@ class DualQuaternion:
                 f"expected an Euler sequence of up to 3 axes from 'xyz' (extrinsic) or 'XYZ' "
                 f"(intrinsic), got {seq!r}"
             )
-        a = check_array(angles, (len(seq),) if np.ndim(angles) else (), "Euler angles")
-        a = a.reshape(*a.shape[:-1], len(seq)) if a.ndim else a.reshape(1)
+        if len(seq) == 1 and not isinstance(angles, str):
+            # As in scipy, one axis takes angles (...) as well as (..., 1).
+            shape = np.shape(angles)
+            if not shape or shape[-1] != 1:
+                angles = np.expand_dims(angles, -1)
+        a = check_array(angles, (len(seq),), f"Euler angles for {seq!r}")
         if degrees:
             a = np.deg2rad(a)
         unit = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
@@ -410,18 +442,19 @@ class DualQuaternion:
 
     @classmethod
     def from_matrix(cls, matrix: Any) -> DualQuaternion:
-        """Rigid transforms from homogeneous matrices ``(..., 4, 4)``.
+        """Rigid transforms from homogeneous matrices ``(..., 4, 4)``; result shape ``(...)``.
 
         Matrices must be rigid within ``MATRIX_TOLERANCE`` (orthonormal rotation with
-        determinant +1, last row ``0 0 0 1``); the rotation is re-orthonormalised.
+        determinant +1, last row ``0 0 0 1``), else an error names the first bad index and why;
+        the rotation is re-orthonormalised.
         """
         m = check_array(matrix, (4, 4), "homogeneous matrices")
         rot = m[..., :3, :3]
         flat_r = rot.reshape(-1, 3, 3)
         gram = np.einsum("kji,kjl->kil", flat_r, flat_r) - np.eye(3)
-        err = np.abs(gram).reshape(len(flat_r), -1).max(axis=-1) if len(flat_r) else gram
+        err = np.abs(gram).max(axis=(-2, -1), initial=0.0)
         det = np.linalg.det(flat_r) if len(flat_r) else np.ones(0)
-        last = np.abs(m[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).reshape(len(flat_r), -1)
+        last = np.abs(m[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).reshape(len(flat_r), 4)
         bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last.max(axis=-1) > MATRIX_TOLERANCE)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
@@ -441,7 +474,11 @@ class DualQuaternion:
 
     @classmethod
     def from_scipy(cls, rotation: Any, translation: Any = None) -> DualQuaternion:
-        """From a ``scipy.spatial.transform.Rotation`` (one or many) and translations ``(..., 3)``."""
+        """From a scipy ``Rotation`` (one or many) and ``translation`` ``(..., 3)``."""
+        if not callable(getattr(rotation, "as_quat", None)):
+            raise InputError(
+                f"expected a scipy.spatial.transform.Rotation, got {type(rotation).__name__}"
+            )
         xyzw = np.asarray(rotation.as_quat(), dtype=float)
         return cls.from_quaternion(xyzw[..., [3, 0, 1, 2]], translation)
 
@@ -449,18 +486,56 @@ class DualQuaternion:
     def from_screw(
         cls, direction: Any, moment: Any, angle: Any, displacement: Any
     ) -> DualQuaternion:
-        """Screw motions: rotate by ``angle`` (radians) about the line with unit ``direction``
-        and moment ``moment = p x direction`` (p any point on the line) while translating by
-        ``displacement`` along it."""
+        """Screw motions from Plücker screw parameters (the inverse of :meth:`as_screw`).
+
+        The motion rotates by ``angle`` about the line ``L`` and slides by ``displacement``
+        along it; the two commute.  ``L`` is given in Plücker coordinates: its ``direction`` and
+        its ``moment = p x direction`` for any point ``p`` on it (``p = direction x moment`` is
+        the point of ``L`` nearest the origin, for a unit direction).
+
+        Parameters
+        ----------
+        direction : array_like, shape (..., 3)
+            Non-zero; normalised here (the moment is taken relative to the unit direction).
+        moment : array_like, shape (..., 3)
+            Its component along ``direction`` is dropped (the Plücker condition).
+        angle : float or array_like, shape (...)
+            Radians, right-handed about ``direction``.
+        displacement : float or array_like, shape (...)
+            Length along ``direction``.
+
+        Returns
+        -------
+        DualQuaternion, the broadcast batch shape; unit.
+
+        Examples
+        --------
+        A quarter turn about the vertical line through (1, 0, 0), rising 2:
+
+        >>> import numpy as np
+        >>> from dqcad import DualQuaternion
+        >>> dq = DualQuaternion.from_screw([0, 0, 1], np.cross([1, 0, 0], [0, 0, 1]), np.pi / 2, 2)
+        >>> np.round(dq.transform_points([1.0, 0.0, 0.0]), 12) + 0.0
+        array([1., 0., 2.])
+        """
         ldir = check_array(direction, (3,), "screw directions")
         m = check_array(moment, (3,), "screw moments")
         th = check_array(angle, (), "screw angles")
         d = check_array(displacement, (), "screw displacements")
+        shape = _broadcast_batch(
+            ("screw directions", ldir.shape[:-1]),
+            ("screw moments", m.shape[:-1]),
+            ("screw angles", th.shape),
+            ("screw displacements", d.shape),
+        )
         n = np.linalg.norm(ldir, axis=-1)
         if (n < ZERO_NORM).any():
-            raise InputError("expected a non-zero screw direction, got a zero vector")
-        ldir = ldir / n[..., None]
-        # Remove any component of the moment along the direction (Plucker condition).
+            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
+            raise InputError(
+                f"expected a non-zero screw direction, got a zero vector{_index_text(bad, n.shape)}"
+            )
+        ldir = np.broadcast_to(ldir / n[..., None], (*shape, 3))
+        m = np.broadcast_to(m, (*shape, 3))
         m = m - np.einsum("...i,...i->...", m, ldir)[..., None] * ldir
         xi = np.concatenate(
             (th[..., None] * ldir, d[..., None] * ldir + th[..., None] * m), axis=-1
@@ -469,15 +544,33 @@ class DualQuaternion:
 
     @classmethod
     def exp(cls, twist: Any) -> DualQuaternion:
-        """Unit dual quaternions from twists ``(..., 6)`` = (omega, v), inverse of :meth:`log`."""
+        """Unit dual quaternions of twists ``(..., 6)`` = ``(omega, v)``; inverse of :meth:`log`.
+
+        ``exp(s * (omega, v))`` is the screw motion that, over unit time, turns with angular
+        velocity ``omega`` (angle ``|omega|`` about the axis ``omega / |omega|``) while the point
+        at the origin starts with velocity ``v`` (the spatial twist, as in pytransform3d's
+        exponential coordinates).
+        """
         return cls._trusted(_exp(check_array(twist, (6,), "twists (omega, v)")))
 
     @classmethod
-    def concatenate(cls, items: Sequence[DualQuaternion]) -> DualQuaternion:
-        """Join batches along the first axis (single transforms count as batches of one)."""
-        arrays = [np.atleast_2d(as_dual_quaternion_array(x)) for x in items]
+    def concatenate(cls, items: Sequence[Any]) -> DualQuaternion:
+        """Join batches along the first axis; single transforms count as batches of one.
+
+        Every item needs the same trailing batch shape: ``(k_i, *B)`` joins into ``(sum k_i, *B)``.
+        """
+        arrays = [
+            np.atleast_2d(as_dual_quaternion_array(x, f"item {i} to concatenate"))
+            for i, x in enumerate(items)
+        ]
         if not arrays:
             raise InputError("expected at least one dual quaternion to concatenate, got none")
+        for i, a in enumerate(arrays[1:], start=1):
+            if a.shape[1:] != arrays[0].shape[1:]:
+                raise InputError(
+                    f"expected items to concatenate with one trailing batch shape, got "
+                    f"{arrays[0].shape[1:-1]} for item 0 and {a.shape[1:-1]} for item {i}"
+                )
         return cls._trusted(np.concatenate(arrays, axis=0))
 
     # ---- array protocol, indexing -----------------------------------------------------------
@@ -489,12 +582,17 @@ class DualQuaternion:
 
     @property
     def ndim(self) -> int:
+        """The number of batch axes."""
         return self._data.ndim - 1
 
     def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
         if copy:
             return np.array(self._data, dtype=dtype)
-        return self._data if dtype is None else self._data.astype(dtype)
+        if dtype is None or np.dtype(dtype) == self._data.dtype:
+            return self._data
+        if copy is False:
+            raise ValueError(f"cannot give the float64 data as {dtype} without a copy")
+        return self._data.astype(dtype)
 
     def __len__(self) -> int:
         if not self.shape:
@@ -511,14 +609,18 @@ class DualQuaternion:
     def __iter__(self) -> Iterator[DualQuaternion]:
         if not self.shape:
             raise TypeError("a single DualQuaternion is not iterable")
-        for i in range(self.shape[0]):
-            yield self[i]
+        return (self[i] for i in range(self.shape[0]))
 
     def reshape(self, *shape: int) -> DualQuaternion:
-        """The same transforms with another batch shape."""
+        """The same transforms with another batch shape (``-1`` allowed once, as in numpy)."""
         if len(shape) == 1 and not isinstance(shape[0], int):
             shape = tuple(shape[0])
-        return DualQuaternion._trusted(self._data.reshape(*shape, 8))
+        try:
+            return DualQuaternion._trusted(self._data.reshape(*shape, 8))
+        except (TypeError, ValueError):
+            raise InputError(
+                f"expected a batch shape holding {int(np.prod(self.shape))} transforms, got {shape}"
+            ) from None
 
     def __repr__(self) -> str:
         body = np.array2string(self._data, precision=6, suppress_small=True)
@@ -529,50 +631,71 @@ class DualQuaternion:
     # ---- algebra -----------------------------------------------------------------------------
 
     def __mul__(self, other: Any) -> DualQuaternion:
+        """Composition ``self * other``: apply ``other`` first, then ``self``; batches broadcast."""
         if not isinstance(other, DualQuaternion):
-            return NotImplemented
+            # Refuse here: returning NotImplemented would let numpy multiply element-wise.
+            raise TypeError(
+                f"expected a DualQuaternion to compose with, got {type(other).__name__}; "
+                "wrap arrays as DualQuaternion(array) first"
+            )
+        _broadcast_batch(("left factor", self.shape), ("right factor", other.shape))
         return DualQuaternion._trusted(_dqmul(self._data, other._data))
 
     def inv(self) -> DualQuaternion:
-        """Inverse transforms (exact for any non-zero real part, not only unit values)."""
+        """Inverse transforms, unit, shape unchanged (exact for raw non-unit values too)."""
         q = _normalize(self._data)
         return DualQuaternion._trusted(_dqconj(q))
 
     def quaternion_conjugate(self) -> DualQuaternion:
-        """Quaternion conjugate of both parts ``(w,-x,-y,-z, dw,-dx,-dy,-dz)``; = inverse if unit."""
+        """Quaternion conjugate of both parts ``(w,-x,-y,-z, dw,-dx,-dy,-dz)``; inverse if unit."""
         return DualQuaternion._trusted(_dqconj(self._data))
 
     def dual_conjugate(self) -> DualQuaternion:
-        """Dual-number conjugate ``q_r - eps q_d``."""
+        """Dual-number conjugate ``q_r - eps q_d``: ``(w,x,y,z, -dw,-dx,-dy,-dz)``."""
         return DualQuaternion._trusted(self._data * np.array([1.0] * 4 + [-1.0] * 4))
 
     def combined_conjugate(self) -> DualQuaternion:
-        """Both conjugates ``(w,-x,-y,-z, -dw,dx,dy,dz)``; ``q p q̄*`` transforms points."""
+        """Both conjugates ``(w,-x,-y,-z, -dw,dx,dy,dz)``; the sandwich ``q p q̄*`` moves points."""
         return DualQuaternion._trusted(
             self._data * np.array([1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
         )
 
     def normalized(self) -> DualQuaternion:
-        """Unit dual quaternions of the same transforms (r = q_r/|q_r|, d orthogonalised)."""
+        """Unit dual quaternions of the same transforms: r = q_r/|q_r|, d orthogonalised.
+
+        The only normalisation that keeps the translation (MATH.md); shape unchanged.
+        """
+        self._checked_rotation_part()
         return DualQuaternion._trusted(_normalize(self._data))
 
     def norm_defects(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(| |q_r| - 1 |, |q_r . q_d|)``: how far each value is from a unit dual quaternion."""
+        """``(| |q_r| - 1 |, |q_r . q_d|)``, each ``(...)``: how far from a unit dual quaternion."""
         n = _real_norm(self._data)
         dot = np.einsum("...i,...i->...", self._data[..., :4], self._data[..., 4:])
         return np.abs(n - 1.0), np.abs(dot)
 
     def log(self) -> np.ndarray:
-        """Twists ``(..., 6)`` = (theta * axis, v) of the shortest screw to each transform.
+        """Twists ``(..., 6)`` = ``(omega, v)`` of the shortest screw to each transform.
 
-        ``v`` is the velocity of the origin under the unit-time screw motion, so
-        ``DualQuaternion.exp(s * dq.log())`` equals ``dq.pow(s)``.  Sign-invariant.
+        ``omega = angle * axis`` with the angle in ``[0, pi]``; ``v`` is the velocity of the
+        point at the origin under the unit-time screw motion (pytransform3d's exponential
+        coordinates), so ``DualQuaternion.exp(s * dq.log())`` equals ``dq.pow(s)``.
+        Sign-invariant: ``q`` and ``-q`` give the same twist.  At exactly 180 degrees either
+        sense of the axis is shortest; one is returned.
         """
+        self._checked_rotation_part()
         return _log(_normalize(self._data))
 
     def pow(self, exponent: Any) -> DualQuaternion:
-        """Screw-motion powers ``q**s`` along the shortest screw; ``exponent`` broadcasts."""
+        """Screw-motion powers ``q**s`` along the shortest screw.
+
+        ``exponent`` (a float or an array ``(...)``) broadcasts against the batch; ``q**0`` is
+        the identity, ``q**1`` is ``q``, and ``q**s`` for ``s`` in ``[0, 1]`` moves along one
+        screw at constant speed.
+        """
         s = check_array(exponent, (), "exponents")
+        _broadcast_batch(("dual quaternions", self.shape), ("exponents", s.shape))
+        self._checked_rotation_part()
         return DualQuaternion._trusted(_exp(s[..., None] * _log(_normalize(self._data))))
 
     def __pow__(self, exponent: Any) -> DualQuaternion:
@@ -609,12 +732,12 @@ class DualQuaternion:
 
     @property
     def translation(self) -> np.ndarray:
-        """Translations ``(..., 3)``: ``t = 2 vec(q_d q_r*) / |q_r|^2``."""
+        """Translations ``(..., 3)``: ``t = 2 vec(q_d q_r*) / |q_r|^2`` (raw values too)."""
         self._checked_rotation_part()
         return _translation(self._data)
 
     def as_rotation_matrix(self) -> np.ndarray:
-        """Rotation matrices ``(..., 3, 3)``."""
+        """Rotation matrices ``(..., 3, 3)``, proper orthogonal (raw values normalised)."""
         self._checked_rotation_part()
         return _rotation_matrix(self._data[..., :4])
 
@@ -635,10 +758,25 @@ class DualQuaternion:
         return Rotation.from_quat(r[..., [1, 2, 3, 0]]), self.translation
 
     def as_screw(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Screw parameters ``(direction (...,3), moment (...,3), angle (...,), displacement (...,))``.
+        """Plücker screw parameters of the shortest screw; the inverse of :meth:`from_screw`.
 
-        The shortest screw (angle in [0, pi]).  A pure translation has angle 0 and the unit
-        direction of the translation; the identity has direction (0, 0, 1) and displacement 0.
+        Returns
+        -------
+        direction : ndarray, shape (..., 3)
+            Unit direction of the screw axis.
+        moment : ndarray, shape (..., 3)
+            ``p x direction`` for any point ``p`` on the axis.
+        angle : ndarray, shape (...)
+            Rotation about the axis in ``[0, pi]`` (radians).
+        displacement : ndarray, shape (...)
+            Slide along ``direction``; ``displacement / angle`` is the pitch.
+
+        Notes
+        -----
+        A pure translation has angle 0, the unit direction of the translation, zero moment
+        and the translation's length as displacement (its axis is any parallel line).  The
+        identity has direction ``(0, 0, 1)``, zero moment and zero displacement.  At exactly 180
+        degrees the direction may come out either way (with the displacement's sign to match).
         """
         xi = self.log()
         omega, v = xi[..., :3], xi[..., 3:]
@@ -661,14 +799,16 @@ class DualQuaternion:
         return ldir, moment, theta, d
 
     def transform_points(self, points: Any) -> np.ndarray:
-        """``R p + t`` for points ``(..., 3)``, broadcasting against the batch."""
+        """``R p + t`` for points ``(..., 3)``, broadcasting against the batch: ``(..., 3)``."""
         p = check_array(points, (3,), "points")
+        _broadcast_batch(("transforms", self.shape), ("points", p.shape[:-1]))
         self._checked_rotation_part()
         r = _rotation_matrix(self._data[..., :4])
         return np.einsum("...ij,...j->...i", r, p) + _translation(self._data)
 
     def transform_vectors(self, vectors: Any) -> np.ndarray:
-        """``R v`` for directions or normals ``(..., 3)`` (no translation)."""
+        """``R v`` for directions or normals ``(..., 3)`` (no translation): ``(..., 3)``."""
         v = check_array(vectors, (3,), "vectors")
+        _broadcast_batch(("transforms", self.shape), ("vectors", v.shape[:-1]))
         self._checked_rotation_part()
         return np.einsum("...ij,...j->...i", _rotation_matrix(self._data[..., :4]), v)

@@ -15,12 +15,14 @@ normalise.  ScLERP and DLB flip signs per step and renormalise every step.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from dqcad._compiled import de_boor, de_casteljau
 from dqcad.algebra import (
     DualQuaternion,
     _align_signs,
@@ -32,7 +34,7 @@ from dqcad.algebra import (
     check_array,
 )
 from dqcad.errors import InputError
-from dqcad.interpolation import KERNELS, check_method
+from dqcad.interpolation import check_method
 
 #: Parameters this far outside [0, 1] are taken as rounding and clipped.
 DOMAIN_SLACK = 1e-12
@@ -42,8 +44,14 @@ class SignWarning(UserWarning):
     """A LERP control net spans more than 180 degrees of rotation: the blend is ill-defined."""
 
 
-def check_control(control: Any, method: str, name: str = "control frames") -> np.ndarray:
-    """Validated, normalised control frames ``(n, ..., 8)``; sign-aligned along axis 0 for LERP."""
+def check_control(
+    control: Any, method: str, name: str = "control frames", warn: bool = True
+) -> np.ndarray:
+    """Validated, normalised control frames ``(n, ..., 8)``; sign-aligned along axis 0 for LERP.
+
+    With ``warn`` a LERP net whose frames span more than 180 degrees raises a SignWarning
+    (B-splines pass ``warn=False`` and check their local windows with :func:`warn_if_wide`).
+    """
     q = _normalize(as_dual_quaternion_array(control, name))
     if q.ndim < 2:
         raise InputError(f"expected {name} with shape (n, 8), got a single frame {q.shape}")
@@ -53,22 +61,59 @@ def check_control(control: Any, method: str, name: str = "control frames") -> np
         q = _align_signs(q, axis=0)
         for axis in range(1, q.ndim - 1):
             q = _align_signs(q, axis=axis)
-        warn_if_wide(q, name)
+        if warn:
+            warn_if_wide(q, name)
     return q
 
 
-def warn_if_wide(q: np.ndarray, name: str) -> None:
-    """Warn when two sign-aligned control frames are more than 180 degrees apart."""
-    flat = q.reshape(-1, 8)[:, :4]
-    dots = flat @ flat.T
+def warn_if_wide(
+    q: np.ndarray,
+    name: str,
+    window: tuple[int, ...] | None = None,
+    shape: tuple[int, ...] | None = None,
+    stacklevel: int = 3,
+) -> None:
+    """Warn when two sign-aligned control frames that blend together are over 180 degrees apart.
+
+    Without ``window`` every pair of frames counts (a Bézier blends them all; the message gives
+    flat frame indices).  With it only pairs inside each block of ``window`` consecutive frames
+    along the leading axes count (the local support of a B-spline; pass the periodically
+    extended net of a closed one and the original ``shape``, onto which indices wrap).
+    """
+    if window is None:
+        flat = q.reshape(-1, 8)[:, :4]
+        dots = flat @ flat.T
+        if (dots < -1e-12).any():
+            i, j = np.unravel_index(int(np.argmin(dots)), dots.shape)
+            _sign_warning(name, str(int(i)), str(int(j)), stacklevel + 1)
+        return
+    axes = q.ndim - 1
+    real = q[..., :4]
+    window = tuple(min(w, size) for w, size in zip(window, real.shape[:-1], strict=True))
+    shape = real.shape[:-1] if shape is None else shape
+    blocks = np.lib.stride_tricks.sliding_window_view(real, window, axis=tuple(range(axes)))
+    starts = blocks.shape[:axes]  # blocks: (*starts, 4, *window)
+    flat = np.moveaxis(blocks.reshape(*starts, 4, -1), -2, -1).reshape(-1, math.prod(window), 4)
+    dots = np.einsum("kiw,kjw->kij", flat, flat)
     if (dots < -1e-12).any():
-        i, j = np.unravel_index(int(np.argmin(dots)), dots.shape)
-        warnings.warn(
-            f"the {name} span more than 180 degrees of rotation (frames {int(i)} and {int(j)}); "
-            "LERP through them is ill-defined, use method='sclerp' or 'dlb' or add frames",
-            SignWarning,
-            stacklevel=3,
-        )
+        k, i, j = np.unravel_index(int(np.argmin(dots)), dots.shape)
+        origin = np.unravel_index(int(k), starts)
+
+        def frame(index: int) -> str:
+            offset = np.unravel_index(index, window)
+            where = tuple(int(o + d) % n for o, d, n in zip(origin, offset, shape, strict=True))
+            return str(where[0]) if axes == 1 else str(where)
+
+        _sign_warning(name, frame(int(i)), frame(int(j)), stacklevel + 1)
+
+
+def _sign_warning(name: str, first: str, second: str, stacklevel: int) -> None:
+    warnings.warn(
+        f"the {name} span more than 180 degrees of rotation (frames {first} and {second}); "
+        "LERP through them is ill-defined, use method='sclerp' or 'dlb' or add frames",
+        SignWarning,
+        stacklevel=stacklevel,
+    )
 
 
 def check_parameters(t: Any, closed: bool, name: str = "t") -> tuple[np.ndarray, bool]:
@@ -77,7 +122,9 @@ def check_parameters(t: Any, closed: bool, name: str = "t") -> tuple[np.ndarray,
     scalar = a.ndim == 0
     a = np.atleast_1d(a)
     if a.ndim != 1:
-        raise InputError(f"expected curve parameters {name} as a scalar or 1-D array, got {a.shape}")
+        raise InputError(
+            f"expected curve parameters {name} as a scalar or 1-D array, got {a.shape}"
+        )
     if closed:
         a = np.mod(a, 1.0)
     else:
@@ -85,7 +132,7 @@ def check_parameters(t: Any, closed: bool, name: str = "t") -> tuple[np.ndarray,
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise InputError(
-                f"expected curve parameters {name} in [0, 1], got {a[i]!r} at index {i}"
+                f"expected curve parameters {name} in [0, 1], got {float(a[i])!r} at index {i}"
             )
         a = np.clip(a, 0.0, 1.0)
     return a, scalar
@@ -93,13 +140,7 @@ def check_parameters(t: Any, closed: bool, name: str = "t") -> tuple[np.ndarray,
 
 def _de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
     """Reduce control axis 0 of ``p`` (n, *B, 8) at ``t`` (k,): result (k, *B, 8)."""
-    kernel = KERNELS[method]
-    batch = p.ndim - 2
-    tt = t.reshape(-1, *([1] * batch))
-    level = p[:, None]  # (n, 1, *B, 8): broadcasts against tt -> (n-1, k, *B, 8)
-    for _ in range(p.shape[0] - 1):
-        level = kernel(level[:-1], level[1:], tt)
-    return np.broadcast_to(level[0], (len(t), *p.shape[1:]))
+    return de_casteljau(p, t, method)
 
 
 # ---- B-spline knot vectors -------------------------------------------------------------------
@@ -115,7 +156,8 @@ def check_degree(degree: Any, n: int, closed: bool, name: str = "degree") -> int
     if degree > n - 1:
         raise InputError(
             f"expected {name} <= {n - 1} for {n} control frames"
-            f"{' on a closed curve' if closed else ''}, got {degree}; add frames or lower the degree"
+            f"{' on a closed curve' if closed else ''}, got {degree}; "
+            "add frames or lower the degree"
         )
     return degree
 
@@ -143,7 +185,9 @@ def bspline_knots(n: int, degree: int, knots: Any = None, closed: bool = False) 
             )
         if (np.diff(k) <= 0).any():
             i = int(np.flatnonzero(np.diff(k) <= 0)[0])
-            raise InputError(f"expected strictly increasing breakpoints, got {k[i]} then {k[i + 1]}")
+            raise InputError(
+                f"expected strictly increasing breakpoints, got {k[i]} then {k[i + 1]}"
+            )
         period = k[-1] - k[0]
         before = k[n - p : n] - period
         after = k[1 : p + 1] + period
@@ -171,21 +215,7 @@ def _de_boor(
     p: np.ndarray, knots: np.ndarray, degree: int, t: np.ndarray, method: str
 ) -> np.ndarray:
     """Reduce control axis 0 of ``p`` (n_ext, *B, 8) at ``t`` (k,) in [0, 1]: (k, *B, 8)."""
-    kernel = KERNELS[method]
-    n_ext = p.shape[0]
-    lo, hi = knots[degree], knots[n_ext]
-    u = lo + t * (hi - lo)
-    span = np.clip(np.searchsorted(knots, u, side="right") - 1, degree, n_ext - 1)
-    j = np.arange(degree + 1)
-    d = p[span[:, None] - degree + j]  # (k, degree+1, *B, 8)
-    trail = (1,) * (p.ndim - 2)
-    for r in range(1, degree + 1):
-        jj = j[r:]
-        left = knots[span[:, None] - degree + jj]
-        right = knots[span[:, None] + 1 + jj - r]
-        alpha = ((u[:, None] - left) / (right - left)).reshape(len(t), len(jj), *trail)
-        d = np.concatenate((d[:, :r], kernel(d[:, r - 1 : degree], d[:, r:], alpha)), axis=1)
-    return d[:, degree]
+    return de_boor(p, knots, degree, t, method)
 
 
 def _periodic_extension(q: np.ndarray, degree: int, method: str) -> np.ndarray:
@@ -260,15 +290,48 @@ def bspline_curve(
     Each sample depends on ``degree + 1`` control frames only (local control).
     """
     method = check_method(method)
-    q = check_control(control, method)
+    q = check_control(control, method, warn=False)
     if q.ndim != 2:
         raise InputError(f"expected control frames with shape (n, 8), got {q.shape}")
-    degree = check_degree(degree, q.shape[0], closed)
-    full = bspline_knots(q.shape[0], degree, knots, closed)
+    n = q.shape[0]
+    degree = check_degree(degree, n, closed)
+    full = bspline_knots(n, degree, knots, closed)
     if closed:
         q = _periodic_extension(q, degree, method)
+    if method == "lerp":  # only the degree + 1 frames of one span blend together
+        warn_if_wide(q, "control frames", window=(degree + 1,), shape=(n,), stacklevel=3)
     tt, scalar = check_parameters(t, closed=closed)
     return _result(_de_boor(q, full, degree, tt, method), scalar)
+
+
+#: Largest finite-difference step: the one-sided stencils reach 4 steps into [0, 1].
+MAX_STEP = 0.25
+
+
+def check_step(step: Any) -> float:
+    """The finite-difference step as a float in ``(0, MAX_STEP]``."""
+    if isinstance(step, bool) or not isinstance(step, int | float | np.integer | np.floating):
+        raise InputError(f"expected a finite-difference step as a number, got {step!r}")
+    h = float(step)
+    if not (0.0 < h <= MAX_STEP):  # also rejects NaN
+        raise InputError(f"expected a finite-difference step in (0, {MAX_STEP}], got {h!r}")
+    return h
+
+
+def check_breaks(breaks: Any, closed: bool) -> np.ndarray:
+    """Sorted unique break parameters in ``[0, 1)`` (closed) or ``(0, 1)`` (open)."""
+    if breaks is None:
+        return np.zeros(0)
+    b = check_array(breaks, (), "break parameters")
+    b = np.atleast_1d(b)
+    if b.ndim != 1:
+        raise InputError(f"expected break parameters as a 1-D array, got shape {b.shape}")
+    bad = (b < -DOMAIN_SLACK) | (b > 1.0 + DOMAIN_SLACK)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"expected break parameters in [0, 1], got {float(b[i])!r} at index {i}")
+    b = np.unique(np.mod(b, 1.0) if closed else np.clip(b, 0.0, 1.0))
+    return b if closed else b[(b > 0.0) & (b < 1.0)]
 
 
 def curve_velocity(
@@ -276,6 +339,7 @@ def curve_velocity(
     t: Any,
     closed: bool = False,
     step: float = 1e-4,
+    breaks: Any = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Linear and angular velocity of a frame curve by 4th-order finite differences.
 
@@ -287,7 +351,12 @@ def curve_velocity(
     closed : bool
         Periodic curve: differences wrap around instead of turning one-sided at the ends.
     step : float
-        Difference step in parameter units.
+        Difference step in parameter units, in ``(0, 0.25]``; reduced to an eighth of the
+        smallest gap between breaks when that is smaller.
+    breaks : array_like, optional
+        Parameters where a higher derivative may jump (a B-spline's knots, mapped onto
+        ``[0, 1]``).  No stencil straddles a break: a sample within ``2h`` of one uses the
+        one-sided formula on its own side (the forward one at the break itself).
 
     Returns
     -------
@@ -298,24 +367,47 @@ def curve_velocity(
 
     Notes
     -----
-    Central differences ``(-f(t+2h) + 8f(t+h) - 8f(t-h) + f(t-2h)) / 12h`` inside the domain
-    and the 4th-order one-sided formula within ``2h`` of an open end.  Truncation error is
-    ``O(h^4)`` and rounding about ``1e-16 L / h``: relative accuracy near 1e-10 for h = 1e-4.
+    Central differences ``(-f(t+2h) + 8f(t+h) - 8f(t-h) + f(t-2h)) / 12h`` where the curve is
+    smooth over the stencil, and the 4th-order one-sided formula within ``2h`` of an open end
+    or a break.  Truncation error is ``O(h^4)`` and rounding about ``1e-16 L / h``: relative
+    accuracy near 1e-10 for h = 1e-4 on a curve that is smooth across each stencil.  Without
+    ``breaks``, a stencil straddling a B-spline knot is only as accurate as the jump in the
+    curve's higher derivatives allows (about 1e-4 relative for degree 2).
     """
-    tt = np.atleast_1d(check_array(t, (), "curve parameters t"))
-    h = float(step)
+    tt, _ = check_parameters(t, closed=closed)
+    h = check_step(step)
+    b = check_breaks(breaks, closed)
+    # The ends of an open curve are breaks as well; a closed curve wraps around.
+    edges = np.concatenate(([0.0], b, [1.0])) if not closed else b
+    if len(edges) >= 2:
+        gaps = np.diff(np.concatenate((edges, edges[:1] + 1.0)) if closed else edges)
+        gaps = gaps[gaps > 0]
+        if len(gaps):
+            h = min(h, float(gaps.min()) / 8.0)
     offsets = np.arange(-2, 5, dtype=float)  # -2h .. +4h covers both stencils
-    samples = tt[:, None] + h * offsets[None, :]
-    if closed:
-        samples = np.mod(samples, 1.0)
+    if len(edges):
+        if closed:
+            ext = np.concatenate((edges - 1.0, edges, edges + 1.0))
+        else:
+            ext = edges
+        right_index = np.searchsorted(ext, tt, side="right")
+        left = ext[np.clip(right_index - 1, 0, len(ext) - 1)]
+        right = ext[np.clip(right_index, 0, len(ext) - 1)]
+        after_left = tt - left
+        before_right = right - tt
+        use_forward = (after_left >= 0.0) & (after_left < 2 * h)
+        use_backward = ~use_forward & (before_right > 0.0) & (before_right < 2 * h)
+        if not closed:
+            at_end = tt >= 1.0
+            use_forward &= ~at_end
+            use_backward |= at_end
+    else:
         use_forward = np.zeros(len(tt), dtype=bool)
         use_backward = np.zeros(len(tt), dtype=bool)
-    else:
-        use_forward = tt < 2 * h
-        use_backward = tt > 1.0 - 2 * h
-        samples = np.where(use_forward[:, None], tt[:, None] + h * (offsets + 2)[None, :], samples)
-        samples = np.where(use_backward[:, None], tt[:, None] - h * (offsets + 2)[None, :], samples)
-        samples = np.clip(samples, 0.0, 1.0)
+    samples = tt[:, None] + h * offsets[None, :]
+    samples = np.where(use_forward[:, None], tt[:, None] + h * (offsets + 2)[None, :], samples)
+    samples = np.where(use_backward[:, None], tt[:, None] - h * (offsets + 2)[None, :], samples)
+    samples = np.mod(samples, 1.0) if closed else np.clip(samples, 0.0, 1.0)
     values = np.asarray(evaluate(samples.reshape(-1))).reshape(len(tt), len(offsets), 8)
     central = np.array([1.0, -8.0, 0.0, 8.0, -1.0, 0.0, 0.0]) / (12 * h)
     one_sided = np.array([-25.0, 48.0, -36.0, 16.0, -3.0, 0.0, 0.0]) / (12 * h)

@@ -6,12 +6,10 @@ from typing import Any, Literal
 
 import numpy as np
 
+from dqcad._compiled import interpolate
 from dqcad.algebra import (
+    ZERO_NORM,
     DualQuaternion,
-    _dqconj,
-    _dqmul,
-    _exp,
-    _log,
     _normalize,
     as_dual_quaternion_array,
     check_array,
@@ -49,21 +47,39 @@ def _dlb(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def _sclerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
-    # A (A* B)^t along the shortest screw (_log takes the short way), renormalised so the
-    # orthogonality defect cannot grow from level to level inside De Casteljau.
-    rel = _dqmul(_dqconj(a), b)
-    return _normalize(_dqmul(a, _exp(t[..., None] * _log(rel))))
+    # A (A* B)^t along the shortest screw, renormalised so that the orthogonality defect cannot
+    # grow from level to level inside De Casteljau.  The fused kernel takes the power in closed
+    # form from the relative screw (no generic log/exp) on cache-sized chunks.
+    return interpolate(a, b, np.asarray(t, dtype=float), "sclerp")
 
 
 KERNELS = {"lerp": _lerp, "dlb": _dlb, "sclerp": _sclerp}
 
 
-def _prepare(a: Any, b: Any, t: Any, unit: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    a = as_dual_quaternion_array(a, "first dual quaternions (a)")
-    b = as_dual_quaternion_array(b, "second dual quaternions (b)")
+#: Arrays from this many numbers take the screen of :func:`_check_frames` first.
+_SCREEN_SIZE = 4096
+
+
+def _check_frames(x: Any, name: str) -> np.ndarray:
+    """``as_dual_quaternion_array`` with a two-pass screen for large valid float arrays."""
+    if (
+        isinstance(x, np.ndarray)
+        and x.dtype == np.float64
+        and x.ndim >= 1
+        and x.shape[-1] == 8
+        and x.size >= _SCREEN_SIZE
+        and np.isfinite(np.sum(x))  # any NaN or infinity makes the sum non-finite
+        and np.einsum("...i,...i->...", x[..., :4], x[..., :4]).min() >= ZERO_NORM * ZERO_NORM
+    ):
+        return x
+    # anything else, or anything wrong: the full check, which also says what and where
+    return as_dual_quaternion_array(x, name)
+
+
+def _prepare(a: Any, b: Any, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a = _check_frames(a, "first dual quaternions (a)")
+    b = _check_frames(b, "second dual quaternions (b)")
     t = check_array(t, (), "interpolation parameters t")
-    if unit:
-        a, b = _normalize(a), _normalize(b)
     try:
         np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
     except ValueError:
@@ -90,7 +106,7 @@ def lerp(a: Any, b: Any, t: Any) -> DualQuaternion:
     -------
     DualQuaternion
     """
-    a, b, t = _prepare(a, b, t, unit=False)
+    a, b, t = _prepare(a, b, t)
     return DualQuaternion._trusted(_lerp(a, b, t))
 
 
@@ -100,8 +116,8 @@ def dlb(a: Any, b: Any, t: Any) -> DualQuaternion:
     ``b'`` is ``b`` or ``-b``, whichever is nearer ``a`` (the shortest path); ``N`` is the full
     normalisation.  Inputs are normalised first.  Returns unit dual quaternions.
     """
-    a, b, t = _prepare(a, b, t, unit=True)
-    return DualQuaternion._trusted(_dlb(a, b, t))
+    a, b, t = _prepare(a, b, t)
+    return DualQuaternion._trusted(interpolate(a, b, t, "dlb", normalize=True))
 
 
 def sclerp(a: Any, b: Any, t: Any) -> DualQuaternion:
@@ -111,5 +127,5 @@ def sclerp(a: Any, b: Any, t: Any) -> DualQuaternion:
     nothing.  At exactly 180 degrees of relative rotation two screws are equally short and
     either may be returned.  Inputs are normalised first.  Returns unit dual quaternions.
     """
-    a, b, t = _prepare(a, b, t, unit=True)
-    return DualQuaternion._trusted(_sclerp(a, b, t))
+    a, b, t = _prepare(a, b, t)
+    return DualQuaternion._trusted(interpolate(a, b, t, "sclerp", normalize=True))

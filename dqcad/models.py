@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import enum
-import hashlib
 import importlib.util
 import inspect
+import itertools
 import json
 import math
 import os
@@ -16,11 +16,11 @@ import traceback
 import types
 import typing
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from dqcad.errors import InputError, ModelError
+from dqcad.errors import DqcadError, InputError, ModelError
 
 __all__ = [
     "BuildResult",
@@ -30,9 +30,11 @@ __all__ = [
     "load_model",
     "load_parameter_sets",
     "model_error",
+    "parameters_to_json",
     "parse_assignment",
 ]
 
+_load_counter = itertools.count(1)
 _SCALARS = {bool: "bool", int: "int", float: "float", str: "str"}
 _TRUE = {"true", "yes", "on", "1"}
 _FALSE = {"false", "no", "off", "0"}
@@ -233,7 +235,7 @@ class Parameter:
                 return value
         if isinstance(value, str):
             return _parse_scalar(kind, value, self.name)
-        raise self._error(f"expected a {kind}", value)
+        raise self._error(f"expected {_article(kind)} {kind}", value)
 
     def _error(self, expected: str, got: Any) -> InputError:
         return InputError(f"parameter '{self.name}': {expected}, got {_show(got)}")
@@ -254,7 +256,9 @@ def _parse_scalar(kind: str, text: str, name: str) -> Any:
     try:
         number = float(stripped)
     except ValueError:
-        raise InputError(f"parameter '{name}': expected a {kind}, got {text!r}") from None
+        raise InputError(
+            f"parameter '{name}': expected {_article(kind)} {kind}, got {text!r}"
+        ) from None
     if not math.isfinite(number):
         raise InputError(f"parameter '{name}': expected a finite {kind}, got {text!r}")
     if kind == "int":
@@ -262,6 +266,10 @@ def _parse_scalar(kind: str, text: str, name: str) -> Any:
             raise InputError(f"parameter '{name}': expected an int, got {text!r}")
         return int(number)
     return number
+
+
+def _article(kind: str | None) -> str:
+    return "an" if kind == "int" else "a"
 
 
 def _show(value: Any) -> str:
@@ -329,13 +337,7 @@ def parameter_from_signature(
         coerced = param.coerce(param.default)
     except InputError as exc:
         raise InputError(f"default of {exc}") from None
-    return _replace_default(param, coerced)
-
-
-def _replace_default(param: Parameter, default: Any) -> Parameter:
-    values = {f: getattr(param, f) for f in param.__dataclass_fields__}
-    values["default"] = default
-    return Parameter(**values)
+    return replace(param, default=coerced)
 
 
 def _classify(name: str, annotation: Any) -> tuple[str, Any, Any, Any, Any]:
@@ -492,11 +494,16 @@ class Model:
 
         Raises
         ------
+        InputError
+            When ``parameters`` names a parameter the model does not have.
         ModelError
             When build() raises (the message names the model's file and line) or returns
             something that is not a Body or a dict of Bodies.
         """
         params = self.defaults() if parameters is None else dict(parameters)
+        unknown = sorted(set(params) - {p.name for p in self.parameters})
+        if unknown:
+            raise InputError(f"{self.path.name} has no parameter '{unknown[0]}'\n{self.describe()}")
         with _model_path(self.path):
             try:
                 result = self.module.build(**params)
@@ -540,7 +547,7 @@ def _as_body(value: Any, where: str) -> Any:
 @contextlib.contextmanager
 def _model_path(path: Path) -> Iterator[None]:
     """Let a model import helper modules that sit beside it, as OpenSCAD's ``use <>`` does."""
-    folder = str(path.parent)
+    folder = str(path.resolve().parent)
     sys.path.insert(0, folder)
     try:
         yield
@@ -553,33 +560,61 @@ def model_error(exc: BaseException, path: Path | str) -> ModelError:
     """Turn an exception raised by a model script into a ModelError naming its file and line.
 
     The location is the innermost traceback frame inside the model file, so an error raised deep
-    in dqcad is reported at the model line that called it. The original exception is kept as
-    ``__cause__`` and in the ``original`` attribute; ``filename``/``lineno`` hold the location.
+    in dqcad is reported at the model line that called it; outer model frames are listed as
+    "called from". The original exception is kept as ``__cause__`` and in ``original``;
+    ``filename`` and ``lineno`` hold the location.
     """
-    path = Path(path).resolve()
-    filename, lineno, source, function = str(path), None, None, None
-    if isinstance(exc, SyntaxError) and exc.filename and Path(exc.filename).resolve() == path:
+    shown = _display_path(Path(path))
+    resolved = Path(path).resolve()
+    lineno, source = None, None
+    frames: list[traceback.FrameSummary] = []
+    if isinstance(exc, SyntaxError) and exc.filename and _same_file(exc.filename, resolved):
         lineno, source = exc.lineno, (exc.text or "").strip() or None
     else:
-        for frame in traceback.extract_tb(exc.__traceback__):
-            if frame.filename and _same_file(frame.filename, path):
-                lineno, source, function = frame.lineno, frame.line, frame.name
-    where = _display_path(path) + (f":{lineno}" if lineno else "")
-    if function and function != "<module>":
-        where += f" in {function}()"
-    message = f"{where}\n"
+        frames = [
+            f for f in traceback.extract_tb(exc.__traceback__) if _same_file(f.filename, resolved)
+        ]
+        if frames:
+            lineno, source = frames[-1].lineno, frames[-1].line
+    where = shown + (f":{lineno}" if lineno else "")
+    if frames and frames[-1].name != "<module>":
+        where += f" in {frames[-1].name}()"
+    lines = [where]
     if source:
-        message += f"    {source.strip()}\n"
-    text = str(exc) if not isinstance(exc, SyntaxError) else exc.msg
-    message += f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-    error = ModelError(message)
-    error.filename = filename  # type: ignore[attr-defined]
+        lines.append(f"    {source.strip()}")
+    for outer in reversed(frames[:-1]):
+        lines.append(f"  called from line {outer.lineno} in {outer.name}()")
+    text = exc.msg if isinstance(exc, SyntaxError) else str(exc)
+    lines.append(f"{type(exc).__name__}: {text}" if text else type(exc).__name__)
+    inner = _internal_frame(exc)
+    if inner is not None:
+        lines.append(
+            f"(raised inside dqcad at {inner}: this is a bug in dqcad, not in the model; "
+            "please report it with the output of --debug)"
+        )
+    error = ModelError("\n".join(lines))
+    error.filename = str(resolved)  # type: ignore[attr-defined]
     error.lineno = lineno  # type: ignore[attr-defined]
     error.original = exc  # type: ignore[attr-defined]
     return error
 
 
-def _same_file(a: str, b: Path) -> bool:
+def _internal_frame(exc: BaseException) -> str | None:
+    """Where a non-dqcad exception left dqcad's own code, or None when it did not."""
+    if isinstance(exc, DqcadError | SyntaxError) or exc.__traceback__ is None:
+        return None
+    package = Path(__file__).resolve().parent
+    last = traceback.extract_tb(exc.__traceback__)[-1]
+    try:
+        where = Path(last.filename).resolve().relative_to(package)
+    except (OSError, ValueError):
+        return None
+    return f"dqcad/{where.as_posix()}:{last.lineno} in {last.name}()"
+
+
+def _same_file(a: str | None, b: Path) -> bool:
+    if not a:
+        return False
     try:
         return Path(a).resolve() == b
     except OSError:
@@ -587,10 +622,16 @@ def _same_file(a: str, b: Path) -> bool:
 
 
 def _display_path(path: Path) -> str:
+    """The path as the user gave it when relative and inside the working directory."""
+    if not path.is_absolute():
+        text = os.path.normpath(str(path))
+        if not text.startswith(".."):
+            return text
     try:
-        return os.path.relpath(path)
+        rel = os.path.relpath(path)
     except ValueError:
         return str(path)
+    return rel if not rel.startswith("..") else str(path.resolve())
 
 
 def load_model(path: str | os.PathLike[str]) -> Model:
@@ -617,20 +658,26 @@ def load_model(path: str | os.PathLike[str]) -> Model:
     if path.suffix != ".py":
         raise ModelError(f"expected a Python model script (.py), got {path}")
     resolved = path.resolve()
-    digest = hashlib.sha1(str(resolved).encode()).hexdigest()[:10]
-    module_name = f"dqcad_model_{re.sub(r'[^0-9A-Za-z_]', '_', path.stem)}_{digest}"
+    # a fresh name per load: two models with one file name, or one model loaded twice, never
+    # share a module object
+    module_name = f"dqcad_model_{re.sub(r'[^0-9A-Za-z_]', '_', path.stem)}_{next(_load_counter)}"
     spec = importlib.util.spec_from_file_location(module_name, resolved)
     if spec is None or spec.loader is None:
         raise ModelError(f"cannot load {path} as a Python module")
     module = importlib.util.module_from_spec(spec)
     # registered before exec so dataclasses and pickling inside the model can find the module
     sys.modules[module_name] = module
+    # no __pycache__ folder appears beside the user's model (compiling a script is cheap)
+    writes_bytecode = sys.dont_write_bytecode
+    sys.dont_write_bytecode = True
     with _model_path(resolved):
         try:
             spec.loader.exec_module(module)
         except Exception as exc:
             sys.modules.pop(module_name, None)
-            raise model_error(exc, resolved) from exc
+            raise model_error(exc, path) from exc
+        finally:
+            sys.dont_write_bytecode = writes_bytecode
     build = getattr(module, "build", None)
     if not callable(build):
         raise ModelError(f"{path} defines no build() function; a model must define build(...)")
@@ -718,3 +765,8 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
         if not name or not re.fullmatch(r"[^/\\\x00]+", name):
             raise InputError(f"{path}: parameter set name {name!r} cannot be used in a file name")
     return {str(k): dict(v) for k, v in sets.items()}
+
+
+def parameters_to_json(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Return resolved parameter values in JSON form (enums by name, tuples as lists)."""
+    return {name: _jsonable(value) for name, value in values.items()}

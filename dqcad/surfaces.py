@@ -24,18 +24,33 @@ from dqcad.curves import (
     check_control,
     check_degree,
     check_parameters,
+    warn_if_wide,
 )
 from dqcad.errors import InputError
 from dqcad.interpolation import check_method
 
 
-def _check_net(net: Any, method: str) -> np.ndarray:
-    q = check_control(net, method, "control net")
+def _check_net(net: Any, method: str, warn: bool = True) -> np.ndarray:
+    q = check_control(net, method, "control net", warn=warn)
     if q.ndim != 3:
         raise InputError(f"expected a control net with shape (m, n, 8), got {q.shape}")
     if q.shape[1] < 2:
         raise InputError(f"expected at least 2 columns in the control net, got {q.shape[1]}")
     return q
+
+
+def _warn_if_wide_locally(
+    q: np.ndarray, degrees: tuple[int, int], closed: tuple[bool, bool]
+) -> None:
+    """SignWarning for LERP nets whose (du+1) x (dv+1) blocks span more than 180 degrees."""
+    ext = q
+    for axis in (1, 0):
+        if closed[axis]:
+            ext = np.moveaxis(
+                _periodic_extension(np.moveaxis(ext, axis, 0), degrees[axis], "lerp"), 0, axis
+            )
+    window = (degrees[0] + 1, degrees[1] + 1)
+    warn_if_wide(ext, "control net", window=window, shape=q.shape[:2], stacklevel=4)
 
 
 def _pair(value: Any, name: str) -> tuple[Any, Any]:
@@ -96,7 +111,7 @@ def bspline_surface(
     DualQuaternion, shape (ku, kv)
     """
     method = check_method(method)
-    q = _check_net(net, method)
+    q = _check_net(net, method, warn=False)
     m, n = q.shape[:2]
     du, dv = _pair(degree, "degree")
     ku, kv = (knots, knots) if knots is None else _pair(knots, "knots")
@@ -107,6 +122,8 @@ def bspline_surface(
     knots_v = bspline_knots(n, dv, kv, bool(cv))
     uu, _ = check_parameters(u, closed=bool(cu), name="u")
     vv, _ = check_parameters(v, closed=bool(cv), name="v")
+    if method == "lerp":
+        _warn_if_wide_locally(q, (du, dv), (bool(cu), bool(cv)))
     cols = np.swapaxes(q, 0, 1)  # (n, m, 8): control axis first for the row reduction
     if cv:
         cols = _periodic_extension(cols, dv, method)

@@ -19,6 +19,7 @@ LAYERS = {
     "algebra": 2,
     "interpolation": 3,
     "_compiled": 3,
+    "_fastpath": 3,
     "curves": 4,
     "surfaces": 5,
     "dsl": 6,

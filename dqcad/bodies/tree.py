@@ -52,6 +52,13 @@ def check_finite_positive(value: Any, name: str) -> float:
     return number
 
 
+def tolerance_of(tolerance: Any) -> Tolerance:
+    """The tolerance in force with an override: None, a chordal float (mm) or a Tolerance."""
+    if isinstance(tolerance, Tolerance):
+        return tolerance
+    return resolve(tolerance)
+
+
 def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     """Return ``matrices`` as a float64 ``(..., 4, 4)`` array of rigid motions or raise.
 
@@ -90,7 +97,13 @@ def matrix_of_frame(frame: Any, name: str = "frame") -> np.ndarray:
     if hasattr(frame, "as_matrix"):
         m = np.asarray(frame.as_matrix(), dtype=np.float64)
     else:
-        a = np.asarray(frame, dtype=np.float64) if frame is not None else np.zeros(0)
+        try:
+            a = np.asarray(frame, dtype=np.float64) if frame is not None else np.zeros(0)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"expected one frame (a DualQuaternion, a (4, 4) matrix or 8 numbers) for "
+                f"{name}, got {frame!r}"
+            ) from None
         if a.shape == (8,):
             from dqcad.algebra import DualQuaternion
 
@@ -138,11 +151,18 @@ class Body:
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(vertices (n, 3) float64, faces (m, 3) int64)``, faces wound outward."""
+        vertices, faces = self._cached_triangles()
+        return vertices.copy(), faces.copy()
+
+    def _cached_triangles(self) -> tuple[np.ndarray, np.ndarray]:
+        # Shared, read-only arrays for writers inside dqcad; users get copies.
         cache = self._kernel_cache()
         if "triangles" not in cache:
-            cache["triangles"] = _mesh_kernel().triangles_of(self.mesh())
-        vertices, faces = cache["triangles"]
-        return vertices.copy(), faces.copy()
+            vertices, faces = _mesh_kernel().triangles_of(self.mesh())
+            vertices.flags.writeable = False
+            faces.flags.writeable = False
+            cache["triangles"] = (vertices, faces)
+        return cache["triangles"]
 
     @property
     def volume(self) -> float:
@@ -186,16 +206,25 @@ class Body:
         """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`)."""
         importlib.import_module("dqcad.export").export(self, path, **options)
 
-    def to_build123d(self) -> Any:
+    def to_build123d(self, tolerance: float | None = None) -> Any:
         """Return this body as a build123d shape (needs ``pip install dqcad[step]``)."""
-        return _brep_kernel().to_build123d(self)
+        return _brep_kernel().to_build123d(self, tolerance)
+
+    def to_cadquery(self, tolerance: float | None = None) -> Any:
+        """Return this body as a CadQuery Workplane (needs ``pip install dqcad[cadquery]``)."""
+        return _brep_kernel().to_cadquery(self, tolerance)
+
+    @staticmethod
+    def from_cadquery(workplane: Any, tolerance: float | None = None) -> ShapeLeaf:
+        """Wrap a CadQuery Workplane or Shape as a leaf (through its OCP shape)."""
+        return _brep_kernel().from_cadquery(workplane, tolerance)
 
     @staticmethod
     def from_build123d(shape: Any, tolerance: float | None = None) -> ShapeLeaf:
         """Wrap a build123d (or OCP) shape as a leaf; its mesh is the shape's tessellation."""
         if shape is None:
             raise InputError("expected a build123d shape for Body.from_build123d, got None")
-        return ShapeLeaf(shape, resolve(tolerance))
+        return ShapeLeaf(shape, tolerance_of(tolerance))
 
     @staticmethod
     def from_mesh(vertices: Any, faces: Any) -> MeshLeaf:
@@ -403,7 +432,7 @@ def cylinder(
     h: float,
     center: bool = False,
     segments: int | None = None,
-    tolerance: float | None = None,
+    tolerance: float | Tolerance | None = None,
 ) -> Cylinder:
     """A cylinder along +Z (from z = 0, or centered on the origin).
 
@@ -422,11 +451,13 @@ def cylinder(
     h = check_finite_positive(h, "cylinder height h")
     n = _segments_override(segments, "cylinder")
     if n is None:
-        n = circle_segments(r, resolve(tolerance))
+        n = circle_segments(r, tolerance_of(tolerance))
     return Cylinder(r, h, bool(center), n)
 
 
-def sphere(r: float, segments: int | None = None, tolerance: float | None = None) -> Sphere:
+def sphere(
+    r: float, segments: int | None = None, tolerance: float | Tolerance | None = None
+) -> Sphere:
     """A sphere of radius ``r`` mm centered on the origin.
 
     ``segments`` (rounded up to a multiple of 4 by manifold3d) defaults from the tolerance.
@@ -434,7 +465,7 @@ def sphere(r: float, segments: int | None = None, tolerance: float | None = None
     r = check_finite_positive(r, "sphere radius r")
     n = _segments_override(segments, "sphere", minimum=4)
     if n is None:
-        n = circle_segments(r, resolve(tolerance))
+        n = circle_segments(r, tolerance_of(tolerance))
     return Sphere(r, 4 * math.ceil(n / 4))
 
 
@@ -459,9 +490,7 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
         if count < 1:
             raise InputError(f"expected count >= 1 to pattern along a curve, got {count}")
         closed = bool(getattr(frames, "closed", False))
-        t = np.linspace(0.0, 1.0, int(count), endpoint=not closed or count == 1)
-        if count == 1:
-            t = np.zeros(1)
+        t = np.linspace(0.0, 1.0, int(count), endpoint=not closed)
         matrices = np.asarray(frames.evaluate(t).as_matrix(), dtype=np.float64)
     elif hasattr(frames, "as_matrix"):
         matrices = np.asarray(frames.as_matrix(), dtype=np.float64)

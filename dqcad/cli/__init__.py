@@ -1,3 +1,62 @@
-"""dqcad.cli package."""
+"""The `dqcad` command line: build, params, info and render."""
 
-__all__: list[str] = []
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from dqcad.cli import build, info, params, render
+from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
+
+__all__ = ["main", "make_parser"]
+
+EXAMPLES = """\
+examples:
+  dqcad params spring.py                          # the model's parameters as JSON
+  dqcad build spring.py -P turns=8 -o spring.stl  # build and export by suffix
+  dqcad build spring.py --params sets.json -o 'out/{set}.3mf' -j 4
+  dqcad info spring.stl                           # volume, bounds, watertight (exit 1 if not)
+  dqcad render spring.py --frames -o spring.png   # shaded preview with the control frames
+
+Run 'dqcad COMMAND --help' for the options of each command.
+Exit status: 0 success, 1 model, geometry or file error, 2 usage error.
+"""
+
+
+def make_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of the ``dqcad`` command."""
+    from dqcad import __version__
+
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Parametric CAD scripting with dual-quaternion frames.",
+        epilog=EXAMPLES,
+        formatter_class=HelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    build.add_parser(sub)
+    params.add_parser(sub)
+    info.add_parser(sub)
+    render.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        return args.run(args)
+    except BrokenPipeError:
+        # the reader of our stdout went away (e.g. `| head`): not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except (Exception, KeyboardInterrupt) as exc:
+        return report_error(args.command, exc, args.debug)

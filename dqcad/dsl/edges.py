@@ -116,6 +116,14 @@ class LineEdge(Edge):
         object.__setattr__(self, "p0", check_finite_point("line start", self.p0))
         object.__setattr__(self, "p1", check_finite_point("line end", self.p1))
 
+    @classmethod
+    def _trusted(cls, p0: tuple[float, float], p1: tuple[float, float]) -> LineEdge:
+        """Build from finite ``(x, y)`` float tuples without re-validating them."""
+        edge = object.__new__(cls)
+        object.__setattr__(edge, "p0", p0)
+        object.__setattr__(edge, "p1", p1)
+        return edge
+
     def _points(self, s: np.ndarray) -> np.ndarray:
         a, b = np.array(self.p0), np.array(self.p1)
         return a + s[..., None] * (b - a)
@@ -131,7 +139,7 @@ class LineEdge(Edge):
 
     def reversed(self) -> LineEdge:
         """The same edge traversed the other way."""
-        return LineEdge(self.p1, self.p0)
+        return LineEdge._trusted(self.p1, self.p0)
 
     def transformed(self, matrix: np.ndarray, offset: np.ndarray) -> LineEdge:
         """The edge mapped by ``p -> matrix @ p + offset`` (matrix (2, 2), offset (2,))."""
@@ -342,7 +350,7 @@ class ArcEdge(Edge):
         speed2 = np.einsum("...i,...i->...", d, d)
         det = float(np.linalg.det(np.array(self.axes)))
         # Tangent turning per unit s, and local radius of curvature.
-        turn = det * abs(self.sweep) ** 2 / speed2
+        turn = det * abs(self.sweep) ** 3 / speed2
         rho = speed2**1.5 / (det * abs(self.sweep) ** 3)
         step = np.array([_arc_step(float(r_), chordal, angular_rad) for r_ in rho])
         density = turn / step
@@ -369,21 +377,29 @@ class Loop:
             if not isinstance(e, Edge):
                 raise InputError(f"expected Edge objects in a loop, got {type(e).__name__} at {i}")
         object.__setattr__(self, "edges", edges)
-        lo, hi = self.bounds()
-        size = max(1.0, float(np.max(np.abs(np.concatenate([lo, hi])))))
-        for i, e in enumerate(edges):
-            nxt = edges[(i + 1) % len(edges)]
-            gap = float(np.linalg.norm(e.end - nxt.start))
-            if gap > 1e-9 * size:
-                raise GeometryError(
-                    f"loop is not closed: edge {i} ends at {e.end.tolist()} but edge "
-                    f"{(i + 1) % len(edges)} starts at {nxt.start.tolist()} "
-                    f"(gap {gap:.3g} mm)"
-                )
+        ends = np.array([_end_points(e) for e in edges])  # (n, 2 [start, end], 2)
+        size = max(1.0, float(np.abs(ends).max()))
+        gaps = np.linalg.norm(ends[:, 1] - np.roll(ends[:, 0], -1, axis=0), axis=1)
+        if np.any(gaps > 1e-9 * size):
+            i = int(np.flatnonzero(gaps > 1e-9 * size)[0])
+            j = (i + 1) % len(edges)
+            raise GeometryError(
+                f"loop is not closed: edge {i} ends at {ends[i, 1].tolist()} but edge {j} "
+                f"starts at {ends[j, 0].tolist()} (gap {gaps[i]:.3g} mm)"
+            )
+
+    @property
+    def is_polygon(self) -> bool:
+        """True when every edge is a line."""
+        return all(type(e) is LineEdge for e in self.edges)
 
     @property
     def signed_area(self) -> float:
         """Exact signed area in mm^2: positive when counter-clockwise."""
+        if self.is_polygon:
+            p = np.array([e.p0 for e in self.edges])
+            q = np.roll(p, -1, axis=0)
+            return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
         return float(sum(e.signed_area_term() for e in self.edges))
 
     @property
@@ -406,6 +422,9 @@ class Loop:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Exact ``(min (2,), max (2,))``."""
+        if self.is_polygon:
+            p = np.array([e.p0 for e in self.edges])
+            return p.min(axis=0), p.max(axis=0)
         b = [e.bounds() for e in self.edges]
         return np.min([x[0] for x in b], axis=0), np.max([x[1] for x in b], axis=0)
 
@@ -424,6 +443,10 @@ class Loop:
         edge_index : (n,) int, the edge each point lies on (the edge it starts).
         edge_parameter : (n,) float in [0, 1), the point's parameter on that edge.
         """
+        if self.is_polygon:
+            n = len(self.edges)
+            pts = np.array([e.p0 for e in self.edges])
+            return pts, np.arange(n, dtype=np.int64), np.zeros(n)
         pts, idx, par = [], [], []
         for i, e in enumerate(self.edges):
             s = e.sample_parameters(chordal, angular_rad, segments)
@@ -435,8 +458,15 @@ class Loop:
 
 def polygon_loop(points: np.ndarray) -> Loop:
     """A loop of line edges through ``points`` (n, 2), closing back to the first."""
-    n = len(points)
-    return Loop(tuple(LineEdge(points[i], points[(i + 1) % n]) for i in range(n)))
+    p = [tuple(map(float, x)) for x in np.asarray(points, dtype=float)]
+    n = len(p)
+    return Loop(tuple(LineEdge._trusted(p[i], p[(i + 1) % n]) for i in range(n)))
+
+
+def _end_points(edge: Edge) -> tuple[tuple[float, float], tuple[float, float]]:
+    if type(edge) is LineEdge:
+        return edge.p0, edge.p1
+    return tuple(edge.start.tolist()), tuple(edge.end.tolist())
 
 
 def segments_intersect(segments: np.ndarray, adjacent_ok: np.ndarray) -> tuple[int, int] | None:
@@ -452,20 +482,28 @@ def segments_intersect(segments: np.ndarray, adjacent_ok: np.ndarray) -> tuple[i
     a, b = segments[:, 0], segments[:, 1]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     scale = max(1.0, float(np.abs(segments).max()))
-    eps = 1e-12 * scale * scale
-    chunk = max(1, 2_000_000 // max(n, 1))
-    for i0 in range(0, n, chunk):
-        i = np.arange(i0, min(n, i0 + chunk))[:, None]
-        j = np.arange(n)[None, :]
-        cand = j > i
-        cand &= np.all(lo[i] <= hi[j] + 1e-12 * scale, axis=-1)
-        cand &= np.all(lo[j] <= hi[i] + 1e-12 * scale, axis=-1)
-        cand &= j != adjacent_ok[i]
-        cand &= i != adjacent_ok[j]
-        ii, jj = np.nonzero(cand)
-        if len(ii) == 0:
+    slack = 1e-12 * scale
+    eps = slack * scale
+    # Sweep along x: in x-sorted order segment k can only meet the ones that start before it ends.
+    order = np.argsort(lo[:, 0], kind="stable")
+    x_start = lo[order, 0]
+    stop = np.searchsorted(x_start, hi[order, 0] + slack, side="right")
+    counts = np.maximum(stop - np.arange(n) - 1, 0)
+    budget = 2_000_000
+    first = 0
+    while first < n:
+        total = np.cumsum(counts[first:])
+        last = first + max(1, int(np.searchsorted(total, budget, side="right")))
+        c = counts[first:last]
+        if c.sum() == 0:
+            first = last
             continue
-        ii = ii + i0
+        owner = np.repeat(np.arange(first, last), c)
+        offset = np.arange(len(owner)) - np.repeat(np.cumsum(c) - c, c)
+        ii, jj = order[owner], order[owner + 1 + offset]
+        keep = np.all(lo[ii] <= hi[jj] + slack, axis=-1) & np.all(lo[jj] <= hi[ii] + slack, axis=-1)
+        keep &= (jj != adjacent_ok[ii]) & (ii != adjacent_ok[jj])
+        ii, jj = ii[keep], jj[keep]
         pa, pb, qa, qb = a[ii], b[ii], a[jj], b[jj]
         d1 = _cross(pb - pa, qa - pa)
         d2 = _cross(pb - pa, qb - pa)
@@ -474,7 +512,8 @@ def segments_intersect(segments: np.ndarray, adjacent_ok: np.ndarray) -> tuple[i
         hit = (d1 * d2 <= eps) & (d3 * d4 <= eps)
         if np.any(hit):
             k = int(np.flatnonzero(hit)[0])
-            return int(ii[k]), int(jj[k])
+            return (int(ii[k]), int(jj[k])) if ii[k] < jj[k] else (int(jj[k]), int(ii[k]))
+        first = last
     return None
 
 

@@ -78,12 +78,16 @@ class SplineSurface:
     u, v : SplineAxis
     max_error : float
         Largest distance from the fitted surface to the input points, in mm.
+    u_data, v_data : ndarray, shapes (n,), (k,)
+        Parameters of the input points across the profile and along the path.
     """
 
     poles: np.ndarray
     u: SplineAxis
     v: SplineAxis
     max_error: float
+    u_data: np.ndarray | None = None
+    v_data: np.ndarray | None = None
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Return surface points on the grid ``u x v``, shape (len(v), len(u), 3)."""
@@ -93,7 +97,7 @@ class SplineSurface:
 
 
 def _basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray, periodic: bool) -> np.ndarray:
-    """Cox-de Boor recursion for every basis function at once, shape (len(x), len(flat)-degree-1)."""
+    """Cox-de Boor recursion for all basis functions at once: (len(x), len(flat) - degree - 1)."""
     if periodic:
         lo, hi = flat[degree], flat[-degree - 1]
     else:
@@ -148,7 +152,9 @@ def chord_parameters(points: np.ndarray, periodic: bool) -> np.ndarray:
     mean = (cumulative / lengths).mean(axis=0)
     mean = mean / mean[-1]
     if np.any(np.diff(mean) <= 0.0):
-        raise GeometryError("expected distinct consecutive points along each row, got repeated ones")
+        raise GeometryError(
+            "expected distinct consecutive points along each row, got repeated ones"
+        )
     return mean[:-1] if periodic else mean
 
 
@@ -247,8 +253,134 @@ def fit_direction(
             return poles, axis, worst
         # Grow geometrically (the cost of a fit is tiny next to the file size it saves) but
         # in proportion to how far off the fit is: a cubic's error falls like count**-4.
-        factor = min(2.0, max(1.15, (worst / tolerance) ** 0.25 * 1.05))
+        factor = (
+            2.0 if tolerance <= 0.0 else min(2.0, max(1.15, (worst / tolerance) ** 0.25 * 1.05))
+        )
         count = min(limit, max(count + 1, int(np.ceil(count * factor))))
+
+
+def _v_parameters(grids: list[np.ndarray], periodic_v: bool, v_params) -> np.ndarray:
+    """Return the path parameters shared by every face of one solid."""
+    if v_params is None:
+        centroids = np.concatenate(grids, axis=1).mean(axis=1)
+        if np.ptp(centroids, axis=0).max() <= 0.0:
+            centroids = grids[0][:, 0]
+        return chord_parameters(centroids[None], periodic_v)
+    v_params = np.asarray(v_params, dtype=float)
+    if v_params.shape != (grids[0].shape[0],) or np.any(np.diff(v_params) <= 0.0):
+        raise InputError(
+            f"expected {grids[0].shape[0]} increasing path parameters, got shape {v_params.shape}"
+        )
+    span = 1.0 if periodic_v else v_params[-1] - v_params[0]
+    return (v_params - v_params[0]) / span
+
+
+def _check_u(u: np.ndarray, n: int, periodic: bool) -> np.ndarray:
+    u = np.asarray(u, dtype=float)
+    if u.shape != (n,) or not np.all(np.isfinite(u)) or np.any(np.diff(u) <= 0.0):
+        raise InputError(f"expected {n} increasing profile parameters, got shape {u.shape}")
+    if u[0] < 0.0 or u[-1] > 1.0 or (periodic and u[-1] >= 1.0):
+        raise InputError(f"expected profile parameters in [0, 1], got [{u[0]:g}, {u[-1]:g}]")
+    return u
+
+
+def check_grid(grid: np.ndarray, periodic_u: bool, periodic_v: bool, where: str) -> np.ndarray:
+    """Return the grid as float64 (k, n, 3), or raise naming ``where``."""
+    grid = np.asarray(grid, dtype=float)
+    if grid.ndim != 3 or grid.shape[2] != 3:
+        raise InputError(
+            f"expected a point grid with shape (k, n, 3) for {where}, got {grid.shape}"
+        )
+    if not np.all(np.isfinite(grid)):
+        raise InputError(f"expected finite grid points for {where}, got NaN or inf")
+    k, n, _ = grid.shape
+    if k < 2 + periodic_v or n < 2 + periodic_u:
+        raise InputError(
+            f"expected at least {2 + periodic_v} sections of {2 + periodic_u} points for {where}, "
+            f"got {k} x {n}"
+        )
+    return grid
+
+
+def fit_faces(
+    grids: list[np.ndarray],
+    periodic_u: list[bool],
+    tolerance: float,
+    periodic_v: bool = False,
+    degree: int = FIT_DEGREE,
+    v_params: np.ndarray | None = None,
+    u_params: list[np.ndarray | None] | None = None,
+    ruled: bool = False,
+) -> list[SplineSurface]:
+    """Fit one B-spline surface per grid, all sharing one layout along the path.
+
+    Sharing the path direction (same parameters, knots and pole count) makes the boundary
+    curves of neighbouring faces identical wherever their grids share a column, so the faces
+    sew without gaps.
+
+    Parameters
+    ----------
+    grids : list of ndarray, each shape (k, n_i, 3)
+        ``k`` sections along the path (the same for every grid), ``n_i`` points across one
+        profile edge.  A periodic direction lists each point once.
+    periodic_u : list of bool
+        Per grid, whether its profile edge is a closed loop.
+    tolerance : float
+        Largest allowed distance from each surface to its grid points, in mm.
+    periodic_v : bool
+        Whether the path is a closed loop.
+    degree : int
+        Spline degree (straight directions drop to 1).
+    v_params : ndarray, shape (k,), optional
+        Path parameters of the sections; chord length of the section centroids by default.
+    u_params : list of (ndarray of shape (n_i,) or None), optional
+        Per grid, the parameters of its points across the profile edge (in [0, 1], or [0, 1)
+        when periodic), e.g. the profile edges' own parameters; chord length by default.
+    ruled : bool
+        Interpolate the sections with straight lines (degree 1 along the path, a knot at
+        every section), for lofts that are ruled between their frames.
+
+    Returns
+    -------
+    list of SplineSurface
+    """
+    grids = [
+        check_grid(g, p, periodic_v, f"face {i}")
+        for i, (g, p) in enumerate(zip(grids, periodic_u, strict=True))
+    ]
+    if len({g.shape[0] for g in grids}) != 1:
+        raise InputError(
+            f"expected the same number of sections for every face, got "
+            f"{[g.shape[0] for g in grids]}"
+        )
+    v = _v_parameters(grids, periodic_v, v_params)
+    profile_tol = tolerance * PROFILE_SHARE
+    stage = []
+    worst_u = 0.0
+    given = u_params if u_params is not None else [None] * len(grids)
+    for grid, periodic, u in zip(grids, periodic_u, given, strict=True):
+        if u is None:
+            u = chord_parameters(grid, periodic)
+        else:
+            u = _check_u(u, grid.shape[1], periodic)
+        q, axis, error = fit_direction(grid, u, periodic, profile_tol, degree)
+        stage.append((u, q, axis))
+        worst_u = max(worst_u, error)
+    columns = np.concatenate([np.moveaxis(q, 1, 0) for _, q, _ in stage], axis=0)
+    path_tol = max(tolerance - worst_u, tolerance * 0.05)
+    if ruled:
+        poles, v_axis, _ = fit_direction(columns, v, periodic_v, 0.0, 1)
+    else:
+        poles, v_axis, _ = fit_direction(columns, v, periodic_v, path_tol, degree)
+    surfaces, start = [], 0
+    for grid, (u, q, axis) in zip(grids, stage, strict=True):
+        count = q.shape[1]
+        face_poles = poles[start : start + count]
+        start += count
+        surface = SplineSurface(face_poles, axis, v_axis, 0.0)
+        error = float(np.linalg.norm(surface.evaluate(u, v) - grid, axis=2).max())
+        surfaces.append(SplineSurface(face_poles, axis, v_axis, error, u, v))
+    return surfaces
 
 
 def fit_surface(
@@ -273,8 +405,8 @@ def fit_surface(
     degree : int
         Spline degree in both directions (straight directions drop to 1).
     v_params : ndarray, shape (k,), optional
-        Parameters of the sections along the path in [0, 1] ([0, 1) when periodic); chord
-        length of the section centroids by default.
+        Parameters of the sections along the path; chord length of the section centroids
+        by default.
 
     Returns
     -------
@@ -287,33 +419,4 @@ def fit_surface(
     GeometryError
         For degenerate rows (repeated points, zero length).
     """
-    grid = np.asarray(grid, dtype=float)
-    if grid.ndim != 3 or grid.shape[2] != 3:
-        raise InputError(f"expected a point grid with shape (k, n, 3), got {grid.shape}")
-    if not np.all(np.isfinite(grid)):
-        raise InputError("expected finite grid points, got NaN or inf")
-    k, n, _ = grid.shape
-    if k < 2 + periodic_v or n < 2 + periodic_u:
-        raise InputError(
-            f"expected at least {2 + periodic_v} sections of {2 + periodic_u} points, got {k} x {n}"
-        )
-    u_params = chord_parameters(grid, periodic_u)
-    if v_params is None:
-        centroids = grid.mean(axis=1)[None]
-        if np.ptp(centroids, axis=1).max() <= 0.0:
-            centroids = grid[:, :1].transpose(1, 0, 2)
-        v_params = chord_parameters(centroids, periodic_v)
-    else:
-        v_params = np.asarray(v_params, dtype=float)
-        span = v_params[-1] - v_params[0]
-        v_params = (v_params - v_params[0]) / (span if not periodic_v else 1.0)
-    profile_tol = tolerance * PROFILE_SHARE
-    q, u_axis, u_error = fit_direction(grid, u_params, periodic_u, profile_tol, degree)
-    # q: (k, mu, 3) -> fit each pole column along the path.
-    columns = np.moveaxis(q, 1, 0)
-    poles, v_axis, _ = fit_direction(
-        columns, v_params, periodic_v, max(tolerance - u_error, tolerance * 0.05), degree
-    )
-    surface = SplineSurface(poles, u_axis, v_axis, 0.0)
-    error = float(np.linalg.norm(surface.evaluate(u_params, v_params) - grid, axis=2).max())
-    return SplineSurface(poles, u_axis, v_axis, error)
+    return fit_faces([grid], [periodic_u], tolerance, periodic_v, degree, v_params)[0]

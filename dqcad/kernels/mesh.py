@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 import manifold3d
 import numpy as np
 
+import dqcad.bodies as b
 from dqcad.errors import GeometryError, InputError, KernelError
 
 __all__ = [
@@ -44,7 +46,8 @@ def manifold_from_triangles(
     where : str
         What the mesh is, for error messages.
     user_input : bool
-        When True a mesh that is not a closed oriented 2-manifold raises
+        When True, coincident vertices along open edges are merged first (triangle soups, as
+        read from STL), and a mesh that is still not a closed oriented 2-manifold raises
         :class:`GeometryError` (the input is at fault) instead of :class:`KernelError` (a bug in
         our own tessellation).
     """
@@ -52,6 +55,10 @@ def manifold_from_triangles(
         vert_properties=np.ascontiguousarray(vertices, dtype=np.float64),
         tri_verts=np.ascontiguousarray(faces, dtype=np.uint32),
     )
+    if user_input:
+        # Meshes read from files are often triangle soups (STL repeats every corner); merge
+        # coincident vertices along open edges so such a mesh can still be a solid.
+        mesh.merge()
     result = manifold3d.Manifold(mesh)
     status = result.status()
     if status != manifold3d.Error.NoError:
@@ -90,10 +97,6 @@ def _affine(matrix: np.ndarray) -> np.ndarray:
 
 
 def _evaluate(body: Any) -> manifold3d.Manifold:
-    # Imported here, not at module level, because dqcad.bodies reaches this module lazily and
-    # both directions at import time would be a cycle.
-    from dqcad import bodies as b
-
     name = type(body).__name__
     if isinstance(body, b.Box):
         size = tuple(float(s) for s in body.size)
@@ -122,11 +125,15 @@ def _evaluate(body: Any) -> manifold3d.Manifold:
                 body.vertices, body.faces, "Body.from_mesh", user_input=True
             )
     elif hasattr(body, "tessellate"):
-        vertices, faces = body.tessellate()
-        return manifold_from_triangles(vertices, faces, f"the {name} mesh")
+        parts = body.tessellate()
+        # A node may describe itself as a union of closed meshes (a vase: wall + bottom plate).
+        parts = parts if isinstance(parts, list) else [parts]
+        solids = [manifold_from_triangles(v, f, f"the {name} mesh") for v, f in parts]
+        if len(solids) == 1:
+            return solids[0]
+        result = manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add)
     elif isinstance(body, b.ShapeLeaf):
-        import importlib
-
+        # The B-rep kernel (build123d/OCP) is loaded only when a B-rep leaf is met.
         brep = importlib.import_module("dqcad.kernels.brep")
         vertices, faces = brep.mesh_of_shape(body.shape, body.tolerance)
         return manifold_from_triangles(

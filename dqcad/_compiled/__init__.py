@@ -1,0 +1,376 @@
+"""Fast evaluation paths: fused, chunked numpy kernels, and numba kernels for large batches."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import importlib.util
+import math
+import os
+import threading
+import warnings
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+import numpy as np
+
+from dqcad.errors import InputError, MissingDependencyError
+
+#: Samples per chunk of the numpy path: about forty temporaries of this many floats stay in the
+#: L2 cache (measured best between 4k and 16k on the 2-core development machine).
+CHUNK = 8192
+
+#: Below this half-angle of the relative rotation (scaled by max(1, |t|)) the screw power uses
+#: series for ``sin(t h) / sin h`` and the moment coefficient, whose direct forms cancel.
+SERIES_HALF_ANGLE = 1e-2
+
+#: Interpolations per call from which the compiled kernel pays for its first use in a process:
+#: importing numba (~0.3 s) and loading the cached kernels (~0.4 s; compiling them without a
+#: cache takes ~4-10 s) cost about as much as 5 M numpy ScLERPs, so one call breaks even near
+#: 8 M (numpy ~7 M ScLERP/s, numba ~17 M/s on 2 threads).
+COLD_THRESHOLD = 8_000_000
+
+#: Interpolations per call from which the compiled kernel is used once it is loaded.
+WARM_THRESHOLD = 4096
+
+#: ``"auto"`` (default: numba above the thresholds when installed), ``"numpy"`` (never) or
+#: ``"numba"`` (always); the environment variable ``DQCAD_ACCEL`` sets the initial value.
+ACCEL_MODES = ("auto", "numpy", "numba")
+_accel = os.environ.get("DQCAD_ACCEL", "auto").strip().lower() or "auto"
+
+_kernels: Any = None  # the loaded numba kernel module, once used
+# numba's workqueue threading layer (used when neither OpenMP nor TBB is available) aborts the
+# process on concurrent parallel launches from several Python threads
+_compiled_lock = threading.Lock()
+_numba_available: bool | None = None
+
+METHOD_CODES = {"lerp": 0, "dlb": 1, "sclerp": 2}
+
+
+# ---- acceleration policy -----------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def accel(mode: str) -> Iterator[None]:
+    """Select the evaluation path ("auto", "numpy" or "numba") process-wide, for a while."""
+    global _accel
+    if mode not in ACCEL_MODES:
+        raise InputError(f"expected an acceleration mode in {ACCEL_MODES}, got {mode!r}")
+    previous = _accel
+    _accel = mode
+    try:
+        yield
+    finally:
+        _accel = previous
+
+
+def numba_available() -> bool:
+    """Whether numba can be imported (checked without importing it)."""
+    global _numba_available
+    if _numba_available is None:
+        try:
+            _numba_available = importlib.util.find_spec("numba") is not None
+        except ValueError:  # a module set to None in sys.modules: treated as absent
+            _numba_available = False
+    return _numba_available
+
+
+def compiled_for(work: int) -> Any:
+    """The compiled-kernel module when ``work`` interpolations justify it, else ``None``."""
+    global _kernels, _numba_available
+    if _accel == "numpy":
+        return None
+    if _accel not in ACCEL_MODES:
+        raise InputError(
+            f"expected the environment variable DQCAD_ACCEL in {ACCEL_MODES}, got {_accel!r}"
+        )
+    if _accel == "numba":
+        if not numba_available():
+            raise MissingDependencyError(
+                "expected numba for DQCAD_ACCEL=numba, got no numba installed; "
+                "install the extra: pip install 'dqcad[fast]'"
+            )
+    elif work < (WARM_THRESHOLD if _kernels is not None else COLD_THRESHOLD):
+        return None
+    elif not numba_available():
+        return None
+    if _kernels is None:
+        try:
+            _kernels = importlib.import_module("dqcad._compiled._numba")
+        except ImportError as exc:  # e.g. a numba built for another numpy
+            if _accel == "numba":
+                raise MissingDependencyError(
+                    f"expected a working numba for DQCAD_ACCEL=numba, got an import error: {exc}"
+                ) from exc
+            _numba_available = False
+            warnings.warn(
+                f"numba is installed but failed to import ({exc}); using the numpy path",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            return None
+    return _kernels
+
+
+# ---- component kernels: q is a sequence of 8 broadcastable arrays (structure of arrays) --------
+
+
+def _qmul(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, Any, Any, Any]:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+def _qcmul(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, Any, Any, Any]:
+    """``conj(a) b`` without forming the conjugate."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw + ax * bx + ay * by + az * bz,
+        aw * bx - ax * bw - ay * bz + az * by,
+        aw * by + ax * bz - ay * bw - az * bx,
+        aw * bz - ax * by + ay * bx - az * bw,
+    )
+
+
+def _add4(p: Sequence[Any], q: Sequence[Any]) -> tuple[Any, ...]:
+    return tuple(x + y for x, y in zip(p, q, strict=True))
+
+
+def _normalize(q: Sequence[Any]) -> tuple[Any, ...]:
+    """The full normalisation r = qr/|qr|, d = qd/|qr| - (r.d) r, on components."""
+    rw, rx, ry, rz, dw, dx, dy, dz = q
+    inv = 1.0 / np.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
+    rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+    dw, dx, dy, dz = dw * inv, dx * inv, dy * inv, dz * inv
+    dot = rw * dw + rx * dx + ry * dy + rz * dz
+    return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+
+
+def screw_prepare(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, ...]:
+    """Relative screws ``a* b`` of unit pairs, turned the short way, with ``|v_r|`` and half-angle.
+
+    Returns ``(w, x, y, z, dw, dx, dy, dz, s, h)`` with ``w >= 0``, ``s = |(x, y, z)|`` and
+    ``h = atan2(s, w)`` (half the rotation angle, in ``[0, pi/2]``).
+    """
+    ar, ad, br, bd = a[:4], a[4:], b[:4], b[4:]
+    rr = _qcmul(ar, br)
+    rd = _add4(_qcmul(ar, bd), _qcmul(ad, br))
+    sign = np.where(rr[0] < 0.0, -1.0, 1.0)  # w = -0.0 does not flip: as the reference, numba
+    rel = tuple(c * sign for c in (*rr, *rd))
+    s = np.sqrt(rel[1] * rel[1] + rel[2] * rel[2] + rel[3] * rel[3])
+    return (*rel, s, np.arctan2(s, rel[0]))
+
+
+def screw_power(prep: Sequence[Any], t: Any) -> tuple[Any, ...]:
+    """``rel**t`` in closed form from :func:`screw_prepare`'s output, broadcasting ``t``.
+
+    With ``k = sin(t h) / s`` and ``c = (k w - t cos(t h)) / s**2`` the power is
+    ``(cos(t h), k v, t k dw, k dv + c dw v)``; both ratios switch to series at small ``h``.
+    """
+    w, x, y, z, dw, dx, dy, dz, s, h = prep
+    th = t * h
+    st, ct = np.sin(th), np.cos(th)
+    small = h * np.maximum(np.abs(t), 1.0) < SERIES_HALF_ANGLE
+    if small.all():
+        k, c = _series(t, h)
+    else:
+        # s < 1e-100 means h < 1e-100: a series element, replaced below (no overflow meanwhile)
+        safe = np.maximum(s, 1e-100)
+        k = st / safe
+        c = (k * w - t * ct) / (safe * safe)
+        if small.any():
+            ks, cs = _series(t, h)
+            k = np.where(small, ks, k)
+            c = np.where(small, cs, c)
+    tk = t * k
+    cdw = c * dw
+    return ct, k * x, k * y, k * z, tk * dw, k * dx + cdw * x, k * dy + cdw * y, k * dz + cdw * z
+
+
+def _series(t: Any, h: Any) -> tuple[Any, Any]:
+    """``sin(t h)/sin h`` and ``(sin(t h) cos h - t cos(t h) sin h)/sin^3 h`` to O(h^6)."""
+    h2 = h * h
+    t2 = t * t
+    a = t * (t2 - 1.0)
+    k = t - a * h2 * (1.0 / 6.0) + a * (3.0 * t2 - 7.0) * (h2 * h2) * (1.0 / 360.0)
+    b = a * (t2 - 4.0)
+    c = a * (1.0 / 3.0) - b * h2 * (1.0 / 30.0) + b * (3.0 * t2 - 20.0) * (h2 * h2) / 2520.0
+    return k, c
+
+
+def sclerp_apply(a: Sequence[Any], prep: Sequence[Any], t: Any) -> tuple[Any, ...]:
+    """``N(a rel**t)`` for prepared relative screws (see :func:`screw_prepare`)."""
+    p = screw_power(prep, t)
+    ar, ad, pr, pd = a[:4], a[4:], p[:4], p[4:]
+    return _normalize((*_qmul(ar, pr), *_add4(_qmul(ar, pd), _qmul(ad, pr))))
+
+
+def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
+    return sclerp_apply(a, screw_prepare(a, b), t)
+
+
+def dlb_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
+    sign = np.where(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0.0, -1.0, 1.0)
+    ts = t * sign
+    u = 1.0 - t
+    return _normalize(tuple(u * x + ts * y for x, y in zip(a, b, strict=True)))
+
+
+def lerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
+    return tuple(x + t * (y - x) for x, y in zip(a, b, strict=True))
+
+
+COMPONENT_KERNELS = {"lerp": lerp_c, "dlb": dlb_c, "sclerp": sclerp_c}
+
+
+def _pairs(level: Sequence[np.ndarray]) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+    """Consecutive elements along axis 0 of each component array."""
+    return tuple(c[:-1] for c in level), tuple(c[1:] for c in level)
+
+
+# ---- drivers on (..., 8) arrays -----------------------------------------------------------------
+
+
+def interpolate(
+    a: np.ndarray, b: np.ndarray, t: np.ndarray, method: str, normalize: bool = False
+) -> np.ndarray:
+    """``method``-interpolation of ``a``, ``b`` (..., 8) at ``t``, broadcasting.
+
+    ``a`` and ``b`` must be unit for DLB and ScLERP, or ``normalize`` asks for their full
+    normalisation chunk by chunk (no normalised copies of the inputs are made).
+    """
+    shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
+    size = math.prod(shape)
+    out = np.empty((*shape, 8))
+    if size == 0:
+        return out
+    af = np.broadcast_to(a, (*shape, 8)).reshape(size, 8)
+    bf = np.broadcast_to(b, (*shape, 8)).reshape(size, 8)
+    tf = np.broadcast_to(t, shape).reshape(size)
+    of = out.reshape(size, 8)
+    fast = compiled_for(size) if method == "sclerp" else None
+    if fast is not None:
+        with _compiled_lock:
+            fast.sclerp_flat(
+                np.ascontiguousarray(af),
+                np.ascontiguousarray(bf),
+                np.ascontiguousarray(tf),
+                of,
+                normalize,
+            )
+        return out
+    kernel = COMPONENT_KERNELS[method]
+    unit = normalize and method != "lerp"
+    for i in range(0, size, CHUNK):
+        j = min(size, i + CHUNK)
+        ca, cb = af[i:j].T.copy(), bf[i:j].T.copy()
+        if unit:
+            ca, cb = _normalize(ca), _normalize(cb)
+        np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
+    return out
+
+
+def _chunks(k: int, nb: int) -> Iterator[tuple[slice, slice]]:
+    """Tiles of a (k, nb) sample grid holding about ``CHUNK`` samples each."""
+    cb = min(nb, CHUNK)
+    ck = max(1, CHUNK // cb)
+    for i in range(0, k, ck):
+        for j in range(0, nb, cb):
+            yield slice(i, min(k, i + ck)), slice(j, min(nb, j + cb))
+
+
+def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
+    """Reduce control axis 0 of ``p`` (n, *B, 8) at ``t`` (k,): result (k, *B, 8)."""
+    n, batch = p.shape[0], p.shape[1:-1]
+    nb, k = math.prod(batch), len(t)
+    out = np.empty((k, nb, 8))
+    if k == 0 or nb == 0:
+        return out.reshape(k, *batch, 8)
+    fast = compiled_for((n - 1) * n // 2 * k * nb)
+    if fast is not None:
+        with _compiled_lock:
+            fast.de_casteljau_grid(
+                np.ascontiguousarray(p.reshape(n, nb, 8)),
+                np.ascontiguousarray(t, dtype=float),
+                METHOD_CODES[method],
+                out,
+            )
+        return out.reshape(k, *batch, 8)
+    soa = np.ascontiguousarray(np.moveaxis(p.reshape(n, nb, 8), -1, 0))  # (8, n, nb)
+    kernel = COMPONENT_KERNELS[method]
+    # The first level blends control frames only: their relative screws do not depend on t.
+    prep = screw_prepare(*_pairs(soa)) if method == "sclerp" else None
+    for rows, cols in _chunks(k, nb):
+        tt = t[rows, None]  # (ck, 1) against (pairs, ck, cb)
+        ctrl = tuple(c[:, None, cols] for c in soa)
+        if prep is not None:
+            level = sclerp_apply(
+                tuple(c[:-1] for c in ctrl), tuple(c[:, None, cols] for c in prep), tt
+            )
+        else:
+            level = kernel(*_pairs(ctrl), tt)
+        for _ in range(n - 2):
+            level = kernel(*_pairs(level), tt)
+        out[rows, cols] = np.stack(
+            [np.broadcast_to(c[0], tt.shape[:1] + c.shape[2:]) for c in level], axis=-1
+        )
+    return out.reshape(k, *batch, 8)
+
+
+def de_boor(
+    p: np.ndarray, knots: np.ndarray, degree: int, t: np.ndarray, method: str
+) -> np.ndarray:
+    """Reduce control axis 0 of ``p`` (n_ext, *B, 8) at ``t`` (k,) in [0, 1]: (k, *B, 8)."""
+    n_ext, batch = p.shape[0], p.shape[1:-1]
+    nb, k = math.prod(batch), len(t)
+    out = np.empty((k, nb, 8))
+    if k == 0 or nb == 0:
+        return out.reshape(k, *batch, 8)
+    lo, hi = knots[degree], knots[n_ext]
+    u = lo + t * (hi - lo)
+    span = np.clip(np.searchsorted(knots, u, side="right") - 1, degree, n_ext - 1)
+    fast = compiled_for(degree * (degree + 1) // 2 * k * nb)
+    if fast is not None:
+        with _compiled_lock:
+            fast.de_boor_grid(
+                np.ascontiguousarray(p.reshape(n_ext, nb, 8)),
+                np.ascontiguousarray(knots, dtype=float),
+                degree,
+                np.ascontiguousarray(u, dtype=float),
+                span.astype(np.int64),
+                METHOD_CODES[method],
+                out,
+            )
+        return out.reshape(k, *batch, 8)
+    soa = np.ascontiguousarray(np.moveaxis(p.reshape(n_ext, nb, 8), -1, 0))  # (8, n_ext, nb)
+    kernel = COMPONENT_KERNELS[method]
+    prep = np.stack(screw_prepare(*_pairs(soa))) if method == "sclerp" else None
+    j = np.arange(degree + 1)
+    for rows, cols in _chunks(k, nb):
+        sp, uu = span[rows], u[rows]
+        first = sp[None, :] - degree + j[:, None]  # (degree+1, ck): control indices
+        level = None
+        for r in range(1, degree + 1):
+            jj = j[r:, None]
+            left = knots[sp[None, :] - degree + jj]
+            right = knots[sp[None, :] + 1 + jj - r]
+            alpha = ((uu[None, :] - left) / (right - left))[..., None]  # (pairs, ck, 1)
+            if r == 1:
+                idx = first[:-1]
+                a = tuple(soa[c][:, cols][idx] for c in range(8))
+                if prep is not None:
+                    pr = tuple(prep[c][:, cols][idx] for c in range(10))
+                    level = sclerp_apply(a, pr, alpha)
+                else:
+                    b = tuple(soa[c][:, cols][first[1:]] for c in range(8))
+                    level = kernel(a, b, alpha)
+            else:
+                level = kernel(*_pairs(level), alpha)
+        out[rows, cols] = np.stack([c[0] for c in level], axis=-1)
+    return out.reshape(k, *batch, 8)

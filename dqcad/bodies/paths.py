@@ -1,0 +1,491 @@
+"""Sweep paths as sampled rigid frames: coercion, closing, tangent alignment, fold checks."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from dqcad.errors import GeometryError, InputError
+from dqcad.tolerances import Tolerance
+
+from .tree import check_rigid_matrices
+
+__all__ = [
+    "PathSamples",
+    "align_to_tangent",
+    "check_folds",
+    "check_overlaps",
+    "following_rings",
+    "path_samples",
+    "place_rings",
+    "refine_for_tangent",
+]
+
+
+@dataclass(frozen=True)
+class PathSamples:
+    """Sampled frames of a path.
+
+    Attributes
+    ----------
+    t : (k,) float
+        Path parameter of each frame (a batch's index mapped onto [0, 1]).
+    matrices : (k, 4, 4) float
+        Rigid frames; a closed path does not repeat its first frame.
+    linear : (k, 3) float or None
+        d origin / dt when the path is a curve (None for a given batch).
+    closed : bool
+        Whether the last frame joins the first.
+    attributes : dict of str to (k,) float
+        Per-frame attributes (``scale``, ...) sampled from a FrameCurve.
+    kind : str
+        Where the frames came from (for messages).
+    seam_turn : float
+        For a closed path whose end frame is its start frame turned about its own Z axis (a
+        Möbius-like seam), that angle in radians; the end frame is dropped and the last frame
+        joins the first turned by it. 0 for a path that closes exactly (or is open).
+    """
+
+    t: np.ndarray
+    matrices: np.ndarray
+    linear: np.ndarray | None
+    closed: bool
+    attributes: dict[str, np.ndarray] = field(default_factory=dict)
+    kind: str = "frames"
+    seam_turn: float = 0.0
+
+    @property
+    def seam_frame(self) -> np.ndarray:
+        """(4, 4) frame the last frame of a closed path joins: the first, turned by the seam."""
+        return self.matrices[0] @ turn_about_z(self.seam_turn)
+
+
+def turn_about_z(angle: float) -> np.ndarray:
+    """(4, 4) rotation by ``angle`` radians about Z."""
+    c, s = math.cos(angle), math.sin(angle)
+    m = np.eye(4)
+    m[0, 0], m[0, 1], m[1, 0], m[1, 1] = c, -s, s, c
+    return m
+
+
+def is_frame_curve(path: Any) -> bool:
+    """True for a FrameCurve-like object (it can be sampled and evaluated)."""
+    return hasattr(path, "sample") and hasattr(path, "evaluate")
+
+
+def _matrices_of(path: Any, where: str) -> tuple[np.ndarray, str]:
+    if hasattr(path, "as_matrix"):
+        return np.asarray(path.as_matrix(), dtype=np.float64), "DualQuaternion batch"
+    try:
+        a = np.asarray(path, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected a FrameCurve, a DualQuaternion batch (k,) or (k, 4, 4) matrices for "
+            f"{where}, got {type(path).__name__}"
+        ) from None
+    if a.ndim == 2 and a.shape[1] == 8:
+        from dqcad.algebra import DualQuaternion
+
+        return DualQuaternion(a).as_matrix(), "DualQuaternion batch"
+    if a.ndim == 3 and a.shape[1:] == (4, 4):
+        return a, "matrices"
+    raise InputError(
+        f"expected a FrameCurve, a DualQuaternion batch (k,), (k, 8) dual quaternions or "
+        f"(k, 4, 4) matrices for {where}, got an array of shape {a.shape}"
+    )
+
+
+def _size(matrices: np.ndarray) -> float:
+    return max(1.0, float(np.abs(matrices[:, :3, 3]).max(initial=0.0)))
+
+
+def _seam_turn(matrices: np.ndarray) -> float:
+    """The angle (radians) turning the first frame about its own Z onto the last, else 0.
+
+    Nonzero only when the two frames share their origin and Z axis but not their X axis.
+    """
+    first, last = matrices[0], matrices[-1]
+    if np.linalg.norm(last[:3, 3] - first[:3, 3]) > 1e-9 * _size(matrices):
+        return 0.0
+    if np.linalg.norm(last[:3, 2] - first[:3, 2]) > 1e-9:
+        return 0.0
+    rel = first[:3, :3].T @ last[:3, :3]
+    angle = math.atan2(rel[1, 0], rel[0, 0])
+    return 0.0 if abs(angle) <= 1e-12 else angle
+
+
+def path_samples(
+    path: Any,
+    closed: bool | None,
+    samples: int | None,
+    tol: Tolerance,
+    where: str,
+    extent: float = 0.0,
+    seam_ok: Callable[[float], bool] | None = None,
+) -> PathSamples:
+    """Sample ``path`` into rigid frames for ``where``.
+
+    A FrameCurve is sampled by the tolerance (or ``samples``) so that points ``extent`` mm from
+    the path (the section's reach) stay within the chordal tolerance; a batch or matrices are
+    used as given. ``closed=True`` joins the last frame to the first; a repeated first frame at
+    the end is dropped so the join has no seam.
+
+    With ``seam_ok`` (a test of whether a turn by an angle in radians about Z maps the section
+    onto itself), an end frame that is the start frame turned about its own Z axis is a seam
+    turn: with ``closed=True``, or with ``closed=None`` when ``seam_ok`` accepts the angle, the
+    end frame is dropped and ``seam_turn`` records the angle (the caller joins the rings with
+    the matching shift, or says why it cannot).
+    """
+    if samples is not None and (
+        isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2
+    ):
+        raise InputError(f"expected an integer samples >= 2 for {where}, got {samples!r}")
+    if is_frame_curve(path):
+        s = path.sample(samples=samples, tolerance=tol, extent=extent)
+        matrices = check_rigid_matrices(s.matrices, f"{where} sampled frames")
+        t = np.asarray(s.t, dtype=np.float64)
+        linear = np.asarray(s.linear, dtype=np.float64)
+        attributes = {k: np.asarray(v, dtype=np.float64) for k, v in dict(s.attributes).items()}
+        is_closed = bool(s.closed) or bool(closed)
+        kind = "FrameCurve"
+    else:
+        if samples is not None:
+            raise InputError(
+                f"samples= applies to FrameCurve paths; a frame batch for {where} is used as "
+                f"given (got samples={samples})"
+            )
+        matrices, kind = _matrices_of(path, where)
+        matrices = check_rigid_matrices(matrices, where)
+        if len(matrices) < 2:
+            raise GeometryError(
+                f"expected at least 2 frames for {where}, got {len(matrices)} (a single frame "
+                f"has no length to sweep along)"
+            )
+        is_closed = bool(closed)
+        t = np.linspace(0.0, 1.0, len(matrices), endpoint=not is_closed)
+        linear = None
+        attributes = {}
+    if closed is False and kind == "FrameCurve" and bool(s.closed):
+        raise InputError(f"closed=False contradicts the closed FrameCurve given for {where}")
+    ends_meet = np.abs(matrices[-1] - matrices[0]).max() <= 1e-9 * _size(matrices)
+    periodic = kind == "FrameCurve" and bool(s.closed)
+    turn = 0.0
+    if seam_ok is not None and not ends_meet and not periodic and len(matrices) > 3:
+        turn = _seam_turn(matrices)
+    if turn != 0.0 and (closed is True or (closed is None and seam_ok(turn))):
+        # The end frame is the start frame turned: the last frame joins the start turned.
+        matrices, t = matrices[:-1], t[:-1]
+        linear = None if linear is None else linear[:-1]
+        attributes = {k: v[:-1] for k, v in attributes.items()}
+        if kind != "FrameCurve":
+            t = np.linspace(0.0, 1.0, len(matrices), endpoint=False)
+        return PathSamples(t, matrices, linear, True, attributes, kind, turn)
+    if closed is None and ends_meet and len(matrices) > 3:
+        # An open path that returns onto its first frame would put two caps on one another:
+        # it is a loop, so join it (closed=False keeps it open on purpose).
+        is_closed = True
+    if is_closed and len(matrices) > 2:
+        if ends_meet:
+            matrices, t = matrices[:-1], t[:-1]
+            linear = None if linear is None else linear[:-1]
+            attributes = {k: v[:-1] for k, v in attributes.items()}
+            if kind != "FrameCurve":
+                t = np.linspace(0.0, 1.0, len(matrices), endpoint=False)
+    if len(matrices) < (3 if is_closed else 2):
+        raise GeometryError(
+            f"expected at least {3 if is_closed else 2} distinct frames for a "
+            f"{'closed' if is_closed else 'open'} {where}, got {len(matrices)}"
+        )
+    return PathSamples(t, matrices, linear, is_closed, attributes, kind)
+
+
+def refine_for_tangent(curve: Any, path: PathSamples, tol: Tolerance, extent: float) -> PathSamples:
+    """Bisect steps of a sampled FrameCurve until its tangent turns within the tolerances.
+
+    The curve's own sampling follows its frames; with ``align="tangent"`` the section follows
+    the tangent instead, so a step is split while the tangent turns more than the angular
+    tolerance or moves section points ``extent`` mm out by more than the chordal tolerance.
+    """
+    t, m, lin = path.t, path.matrices, path.linear
+    attrs = dict(path.attributes)
+    max_turn = min(math.radians(tol.angular), math.sqrt(8.0 * tol.chordal / max(extent, 1e-300)))
+    for _ in range(16):
+        unit = lin / np.maximum(np.linalg.norm(lin, axis=1, keepdims=True), 1e-300)
+        nxt = np.roll(unit, -1, axis=0) if path.closed else unit[1:]
+        here = unit if path.closed else unit[:-1]
+        turn = np.arccos(np.clip(np.einsum("ki,ki->k", here, nxt), -1.0, 1.0))
+        split = turn > max_turn
+        if not split.any():
+            break
+        ends = np.append(t, 1.0) if path.closed else t
+        mids = (0.5 * (ends[1:] + ends[:-1]))[split]
+        order = np.argsort(np.concatenate([t, mids]), kind="stable")
+        t = np.concatenate([t, mids])[order]
+        m_new = check_rigid_matrices(curve.evaluate(mids).as_matrix(), "sampled frames")
+        m = np.concatenate([m, m_new])[order]
+        lin = np.concatenate([lin, np.asarray(curve.velocity(mids)[0])])[order]
+        attrs = {
+            k: np.concatenate([v, np.asarray(curve.attribute(k, mids))])[order]
+            for k, v in attrs.items()
+        }
+    return PathSamples(t, m, lin, path.closed, attrs, path.kind, path.seam_turn)
+
+
+def _tangents(path: PathSamples) -> np.ndarray:
+    c = path.matrices[:, :3, 3]
+    if path.linear is not None:
+        return path.linear
+    if path.closed:
+        return 0.5 * (np.roll(c, -1, axis=0) - np.roll(c, 1, axis=0))
+    return np.gradient(c, axis=0)
+
+
+def align_to_tangent(path: PathSamples, where: str) -> PathSamples:
+    """Turn each frame minimally so its Z axis follows the path tangent, keeping its roll.
+
+    The turn is the smallest rotation taking the frame's Z onto the unit tangent (Rodrigues with
+    axis z x T); the origin stays. A frame whose Z points backwards (more than 120 degrees off
+    the tangent) is first turned half a turn about its own X axis.
+    """
+    tangent = _tangents(path)
+    speed = np.linalg.norm(tangent, axis=1)
+    scale = max(float(speed.max(initial=0.0)), 1e-300)
+    still = speed <= 1e-12 * scale
+    if still.any():
+        j = int(np.flatnonzero(still)[0])
+        raise GeometryError(
+            f"align='tangent' needs the path to move, but it does not at t = {path.t[j]:.6g} "
+            f"(frame {j}); use align='frame' or remove repeated frames"
+        )
+    tangent = tangent / speed[:, None]
+    rot = path.matrices[:, :3, :3].copy()
+    # Rodrigues' minimal turn loses accuracy as Z nears -T; a frame facing backwards is first
+    # turned half a turn about its own X axis, after which the remaining turn is small.
+    back = np.einsum("ki,ki->k", rot[:, :, 2], tangent) < -0.5
+    if back.any():
+        x = rot[back, :, 0]
+        half = 2.0 * np.einsum("ki,kj->kij", x, x) - np.eye(3)
+        rot[back] = np.einsum("kij,kjl->kil", half, rot[back])
+    z = rot[:, :, 2]
+    v = np.cross(z, tangent)
+    c = np.einsum("ki,ki->k", z, tangent)
+    vx = np.zeros((len(z), 3, 3))
+    vx[:, 0, 1], vx[:, 0, 2], vx[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    vx[:, 1, 0], vx[:, 2, 0], vx[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    turn = np.eye(3) + vx + np.einsum("kij,kjl->kil", vx, vx) / (1.0 + c)[:, None, None]
+    out = path.matrices.copy()
+    out[:, :3, :3] = np.einsum("kij,kjl->kil", turn, rot)
+    return PathSamples(
+        path.t, out, path.linear, path.closed, path.attributes, path.kind, path.seam_turn
+    )
+
+
+def place_rings(matrices: np.ndarray, points: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """World points ``(k, n, 3)`` of profile ``points`` (n, 2) or (k, n, 2) scaled by (k, 2)."""
+    local = points * scale[:, None, :] if points.ndim == 3 else points[None] * scale[:, None, :]
+    # matmul, not einsum: this runs on every point of every section.
+    rings = np.matmul(local, np.swapaxes(matrices[:, :3, :2], 1, 2))
+    rings += matrices[:, None, :3, 3]
+    return rings
+
+
+def following_rings(
+    rings: list[np.ndarray], closed: bool, seam: np.ndarray | None = None
+) -> list[np.ndarray]:
+    """For each loop, the points ``(steps, n_i, 3)`` that the points of its rings join.
+
+    Ring ``j`` joins ring ``j + 1``; a closed path's last ring joins the first, through the
+    ``seam`` permutation when one is given (``(sum n_i,)`` over the stacked loops of one ring:
+    point ``p`` of the last ring joins point ``seam[p]`` of the first).
+    """
+    if not closed:
+        return [r[1:] for r in rings]
+    out = [np.roll(r, -1, axis=0) for r in rings]
+    if seam is not None:
+        first = np.concatenate([r[0] for r in rings])
+        start = 0
+        for o, r in zip(out, rings, strict=True):
+            n = r.shape[1]
+            o[-1] = first[seam[start : start + n]]
+            start += n
+    return out
+
+
+def check_folds(
+    rings: list[np.ndarray],
+    matrices: np.ndarray,
+    t: np.ndarray,
+    closed: bool,
+    extent: float,
+    where: str,
+    seam: np.ndarray | None = None,
+) -> int:
+    """Return the sweep's orientation (+1 along the frames' Z, -1 against) or raise on a fold.
+
+    Between consecutive frames every profile point moves by ``d``; ``J = z . d`` (z the mean
+    frame Z) is the discrete Jacobian of (profile point, path parameter) -> space. It is affine
+    in the profile point, so its sign on the polygon vertices decides it on the whole section. A
+    sign change means the surface folds over itself (the section is larger than the local radius
+    of the frames' turning); ``J = 0`` for a whole step means the frames did not advance.
+    ``seam`` is the permutation of a closed path's last join (see :func:`following_rings`).
+    """
+    nxt = np.roll(np.arange(len(matrices)), -1)
+    steps = len(matrices) if closed else len(matrices) - 1
+    nxt = nxt[:steps]
+    z = matrices[:, :3, 2]
+    zmid = z[:steps] + z[nxt]
+    zmid /= np.maximum(np.linalg.norm(zmid, axis=1, keepdims=True), 1e-300)
+    jmin = np.full(steps, np.inf)
+    jmax = np.full(steps, -np.inf)
+    jsum = np.zeros(steps)
+    for ring, following in zip(rings, following_rings(rings, closed, seam), strict=True):
+        d = following - ring[:steps]
+        j = np.einsum("kni,ki->kn", d, zmid)
+        jmin = np.minimum(jmin, j.min(axis=1))
+        jmax = np.maximum(jmax, j.max(axis=1))
+        jsum += j.sum(axis=1)
+    size = max(_size(matrices), extent)
+    eps = 1e-9 * size
+    stalled = np.maximum(np.abs(jmin), np.abs(jmax)) <= eps
+    if stalled.any():
+        i = int(np.flatnonzero(stalled)[0])
+        raise GeometryError(
+            f"frames {i} and {int(nxt[i])} of {where} (t = {t[i]:.6g} to "
+            f"{_t_end(t, i, closed):.6g}) do not move the section out of its plane: coincident "
+            f"consecutive frames, a zero-length path, or a pure turn about the frame's Z axis; "
+            f"remove repeated frames or give the path some length"
+        )
+    sign = 1 if jsum.sum() > 0.0 else -1
+    folded = sign * (jmin if sign > 0 else jmax) < -eps
+    if folded.any():
+        idx = np.flatnonzero(folded)
+        first = int(idx[0])
+        last = first
+        while last + 1 < steps and folded[last + 1]:
+            last += 1
+        dc = np.einsum("ki,ki->k", matrices[nxt, :3, 3] - matrices[:steps, :3, 3], zmid)
+        rel = np.einsum("kji,kjl->kil", matrices[:steps, :3, :3], matrices[nxt, :3, :3])
+        cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+        angle = np.arccos(cos)
+        span = slice(first, last + 1)
+        with np.errstate(divide="ignore"):
+            radius = np.abs(dc[span]) / angle[span]
+        radius_text = (
+            f"but the frames turn about a radius of {float(radius.min()):.4g} mm there"
+            if np.isfinite(radius.min())
+            else "but the frames turn against the direction of travel there"
+        )
+        raise GeometryError(
+            f"the surface of {where} folds over itself for path parameter t in "
+            f"[{t[first]:.4g}, {_t_end(t, last, closed):.4g}] (frames {first} to "
+            f"{int(nxt[last])}, {len(idx)} of {steps} steps): the section reaches "
+            f"{extent:.4g} mm from the path {radius_text}; use a smaller section, or gentler "
+            f"frames (less turning per unit of path length, or align='tangent')"
+        )
+    return sign
+
+
+def _t_end(t: np.ndarray, i: int, closed: bool) -> float:
+    return 1.0 if closed and i + 1 >= len(t) else float(t[i + 1])
+
+
+def _inside_sections(q: np.ndarray, polygons: list[np.ndarray]) -> np.ndarray:
+    """Even-odd test of points ``q`` (m, 2) against per-point polygon loops, each (m, n_i, 2)."""
+    crossings = np.zeros(len(q), dtype=np.int64)
+    for poly in polygons:
+        a = poly
+        b = np.roll(poly, -1, axis=1)
+        y = q[:, None, 1]
+        straddle = (a[..., 1] > y) != (b[..., 1] > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = a[..., 0] + (y - a[..., 1]) * (b[..., 0] - a[..., 0]) / (
+                b[..., 1] - a[..., 1]
+            )
+        crossings += np.count_nonzero(straddle & (x_cross > q[:, None, 0]), axis=1)
+    return crossings % 2 == 1
+
+
+def check_overlaps(
+    loops: list[np.ndarray],
+    local: list[np.ndarray],
+    matrices: np.ndarray,
+    t: np.ndarray,
+    closed: bool,
+    where: str,
+) -> None:
+    """Raise when parts of a sweep far apart along the path run into each other.
+
+    The fold check sees neighbouring sections only; this one catches a spring whose coils
+    touch or a path that crosses itself. Sections whose centres are closer than their reaches
+    allow, and which lie more than half a turn of the section's reach apart along the path, are
+    tested point by point: a section point inside another section's slab (its polygon,
+    extruded half a step each way along its frame's Z) is an overlap.
+    """
+    k = len(matrices)
+    c = matrices[:, :3, 3]
+    reach = np.max([np.linalg.norm(p, axis=2).max(axis=1) for p in local], axis=0)
+    steps = np.linalg.norm(np.diff(c, axis=0), axis=1)
+    closing = float(np.linalg.norm(c[0] - c[-1])) if closed else 0.0
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    total = float(s[-1]) + closing
+    step_max = float(max(steps.max(initial=0.0), closing))
+    local_span = math.pi * float(reach.max()) + 2.0 * step_max
+    if total <= 2.0 * local_span:
+        return
+    stride = max(1, math.ceil(k / 384))
+    block = np.arange(k) // stride
+    nb = int(block[-1]) + 1
+    centre = c[::stride]
+    spread = np.zeros(nb)
+    np.maximum.at(spread, block, np.linalg.norm(c - centre[block], axis=1) + reach)
+    s_lo = s[::stride]
+    s_hi = np.maximum.reduceat(s, np.arange(0, k, stride))
+    gap = np.linalg.norm(centre[:, None] - centre[None], axis=2)
+    near = gap <= spread[:, None] + spread[None]
+    apart = s_lo[None] - s_hi[:, None]
+    if closed:
+        apart = np.minimum(apart, total - (s_hi[None] - s_lo[:, None]))
+    pairs = np.argwhere(np.triu(near & (apart > local_span), 1))
+    if len(pairs) == 0:
+        return
+    # Blocks are runs of `stride` consecutive rings: expand block pairs to ring pairs.
+    offset = np.arange(stride)
+    a = (pairs[:, 0, None, None] * stride + offset[:, None]).repeat(stride, axis=2)
+    b = (pairs[:, 1, None, None] * stride + offset[None, :]).repeat(stride, axis=1)
+    a, b = a.ravel(), b.ravel()
+    valid = (a < k) & (b < k)
+    a, b = a[valid], b[valid]
+    ra, fb = np.concatenate([a, b]), np.concatenate([b, a])
+    sep = np.abs(s[ra] - s[fb])
+    if closed:
+        sep = np.minimum(sep, total - sep)
+    keep = (sep > local_span) & (np.linalg.norm(c[ra] - c[fb], axis=1) <= reach[ra] + reach[fb])
+    ra, fb = ra[keep], fb[keep]
+    if len(ra) == 0:
+        return
+    half = np.concatenate([[steps[0]], np.maximum(steps[1:], steps[:-1]), [steps[-1]]]) / 2
+    if closed:
+        half[0] = half[-1] = max(half[0], half[-1], closing / 2)
+    points = np.concatenate([lp[ra] for lp in loops], axis=1)
+    rel = points - c[fb][:, None, :]
+    q = np.einsum("kji,knj->kni", matrices[fb, :3, :3], rel)
+    in_slab = np.abs(q[..., 2]) < half[fb][:, None]
+    hit_pair, hit_point = np.nonzero(in_slab)
+    for chunk in range(0, len(hit_pair), 20000):
+        hp = hit_pair[chunk : chunk + 20000]
+        qq = q[hp, hit_point[chunk : chunk + 20000], :2]
+        inside = _inside_sections(qq, [lp[fb[hp]] for lp in local])
+        if inside.any():
+            first = int(hp[np.flatnonzero(inside)[0]])
+            i, j = sorted((int(ra[first]), int(fb[first])))
+            raise GeometryError(
+                f"{where} runs into itself: the section at path parameter t = {t[i]:.4g} "
+                f"(frame {i}) overlaps the one at t = {t[j]:.4g} (frame {j}), whose centres "
+                f"are {float(np.linalg.norm(c[i] - c[j])):.4g} mm apart while the section "
+                f"reaches {float(reach.max()):.4g} mm; use a smaller section or move those parts "
+                f"of the path apart (for a spring: a pitch larger than the wire's width)"
+            )

@@ -1,0 +1,678 @@
+"""Sweeps and lofts: profiles placed in sampled frames, tessellated in numpy into closed meshes."""
+
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from dqcad.errors import GeometryError, InputError
+from dqcad.tolerances import Tolerance
+
+from .paths import (
+    PathSamples,
+    align_to_tangent,
+    check_folds,
+    check_overlaps,
+    following_rings,
+    is_frame_curve,
+    path_samples,
+    place_rings,
+    refine_for_tangent,
+)
+from .sections import (
+    Section,
+    matched_sections,
+    seam_permutation,
+    section_of,
+    split_segments,
+    symmetry_turns,
+    twist_pieces,
+)
+from .tree import Body, tolerance_of
+
+__all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "ring_mesh", "sweep"]
+
+Align = Literal["frame", "tangent"]
+
+
+@dataclass(frozen=True, eq=False)
+class SectionGrid:
+    """The sampled frames of a sweep or loft and the world points of every section.
+
+    Attributes
+    ----------
+    t : (k,) float
+        Path parameter of each section.
+    matrices : (k, 4, 4) float
+        The frame of each section (after ``align``); the profile lies in its XY plane.
+    loops : tuple of (k, n_i, 3) float
+        World points of each profile loop (``loops[0]`` outer, then holes) in every section.
+    local : tuple of (k, n_i, 2) float
+        The same points in their frame's XY plane (scale applied).
+    edge_index : tuple of (n_i,) int
+        The profile edge each point of a loop starts (same for every section).
+    edge_parameter : tuple of (n_i,) float
+        The point's parameter in [0, 1) on that edge.
+    closed_path : bool
+        True when the last section joins the first (no caps).
+    orientation : int
+        +1 when the sections advance along their frames' +Z, -1 when against.
+    seam : (sum n_i,) int or None
+        For a closed path whose last section joins the first turned about its frame's Z (a
+        Möbius band): over the stacked loops of one section, point ``p`` of the last section
+        joins point ``seam[p]`` of the first. None when point ``p`` joins point ``p``.
+    seam_turn : float
+        That turn in radians (0 without a seam).
+    """
+
+    t: np.ndarray
+    matrices: np.ndarray
+    loops: tuple[np.ndarray, ...]
+    local: tuple[np.ndarray, ...]
+    edge_index: tuple[np.ndarray, ...]
+    edge_parameter: tuple[np.ndarray, ...]
+    closed_path: bool
+    orientation: int
+    seam: np.ndarray | None = None
+    seam_turn: float = 0.0
+
+    @property
+    def frames(self) -> Any:
+        """The section frames as a :class:`~dqcad.DualQuaternion` batch ``(k,)``."""
+        from dqcad.algebra import DualQuaternion
+
+        return DualQuaternion.from_matrix(self.matrices)
+
+    @property
+    def start_frame(self) -> np.ndarray:
+        """(4, 4) frame of the first section (the start cap of an open sweep)."""
+        return self.matrices[0]
+
+    @property
+    def end_frame(self) -> np.ndarray:
+        """(4, 4) frame of the last section (the end cap of an open sweep)."""
+        return self.matrices[-1]
+
+    @property
+    def sample_count(self) -> int:
+        """Number of sections ``k``."""
+        return len(self.t)
+
+
+def _cap(local: tuple[np.ndarray, ...], index: int) -> np.ndarray:
+    kernel = importlib.import_module("dqcad.kernels.mesh")
+    return kernel.triangulate([loop[index] for loop in local])
+
+
+def ring_mesh(
+    loops: tuple[np.ndarray, ...],
+    closed: bool,
+    start_cap: np.ndarray | None,
+    end_cap: np.ndarray | None,
+    orientation: int,
+    seam: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles joining stacked rings: side quads split in two, plus planar end caps.
+
+    Parameters
+    ----------
+    loops : tuple of (k, n_i, 3) float
+        Rings of each loop; ring ``j`` point ``i`` joins ring ``j + 1`` point ``i``.
+    closed : bool
+        Join the last ring to the first (no caps).
+    start_cap, end_cap : (m, 3) int or None
+        Triangles of the section polygons in the stacked point numbering of one ring
+        (counter-clockwise seen from the frame's +Z).
+    orientation : int
+        +1 when the rings advance along their frames' +Z.
+    seam : (sum n_i,) int, optional
+        For a closed path, the point of the first ring each point of the last ring joins
+        (stacked loop numbering, as :attr:`SectionGrid.seam`); default: the same point.
+
+    Returns
+    -------
+    vertices : (k * sum n_i, 3) float
+    faces : (f, 3) int64, wound outward
+    """
+    k = loops[0].shape[0]
+    counts = [loop.shape[1] for loop in loops]
+    offsets = np.concatenate([[0], np.cumsum([k * n for n in counts])])
+    vertices = np.concatenate([loop.reshape(-1, 3) for loop in loops])
+    steps = k if closed else k - 1
+    j = np.arange(steps)[:, None]
+    j1 = (j + 1) % k
+    faces = []
+    ring_start, ring_end = [], []
+    stacked = np.concatenate([[0], np.cumsum(counts)])
+    # The first ring's vertex for each point of the stacked numbering of one ring.
+    first_ring = np.concatenate([offset + np.arange(n) for offset, n in zip(offsets, counts)])
+    for loop, (offset, n) in enumerate(zip(offsets[:-1], counts, strict=True)):
+        i = np.arange(n)[None, :]
+        i1 = (i + 1) % n
+        a = offset + j * n + i
+        b = offset + j * n + i1
+        c = offset + j1 * n + i1
+        d = offset + j1 * n + i
+        if closed and seam is not None:
+            joined = first_ring[seam[stacked[loop] : stacked[loop + 1]]]
+            c[-1], d[-1] = np.roll(joined, -1), joined
+        quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
+        faces.append(quads[:, [0, 1, 2]])
+        faces.append(quads[:, [0, 2, 3]])
+        ring_start.append(offset + np.arange(n))
+        ring_end.append(offset + (k - 1) * n + np.arange(n))
+    if not closed:
+        first = np.concatenate(ring_start)
+        last = np.concatenate(ring_end)
+        faces.append(first[start_cap][:, ::-1])
+        faces.append(last[end_cap])
+    tri = np.concatenate(faces).astype(np.int64)
+    if orientation < 0:
+        tri = tri[:, ::-1]
+    return vertices, np.ascontiguousarray(tri)
+
+
+def _scale_values(scale: Any, path: PathSamples, where: str) -> np.ndarray:
+    k = len(path.t)
+    if scale is None:
+        attrs = path.attributes
+        if "scale" in attrs:
+            scale = np.column_stack([attrs["scale"], attrs["scale"]])
+        elif "scale_x" in attrs or "scale_y" in attrs:
+            scale = np.column_stack(
+                [attrs.get("scale_x", np.ones(k)), attrs.get("scale_y", np.ones(k))]
+            )
+        else:
+            return np.ones((k, 2))
+    elif callable(scale):
+        scale = scale(path.t)
+    try:
+        s = np.asarray(scale, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"expected numbers for the scale of {where}, got {scale!r}") from None
+    if s.ndim == 0:
+        s = np.full((k, 2), float(s))
+    elif s.shape == (2,):
+        s = np.broadcast_to(s, (k, 2)).copy()
+    elif s.shape == (k,):
+        s = np.column_stack([s, s])
+    elif s.shape != (k, 2):
+        raise InputError(
+            f"expected scale as a number, (2,), ({k},) or ({k}, 2) for the {k} frames of "
+            f"{where}, got shape {s.shape}"
+        )
+    bad = ~np.isfinite(s) | (s <= 0.0)
+    if bad.any():
+        j = int(np.flatnonzero(bad.any(axis=1))[0])
+        raise InputError(
+            f"expected positive finite scale factors for {where}, got {s[j].tolist()} at "
+            f"t = {path.t[j]:.6g} (frame {j})"
+        )
+    return s
+
+
+def _check_align(align: Any) -> str:
+    if align not in ("frame", "tangent"):
+        raise InputError(f"expected align='frame' or 'tangent', got {align!r}")
+    return str(align)
+
+
+def _sweep_grid(
+    profile: Any,
+    path: Any,
+    align: str,
+    closed: bool | None,
+    scale: Any,
+    samples: int | None,
+    segments: int | None,
+    tol: Tolerance,
+) -> SectionGrid:
+    where = "the sweep"
+    section = section_of(profile, tol, segments, f"{where} profile")
+    reach = section.extent
+    if isinstance(scale, int | float) or (
+        isinstance(scale, tuple | list) and all(isinstance(x, int | float) for x in scale)
+    ):
+        # A fixed scale is known before sampling: let the curve's sampling see the true reach.
+        reach *= max(1.0, float(np.max(np.abs(np.asarray(scale, dtype=np.float64)), initial=1)))
+
+    def seam_ok(angle: float) -> bool:
+        return seam_permutation(section.points, angle, tol.chordal) is not None
+
+    frames = _frames(path, align, closed, samples, tol, reach, seam_ok)
+    s = _scale_values(scale, frames, where)
+    local, loops, seam = _placed(section.points, s, frames, tol, where)
+    index, parameter = section.edge_index, section.edge_parameter
+    pieces = _line_pieces(loops, frames, seam, section.straight_segments(), tol)
+    straight = section.straight_segments()
+    if samples is not None and is_frame_curve(path) and any(f.any() for f in straight):
+        # The cuts are a property of the tolerance, not of the sample count: at least as many
+        # as the tolerance's own sampling needs, so a sweep resampled more densely (as the
+        # B-rep kernel does to check its fit) keeps the same points around the section.
+        own = _frames(path, align, closed, None, tol, reach, seam_ok)
+        try:
+            own_scale = _scale_values(scale, own, where)
+        except InputError:
+            # Per-frame scale values fit the given samples only.
+            own_scale = None
+        if own_scale is not None:
+            _, own_loops, own_seam = _placed(section.points, own_scale, own, tol, where)
+            own_pieces = _line_pieces(own_loops, own, own_seam, section.straight_segments(), tol)
+            pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
+    if any((p > 1).any() for p in pieces):
+        base, index, parameter = split_segments(section.points, index, parameter, pieces)
+        local, loops, seam = _placed(base, s, frames, tol, where)
+    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+    sign = check_folds(list(loops), frames.matrices, frames.t, frames.closed, extent, where, seam)
+    check_overlaps(list(loops), list(local), frames.matrices, frames.t, frames.closed, where)
+    return SectionGrid(
+        frames.t,
+        frames.matrices,
+        loops,
+        local,
+        index,
+        parameter,
+        frames.closed,
+        sign,
+        seam,
+        frames.seam_turn,
+    )
+
+
+def _frames(
+    path: Any,
+    align: str,
+    closed: bool | None,
+    samples: int | None,
+    tol: Tolerance,
+    reach: float,
+    seam_ok: Any,
+) -> PathSamples:
+    where = "the sweep path"
+    frames = path_samples(path, closed, samples, tol, where, extent=reach, seam_ok=seam_ok)
+    if align == "tangent":
+        if samples is None and is_frame_curve(path):
+            frames = refine_for_tangent(path, frames, tol, reach)
+        frames = align_to_tangent(frames, where)
+    return frames
+
+
+def _placed(
+    points: tuple[np.ndarray, ...],
+    scale: np.ndarray,
+    frames: PathSamples,
+    tol: Tolerance,
+    where: str,
+) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], np.ndarray | None]:
+    """The scaled local loops, their world rings and the seam permutation (None: no seam)."""
+    local = tuple(p[None] * scale[:, None, :] for p in points)
+    loops = tuple(place_rings(frames.matrices, p, np.ones_like(scale)) for p in local)
+    if frames.seam_turn == 0.0:
+        return local, loops, None
+    # The last ring joins the first ring's section turned by the seam: the section (as the
+    # first frame scales it) must land on itself, point for point.
+    first = tuple(p[0] for p in local)
+    seam = seam_permutation(first, frames.seam_turn, tol.chordal)
+    if seam is None:
+        turns = ", ".join(f"{a:.4g}" for a in symmetry_turns(first, tol.chordal))
+        raise GeometryError(
+            f"{where} is closed with its end frame turned {math.degrees(frames.seam_turn):.4g} "
+            f"degrees about its own Z axis from its start frame (a Möbius-like seam), but that "
+            f"turn does not map the discretised section onto itself within "
+            f"{tol.chordal:g} mm; this section maps onto itself only under turns of {turns} "
+            f"degrees: end the path on the start frame turned by one of those (0 closes "
+            f"exactly, 180 suits a rect, 120 an equilateral triangle), or use a section with "
+            f"that symmetry"
+        )
+    return local, loops, seam
+
+
+def _line_pieces(
+    loops: tuple[np.ndarray, ...],
+    frames: PathSamples,
+    seam: np.ndarray | None,
+    straight: tuple[np.ndarray, ...],
+    tol: Tolerance,
+) -> tuple[np.ndarray, ...]:
+    """Pieces per straight segment for the twist (the same on segments the seam swaps)."""
+    following = following_rings(list(loops), frames.closed, seam)
+    pieces = twist_pieces(list(loops), following, straight, tol.chordal)
+    if seam is None:
+        return pieces
+    stacked = np.concatenate(pieces)
+    for _ in range(len(stacked)):
+        # The seam carries segment p onto segment seam[p]: both need the same cuts.
+        merged = np.maximum(stacked, stacked[seam])
+        merged[seam] = np.maximum(merged[seam], merged)
+        if np.array_equal(merged, stacked):
+            break
+        stacked = merged
+    return tuple(np.split(stacked, np.cumsum([len(p) for p in pieces])[:-1]))
+
+
+def _check_closed(closed: Any, where: str) -> bool | None:
+    if closed is None or isinstance(closed, bool | np.bool_):
+        return None if closed is None else bool(closed)
+    raise InputError(f"expected closed=True, False or None for {where}, got {closed!r}")
+
+
+def _check_segments(segments: Any, where: str) -> int | None:
+    if segments is None:
+        return None
+    if isinstance(segments, bool) or not isinstance(segments, int | np.integer) or segments < 3:
+        raise InputError(f"expected an integer segments >= 3 for {where}, got {segments!r}")
+    return int(segments)
+
+
+class _Swept(Body):
+    """Shared behaviour of bodies built from a :class:`SectionGrid`."""
+
+    grid: SectionGrid
+
+    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
+        """The sampled frames and section points (resampled when ``tolerance`` differs)."""
+        raise NotImplementedError
+
+    def tessellate(self) -> tuple[np.ndarray, np.ndarray]:
+        """The closed triangle mesh ``(vertices (n, 3), faces (m, 3))``, wound outward."""
+        g = self.grid
+        start = end = None
+        if not g.closed_path:
+            start = _cap(g.local, 0)
+            # A sweep's end section is its start section scaled: one triangulation serves both.
+            end = start if isinstance(self, Sweep) else _cap(g.local, -1)
+        return ring_mesh(g.loops, g.closed_path, start, end, g.orientation, g.seam)
+
+    @property
+    def samples_used(self) -> int:
+        """Number of sections (sampled frames) in the mesh."""
+        return self.grid.sample_count
+
+    @property
+    def segments_used(self) -> tuple[int, ...]:
+        """Points per profile loop in the mesh."""
+        return tuple(loop.shape[1] for loop in self.grid.loops)
+
+    def _sampling_info(self) -> dict[str, Any]:
+        tol = getattr(self, "tolerance", None)
+        return {
+            "samples": self.samples_used,
+            "segments": list(self.segments_used),
+            "closed_path": self.grid.closed_path,
+            "seam_turn": round(math.degrees(getattr(self.grid, "seam_turn", 0.0)), 9),
+            "chordal_tolerance": None if tol is None else tol.chordal,
+            "angular_tolerance": None if tol is None else tol.angular,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Sweep(_Swept):
+    """A profile swept through sampled frames (see :func:`sweep`)."""
+
+    profile: Any
+    path: Any
+    align: str
+    closed: bool | None
+    scale: Any
+    samples: int | None
+    segments: int | None
+    tolerance: Tolerance
+    grid: SectionGrid = field(repr=False)
+
+    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
+        """The sampled frames and section points; resampled when ``tolerance`` is given."""
+        if tolerance is None or tolerance_of(tolerance) == self.tolerance:
+            return self.grid
+        return _sweep_grid(
+            self.profile,
+            self.path,
+            self.align,
+            self.closed,
+            self.scale,
+            self.samples,
+            self.segments,
+            tolerance_of(tolerance),
+        )
+
+
+def sweep(
+    profile: Any,
+    path: Any,
+    align: Align = "frame",
+    closed: bool | None = None,
+    scale: Any = None,
+    samples: int | None = None,
+    segments: int | None = None,
+    tolerance: float | Tolerance | None = None,
+) -> Sweep:
+    """Sweep a profile through frames into a closed solid.
+
+    The profile lies in each frame's XY plane and is carried along as the frames move (like
+    BOSL2's ``sweep(shape, transforms)``). The surface is checked for folds here, so a bad sweep
+    fails at this call with the path parameter range at fault.
+
+    Parameters
+    ----------
+    profile : Profile, (n, 2) array_like or list of (n_i, 2) array_like
+        The section: a dqcad profile (``circle``, ``rect``, ...) or raw polygons (outer loop
+        first, then holes).
+    path : FrameCurve, DualQuaternion (k,), (k, 8) or (k, 4, 4) array_like
+        A FrameCurve is sampled adaptively by the tolerance (or ``samples``); a batch or matrices
+        are used as given.
+    align : {"frame", "tangent"}
+        ``"frame"`` uses every frame as it is (the dual-quaternion orientation); ``"tangent"``
+        turns each frame minimally so its Z follows the path tangent, keeping its roll.
+    closed : bool, optional
+        Join the last frame to the first (no caps); the default follows the FrameCurve
+        (``False`` for batches). A repeated first frame at the end is dropped.
+    scale : float, (2,), (k,), (k, 2) array_like or callable t -> values, optional
+        Scale of the profile: one factor, ``(sx, sy)`` for every frame, or per frame (``(k,)``
+        uniform, ``(k, 2)`` per axis; a callable gets the (k,) path parameters). A ``(2,)``
+        array always means ``(sx, sy)``. Default: the FrameCurve's ``scale`` (or
+        ``scale_x``/``scale_y``) attribute, else 1. Must be positive.
+    samples : int, optional
+        Number of frames sampled from a FrameCurve (overrides the tolerance).
+    segments : int, optional
+        Segments per full turn of the profile's curved edges (overrides the tolerance).
+    tolerance : float, optional
+        Chordal tolerance in mm (default :data:`dqcad.tolerances.CHORDAL_TOLERANCE`), or a
+        :class:`~dqcad.Tolerance` (chordal and angular).
+
+    Returns
+    -------
+    Sweep
+        The body; ``samples_used`` / ``segments_used`` / ``info()`` report the counts.
+
+    Raises
+    ------
+    GeometryError
+        Fewer than 2 frames, coincident consecutive frames, a degenerate profile, or a surface
+        that folds over itself (the message names the t range and the fix).
+    InputError
+        Malformed arguments, NaN/inf, non-rigid matrices, non-positive scale.
+    """
+    align = _check_align(align)
+    closed = _check_closed(closed, "sweep")
+    segments = _check_segments(segments, "sweep")
+    tol = tolerance_of(tolerance)
+    grid = _sweep_grid(profile, path, align, closed, scale, samples, segments, tol)
+    return Sweep(profile, path, align, closed, scale, samples, segments, tol, grid)
+
+
+def _bernstein(n: int, t: np.ndarray) -> np.ndarray:
+    i = np.arange(n)
+    coeff = np.array([math.comb(n - 1, int(k)) for k in i], dtype=np.float64)
+    return coeff * t[:, None] ** i * (1.0 - t[:, None]) ** (n - 1 - i)
+
+
+def _loft_weights(curve: Any, t: np.ndarray, n: int, closed: bool) -> np.ndarray:
+    basis = getattr(curve, "basis", None)
+    if basis is not None:
+        # The curve's own blending functions, so the sections move with the frames.
+        return np.asarray(basis(t), dtype=np.float64)
+    if getattr(curve, "kind", "bezier") == "bezier" and not closed:
+        return _bernstein(n, t)
+    knots = np.linspace(0.0, 1.0, n, endpoint=not closed)
+    period = 1.0 if closed else None
+    return np.stack([np.interp(t, knots, np.eye(n)[i], period=period) for i in range(n)], axis=1)
+
+
+def _refine_loft(
+    curve: Any,
+    t: np.ndarray,
+    matrices: np.ndarray,
+    weights: np.ndarray,
+    per_loop: list[np.ndarray],
+    tol: Tolerance,
+    closed: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bisect parameter steps until the blended sections are within the chordal tolerance.
+
+    The curve's own sampling only sees the frames; a loft also changes shape between them, so a
+    step is split while the world section at its midpoint is farther than the tolerance from
+    the average of its ends.
+    """
+    n = weights.shape[1]
+
+    def rings(tt: np.ndarray, mm: np.ndarray, ww: np.ndarray) -> np.ndarray:
+        local = np.concatenate([np.einsum("ki,inj->knj", ww, p) for p in per_loop], axis=1)
+        return place_rings(mm, local, np.ones((len(tt), 2)))
+
+    for _ in range(12):
+        ends = np.append(t, 1.0) if closed else t
+        mids = 0.5 * (ends[1:] + ends[:-1])
+        m_mid = np.asarray(curve.evaluate(mids).as_matrix())
+        w_mid = _loft_weights(curve, mids, n, closed)
+        r = rings(t, matrices, weights)
+        r_next = np.roll(r, -1, axis=0)[: len(mids)] if closed else r[1:]
+        err = np.linalg.norm(rings(mids, m_mid, w_mid) - 0.5 * (r[: len(mids)] + r_next), axis=2)
+        split = err.max(axis=1) > tol.chordal
+        if not split.any():
+            break
+        t = np.concatenate([t, mids[split]])
+        order = np.argsort(t, kind="stable")
+        t = t[order]
+        matrices = np.concatenate([matrices, m_mid[split]])[order]
+        weights = np.concatenate([weights, w_mid[split]])[order]
+    return t, matrices, weights
+
+
+def _loft_grid(
+    profiles: tuple[Any, ...],
+    frames: Any,
+    closed: bool | None,
+    samples: int | None,
+    segments: int | None,
+    tol: Tolerance,
+) -> SectionGrid:
+    where = "the loft"
+    sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
+    n = len(sections)
+    reach = max(s.extent for s in sections)
+    path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
+    per_loop = [np.stack([s.points[li] for s in sections]) for li in range(len(sections[0].points))]
+    if is_frame_curve(frames):
+        count = len(frames)
+        if count != n:
+            raise InputError(
+                f"expected one profile per control frame for {where}, got {n} profiles for "
+                f"{count} control frames"
+            )
+        t = path.t
+        weights = _loft_weights(frames, t, n, path.closed)
+        t, matrices, weights = _refine_loft(
+            frames, t, path.matrices, weights, per_loop, tol, path.closed
+        )
+        path = PathSamples(t, matrices, None, path.closed, {}, path.kind)
+        local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)
+    else:
+        if len(path.matrices) != n:
+            raise InputError(
+                f"expected one profile per frame for {where}, got {n} profiles for "
+                f"{len(path.matrices)} frames"
+            )
+        local = tuple(per_loop)
+    loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
+    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+    sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
+    check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
+    return SectionGrid(
+        path.t,
+        path.matrices,
+        loops,
+        local,
+        sections[0].edge_index,
+        sections[0].edge_parameter,
+        path.closed,
+        sign,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Loft(_Swept):
+    """Different profiles at the frames, matched point to point (see :func:`loft`)."""
+
+    profiles: tuple[Any, ...]
+    frames: Any
+    closed: bool | None
+    samples: int | None
+    segments: int | None
+    tolerance: Tolerance
+    grid: SectionGrid = field(repr=False)
+
+    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
+        """The sampled frames and section points; resampled when ``tolerance`` is given."""
+        if tolerance is None or tolerance_of(tolerance) == self.tolerance:
+            return self.grid
+        return _loft_grid(
+            self.profiles,
+            self.frames,
+            self.closed,
+            self.samples,
+            self.segments,
+            tolerance_of(tolerance),
+        )
+
+
+def loft(
+    profiles: Any,
+    frames: Any,
+    closed: bool | None = None,
+    samples: int | None = None,
+    segments: int | None = None,
+    tolerance: float | Tolerance | None = None,
+) -> Loft:
+    """Loft different profiles placed at frames into one closed solid.
+
+    Point ``i`` of every profile loop joins point ``i`` of the next: profiles with the same edge
+    structure are sampled edge by edge (edge starts meet edge starts); otherwise each loop starts
+    where the ray from its centroid along +X leaves it and is resampled to a common count
+    equally spaced in arc length, corners kept. Nothing is searched for: the rule fixes the
+    correspondence.
+
+    Parameters
+    ----------
+    profiles : sequence of Profile or (n, 2) array_like
+        One profile per frame (per control frame of a FrameCurve), all with the same number of
+        loops.
+    frames : DualQuaternion (k,), (k, 4, 4) array_like or FrameCurve
+        With a batch, section ``i`` is profile ``i`` at frame ``i`` (ruled between frames). With
+        a FrameCurve the curve is sampled and the profiles are blended with the curve's own
+        Bernstein weights (Bézier) or piecewise linearly (other kinds).
+    closed, samples, segments, tolerance
+        As for :func:`sweep`.
+    """
+    if isinstance(profiles, str | bytes) or not hasattr(profiles, "__len__"):
+        raise InputError(f"expected a sequence of profiles for loft, got {type(profiles).__name__}")
+    profiles = tuple(profiles)
+    if len(profiles) < 2:
+        raise GeometryError(f"expected at least 2 profiles for loft, got {len(profiles)}")
+    closed = _check_closed(closed, "loft")
+    segments = _check_segments(segments, "loft")
+    tol = tolerance_of(tolerance)
+    grid = _loft_grid(profiles, frames, closed, samples, segments, tol)
+    return Loft(profiles, frames, closed, samples, segments, tol, grid)

@@ -1,0 +1,394 @@
+"""Thickening a frame net (a sampled surface) into a closed solid: plates, tubes and vases."""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from dqcad.errors import GeometryError, InputError
+from dqcad.tolerances import Tolerance
+
+from .tree import Body, check_finite_positive, check_rigid_matrices, tolerance_of
+
+__all__ = ["Side", "Thicken", "ThickenGrid", "thicken"]
+
+Side = Literal["both", "out", "in"]
+
+
+@dataclass(frozen=True, eq=False)
+class ThickenGrid:
+    """The sampled net of a thickened surface and its two offset sheets.
+
+    Attributes
+    ----------
+    u, v : (ku,), (kv,) float
+        Net parameters of the samples (a closed direction covers [0, 1) without repeating).
+    matrices : (ku, kv, 4, 4) float
+        Sampled frames of the net.
+    points : (ku, kv, 3) float
+        Surface points (the frames' origins).
+    normals : (ku, kv, 3) float
+        Unit surface normals, oriented to agree with the frames' Z axes.
+    outer, inner : (ku, kv, 3) float
+        The offset sheets ``points + a n`` and ``points - b n``.
+    closed : (bool, bool)
+        Whether the net wraps in u and in v.
+    thickness : (ku, kv) float
+        Wall thickness at each sample in mm.
+    """
+
+    u: np.ndarray
+    v: np.ndarray
+    matrices: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    outer: np.ndarray
+    inner: np.ndarray
+    closed: tuple[bool, bool]
+    thickness: np.ndarray
+
+
+def _derivative(p: np.ndarray, axis: int, closed: bool) -> np.ndarray:
+    if closed:
+        return 0.5 * (np.roll(p, -1, axis=axis) - np.roll(p, 1, axis=axis))
+    return np.gradient(p, axis=axis)
+
+
+def _net_samples(
+    net: Any, samples: Any, tol: Tolerance, closed: Any, extent: float
+) -> tuple[Any, ...]:
+    if hasattr(net, "sample"):
+        if closed is not None:
+            raise InputError("closed= applies to frame grids; a FrameNet knows if it is closed")
+        s = net.sample(samples=samples, tolerance=tol, extent=extent)
+        matrices = check_rigid_matrices(s.matrices, "the thickened net's sampled frames")
+        closed = tuple(bool(c) for c in s.closed)
+        attrs = {k: np.asarray(a, dtype=np.float64) for k, a in dict(s.attributes).items()}
+        return np.asarray(s.u, float), np.asarray(s.v, float), matrices, closed, attrs
+    if samples is not None:
+        raise InputError(f"samples= applies to FrameNet surfaces, got samples={samples!r}")
+    if hasattr(net, "as_matrix"):
+        matrices = np.asarray(net.as_matrix(), dtype=np.float64)
+    else:
+        try:
+            matrices = np.asarray(net, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"expected a FrameNet, a (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) matrices "
+                f"to thicken, got {type(net).__name__}"
+            ) from None
+    if matrices.ndim != 4 or matrices.shape[2:] != (4, 4):
+        raise InputError(
+            f"expected a (ku, kv) grid of frames to thicken, got an array of shape {matrices.shape}"
+        )
+    matrices = check_rigid_matrices(matrices, "the thickened frame grid")
+    ku, kv = matrices.shape[:2]
+    if closed is None:
+        closed = (False, False)
+    elif isinstance(closed, bool | np.bool_):
+        closed = (bool(closed), bool(closed))
+    elif not (
+        isinstance(closed, tuple | list)
+        and len(closed) == 2
+        and all(isinstance(c, bool | np.bool_) for c in closed)
+    ):
+        raise InputError(f"expected closed as a bool or a pair (u, v) of bools, got {closed!r}")
+    closed = (bool(closed[0]), bool(closed[1]))
+    u = np.linspace(0, 1, ku, endpoint=not closed[0])
+    v = np.linspace(0, 1, kv, endpoint=not closed[1])
+    return u, v, matrices, closed, {}
+
+
+def _thickness_values(
+    thickness: float | None, attributes: dict[str, np.ndarray], u: np.ndarray, v: np.ndarray
+) -> np.ndarray:
+    if thickness is not None:
+        return np.full((len(u), len(v)), thickness)
+    if "thickness" not in attributes:
+        raise InputError(
+            "expected a thickness in mm, or a FrameNet with a 'thickness' attribute, got "
+            "thickness=None and no such attribute"
+        )
+    t = attributes["thickness"]
+    bad = ~np.isfinite(t) | (t <= 0.0)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise InputError(
+            f"expected a positive 'thickness' attribute everywhere on the net, got "
+            f"{float(t[i, j]):.4g} mm at u = {u[i]:.4g}, v = {v[j]:.4g}"
+        )
+    return t
+
+
+def _thicken_grid(
+    net: Any,
+    thickness: float | None,
+    side: str,
+    samples: Any,
+    tol: Tolerance,
+    closed: Any = None,
+) -> ThickenGrid:
+    a, b = {"both": (0.5, 0.5), "out": (1.0, 0.0), "in": (0.0, 1.0)}[side]
+    if thickness is None:
+        control = dict(getattr(net, "attributes", {}) or {}).get("thickness")
+        nominal = 0.0 if control is None else float(np.nanmax(np.abs(control)))
+    else:
+        nominal = thickness
+    u, v, matrices, closed, attrs = _net_samples(net, samples, tol, closed, max(a, b) * nominal)
+    ku, kv = matrices.shape[:2]
+    for name, k, c in (("u", ku, closed[0]), ("v", kv, closed[1])):
+        if k < (3 if c else 2):
+            raise GeometryError(
+                f"expected at least {3 if c else 2} samples in {name} to thicken a net, got {k}"
+            )
+    points = matrices[..., :3, 3]
+    su = _derivative(points, 0, closed[0])
+    sv = _derivative(points, 1, closed[1])
+    normal = np.cross(su, sv)
+    length = np.linalg.norm(normal, axis=-1)
+    size = max(1.0, float(np.abs(points).max()))
+    z = matrices[..., :3, 2]
+    if float(length.max()) <= 1e-12 * size * size:
+        raise GeometryError(
+            "expected a net that spans a surface to thicken, got frames whose origins are "
+            "coincident or collinear (zero area); move the frames apart in two directions"
+        )
+    # At poles (a row collapsing to a point) the cross product vanishes: take the frame's Z.
+    small = length <= 1e-9 * float(length.max())
+    unit = np.where(small[..., None], z, normal / np.where(small, 1.0, length)[..., None])
+    if float(np.sum(unit * z)) < 0.0:
+        unit = -unit
+    thick = _thickness_values(thickness, attrs, u, v)
+    outer = points + a * thick[..., None] * unit
+    inner = points - b * thick[..., None] * unit
+    _check_offset_folds(points, outer, inner, u, v, closed, float(thick.max()), side)
+    return ThickenGrid(u, v, matrices, points, unit, outer, inner, closed, thick)
+
+
+def _cell_normals(p: np.ndarray, closed: tuple[bool, bool]) -> np.ndarray:
+    if closed[0]:
+        p = np.concatenate([p, p[:1]], axis=0)
+    if closed[1]:
+        p = np.concatenate([p, p[:, :1]], axis=1)
+    return np.cross(p[1:, 1:] - p[:-1, :-1], p[:-1, 1:] - p[1:, :-1])
+
+
+def _check_offset_folds(
+    points: np.ndarray,
+    outer: np.ndarray,
+    inner: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    closed: tuple[bool, bool],
+    thickness: float,
+    side: str,
+) -> None:
+    base = _cell_normals(points, closed)
+    area = np.linalg.norm(base, axis=-1)
+    live = area > 1e-9 * max(float(area.max()), 1e-300)
+    for sheet in (outer, inner):
+        dots = np.einsum("...i,...i->...", _cell_normals(sheet, closed), base)
+        bad = live & (dots <= 0.0)
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            rows = np.flatnonzero(bad.any(axis=1))
+            cols = np.flatnonzero(bad.any(axis=0))
+            uu = np.append(u, 1.0) if closed[0] else u
+            vv = np.append(v, 1.0) if closed[1] else v
+            raise GeometryError(
+                f"the thickened surface folds over itself for u in [{uu[rows.min()]:.4g}, "
+                f"{uu[rows.max() + 1]:.4g}], v in [{vv[cols.min()]:.4g}, "
+                f"{vv[cols.max() + 1]:.4g}] (first at cell {int(i)}, {int(j)}): the thickness "
+                f"{thickness:.4g} mm (side={side!r}) exceeds the surface's local radius of "
+                f"curvature there; use a smaller thickness, the other side, or a flatter net"
+            )
+
+
+def _grid_faces(ku: int, kv: int, closed: tuple[bool, bool], offset: int) -> np.ndarray:
+    nu = ku if closed[0] else ku - 1
+    nv = kv if closed[1] else kv - 1
+    i = np.arange(nu)[:, None]
+    j = np.arange(nv)[None, :]
+    i1, j1 = (i + 1) % ku, (j + 1) % kv
+    a, b = offset + i * kv + j, offset + i1 * kv + j
+    c, d = offset + i1 * kv + j1, offset + i * kv + j1
+    quads = np.stack(np.broadcast_arrays(a, b, c, d), axis=-1).reshape(-1, 4)
+    return np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+
+
+def _strip(outer_idx: np.ndarray, inner_idx: np.ndarray, wrap: bool) -> np.ndarray:
+    n = len(outer_idx)
+    s = np.arange(n if wrap else n - 1)
+    s1 = (s + 1) % n
+    a, b, c, d = outer_idx[s], outer_idx[s1], inner_idx[s1], inner_idx[s]
+    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
+    t = vertices[faces]
+    return float(np.einsum("ki,ki->", t[:, 0], np.cross(t[:, 1], t[:, 2]))) / 6.0
+
+
+def shell_mesh(grid: ThickenGrid) -> tuple[np.ndarray, np.ndarray]:
+    """Closed triangle mesh ``(vertices, faces)`` of the two sheets joined along open edges."""
+    ku, kv = grid.points.shape[:2]
+    n = ku * kv
+    vertices = np.concatenate([grid.outer.reshape(-1, 3), grid.inner.reshape(-1, 3)])
+    faces = [_grid_faces(ku, kv, grid.closed, 0), _grid_faces(ku, kv, grid.closed, n)[:, ::-1]]
+    idx = np.arange(n).reshape(ku, kv)
+    if not grid.closed[0]:
+        faces.append(_strip(idx[0], idx[0] + n, grid.closed[1]))
+        faces.append(_strip(idx[-1], idx[-1] + n, grid.closed[1])[:, ::-1])
+    if not grid.closed[1]:
+        faces.append(_strip(idx[:, 0], idx[:, 0] + n, grid.closed[0])[:, ::-1])
+        faces.append(_strip(idx[:, -1], idx[:, -1] + n, grid.closed[0]))
+    tri = np.concatenate(faces).astype(np.int64)
+    if _signed_volume(vertices, tri) < 0.0:
+        tri = tri[:, ::-1]
+    return vertices, np.ascontiguousarray(tri)
+
+
+def bottom_mesh(grid: ThickenGrid, thickness: float) -> tuple[np.ndarray, np.ndarray]:
+    """A plate closing the open start of a tube: the mid-wall ring, extruded inward by thickness.
+
+    The plate overlaps the wall, so their union (done by the mesh kernel) is one solid vase.
+    """
+    mid = 0.5 * (grid.outer + grid.inner)
+    ring = mid[0] if not grid.closed[0] else mid[:, 0]
+    nxt = mid[1] if not grid.closed[0] else mid[:, 1]
+    centre = ring.mean(axis=0)
+    # The plate's normal is the ring's best-fit plane normal, pointing into the tube.
+    _, _, vt = np.linalg.svd(ring - centre)
+    axis = vt[2]
+    if float(np.dot(nxt.mean(axis=0) - centre, axis)) < 0.0:
+        axis = -axis
+    e1 = vt[0]
+    e2 = np.cross(axis, e1)
+    flat = np.column_stack([(ring - centre) @ e1, (ring - centre) @ e2])
+    area = 0.5 * float(
+        np.dot(flat[:, 0], np.roll(flat[:, 1], -1)) - np.dot(np.roll(flat[:, 0], -1), flat[:, 1])
+    )
+    if area < 0.0:
+        ring, flat = ring[::-1], flat[::-1]
+    kernel = importlib.import_module("dqcad.kernels.mesh")
+    cap = kernel.triangulate([flat])
+    k = len(ring)
+    vertices = np.concatenate([ring, ring + thickness * axis])
+    faces = [cap[:, ::-1], cap + k]
+    bottom = np.arange(k)
+    faces.append(_strip(bottom, bottom + k, True))
+    tri = np.concatenate(faces).astype(np.int64)
+    if _signed_volume(vertices, tri) < 0.0:
+        tri = tri[:, ::-1]
+    return vertices, tri
+
+
+@dataclass(frozen=True, eq=False)
+class Thicken(Body):
+    """A frame net thickened into a solid (see :func:`thicken`)."""
+
+    net: Any
+    thickness: float
+    side: str
+    bottom: bool
+    samples: Any
+    closed: Any
+    tolerance: Tolerance
+    grid: ThickenGrid = field(repr=False)
+    varying: bool = False
+
+    def section_grid(self, tolerance: float | Tolerance | None = None) -> ThickenGrid:
+        """The sampled net and offset sheets; resampled when ``tolerance`` is given."""
+        tol = tolerance_of(tolerance)
+        if tolerance is None or tol == self.tolerance:
+            return self.grid
+        thickness = None if self.varying else self.thickness
+        return _thicken_grid(self.net, thickness, self.side, self.samples, tol, self.closed)
+
+    def tessellate(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Closed meshes whose union is the solid: the shell, plus the bottom plate of a vase."""
+        parts = [shell_mesh(self.grid)]
+        if self.bottom:
+            parts.append(bottom_mesh(self.grid, self.thickness))  # the rim's mean thickness
+        return parts
+
+    def _sampling_info(self) -> dict[str, Any]:
+        ku, kv = self.grid.points.shape[:2]
+        return {
+            "samples": [ku, kv],
+            "closed": list(self.grid.closed),
+            "chordal_tolerance": self.tolerance.chordal,
+            "angular_tolerance": self.tolerance.angular,
+        }
+
+
+def thicken(
+    net: Any,
+    thickness: float | None,
+    side: Side = "both",
+    bottom: bool = False,
+    samples: Any = None,
+    closed: Any = None,
+    tolerance: float | Tolerance | None = None,
+) -> Thicken:
+    """Thicken a frame net (a surface) into a closed solid.
+
+    The surface is offset along its unit normal (from the sampled points, oriented to agree with
+    the frames' Z axes). An open net becomes a plate with side walls; a net closed in one
+    direction becomes a tube, and ``bottom=True`` closes the start of its open direction with a
+    plate of the same thickness (a vase); a net closed in both directions becomes a hollow shell.
+
+    Parameters
+    ----------
+    net : FrameNet, (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) array_like
+        A FrameNet is sampled by the tolerance (or ``samples``); a grid is used as given.
+    thickness : float or None
+        Wall thickness in mm, > 0; None takes it from the FrameNet's ``thickness`` attribute
+        (blended like the frames, so the wall can vary). A vase's bottom plate then gets the
+        mean thickness along the open start, which is also the node's ``thickness``.
+    side : {"both", "out", "in"}
+        Centre the wall on the surface, or put it all on the frames' +Z ("out") or -Z ("in")
+        side.
+    bottom : bool
+        Close the open end at the start of the net's open direction (needs a net closed in
+        exactly one direction).
+    samples : int or (int, int), optional
+        Samples of a FrameNet (overrides the tolerance).
+    closed : bool or (bool, bool), optional
+        For a frame grid: whether it wraps in u and v (a FrameNet knows it itself).
+    tolerance : float, optional
+        Chordal tolerance in mm.
+
+    Raises
+    ------
+    GeometryError
+        The offset folds (thickness beyond the local radius of curvature; the message names the
+        u, v range), or the net has no area.
+    InputError
+        Negative or zero thickness, an unknown side, ``bottom`` on a net that is not a tube.
+    """
+    if thickness is not None:
+        try:
+            thickness = check_finite_positive(thickness, "thickness")
+        except InputError:
+            raise InputError(
+                f"expected a positive finite thickness in mm, got {thickness!r}"
+            ) from None
+    if side not in ("both", "out", "in"):
+        raise InputError(f"expected side='both', 'out' or 'in', got {side!r}")
+    tol = tolerance_of(tolerance)
+    grid = _thicken_grid(net, thickness, side, samples, tol, closed)
+    varying = thickness is None
+    if varying:
+        # The node's scalar thickness is the bottom plate's: the mean along the open start.
+        rim = grid.thickness[:, 0] if grid.closed[0] else grid.thickness[0]
+        thickness = float(rim.mean())
+    if bottom and sum(grid.closed) != 1:
+        raise InputError(
+            f"bottom=True needs a net closed in exactly one direction (a tube), got "
+            f"closed={grid.closed}"
+        )
+    return Thicken(net, thickness, str(side), bool(bottom), samples, closed, tol, grid, varying)

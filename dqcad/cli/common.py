@@ -1,0 +1,298 @@
+"""Shared pieces of the command line: exit codes, error reports, progress, output names."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import threading
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, TextIO
+
+from dqcad.errors import DqcadError, ModelError
+from dqcad.tolerances import CHORDAL_TOLERANCE
+
+EXIT_OK = 0
+EXIT_FAILURE = 1  # the model, the geometry or a file write failed
+EXIT_USAGE = 2  # the command line is wrong (argparse uses 2 as well)
+
+PROG = "dqcad"
+
+
+class UsageError(Exception):
+    """The command line asks for something impossible; reported with exit status 2."""
+
+
+class CommandFailed(Exception):
+    """A failure already reported in full (e.g. by a worker); carries the exit status."""
+
+    def __init__(self, message: str, status: int = EXIT_FAILURE):
+        super().__init__(message)
+        self.status = status
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Wraps one-paragraph descriptions; keeps multi-line example blocks as written."""
+
+    def __init__(self, prog: str) -> None:
+        super().__init__(prog, max_help_position=30)
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        if "\n" in text:
+            return "".join(indent + line for line in text.splitlines(keepends=True))
+        return super()._fill_text(text, width, indent)
+
+
+def add_common_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``-q`` and ``--debug`` to a sub-command."""
+    parser.add_argument(
+        "-q", "--quiet", action="store_true", help="no progress or result lines on stderr"
+    )
+    parser.add_argument(
+        "--debug", action="store_true", help="show the full Python traceback of an error"
+    )
+
+
+def add_parameter_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``-P``, ``--params``, ``--set``, ``--part`` and ``--tolerance``."""
+    parser.add_argument(
+        "-P",
+        "-D",
+        dest="assignments",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="set a model parameter (repeatable; -D as in OpenSCAD); the value is parsed by "
+        "the parameter's type",
+    )
+    parser.add_argument(
+        "--params",
+        metavar="FILE.json",
+        help="parameter-set file (OpenSCAD customizer format: "
+        '{"parameterSets": {"name": {...}}, "fileFormatVersion": "1"})',
+    )
+    parser.add_argument(
+        "--set",
+        dest="sets",
+        metavar="NAME",
+        action="append",
+        default=[],
+        help="use this set of the --params file (repeatable; default: every set)",
+    )
+    parser.add_argument(
+        "--part",
+        dest="parts",
+        metavar="NAME",
+        action="append",
+        default=[],
+        help="when build() returns a dict of bodies, use only this part (repeatable)",
+    )
+    parser.add_argument(
+        "--tolerance",
+        metavar="MM",
+        type=positive_float,
+        help="chordal tolerance in mm for sampling curves and surfaces "
+        f"(default {CHORDAL_TOLERANCE})",
+    )
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO = sys.stderr) -> int:
+    """Print an error the way users of a CLI expect and return the exit status.
+
+    Model errors show the model's own file, line and message; ``--debug`` adds the full
+    traceback. Unexpected exceptions are reported as internal errors.
+    """
+    prefix = f"{PROG} {command}: error:"
+    if isinstance(exc, UsageError):
+        stream.write(f"{prefix} {exc}\n")
+        stream.write(f"(see '{PROG} {command} --help')\n")
+        return EXIT_USAGE
+    if isinstance(exc, CommandFailed):
+        stream.write(f"{prefix} {exc}\n")
+        return exc.status
+    if debug:
+        traceback.print_exception(exc, file=stream)
+    if isinstance(exc, ModelError):
+        stream.write(f"{prefix} {exc}\n")
+    elif isinstance(exc, DqcadError):
+        stream.write(f"{prefix} {type(exc).__name__}: {exc}\n")
+    elif isinstance(exc, KeyboardInterrupt):
+        stream.write(f"{prefix} interrupted\n")
+        return 130
+    else:
+        stream.write(f"{prefix} internal error {type(exc).__name__}: {exc}\n")
+        if not debug:
+            stream.write("(run again with --debug for the traceback, and please report it)\n")
+    return EXIT_FAILURE
+
+
+def check_model_path(path: str) -> Path:
+    """Return the model path or raise UsageError when it is missing or not a .py file."""
+    model = Path(path)
+    if not model.exists():
+        raise UsageError(f"model file not found: {path}")
+    if model.is_dir():
+        raise UsageError(f"expected a model file, got the directory {path}")
+    if model.suffix != ".py":
+        raise UsageError(f"expected a Python model script (.py), got {path}")
+    return model
+
+
+def expand(template: str, set_name: str | None = None, part: str | None = None) -> str:
+    """Replace the ``{set}`` and ``{part}`` placeholders of an output name."""
+    out = template
+    if set_name is not None:
+        out = out.replace("{set}", set_name)
+    if part is not None:
+        out = out.replace("{part}", part)
+    return out
+
+
+def check_output_dir(path: str) -> None:
+    """Raise UsageError when the directory an output goes to does not exist."""
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise UsageError(f"output directory does not exist: {folder} (for {path}); create it first")
+    if Path(path).is_dir():
+        raise UsageError(f"expected an output file name, got the directory {path}")
+
+
+class Progress:
+    """Status lines on a terminal: a live stage with elapsed time, then permanent result lines.
+
+    Silent unless ``enabled`` (stderr is a terminal and ``-q`` was not given); result lines are
+    shown whenever the stream is a terminal and not quiet.
+    """
+
+    def __init__(self, enabled: bool, stream: TextIO = sys.stderr):
+        self.enabled = enabled
+        self.stream = stream
+        self._stage: str | None = None
+        self._started = time.perf_counter()
+        self._stage_started = self._started
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    @classmethod
+    def for_args(cls, args: argparse.Namespace) -> Progress:
+        """A Progress that is on when stderr is a terminal and ``-q`` is not given."""
+        return cls(enabled=(not args.quiet) and _is_terminal(sys.stderr))
+
+    @contextmanager
+    def stage(self, text: str) -> Iterator[None]:
+        """Show ``text`` with a running clock while the block runs."""
+        if not self.enabled:
+            yield
+            return
+        with self._lock:
+            self._stage = text
+            self._stage_started = time.perf_counter()
+            self._draw()
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._tick, daemon=True)
+            self._thread.start()
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._stage = None
+                self._clear()
+
+    def update(self, text: str) -> None:
+        """Change the text of the running stage (e.g. a count of finished jobs)."""
+        if not self.enabled:
+            return
+        with self._lock:
+            if self._stage is not None:
+                self._stage = text
+                self._draw()
+
+    def error(self, text: str) -> None:
+        """Print an error line on stderr, terminal or not, without tearing the status line."""
+        with self._lock:
+            if self.enabled:
+                self._clear()
+            self.stream.write(text if text.endswith("\n") else text + "\n")
+            if self.enabled and self._stage:
+                self._draw()
+            self.stream.flush()
+
+    def line(self, text: str) -> None:
+        """Print a permanent line (e.g. ``wrote out.stl ...``)."""
+        if not self.enabled:
+            return
+        with self._lock:
+            self._clear()
+            self.stream.write(text + "\n")
+            if self._stage:
+                self._draw()
+            self.stream.flush()
+
+    def close(self) -> None:
+        """Stop the clock thread and clear the status line (a later stage restarts it)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=1)
+            self._thread = None
+        self._stop = threading.Event()
+        if self.enabled:
+            with self._lock:
+                self._clear()
+
+    def _tick(self) -> None:
+        while not self._stop.wait(0.2):
+            with self._lock:
+                if self._stage:
+                    self._draw()
+
+    def _draw(self) -> None:
+        elapsed = time.perf_counter() - self._stage_started
+        self.stream.write(f"\r\x1b[K{self._stage} ... {elapsed:.1f}s")
+        self.stream.flush()
+
+    def _clear(self) -> None:
+        self.stream.write("\r\x1b[K")
+        self.stream.flush()
+
+
+def _is_terminal(stream: Any) -> bool:
+    try:
+        return bool(stream.isatty()) and os.environ.get("TERM") != "dumb"
+    except (AttributeError, ValueError):
+        return False
+
+
+def format_number(value: float) -> str:
+    """Format a measure compactly: 6 significant digits, an exponent only when far from 1."""
+    if value == 0:
+        return "0"
+    if 1e-3 <= abs(value) < 1e7:
+        return f"{value:.6g}"
+    return f"{value:.4e}"

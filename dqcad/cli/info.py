@@ -1,0 +1,161 @@
+"""`dqcad info`: measure a mesh or STEP file and say whether it is a valid closed solid."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from dqcad.cli.common import (
+    EXIT_FAILURE,
+    EXIT_OK,
+    HelpFormatter,
+    UsageError,
+    add_common_options,
+    format_number,
+)
+
+EXAMPLES = """\
+examples:
+  dqcad info part.stl
+  dqcad info part.3mf --json
+  dqcad info part.step
+  dqcad info out/*.stl              # several files: exit 1 if any is not a valid solid
+
+Exit status: 0 a valid closed solid, 1 not (open, non-manifold, inside out, unreadable),
+2 usage error (missing file, unknown suffix).
+"""
+
+STEP_SUFFIXES = (".step", ".stp")
+
+
+def add_parser(sub: Any) -> None:
+    """Register the ``info`` sub-command."""
+    parser = sub.add_parser(
+        "info",
+        help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP file",
+        description="Measure FILE and check that it is a closed, consistently oriented solid.",
+        epilog=EXAMPLES,
+        formatter_class=HelpFormatter,
+    )
+    parser.add_argument(
+        "files", metavar="FILE", nargs="+", help="a .stl, .3mf, .obj, .glb or .step file"
+    )
+    parser.add_argument("--json", action="store_true", help="print the measures as JSON")
+    add_common_options(parser)
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``dqcad info``; returns 0 when every file is a valid closed solid, 1 otherwise."""
+    from dqcad.cli.meshfiles import MESH_SUFFIXES
+
+    known = (*MESH_SUFFIXES, *STEP_SUFFIXES)
+    for name in args.files:
+        if Path(name).suffix.lower() not in known:
+            raise UsageError(f"expected a file ending in {', '.join(known)}, got {name}")
+        if not Path(name).is_file():
+            raise UsageError(f"file not found: {name}")
+    reports = [measure_file(Path(name)) for name in args.files]
+    if args.json:
+        data = reports[0] if len(reports) == 1 else reports
+        sys.stdout.write(json.dumps(data, indent=2) + "\n")
+    else:
+        sys.stdout.write("\n".join(format_report(r) for r in reports))
+    return EXIT_OK if all(r["valid"] for r in reports) else EXIT_FAILURE
+
+
+def measure_file(path: Path) -> dict[str, Any]:
+    """The info report of one mesh or STEP file."""
+    from dqcad.cli.meshfiles import measure, read_mesh
+
+    suffix = path.suffix.lower()
+    if suffix in STEP_SUFFIXES:
+        report = measure_step(path)
+    else:
+        report = measure(*read_mesh(path))
+    return {"file": str(path), "format": suffix[1:], **report}
+
+
+def measure_step(path: Path) -> dict[str, Any]:
+    """Volume, area, bounds, solids, shells and faces of a STEP file (OCP through the kernel)."""
+    from dqcad.errors import MissingDependencyError
+
+    try:
+        from dqcad.kernels import brep, brep_occ
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"reading STEP needs build123d: pip install dqcad[step] ({exc})"
+        ) from None
+    shape = brep_occ.read_step_file(path)
+    solids = brep_occ.subshapes(shape, "solid")
+    shells = brep_occ.subshapes(shape, "shell")
+    faces = brep_occ.subshapes(shape, "face")
+    closed = [brep_occ.is_closed(s) for s in solids]
+    volume = float(sum(brep_occ.volume_of(s) for s in solids))
+    box = None
+    if faces:
+        # bounds of the tessellation: exact at vertices, within the chordal tolerance elsewhere
+        vertices, _ = brep.mesh_of_shape(shape)
+        if len(vertices):
+            box = {"min": vertices.min(axis=0).tolist(), "max": vertices.max(axis=0).tolist()}
+    report: dict[str, Any] = {
+        "volume": volume,
+        "area": brep_occ.area_of(shape),
+        "bounding_box": box,
+        "solids": len(solids),
+        "shells": len(shells),
+        "faces": len(faces),
+        "edges": len(brep_occ.subshapes(shape, "edge")),
+        "open_solids": closed.count(False),
+        "watertight": bool(solids) and all(closed),
+    }
+    report["valid"] = bool(report["watertight"] and volume > 0)
+    return report
+
+
+def format_report(r: dict[str, Any]) -> str:
+    """Human-readable lines for an info report."""
+    lines = [f"{r['file']} ({r['format'].upper()})"]
+    box = r.get("bounding_box")
+    if box:
+        size = [hi - lo for lo, hi in zip(box["min"], box["max"], strict=True)]
+        fmt = ", ".join
+        lines.append(f"  bounding box  min ({fmt(format_number(v) for v in box['min'])})")
+        lines.append(f"                max ({fmt(format_number(v) for v in box['max'])})")
+        lines.append(f"                size {' x '.join(format_number(v) for v in size)} mm")
+    lines.append(f"  volume        {format_number(r['volume'])} mm^3")
+    lines.append(f"  area          {format_number(r['area'])} mm^2")
+    if "triangles" in r:
+        lines.append(f"  triangles     {r['triangles']:,}  (vertices {r['vertices']:,})")
+        lines.append(f"  shells        {r['shells']}")
+        problems = [
+            f"{r[key]} {text}"
+            for key, text in (
+                ("boundary_edges", "open (boundary) edges"),
+                ("non_manifold_edges", "non-manifold edges"),
+                ("misoriented_edges", "edges with inconsistent winding"),
+                ("degenerate_triangles", "degenerate triangles"),
+            )
+            if r[key]
+        ]
+    else:
+        lines.append(
+            f"  solids        {r['solids']}  (shells {r['shells']}, faces {r['faces']}, "
+            f"edges {r['edges']})"
+        )
+        problems = []
+        if r["open_solids"]:
+            problems.append(f"{r['open_solids']} solids open or failing the B-rep check")
+        if not r["solids"]:
+            problems.append("no solid, only surfaces")
+    if r["volume"] < 0:
+        problems.append("negative volume (inside out)")
+    lines.append(f"  watertight    {'yes' if r['watertight'] else 'no'}")
+    verdict = "valid closed solid" if r["valid"] else "NOT a valid closed solid"
+    if problems:
+        verdict += ": " + ", ".join(problems)
+    lines.append(f"  {verdict}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,238 @@
+"""Readable frame constructors in millimetres and degrees, all returning DualQuaternion."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from dqcad.algebra import DualQuaternion, as_dual_quaternion_array
+from dqcad.errors import DqcadError, InputError
+
+#: Direction and up vectors shorter than this (mm, or unitless) count as zero.
+ZERO_LENGTH = 1e-12
+
+#: ``look_at`` refuses an up vector within this angle (degrees) of the direction.
+PARALLEL_ANGLE = 1e-6
+
+
+def check_vector(name: str, value: Any) -> np.ndarray:
+    """Return ``value`` as a finite (3,) float vector or raise :class:`InputError`."""
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"expected a 3D vector (x, y, z) for {name}, got {value!r}") from None
+    if v.shape != (3,):
+        raise InputError(f"expected a 3D vector (x, y, z) for {name}, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise InputError(f"expected finite components for {name}, got {v.tolist()}")
+    return v
+
+
+def check_angle(name: str, value: Any) -> float:
+    """Return ``value`` as a finite float (degrees) or raise :class:`InputError`."""
+    try:
+        a = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"expected an angle in degrees for {name}, got {value!r}") from None
+    if not math.isfinite(a):
+        raise InputError(f"expected a finite angle in degrees for {name}, got {value!r}")
+    return a
+
+
+def _unit(name: str, v: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    if not n > ZERO_LENGTH:
+        raise InputError(f"expected a non-zero {name}, got {v.tolist()}")
+    return v / n
+
+
+def frame(
+    position: Any = (0.0, 0.0, 0.0),
+    rotate: Any = None,
+    axis: Any = None,
+    angle: float = 0.0,
+) -> DualQuaternion:
+    """A frame at ``position`` (mm), rotated by Euler angles or about an axis (degrees).
+
+    Parameters
+    ----------
+    position : (3,) mm
+        Where the frame's origin goes.
+    rotate : (rx, ry, rz) degrees, optional
+        Rotations about the fixed X, then Y, then Z axes (extrinsic "xyz", like OpenSCAD's
+        ``rotate([rx, ry, rz])``).
+    axis : (3,), optional
+        Rotate by ``angle`` degrees about this direction through the frame's origin (right-hand
+        rule). Give ``rotate`` or ``axis``, not both.
+    angle : float, degrees
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+        The pose ``x -> R x + position``.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> f = dqcad.frame((10, 0, 0), rotate=(0, 0, 90))
+    >>> f.transform_points([1.0, 0.0, 0.0]).round(12).tolist()
+    [10.0, 1.0, 0.0]
+    """
+    p = check_vector("frame position", position)
+    if rotate is not None and axis is not None:
+        raise InputError("expected either rotate=(rx, ry, rz) or axis= with angle=, got both")
+    if rotate is not None:
+        r = check_vector("frame rotate (rx, ry, rz) in degrees", rotate)
+        rot = DualQuaternion.from_euler("xyz", r, degrees=True)
+    elif axis is not None:
+        ax = _unit("rotation axis", check_vector("frame axis", axis))
+        rot = DualQuaternion.from_axis_angle(ax, check_angle("frame angle", angle), degrees=True)
+    else:
+        if check_angle("frame angle", angle) != 0.0:
+            raise InputError(f"angle={angle} needs axis= (the direction to rotate about)")
+        rot = DualQuaternion.identity()
+    return DualQuaternion.from_translation(p) * rot
+
+
+def translate(x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> DualQuaternion:
+    """A pure translation by ``(x, y, z)`` mm; ``translate((x, y, z))`` also works."""
+    if np.ndim(x) == 1:
+        if y != 0.0 or z != 0.0:
+            raise InputError("expected translate(x, y, z) or translate((x, y, z)), got both forms")
+        return DualQuaternion.from_translation(check_vector("translation", x))
+    return DualQuaternion.from_translation(check_vector("translation (x, y, z)", (x, y, z)))
+
+
+def _rotation(axis: tuple[float, float, float], angle: Any, name: str) -> DualQuaternion:
+    return DualQuaternion.from_axis_angle(axis, check_angle(name, angle), degrees=True)
+
+
+def rotate_x(angle: float) -> DualQuaternion:
+    """A rotation by ``angle`` degrees about the X axis through the origin."""
+    return _rotation((1.0, 0.0, 0.0), angle, "rotate_x angle")
+
+
+def rotate_y(angle: float) -> DualQuaternion:
+    """A rotation by ``angle`` degrees about the Y axis through the origin."""
+    return _rotation((0.0, 1.0, 0.0), angle, "rotate_y angle")
+
+
+def rotate_z(angle: float) -> DualQuaternion:
+    """A rotation by ``angle`` degrees about the Z axis through the origin."""
+    return _rotation((0.0, 0.0, 1.0), angle, "rotate_z angle")
+
+
+def rotate_about(axis: Any, angle: float, point: Any = (0.0, 0.0, 0.0)) -> DualQuaternion:
+    """A rotation by ``angle`` degrees about the line through ``point`` (mm) along ``axis``."""
+    ax = _unit("rotation axis", check_vector("rotation axis", axis))
+    c = check_vector("rotation point", point)
+    rot = DualQuaternion.from_axis_angle(ax, check_angle("rotation angle", angle), degrees=True)
+    return DualQuaternion.from_translation(c) * rot * DualQuaternion.from_translation(-c)
+
+
+def screw(
+    angle: float,
+    displacement: float,
+    axis: Any = (0.0, 0.0, 1.0),
+    point: Any = (0.0, 0.0, 0.0),
+) -> DualQuaternion:
+    """A screw motion: rotate ``angle`` degrees about the line through ``point`` along ``axis``
+    while advancing ``displacement`` mm along it (one turn of a spring of pitch p is
+    ``screw(360, p)``)."""
+    ax = _unit("screw axis", check_vector("screw axis", axis))
+    c = check_vector("screw point", point)
+    d = check_angle("screw displacement (mm)", displacement)
+    return DualQuaternion.from_translation(d * ax) * rotate_about(ax, angle, c)
+
+
+def look_at(position: Any, direction: Any, up: Any = None) -> DualQuaternion:
+    """A frame at ``position`` whose Z axis points along ``direction``.
+
+    Profiles lie in a frame's XY plane and sweeps run along its Z axis, so this is the frame a
+    section at ``position`` travelling along ``direction`` needs.
+
+    Parameters
+    ----------
+    position : (3,) mm
+    direction : (3,) non-zero
+        The frame's Z axis.
+    up : (3,), optional
+        The frame's Y axis is the part of ``up`` perpendicular to ``direction``. Defaults to the
+        world Z axis, or the world Y axis when ``direction`` is vertical. An explicit ``up``
+        parallel to ``direction`` is an error.
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+    """
+    p = check_vector("look_at position", position)
+    z = _unit("look_at direction", check_vector("look_at direction", direction))
+    if up is None:
+        up_v = np.array([0.0, 0.0, 1.0])
+        if abs(float(z @ up_v)) > math.cos(math.radians(1e-3)):
+            up_v = np.array([0.0, 1.0, 0.0])
+    else:
+        up_v = _unit("look_at up vector", check_vector("look_at up", up))
+        if abs(float(z @ up_v)) > math.cos(math.radians(PARALLEL_ANGLE)):
+            raise InputError(
+                f"expected an up vector not parallel to the direction, got up={up_v.tolist()} "
+                f"and direction={z.tolist()}"
+            )
+    y = up_v - float(up_v @ z) * z
+    y /= np.linalg.norm(y)
+    x = np.cross(y, z)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = x, y, z, p
+    return DualQuaternion.from_matrix(m)
+
+
+def frames(items: Iterable[Any] | Any) -> DualQuaternion:
+    """Stack frames into a batch DualQuaternion ``(n,)``.
+
+    Parameters
+    ----------
+    items : DualQuaternion (n,), array_like (n, 8) or (n, 4, 4), or a sequence whose elements are
+        single frames (DualQuaternion, (8,) dual quaternions or (4, 4) matrices).
+
+    Returns
+    -------
+    DualQuaternion, shape (n,), normalised.
+    """
+    if isinstance(items, DualQuaternion):
+        if items.ndim != 1:
+            raise InputError(f"expected a batch of frames with shape (n,), got shape {items.shape}")
+        return items.normalized()
+    if isinstance(items, np.ndarray) and items.ndim in (2, 3):
+        return _stack_array(items)
+    try:
+        seq = list(items)
+    except TypeError:
+        raise InputError(f"expected a sequence of frames, got {type(items).__name__}") from None
+    if not seq:
+        raise InputError("expected at least one frame, got an empty sequence")
+    rows = []
+    for i, item in enumerate(seq):
+        try:
+            a = as_dual_quaternion_array(item, "dual quaternion values")
+        except DqcadError as exc:
+            raise type(exc)(f"control frame {i}: {exc}") from None
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"control frame {i}: expected a frame, got {item!r} ({exc})") from None
+        if a.shape != (8,):
+            raise InputError(
+                f"control frame {i}: expected a single frame (a DualQuaternion, 8 numbers or a "
+                f"4x4 matrix), got shape {a.shape}"
+            )
+        rows.append(a)
+    return DualQuaternion(np.stack(rows)).normalized()
+
+
+def _stack_array(a: np.ndarray) -> DualQuaternion:
+    if a.ndim == 3 and a.shape[1:] != (4, 4):
+        raise InputError(f"expected frames with shape (n, 8) or (n, 4, 4), got {a.shape}")
+    if a.ndim == 2 and a.shape[1] != 8:
+        raise InputError(f"expected frames with shape (n, 8) or (n, 4, 4), got {a.shape}")
+    return DualQuaternion._trusted(as_dual_quaternion_array(a, "control frames")).normalized()

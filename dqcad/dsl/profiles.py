@@ -1,0 +1,697 @@
+"""Immutable 2D profiles (outer loop and holes) in a frame's XY plane, and their constructors."""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Iterable, Sequence
+from typing import Literal
+
+import numpy as np
+
+from dqcad.dsl.edges import (
+    TAU,
+    ArcEdge,
+    Edge,
+    LineEdge,
+    Loop,
+    point_in_polygon,
+    polygon_loop,
+    segments_intersect,
+)
+from dqcad.errors import GeometryError, InputError
+from dqcad.tolerances import Tolerance, check_positive, resolve
+
+Join = Literal["round", "miter"]
+
+ToleranceLike = Tolerance | float | None
+
+
+def resolve_tolerance(tolerance: ToleranceLike) -> Tolerance:
+    """A :class:`Tolerance` from ``None`` (the one in force), a chordal float, or a Tolerance."""
+    if tolerance is None:
+        return resolve()
+    if isinstance(tolerance, Tolerance):
+        return tolerance
+    return resolve(chordal=check_positive("tolerance", tolerance))
+
+
+def _check_size(name: str, value: object) -> float:
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InputError(f"expected a positive size for {name}, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0.0:
+        raise InputError(f"expected a positive finite size for {name} (mm), got {value!r}")
+    return v
+
+
+def _check_segments(segments: object) -> int | None:
+    if segments is None:
+        return None
+    if isinstance(segments, bool) or not isinstance(segments, int | np.integer) or segments < 3:
+        raise InputError(f"expected segments to be None or an integer >= 3, got {segments!r}")
+    return int(segments)
+
+
+class ProfilePolygons(tuple):
+    """Discretised loops of a profile: a tuple of (n_i, 2) point arrays, outer loop first.
+
+    Each loop is closed implicitly (the last point is not repeated) and every edge's start point
+    is one of its points. ``edge_index[i]`` (n_i,) gives the edge of ``profile.loops[i].edges``
+    each point starts, ``edge_parameter[i]`` (n_i,) its parameter in [0, 1) on that edge.
+    """
+
+    edge_index: tuple[np.ndarray, ...]
+    edge_parameter: tuple[np.ndarray, ...]
+
+    def __new__(
+        cls,
+        points: Sequence[np.ndarray],
+        edge_index: Sequence[np.ndarray],
+        edge_parameter: Sequence[np.ndarray],
+    ) -> ProfilePolygons:
+        self = super().__new__(cls, points)
+        self.edge_index = tuple(edge_index)
+        self.edge_parameter = tuple(edge_parameter)
+        return self
+
+
+def _as_loop(value: object, where: str) -> Loop:
+    if isinstance(value, Loop):
+        return value
+    if isinstance(value, Profile):
+        if len(value.loops) != 1:
+            raise InputError(f"expected a profile without holes as {where}, got one with holes")
+        return value.loops[0]
+    if isinstance(value, Edge):
+        return Loop((value,))
+    if isinstance(value, Sequence) and value and all(isinstance(e, Edge) for e in value):
+        return Loop(tuple(value))
+    return polygon_loop(_check_polygon_points(value, where))
+
+
+def _check_polygon_points(points: object, where: str) -> np.ndarray:
+    try:
+        p = np.array(points, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"expected (n, 2) polygon points for {where}, got {points!r}") from None
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise InputError(f"expected (n, 2) polygon points for {where}, got shape {p.shape}")
+    bad = ~np.all(np.isfinite(p), axis=1)
+    if np.any(bad):
+        raise InputError(
+            f"expected finite polygon points for {where}, got {p[bad][0].tolist()} at point "
+            f"{int(np.flatnonzero(bad)[0])}"
+        )
+    if len(p) > 1:
+        scale = max(1.0, float(np.abs(p).max()))
+        # Drop repeated consecutive points (and a repeated closing point): zero-length edges.
+        keep = np.linalg.norm(p - np.roll(p, 1, axis=0), axis=1) > 1e-12 * scale
+        p = p[keep]
+    if len(p) < 3:
+        raise GeometryError(
+            f"expected at least 3 distinct polygon points for {where}, got {len(p)}"
+        )
+    return p
+
+
+# Coarse discretisation used only to check validity (self-intersections, holes inside).
+_CHECK_TOLERANCE_FRACTION = 1e-3
+_CHECK_ANGLE = math.radians(10.0)
+
+
+def _validate_loops(loops: tuple[Loop, ...]) -> tuple[Loop, ...]:
+    """Orient the loops (outer CCW, holes CW) and check the profile is a valid region."""
+    lo, hi = loops[0].bounds()
+    size = float(np.max(hi - lo))
+    areas = [lp.signed_area for lp in loops]
+    oriented = tuple(
+        lp if (area > 0) == (i == 0) else lp.reversed()
+        for i, (lp, area) in enumerate(zip(loops, areas, strict=True))
+    )
+    if len(oriented) > 1 and all(_circle_of(lp) is not None for lp in oriented):
+        _validate_circles([_circle_of(lp) for lp in oriented])
+        return oriented
+    chord = max(size * _CHECK_TOLERANCE_FRACTION, 1e-9)
+    polys = [lp.discretize(chord, _CHECK_ANGLE)[0] for lp in oriented]
+    segs, nxt, owner, first = [], [], [], 0
+    for k, p in enumerate(polys):
+        n = len(p)
+        segs.append(np.stack([p, np.roll(p, -1, axis=0)], axis=1))
+        nxt.append(first + (np.arange(n) + 1) % n)
+        owner.append(np.stack([np.full(n, k), np.arange(n)], axis=1))
+        first += n
+    hit = segments_intersect(np.concatenate(segs), np.concatenate(nxt))
+    if hit is not None:
+        owner_all = np.concatenate(owner)
+        (la, sa), (lb, sb) = owner_all[hit[0]], owner_all[hit[1]]
+        name = ["outer loop" if k == 0 else f"hole {k - 1}" for k in (la, lb)]
+        if la == lb:
+            raise GeometryError(
+                f"the {name[0]} of the profile intersects itself (near segments {sa} and {sb}, "
+                f"at {polys[la][sa].tolist()})"
+            )
+        raise GeometryError(f"the {name[0]} and the {name[1]} of the profile intersect")
+    for i, (lp, area) in enumerate(zip(loops, areas, strict=True)):
+        lo_i, hi_i = lp.bounds()
+        if not abs(area) > 1e-12 * max(float(np.max(hi_i - lo_i)), 1e-300) ** 2:
+            what = "outer loop" if i == 0 else f"hole {i - 1}"
+            raise GeometryError(f"the {what} of the profile has zero area")
+    for k in range(1, len(polys)):
+        if not point_in_polygon(polys[k][0], polys[0]):
+            raise GeometryError(f"hole {k - 1} of the profile lies outside the outer loop")
+        for m in range(1, len(polys)):
+            if m != k and point_in_polygon(polys[k][0], polys[m]):
+                raise GeometryError(f"hole {k - 1} of the profile lies inside hole {m - 1}")
+    return oriented
+
+
+def _circle_of(loop: Loop) -> tuple[np.ndarray, float] | None:
+    """``(centre, radius)`` when the loop is one full circle, else None."""
+    if len(loop.edges) != 1:
+        return None
+    e = loop.edges[0]
+    if not (isinstance(e, ArcEdge) and e.closed and e.is_circular):
+        return None
+    return np.array(e.center), float(e.radius)
+
+
+def _validate_circles(circles: list[tuple[np.ndarray, float]]) -> None:
+    """Exact checks for an outer circle with circular holes."""
+    (c0, r0), holes = circles[0], circles[1:]
+    for k, (c, r) in enumerate(holes):
+        gap = r0 - float(np.linalg.norm(c - c0)) - r
+        if gap <= 1e-12 * r0:
+            if float(np.linalg.norm(c - c0)) - r >= r0:
+                raise GeometryError(f"hole {k} of the profile lies outside the outer loop")
+            raise GeometryError(f"the outer loop and the hole {k} of the profile intersect")
+        for m in range(k):
+            cm, rm = holes[m]
+            dist = float(np.linalg.norm(c - cm))
+            if dist <= r + rm:
+                if dist + min(r, rm) <= max(r, rm):
+                    inner, outer = (k, m) if r < rm else (m, k)
+                    raise GeometryError(f"hole {inner} of the profile lies inside hole {outer}")
+                raise GeometryError(f"the hole {m} and the hole {k} of the profile intersect")
+
+
+class Profile:
+    """An immutable planar region: one outer loop and optional holes, in mm in the XY plane.
+
+    Parameters
+    ----------
+    outer : Loop, sequence of Edge, Profile without holes, or (n, 2) polygon points.
+    holes : iterable of the same kinds; each must lie inside ``outer`` and apart from the others.
+    segments : int >= 3 or None
+        Default number of segments per full turn for :meth:`polygons` (like OpenSCAD's ``$fn``);
+        ``None`` lets the tolerance choose.
+
+    Orientation is normalised on construction: ``loops[0]`` (the outer boundary) runs
+    counter-clockwise and the holes clockwise, so the material is always on the left.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> washer = dqcad.Profile(dqcad.circle(10), holes=[dqcad.circle(4)])
+    >>> round(washer.area / 3.141592653589793, 9)
+    84.0
+    >>> [loop.is_counterclockwise for loop in washer.loops]
+    [True, False]
+    """
+
+    __slots__ = ("_loops", "_segments")
+
+    def __init__(
+        self, outer: object, holes: Iterable[object] = (), *, segments: int | None = None
+    ) -> None:
+        loops = [_as_loop(outer, "the outer loop")]
+        loops += [_as_loop(h, f"hole {i}") for i, h in enumerate(holes)]
+        object.__setattr__(self, "_loops", _validate_loops(tuple(loops)))
+        object.__setattr__(self, "_segments", _check_segments(segments))
+
+    @classmethod
+    def _trusted(cls, loops: tuple[Loop, ...], segments: int | None) -> Profile:
+        """Build from loops already oriented and known to be valid."""
+        self = object.__new__(cls)
+        object.__setattr__(self, "_loops", tuple(loops))
+        object.__setattr__(self, "_segments", segments)
+        return self
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"Profile is immutable; cannot set {name!r}")
+
+    def __repr__(self) -> str:
+        kinds = [
+            "+".join(sorted({e.kind for e in lp.edges})) + f"×{len(lp.edges)}" for lp in self.loops
+        ]
+        return f"Profile(area={self.area:.6g}, loops=[{', '.join(kinds)}])"
+
+    @property
+    def loops(self) -> tuple[Loop, ...]:
+        """All loops: ``loops[0]`` the outer one (counter-clockwise), then the holes (clockwise)."""
+        return self._loops
+
+    @property
+    def outer(self) -> Loop:
+        """The outer loop (counter-clockwise)."""
+        return self._loops[0]
+
+    @property
+    def holes(self) -> tuple[Loop, ...]:
+        """The holes (clockwise)."""
+        return self._loops[1:]
+
+    @property
+    def segments(self) -> int | None:
+        """Default segments per full turn for :meth:`polygons`, or None (tolerance decides)."""
+        return self._segments
+
+    @property
+    def area(self) -> float:
+        """Exact area in mm^2 (lines and conic arcs integrate in closed form), holes removed."""
+        return float(sum(lp.signed_area for lp in self._loops))
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Exact bounding box ``(min (2,), max (2,))`` in mm."""
+        return self._loops[0].bounds()
+
+    @property
+    def extent(self) -> float:
+        """Largest distance in mm of any point of the profile from the origin (the frame origin)."""
+        return self._loops[0].extent()
+
+    def polygons(
+        self, tolerance: ToleranceLike = None, segments: int | None = None
+    ) -> ProfilePolygons:
+        """Discretise every loop into a polygon.
+
+        Parameters
+        ----------
+        tolerance : Tolerance, float (chordal, mm) or None for the tolerance in force.
+            Curved edges are cut so that the chord stays within the chordal tolerance of the
+            edge and the tangent turns at most the angular tolerance per segment, with at least
+            :data:`~dqcad.dsl.edges.MIN_SEGMENTS_PER_TURN` segments per full turn.
+        segments : int >= 3 or None
+            Segments per full turn of curved edges (overrides the tolerance); defaults to the
+            profile's own ``segments``.
+
+        Returns
+        -------
+        ProfilePolygons
+            One (n_i, 2) array per loop (outer first, counter-clockwise; holes clockwise), plus
+            ``edge_index`` and ``edge_parameter`` per loop. Edge start points (corners) are exact.
+        """
+        tol = resolve_tolerance(tolerance)
+        seg = _check_segments(segments)
+        if seg is None:
+            seg = self._segments
+        out = [lp.discretize(tol.chordal, math.radians(tol.angular), seg) for lp in self._loops]
+        return ProfilePolygons([o[0] for o in out], [o[1] for o in out], [o[2] for o in out])
+
+    def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> Profile:
+        """The profile mapped by ``p -> matrix @ p + offset``; matrix (2, 2) invertible."""
+        m = np.asarray(matrix, dtype=float)
+        o = np.asarray(offset, dtype=float)
+        if m.shape != (2, 2) or not np.all(np.isfinite(m)):
+            raise InputError(f"expected a finite (2, 2) matrix, got {matrix!r}")
+        if o.shape != (2,) or not np.all(np.isfinite(o)):
+            raise InputError(f"expected a finite (2,) offset, got {offset!r}")
+        det = float(np.linalg.det(m))
+        if not abs(det) > 1e-12 * max(1.0, float(np.abs(m).max()) ** 2):
+            raise InputError(f"expected an invertible transform, got {m.tolist()} (det {det:.3g})")
+        loops = tuple(lp.transformed(m, o) for lp in self._loops)
+        if det < 0.0:
+            loops = tuple(lp.reversed() for lp in loops)
+        return Profile._trusted(loops, self._segments)
+
+    def scaled(self, s: float | Sequence[float]) -> Profile:
+        """The profile scaled about the origin by ``s`` or ``(sx, sy)``; negative mirrors."""
+        f = np.broadcast_to(np.asarray(s, dtype=float), (2,)) if np.ndim(s) == 0 else None
+        if f is None:
+            f = np.asarray(s, dtype=float)
+            if f.shape != (2,):
+                raise InputError(f"expected a scale factor or (sx, sy), got {s!r}")
+        if not np.all(np.isfinite(f)) or np.any(f == 0.0):
+            raise InputError(
+                f"expected finite non-zero scale factors, got {np.asarray(s).tolist()}"
+            )
+        return self.transformed(np.diag(f))
+
+    def translated(self, x: float, y: float) -> Profile:
+        """The profile moved by ``(x, y)`` mm in its plane."""
+        return self.transformed(np.eye(2), (x, y))
+
+    def rotated(self, angle: float) -> Profile:
+        """The profile rotated counter-clockwise by ``angle`` degrees about the origin."""
+        a = math.radians(float(angle))
+        if not math.isfinite(a):
+            raise InputError(f"expected a finite angle in degrees, got {angle!r}")
+        c, s = math.cos(a), math.sin(a)
+        return self.transformed(np.array([[c, -s], [s, c]]))
+
+    def offset(self, d: float, join: Join = "round", tolerance: ToleranceLike = None) -> Profile:
+        """The region grown by ``d`` mm (shrunk when ``d < 0``); holes shrink as the region grows.
+
+        Exact (still lines and arcs, exact area) when every loop can be offset edge by edge:
+        circles, annuli, rectangles and rounded rectangles, polygons whose offset does not
+        collide with itself. ``join`` says how convex corners are filled when growing:
+        ``"round"`` (the true distance offset) or ``"miter"`` (lines extended to meet). Otherwise
+        the discretised profile is offset by manifold3d and the result is a polygon profile.
+        A hole that closes up disappears; raises GeometryError when the whole region vanishes or
+        splits into several pieces.
+        """
+        try:
+            d = float(d)
+        except (TypeError, ValueError):
+            raise InputError(f"expected an offset distance in mm, got {d!r}") from None
+        if not math.isfinite(d):
+            raise InputError(f"expected a finite offset distance, got {d!r}")
+        if join not in ("round", "miter"):
+            raise InputError(f"expected join 'round' or 'miter', got {join!r}")
+        lo, hi = self.bounds
+        if abs(d) <= 1e-12 * float(np.max(hi - lo)):
+            return self  # below rounding of the coordinates: nothing to move
+        exact = _offset_exact(self, d, join)
+        if exact is not None:
+            return exact
+        return _offset_polygonal(self, d, join, resolve_tolerance(tolerance))
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Literal["vanished"]:
+    """Offset one loop edge by edge (material on the left); None when not possible exactly."""
+    edges = loop.edges
+    if len(edges) == 1 and isinstance(edges[0], ArcEdge) and edges[0].is_circular:
+        e = edges[0]
+        r = e.radius
+        new_r = r + d if e.sweep > 0 else r - d
+        if new_r <= 1e-12 * r:
+            return "vanished"
+        return [ArcEdge(e.center, np.array(e.axes) * (new_r / r), e.start_angle, e.sweep)]
+    moved: list[list] = []
+    collapsed_first = False
+    for e in edges:
+        if isinstance(e, LineEdge):
+            t = _unit(np.subtract(e.p1, e.p0))
+            n = np.array([t[1], -t[0]])
+            moved.append(["line", np.add(e.p0, d * n), np.add(e.p1, d * n), e])
+        elif isinstance(e, ArcEdge) and e.is_circular:
+            r = e.radius
+            new_r = r + d if e.sweep > 0 else r - d
+            if new_r <= 1e-9 * r:
+                # A fillet smaller than the offset collapses: its neighbours meet at a corner.
+                if moved:
+                    moved[-1][4] = True
+                else:
+                    collapsed_first = True
+                continue
+            moved.append(
+                [
+                    "arc",
+                    ArcEdge(e.center, np.array(e.axes) * (new_r / r), e.start_angle, e.sweep),
+                    None,
+                    e,
+                    False,
+                ]
+            )
+            continue
+        else:
+            return None
+        moved[-1].append(False)  # whether a collapsed arc follows this edge
+    if not moved:
+        return "vanished"
+    if collapsed_first:
+        moved[-1][4] = True
+    out: list[Edge] = []
+    joins: list[Edge | None] = []
+    m = len(moved)
+    size = max(1.0, float(np.max(np.abs(np.concatenate(loop.bounds())))))
+    for i in range(m):
+        a, b = moved[i], moved[(i + 1) % m]
+        if m == 1 and a[4]:
+            return None
+        vertex = a[3].end
+        t1 = _unit(a[3].derivative(1.0))
+        t2 = _unit(b[3].derivative(0.0))
+        cross = float(t1[0] * t2[1] - t1[1] * t2[0])
+        dot = float(t1 @ t2)
+        end_a = a[2] if a[0] == "line" else a[1].end
+        start_b = b[1] if b[0] == "line" else b[1].start
+        joins.append(None)
+        if abs(cross) < 1e-9 and dot > 0 and not a[4]:
+            if np.linalg.norm(end_a - start_b) > 1e-9 * size:
+                return None
+            continue
+        if abs(cross) < 1e-9:
+            return None  # a cusp: the offset is not local
+        gap = (cross > 0) == (d > 0)
+        if gap and join == "miter" and a[0] == "line" and b[0] == "line":
+            gap = False
+        if gap and a[4]:
+            return None
+        if gap:
+            u0, u1 = _unit(end_a - vertex), _unit(start_b - vertex)
+            sweep = math.atan2(u0[0] * u1[1] - u0[1] * u1[0], float(u0 @ u1))
+            joins[-1] = ArcEdge.circular(vertex, abs(d), math.atan2(u0[1], u0[0]), sweep)
+            continue
+        if a[0] != "line" or b[0] != "line":
+            return None
+        # The offset lines overlap (or meet beyond the corner): both end at their crossing.
+        da = np.subtract(a[3].p1, a[3].p0)
+        db = np.subtract(b[3].p1, b[3].p0)
+        den = float(da[0] * db[1] - da[1] * db[0])
+        if abs(den) <= 1e-12 * float(np.linalg.norm(da) * np.linalg.norm(db)):
+            return None
+        w = b[1] - a[1]
+        s = float(w[0] * db[1] - w[1] * db[0]) / den
+        meet = a[1] + s * da
+        a[2] = meet
+        b[1] = meet
+    for i, item in enumerate(moved):
+        if item[0] == "line":
+            orig = np.subtract(item[3].p1, item[3].p0)
+            new = item[2] - item[1]
+            if float(new @ orig) <= 1e-9 * float(orig @ orig):
+                return None  # the edge vanished or turned round: not a local offset
+            out.append(LineEdge(item[1], item[2]))
+        else:
+            out.append(item[1])
+        if joins[i] is not None:
+            out.append(joins[i])
+    return out
+
+
+def _offset_exact(profile: Profile, d: float, join: Join) -> Profile | None:
+    loops = []
+    for k, lp in enumerate(profile.loops):
+        edges = _offset_loop(lp, d, join)
+        if edges == "vanished":
+            if k == 0:
+                raise GeometryError(
+                    f"offset by {d} mm consumes the whole profile (a circle of radius "
+                    f"{lp.edges[0].radius} mm)"
+                )
+            continue
+        if edges is None:
+            return None
+        try:
+            loops.append(Loop(tuple(edges)))
+        except GeometryError:
+            return None
+    try:
+        oriented = _validate_loops(tuple(loops))
+    except GeometryError:
+        return None
+    if [lp.signed_area > 0 for lp in oriented] != [lp.signed_area > 0 for lp in loops]:
+        return None
+    return Profile._trusted(oriented, profile.segments)
+
+
+def _offset_polygonal(profile: Profile, d: float, join: Join, tol: Tolerance) -> Profile:
+    manifold3d = importlib.import_module("manifold3d")
+    polys = profile.polygons(tol)
+    section = manifold3d.CrossSection([np.asarray(p) for p in polys])
+    step = min(2.0 * math.acos(max(-1.0, 1.0 - tol.chordal / abs(d))), math.radians(tol.angular))
+    join_type = manifold3d.JoinType.Round if join == "round" else manifold3d.JoinType.Miter
+    result = section.offset(d, join_type, 2.0, max(12, math.ceil(TAU / step)))
+    contours = [np.asarray(c, dtype=float) for c in result.to_polygons()]
+    contours = [c for c in contours if len(c) >= 3]
+    areas = [
+        0.5 * float(np.sum(c[:, 0] * np.roll(c[:, 1], -1) - np.roll(c[:, 0], -1) * c[:, 1]))
+        for c in contours
+    ]
+    # Slivers thinner than the chordal tolerance are discretisation noise, not material.
+    perimeters = [float(np.linalg.norm(c - np.roll(c, 1, axis=0), axis=1).sum()) for c in contours]
+    kept = [
+        k
+        for k, (a, p) in enumerate(zip(areas, perimeters, strict=True))
+        if abs(a) > tol.chordal * p
+    ]
+    contours = [contours[k] for k in kept]
+    areas = [areas[k] for k in kept]
+    if not any(a > 0 for a in areas):
+        raise GeometryError(f"offset by {d} mm consumes the whole profile")
+    outers = [c for c, a in zip(contours, areas, strict=True) if a > 0]
+    holes = [c for c, a in zip(contours, areas, strict=True) if a <= 0]
+    if len(outers) != 1:
+        raise GeometryError(
+            f"offset by {d} mm splits the profile into {len(outers)} separate pieces; "
+            "a profile has one outer loop"
+        )
+    return Profile(outers[0], holes, segments=profile.segments)
+
+
+def circle(r: float, segments: int | None = None) -> Profile:
+    """A circle of radius ``r`` mm about the origin: one closed smooth edge starting at (r, 0).
+
+    ``segments`` is the default number of polygon segments (OpenSCAD's ``$fn``); the edge stays
+    an exact circle for B-rep export and :attr:`Profile.area`.
+    """
+    r = _check_size("circle radius r", r)
+    return Profile._trusted((Loop((ArcEdge.circular((0.0, 0.0), r),)),), _check_segments(segments))
+
+
+def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
+    """An ellipse with semi-axes ``a`` (along x) and ``b`` (along y) mm: one closed smooth edge."""
+    a = _check_size("ellipse semi-axis a", a)
+    b = _check_size("ellipse semi-axis b", b)
+    edge = ArcEdge((0.0, 0.0), ((a, 0.0), (0.0, b)), 0.0, TAU)
+    return Profile._trusted((Loop((edge,)),), _check_segments(segments))
+
+
+def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Profile:
+    """A ring between radii ``r_inner < r_outer`` (mm): an outer circle and one circular hole."""
+    ro = _check_size("annulus r_outer", r_outer)
+    ri = _check_size("annulus r_inner", r_inner)
+    if not ri < ro:
+        raise GeometryError(f"expected r_inner < r_outer for an annulus, got {ri} >= {ro}")
+    outer = Loop((ArcEdge.circular((0.0, 0.0), ro),))
+    hole = Loop((ArcEdge.circular((0.0, 0.0), ri, 0.0, -TAU),))
+    return Profile._trusted((outer, hole), _check_segments(segments))
+
+
+def rect(w: float, h: float, radius: float = 0.0) -> Profile:
+    """A ``w`` x ``h`` mm rectangle centred on the origin, corners rounded by ``radius`` mm.
+
+    Four line edges counter-clockwise from the bottom edge, and a quarter-circle arc edge at each
+    corner when ``radius > 0`` (lines of zero length are left out when ``2 radius`` equals a side).
+    """
+    w = _check_size("rect width w", w)
+    h = _check_size("rect height h", h)
+    try:
+        r = float(radius)
+    except (TypeError, ValueError):
+        raise InputError(f"expected a corner radius in mm, got {radius!r}") from None
+    if not math.isfinite(r) or r < 0.0:
+        raise InputError(f"expected a finite corner radius >= 0, got {radius!r}")
+    if r > 0.5 * min(w, h) * (1.0 + 1e-12):
+        raise GeometryError(
+            f"corner radius {r} is too large for a {w} x {h} rectangle (at most {0.5 * min(w, h)})"
+        )
+    r = min(r, 0.5 * min(w, h))
+    if r <= 1e-12 * max(w, h):
+        r = 0.0  # a fillet below coordinate rounding is a sharp corner
+    x, y = 0.5 * w, 0.5 * h
+    corners = [(x, -y), (x, y), (-x, y), (-x, -y)]
+    edges: list[Edge] = []
+    for k in range(4):
+        cx, cy = corners[k]
+        sx, sy = math.copysign(1.0, cx), math.copysign(1.0, cy)
+        # The side arriving at corner k, shortened by r at both ends, then the corner arc.
+        start = np.array(corners[k - 1], dtype=float)
+        end = np.array([cx, cy], dtype=float)
+        direction = _unit(end - start)
+        a, b = start + r * direction, end - r * direction
+        if np.linalg.norm(b - a) > 1e-12 * max(w, h):
+            edges.append(LineEdge(a, b))
+        if r > 0.0:
+            center = (cx - sx * r, cy - sy * r)
+            start_angle = math.atan2(-direction[0], direction[1])
+            edges.append(ArcEdge.circular(center, r, start_angle, 0.5 * math.pi))
+    return Profile._trusted((Loop(tuple(edges)),), None)
+
+
+def regular_polygon(n: int, r: float) -> Profile:
+    """A regular ``n``-gon inscribed in a circle of radius ``r`` mm, first vertex at (r, 0)."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
+        raise InputError(f"expected an integer number of sides n >= 3, got {n!r}")
+    r = _check_size("regular_polygon radius r", r)
+    a = np.arange(int(n)) * (TAU / int(n))
+    return Profile._trusted((polygon_loop(r * np.stack([np.cos(a), np.sin(a)], axis=1)),), None)
+
+
+def polygon(points: object, radius: float | Sequence[float] = 0.0) -> Profile:
+    """A polygon profile through ``points`` (n, 2) mm, n >= 3, simple (no self-intersection).
+
+    Either orientation is accepted (it is made counter-clockwise); a repeated closing point is
+    dropped. ``radius`` (mm, one value or one per point) fillets the corners with exact
+    tangent arcs, like BOSL2's ``round_corners``; straight (collinear) points need none.
+    """
+    p = _check_polygon_points(points, "the polygon")
+    r = _check_radii(radius, len(p))
+    if not np.any(r > 0.0):
+        return Profile(p)
+    if _shoelace(p) < 0.0:
+        p, r = p[::-1].copy(), r[::-1].copy()
+    return Profile(_filleted_loop(p, r))
+
+
+def _shoelace(p: np.ndarray) -> float:
+    return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+
+
+def _check_radii(radius: object, n: int) -> np.ndarray:
+    try:
+        r = np.array(radius, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"expected a corner radius or one per point, got {radius!r}") from None
+    if r.ndim == 0:
+        r = np.full(n, float(r))
+    if r.shape != (n,):
+        raise InputError(f"expected a corner radius or {n} of them (one per point), got {r.shape}")
+    bad = ~np.isfinite(r) | (r < 0.0)
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"expected corner radii >= 0 (mm), got {r[i]} at point {i}")
+    return r
+
+
+def _filleted_loop(p: np.ndarray, r: np.ndarray) -> Loop:
+    """Lines and tangent arcs of a counter-clockwise polygon ``p`` with corner radii ``r``."""
+    n = len(p)
+    d_in = p - np.roll(p, 1, axis=0)
+    length_in = np.linalg.norm(d_in, axis=1)
+    d_in = d_in / length_in[:, None]
+    d_out = np.roll(d_in, -1, axis=0)
+    turn = np.arctan2(d_in[:, 0] * d_out[:, 1] - d_in[:, 1] * d_out[:, 0], np.sum(d_in * d_out, 1))
+    r = np.where(np.abs(turn) < 1e-12, 0.0, r)
+    setback = r * np.tan(0.5 * np.abs(turn))
+    # Edge i runs from point i to point i + 1: both its corners' setbacks must fit on it.
+    length_out = np.roll(length_in, -1)
+    need = setback + np.roll(setback, -1)
+    over = need > length_out * (1.0 + 1e-12)
+    if np.any(over):
+        i = int(np.flatnonzero(over)[0])
+        raise GeometryError(
+            f"corner radii {r[i]} and {r[(i + 1) % n]} at points {i} and {(i + 1) % n} do not fit "
+            f"on the {length_out[i]:.6g} mm edge between them (they need {need[i]:.6g} mm)"
+        )
+    start = p - setback[:, None] * d_in  # where each corner's arc begins
+    end = p + setback[:, None] * d_out  # and ends
+    edges: list[Edge] = []
+    for i in range(n):
+        if r[i] > 0.0:
+            left = np.array([-d_in[i, 1], d_in[i, 0]])
+            centre = start[i] + r[i] * math.copysign(1.0, turn[i]) * left
+            a0 = math.atan2(start[i, 1] - centre[1], start[i, 0] - centre[0])
+            edges.append(ArcEdge.circular(centre, float(r[i]), a0, float(turn[i])))
+        j = (i + 1) % n
+        a, b = (end[i] if r[i] > 0.0 else p[i]), (start[j] if r[j] > 0.0 else p[j])
+        if np.linalg.norm(b - a) > 1e-12 * max(1.0, float(np.abs(p).max())):
+            edges.append(LineEdge(a, b))
+    return Loop(tuple(edges))

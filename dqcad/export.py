@@ -1,0 +1,266 @@
+"""Write a Body to a file chosen by suffix (STL, 3MF, OBJ, GLB, STEP, BREP); writes are atomic."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import io
+import os
+import struct
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dqcad.errors import DqcadError, ExportError, InputError, MissingDependencyError
+
+__all__ = ["export", "mesh_formats", "supported_suffixes"]
+
+
+def _write_stl(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
+    # float32 throughout (the format's precision) and a hand-written cross product: this is the
+    # hot path of every print.
+    tri = np.ascontiguousarray(vertices, dtype="<f4")[faces]
+    e1 = tri[:, 1] - tri[:, 0]
+    e2 = tri[:, 2] - tri[:, 0]
+    normals = np.empty_like(e1)
+    normals[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+    normals[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+    normals[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    length = np.sqrt(np.einsum("ki,ki->k", normals, normals))[:, None]
+    np.divide(normals, length, out=normals, where=length > 0)
+    record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
+    data = np.empty(len(faces), dtype=record)
+    data["normal"] = normals
+    data["vertices"] = tri
+    data["attr"] = 0
+    header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
+    stream.write(header)
+    stream.write(struct.pack("<I", len(faces)))
+    stream.write(data.tobytes())
+
+
+def _write_obj(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
+    text = ["# written by dqcad; units: mm\n"]
+    text.append(("v %.9g %.9g %.9g\n" * len(vertices)) % tuple(vertices.ravel()))
+    text.append(("f %d %d %d\n" * len(faces)) % tuple((faces + 1).ravel()))
+    stream.write("".join(text).encode("ascii"))
+
+
+_CONTENT_TYPES = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n'
+    '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
+    '<Default Extension="rels" '
+    'ContentType="application/vnd.openxmlformats-package.relationships+xml"/>'
+    '<Default Extension="model" '
+    'ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>'
+    "</Types>"
+)
+_RELS = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n'
+    '<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">'
+    '<Relationship Target="/3D/3dmodel.model" Id="rel0" '
+    'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/>'
+    "</Relationships>"
+)
+
+
+def _write_3mf(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
+    import zipfile  # here, not at the top: the STL path should not pay for it
+
+    # 3MF requires every object to be a closed oriented manifold; the unit attribute carries mm.
+    model = "".join(
+        [
+            '<?xml version="1.0" encoding="UTF-8"?>\n',
+            '<model unit="millimeter" xml:lang="en-US" '
+            'xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">\n',
+            '<metadata name="Application">dqcad</metadata>\n',
+            '<resources>\n<object id="1" type="model">\n<mesh>\n<vertices>\n',
+            ('<vertex x="%.9g" y="%.9g" z="%.9g"/>\n' * len(vertices)) % tuple(vertices.ravel()),
+            "</vertices>\n<triangles>\n",
+            ('<triangle v1="%d" v2="%d" v3="%d"/>\n' * len(faces)) % tuple(faces.ravel()),
+            "</triangles>\n</mesh>\n</object>\n</resources>\n",
+            '<build>\n<item objectid="1"/>\n</build>\n</model>\n',
+        ]
+    )
+    with zipfile.ZipFile(stream, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("[Content_Types].xml", _CONTENT_TYPES)
+        archive.writestr("_rels/.rels", _RELS)
+        archive.writestr("3D/3dmodel.model", model)
+
+
+def _write_glb(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
+    import json
+
+    # glTF is metres and +Y up; the mesh stays in mm, Z up, and the node's matrix converts
+    # (x, y, z) mm -> (x, z, -y) m so viewers show the part upright at its true size.
+    positions = np.ascontiguousarray(vertices, dtype="<f4")
+    indices = np.ascontiguousarray(faces, dtype="<u4")
+    pos_bytes = positions.tobytes()
+    idx_bytes = indices.tobytes()
+    binary = pos_bytes + idx_bytes
+    binary += b"\x00" * (-len(binary) % 4)
+    s = 0.001
+    matrix = [s, 0, 0, 0, 0, 0, -s, 0, 0, s, 0, 0, 0, 0, 0, 1]  # column-major
+    document = {
+        "asset": {"version": "2.0", "generator": "dqcad"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "matrix": matrix, "name": "dqcad body (mm, Z up)"}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": 4}]}],
+        "accessors": [
+            {
+                "bufferView": 0,
+                "componentType": 5126,
+                "count": len(positions),
+                "type": "VEC3",
+                "min": positions.min(axis=0).astype(float).tolist(),
+                "max": positions.max(axis=0).astype(float).tolist(),
+            },
+            {
+                "bufferView": 1,
+                "componentType": 5125,
+                "count": int(indices.size),
+                "type": "SCALAR",
+            },
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": len(pos_bytes), "target": 34962},
+            {
+                "buffer": 0,
+                "byteOffset": len(pos_bytes),
+                "byteLength": len(idx_bytes),
+                "target": 34963,
+            },
+        ],
+        "buffers": [{"byteLength": len(binary)}],
+    }
+    text = json.dumps(document, separators=(",", ":")).encode("utf-8")
+    text += b" " * (-len(text) % 4)
+    total = 12 + 8 + len(text) + 8 + len(binary)
+    stream.write(struct.pack("<4sII", b"glTF", 2, total))
+    stream.write(struct.pack("<I4s", len(text), b"JSON"))
+    stream.write(text)
+    stream.write(struct.pack("<I4s", len(binary), b"BIN\x00"))
+    stream.write(binary)
+
+
+#: Mesh writers by suffix: each takes (vertices (n, 3), faces (m, 3), binary stream).
+mesh_formats: dict[str, Callable[[np.ndarray, np.ndarray, io.BufferedWriter], None]] = {
+    ".stl": _write_stl,
+    ".3mf": _write_3mf,
+    ".obj": _write_obj,
+    ".glb": _write_glb,
+}
+
+#: B-rep formats: suffix -> name of the writer function in dqcad.kernels.brep.
+brep_formats: dict[str, str] = {".step": "write_step", ".stp": "write_step", ".brep": "write_brep"}
+
+
+def supported_suffixes() -> list[str]:
+    """Return the file suffixes :func:`export` understands."""
+    return sorted([*mesh_formats, *brep_formats])
+
+
+@contextlib.contextmanager
+def _atomic_target(path: Path):  # type: ignore[no-untyped-def]
+    # The temporary file lives in the target's directory so the final os.replace is a rename
+    # on one file system: readers see the old file or the complete new one, never a part.
+    # os.open with mode 0o666 honours the umask, so the result gets the permissions any newly
+    # written file would (mkstemp would leave it private, 0o600).
+    temp = path.parent / f".{path.stem}.{os.urandom(6).hex()}.tmp{path.suffix}"
+    try:
+        os.close(os.open(temp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+    except OSError as exc:
+        raise ExportError(f"cannot create a file in {str(path.parent)!r}: {exc}") from exc
+    try:
+        yield temp
+        os.replace(temp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            temp.unlink()
+        raise
+
+
+def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = None) -> Path:
+    """Write ``body`` to ``path``; the suffix picks the format and the kernel.
+
+    ``.stl`` (binary), ``.3mf`` (mm units), ``.obj`` and ``.glb`` come from the mesh kernel
+    (manifold3d); ``.step``/``.stp`` and ``.brep`` from the B-rep kernel (build123d, installed
+    with ``pip install dqcad[step]``). The body is evaluated before the file is opened and the
+    file is written to a temporary name in the same directory, then renamed: a failure leaves an
+    existing file untouched and no partial file behind.
+
+    Parameters
+    ----------
+    body : Body
+        The solid to write.
+    path : str or os.PathLike
+        Target file; its directory must exist.
+    tolerance : float, optional
+        Chordal tolerance (mm) for the B-rep writers; the mesh formats use the body's own
+        sampling.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ExportError
+        Unknown suffix, missing directory or a failed write.
+    MissingDependencyError
+        A STEP/BREP export without build123d installed.
+    """
+    from dqcad.bodies import Body
+
+    if not isinstance(body, Body):
+        raise InputError(f"expected a dqcad Body to export, got {type(body).__name__}")
+    try:
+        target = Path(os.fspath(path))
+    except TypeError:
+        raise InputError(f"expected a file path to export to, got {path!r}") from None
+    suffix = target.suffix.lower()
+    if suffix not in mesh_formats and suffix not in brep_formats:
+        raise ExportError(
+            f"expected a file suffix among {', '.join(supported_suffixes())}, "
+            f"got {target.suffix or 'none'!r} in {str(target)!r}"
+        )
+    if not target.parent.is_dir():
+        raise ExportError(f"expected an existing directory for {str(target)!r}")
+    if target.is_dir():
+        raise ExportError(f"expected a file path, got the directory {str(target)!r}")
+
+    if suffix in mesh_formats:
+        vertices, faces = body._cached_triangles()
+        writer = mesh_formats[suffix]
+        try:
+            with _atomic_target(target) as temp, open(temp, "wb") as stream:
+                writer(vertices, faces, stream)
+        except DqcadError:
+            raise
+        except OSError as exc:
+            raise ExportError(f"could not write {str(target)!r}: {exc}") from exc
+        return target
+
+    try:
+        brep = importlib.import_module("dqcad.kernels.brep")
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"writing {suffix} needs build123d: pip install dqcad[step] ({exc})"
+        ) from exc
+    write = getattr(brep, brep_formats[suffix])
+    try:
+        with _atomic_target(target) as temp:
+            write(body, temp, tolerance=tolerance)
+    except DqcadError:
+        raise
+    except ModuleNotFoundError as exc:
+        raise MissingDependencyError(
+            f"writing {suffix} needs build123d: pip install dqcad[step] ({exc})"
+        ) from exc
+    except OSError as exc:
+        raise ExportError(f"could not write {str(target)!r}: {exc}") from exc
+    return target

@@ -1,0 +1,409 @@
+"""The B-rep kernel: Body trees as OCP solids with fitted B-spline faces, STEP/BREP, interop."""
+
+from __future__ import annotations
+
+import importlib
+import os
+from typing import Any
+
+import numpy as np
+
+from dqcad.errors import (
+    DqcadError,
+    GeometryError,
+    InputError,
+    KernelError,
+    MissingDependencyError,
+)
+from dqcad.tolerances import Tolerance, check_positive, get_tolerance
+
+__all__ = [
+    "from_build123d",
+    "from_cadquery",
+    "mesh_of_shape",
+    "occ_shape",
+    "read_step",
+    "shape_of",
+    "to_build123d",
+    "to_cadquery",
+    "write_brep",
+    "write_step",
+]
+
+STEP_EXTRA = "pip install dqcad[step]"
+CADQUERY_EXTRA = "pip install dqcad[cadquery]"
+
+
+def _require(module: str, extra: str, what: str) -> Any:
+    """Import an optional dependency or raise :class:`MissingDependencyError` naming the extra."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as error:
+        raise MissingDependencyError(f"{what} needs {module}: {extra} ({error})") from error
+
+
+def _ocp() -> None:
+    _require("OCP", STEP_EXTRA, "the B-rep kernel")
+
+
+def _chordal(tolerance: Any) -> float:
+    """Return the chordal tolerance in mm from None, a number or a :class:`Tolerance`."""
+    if tolerance is None:
+        return get_tolerance().chordal
+    if isinstance(tolerance, Tolerance):
+        return tolerance.chordal
+    return check_positive("B-rep tolerance", tolerance)
+
+
+def _angular(tolerance: Any) -> float:
+    if isinstance(tolerance, Tolerance):
+        return tolerance.angular
+    return get_tolerance().angular
+
+
+# -- shapes coming in ---------------------------------------------------------------------------
+def occ_shape(shape: Any, where: str = "a shape") -> Any:
+    """Return the ``TopoDS_Shape`` inside a build123d shape, a CadQuery shape or Workplane.
+
+    Parameters
+    ----------
+    shape : build123d.Shape, cadquery.Shape, cadquery.Workplane or OCP TopoDS_Shape
+
+    Raises
+    ------
+    InputError
+        For anything else, or an empty Workplane.
+    """
+    _ocp()
+    from OCP.TopoDS import TopoDS_Shape
+
+    if isinstance(shape, TopoDS_Shape):
+        inner = shape
+    elif hasattr(shape, "wrapped") and isinstance(shape.wrapped, TopoDS_Shape):
+        inner = shape.wrapped
+    elif hasattr(shape, "vals") and hasattr(shape, "objects"):
+        # A CadQuery Workplane: the shapes on its stack (its solids when it holds any), as one
+        # compound when there are several.
+        values = [v for v in shape.vals() if isinstance(getattr(v, "wrapped", None), TopoDS_Shape)]
+        solids = [v for v in values if _has_solid(v.wrapped)]
+        values = solids or values
+        if not values:
+            raise InputError(f"expected a CadQuery Workplane holding shapes for {where}, got none")
+        inner = values[0].wrapped if len(values) == 1 else _compound([v.wrapped for v in values])
+    elif hasattr(shape, "part") and hasattr(shape.part, "wrapped"):
+        inner = shape.part.wrapped  # a build123d BuildPart context
+    else:
+        raise InputError(
+            f"expected a build123d shape, a CadQuery Workplane/Shape or an OCP TopoDS_Shape for "
+            f"{where}, got {type(shape).__name__}"
+        )
+    if inner is None or inner.IsNull():
+        raise InputError(f"expected a non-empty shape for {where}, got a null shape")
+    return inner
+
+
+def _has_solid(shape: Any) -> bool:
+    from dqcad.kernels import brep_occ as occ
+
+    return bool(occ.subshapes(shape, "solid"))
+
+
+def _compound(shapes: list) -> Any:
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+
+    compound = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(compound)
+    for shape in shapes:
+        builder.Add(compound, shape)
+    return compound
+
+
+def from_build123d(shape: Any, tolerance: float | None = None) -> Any:
+    """Return a dqcad ``ShapeLeaf`` for a build123d (or OCP) solid.
+
+    The shape must hold at least one closed solid; its mesh is its tessellation.
+    """
+    from dqcad.bodies import Body
+
+    inner = occ_shape(shape, "Body.from_build123d")
+    _check_leaf_solid(inner, "Body.from_build123d")
+    return Body.from_build123d(shape, tolerance)
+
+
+def from_cadquery(workplane: Any, tolerance: float | None = None) -> Any:
+    """Return a dqcad ``ShapeLeaf`` for a CadQuery Workplane or Shape (through its OCP shape)."""
+    from dqcad.bodies import Body
+
+    inner = occ_shape(workplane, "Body.from_cadquery")
+    _check_leaf_solid(inner, "Body.from_cadquery")
+    return Body.from_build123d(inner, tolerance)
+
+
+def _check_leaf_solid(shape: Any, where: str) -> None:
+    from dqcad.kernels import brep_occ as occ
+
+    if not occ.subshapes(shape, "solid"):
+        raise GeometryError(
+            f"expected a shape with at least one solid for {where}, got a "
+            f"{type(shape).__name__} without solids (faces or wires only)"
+        )
+    occ.check_solid(shape, where)
+
+
+# -- evaluation of a Body tree ------------------------------------------------------------------
+def shape_of(body: Any, tolerance: Any = None) -> Any:
+    """Return the OCP shape (a ``TopoDS_Solid`` or compound of solids) of a Body, cached.
+
+    Parameters
+    ----------
+    body : dqcad.Body
+    tolerance : float or Tolerance, optional
+        Chordal tolerance in mm of the fitted faces; the tolerance in force by default.
+
+    Raises
+    ------
+    InputError
+        For a mesh-only leaf anywhere in the tree (it has no B-rep).
+    GeometryError
+        When a node's B-rep is not a valid closed solid or is empty.
+    """
+    from dqcad.bodies import Body
+
+    if not isinstance(body, Body):
+        raise InputError(f"expected a dqcad Body for the B-rep kernel, got {type(body).__name__}")
+    _ocp()
+    chordal = _chordal(tolerance)
+    _refuse_mesh_leaves(body)
+    return _evaluate_cached(body, chordal, _angular(tolerance))
+
+
+def _kinds(body: Any) -> set[str]:
+    """Names of the node classes a body is an instance of (dispatch that survives re-exports)."""
+    return {cls.__name__ for cls in type(body).__mro__}
+
+
+def _refuse_mesh_leaves(body: Any) -> None:
+    stack = [body]
+    while stack:
+        node = stack.pop()
+        if "MeshLeaf" in _kinds(node):
+            raise InputError(
+                "expected a body with a B-rep for STEP/BREP output, got a mesh-only leaf "
+                "(Body.from_mesh / from_manifold, e.g. an imported STL): a triangle mesh has no "
+                "exact surfaces; export this body as .stl/.3mf, or model that part with dqcad "
+                "operations or a build123d shape (Body.from_build123d)"
+            )
+        stack.extend(getattr(node, "children", ()))
+        if hasattr(node, "child"):
+            stack.append(node.child)
+
+
+def _evaluate_cached(body: Any, chordal: float, angular: float) -> Any:
+    cache = body._kernel_cache()
+    key = ("brep", chordal)
+    if key not in cache:
+        cache[key] = _evaluate(body, chordal, angular)
+    return cache[key]
+
+
+def _evaluate(body: Any, chordal: float, angular: float) -> Any:
+    kinds = _kinds(body)
+    if "Box" in kinds:
+        return _box(body)
+    if "Cylinder" in kinds:
+        return _cylinder(body)
+    if "Sphere" in kinds:
+        return _sphere(body)
+    for kind in ("Union", "Difference", "Intersection"):
+        if kind in kinds:
+            parts = [_evaluate_cached(child, chordal, angular) for child in body.children]
+            return _boolean(kind, parts)
+    if "Moved" in kinds:
+        return _moved(_evaluate_cached(body.child, chordal, angular), body.matrix)
+    if "ShapeLeaf" in kinds:
+        shape = occ_shape(body.shape, "a build123d leaf")
+        _check_leaf_solid(shape, "a build123d leaf (Body.from_build123d)")
+        return shape
+    if "Thicken" in kinds:
+        from dqcad.kernels.brep_nodes import thicken_shape
+
+        return thicken_shape(body, chordal)
+    if hasattr(body, "section_grid"):
+        from dqcad.kernels.brep_nodes import sweep_shape
+
+        return sweep_shape(body, chordal)
+    raise KernelError(f"the B-rep kernel cannot evaluate a {type(body).__name__} node")
+
+
+def _box(body: Any) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.gp import gp_Pnt
+
+    size = np.asarray(body.size, dtype=float)
+    corner = -size / 2.0 if body.center else np.zeros(3)
+    return BRepPrimAPI_MakeBox(gp_Pnt(*map(float, corner)), *map(float, size)).Solid()
+
+
+def _cylinder(body: Any) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    z0 = -body.h / 2.0 if body.center else 0.0
+    axis = gp_Ax2(gp_Pnt(0.0, 0.0, float(z0)), gp_Dir(0.0, 0.0, 1.0))
+    return BRepPrimAPI_MakeCylinder(axis, float(body.r), float(body.h)).Solid()
+
+
+def _sphere(body: Any) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeSphere
+
+    return BRepPrimAPI_MakeSphere(float(body.r)).Solid()
+
+
+def _trsf(matrix: np.ndarray) -> Any:
+    from OCP.gp import gp_Trsf
+
+    m = np.asarray(matrix, dtype=float)
+    trsf = gp_Trsf()
+    trsf.SetValues(*(float(m[i, j]) for i in range(3) for j in range(4)))
+    return trsf
+
+
+def _moved(shape: Any, matrix: np.ndarray) -> Any:
+    from OCP.TopLoc import TopLoc_Location
+
+    return shape.Moved(TopLoc_Location(_trsf(matrix)))
+
+
+def _boolean(kind: str, parts: list) -> Any:
+    """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
+
+    from dqcad.kernels import brep_occ as occ
+
+    operation = {"Union": BRepAlgoAPI_Fuse, "Difference": BRepAlgoAPI_Cut}
+    operation["Intersection"] = BRepAlgoAPI_Common
+    result = parts[0]
+    for index, tool in enumerate(parts[1:], start=1):
+        algorithm = operation[kind](result, tool)
+        if not algorithm.IsDone():
+            raise KernelError(
+                f"OCCT's Boolean {kind.lower()} failed at operand {index} of {len(parts)}"
+            )
+        result = algorithm.Shape()
+    result = _unify(result)
+    solids = occ.subshapes(result, "solid")
+    if not solids or occ.volume_of(result) <= 0.0:
+        raise GeometryError(
+            f"expected a solid with positive volume, got an empty result from the {kind} node "
+            f"(check that the operands overlap as intended)"
+        )
+    if len(solids) == 1:
+        result = solids[0]
+    occ.check_solid(result, f"the {kind} node")
+    return result
+
+
+def _unify(shape: Any) -> Any:
+    """Merge faces that a Boolean split but that lie on one surface (coplanar box faces)."""
+    from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
+
+    unify = ShapeUpgrade_UnifySameDomain(shape, True, True, False)
+    unify.Build()
+    return unify.Shape()
+
+
+# -- outputs ------------------------------------------------------------------------------------
+def write_step(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -> None:
+    """Write a Body as a STEP (AP214, mm) file with its exact B-rep, atomically.
+
+    Parameters
+    ----------
+    body : dqcad.Body
+    path : str or os.PathLike
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
+
+    Raises
+    ------
+    InputError
+        For a mesh-only leaf in the tree.
+    ExportError
+        When the file cannot be written.
+    """
+    from dqcad.kernels import brep_occ as occ
+
+    shape = shape_of(body, tolerance)
+    occ.write_step_file(shape, path, name=occ.product_name(path))
+
+
+def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -> None:
+    """Write a Body in OCCT's native ``.brep`` format, atomically (see :func:`write_step`)."""
+    from dqcad.kernels import brep_occ as occ
+
+    shape = shape_of(body, tolerance)
+    occ.write_brep_file(shape, path)
+
+
+def read_step(path: str | os.PathLike[str], tolerance: float | None = None) -> Any:
+    """Read a STEP (or ``.brep``) file as a dqcad ``ShapeLeaf`` (a B-rep leaf of a CSG tree)."""
+    from dqcad.bodies import Body
+    from dqcad.kernels import brep_occ as occ
+
+    _ocp()
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    reader = occ.read_brep_file if suffix == ".brep" else occ.read_step_file
+    shape = reader(path)
+    _check_leaf_solid(shape, f"the file {os.fspath(path)!r}")
+    return Body.from_build123d(shape, tolerance)
+
+
+def to_build123d(body: Any, tolerance: Any = None) -> Any:
+    """Return a Body as a build123d ``Solid`` (a ``Compound`` when it has several solids)."""
+    from dqcad.kernels import brep_occ as occ
+
+    shape = shape_of(body, tolerance)
+    build123d = _require("build123d", STEP_EXTRA, "Body.to_build123d")
+    if len(occ.subshapes(shape, "solid")) == 1 and shape.ShapeType().name == "TopAbs_SOLID":
+        return build123d.Solid(shape)
+    return build123d.Compound(shape)
+
+
+def to_cadquery(body: Any, tolerance: Any = None) -> Any:
+    """Return a Body as a CadQuery ``Workplane`` holding its solid (the ``cadquery`` extra)."""
+    from dqcad.kernels import brep_occ as occ
+
+    cadquery = _require("cadquery", CADQUERY_EXTRA, "Body.to_cadquery")
+    shape = shape_of(body, tolerance)
+    solids = occ.subshapes(shape, "solid")
+    if len(solids) == 1:
+        value = cadquery.Solid(solids[0])
+    else:
+        value = cadquery.Compound(shape)
+    return cadquery.Workplane("XY").newObject([value])
+
+
+def mesh_of_shape(shape: Any, tolerance: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """Tessellate a build123d/CadQuery/OCP shape into a welded, outward-wound triangle mesh.
+
+    Parameters
+    ----------
+    shape : build123d.Shape, cadquery.Workplane/Shape or TopoDS_Shape
+    tolerance : float or Tolerance, optional
+        Chordal deflection in mm (and angular deflection from a Tolerance).
+
+    Returns
+    -------
+    vertices : ndarray of float64, shape (n, 3)
+    faces : ndarray of int64, shape (m, 3)
+    """
+    from dqcad.kernels import brep_occ as occ
+
+    inner = occ_shape(shape, "the mesh of a build123d leaf")
+    try:
+        return occ.triangulate(inner, _chordal(tolerance), _angular(tolerance))
+    except DqcadError:
+        raise
+    except Exception as error:  # OCCT raises its own Standard_Failure types
+        raise KernelError(f"OCCT could not tessellate the shape: {error}") from error

@@ -1,0 +1,217 @@
+"""Sweep-like solids as B-rep: one fitted B-spline face per profile edge, planar caps, sewn."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from dqcad.errors import GeometryError, InputError
+from dqcad.kernels import brep_occ as occ
+from dqcad.kernels.brep_fit import SplineSurface, fit_faces
+
+#: Sewing tolerance relative to the model size: the faces' shared boundary curves are built
+#: from identical poles, so they coincide to rounding; this only absorbs float noise.
+SEWING_RELATIVE: float = 1e-7
+
+
+@dataclass(frozen=True)
+class LoopGrid:
+    """The exact points of one profile loop at every section of a sweep.
+
+    Attributes
+    ----------
+    points : ndarray, shape (k, n, 3)
+        ``k`` sections, ``n`` points around the loop (the first is not repeated at the end).
+    edge_index : ndarray of int, shape (n,)
+        The profile edge each point lies on (the edge it starts); edges run in order, so
+        points of one edge are consecutive.
+    edge_parameter : ndarray, shape (n,), optional
+        Each point's parameter in [0, 1) on its edge; chord length is used when absent.
+    """
+
+    points: np.ndarray
+    edge_index: np.ndarray
+    edge_parameter: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class SweepSolid:
+    """The result of :func:`sweep_solid`: the OCP solid and its fitted faces."""
+
+    shape: object
+    surfaces: tuple[SplineSurface, ...]
+
+    @property
+    def max_error(self) -> float:
+        """Largest distance from a fitted face to its exact points, in mm."""
+        return max(s.max_error for s in self.surfaces)
+
+
+def _split_loop(loop: LoopGrid, where: str) -> list[tuple[np.ndarray, bool, np.ndarray | None]]:
+    """Cut a loop's grid into per-edge grids; neighbours share their corner column.
+
+    Returns (grid (k, m, 3), periodic, parameters (m,) or None) per edge.
+    """
+    points = np.asarray(loop.points, dtype=float)
+    index = np.asarray(loop.edge_index)
+    if points.ndim != 3 or points.shape[2] != 3:
+        raise InputError(
+            f"expected loop points with shape (k, n, 3) for {where}, got {points.shape}"
+        )
+    if index.shape != (points.shape[1],):
+        raise InputError(
+            f"expected one edge index per loop point for {where}, got {index.shape} for "
+            f"{points.shape[1]} points"
+        )
+    starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
+    if len(np.unique(index)) != len(starts):
+        raise InputError(f"expected the points of each edge to be consecutive for {where}")
+    params = None if loop.edge_parameter is None else np.asarray(loop.edge_parameter, float)
+    if params is not None and params.shape != index.shape:
+        raise InputError(f"expected one edge parameter per loop point for {where}")
+    if len(starts) == 1:
+        return [(points, True, params)]
+    pieces = []
+    bounds = np.r_[starts, points.shape[1]]
+    for e in range(len(starts)):
+        columns = np.r_[np.arange(bounds[e], bounds[e + 1]), bounds[e + 1] % points.shape[1]]
+        u = None if params is None else np.r_[params[bounds[e] : bounds[e + 1]], 1.0]
+        pieces.append((points[:, columns], False, u))
+    return pieces
+
+
+def _plane(points: np.ndarray, frame: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Return (origin, normal) of the end section: the end frame's XY plane when given."""
+    if frame is not None:
+        return frame[:3, 3], frame[:3, 2]
+    centre = points.mean(axis=0)
+    normal = np.linalg.svd(points - centre)[2][-1]
+    return centre, normal
+
+
+def sweep_solid(
+    loops: Sequence[LoopGrid],
+    tolerance: float,
+    closed_path: bool = False,
+    end_frames: np.ndarray | None = None,
+    v_params: np.ndarray | None = None,
+    where: str = "sweep",
+    ruled: bool | None = False,
+) -> SweepSolid:
+    """Build the B-rep solid swept by profile loops through a sequence of sections.
+
+    Parameters
+    ----------
+    loops : sequence of LoopGrid
+        The outer loop first, then the holes; each holds the (k, n_i, 3) exact points.
+    tolerance : float
+        Largest distance, in mm, from every fitted face to its exact points.
+    closed_path : bool
+        Whether the last section joins the first (no caps, no seam gap).
+    end_frames : ndarray, shape (2, 4, 4), optional
+        First and last frames; the caps lie in their XY planes.  Fitted planes otherwise.
+    v_params : ndarray, shape (k,), optional
+        Path parameters of the sections.
+    where : str
+        What to name in error messages.
+    ruled : bool or None
+        Join consecutive sections by straight lines instead of one smooth fit.  None decides
+        from the sections: ruled when a smooth fit strays from the straight joins of some pair
+        of neighbouring sections by more than twice the tolerance (sparse frames that the mesh joins
+        straight), smooth otherwise (dense samples of a motion).
+
+    Returns
+    -------
+    SweepSolid
+    """
+    if not loops:
+        raise InputError(f"expected at least one profile loop for {where}, got none")
+    end_frames = check_end_frames(end_frames, where)
+    pieces = [_split_loop(loop, f"{where}, loop {i}") for i, loop in enumerate(loops)]
+    grids = [grid for loop in pieces for grid, _, _ in loop]
+    periodic = [p for loop in pieces for _, p, _ in loop]
+    u_params = [u for loop in pieces for _, _, u in loop]
+    surfaces = fit_faces(
+        grids,
+        periodic,
+        tolerance,
+        closed_path,
+        v_params=v_params,
+        u_params=u_params,
+        ruled=bool(ruled),
+    )
+    if ruled is None and _strays_from_chords(surfaces, grids, tolerance):
+        surfaces = fit_faces(
+            grids,
+            periodic,
+            tolerance,
+            closed_path,
+            v_params=v_params,
+            u_params=u_params,
+            ruled=True,
+        )
+    geoms = [occ.bspline_surface(s) for s in surfaces]
+    faces = [occ.face_of_surface(g) for g in geoms]
+    if closed_path:
+        groups, start = [], 0
+        for loop in pieces:
+            groups.append(faces[start : start + len(loop)])
+            start += len(loop)
+    else:
+        groups = [faces + _caps(pieces, geoms, end_frames)]
+    size = max(1.0, float(np.abs(np.concatenate([g.reshape(-1, 3) for g in grids])).max()))
+    shape = occ.sew_solid(groups, SEWING_RELATIVE * size, where)
+    return SweepSolid(shape, tuple(surfaces))
+
+
+def _strays_from_chords(surfaces, grids, tolerance: float) -> bool:
+    """Whether a smooth fit leaves the straight joins of neighbouring sections by > 2 tolerances.
+
+    Frames sampled densely enough for a mesh within the tolerance have chords within the
+    tolerance of the smooth motion; twice that separates them from sparse frames safely.
+    """
+    for surface, grid in zip(surfaces, grids, strict=True):
+        v = surface.v_data
+        periodic = surface.v.periodic
+        following = np.append(v[1:], v[0] + 1.0) if periodic else v[1:]
+        middle = 0.5 * ((v if periodic else v[:-1]) + following)
+        fitted = surface.evaluate(surface.u_data, np.mod(middle, 1.0) if periodic else middle)
+        chords = 0.5 * (grid + np.roll(grid, -1, axis=0))
+        chords = chords if periodic else chords[:-1]
+        if float(np.linalg.norm(fitted - chords, axis=2).max()) > 2.0 * tolerance:
+            return True
+    return False
+
+
+def _caps(pieces, geoms, end_frames) -> list:
+    """Planar caps bounded by the side faces' end curves, outer loop and holes."""
+    caps = []
+    for end, v in ((0, 0.0), (-1, 1.0)):
+        wires, all_points = [], []
+        start = 0
+        for loop in pieces:
+            edges = []
+            for grid, _, _ in loop:
+                curve = geoms[start].VIso(v)
+                edges.append(occ.edge_of_curve(curve))
+                all_points.append(grid[end])
+                start += 1
+            wires.append(occ.wire_of_edges(edges))
+        frame = None if end_frames is None else np.asarray(end_frames)[end]
+        origin, normal = _plane(np.concatenate(all_points), frame)
+        caps.append(occ.planar_face(origin, normal, wires[0], wires[1:]))
+    return caps
+
+
+def check_end_frames(end_frames: object, where: str) -> np.ndarray | None:
+    """Return end frames as (2, 4, 4) float64, or None."""
+    if end_frames is None:
+        return None
+    frames = np.asarray(end_frames, dtype=float)
+    if frames.shape != (2, 4, 4) or not np.all(np.isfinite(frames)):
+        raise InputError(f"expected two finite (4, 4) end frames for {where}, got {frames.shape}")
+    if np.any(np.linalg.norm(frames[:, :3, 2], axis=1) <= 1e-12):
+        raise GeometryError(f"expected end frames with a non-zero Z axis for {where}")
+    return frames

@@ -1,0 +1,192 @@
+"""Thickened nets: plates, tubes and vases against closed forms; folds and bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dqcad
+from dqcad.errors import GeometryError, InputError
+
+
+def ngon(n, r):
+    return 0.5 * n * r * r * math.sin(2 * math.pi / n)
+
+
+def plate_net(w=20.0, h=10.0):
+    return dqcad.FrameNet(
+        [
+            [dqcad.translate(0, 0, 0), dqcad.translate(0, h, 0)],
+            [dqcad.translate(w, 0, 0), dqcad.translate(w, h, 0)],
+        ]
+    )
+
+
+def tube_grid(radius, height, ku=3, kv=48):
+    """(ku, kv, 4, 4) frames on a cylinder, Z pointing outward (closed in v)."""
+    phi = np.linspace(0, 2 * np.pi, kv, endpoint=False)
+    z = np.linspace(0, height, ku)
+    m = np.zeros((ku, kv, 4, 4))
+    c, s = np.cos(phi), np.sin(phi)
+    m[..., :3, 0] = np.stack([-s, c, 0 * c], axis=-1)
+    m[..., :3, 1] = (0.0, 0.0, 1.0)
+    m[..., :3, 2] = np.stack([c, s, 0 * c], axis=-1)
+    m[..., 0, 3] = radius * c
+    m[..., 1, 3] = radius * s
+    m[..., 2, 3] = z[:, None]
+    m[..., 3, 3] = 1.0
+    return m
+
+
+@pytest.mark.parametrize(("side", "zmin", "zmax"), [("both", -1, 1), ("out", 0, 2), ("in", -2, 0)])
+def test_translation_only_net_is_an_exact_plate(side, zmin, zmax, valid_solid):
+    body = dqcad.thicken(plate_net(), 2.0, side=side)
+    valid_solid(body)
+    assert body.volume == pytest.approx(20 * 10 * 2, rel=1e-12)
+    lo, hi = body.bounding_box
+    assert lo[2] == pytest.approx(zmin) and hi[2] == pytest.approx(zmax)
+
+
+def test_plate_from_a_frame_grid_flips_with_the_frames(valid_solid):
+    m = np.tile(np.eye(4), (2, 2, 1, 1))
+    m[1, :, 0, 3] = 4.0
+    m[:, 1, 1, 3] = 3.0
+    down = m.copy()
+    down[..., :3, :3] = np.diag([1.0, -1.0, -1.0])
+    up_body = dqcad.thicken(m, 1.0, side="out")
+    down_body = dqcad.thicken(down, 1.0, side="out")
+    valid_solid(down_body)
+    assert up_body.bounding_box[1][2] == pytest.approx(1.0)
+    assert down_body.bounding_box[0][2] == pytest.approx(-1.0)
+
+
+def test_tube_and_vase_volumes(valid_solid):
+    r, h, t, kv = 10.0, 12.0, 1.0, 48
+    grid = tube_grid(r, h, kv=kv)
+    tube = dqcad.thicken(grid, t, closed=(False, True))
+    mesh = valid_solid(tube)
+    assert mesh.euler_number == 0  # an annulus swept up: a solid torus topologically
+    wall = (ngon(kv, r + t / 2) - ngon(kv, r - t / 2)) * h
+    assert tube.volume == pytest.approx(wall, rel=1e-9)
+    vase = dqcad.thicken(grid, t, closed=(False, True), bottom=True)
+    mesh = valid_solid(vase)
+    assert mesh.euler_number == 2  # one closed cup
+    assert vase.volume == pytest.approx(wall + ngon(kv, r - t / 2) * t, rel=1e-9)
+
+
+def test_vase_from_a_frame_net(valid_solid):
+    rows = []
+    for z, r in [(0, 10), (10, 14), (20, 8), (30, 11)]:
+        rows.append(
+            [
+                dqcad.rotate_z(45 * j) * dqcad.translate(r, 0, z) * dqcad.rotate_y(90)
+                for j in range(8)
+            ]
+        )
+    net = dqcad.FrameNet(rows, kind="bspline", closed=(False, True))
+    tube = dqcad.thicken(net, 1.2)
+    vase = dqcad.thicken(net, 1.2, bottom=True)
+    valid_solid(tube)
+    valid_solid(vase)
+    assert vase.volume > tube.volume
+    assert vase.info()["closed"] == [False, True]
+
+
+def test_fold_names_the_parameter_range():
+    with pytest.raises(GeometryError, match=r"folds over itself for u in \[.*\], v in \[") as e:
+        dqcad.thicken(tube_grid(2.0, 5.0), 3.0, side="in", closed=(False, True))
+    assert "smaller thickness" in str(e.value)
+    dqcad.thicken(tube_grid(2.0, 5.0), 3.0, side="out", closed=(False, True)).mesh()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"thickness": -1.0}, InputError, "positive finite thickness"),
+        ({"thickness": 0.0}, InputError, "positive finite thickness"),
+        ({"thickness": float("nan")}, InputError, "positive finite thickness"),
+        ({"thickness": 1.0, "side": "up"}, InputError, "side="),
+        ({"thickness": 1.0, "bottom": True}, InputError, "closed in exactly one"),
+        ({"thickness": 1.0, "closed": True}, InputError, "closed= applies"),
+    ],
+)
+def test_bad_thicken(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        dqcad.thicken(plate_net(), **kwargs)
+
+
+def test_bad_grids():
+    with pytest.raises(InputError, match="grid"):
+        dqcad.thicken(np.zeros((3, 4, 4)), 1.0)
+    with pytest.raises(InputError, match="finite"):
+        dqcad.thicken(np.full((2, 2, 4, 4), np.nan), 1.0)
+    with pytest.raises(GeometryError, match="zero area"):
+        dqcad.thicken(np.tile(np.eye(4), (2, 2, 1, 1)), 1.0)
+    with pytest.raises(GeometryError, match="at least 2 samples"):
+        dqcad.thicken(np.tile(np.eye(4), (1, 2, 1, 1)), 1.0)
+    with pytest.raises(InputError, match="closed as"):
+        dqcad.thicken(tube_grid(2, 2), 1.0, closed="yes")
+
+
+def test_bowl_with_a_pole_row(valid_solid):
+    # A hemisphere net whose first row collapses to the bottom pole: the normal there comes
+    # from the frames, the degenerate cells collapse, the shell stays a valid solid.
+    r, ku, kv = 10.0, 20, 48
+    theta = np.linspace(0, np.pi / 2, ku)[:, None]
+    phi = np.linspace(0, 2 * np.pi, kv, endpoint=False)[None, :]
+    pos = np.stack(
+        np.broadcast_arrays(
+            r * np.sin(theta) * np.cos(phi), r * np.sin(theta) * np.sin(phi), -r * np.cos(theta)
+        ),
+        axis=-1,
+    )
+    z = -pos / r
+    z[0] = (0.0, 0.0, 1.0)
+    x = np.cross(z, (0.0, 1.0, 0.0))
+    x /= np.linalg.norm(x, axis=-1, keepdims=True)
+    m = np.zeros((ku, kv, 4, 4))
+    m[..., :3, 0], m[..., :3, 1], m[..., :3, 2] = x, np.cross(z, x), z
+    m[..., :3, 3] = pos
+    m[..., 3, 3] = 1.0
+    bowl = dqcad.thicken(m, 1.0, closed=(False, True))
+    valid_solid(bowl)
+    exact = 2 / 3 * np.pi * ((r + 0.5) ** 3 - (r - 0.5) ** 3)
+    assert bowl.volume == pytest.approx(exact, rel=1e-2)
+    assert bowl.volume < exact  # inscribed facets
+
+
+def test_bad_net_types():
+    with pytest.raises(InputError, match="FrameNet"):
+        dqcad.thicken("net", 1.0)
+    with pytest.raises(InputError, match="samples= applies"):
+        dqcad.thicken(tube_grid(2, 2), 1.0, samples=5)
+
+
+def test_thickness_attribute_varies_the_wall(valid_solid):
+    # A flat 20 x 10 net whose thickness goes 1 -> 3 along u: a wedge of volume 20 * 10 * 2.
+    net = dqcad.FrameNet(
+        [
+            [dqcad.translate(0, 0, 0), dqcad.translate(0, 10, 0)],
+            [dqcad.translate(20, 0, 0), dqcad.translate(20, 10, 0)],
+        ],
+        attributes={"thickness": [[1.0, 1.0], [3.0, 3.0]]},
+    )
+    wedge = dqcad.thicken(net, None, side="out", samples=(5, 2))
+    valid_solid(wedge)
+    assert wedge.volume == pytest.approx(20 * 10 * 2.0, rel=1e-12)
+    assert wedge.bounding_box[1][2] == pytest.approx(3.0)
+    np.testing.assert_allclose(wedge.grid.thickness[:, 0], [1.0, 1.5, 2.0, 2.5, 3.0])
+    assert wedge.varying and wedge.thickness == pytest.approx(1.0)
+    with pytest.raises(InputError, match="'thickness' attribute"):
+        dqcad.thicken(plate_net(), None)
+    bad = dqcad.FrameNet(
+        [
+            [dqcad.translate(0, 0, 0), dqcad.translate(0, 10, 0)],
+            [dqcad.translate(20, 0, 0), dqcad.translate(20, 10, 0)],
+        ],
+        attributes={"thickness": [[1.0, -1.0], [3.0, 3.0]]},
+    )
+    with pytest.raises(InputError, match="positive 'thickness' attribute"):
+        dqcad.thicken(bad, None, samples=3)

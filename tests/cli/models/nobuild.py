@@ -1,0 +1,3 @@
+"""A script with no build() at all."""
+
+SIZE = 3

@@ -1,0 +1,58 @@
+"""The README's code runs as written: its model script builds and its library example works."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import trimesh
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def python_blocks() -> list[str]:
+    return re.findall(r"```python\n(.*?)```", README, flags=re.S)
+
+
+def test_readme_has_the_quick_start_commands():
+    assert "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/dqcad build" in README
+    assert ".venv/bin/pip install '.[test]' && .venv/bin/python -m pytest" in README
+
+
+def test_readme_model_script_builds_through_the_cli(tmp_path):
+    model = next(b for b in python_blocks() if "def build(" in b)
+    (tmp_path / "handle.py").write_text(model)
+    out = tmp_path / "handle.stl"
+    run = subprocess.run(
+        [sys.executable, "-m", "dqcad", "build", "handle.py", "-P", "twist=270", "-o", str(out)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stderr
+    mesh = trimesh.load(out)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    # Rounded rect 22 x 9, corner radius 3, swept 90 mm: area x length within 1 %.
+    area = 22 * 9 - (4 - 3.141592653589793) * 3**2
+    assert abs(mesh.volume - area * 90) < 0.01 * area * 90
+
+
+def test_readme_library_example_runs(tmp_path):
+    example = next(b for b in python_blocks() if "tube.export" in b)
+    run = subprocess.run(
+        [sys.executable, "-c", example], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert run.returncode == 0, run.stderr
+    volume = float(run.stdout.split()[0])
+    assert volume > 0
+    info = subprocess.run(
+        [sys.executable, "-m", "dqcad", "info", "tube.3mf"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert info.returncode == 0, info.stdout + info.stderr
+    assert "valid closed solid" in info.stdout
