@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from _shapes import dense_polygons
-
 import dqcad
 from dqcad.models import Param
 
@@ -34,4 +32,4 @@ def build(
     if width >= radius:
         raise dqcad.InputError(f"expected a band width below the radius {radius}, got {width}")
     section = dqcad.rect(thickness, width, 0.45 * min(thickness, width))
-    return dqcad.sweep(dense_polygons(section, spacing=0.5), path(radius, twists))
+    return dqcad.sweep(section, path(radius, twists))

@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Annotated
 
 import numpy as np
-from _shapes import dense_polygons
 
 import dqcad
 from dqcad.models import Param
@@ -30,5 +29,5 @@ def build(
 ) -> dqcad.Body:
     """A rounded-rectangle bar ``width`` x ``depth`` twisted by ``twist`` degrees."""
     frames = max(3, int(np.ceil(abs(twist) / 60.0)) + 1)  # <= 60 degrees between frames
-    section = dense_polygons(dqcad.rect(width, depth, corner), spacing=1.0)
-    return dqcad.sweep(section, path(length, twist, frames))
+    # The sweep cuts the twisted flat sides itself, as finely as the chordal tolerance needs.
+    return dqcad.sweep(dqcad.rect(width, depth, corner), path(length, twist, frames))

@@ -18,7 +18,8 @@ VIEWS = {
     "vase": "-60,20",
     "bent_tube": "-50,-30",
     "loft_transition": "-35,12",
-    "staircase": "-60,25",
+    "staircase": "30,15",
+    "mobius": "-60,35",
 }
 
 

@@ -119,6 +119,7 @@ def test_model_is_a_valid_solid(name):
         ("thread", {"diameter": 6.0, "pitch": 1.0}),
         ("twisted_handle", {"twist": -360.0, "corner": 0.0}),
         ("bracelet", {"twists": 6}),
+        ("mobius", {"twists": 3, "shape": "triangle"}),
         ("vase", {"lobes": 0, "spiral": -360.0}),
         ("bent_tube", {"outer": 30.0}),
         ("loft_transition", {"lean": -30.0, "twist": -120.0}),
@@ -225,7 +226,8 @@ def test_thread_rejects_impossible_sizes(params, match):
 def test_twisted_handle_volume_is_section_times_length_and_twist_is_exact():
     handle = load("twisted_handle")
     expected = rounded_rect_area(22.0, 9.0, 3.0) * 90.0
-    assert built("twisted_handle").volume == pytest.approx(expected, rel=0.01)
+    # the sweep cuts the twisted flat sides for the tolerance: no help from the script
+    assert built("twisted_handle").volume == pytest.approx(expected, rel=0.003)
     curve = handle.path(90.0, 180.0, 4)
     end = np.asarray(curve.evaluate(1.0).as_matrix())
     np.testing.assert_allclose(end[:3, 0], [-1.0, 0.0, 0.0], atol=1e-12)  # turned 180 degrees
@@ -243,7 +245,7 @@ def test_bracelet_closes_exactly_and_has_the_swept_volume():
     )
     area = rounded_rect_area(2.4, 10.0, 0.45 * 2.4)
     fine = np.asarray(curve.evaluate(np.linspace(0.0, 1.0, 4001)).as_matrix())
-    assert built("bracelet").volume == pytest.approx(swept_volume(area, fine), rel=0.01)
+    assert built("bracelet").volume == pytest.approx(swept_volume(area, fine), rel=0.005)
 
 
 def test_untwisted_bracelet_is_a_pappus_ring():
@@ -257,6 +259,50 @@ def test_untwisted_bracelet_is_a_pappus_ring():
 def test_bracelet_rejects_a_band_wider_than_its_radius():
     with pytest.raises(dqcad.InputError, match="width"):
         load("bracelet").build(width=40.0)
+
+
+def test_mobius_band_is_one_torus_with_the_volume_of_pappus():
+    mobius = load("mobius")
+    r, w, h = 30.0, 10.0, 2.0  # the defaults, restated
+    assert load_model(GALLERY / "mobius.py").defaults()["radius"] == r
+    body = built("mobius")
+    mesh = judged(body)
+    # a half-twisted band is one solid whose surface is a single torus
+    assert body.mesh().genus() == 1 and mesh.euler_number == 0
+    assert np.degrees(body.grid.seam_turn) == pytest.approx(180.0)
+    # twisting moves the section within its plane: the volume is area x centre-line length
+    expected = w * h * 2 * np.pi * r
+    assert abs(body.volume - expected) <= mesh.area * dqcad.tolerances.CHORDAL_TOLERANCE
+    assert body.volume == pytest.approx(expected, rel=0.003)
+    lo, hi = body.bounding_box
+    # lying flat at the start, on edge a quarter of the way round: up to the diagonal tall
+    np.testing.assert_allclose(hi[2] - lo[2], np.hypot(w, h), rtol=0.01)
+    frames = np.asarray(mobius.frames(r, 180.0, 36).as_matrix())
+    np.testing.assert_allclose(frames[-1, :3, 3], frames[0, :3, 3], atol=1e-9)
+    np.testing.assert_allclose(frames[-1, :3, 2], frames[0, :3, 2], atol=1e-12)
+    np.testing.assert_allclose(frames[-1, :3, 0], -frames[0, :3, 0], atol=1e-12)  # turned 180
+
+
+def test_mobius_triangle_band_turns_a_third():
+    body = load("mobius").build(shape="triangle")
+    side = 10.0
+    area = np.sqrt(3.0) / 4.0 * side**2
+    assert np.degrees(body.grid.seam_turn) == pytest.approx(120.0)
+    assert body.volume == pytest.approx(area * 2 * np.pi * 30.0, rel=0.003)
+    assert judged(body).is_watertight
+
+
+def test_mobius_band_has_no_step_and_says_so(tmp_path):
+    pytest.importorskip("build123d")
+    path = tmp_path / "mobius.step"
+    with pytest.raises(dqcad.KernelError, match="Möbius"):
+        built("mobius").export(path)
+    assert not path.exists()
+
+
+def test_mobius_rejects_a_section_wider_than_its_radius():
+    with pytest.raises(dqcad.InputError, match="radius"):
+        load("mobius").build(radius=6.0, width=20.0)
 
 
 def test_bent_tube_volume_is_annulus_times_path_length():

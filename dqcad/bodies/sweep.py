@@ -9,7 +9,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dqcad.errors import GeometryError, InputError
+from dqcad.errors import GeometryError, InputError, KernelError
 from dqcad.tolerances import Tolerance
 
 from .paths import (
@@ -118,6 +118,9 @@ def ring_mesh(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Triangles joining stacked rings: side quads split in two, plus planar end caps.
 
+    Quad ``(j, i)`` is split along the diagonal from ring ``j`` point ``i`` when ``i + j`` is
+    even, along the other one when it is odd.
+
     Parameters
     ----------
     loops : tuple of (k, n_i, 3) float
@@ -149,7 +152,9 @@ def ring_mesh(
     ring_start, ring_end = [], []
     stacked = np.concatenate([[0], np.cumsum(counts)])
     # The first ring's vertex for each point of the stacked numbering of one ring.
-    first_ring = np.concatenate([offset + np.arange(n) for offset, n in zip(offsets, counts)])
+    first_ring = np.concatenate(
+        [offset + np.arange(n) for offset, n in zip(offsets, counts, strict=False)]
+    )
     for loop, (offset, n) in enumerate(zip(offsets[:-1], counts, strict=True)):
         i = np.arange(n)[None, :]
         i1 = (i + 1) % n
@@ -161,8 +166,12 @@ def ring_mesh(
             joined = first_ring[seam[stacked[loop] : stacked[loop + 1]]]
             c[-1], d[-1] = np.roll(joined, -1), joined
         quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
-        faces.append(quads[:, [0, 1, 2]])
-        faces.append(quads[:, [0, 2, 3]])
+        # Diagonals alternate like a checkerboard: a twisted (saddle) quad's two triangles lie
+        # on one side of it, the side set by the diagonal, so a fixed diagonal biases the
+        # volume; alternating it keeps each quad's deviation and lets neighbours' cancel.
+        odd = ((j + i) % 2 == 1).reshape(-1, 1)
+        faces.append(np.where(odd, quads[:, [0, 1, 3]], quads[:, [0, 1, 2]]))
+        faces.append(np.where(odd, quads[:, [1, 2, 3]], quads[:, [0, 2, 3]]))
         ring_start.append(offset + np.arange(n))
         ring_end.append(offset + (k - 1) * n + np.arange(n))
     if not closed:
@@ -318,7 +327,10 @@ def _placed(
     first = tuple(p[0] for p in local)
     seam = seam_permutation(first, frames.seam_turn, tol.chordal)
     if seam is None:
-        turns = ", ".join(f"{a:.4g}" for a in symmetry_turns(first, tol.chordal))
+        symmetry = symmetry_turns(first, tol.chordal)
+        turns = ", ".join(f"{a:.4g}" for a in symmetry)
+        if len(symmetry) > 8:
+            turns = f"multiples of {symmetry[1]:.4g}"
         raise GeometryError(
             f"{where} is closed with its end frame turned {math.degrees(frames.seam_turn):.4g} "
             f"degrees about its own Z axis from its start frame (a Möbius-like seam), but that "
@@ -424,19 +436,37 @@ class Sweep(_Swept):
     grid: SectionGrid = field(repr=False)
 
     def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points; resampled when ``tolerance`` is given."""
+        """The sampled frames and section points; resampled when ``tolerance`` is given.
+
+        Raises
+        ------
+        KernelError
+            For a Möbius-like seam (:attr:`SectionGrid.seam`): the grid is for a B-rep fit of
+            one face per profile edge, and at such a seam each edge's face would have to join
+            another edge's. The mesh kernel (``.stl``, ``.3mf``, ...) uses :attr:`grid`.
+        """
         if tolerance is None or tolerance_of(tolerance) == self.tolerance:
-            return self.grid
-        return _sweep_grid(
-            self.profile,
-            self.path,
-            self.align,
-            self.closed,
-            self.scale,
-            self.samples,
-            self.segments,
-            tolerance_of(tolerance),
-        )
+            grid = self.grid
+        else:
+            grid = _sweep_grid(
+                self.profile,
+                self.path,
+                self.align,
+                self.closed,
+                self.scale,
+                self.samples,
+                self.segments,
+                tolerance_of(tolerance),
+            )
+        if grid.seam is not None:
+            raise KernelError(
+                f"expected a sweep whose path closes exactly for B-rep (STEP/BREP) output, got "
+                f"one whose last section joins the first turned "
+                f"{math.degrees(grid.seam_turn):.4g} degrees about its frame's Z axis (a "
+                f"Möbius-like seam), which one B-spline face per profile edge cannot follow; "
+                f"export it as .stl, .3mf, .obj or .glb (mesh kernel) instead"
+            )
+        return grid
 
 
 def sweep(
@@ -468,7 +498,11 @@ def sweep(
         turns each frame minimally so its Z follows the path tangent, keeping its roll.
     closed : bool, optional
         Join the last frame to the first (no caps); the default follows the FrameCurve
-        (``False`` for batches). A repeated first frame at the end is dropped.
+        (``False`` for batches). A repeated first frame at the end is dropped. An end frame
+        that is the start frame turned about its own Z axis by an angle mapping the section
+        onto itself (180 degrees for a rect, 120 for an equilateral triangle) is dropped too,
+        and the last section joins the first with the matching shift of points: a Möbius band
+        (``closed=None`` closes such a path as well). Such a seam has a mesh but no B-rep.
     scale : float, (2,), (k,), (k, 2) array_like or callable t -> values, optional
         Scale of the profile: one factor, ``(sx, sy)`` for every frame, or per frame (``(k,)``
         uniform, ``(k, 2)`` per axis; a callable gets the (k,) path parameters). A ``(2,)``
@@ -487,11 +521,20 @@ def sweep(
     Sweep
         The body; ``samples_used`` / ``segments_used`` / ``info()`` report the counts.
 
+    Notes
+    -----
+    A straight profile edge carried through twisting frames sweeps a saddle (a ruled surface):
+    each straight edge is cut into as many equal pieces as the frames' twist needs to keep the
+    split quads within the chordal tolerance (the same pieces in every section, corners kept);
+    an edge that the frames do not twist stays one segment.
+
     Raises
     ------
     GeometryError
-        Fewer than 2 frames, coincident consecutive frames, a degenerate profile, or a surface
-        that folds over itself (the message names the t range and the fix).
+        Fewer than 2 frames, coincident consecutive frames, a degenerate profile, a surface
+        that folds over itself (the message names the t range and the fix), or a closed path
+        whose end frame is turned by an angle that does not map the section onto itself (the
+        message names the angle and the turns that would).
     InputError
         Malformed arguments, NaN/inf, non-rigid matrices, non-positive scale.
     """
@@ -503,22 +546,9 @@ def sweep(
     return Sweep(profile, path, align, closed, scale, samples, segments, tol, grid)
 
 
-def _bernstein(n: int, t: np.ndarray) -> np.ndarray:
-    i = np.arange(n)
-    coeff = np.array([math.comb(n - 1, int(k)) for k in i], dtype=np.float64)
-    return coeff * t[:, None] ** i * (1.0 - t[:, None]) ** (n - 1 - i)
-
-
-def _loft_weights(curve: Any, t: np.ndarray, n: int, closed: bool) -> np.ndarray:
-    basis = getattr(curve, "basis", None)
-    if basis is not None:
-        # The curve's own blending functions, so the sections move with the frames.
-        return np.asarray(basis(t), dtype=np.float64)
-    if getattr(curve, "kind", "bezier") == "bezier" and not closed:
-        return _bernstein(n, t)
-    knots = np.linspace(0.0, 1.0, n, endpoint=not closed)
-    period = 1.0 if closed else None
-    return np.stack([np.interp(t, knots, np.eye(n)[i], period=period) for i in range(n)], axis=1)
+def _loft_weights(curve: Any, t: np.ndarray) -> np.ndarray:
+    """The curve's own blending weights ``(k, n)``, so the sections move with the frames."""
+    return np.asarray(curve.basis(t), dtype=np.float64)
 
 
 def _refine_loft(
@@ -536,7 +566,6 @@ def _refine_loft(
     step is split while the world section at its midpoint is farther than the tolerance from
     the average of its ends.
     """
-    n = weights.shape[1]
 
     def rings(tt: np.ndarray, mm: np.ndarray, ww: np.ndarray) -> np.ndarray:
         local = np.concatenate([np.einsum("ki,inj->knj", ww, p) for p in per_loop], axis=1)
@@ -546,7 +575,7 @@ def _refine_loft(
         ends = np.append(t, 1.0) if closed else t
         mids = 0.5 * (ends[1:] + ends[:-1])
         m_mid = np.asarray(curve.evaluate(mids).as_matrix())
-        w_mid = _loft_weights(curve, mids, n, closed)
+        w_mid = _loft_weights(curve, mids)
         r = rings(t, matrices, weights)
         r_next = np.roll(r, -1, axis=0)[: len(mids)] if closed else r[1:]
         err = np.linalg.norm(rings(mids, m_mid, w_mid) - 0.5 * (r[: len(mids)] + r_next), axis=2)
@@ -561,15 +590,16 @@ def _refine_loft(
     return t, matrices, weights
 
 
-def _loft_grid(
+def _loft_rings(
     profiles: tuple[Any, ...],
     frames: Any,
     closed: bool | None,
     samples: int | None,
     segments: int | None,
     tol: Tolerance,
-) -> SectionGrid:
-    where = "the loft"
+    where: str,
+) -> tuple[list[Section], PathSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """The matched sections, the sampled path, and the blended local and world loops."""
     sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
     n = len(sections)
     reach = max(s.extent for s in sections)
@@ -583,7 +613,7 @@ def _loft_grid(
                 f"{count} control frames"
             )
         t = path.t
-        weights = _loft_weights(frames, t, n, path.closed)
+        weights = _loft_weights(frames, t)
         t, matrices, weights = _refine_loft(
             frames, t, path.matrices, weights, per_loop, tol, path.closed
         )
@@ -597,19 +627,38 @@ def _loft_grid(
             )
         local = tuple(per_loop)
     loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
+    return sections, path, local, loops
+
+
+def _loft_grid(
+    profiles: tuple[Any, ...],
+    frames: Any,
+    closed: bool | None,
+    samples: int | None,
+    segments: int | None,
+    tol: Tolerance,
+) -> SectionGrid:
+    where = "the loft"
+    sections, path, local, loops = _loft_rings(
+        profiles, frames, closed, samples, segments, tol, where
+    )
+    index, parameter = sections[0].edge_index, sections[0].edge_parameter
+    # Straight in every profile: the blend of the profiles is straight there too, and cutting
+    # the segment commutes with blending, so the cuts are exact.
+    straight = sections[0].straight_segments()
+    pieces = _line_pieces(loops, path, None, straight, tol)
+    if samples is not None and is_frame_curve(frames) and any(f.any() for f in straight):
+        # As for sweeps: the cuts follow the tolerance's own sampling, at the least.
+        _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
+        own_pieces = _line_pieces(own_loops, own, None, straight, tol)
+        pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
+    if any((p > 1).any() for p in pieces):
+        local, index, parameter = split_segments(local, index, parameter, pieces)
+        loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
     extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
-    return SectionGrid(
-        path.t,
-        path.matrices,
-        loops,
-        local,
-        sections[0].edge_index,
-        sections[0].edge_parameter,
-        path.closed,
-        sign,
-    )
+    return SectionGrid(path.t, path.matrices, loops, local, index, parameter, path.closed, sign)
 
 
 @dataclass(frozen=True, eq=False)
