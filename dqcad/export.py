@@ -224,9 +224,10 @@ def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = No
         raise InputError(f"expected a file path to export to, got {path!r}") from None
     suffix = target.suffix.lower()
     if suffix not in mesh_formats and suffix not in brep_formats:
+        got = repr(target.suffix) if target.suffix else "no suffix"
         raise ExportError(
             f"expected a file suffix among {', '.join(supported_suffixes())}, "
-            f"got {target.suffix or 'none'!r} in {str(target)!r}"
+            f"got {got} in {str(target)!r}"
         )
     if not target.parent.is_dir():
         raise ExportError(f"expected an existing directory for {str(target)!r}")

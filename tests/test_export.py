@@ -111,7 +111,7 @@ def test_sweep_exports_validly_to_every_mesh_format(tmp_path):
 def test_unknown_suffix_and_bad_targets(part, tmp_path):
     with pytest.raises(ExportError, match=r"\.3mf.*\.stl"):
         part.export(tmp_path / "part.dxf")
-    with pytest.raises(ExportError, match="suffix"):
+    with pytest.raises(ExportError, match="got no suffix in"):
         part.export(tmp_path / "part")
     with pytest.raises(ExportError, match="existing directory"):
         part.export(tmp_path / "missing" / "part.stl")

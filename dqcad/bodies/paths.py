@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.dsl.frames import frames
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
@@ -22,6 +23,7 @@ __all__ = [
     "following_rings",
     "path_samples",
     "place_rings",
+    "refine_for_scale",
     "refine_for_tangent",
 ]
 
@@ -79,14 +81,22 @@ def is_frame_curve(path: Any) -> bool:
 
 def _matrices_of(path: Any, where: str) -> tuple[np.ndarray, str]:
     if hasattr(path, "as_matrix"):
-        return np.asarray(path.as_matrix(), dtype=np.float64), "DualQuaternion batch"
+        m = np.asarray(path.as_matrix(), dtype=np.float64)
+        if m.ndim == 2:
+            raise GeometryError(_one_frame(where))
+        return m, "DualQuaternion batch"
     try:
         a = np.asarray(path, dtype=np.float64)
     except (TypeError, ValueError):
+        if isinstance(path, list | tuple):
+            # A list mixing DualQuaternions, (8,) values and (4, 4) matrices, as FrameCurve takes.
+            return np.asarray(frames(path).as_matrix()), "DualQuaternion batch"
         raise InputError(
             f"expected a FrameCurve, a DualQuaternion batch (k,) or (k, 4, 4) matrices for "
             f"{where}, got {type(path).__name__}"
         ) from None
+    if a.shape in ((8,), (4, 4)):
+        raise GeometryError(_one_frame(where))
     if a.ndim == 2 and a.shape[1] == 8:
         from dqcad.algebra import DualQuaternion
 
@@ -96,6 +106,13 @@ def _matrices_of(path: Any, where: str) -> tuple[np.ndarray, str]:
     raise InputError(
         f"expected a FrameCurve, a DualQuaternion batch (k,), (k, 8) dual quaternions or "
         f"(k, 4, 4) matrices for {where}, got an array of shape {a.shape}"
+    )
+
+
+def _one_frame(where: str) -> str:
+    return (
+        f"expected at least 2 frames for {where}, got a single frame (one frame has no length "
+        f"to run along)"
     )
 
 
@@ -203,6 +220,31 @@ def path_samples(
     return PathSamples(t, matrices, linear, is_closed, attributes, kind)
 
 
+def _insert_samples(curve: Any, path: PathSamples, mids: np.ndarray) -> PathSamples:
+    """``path`` with the FrameCurve evaluated at the extra parameters ``mids``, in order."""
+    t, m, lin = path.t, path.matrices, path.linear
+    order = np.argsort(np.concatenate([t, mids]), kind="stable")
+    m_new = check_rigid_matrices(curve.evaluate(mids).as_matrix(), "sampled frames")
+    attrs = {
+        k: np.concatenate([v, np.asarray(curve.attribute(k, mids))])[order]
+        for k, v in path.attributes.items()
+    }
+    return PathSamples(
+        np.concatenate([t, mids])[order],
+        np.concatenate([m, m_new])[order],
+        np.concatenate([lin, np.asarray(curve.velocity(mids)[0])])[order],
+        path.closed,
+        attrs,
+        path.kind,
+        path.seam_turn,
+    )
+
+
+def _step_mids(path: PathSamples, split: np.ndarray) -> np.ndarray:
+    ends = np.append(path.t, 1.0) if path.closed else path.t
+    return (0.5 * (ends[1:] + ends[:-1]))[split]
+
+
 def refine_for_tangent(curve: Any, path: PathSamples, tol: Tolerance, extent: float) -> PathSamples:
     """Bisect steps of a sampled FrameCurve until its tangent turns within the tolerances.
 
@@ -210,10 +252,9 @@ def refine_for_tangent(curve: Any, path: PathSamples, tol: Tolerance, extent: fl
     the tangent instead, so a step is split while the tangent turns more than the angular
     tolerance or moves section points ``extent`` mm out by more than the chordal tolerance.
     """
-    t, m, lin = path.t, path.matrices, path.linear
-    attrs = dict(path.attributes)
     max_turn = min(math.radians(tol.angular), math.sqrt(8.0 * tol.chordal / max(extent, 1e-300)))
     for _ in range(16):
+        lin = path.linear
         unit = lin / np.maximum(np.linalg.norm(lin, axis=1, keepdims=True), 1e-300)
         nxt = np.roll(unit, -1, axis=0) if path.closed else unit[1:]
         here = unit if path.closed else unit[:-1]
@@ -221,18 +262,37 @@ def refine_for_tangent(curve: Any, path: PathSamples, tol: Tolerance, extent: fl
         split = turn > max_turn
         if not split.any():
             break
-        ends = np.append(t, 1.0) if path.closed else t
-        mids = (0.5 * (ends[1:] + ends[:-1]))[split]
-        order = np.argsort(np.concatenate([t, mids]), kind="stable")
-        t = np.concatenate([t, mids])[order]
-        m_new = check_rigid_matrices(curve.evaluate(mids).as_matrix(), "sampled frames")
-        m = np.concatenate([m, m_new])[order]
-        lin = np.concatenate([lin, np.asarray(curve.velocity(mids)[0])])[order]
-        attrs = {
-            k: np.concatenate([v, np.asarray(curve.attribute(k, mids))])[order]
-            for k, v in attrs.items()
-        }
-    return PathSamples(t, m, lin, path.closed, attrs, path.kind, path.seam_turn)
+        path = _insert_samples(curve, path, _step_mids(path, split))
+    return path
+
+
+def refine_for_scale(
+    curve: Any,
+    path: PathSamples,
+    scale_of: Callable[[PathSamples, np.ndarray], np.ndarray],
+    tol: Tolerance,
+    extent: float,
+) -> PathSamples:
+    """Bisect steps of a sampled FrameCurve until the section's scale is linear within tolerance.
+
+    The curve's own sampling sees its frames (and its ``scale`` attribute) only; a scale given
+    as a callable or as ``scale_x``/``scale_y`` attributes can bulge between samples of a
+    straight path. ``scale_of(path, t)`` gives the (len(t), 2) scale at parameters ``t``; a step
+    is split while the scale at its midpoint moves section points ``extent`` mm out by more than
+    the chordal tolerance from the mean of its ends.
+    """
+    limit = tol.chordal / max(extent, 1e-300)
+    for _ in range(16):
+        s = scale_of(path, path.t)
+        nxt = np.roll(s, -1, axis=0) if path.closed else s[1:]
+        here = s if path.closed else s[:-1]
+        mids = _step_mids(path, np.ones(len(here), dtype=bool))
+        error = np.abs(scale_of(path, mids) - 0.5 * (here + nxt)).max(axis=1)
+        split = error > limit
+        if not split.any():
+            break
+        path = _insert_samples(curve, path, mids[split])
+    return path
 
 
 def _tangents(path: PathSamples) -> np.ndarray:
@@ -416,6 +476,8 @@ def check_overlaps(
     t: np.ndarray,
     closed: bool,
     where: str,
+    parameter: str = "path parameter t",
+    advice: str = "for a spring: a pitch larger than the wire's width",
 ) -> None:
     """Raise when parts of a sweep far apart along the path run into each other.
 
@@ -423,7 +485,8 @@ def check_overlaps(
     touch or a path that crosses itself. Sections whose centres are closer than their reaches
     allow, and which lie more than half a turn of the section's reach apart along the path, are
     tested point by point: a section point inside another section's slab (its polygon,
-    extruded half a step each way along its frame's Z) is an overlap.
+    extruded half a step each way along its frame's Z) is an overlap. ``parameter`` names the
+    parameter of ``t`` and ``advice`` ends the message (the thickened nets use their own).
     """
     k = len(matrices)
     c = matrices[:, :3, 3]
@@ -482,10 +545,11 @@ def check_overlaps(
         if inside.any():
             first = int(hp[np.flatnonzero(inside)[0]])
             i, j = sorted((int(ra[first]), int(fb[first])))
+            short = parameter.split()[-1]
             raise GeometryError(
-                f"{where} runs into itself: the section at path parameter t = {t[i]:.4g} "
-                f"(frame {i}) overlaps the one at t = {t[j]:.4g} (frame {j}), whose centres "
-                f"are {float(np.linalg.norm(c[i] - c[j])):.4g} mm apart while the section "
-                f"reaches {float(reach.max()):.4g} mm; use a smaller section or move those parts "
-                f"of the path apart (for a spring: a pitch larger than the wire's width)"
+                f"{where} runs into itself: the section at {parameter} = {t[i]:.4g} "
+                f"(frame {i}) overlaps the one at {short} = {t[j]:.4g} (frame {j}), whose "
+                f"centres are {float(np.linalg.norm(c[i] - c[j])):.4g} mm apart while the "
+                f"section reaches {float(reach.max()):.4g} mm; use a smaller section or move "
+                f"those parts of the path apart ({advice})"
             )

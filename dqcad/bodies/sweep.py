@@ -21,6 +21,7 @@ from .paths import (
     is_frame_curve,
     path_samples,
     place_rings,
+    refine_for_scale,
     refine_for_tangent,
 )
 from .sections import (
@@ -199,6 +200,9 @@ def _scale_values(scale: Any, path: PathSamples, where: str) -> np.ndarray:
             return np.ones((k, 2))
     elif callable(scale):
         scale = scale(path.t)
+        if np.shape(scale) == (k,):
+            # A callable answers per path parameter: (k,) is uniform even when k == 2.
+            scale = np.column_stack([scale, scale])
     try:
         s = np.asarray(scale, dtype=np.float64)
     except (TypeError, ValueError):
@@ -222,6 +226,29 @@ def _scale_values(scale: Any, path: PathSamples, where: str) -> np.ndarray:
             f"t = {path.t[j]:.6g} (frame {j})"
         )
     return s
+
+
+def _largest_scale(scale: Any, path: Any) -> float:
+    """An estimate (>= 1) of the largest factor a varying scale reaches, for the curve sampling.
+
+    A callable is probed on a uniform grid; ``scale_x``/``scale_y`` attributes are blended with
+    non-negative weights, so their largest control value bounds them. Malformed values give 1
+    here and are reported by :func:`_scale_values` with their shape.
+    """
+    try:
+        if callable(scale):
+            values = np.asarray(scale(np.linspace(0.0, 1.0, 65)), dtype=np.float64)
+        elif scale is None and is_frame_curve(path):
+            attrs = path.attributes
+            values = np.array(
+                [np.abs(attrs[n]).max() for n in ("scale_x", "scale_y") if n in attrs]
+            )
+        else:
+            return 1.0
+    except (TypeError, ValueError):
+        return 1.0
+    finite = values[np.isfinite(values)]
+    return max(1.0, float(np.abs(finite).max(initial=1.0)))
 
 
 def _check_align(align: Any) -> str:
@@ -248,11 +275,13 @@ def _sweep_grid(
     ):
         # A fixed scale is known before sampling: let the curve's sampling see the true reach.
         reach *= max(1.0, float(np.max(np.abs(np.asarray(scale, dtype=np.float64)), initial=1)))
+    else:
+        reach *= _largest_scale(scale, path)
 
     def seam_ok(angle: float) -> bool:
         return seam_permutation(section.points, angle, tol.chordal) is not None
 
-    frames = _frames(path, align, closed, samples, tol, reach, seam_ok)
+    frames = _frames(path, align, closed, samples, tol, reach, seam_ok, scale, section.extent)
     s = _scale_values(scale, frames, where)
     local, loops, seam = _placed(section.points, s, frames, tol, where)
     index, parameter = section.edge_index, section.edge_parameter
@@ -262,7 +291,7 @@ def _sweep_grid(
         # The cuts are a property of the tolerance, not of the sample count: at least as many
         # as the tolerance's own sampling needs, so a sweep resampled more densely (as the
         # B-rep kernel does to check its fit) keeps the same points around the section.
-        own = _frames(path, align, closed, None, tol, reach, seam_ok)
+        own = _frames(path, align, closed, None, tol, reach, seam_ok, scale, section.extent)
         try:
             own_scale = _scale_values(scale, own, where)
         except InputError:
@@ -300,9 +329,38 @@ def _frames(
     tol: Tolerance,
     reach: float,
     seam_ok: Any,
+    scale: Any = None,
+    extent: float = 0.0,
 ) -> PathSamples:
+    """Sampled frames of ``path``; a FrameCurve is refined where a varying ``scale`` bulges.
+
+    ``reach`` is the section's reach at its largest scale (for the curve's sampling),
+    ``extent`` the unscaled one (a change of scale moves section points by that much).
+    """
     where = "the sweep path"
     frames = path_samples(path, closed, samples, tol, where, extent=reach, seam_ok=seam_ok)
+    if samples is None and is_frame_curve(path):
+        varying = callable(scale) or (
+            scale is None and ({"scale_x", "scale_y"} & set(frames.attributes))
+        )
+        if varying:
+
+            def scale_of(p: PathSamples, t: np.ndarray) -> np.ndarray:
+                if callable(scale):
+                    s = np.asarray(scale(t), dtype=np.float64)
+                    return np.broadcast_to(s.reshape(s.shape + (1,) * (2 - s.ndim)), (len(t), 2))
+                ones = np.ones(len(t))
+                return np.column_stack(
+                    [
+                        np.asarray(path.attribute(n, t)) if n in p.attributes else ones
+                        for n in ("scale_x", "scale_y")
+                    ]
+                )
+
+            try:
+                frames = refine_for_scale(path, frames, scale_of, tol, extent)
+            except (TypeError, ValueError):
+                pass  # a malformed callable is reported by _scale_values with its shape
     if align == "tangent":
         if samples is None and is_frame_curve(path):
             frames = refine_for_tangent(path, frames, tol, reach)
@@ -505,7 +563,8 @@ def sweep(
         (``closed=None`` closes such a path as well). Such a seam has a mesh but no B-rep.
     scale : float, (2,), (k,), (k, 2) array_like or callable t -> values, optional
         Scale of the profile: one factor, ``(sx, sy)`` for every frame, or per frame (``(k,)``
-        uniform, ``(k, 2)`` per axis; a callable gets the (k,) path parameters). A ``(2,)``
+        uniform, ``(k, 2)`` per axis; a callable gets the (k,) path parameters and answers per
+        frame, and a FrameCurve is sampled more densely where its answer bulges). A ``(2,)``
         array always means ``(sx, sy)``. Default: the FrameCurve's ``scale`` (or
         ``scale_x``/``scale_y``) attribute, else 1. Must be positive.
     samples : int, optional

@@ -8,9 +8,12 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dqcad.errors import GeometryError, InputError
+from dqcad.algebra import DualQuaternion
+from dqcad.dsl.frames import frames
+from dqcad.errors import DqcadError, GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
+from .paths import check_overlaps
 from .tree import Body, check_finite_positive, check_rigid_matrices, tolerance_of
 
 __all__ = ["Side", "Thicken", "ThickenGrid", "thicken"]
@@ -67,7 +70,8 @@ def _net_samples(
         matrices = check_rigid_matrices(s.matrices, "the thickened net's sampled frames")
         closed = tuple(bool(c) for c in s.closed)
         attrs = {k: np.asarray(a, dtype=np.float64) for k, a in dict(s.attributes).items()}
-        return np.asarray(s.u, float), np.asarray(s.v, float), matrices, closed, attrs
+        u, v = np.asarray(s.u, float), np.asarray(s.v, float)
+        return _join_meeting_ends(u, v, matrices, closed, attrs, uniform=False)
     if samples is not None:
         raise InputError(f"samples= applies to FrameNet surfaces, got samples={samples!r}")
     if hasattr(net, "as_matrix"):
@@ -76,16 +80,21 @@ def _net_samples(
         try:
             matrices = np.asarray(net, dtype=np.float64)
         except (TypeError, ValueError):
-            raise InputError(
-                f"expected a FrameNet, a (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) matrices "
-                f"to thicken, got {type(net).__name__}"
-            ) from None
+            if not isinstance(net, list | tuple):
+                raise InputError(
+                    f"expected a FrameNet, a (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) "
+                    f"matrices to thicken, got {type(net).__name__}"
+                ) from None
+            matrices = _grid_of_rows(net)
+        if matrices.ndim == 3 and matrices.shape[-1] == 8:
+            matrices = np.asarray(DualQuaternion(matrices).as_matrix())
     if matrices.ndim != 4 or matrices.shape[2:] != (4, 4):
         raise InputError(
             f"expected a (ku, kv) grid of frames to thicken, got an array of shape {matrices.shape}"
         )
     matrices = check_rigid_matrices(matrices, "the thickened frame grid")
     ku, kv = matrices.shape[:2]
+    join = closed is None
     if closed is None:
         closed = (False, False)
     elif isinstance(closed, bool | np.bool_):
@@ -99,7 +108,58 @@ def _net_samples(
     closed = (bool(closed[0]), bool(closed[1]))
     u = np.linspace(0, 1, ku, endpoint=not closed[0])
     v = np.linspace(0, 1, kv, endpoint=not closed[1])
+    if join:
+        return _join_meeting_ends(u, v, matrices, closed, {}, uniform=True)
     return u, v, matrices, closed, {}
+
+
+def _join_meeting_ends(
+    u: np.ndarray,
+    v: np.ndarray,
+    matrices: np.ndarray,
+    closed: tuple[bool, ...],
+    attrs: dict[str, np.ndarray],
+    uniform: bool,
+) -> tuple[Any, ...]:
+    """Close an open direction whose last row of frames is its first one, as sweeps do.
+
+    Two coincident end walls would be one wall on another (the overlap check refuses them):
+    the repeated row is dropped and the direction wraps. ``uniform`` re-spaces a frame grid's
+    parameters; a FrameNet's sampled ones are kept.
+    """
+    size = max(1.0, float(np.abs(matrices[..., :3, 3]).max()))
+    params = [u, v]
+    closed = list(closed)
+    for axis in (0, 1):
+        k = matrices.shape[axis]
+        if closed[axis] or k <= 3:
+            continue
+        first = np.take(matrices, 0, axis=axis)
+        last = np.take(matrices, k - 1, axis=axis)
+        if np.abs(last - first).max() > 1e-9 * size:
+            continue
+        keep = np.arange(k - 1)
+        matrices = np.take(matrices, keep, axis=axis)
+        attrs = {name: np.take(a, keep, axis=axis) for name, a in attrs.items()}
+        params[axis] = np.linspace(0, 1, k - 1, endpoint=False) if uniform else params[axis][:-1]
+        closed[axis] = True
+    return params[0], params[1], matrices, (closed[0], closed[1]), attrs
+
+
+def _grid_of_rows(rows: list | tuple) -> np.ndarray:
+    """(ku, kv, 4, 4) matrices of rows mixing DualQuaternions and (4, 4) matrices (as FrameNet)."""
+    out = []
+    for i, row in enumerate(rows):
+        try:
+            out.append(np.asarray(frames(row).as_matrix()))
+        except DqcadError as exc:
+            raise type(exc)(f"row {i} of the thickened frame grid: {exc}") from None
+    lengths = [len(m) for m in out]
+    if len(set(lengths)) != 1:
+        raise InputError(
+            f"expected rows of equal length in the thickened frame grid, got lengths {lengths}"
+        )
+    return np.stack(out)
 
 
 def _thickness_values(
@@ -165,6 +225,7 @@ def _thicken_grid(
     outer = points + a * thick[..., None] * unit
     inner = points - b * thick[..., None] * unit
     _check_offset_folds(points, outer, inner, u, v, closed, float(thick.max()), side)
+    _check_sheet_overlaps(outer, inner, u, v, closed)
     return ThickenGrid(u, v, matrices, points, unit, outer, inner, closed, thick)
 
 
@@ -205,6 +266,59 @@ def _check_offset_folds(
                 f"{thickness:.4g} mm (side={side!r}) exceeds the surface's local radius of "
                 f"curvature there; use a smaller thickness, the other side, or a flatter net"
             )
+
+
+def _section_frames(rings: list[np.ndarray]) -> np.ndarray:
+    """Per section ``(k, n_i, 3)``, a frame at its centroid with Z normal to its best-fit plane."""
+    pts = np.concatenate(rings, axis=1)
+    centre = pts.mean(axis=1)
+    _, _, vt = np.linalg.svd(pts - centre[:, None], full_matrices=False)
+    m = np.zeros((len(pts), 4, 4))
+    m[:, :3, 0], m[:, :3, 2] = vt[:, 0], vt[:, 2]
+    m[:, :3, 1] = np.cross(vt[:, 2], vt[:, 0])
+    m[:, :3, 3], m[:, 3, 3] = centre, 1.0
+    return m
+
+
+def _check_sheet_overlaps(
+    outer: np.ndarray,
+    inner: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    closed: tuple[bool, bool],
+) -> None:
+    """Raise when parts of the wall far apart on the net run into each other.
+
+    The fold check sees neighbouring cells only; this one catches the legs of a thick U or the
+    ends of an arc of more than a turn. The wall is read as a sweep along u (its sections are
+    the wall across v) and as one along v, and each goes through the sweep's overlap check.
+    Rows collapsed to a point (poles, where every section meets) are left out of the sections.
+    """
+    size = max(1.0, float(np.abs(outer).max()))
+    for axis, name, other in ((0, "u", "v"), (1, "v", "u")):
+        o, i = np.moveaxis(outer, axis, 0), np.moveaxis(inner, axis, 0)
+        spread = np.maximum(np.ptp(o, axis=0), np.ptp(i, axis=0)).max(axis=-1)
+        keep = spread > 1e-9 * size
+        if keep.sum() < 2:
+            continue
+        o, i = o[:, keep], i[:, keep]
+        if closed[1 - axis] and keep.all():
+            rings = [o, i]  # a tube's section: the outer ring, the inner ring as its hole
+        else:
+            rings = [np.concatenate([o, i[:, ::-1]], axis=1)]
+        m = _section_frames(rings)
+        rel = [r - m[:, None, :3, 3] for r in rings]
+        local = [np.einsum("kni,kij->knj", r, m[:, :3, :2]) for r in rel]
+        check_overlaps(
+            rings,
+            local,
+            m,
+            u if axis == 0 else v,
+            closed[axis],
+            f"the thickened net (along {name})",
+            parameter=name,
+            advice=f"a thinner wall, or the net's far parts further apart across {other}",
+        )
 
 
 def _grid_faces(ku: int, kv: int, closed: tuple[bool, bool], offset: int) -> np.ndarray:
@@ -358,7 +472,9 @@ def thicken(
     samples : int or (int, int), optional
         Samples of a FrameNet (overrides the tolerance).
     closed : bool or (bool, bool), optional
-        For a frame grid: whether it wraps in u and v (a FrameNet knows it itself).
+        For a frame grid: whether it wraps in u and v (a FrameNet knows it itself). By default
+        an open direction whose last row of frames repeats its first wraps, without the repeat
+        (as a sweep path that returns onto its first frame).
     tolerance : float, optional
         Chordal tolerance in mm.
 
@@ -366,7 +482,8 @@ def thicken(
     ------
     GeometryError
         The offset folds (thickness beyond the local radius of curvature; the message names the
-        u, v range), or the net has no area.
+        u, v range), parts of the wall far apart on the net run into each other (the legs of a
+        thick U, an arc of more than a turn), or the net has no area.
     InputError
         Negative or zero thickness, an unknown side, ``bottom`` on a net that is not a tube.
     """

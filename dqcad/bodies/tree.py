@@ -476,11 +476,12 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
     ----------
     body : Body
         The body to copy; it is placed as if its origin frame were each frame.
-    frames : DualQuaternion (k,), (k, 4, 4) array_like or FrameCurve
-        Where to put the copies. A FrameCurve needs ``count``: the copies are spread evenly in
-        its parameter (a closed curve does not repeat its first frame).
+    frames : DualQuaternion (k,), (k, 4, 4) array_like, list of frames or FrameCurve
+        Where to put the copies (a list may mix DualQuaternions and (4, 4) matrices). A
+        FrameCurve needs ``count``: the copies are spread evenly in its parameter (a closed
+        curve does not repeat its first frame).
     count : int, optional
-        Number of copies along a FrameCurve.
+        Number of copies along a FrameCurve (an error with any other ``frames``).
     """
     if not isinstance(body, Body):
         raise InputError(f"expected a Body to pattern, got {type(body).__name__}")
@@ -492,8 +493,18 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
         closed = bool(getattr(frames, "closed", False))
         t = np.linspace(0.0, 1.0, int(count), endpoint=not closed)
         matrices = np.asarray(frames.evaluate(t).as_matrix(), dtype=np.float64)
+    elif count is not None:
+        raise InputError(
+            f"count= applies to patterns along a FrameCurve, got count={count!r} with "
+            f"{type(frames).__name__} frames; give one frame per copy instead"
+        )
     elif hasattr(frames, "as_matrix"):
         matrices = np.asarray(frames.as_matrix(), dtype=np.float64)
+    elif isinstance(frames, list | tuple) and len(frames) > 0:
+        # A list like FrameCurve takes: DualQuaternions, (4, 4) matrices or 8 numbers each.
+        matrices = np.stack(
+            [matrix_of_frame(f, f"pattern frame {i}") for i, f in enumerate(frames)]
+        )
     else:
         matrices = frames
     matrices = check_rigid_matrices(matrices, "pattern frames")

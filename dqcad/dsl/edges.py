@@ -45,7 +45,8 @@ def check_parameters(s: object) -> np.ndarray:
     if np.any(bad):
         first = np.flatnonzero(bad.ravel())[0]
         raise InputError(
-            f"expected edge parameters s in [0, 1], got {arr.ravel()[first]!r} at index {first}"
+            f"expected edge parameters s in [0, 1], got {float(arr.ravel()[first])!r} at "
+            f"index {first}"
         )
     return arr
 

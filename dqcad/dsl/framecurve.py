@@ -292,7 +292,8 @@ class FrameCurve:
         if np.any(bad):
             i = int(np.flatnonzero(np.atleast_1d(bad))[0])
             raise InputError(
-                f"expected curve parameters t in [0, 1], got {np.atleast_1d(a)[i]!r} at index {i}"
+                f"expected curve parameters t in [0, 1], got {float(np.atleast_1d(a)[i])!r} "
+                f"at index {i}"
             )
         return np.atleast_1d(a), a.ndim == 0
 
@@ -564,7 +565,9 @@ class FrameNet:
         bad = ~np.isfinite(a) if closed else ~np.isfinite(a) | (a < 0.0) | (a > 1.0)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise InputError(f"expected {name} parameters in [0, 1], got {a[i]!r} at index {i}")
+            raise InputError(
+                f"expected {name} parameters in [0, 1], got {float(a[i])!r} at index {i}"
+            )
         return a
 
     def evaluate(self, u: Any, v: Any) -> DualQuaternion:

@@ -147,12 +147,14 @@ def _validate_loops(loops: tuple[Loop, ...]) -> tuple[Loop, ...]:
         owner_all = np.concatenate(owner)
         (la, sa), (lb, sb) = owner_all[hit[0]], owner_all[hit[1]]
         name = ["outer loop" if k == 0 else f"hole {k - 1}" for k in (la, lb)]
+        at = _crossing_point(np.concatenate(segs)[hit[0]], np.concatenate(segs)[hit[1]])
+        where = f"at ({at[0]:.4g}, {at[1]:.4g})"
         if la == lb:
             raise GeometryError(
-                f"the {name[0]} of the profile intersects itself (near segments {sa} and {sb}, "
-                f"at {polys[la][sa].tolist()})"
+                f"the {name[0]} of the profile intersects itself {where} (segments {sa} and "
+                f"{sb} of the discretised loop)"
             )
-        raise GeometryError(f"the {name[0]} and the {name[1]} of the profile intersect")
+        raise GeometryError(f"the {name[0]} and the {name[1]} of the profile intersect {where}")
     for i, (lp, area) in enumerate(zip(loops, areas, strict=True)):
         lo_i, hi_i = lp.bounds()
         if not abs(area) > 1e-12 * max(float(np.max(hi_i - lo_i)), 1e-300) ** 2:
@@ -165,6 +167,28 @@ def _validate_loops(loops: tuple[Loop, ...]) -> tuple[Loop, ...]:
             if m != k and point_in_polygon(polys[k][0], polys[m]):
                 raise GeometryError(f"hole {k - 1} of the profile lies inside hole {m - 1}")
     return oriented
+
+
+def _crossing_point(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Where segments ``p`` and ``q`` (each (2, 2)) meet; for overlapping collinear ones, a
+    shared point."""
+    d, e = p[1] - p[0], q[1] - q[0]
+    den = d[0] * e[1] - d[1] * e[0]
+    w = q[0] - p[0]
+    if abs(den) > 1e-12 * max(float(np.abs(d).max() * np.abs(e).max()), 1e-300):
+        s = (w[0] * e[1] - w[1] * e[0]) / den
+        return p[0] + min(max(s, 0.0), 1.0) * d
+    # Parallel: the end point of one that lies nearest the other is on both (they touch).
+    ends = np.array([p[0], p[1], q[0], q[1]])
+    other = [q, q, p, p]
+    dist = [float(np.linalg.norm(x - _nearest_on(o, x))) for x, o in zip(ends, other, strict=True)]
+    return ends[int(np.argmin(dist))]
+
+
+def _nearest_on(seg: np.ndarray, x: np.ndarray) -> np.ndarray:
+    d = seg[1] - seg[0]
+    s = float(np.dot(x - seg[0], d)) / max(float(np.dot(d, d)), 1e-300)
+    return seg[0] + min(max(s, 0.0), 1.0) * d
 
 
 def _circle_of(loop: Loop) -> tuple[np.ndarray, float] | None:

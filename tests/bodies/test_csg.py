@@ -110,6 +110,26 @@ def test_pattern_bad_input():
         dqcad.pattern(dqcad.box(1), np.tile(np.diag([1.0, 3, 1, 1]), (2, 1, 1)))
 
 
+def test_pattern_takes_a_list_of_frames(valid_solid):
+    # The README's idiom: a list of dqcad.frame(...) (a list mixing in a (4, 4) matrix too).
+    cube = dqcad.box(1, center=True)
+    frames = [dqcad.frame((3.0 * i, 0, 0)) for i in range(4)]
+    row = dqcad.pattern(cube, frames + [np.array(dqcad.frame((12, 0, 0)).as_matrix())])
+    valid_solid(row)
+    assert row.volume == pytest.approx(5.0, rel=1e-12)
+    assert row.bounding_box[1][0] == pytest.approx(12.5)
+    with pytest.raises(InputError, match="pattern frame 1"):
+        dqcad.pattern(cube, [dqcad.frame((0, 0, 0)), "up"])
+    with pytest.raises(InputError, match="frames"):
+        dqcad.pattern(cube, [])
+
+
+def test_pattern_count_without_a_curve_is_an_error():
+    # count= with one frame must not silently give one copy (it is not a repeat count).
+    with pytest.raises(InputError, match="count= applies to patterns along a FrameCurve"):
+        dqcad.pattern(dqcad.box(1), dqcad.rotate_z(30), count=12)
+
+
 def test_from_mesh_and_from_manifold(valid_solid):
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
     f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])

@@ -355,3 +355,20 @@ def test_a_batch_returning_to_its_first_frame_is_joined(valid_solid):
     # closed=False keeps it open on purpose: then its two caps meet, and that is caught.
     with pytest.raises(GeometryError, match="runs into itself"):
         dqcad.sweep(dqcad.circle(1.0), loop, closed=False)
+
+
+def test_single_frame_path_is_a_clear_error():
+    # One frame has no length: a DqcadError naming it, not an IndexError from inside.
+    for one in (dqcad.frame((0, 0, 0)), np.eye(4), np.asarray(dqcad.frame((0, 0, 0)))):
+        with pytest.raises(GeometryError, match="got a single frame"):
+            dqcad.sweep(dqcad.circle(1), one)
+
+
+def test_path_as_a_list_mixing_frames_and_matrices(valid_solid):
+    # As FrameCurve and dqcad.frames take it: DualQuaternions and (4, 4) matrices in one list.
+    path = [dqcad.frame((0, 0, 0)), straight(10.0)[1]]
+    body = dqcad.sweep(square(1.0), path)
+    valid_solid(body)
+    assert body.volume == pytest.approx(4.0 * 10.0, rel=1e-12)
+    with pytest.raises(InputError, match="control frame 1"):
+        dqcad.sweep(square(1.0), [dqcad.frame((0, 0, 0)), "up"])

@@ -86,6 +86,55 @@ def test_scale_attribute_tapers(valid_solid):
     assert body.volume == pytest.approx(4 * 10 * (1 + 0.5 + 0.25) / 3, rel=1e-9)
 
 
+def test_callable_scale_is_sampled_along_a_straight_curve(valid_solid):
+    # A straight curve needs two frames; a bulging scale needs more: V = A L int s(t)^2 dt.
+    curve = dqcad.FrameCurve([dqcad.translate(0, 0, 0), dqcad.translate(0, 0, 10)])
+    square = [[-1, -1], [1, -1], [1, 1], [-1, 1]]
+    body = dqcad.sweep(square, curve, scale=lambda t: 1.0 + 0.5 * np.sin(np.pi * t))
+    valid_solid(body)
+    exact = 4 * 10 * (1 + 2 / np.pi + 0.125)
+    assert body.volume == pytest.approx(exact, rel=1e-2)
+    assert body.info()["samples"] > 2
+
+
+def test_callable_scale_on_two_samples_is_per_frame_not_per_axis():
+    # Two samples and a (2,) answer: from a callable it is one factor per frame (a frustum).
+    curve = dqcad.FrameCurve([dqcad.translate(0, 0, 0), dqcad.translate(0, 0, 10)])
+    square = [[-1, -1], [1, -1], [1, 1], [-1, 1]]
+    body = dqcad.sweep(square, curve, scale=lambda t: 1.0 - 0.5 * t)
+    assert body.info()["samples"] == 2
+    assert body.volume == pytest.approx(4 * 10 * (1 + 0.5 + 0.25) / 3, rel=1e-9)
+
+
+def test_scale_x_attribute_is_sampled_along_a_straight_curve(valid_solid):
+    # scale_x bulges 1 -> 2 -> 1 (a quadratic Bezier blend, 1 + 2 t (1 - t)); y stays 1.
+    curve = dqcad.FrameCurve(
+        [dqcad.translate(0, 0, 0), dqcad.translate(0, 0, 5), dqcad.translate(0, 0, 10)],
+        attributes={"scale_x": [1.0, 2.0, 1.0]},
+    )
+    square = [[-1, -1], [1, -1], [1, 1], [-1, 1]]
+    body = dqcad.sweep(square, curve)
+    valid_solid(body)
+    assert body.volume == pytest.approx(4 * 10 * (1 + 1 / 3), rel=1e-2)
+
+
+def test_varying_scale_samples_for_the_scaled_reach():
+    # A section scaled 10 times reaches 10 times as far: the curve is sampled as for the big one.
+    curve = dqcad.FrameCurve(
+        [
+            dqcad.frame((0, 0, 0)),
+            dqcad.frame((0, 10, 40), rotate=(-30, 0, 0)),
+            dqcad.frame((0, 40, 60), rotate=(-80, 0, 0)),
+        ]
+    )
+    big = dqcad.sweep(dqcad.rect(20, 10), curve).info()["samples"]
+    fn = dqcad.sweep(dqcad.rect(2, 1), curve, scale=lambda t: 10 + 0 * t).info()["samples"]
+    tens = {"scale_x": [10.0] * 3, "scale_y": [10.0] * 3}
+    attr = dqcad.FrameCurve(curve.control, attributes=tens)
+    assert fn == big
+    assert dqcad.sweep(dqcad.rect(2, 1), attr).info()["samples"] == big
+
+
 def test_tangent_alignment_along_a_curve(valid_solid):
     # Identity frames along a planar Bezier: only align="tangent" makes a sweep of them.
     curve = dqcad.FrameCurve(

@@ -190,3 +190,99 @@ def test_thickness_attribute_varies_the_wall(valid_solid):
     )
     with pytest.raises(InputError, match="positive 'thickness' attribute"):
         dqcad.thicken(bad, None, samples=3)
+
+
+def band_grid(centreline, height):
+    """(k, 2, 4, 4) upright frames over a planar centreline (k, 2): a wall of ``height``."""
+    k = len(centreline)
+    m = np.tile(np.eye(4), (k, 2, 1, 1))
+    m[..., 0, 3] = centreline[:, None, 0]
+    m[..., 1, 3] = centreline[:, None, 1]
+    m[:, 1, 2, 3] = height
+    return m
+
+
+def hairpin(tip_gap):
+    """A half turn of radius 5 about the origin, then two legs converging to ``tip_gap``."""
+    phi = np.linspace(np.pi / 2, 3 * np.pi / 2, 41)
+    bend = 5.0 * np.column_stack([np.cos(phi), np.sin(phi)])
+    x = np.linspace(0.0, 30.0, 31)[1:]
+    y = 5.0 + (0.5 * tip_gap - 5.0) * x / 30.0
+    lower = np.column_stack([x, -y])
+    upper = np.column_stack([x, y])[::-1]
+    return np.concatenate([upper, bend, lower])
+
+
+def test_thick_hairpin_whose_legs_meet_is_caught(valid_solid):
+    # Wall 2 mm: legs 4 mm apart at the tips leave a 2 mm gap; 1 mm apart, the walls overlap.
+    line = hairpin(4.0)
+    open_band = dqcad.thicken(band_grid(line, 10.0), 2.0)
+    valid_solid(open_band)
+    length = float(np.linalg.norm(np.diff(line, axis=0), axis=1).sum())
+    assert open_band.volume == pytest.approx(2.0 * 10.0 * length, rel=1e-2)
+    with pytest.raises(GeometryError, match="runs into itself") as e:
+        dqcad.thicken(band_grid(hairpin(1.0), 10.0), 2.0)
+    assert "thickened net (along u)" in str(e.value) and "u = " in str(e.value)
+
+
+@pytest.mark.parametrize("turn, overlaps", [(340.0, False), (400.0, True)])
+def test_wall_on_an_arc_of_more_than_a_turn_is_caught(turn, overlaps, valid_solid):
+    # The wall of an arc past 360 degrees lies on its own start: no solid, two layers of one.
+    phi = np.radians(np.linspace(0.0, turn, 81))
+    grid = band_grid(10.0 * np.column_stack([np.cos(phi), np.sin(phi)]), 10.0)
+    if overlaps:
+        with pytest.raises(GeometryError, match="runs into itself"):
+            dqcad.thicken(grid, 2.0)
+        return
+    body = dqcad.thicken(grid, 2.0)
+    valid_solid(body)
+    assert body.volume == pytest.approx(np.pi * (11**2 - 9**2) * 10 * turn / 360, rel=2e-3)
+
+
+def test_wall_overlap_is_checked_across_v_too():
+    # The same arc with u and v swapped: the overlap is found with v as the path.
+    phi = np.radians(np.linspace(0.0, 400.0, 81))
+    grid = band_grid(10.0 * np.column_stack([np.cos(phi), np.sin(phi)]), 10.0)
+    with pytest.raises(GeometryError, match="along v"):
+        dqcad.thicken(np.swapaxes(grid, 0, 1), 2.0)
+
+
+def test_grid_as_rows_of_frames(valid_solid):
+    # Rows of DualQuaternions (mixed with a (4, 4) matrix), as FrameNet takes them.
+    rows = [
+        [dqcad.translate(0, 0, 0), dqcad.translate(0, 10, 0)],
+        [np.asarray(dqcad.translate(20, 0, 0).as_matrix()), dqcad.translate(20, 10, 0)],
+    ]
+    plate = dqcad.thicken(rows, 2.0)
+    valid_solid(plate)
+    assert plate.volume == pytest.approx(20 * 10 * 2, rel=1e-12)
+    with pytest.raises(InputError, match="equal length"):
+        dqcad.thicken([rows[0], rows[1][:1]], 2.0)
+    with pytest.raises(InputError, match="row 1 of the thickened frame grid"):
+        dqcad.thicken([rows[0], [rows[1][0], "up"]], 2.0)
+
+
+def test_grid_whose_last_column_repeats_the_first_is_joined(valid_solid):
+    # Two end walls on one another are no solid: like a sweep, the repeated row closes the net.
+    tube = tube_grid(10.0, 10.0)
+    repeated = np.concatenate([tube, tube[:, :1]], axis=1)
+    joined = dqcad.thicken(repeated, 1.0)
+    valid_solid(joined)
+    assert joined.grid.closed == (False, True)
+    assert joined.volume == pytest.approx(dqcad.thicken(tube, 1.0, closed=(False, True)).volume)
+    assert dqcad.thicken(repeated, 1.0, bottom=True).volume > joined.volume
+    with pytest.raises(GeometryError, match="runs into itself"):
+        dqcad.thicken(repeated, 1.0, closed=False)
+
+
+def test_frame_net_returning_onto_its_first_row_is_joined(valid_solid):
+    # A degree-1 net of frames around the Z axis ending on its first column: a tube of radius 10
+    # (ScLERP between frames turned about one axis stays on the circle).
+    rows = [
+        [dqcad.rotate_z(a) * dqcad.frame((10, 0, h), rotate=(0, 90, 0)) for a in range(0, 361, 45)]
+        for h in (0, 10)
+    ]
+    body = dqcad.thicken(dqcad.FrameNet(rows, kind="bspline", degree=(1, 1)), 1.0)
+    valid_solid(body)
+    assert body.grid.closed == (False, True)
+    assert body.volume == pytest.approx(np.pi * (10.5**2 - 9.5**2) * 10, rel=2e-3)

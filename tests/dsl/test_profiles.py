@@ -445,3 +445,11 @@ def test_rounded_polygon_offsets_exactly_and_fillets_collapse_to_corners():
 def test_polygon_radius_errors(radius, error, match):
     with pytest.raises(error, match=match):
         dqcad.polygon([(0, 0), (10, 0), (10, 10), (0, 10)], radius=radius)
+
+
+def test_self_intersection_names_the_crossing_point():
+    # The bow tie's edges cross at its centre; a vertex touching an edge is reported there.
+    with pytest.raises(GeometryError, match=r"intersects itself at \(0\.5, 0\.5\)"):
+        dqcad.polygon([(0, 0), (1, 1), (1, 0), (0, 1)])
+    with pytest.raises(GeometryError, match=r"intersects itself at \(3, 0\)"):
+        dqcad.polygon([(0, 0), (4, 0), (4, 2), (3, 0), (2, 2)])
