@@ -211,6 +211,12 @@ class Parameter:
     def _parse_list(self, text: str) -> tuple[Any, ...]:
         stripped = text.strip()
         if stripped.startswith("[") and stripped.endswith("]"):
+            # An OpenSCAD/JSON vector, e.g. ["a, b", "c"], keeps quoted strings whole.
+            values = None
+            with contextlib.suppress(ValueError):
+                values = json.loads(stripped)
+            if isinstance(values, list):
+                return tuple(self._coerce_item(v) for v in values)
             stripped = stripped[1:-1]
         pieces = [p for p in re.split(r"[,\s]+", stripped) if p]
         assert self.items is not None
@@ -245,7 +251,7 @@ def _parse_scalar(kind: str, text: str, name: str) -> Any:
     """Parse one scalar of ``kind`` from text, raising InputError naming the parameter."""
     stripped = text.strip()
     if kind == "str":
-        return text
+        return _unquoted(text)
     if kind == "bool":
         low = stripped.lower()
         if low in _TRUE:
@@ -266,6 +272,17 @@ def _parse_scalar(kind: str, text: str, name: str) -> Any:
             raise InputError(f"parameter '{name}': expected an int, got {text!r}")
         return int(number)
     return number
+
+
+def _unquoted(text: str) -> str:
+    """A string given in double quotes as OpenSCAD's ``-D`` wants it, without them."""
+    stripped = text.strip()
+    if len(stripped) >= 2 and stripped[0] == stripped[-1] == '"':
+        with contextlib.suppress(ValueError):
+            value = json.loads(stripped)
+            if isinstance(value, str):
+                return value
+    return text
 
 
 def _article(kind: str | None) -> str:

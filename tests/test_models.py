@@ -109,6 +109,30 @@ def test_resolve_parses_command_line_text_by_type(schema_model):
         assert schema_model.resolve({}, [f"hollow={text}"])["hollow"] is expected
 
 
+def test_command_line_strings_may_be_quoted_as_in_openscad(schema_model):
+    # OpenSCAD's -D needs string values in double quotes (-D 'name="text"'); the quotes are
+    # syntax, not part of the value, for scalars and inside bracketed vectors alike.
+    values = schema_model.resolve({}, ['name="engraved, text"', 'shape="square"'])
+    assert values["name"] == "engraved, text" and values["shape"] == "square"
+    assert schema_model.resolve({}, ['name="say \\"hi\\""'])["name"] == 'say "hi"'
+    assert schema_model.resolve({}, ['name=it"s'])["name"] == 'it"s'  # not a quoted string
+    assert schema_model.resolve({}, ["heights=[1, 2.5e1]"])["heights"] == (1.0, 25.0)
+
+
+def test_command_line_vectors_of_strings(tmp_path):
+    model = load_model(
+        write_model(
+            tmp_path, "def build(labels: list[str] = ['a'], flags: list[bool] = [True]):\n  pass\n"
+        )
+    )
+    assert model.resolve({}, ['labels=["x, y", "z"]'])["labels"] == ("x, y", "z")
+    assert model.resolve({}, ["labels=x,y"])["labels"] == ("x", "y")
+    assert model.resolve({}, ["flags=[true, false]"])["flags"] == (True, False)
+    assert model.resolve({}, ["flags=[yes, no]"])["flags"] == (True, False)
+    with pytest.raises(InputError, match="parameter 'labels': expected a str, got 3"):
+        model.resolve({}, ['labels=["x", 3]'])
+
+
 def test_resolve_takes_json_values_native_or_as_openscad_strings(schema_model):
     values = schema_model.resolve({"radius": "3", "turns": 9.0, "size": [1, 1, 1], "hollow": True})
     assert values["radius"] == 3.0 and values["turns"] == 9 and isinstance(values["turns"], int)

@@ -1,4 +1,4 @@
-"""`dqcad info`: measure a mesh or STEP file and say whether it is a valid closed solid."""
+"""`dqcad info`: measure a mesh, STEP or BREP file and say whether it is a valid closed solid."""
 
 from __future__ import annotations
 
@@ -11,37 +11,43 @@ from typing import Any
 from dqcad.cli.common import (
     EXIT_FAILURE,
     EXIT_OK,
+    PROG,
     HelpFormatter,
     UsageError,
     add_common_options,
     format_number,
 )
+from dqcad.errors import InputError
 
 EXAMPLES = """\
 examples:
   dqcad info part.stl
   dqcad info part.3mf --json
   dqcad info part.step
+  dqcad info part.brep
   dqcad info out/*.stl              # several files: exit 1 if any is not a valid solid
 
 Exit status: 0 a valid closed solid, 1 not (open, non-manifold, inside out, unreadable),
-2 usage error (missing file, unknown suffix).
+2 usage error (missing file, unknown suffix). Of several files, an unreadable one is reported
+and the others are still measured.
 """
 
 STEP_SUFFIXES = (".step", ".stp")
+#: B-rep files read through OCP: STEP and OCCT's native .brep.
+BREP_SUFFIXES = (*STEP_SUFFIXES, ".brep")
 
 
 def add_parser(sub: Any) -> None:
     """Register the ``info`` sub-command."""
     parser = sub.add_parser(
         "info",
-        help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP file",
+        help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP/BREP file",
         description="Measure FILE and check that it is a closed, consistently oriented solid.",
         epilog=EXAMPLES,
         formatter_class=HelpFormatter,
     )
     parser.add_argument(
-        "files", metavar="FILE", nargs="+", help="a .stl, .3mf, .obj, .glb or .step file"
+        "files", metavar="FILE", nargs="+", help="a .stl, .3mf, .obj, .glb, .step or .brep file"
     )
     parser.add_argument("--json", action="store_true", help="print the measures as JSON")
     add_common_options(parser)
@@ -52,13 +58,23 @@ def run(args: argparse.Namespace) -> int:
     """Run ``dqcad info``; returns 0 when every file is a valid closed solid, 1 otherwise."""
     from dqcad.cli.meshfiles import MESH_SUFFIXES
 
-    known = (*MESH_SUFFIXES, *STEP_SUFFIXES)
+    known = (*MESH_SUFFIXES, *BREP_SUFFIXES)
     for name in args.files:
         if Path(name).suffix.lower() not in known:
             raise UsageError(f"expected a file ending in {', '.join(known)}, got {name}")
         if not Path(name).is_file():
             raise UsageError(f"file not found: {name}")
-    reports = [measure_file(Path(name)) for name in args.files]
+    reports = []
+    for name in args.files:
+        try:
+            reports.append(measure_file(Path(name)))
+        except InputError as exc:
+            if len(args.files) == 1:
+                raise
+            # one unreadable file of several: say so and still measure the others
+            sys.stderr.write(f"{PROG} info: error: {type(exc).__name__}: {exc}\n")
+            suffix = Path(name).suffix.lower()[1:]
+            reports.append({"file": name, "format": suffix, "valid": False, "error": str(exc)})
     if args.json:
         data = reports[0] if len(reports) == 1 else reports
         sys.stdout.write(json.dumps(data, indent=2) + "\n")
@@ -68,11 +84,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def measure_file(path: Path) -> dict[str, Any]:
-    """The info report of one mesh or STEP file."""
+    """The info report of one mesh, STEP or BREP file."""
     from dqcad.cli.meshfiles import measure, read_mesh
 
     suffix = path.suffix.lower()
-    if suffix in STEP_SUFFIXES:
+    if suffix in BREP_SUFFIXES:
         report = measure_step(path)
     else:
         report = measure(*read_mesh(path))
@@ -80,16 +96,18 @@ def measure_file(path: Path) -> dict[str, Any]:
 
 
 def measure_step(path: Path) -> dict[str, Any]:
-    """Volume, area, bounds, solids, shells and faces of a STEP file (OCP through the kernel)."""
+    """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP)."""
     from dqcad.errors import MissingDependencyError
 
     try:
         from dqcad.kernels import brep, brep_occ
     except ImportError as exc:
         raise MissingDependencyError(
-            f"reading STEP needs build123d: pip install dqcad[step] ({exc})"
+            f"reading {path.suffix.lower()[1:].upper()} needs build123d: "
+            f"pip install dqcad[step] ({exc})"
         ) from None
-    shape = brep_occ.read_step_file(path)
+    reader = brep_occ.read_brep_file if path.suffix.lower() == ".brep" else brep_occ.read_step_file
+    shape = reader(path)
     solids = brep_occ.subshapes(shape, "solid")
     shells = brep_occ.subshapes(shape, "shell")
     faces = brep_occ.subshapes(shape, "face")
@@ -119,6 +137,8 @@ def measure_step(path: Path) -> dict[str, Any]:
 def format_report(r: dict[str, Any]) -> str:
     """Human-readable lines for an info report."""
     lines = [f"{r['file']} ({r['format'].upper()})"]
+    if "error" in r:
+        return "\n".join([*lines, f"  NOT readable: {r['error']}"]) + "\n"
     box = r.get("bounding_box")
     if box:
         size = [hi - lo for lo, hi in zip(box["min"], box["max"], strict=True)]

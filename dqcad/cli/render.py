@@ -45,7 +45,9 @@ def add_parser(sub: Any) -> None:
         formatter_class=HelpFormatter,
     )
     parser.add_argument(
-        "source", metavar="MODEL.py|FILE", help="a model script or a .stl/.3mf/.obj/.glb/.step"
+        "source",
+        metavar="MODEL.py|FILE",
+        help="a model script or a .stl/.3mf/.obj/.glb/.step/.brep",
     )
     parser.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG to write")
     parser.add_argument(
@@ -114,14 +116,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _from_file(args: argparse.Namespace, source: Path, progress: Progress):
-    from dqcad.cli.info import STEP_SUFFIXES
+    from dqcad.cli.info import BREP_SUFFIXES
     from dqcad.cli.meshfiles import MESH_SUFFIXES, read_mesh
 
     suffix = source.suffix.lower()
-    if suffix not in (*MESH_SUFFIXES, *STEP_SUFFIXES):
+    if suffix not in (*MESH_SUFFIXES, *BREP_SUFFIXES):
         raise UsageError(
             f"expected a model (.py) or a file ending in "
-            f"{', '.join((*MESH_SUFFIXES, *STEP_SUFFIXES))}, got {args.source}"
+            f"{', '.join((*MESH_SUFFIXES, *BREP_SUFFIXES))}, got {args.source}"
         )
     if not source.is_file():
         raise UsageError(f"file not found: {args.source}")
@@ -130,7 +132,7 @@ def _from_file(args: argparse.Namespace, source: Path, progress: Progress):
     if args.assignments or args.params or args.parts:
         raise UsageError("-P, --params and --part apply to model scripts, not to mesh files")
     with progress.stage(f"reading {source.name}"):
-        if suffix in STEP_SUFFIXES:
+        if suffix in BREP_SUFFIXES:
             from dqcad.kernels import brep
 
             body = brep.read_step(source, args.tolerance)

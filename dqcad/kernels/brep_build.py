@@ -49,8 +49,13 @@ class SweepSolid:
         return max(s.max_error for s in self.surfaces)
 
 
-def _split_loop(loop: LoopGrid, where: str) -> list[tuple[np.ndarray, bool, np.ndarray | None]]:
+def _split_loop(
+    loop: LoopGrid, where: str, corner_angle: float | None = None
+) -> list[tuple[np.ndarray, bool, np.ndarray | None]]:
     """Cut a loop's grid into per-edge grids; neighbours share their corner column.
+
+    With ``corner_angle`` (degrees), edges are also cut where the loop turns by more than that
+    in some section: one smooth B-spline through a corner would overshoot it.
 
     Returns (grid (k, m, 3), periodic, parameters (m,) or None) per edge.
     """
@@ -71,15 +76,48 @@ def _split_loop(loop: LoopGrid, where: str) -> list[tuple[np.ndarray, bool, np.n
     params = None if loop.edge_parameter is None else np.asarray(loop.edge_parameter, float)
     if params is not None and params.shape != index.shape:
         raise InputError(f"expected one edge parameter per loop point for {where}")
+    n = points.shape[1]
+    corners = np.flatnonzero(_corners(points, corner_angle))
     if len(starts) == 1:
-        return [(points, True, params)]
+        if len(corners) == 0:
+            return [(points, True, params)]
+        # One closed edge with corners: start the loop at a corner, cut it at every corner
+        # (and half-way round when there is only one, so no face closes on itself).
+        points = np.roll(points, -corners[0], axis=1)
+        cuts = np.mod(corners - corners[0], n)
+        starts = np.unique(np.r_[cuts, n // 2] if len(cuts) == 1 else cuts)
+        edge_starts: set[int] = set()
+    else:
+        edge_starts = {int(c) for c in starts}
+        starts = np.union1d(starts, corners)
     pieces = []
-    bounds = np.r_[starts, points.shape[1]]
+    bounds = np.r_[starts, n]
     for e in range(len(starts)):
-        columns = np.r_[np.arange(bounds[e], bounds[e + 1]), bounds[e + 1] % points.shape[1]]
-        u = None if params is None else np.r_[params[bounds[e] : bounds[e + 1]], 1.0]
+        columns = np.r_[np.arange(bounds[e], bounds[e + 1]), bounds[e + 1] % n]
+        whole_edge = int(bounds[e]) in edge_starts and int(bounds[e + 1]) % n in edge_starts
+        if params is None or not whole_edge:
+            u = None  # chord length across a piece of an edge
+        else:
+            u = np.r_[params[bounds[e] : bounds[e + 1]], 1.0]
         pieces.append((points[:, columns], False, u))
     return pieces
+
+
+def _corners(points: np.ndarray, corner_angle: float | None) -> np.ndarray:
+    """Whether the closed loop turns by more than ``corner_angle`` degrees at each point.
+
+    ``points`` is (k, n, 3); a point is a corner when it is one in any section; repeated points
+    turn by nothing.  Returns (n,) bool, all False when ``corner_angle`` is None.
+    """
+    if corner_angle is None:
+        return np.zeros(points.shape[1], dtype=bool)
+    before = points - np.roll(points, 1, axis=1)
+    after = np.roll(points, -1, axis=1) - points
+    lengths = np.linalg.norm(before, axis=2) * np.linalg.norm(after, axis=2)
+    dot = np.einsum("kni,kni->kn", before, after)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cosine = np.where(lengths > 0.0, dot / np.where(lengths > 0.0, lengths, 1.0), 1.0)
+    return (cosine < np.cos(np.radians(corner_angle))).any(axis=0)
 
 
 def _plane(points: np.ndarray, frame: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -99,6 +137,7 @@ def sweep_solid(
     v_params: np.ndarray | None = None,
     where: str = "sweep",
     ruled: bool | None = False,
+    corner_angle: float | None = None,
 ) -> SweepSolid:
     """Build the B-rep solid swept by profile loops through a sequence of sections.
 
@@ -121,6 +160,10 @@ def sweep_solid(
         from the sections: ruled when a smooth fit strays from the straight joins of some pair
         of neighbouring sections by more than twice the tolerance (sparse frames that the mesh joins
         straight), smooth otherwise (dense samples of a motion).
+    corner_angle : float, optional
+        Also cut the faces where a loop turns by more than this many degrees between its
+        points (the corners of a profile resampled as one loop, e.g. a square lofted into a
+        circle).  None: one face per profile edge, as given.
 
     Returns
     -------
@@ -129,7 +172,7 @@ def sweep_solid(
     if not loops:
         raise InputError(f"expected at least one profile loop for {where}, got none")
     end_frames = check_end_frames(end_frames, where)
-    pieces = [_split_loop(loop, f"{where}, loop {i}") for i, loop in enumerate(loops)]
+    pieces = [_split_loop(loop, f"{where}, loop {i}", corner_angle) for i, loop in enumerate(loops)]
     grids = [grid for loop in pieces for grid, _, _ in loop]
     periodic = [p for loop in pieces for _, p, _ in loop]
     u_params = [u for loop in pieces for _, _, u in loop]

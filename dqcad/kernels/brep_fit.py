@@ -93,7 +93,12 @@ class SplineSurface:
         """Return surface points on the grid ``u x v``, shape (len(v), len(u), 3)."""
         bu = self.u.basis(u)
         bv = self.v.basis(v)
-        return np.einsum("vj,ui,ijc->vuc", bv, bu, self.poles)
+        # Contract one direction at a time (two matrix products): a three-operand einsum
+        # loops over every (v, u, i, j) at once, minutes for the dense grids of the B-rep check.
+        mu, mv, _ = self.poles.shape
+        across = (bu @ self.poles.reshape(mu, mv * 3)).reshape(len(bu), mv, 3)
+        along = bv @ across.transpose(1, 0, 2).reshape(mv, len(bu) * 3)
+        return along.reshape(len(bv), len(bu), 3)
 
 
 def _basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray, periodic: bool) -> np.ndarray:

@@ -32,6 +32,31 @@ def _loop_grids(grid: Any) -> list[LoopGrid]:
     ]
 
 
+#: The turn, in degrees, at which a loop resampled by a loft counts as a corner for the B-rep.
+#: The resampling keeps the profiles' corners as sample points but spaces the others evenly,
+#: so a rounded corner's arc can turn by a few times the angular tolerance per point; a square
+#: turns 90 degrees, a hexagon 60, an octagon 45.
+LOFT_CORNER_DEGREES: float = 30.0
+
+
+def _corner_angle(body: Any) -> float | None:
+    """The turn, in degrees, above which the B-rep cuts a loop at a corner, or None.
+
+    Only a loft whose profiles differ in their edges has its loops resampled as one matched
+    loop each (one smooth B-spline through a square's corners would overshoot them); other
+    sweeps and lofts have one face per profile edge.
+    """
+    if "Loft" not in {c.__name__ for c in type(body).__mro__}:
+        return None
+    try:
+        layouts = {tuple(len(lp.edges) for lp in p.loops) for p in body.profiles}
+    except (AttributeError, TypeError):
+        layouts = {None}  # raw point loops: matched by resampling
+    if len(layouts) == 1 and None not in layouts:
+        return None
+    return LOFT_CORNER_DEGREES
+
+
 def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
     ends = None if grid.closed_path else np.stack([grid.matrices[0], grid.matrices[-1]])
     return sweep_solid(
@@ -42,6 +67,7 @@ def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
         v_params=np.asarray(grid.t, dtype=float),
         where=f"the {type(body).__name__.lower()}",
         ruled=ruled,
+        corner_angle=_corner_angle(body),
     )
 
 
@@ -77,11 +103,15 @@ def _resampled(body: Any, samples: int) -> Any:
     return grid
 
 
-def _stray(result: Any, dense: Any) -> float:
+def _stray(result: Any, dense: Any, corner_angle: float | None = None) -> float:
     """Largest distance from the fitted faces to the exact points of a denser grid."""
     from dqcad.kernels.brep_build import _split_loop
 
-    faces = [piece for i, lp in enumerate(_loop_grids(dense)) for piece in _split_loop(lp, str(i))]
+    faces = [
+        piece
+        for i, lp in enumerate(_loop_grids(dense))
+        for piece in _split_loop(lp, str(i), corner_angle)
+    ]
     t = np.asarray(dense.t, dtype=float)
     worst = 0.0
     for surface, (points, _, _) in zip(result.surfaces, faces, strict=True):
@@ -110,7 +140,7 @@ def sweep_shape(body: Any, chordal: float) -> Any:
     for _ in range(REFINEMENTS):
         count = len(grid.t)
         dense = _resampled(body, 2 * count if grid.closed_path else 2 * count - 1)
-        if dense is None or _stray(result, dense) <= chordal:
+        if dense is None or _stray(result, dense, _corner_angle(body)) <= chordal:
             break
         grid = dense
         result = _fit(body, grid, chordal, False)

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import secrets
-from collections.abc import Sequence
+import sys
+from collections.abc import Iterator, Sequence
 from types import SimpleNamespace
 
 import numpy as np
@@ -388,6 +390,37 @@ def write_brep_file(shape, path: os.PathLike | str) -> None:
     atomic_write(path, write)
 
 
+@contextlib.contextmanager
+def _stdout_to_stderr() -> Iterator[None]:
+    """Send what OCCT prints on the process's stdout to stderr while the block runs.
+
+    OCCT's file readers print parse errors with C++ streams straight to file descriptor 1,
+    past the message printers that :func:`quiet` silences; on stdout they would corrupt what
+    the command line writes there (``--json``).
+    """
+    try:
+        sys.stdout.flush()
+        saved = os.dup(1)
+    except (AttributeError, OSError, ValueError):
+        yield  # no real stdout to protect (embedded interpreter, closed stream)
+        return
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        _flush_c_streams()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _flush_c_streams() -> None:
+    """Flush the C stdio buffers (C++ streams share them), so their text goes where fd 1 is now."""
+    import ctypes
+
+    with contextlib.suppress(OSError, AttributeError, TypeError):
+        ctypes.CDLL(None).fflush(None)
+
+
 def read_step_file(path: os.PathLike | str):
     """Read a STEP file and return its shape (one solid or a compound)."""
     from OCP.IFSelect import IFSelect_ReturnStatus
@@ -398,9 +431,12 @@ def read_step_file(path: os.PathLike | str):
     if not os.path.isfile(target):
         raise InputError(f"expected an existing STEP file, got {target!r}")
     reader = STEPControl_Reader()
-    if reader.ReadFile(target) != IFSelect_ReturnStatus.IFSelect_RetDone:
+    with _stdout_to_stderr():
+        status = reader.ReadFile(target)
+    if status != IFSelect_ReturnStatus.IFSelect_RetDone:
         raise InputError(f"expected a readable STEP file, could not parse {target!r}")
-    reader.TransferRoots()
+    with _stdout_to_stderr():
+        reader.TransferRoots()
     shape = reader.OneShape()
     if shape.IsNull():
         raise InputError(f"expected a shape in the STEP file {target!r}, found none")
@@ -417,7 +453,9 @@ def read_brep_file(path: os.PathLike | str):
     if not os.path.isfile(target):
         raise InputError(f"expected an existing BREP file, got {target!r}")
     shape = TopoDS_Shape()
-    if not BRepTools.Read_s(shape, target, BRep_Builder()):
+    with _stdout_to_stderr():
+        read = BRepTools.Read_s(shape, target, BRep_Builder())
+    if not read:
         raise InputError(f"expected a readable BREP file, could not parse {target!r}")
     return shape
 

@@ -121,6 +121,37 @@ def test_info_of_a_step_file(tmp_path):
     assert np.allclose(report["bounding_box"]["min"], [-1.5, -1, 0], atol=1e-6)
 
 
+def test_info_of_a_brep_file_written_by_build123d_and_by_us(tmp_path):
+    build123d = pytest.importorskip("build123d")
+    theirs = tmp_path / "theirs.brep"
+    cylinder = build123d.Solid.make_cylinder(2.0, 5.0)
+    build123d.export_brep(cylinder, str(theirs))
+    status, report = info_json(theirs)
+    assert status == 0 and report["format"] == "brep"
+    assert report["solids"] == 1 and report["watertight"] and report["valid"]
+    assert report["volume"] == pytest.approx(np.pi * 4.0 * 5.0, rel=1e-6)
+    assert report["area"] == pytest.approx(2 * np.pi * 4.0 + 2 * np.pi * 2.0 * 5.0, rel=1e-6)
+    ours = tmp_path / "bar.brep"
+    assert run_cli("build", MODELS / "bar.py", "-o", ours).returncode == 0
+    status, report = info_json(ours)
+    assert status == 0 and report["faces"] == 6
+    assert report["volume"] == pytest.approx(60.0, rel=1e-9)
+    result = run_cli("info", ours)
+    assert result.returncode == 0 and "(BREP)" in result.stdout
+
+
+@pytest.mark.parametrize("suffix", [".step", ".brep"])
+def test_unreadable_brep_file_is_an_error_on_stderr_only(tmp_path, suffix):
+    pytest.importorskip("build123d")
+    path = tmp_path / f"garbage{suffix}"
+    path.write_text("not a CAD file at all\n")
+    result = run_cli("info", path, "--json")
+    assert result.returncode == 1
+    assert "expected a readable" in result.stderr and str(path.name) in result.stderr
+    # OCCT's own parser messages must not land on stdout, where the JSON goes
+    assert result.stdout == ""
+
+
 def test_step_of_a_single_face_is_not_a_solid(tmp_path):
     build123d = pytest.importorskip("build123d")
     path = tmp_path / "face.step"
@@ -141,6 +172,24 @@ def test_info_of_several_files(tmp_path, box_mesh):
     assert [r["file"] for r in reports] == [str(good), str(bad)]
     assert [r["valid"] for r in reports] == [True, False]
     assert run_cli("info", good, good).returncode == 0
+
+
+def test_an_unreadable_file_among_several_does_not_hide_the_others(tmp_path, box_mesh):
+    good, garbage = tmp_path / "good.stl", tmp_path / "garbage.stl"
+    box_mesh.export(good)
+    garbage.write_bytes(b"\x00\x01 not an stl at all")
+    result = run_cli("info", good, garbage, good, "--json")
+    assert result.returncode == 1
+    reports = json.loads(result.stdout)
+    assert [r["file"] for r in reports] == [str(good), str(garbage), str(good)]
+    assert [r["valid"] for r in reports] == [True, False, True]
+    assert reports[0]["volume"] == pytest.approx(120.0, rel=1e-6)
+    assert "neither binary STL" in reports[1]["error"]
+    assert "garbage.stl" in result.stderr and "neither binary STL" in result.stderr
+    text = run_cli("info", good, garbage)
+    assert text.returncode == 1
+    assert "volume        120 mm^3" in text.stdout
+    assert "garbage.stl (STL)" in text.stdout and "NOT readable" in text.stdout
 
 
 def test_obj_with_quads_texture_indices_and_negative_indices(tmp_path):

@@ -618,3 +618,46 @@ def test_vase_with_a_warped_rim_has_no_planar_bottom():
     body = dqcad.thicken(net, 1.0, bottom=True)
     with pytest.raises(GeometryError, match="planar rim"):
         brep.shape_of(body)
+
+
+@pytest.mark.parametrize("periodic_u", [False, True])
+def test_fitted_surface_evaluates_like_occt(periodic_u, rng):
+    # SplineSurface.evaluate is what the B-rep checks its fits with; OCCT is the judge here.
+    s = np.linspace(0.0, 2.0 * np.pi, 30, endpoint=not periodic_u)
+    z = np.linspace(0.0, 8.0, 9)
+    radius = 5.0 + np.sin(z)[:, None]
+    grid = np.stack(
+        np.broadcast_arrays(radius * np.cos(s)[None], radius * np.sin(s)[None], z[:, None]),
+        axis=-1,
+    )
+    fitted = fit_surface(grid, 1e-3, periodic_u=periodic_u)
+    assert fitted.poles.shape[0] > 4 and fitted.poles.shape[1] > 4
+    u = np.sort(rng.uniform(0.0, 1.0, 7))
+    v = np.sort(rng.uniform(0.0, 1.0, 5))
+    ours = fitted.evaluate(u, v)
+    assert ours.shape == (5, 7, 3)
+    surface = brep_occ.bspline_surface(fitted)
+    for j, vj in enumerate(v):
+        for i, ui in enumerate(u):
+            point = surface.Value(float(ui), float(vj))
+            assert np.allclose(ours[j, i], (point.X(), point.Y(), point.Z()), atol=1e-9)
+
+
+def test_loft_from_a_square_keeps_its_corners_sharp(tmp_path, solid_checks):
+    # A square lofted into a circle is one matched loop; a single smooth face through the
+    # square's corners overshot them by 5 times the tolerance.  Exported, re-imported and
+    # checked against the exact square and against a much finer mesh of the same loft.
+    build123d = pytest.importorskip("build123d")
+    frames = [dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, 30))]
+    body = dqcad.loft([dqcad.rect(20, 20), dqcad.circle(8)], frames)
+    path = tmp_path / "loft.step"
+    body.export(path)
+    shape = build123d.import_step(str(path))
+    measured = solid_checks.check_solid(shape.wrapped, expect_faces=6)  # 4 sides + 2 caps
+    bottom = [f for f in shape.faces() if f.geom_type.name == "PLANE" and f.center().Z < 1e-9]
+    assert len(bottom) == 1 and bottom[0].area == pytest.approx(400.0, rel=1e-9)
+    for edge in bottom[0].edges():
+        points = np.array([tuple(edge.position_at(s)) for s in np.linspace(0, 1, 201)])
+        assert np.abs(np.abs(points[:, :2]).max(axis=1) - 10.0).max() <= 0.02
+    fine = dqcad.loft([dqcad.rect(20, 20), dqcad.circle(8)], frames, tolerance=0.002)
+    assert measured["volume"] == pytest.approx(fine.volume, rel=5e-4)
