@@ -219,7 +219,9 @@ def _evaluate(body: Any, chordal: float, angular: float) -> Any:
     for kind in ("Union", "Difference", "Intersection"):
         if kind in kinds:
             parts = [_evaluate_cached(child, chordal, angular) for child in body.children]
-            return _boolean(kind, parts)
+            result = _boolean(kind, parts)
+            _check_against_mesh(body, result, kind, chordal)
+            return result
     if "Moved" in kinds:
         return _moved(_evaluate_cached(body.child, chordal, angular), body.matrix)
     if "ShapeLeaf" in kinds:
@@ -303,6 +305,29 @@ def _boolean(kind: str, parts: list) -> Any:
         result = solids[0]
     occ.check_solid(result, f"the {kind} node")
     return result
+
+
+def _check_against_mesh(body: Any, shape: Any, kind: str, chordal: float) -> None:
+    """Refuse a Boolean result whose volume the mesh kernel contradicts.
+
+    OCCT can return operands unmerged when it misses their intersection (a thread ridge round a
+    core came back as two overlapping solids, 7 % too much volume).  The mesh kernel evaluates
+    the same node independently; both approximate the exact surfaces within the chordal
+    tolerance, so their volumes may differ by about ``area * chordal`` — three times that (or
+    0.5 %) is a disagreement, not rounding.
+    """
+    from dqcad.kernels import brep_occ as occ
+
+    brep_volume = occ.volume_of(shape)
+    mesh_volume = body.volume
+    bound = max(3.0 * body.area * chordal, 0.005 * abs(mesh_volume))
+    if abs(brep_volume - mesh_volume) > bound:
+        raise KernelError(
+            f"OCCT's Boolean {kind.lower()} gave a solid of {brep_volume:.6g} mm^3 where the mesh "
+            f"kernel finds {mesh_volume:.6g} mm^3 for the same node (allowed difference "
+            f"{bound:.3g} mm^3 at a chordal tolerance of {chordal:g} mm); the B-rep Boolean is "
+            "not reliable here: export .stl or .3mf, or change the operands slightly"
+        )
 
 
 def _unify(shape: Any) -> Any:

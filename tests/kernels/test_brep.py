@@ -661,3 +661,21 @@ def test_loft_from_a_square_keeps_its_corners_sharp(tmp_path, solid_checks):
         assert np.abs(np.abs(points[:, :2]).max(axis=1) - 10.0).max() <= 0.02
     fine = dqcad.loft([dqcad.rect(20, 20), dqcad.circle(8)], frames, tolerance=0.002)
     assert measured["volume"] == pytest.approx(fine.volume, rel=5e-4)
+
+
+def test_a_boolean_the_mesh_kernel_contradicts_is_refused(tmp_path):
+    # OCCT misses the intersection of the gallery thread's ridge with its core and returns both
+    # solids unmerged (7 % too much volume); the cross-check against the mesh kernel refuses it
+    # instead of writing a wrong STEP file that claims to be valid.
+    from pathlib import Path
+
+    from dqcad.models import load_model
+
+    gallery = Path(__file__).resolve().parents[2] / "gallery"
+    parts = load_model(gallery / "thread.py").build().parts
+    body = next(iter(parts.values())) if isinstance(parts, dict) else parts
+    out = tmp_path / "thread.step"
+    with pytest.raises(KernelError, match="mesh kernel finds"):
+        body.export(out)
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
