@@ -176,25 +176,21 @@ def sweep_solid(
     grids = [grid for loop in pieces for grid, _, _ in loop]
     periodic = [p for loop in pieces for _, p, _ in loop]
     u_params = [u for loop in pieces for _, _, u in loop]
-    surfaces = fit_faces(
-        grids,
-        periodic,
-        tolerance,
-        closed_path,
-        v_params=v_params,
-        u_params=u_params,
-        ruled=bool(ruled),
-    )
-    if ruled is None and _strays_from_chords(surfaces, grids, tolerance):
-        surfaces = fit_faces(
+
+    def fit(ruled_faces: bool) -> list:
+        return fit_faces(
             grids,
             periodic,
             tolerance,
             closed_path,
             v_params=v_params,
             u_params=u_params,
-            ruled=True,
+            ruled=ruled_faces,
         )
+
+    surfaces = fit(bool(ruled))
+    if ruled is None and _strays_from_chords(surfaces, grids, tolerance):
+        surfaces = fit(True)
     geoms = [occ.bspline_surface(s) for s in surfaces]
     faces = [occ.face_of_surface(g) for g in geoms]
     if closed_path:
