@@ -152,45 +152,8 @@ def _normalize(q: Sequence[Any]) -> tuple[Any, ...]:
     return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
 
 
-def screw_prepare(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, ...]:
-    """Relative screws ``a* b`` of unit pairs, turned the short way, with ``|v_r|`` and half-angle.
-
-    Returns ``(w, x, y, z, dw, dx, dy, dz, s, h)`` with ``w >= 0``, ``s = |(x, y, z)|`` and
-    ``h = atan2(s, w)`` (half the rotation angle, in ``[0, pi/2]``).
-    """
-    ar, ad, br, bd = a[:4], a[4:], b[:4], b[4:]
-    rr = _qcmul(ar, br)
-    rd = _add4(_qcmul(ar, bd), _qcmul(ad, br))
-    sign = np.where(rr[0] < 0.0, -1.0, 1.0)  # w = -0.0 does not flip: as the reference, numba
-    rel = tuple(c * sign for c in (*rr, *rd))
-    s = np.sqrt(rel[1] * rel[1] + rel[2] * rel[2] + rel[3] * rel[3])
-    return (*rel, s, np.arctan2(s, rel[0]))
-
-
-def screw_power(prep: Sequence[Any], t: Any) -> tuple[Any, ...]:
-    """``rel**t`` in closed form from :func:`screw_prepare`'s output, broadcasting ``t``.
-
-    With ``k = sin(t h) / s`` and ``c = (k w - t cos(t h)) / s**2`` the power is
-    ``(cos(t h), k v, t k dw, k dv + c dw v)``; both ratios switch to series at small ``h``.
-    """
-    w, x, y, z, dw, dx, dy, dz, s, h = prep
-    th = t * h
-    st, ct = np.sin(th), np.cos(th)
-    small = h * np.maximum(np.abs(t), 1.0) < SERIES_HALF_ANGLE
-    if small.all():
-        k, c = _series(t, h)
-    else:
-        # s < 1e-100 means h < 1e-100: a series element, replaced below (no overflow meanwhile)
-        safe = np.maximum(s, 1e-100)
-        k = st / safe
-        c = (k * w - t * ct) / (safe * safe)
-        if small.any():
-            ks, cs = _series(t, h)
-            k = np.where(small, ks, k)
-            c = np.where(small, cs, c)
-    tk = t * k
-    cdw = c * dw
-    return ct, k * x, k * y, k * z, tk * dw, k * dx + cdw * x, k * dy + cdw * y, k * dz + cdw * z
+def _dot4(p: Sequence[Any], q: Sequence[Any]) -> Any:
+    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]
 
 
 def _series(t: Any, h: Any) -> tuple[Any, Any]:
@@ -204,15 +167,59 @@ def _series(t: Any, h: Any) -> tuple[Any, Any]:
     return k, c
 
 
-def sclerp_apply(a: Sequence[Any], prep: Sequence[Any], t: Any) -> tuple[Any, ...]:
-    """``N(a rel**t)`` for prepared relative screws (see :func:`screw_prepare`)."""
-    p = screw_power(prep, t)
-    ar, ad, pr, pd = a[:4], a[4:], p[:4], p[4:]
-    return _normalize((*_qmul(ar, pr), *_add4(_qmul(ar, pd), _qmul(ad, pr))))
+def _coefficients(t: Any, h: Any, s: Any, w: Any, st: Any, ct: Any) -> tuple[Any, Any]:
+    """``k = sin(t h) / s`` and ``c = (k w - t cos(t h)) / s**2`` given ``sin``/``cos(t h)``.
+
+    ``s = sin h`` and ``w = cos h``; below :data:`SERIES_HALF_ANGLE` (scaled by ``1 + |t|``) both
+    switch to series, since their direct forms cancel.
+    """
+    small = h * (1.0 + np.abs(t)) < SERIES_HALF_ANGLE
+    if small.all():
+        return _series(t, h)
+    # s < 1e-100 means h < 1e-100: a series element, replaced below (no overflow meanwhile)
+    inv = 1.0 / np.maximum(s, 1e-100)
+    k = st * inv
+    c = (k * w - t * ct) * (inv * inv)
+    if small.any():
+        ks, cs = _series(t, h)
+        k = np.where(small, ks, k)
+        c = np.where(small, cs, c)
+    return k, c
 
 
 def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
-    return sclerp_apply(a, screw_prepare(a, b), t)
+    """ScLERP of unit ``a``, ``b`` (8 component arrays) at ``t`` along the shortest screw.
+
+    The dual form of the slerp identity: with the dual half-angle ``h + eps d`` of ``a* b``
+    (``cos h = |a_r . b_r|``, ``d = -(a* b)_dw / sin h``), ``a (a* b)**t`` equals
+    ``(sin((1 - t) H) a + sin(t H) b) / sin H`` for ``H = h + eps d``.  Each dual coefficient
+    ``sin(t H) / sin H`` is ``k + eps c dw`` (see :func:`_coefficients`), so the result is a
+    blend of ``a`` and ``b`` with no quaternion product; it is renormalised so that the
+    orthogonality defect cannot grow from level to level inside De Casteljau.
+    """
+    ar, ad, br, bd = a[:4], a[4:], b[:4], b[4:]
+    w = _dot4(ar, br)
+    dw = _dot4(ar, bd) + _dot4(ad, br)
+    neg = w < 0.0  # the short way: b is negated (w = -0.0 does not flip: as the numba kernel)
+    wa = np.abs(w)
+    e = [y - w * x for x, y in zip(ar, br, strict=True)]  # b_r without its a_r component
+    s = np.sqrt(_dot4(e, e))  # sin h
+    h = np.arctan2(s, wa)
+    u = 1.0 - t
+    th = t * h
+    st, ct = np.sin(th), np.cos(th)
+    su, cu = s * ct - wa * st, wa * ct + s * st  # sin and cos of (1 - t) h
+    kt, ckt = _coefficients(t, h, s, wa, st, ct)
+    ku, cku = _coefficients(u, h, s, wa, su, cu)
+    dws = np.where(neg, -dw, dw)  # the dual part of cos H for the turned b
+    kb = np.where(neg, -kt, kt)
+    ea, eb = cku * dws, ckt * dw
+    real = [ku * x + kb * y for x, y in zip(ar, br, strict=True)]
+    dual = [
+        ku * x + kb * y + ea * xr + eb * yr
+        for x, y, xr, yr in zip(ad, bd, ar, br, strict=True)
+    ]
+    return _normalize((*real, *dual))
 
 
 def dlb_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
@@ -304,17 +311,9 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
         return out.reshape(k, *batch, 8)
     soa = np.ascontiguousarray(np.moveaxis(p.reshape(n, nb, 8), -1, 0))  # (8, n, nb)
     kernel = COMPONENT_KERNELS[method]
-    # The first level blends control frames only: their relative screws do not depend on t.
-    prep = screw_prepare(*_pairs(soa)) if method == "sclerp" else None
     for rows, cols in _chunks(k, nb):
         tt = t[rows, None]  # (ck, 1) against (pairs, ck, cb)
-        ctrl = tuple(c[:, None, cols] for c in soa)
-        if prep is not None:
-            level = sclerp_apply(
-                tuple(c[:-1] for c in ctrl), tuple(c[:, None, cols] for c in prep), tt
-            )
-        else:
-            level = kernel(*_pairs(ctrl), tt)
+        level = kernel(*_pairs(tuple(c[:, None, cols] for c in soa)), tt)
         for _ in range(n - 2):
             level = kernel(*_pairs(level), tt)
         out[rows, cols] = np.stack(
@@ -350,7 +349,6 @@ def de_boor(
         return out.reshape(k, *batch, 8)
     soa = np.ascontiguousarray(np.moveaxis(p.reshape(n_ext, nb, 8), -1, 0))  # (8, n_ext, nb)
     kernel = COMPONENT_KERNELS[method]
-    prep = np.stack(screw_prepare(*_pairs(soa))) if method == "sclerp" else None
     j = np.arange(degree + 1)
     for rows, cols in _chunks(k, nb):
         sp, uu = span[rows], u[rows]
@@ -362,14 +360,9 @@ def de_boor(
             right = knots[sp[None, :] + 1 + jj - r]
             alpha = ((uu[None, :] - left) / (right - left))[..., None]  # (pairs, ck, 1)
             if r == 1:
-                idx = first[:-1]
-                a = tuple(soa[c][:, cols][idx] for c in range(8))
-                if prep is not None:
-                    pr = tuple(prep[c][:, cols][idx] for c in range(10))
-                    level = sclerp_apply(a, pr, alpha)
-                else:
-                    b = tuple(soa[c][:, cols][first[1:]] for c in range(8))
-                    level = kernel(a, b, alpha)
+                a = tuple(soa[c][:, cols][first[:-1]] for c in range(8))
+                b = tuple(soa[c][:, cols][first[1:]] for c in range(8))
+                level = kernel(a, b, alpha)
             else:
                 level = kernel(*_pairs(level), alpha)
         out[rows, cols] = np.stack([c[0] for c in level], axis=-1)
