@@ -3,7 +3,9 @@
 Measured in one run, best of ``--repeat`` timings each:
 
 * ``dqcad.sclerp`` on 1e6 random pairs (random ``t``), on the numpy path and, when numba is
-  installed, on the compiled two-thread path; the generic log/exp formulation it replaced;
+  installed, on the compiled two-thread path, and their ratio; the generic log/exp formulation
+  it replaced; the default "auto" path over successive calls in a fresh process (numpy until
+  the background load of the compiled kernels completes);
 * a 4x4 ScLERP ``bezier_surface`` at 256x256 on both paths;
 * the same work through a per-sample loop over pytransform3d's ``dual_quaternion_sclerp``
   (on a subset, scaled up), and the ratios;
@@ -109,8 +111,8 @@ def main():
         f"{os.getloadavg()[0]:.2f} (timings on a shared machine vary with it)"
     )
     print(
-        f"  paths: {', '.join(paths)}; auto uses numba from {fp.COLD_THRESHOLD:,} "
-        f"interpolations per call (cold) / {fp.WARM_THRESHOLD:,} (loaded)"
+        f"  paths: {', '.join(paths)}; auto loads numba in the background after "
+        f"{fp.LOAD_AFTER} s of numpy evaluation, then uses it from its measured break-even"
     )
 
     # pytransform3d: one call per ScLERP on a subset, scaled to the full work.
@@ -128,12 +130,21 @@ def main():
         f"  generic log/exp numpy   {n / rg / 1e6:8.3f} M/s   {n / rg / pt_rate:7.0f}x "
         "pytransform3d (the implementation replaced)"
     )
+    rates = {}
+    for _ in range(2):  # alternate the paths: a shared machine's load drifts
+        for path in paths:
+            with fp.accel(path):
+                s = best_of(args.repeat, lambda: dqcad.sclerp(a, b, t))
+            rates[path] = max(rates.get(path, 0.0), n / s)
     for path in paths:
-        with fp.accel(path):
-            s = best_of(args.repeat, lambda: dqcad.sclerp(a, b, t))
         print(
-            f"  dqcad.sclerp [{path:5}]   {n / s / 1e6:8.3f} M/s   {n / s / pt_rate:7.0f}x "
-            f"pytransform3d, {rg / s:5.1f}x generic"
+            f"  dqcad.sclerp [{path:5}]   {rates[path] / 1e6:8.3f} M/s   "
+            f"{rates[path] / pt_rate:7.0f}x pytransform3d, {rates[path] * rg / n:5.1f}x generic"
+        )
+    if "numba" in rates:
+        print(
+            f"  numpy / numba ratio     {rates['numpy'] / rates['numba']:8.2f}     "
+            "(target >= 0.5, or auto engages numba)"
         )
 
     print(
@@ -183,6 +194,23 @@ def main():
         )
     )
     if "numba" in paths:
+        print(
+            "  auto path, 12 calls     "
+            + fresh_process(
+                "import time, numpy as np, dqcad; "
+                "from dqcad import _compiled as fp; "
+                "r = np.random.default_rng(0); "
+                f"n = {n}; "
+                "a, b = (dqcad.DualQuaternion.from_quaternion(r.normal(size=(n, 4)), "
+                "r.normal(size=(n, 3)) * 10) for _ in range(2)); t = r.random(n); "
+                "rates = []\n"
+                "for _ in range(12):\n"
+                "    s = time.perf_counter(); dqcad.sclerp(a, b, t); "
+                "rates.append(n / (time.perf_counter() - s) / 1e6)\n"
+                "print(' '.join(f'{x:.1f}' for x in rates), 'M/s; break-even', "
+                "f'{fp._break_even:,.0f} interpolations per call')"
+            )
+        )
         print(
             "  import numba            "
             + fresh_process(

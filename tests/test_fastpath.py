@@ -34,11 +34,10 @@ METHODS = ["lerp", "dlb", "sclerp"]
 
 @pytest.fixture(autouse=True)
 def _auto_policy_unchanged_for_other_tests():
-    """Forget the loaded numba kernels afterwards, so that "auto" stays on numpy for the rest
-    of the session as it would in a fresh process."""
-    loaded = fp._kernels
+    """Restore the loading state of the "auto" policy afterwards (tests here force paths)."""
+    saved = fp._kernels, fp._loader, fp._spent, fp._break_even
     yield
-    fp._kernels = loaded
+    fp._kernels, fp._loader, fp._spent, fp._break_even = saved
 
 
 # ---- the plain numpy reference: the generic log/exp ScLERP, level by level ---------------------
@@ -403,11 +402,47 @@ def test_large_bad_inputs_are_located(rng, index, value, match):
 # ---- dispatch policy -------------------------------------------------------------------------
 
 
-def test_small_work_stays_on_numpy():
+def test_small_work_stays_on_numpy(monkeypatch):
+    monkeypatch.setattr(fp, "_kernels", None)
+    monkeypatch.setattr(fp, "_loader", None)
+    monkeypatch.setattr(fp, "_spent", 0.0)
     with fp.accel("auto"):
         assert fp.compiled_for(10) is None
-        if fp._kernels is None:
-            assert fp.compiled_for(fp.COLD_THRESHOLD - 1) is None
+        # below the load budget no loader starts, however often
+        for _ in range(3):
+            assert fp.compiled_for(int(0.5 * fp.LOAD_AFTER / fp._numpy_cost)) is None
+        assert fp._loader is None
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba (the 'fast' extra) is not installed")
+def test_auto_loads_the_compiled_path_in_the_background_when_it_pays():
+    code = (
+        "import sys, threading, numpy as np, dqcad, dqcad._compiled as fp\n"
+        "print('after import', 'numba' in sys.modules, threading.active_count())\n"
+        "rng = np.random.default_rng(1)\n"
+        "n = 200_000\n"
+        "a, b = (dqcad.DualQuaternion.from_quaternion(rng.normal(size=(n, 4)), rng.normal(\n"
+        "    size=(n, 3))) for _ in range(2))\n"
+        "t = rng.random(n)\n"
+        "first = dqcad.sclerp(a, b, t)\n"
+        "with fp.accel('numpy'):\n"
+        "    ref = dqcad.sclerp(a, b, t)\n"
+        "for calls in range(1000):  # the numpy time spent reaches the load budget\n"
+        "    if fp._loader is not None:\n"
+        "        break\n"
+        "    dqcad.sclerp(a, b, t)\n"
+        "fp._loader.join()\n"
+        "print('loaded', fp._kernels is not None, fp._break_even < n)\n"
+        "d = np.abs(np.asarray(dqcad.sclerp(a, b, t)) - np.asarray(ref)).max()\n"
+        "print('same', d < 1e-12, np.abs(np.asarray(first) - np.asarray(ref)).max() < 1e-12)\n"
+    )
+    result = run(code, DQCAD_ACCEL="auto")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split("\n")[:3] == [
+        "after import False 1",
+        "loaded True True",
+        "same True True",
+    ]
 
 
 def test_bad_accel_mode():
@@ -470,11 +505,14 @@ def test_a_broken_numba_falls_back_or_says_so(tmp_path, mode):
     code = (
         "import warnings, numpy as np, dqcad, dqcad._compiled as fp\n"
         "from dqcad.errors import MissingDependencyError\n"
-        "fp.COLD_THRESHOLD = 10\n"
+        "fp.LOAD_AFTER = 0.0\n"
         "net = dqcad.DualQuaternion.identity((4, 4))\n"
         "try:\n"
         "    with warnings.catch_warnings(record=True) as caught:\n"
         "        warnings.simplefilter('always')\n"
+        "        dqcad.bezier_surface(net, [0.5], [0.5])  # starts the loader (auto)\n"
+        "        if fp._loader is not None:\n"
+        "            fp._loader.join()\n"
         "        grid = dqcad.bezier_surface(net, np.linspace(0, 1, 8), [0.5])\n"
         "    print(grid.shape, [str(w.message) for w in caught])\n"
         "except MissingDependencyError as e:\n"
@@ -485,7 +523,7 @@ def test_a_broken_numba_falls_back_or_says_so(tmp_path, mode):
     assert result.returncode == 0, result.stderr
     if mode == "auto":
         assert result.stdout.startswith("(8, 1) ")
-        assert "failed to import (built for another numpy); using the numpy path" in result.stdout
+        assert "failed to load (built for another numpy); using the numpy path" in result.stdout
     else:
         assert "raised: expected a working numba for DQCAD_ACCEL=numba" in result.stdout
 

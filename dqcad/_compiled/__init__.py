@@ -1,4 +1,4 @@
-"""Fast evaluation paths: fused, chunked numpy kernels, and numba kernels for large batches."""
+"""Fast evaluation paths: fused, chunked numpy kernels, and numba kernels loaded when they pay."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import importlib.util
 import math
 import os
 import threading
+import time
 import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -24,25 +25,45 @@ CHUNK = 8192
 #: series for ``sin(t h) / sin h`` and the moment coefficient, whose direct forms cancel.
 SERIES_HALF_ANGLE = 1e-2
 
-#: Interpolations per call from which the compiled kernel pays for its first use in a process:
-#: importing numba (~0.3 s) and loading the cached kernels (~0.4 s; compiling them without a
-#: cache takes ~4-10 s) cost about as much as 5 M numpy ScLERPs, so one call breaks even near
-#: 8 M (numpy ~7 M ScLERP/s, numba ~17 M/s on 2 threads).
-COLD_THRESHOLD = 8_000_000
+#: Seconds of numpy-path evaluation in one process after which the compiled kernels start
+#: loading in a background thread.  Importing numba and loading the cached kernels costs about
+#: 0.5-0.7 s of a second core (compiling them without a cache ~4-10 s, once per install), so
+#: a process that evaluates little never pays it, and one that evaluates much stops paying the
+#: numpy rate soon after (at most about twice the better choice, the ski-rental rule).
+LOAD_AFTER = 0.5
 
-#: Interpolations per call from which the compiled kernel is used once it is loaded.
-WARM_THRESHOLD = 4096
+#: Smallest call handed to the compiled kernels (below it their launch overhead dominates).
+MIN_COMPILED = 4096
 
-#: ``"auto"`` (default: numba above the thresholds when installed), ``"numpy"`` (never) or
-#: ``"numba"`` (always); the environment variable ``DQCAD_ACCEL`` sets the initial value.
+#: Seconds per interpolation assumed on the numpy path until a call has been timed.
+NUMPY_COST = 2e-7
+
+#: ``"auto"`` (default: numba once loaded and where measured faster, when installed),
+#: ``"numpy"`` (never) or ``"numba"`` (always, loaded at first use); the environment variable
+#: ``DQCAD_ACCEL`` sets the initial value.
 ACCEL_MODES = ("auto", "numpy", "numba")
 _accel = os.environ.get("DQCAD_ACCEL", "auto").strip().lower() or "auto"
 
-_kernels: Any = None  # the loaded numba kernel module, once used
+_kernels: Any = None  # the loaded numba kernel module, once ready
 # numba's workqueue threading layer (used when neither OpenMP nor TBB is available) aborts the
 # process on concurrent parallel launches from several Python threads
 _compiled_lock = threading.Lock()
 _numba_available: bool | None = None
+_spent = 0.0  # seconds spent on the numpy path in "auto" mode
+_numpy_cost = NUMPY_COST  # seconds per interpolation, last measured on a large numpy call
+_break_even = math.inf  # interpolations per call from which the loaded kernels are faster
+_loader: threading.Thread | None = None
+_load_error: BaseException | None = None
+
+
+def _forget_loader() -> None:  # a forked child has no loader thread
+    global _loader
+    if _kernels is None:
+        _loader = None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_loader)
 
 METHOD_CODES = {"lerp": 0, "dlb": 1, "sclerp": 2}
 
@@ -76,40 +97,102 @@ def numba_available() -> bool:
 
 
 def compiled_for(work: int) -> Any:
-    """The compiled-kernel module when ``work`` interpolations justify it, else ``None``."""
-    global _kernels, _numba_available
+    """The compiled-kernel module when ``work`` interpolations should use it, else ``None``.
+
+    In ``"auto"`` mode the kernels are used once a background thread has loaded them and only
+    for calls of at least the measured break-even size; the thread starts when the numpy time
+    spent in this process (plus the estimate for this call) reaches :data:`LOAD_AFTER`.
+    """
+    global _kernels, _numba_available, _load_error
     if _accel == "numpy":
         return None
     if _accel not in ACCEL_MODES:
         raise InputError(
             f"expected the environment variable DQCAD_ACCEL in {ACCEL_MODES}, got {_accel!r}"
         )
-    if _accel == "numba":
-        if not numba_available():
-            raise MissingDependencyError(
-                "expected numba for DQCAD_ACCEL=numba, got no numba installed; "
-                "install the extra: pip install 'dqcad[fast]'"
+    if _accel == "auto":
+        if _kernels is not None:
+            return _kernels if work >= _break_even else None
+        if _load_error is not None:
+            exc, _load_error, _numba_available = _load_error, None, False
+            warnings.warn(
+                f"numba is installed but failed to load ({exc}); using the numpy path",
+                RuntimeWarning,
+                stacklevel=3,
             )
-    elif work < (WARM_THRESHOLD if _kernels is not None else COLD_THRESHOLD):
+        elif _loader is None and _spent + work * _numpy_cost >= LOAD_AFTER and numba_available():
+            _start_loader()
         return None
-    elif not numba_available():
-        return None
+    if not numba_available():
+        raise MissingDependencyError(
+            "expected numba for DQCAD_ACCEL=numba, got no numba installed; "
+            "install the extra: pip install 'dqcad[fast]'"
+        )
     if _kernels is None:
-        try:
-            _kernels = importlib.import_module("dqcad._compiled._numba")
-        except ImportError as exc:  # e.g. a numba built for another numpy
-            if _accel == "numba":
+        if _loader is not None:
+            _loader.join()
+        if _kernels is None:
+            try:
+                module = importlib.import_module("dqcad._compiled._numba")
+            except ImportError as exc:  # e.g. a numba built for another numpy
                 raise MissingDependencyError(
                     f"expected a working numba for DQCAD_ACCEL=numba, got an import error: {exc}"
                 ) from exc
-            _numba_available = False
-            warnings.warn(
-                f"numba is installed but failed to import ({exc}); using the numpy path",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-            return None
+            _kernels = module
     return _kernels
+
+
+def _start_loader() -> None:
+    global _loader
+    _loader = threading.Thread(target=_load, name="dqcad-numba-loader", daemon=True)
+    _loader.start()
+
+
+def _load() -> None:
+    """Import, warm up and time the compiled kernels (the background thread's work)."""
+    global _kernels, _break_even, _load_error
+    try:
+        module = importlib.import_module("dqcad._compiled._numba")
+        with _compiled_lock:
+            module.warm_up()
+            _break_even = _measure_break_even(module)
+        _kernels = module
+    except Exception as exc:  # an import or compile failure: reported at the next call
+        _load_error = exc
+
+
+def _measure_break_even(module: Any) -> float:
+    """Interpolations per call from which the compiled ScLERP beats the measured numpy rate."""
+    n = 32768
+    a = np.zeros((n, 8))
+    a[:, 0] = 1.0
+    b = a.copy()
+    b[:, 3], b[:, 7] = 0.6, 1.0
+    t = np.full(n, 0.5)
+    out = np.empty((n, 8))
+
+    def timed(size: int) -> float:
+        best = math.inf
+        for _ in range(3):
+            start = time.perf_counter()
+            module.sclerp_flat(a[:size], b[:size], t[:size], out[:size], True)
+            best = min(best, time.perf_counter() - start)
+        return best
+
+    overhead = timed(1)
+    per_item = max(0.0, timed(n) - overhead) / n
+    if per_item >= _numpy_cost:
+        return math.inf
+    return max(float(MIN_COMPILED), overhead / (_numpy_cost - per_item))
+
+
+def _note_numpy(work: int, seconds: float) -> None:
+    """Account a numpy-path call of ``work`` interpolations that took ``seconds``."""
+    global _spent, _numpy_cost
+    if _accel == "auto":
+        _spent += seconds
+        if work >= CHUNK:
+            _numpy_cost = seconds / work
 
 
 # ---- component kernels: q is a sequence of 8 broadcastable arrays (structure of arrays) --------
@@ -216,8 +299,7 @@ def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
     ea, eb = cku * dws, ckt * dw
     real = [ku * x + kb * y for x, y in zip(ar, br, strict=True)]
     dual = [
-        ku * x + kb * y + ea * xr + eb * yr
-        for x, y, xr, yr in zip(ad, bd, ar, br, strict=True)
+        ku * x + kb * y + ea * xr + eb * yr for x, y, xr, yr in zip(ad, bd, ar, br, strict=True)
     ]
     return _normalize((*real, *dual))
 
@@ -263,24 +345,38 @@ def interpolate(
     of = out.reshape(size, 8)
     fast = compiled_for(size) if method == "sclerp" else None
     if fast is not None:
-        with _compiled_lock:
-            fast.sclerp_flat(
-                np.ascontiguousarray(af),
-                np.ascontiguousarray(bf),
-                np.ascontiguousarray(tf),
-                of,
-                normalize,
-            )
+        _sclerp_compiled(fast, af, bf, tf, of, normalize)
         return out
     kernel = COMPONENT_KERNELS[method]
     unit = normalize and method != "lerp"
+    start = time.perf_counter()
     for i in range(0, size, CHUNK):
+        if method == "sclerp" and _loader is not None and i:
+            # kernels loaded meanwhile in the background: hand them the rest of a large call
+            fast = compiled_for(size - i)
+            if fast is not None:
+                _sclerp_compiled(fast, af[i:], bf[i:], tf[i:], of[i:], normalize)
+                return out
         j = min(size, i + CHUNK)
         ca, cb = af[i:j].T.copy(), bf[i:j].T.copy()
         if unit:
             ca, cb = _normalize(ca), _normalize(cb)
         np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
+    _note_numpy(size, time.perf_counter() - start)
     return out
+
+
+def _sclerp_compiled(
+    fast: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, out: np.ndarray, normalize: bool
+) -> None:
+    with _compiled_lock:
+        fast.sclerp_flat(
+            np.ascontiguousarray(a),
+            np.ascontiguousarray(b),
+            np.ascontiguousarray(t),
+            out,
+            normalize,
+        )
 
 
 def _chunks(k: int, nb: int) -> Iterator[tuple[slice, slice]]:
@@ -299,7 +395,8 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
     out = np.empty((k, nb, 8))
     if k == 0 or nb == 0:
         return out.reshape(k, *batch, 8)
-    fast = compiled_for((n - 1) * n // 2 * k * nb)
+    work = (n - 1) * n // 2 * k * nb
+    fast = compiled_for(work)
     if fast is not None:
         with _compiled_lock:
             fast.de_casteljau_grid(
@@ -309,6 +406,7 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
                 out,
             )
         return out.reshape(k, *batch, 8)
+    start = time.perf_counter()
     soa = np.ascontiguousarray(np.moveaxis(p.reshape(n, nb, 8), -1, 0))  # (8, n, nb)
     kernel = COMPONENT_KERNELS[method]
     for rows, cols in _chunks(k, nb):
@@ -319,6 +417,7 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
         out[rows, cols] = np.stack(
             [np.broadcast_to(c[0], tt.shape[:1] + c.shape[2:]) for c in level], axis=-1
         )
+    _note_numpy(work, time.perf_counter() - start)
     return out.reshape(k, *batch, 8)
 
 
@@ -334,7 +433,8 @@ def de_boor(
     lo, hi = knots[degree], knots[n_ext]
     u = lo + t * (hi - lo)
     span = np.clip(np.searchsorted(knots, u, side="right") - 1, degree, n_ext - 1)
-    fast = compiled_for(degree * (degree + 1) // 2 * k * nb)
+    work = degree * (degree + 1) // 2 * k * nb
+    fast = compiled_for(work)
     if fast is not None:
         with _compiled_lock:
             fast.de_boor_grid(
@@ -347,6 +447,7 @@ def de_boor(
                 out,
             )
         return out.reshape(k, *batch, 8)
+    start = time.perf_counter()
     soa = np.ascontiguousarray(np.moveaxis(p.reshape(n_ext, nb, 8), -1, 0))  # (8, n_ext, nb)
     kernel = COMPONENT_KERNELS[method]
     j = np.arange(degree + 1)
@@ -366,4 +467,5 @@ def de_boor(
             else:
                 level = kernel(*_pairs(level), alpha)
         out[rows, cols] = np.stack([c[0] for c in level], axis=-1)
+    _note_numpy(work, time.perf_counter() - start)
     return out.reshape(k, *batch, 8)
