@@ -6,7 +6,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dqcad._compiled import interpolate
+from dqcad._compiled import ScreenFailed, interpolate
 from dqcad.algebra import (
     ZERO_NORM,
     DualQuaternion,
@@ -56,29 +56,34 @@ def _sclerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
 KERNELS = {"lerp": _lerp, "dlb": _dlb, "sclerp": _sclerp}
 
 
-#: Arrays from this many numbers take the screen of :func:`_check_frames` first.
+#: Arrays from this many numbers have their check deferred to a screen inside the evaluation.
 _SCREEN_SIZE = 4096
 
 
-def _check_frames(x: Any, name: str) -> np.ndarray:
-    """``as_dual_quaternion_array`` with a two-pass screen for large valid float arrays."""
-    if (
+def _deferred(x: Any) -> bool:
+    """Whether ``x`` is a large float (..., 8) array whose validity the kernels screen."""
+    return (
         isinstance(x, np.ndarray)
         and x.dtype == np.float64
         and x.ndim >= 1
         and x.shape[-1] == 8
         and x.size >= _SCREEN_SIZE
-        and np.isfinite(np.sum(x))  # any NaN or infinity makes the sum non-finite
-        and np.einsum("...i,...i->...", x[..., :4], x[..., :4]).min() >= ZERO_NORM * ZERO_NORM
-    ):
-        return x
-    # anything else, or anything wrong: the full check, which also says what and where
-    return as_dual_quaternion_array(x, name)
+    )
 
 
-def _prepare(a: Any, b: Any, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    a = _check_frames(a, "first dual quaternions (a)")
-    b = _check_frames(b, "second dual quaternions (b)")
+def _check_frames(x: Any, name: str, defer: bool = False) -> np.ndarray:
+    """``as_dual_quaternion_array``, or ``x`` itself when ``defer`` and it is :func:`_deferred`."""
+    return x if defer and _deferred(x) else as_dual_quaternion_array(x, name)
+
+
+_NAMES = ("first dual quaternions (a)", "second dual quaternions (b)")
+
+
+def _prepare(
+    a: Any, b: Any, t: Any, defer: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a = _check_frames(a, _NAMES[0], defer)
+    b = _check_frames(b, _NAMES[1], defer)
     t = check_array(t, (), "interpolation parameters t")
     try:
         np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
@@ -88,6 +93,19 @@ def _prepare(a: Any, b: Any, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray
             f"{b.shape[:-1]} and {t.shape}"
         ) from None
     return a, b, t
+
+
+def _unit_interpolation(a: Any, b: Any, t: Any, method: str) -> DualQuaternion:
+    """DLB or ScLERP of inputs normalised first; large arrays are screened inside the kernels
+    (two passes: a failed screen runs the full check, which says what is wrong and where)."""
+    a, b, t = _prepare(a, b, t, defer=True)
+    screened = _deferred(a) or _deferred(b)
+    try:
+        out = interpolate(a, b, t, method, normalize=True, screen=ZERO_NORM if screened else None)
+    except ScreenFailed:
+        a, b = as_dual_quaternion_array(a, _NAMES[0]), as_dual_quaternion_array(b, _NAMES[1])
+        out = interpolate(a, b, t, method, normalize=True)  # valid after all: unscreened
+    return DualQuaternion._trusted(out)
 
 
 def lerp(a: Any, b: Any, t: Any) -> DualQuaternion:
@@ -116,8 +134,7 @@ def dlb(a: Any, b: Any, t: Any) -> DualQuaternion:
     ``b'`` is ``b`` or ``-b``, whichever is nearer ``a`` (the shortest path); ``N`` is the full
     normalisation.  Inputs are normalised first.  Returns unit dual quaternions.
     """
-    a, b, t = _prepare(a, b, t)
-    return DualQuaternion._trusted(interpolate(a, b, t, "dlb", normalize=True))
+    return _unit_interpolation(a, b, t, "dlb")
 
 
 def sclerp(a: Any, b: Any, t: Any) -> DualQuaternion:
@@ -127,5 +144,4 @@ def sclerp(a: Any, b: Any, t: Any) -> DualQuaternion:
     nothing.  At exactly 180 degrees of relative rotation two screws are equally short and
     either may be returned.  Inputs are normalised first.  Returns unit dual quaternions.
     """
-    a, b, t = _prepare(a, b, t)
-    return DualQuaternion._trusted(interpolate(a, b, t, "sclerp", normalize=True))
+    return _unit_interpolation(a, b, t, "sclerp")

@@ -283,8 +283,9 @@ def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
     ar, ad, br, bd = a[:4], a[4:], b[:4], b[4:]
     w = _dot4(ar, br)
     dw = _dot4(ar, bd) + _dot4(ad, br)
-    neg = w < 0.0  # the short way: b is negated (w = -0.0 does not flip: as the numba kernel)
-    wa = np.abs(w)
+    # the short way: b is negated where w < 0 (w = -0.0 does not flip: as the numba kernel)
+    sign = (w >= 0.0) * 2.0 - 1.0
+    wa = w * sign
     e = [y - w * x for x, y in zip(ar, br, strict=True)]  # b_r without its a_r component
     s = np.sqrt(_dot4(e, e))  # sin h
     h = np.arctan2(s, wa)
@@ -294,8 +295,8 @@ def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
     su, cu = s * ct - wa * st, wa * ct + s * st  # sin and cos of (1 - t) h
     kt, ckt = _coefficients(t, h, s, wa, st, ct)
     ku, cku = _coefficients(u, h, s, wa, su, cu)
-    dws = np.where(neg, -dw, dw)  # the dual part of cos H for the turned b
-    kb = np.where(neg, -kt, kt)
+    dws = dw * sign  # the dual part of cos H for the turned b
+    kb = kt * sign
     ea, eb = cku * dws, ckt * dw
     real = [ku * x + kb * y for x, y in zip(ar, br, strict=True)]
     dual = [
@@ -326,13 +327,58 @@ def _pairs(level: Sequence[np.ndarray]) -> tuple[tuple[Any, ...], tuple[Any, ...
 # ---- drivers on (..., 8) arrays -----------------------------------------------------------------
 
 
+class ScreenFailed(ValueError):
+    """An input of :func:`interpolate` failed its screen: some frame may be invalid."""
+
+
+def _screen(x: np.ndarray, min_norm: float) -> None:
+    """Raise :class:`ScreenFailed` unless ``x`` (..., 8) is finite with real norms >= min_norm."""
+    if (
+        x.size
+        and not (
+            np.isfinite(np.sum(x))  # any NaN or infinity makes the sum non-finite
+            and np.einsum("...i,...i->...", x[..., :4], x[..., :4]).min() >= min_norm * min_norm
+        )
+    ):
+        raise ScreenFailed
+
+
+def _normalize_screened(q: Sequence[Any], min_norm: float | None) -> tuple[Any, ...]:
+    """:func:`_normalize` that, given ``min_norm``, also screens the components it reads.
+
+    Raises :class:`ScreenFailed` when a real part is shorter than ``min_norm`` or any
+    component is not finite (a NaN or infinity reaches the squared norm or ``r . d``).
+    """
+    if min_norm is None:
+        return _normalize(q)
+    rw, rx, ry, rz, dw, dx, dy, dz = q
+    with np.errstate(all="ignore"):  # an invalid frame fails the screen below
+        n2 = rw * rw + rx * rx + ry * ry + rz * rz
+        inv = 1.0 / np.sqrt(n2)
+        rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+        dw, dx, dy, dz = dw * inv, dx * inv, dy * inv, dz * inv
+        dot = rw * dw + rx * dx + ry * dy + rz * dz
+        if not (
+            n2.min() >= min_norm * min_norm and np.isfinite(n2.max()) and np.isfinite(np.sum(dot))
+        ):
+            raise ScreenFailed
+    return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+
+
 def interpolate(
-    a: np.ndarray, b: np.ndarray, t: np.ndarray, method: str, normalize: bool = False
+    a: np.ndarray,
+    b: np.ndarray,
+    t: np.ndarray,
+    method: str,
+    normalize: bool = False,
+    screen: float | None = None,
 ) -> np.ndarray:
     """``method``-interpolation of ``a``, ``b`` (..., 8) at ``t``, broadcasting.
 
     ``a`` and ``b`` must be unit for DLB and ScLERP, or ``normalize`` asks for their full
-    normalisation chunk by chunk (no normalised copies of the inputs are made).
+    normalisation chunk by chunk (no normalised copies of the inputs are made).  With
+    ``screen`` (a smallest real-part norm; DLB and ScLERP with ``normalize`` only) unchecked
+    inputs are screened on the way, raising :class:`ScreenFailed` for the caller's full check.
     """
     shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
     size = math.prod(shape)
@@ -343,32 +389,43 @@ def interpolate(
     bf = np.broadcast_to(b, (*shape, 8)).reshape(size, 8)
     tf = np.broadcast_to(t, shape).reshape(size)
     of = out.reshape(size, 8)
+    unit = normalize and method != "lerp"
+    if screen is not None and not unit:
+        raise ValueError("screen= needs normalize=True and DLB or ScLERP")
     fast = compiled_for(size) if method == "sclerp" else None
     if fast is not None:
-        _sclerp_compiled(fast, af, bf, tf, of, normalize)
+        _sclerp_compiled(fast, af, bf, tf, of, normalize, screen)
         return out
     kernel = COMPONENT_KERNELS[method]
-    unit = normalize and method != "lerp"
     start = time.perf_counter()
     for i in range(0, size, CHUNK):
         if method == "sclerp" and _loader is not None and i:
             # kernels loaded meanwhile in the background: hand them the rest of a large call
             fast = compiled_for(size - i)
             if fast is not None:
-                _sclerp_compiled(fast, af[i:], bf[i:], tf[i:], of[i:], normalize)
+                _sclerp_compiled(fast, af[i:], bf[i:], tf[i:], of[i:], normalize, screen)
                 return out
         j = min(size, i + CHUNK)
         ca, cb = af[i:j].T.copy(), bf[i:j].T.copy()
         if unit:
-            ca, cb = _normalize(ca), _normalize(cb)
+            ca, cb = _normalize_screened(ca, screen), _normalize_screened(cb, screen)
         np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
     _note_numpy(size, time.perf_counter() - start)
     return out
 
 
 def _sclerp_compiled(
-    fast: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, out: np.ndarray, normalize: bool
+    fast: Any,
+    a: np.ndarray,
+    b: np.ndarray,
+    t: np.ndarray,
+    out: np.ndarray,
+    normalize: bool,
+    screen: float | None,
 ) -> None:
+    if screen is not None:
+        _screen(a, screen)
+        _screen(b, screen)
     with _compiled_lock:
         fast.sclerp_flat(
             np.ascontiguousarray(a),
