@@ -15,6 +15,7 @@ normalise.  ScLERP and DLB flip signs per step and renormalise every step.
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Callable
@@ -138,9 +139,121 @@ def check_parameters(t: Any, closed: bool, name: str = "t") -> tuple[np.ndarray,
     return a, scalar
 
 
+#: Most control frames (per direction of a net) of a ScLERP or DLB Bézier: De Casteljau costs
+#: ``n (n - 1) / 2`` interpolations per sample (2,016 at 64 frames, about 0.3 ms on the numpy
+#: path), so beyond this a sampled curve takes seconds to minutes.  LERP Béziers have no limit
+#: (their Bernstein form costs ``n`` per sample); B-splines cost ``degree (degree + 1) / 2``.
+MAX_SCREW_BEZIER_FRAMES = 64
+
+
+@functools.lru_cache(maxsize=16)
+def _log_binomials(deg: int) -> np.ndarray:
+    """``log C(deg, i)`` for ``i = 0 .. deg`` (read-only, cached)."""
+    out = math.lgamma(deg + 1.0) - np.array(
+        [math.lgamma(j + 1.0) + math.lgamma(deg - j + 1.0) for j in range(deg + 1)]
+    )
+    out.flags.writeable = False
+    return out
+
+
+def bernstein_weights(n: int, t: np.ndarray) -> np.ndarray:
+    """Bernstein basis of degree ``n - 1`` at ``t``, evaluated in log space.
+
+    Parameters
+    ----------
+    n : int
+        Number of control points (``n >= 1``).
+    t : ndarray, shape (k,)
+        Parameters in ``[0, 1]``.
+
+    Returns
+    -------
+    ndarray, shape (k, n)
+        ``C(n-1, i) t**i (1-t)**(n-1-i)``: non-negative, each row sums to 1 (to rounding).
+
+    Notes
+    -----
+    ``log C + i log t + (n-1-i) log(1-t)`` is exponentiated and each row divided by its sum,
+    so no binomial overflows and no power underflows before the product does: the relative
+    error of a weight is about ``n`` units in the last place at any degree (the direct product
+    overflows past degree ~1,030 and loses the tails long before).
+    """
+    return _bernstein_at(n, np.asarray(t, dtype=float), np.arange(n)[None, :])
+
+
+def _bernstein_at(n: int, t: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Bernstein weights of degree ``n - 1`` at ``t`` (k,) for ``index`` (k, w) or (1, w).
+
+    Each row is divided by its sum: pass every index whose weight is not negligible.
+    """
+    deg = n - 1
+    i = index.astype(float)
+    tt = t[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):  # t = 0 or 1: rows replaced below
+        w = i * np.log(tt)
+        w += (deg - i) * np.log1p(-tt)
+        w += _log_binomials(deg)[index]
+        np.exp(w, out=w)
+    w[t <= 0.0] = 0.0
+    w[t >= 1.0] = 0.0
+    w[(t <= 0.0)[:, None] & (index == 0)] = 1.0
+    w[(t >= 1.0)[:, None] & (index == deg)] = 1.0
+    # the rounding of log C(deg, i) (~1e-13 at degree 1,000) is mostly common to a row: dividing
+    # by the row sum removes it and keeps the partition of unity (LERP's affine invariance)
+    w /= w.sum(axis=1, keepdims=True)
+    return w
+
+
+def _bernstein_blend(p: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``sum_i B_i(t) p_i`` for ``p`` (n, m) at ``t`` (k,): (k, m), in blocks of samples.
+
+    Beyond ten standard deviations ``sqrt(deg t (1 - t))`` (plus ten) of its mean ``t deg`` a
+    weight is below ``exp(-50)`` of the largest: at high degree only that window is blended.
+    """
+    n, k = p.shape[0], len(t)
+    deg = n - 1
+    out = np.empty((k, p.shape[1]))
+    widest = 2 * (int(np.ceil(5.0 * np.sqrt(deg))) + 10) + 1  # the window at t = 1/2
+    rows = max(1, _BERNSTEIN_BLOCK // min(n, widest))  # a block's weights stay in cache
+    for i in range(0, k, rows):
+        tb = t[i : i + rows]
+        half = int(np.ceil(10.0 * np.sqrt(deg * (tb * (1.0 - tb)).max(initial=0.0)))) + 10
+        width = 2 * half + 1
+        if 2 * width > n:
+            np.matmul(_bernstein_at(n, tb, np.arange(n)[None, :]), p, out=out[i : i + rows])
+            continue
+        first = np.clip(np.rint(tb * deg).astype(np.int64) - half, 0, n - width)
+        index = first[:, None] + np.arange(width)
+        w = _bernstein_at(n, tb, index)
+        out[i : i + rows] = np.einsum("kw,kwm->km", w, p[index])
+    return out
+
+
+def check_bezier_size(n: int, method: str, what: str = "control frames") -> None:
+    """Refuse a ScLERP/DLB Bézier of more than :data:`MAX_SCREW_BEZIER_FRAMES` frames."""
+    if method != "lerp" and n > MAX_SCREW_BEZIER_FRAMES:
+        raise InputError(
+            f"expected at most {MAX_SCREW_BEZIER_FRAMES} {what} for a {method} Bézier "
+            f"(De Casteljau costs n(n-1)/2 = {n * (n - 1) // 2:,} interpolations per sample), "
+            f"got {n}; use kind='bspline' (dqcad.bspline_curve / bspline_surface: local "
+            "control, cost independent of the frame count) or method='lerp' (its Bernstein "
+            "form costs n per sample)"
+        )
+
+
 def _de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
-    """Reduce control axis 0 of ``p`` (n, *B, 8) at ``t`` (k,): result (k, *B, 8)."""
+    """Reduce control axis 0 of ``p`` (n, *B, 8) at ``t`` (k,): result (k, *B, 8).
+
+    LERP's De Casteljau is linear in the control frames, so it is evaluated in Bernstein form
+    ``sum_i B_i(t) p_i`` (cost linear in n); ScLERP and DLB run De Casteljau level by level.
+    """
+    if method == "lerp":
+        return _bernstein_blend(p.reshape(p.shape[0], -1), t).reshape(len(t), *p.shape[1:])
     return de_casteljau(p, t, method)
+
+
+#: Bernstein weights computed at a time (samples x control points) by :func:`_de_casteljau`.
+_BERNSTEIN_BLOCK = 65536
 
 
 # ---- B-spline knot vectors -------------------------------------------------------------------
@@ -238,7 +351,8 @@ def bezier_curve(control: Any, t: Any, method: str = "sclerp") -> DualQuaternion
     Parameters
     ----------
     control : DualQuaternion or array_like, shape (n, 8) or (n, 4, 4)
-        ``n >= 2`` control frames; the degree is ``n - 1``.
+        ``n >= 2`` control frames; the degree is ``n - 1``.  At most
+        :data:`MAX_SCREW_BEZIER_FRAMES` (64) for ScLERP and DLB, any number for LERP.
     t : float or array_like, shape (k,)
         Parameters in ``[0, 1]``.
     method : {"lerp", "dlb", "sclerp"}
@@ -247,11 +361,23 @@ def bezier_curve(control: Any, t: Any, method: str = "sclerp") -> DualQuaternion
     Returns
     -------
     DualQuaternion, shape (k,) (or () for scalar ``t``)
+
+    Raises
+    ------
+    InputError
+        Invalid frames or parameters, or a ScLERP/DLB net of more than 64 frames (its
+        ``n (n - 1) / 2`` interpolations per sample): the message names ``kind='bspline'``.
+
+    Notes
+    -----
+    LERP De Casteljau is linear in the control frames and is evaluated in its Bernstein form
+    ``sum_i B_i(t) q_i`` (see :func:`bernstein_weights`): ``n`` blends per sample.
     """
     method = check_method(method)
     q = check_control(control, method)
     if q.ndim != 2:
         raise InputError(f"expected control frames with shape (n, 8), got {q.shape}")
+    check_bezier_size(q.shape[0], method)
     tt, scalar = check_parameters(t, closed=False)
     return _result(_de_casteljau(q, tt, method), scalar)
 

@@ -21,6 +21,7 @@ from dqcad.curves import (
     _de_casteljau,
     _periodic_extension,
     bspline_knots,
+    check_bezier_size,
     check_control,
     check_degree,
     check_parameters,
@@ -73,9 +74,17 @@ def bezier_surface(net: Any, u: Any, v: Any, method: str = "sclerp") -> DualQuat
     Returns
     -------
     DualQuaternion, shape (ku, kv)
+
+    Raises
+    ------
+    InputError
+        An invalid net or parameters, or more than 64 rows or columns for ScLERP or DLB
+        (:data:`~dqcad.curves.MAX_SCREW_BEZIER_FRAMES`; the message names ``kind='bspline'``).
     """
     method = check_method(method)
     q = _check_net(net, method)
+    check_bezier_size(q.shape[0], method, "rows of the control net")
+    check_bezier_size(q.shape[1], method, "columns of the control net")
     uu, _ = check_parameters(u, closed=False, name="u")
     vv, _ = check_parameters(v, closed=False, name="v")
     rows = _de_casteljau(np.swapaxes(q, 0, 1), vv, method)  # (kv, m, 8)

@@ -801,3 +801,86 @@ def test_empty_parameter_arrays_give_empty_curves(rng, oracle):
         assert bezier_curve(control, [], method=method).shape == (0,)
         assert bspline_curve(control, np.zeros(0), method=method).shape == (0,)
         assert bspline_curve(control, [], closed=True, method=method).shape == (0,)
+
+
+# ---- Bernstein-form LERP and the size limit of screw Béziers ----------------------------------
+
+
+def lerp_de_casteljau(points: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """LERP De Casteljau of ``points`` (n, 8) at every ``t`` (k,) at once: (k, 8)."""
+    level = np.broadcast_to(points, (len(t), *points.shape)).copy()
+    tt = t[:, None, None]
+    while level.shape[1] > 1:
+        level = (1 - tt) * level[:, :-1] + tt * level[:, 1:]
+    return level[:, 0]
+
+
+@pytest.mark.parametrize("degree", range(1, 31))
+def test_bezier_lerp_bernstein_form_equals_de_casteljau(rng, oracle, degree):
+    control = oracle.random_frames(rng, degree + 1, max_angle=1.2, scale=100)
+    control[::3] *= -1.0  # signs the evaluator aligns
+    t = np.r_[0.0, 1.0, 0.5, rng.random(40)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SignWarning)  # a random net may span > 180 degrees
+        got = np.asarray(bezier_curve(control, t, method="lerp"))
+    want = lerp_de_casteljau(align(oracle.normalize(control)), t)
+    # rounding of either form: a few ulps of the largest coordinate (|dual part| <= 100 / 2)
+    assert np.abs(got - want).max() < 1e-12 * 100
+
+
+@pytest.mark.parametrize("n", [2, 31, 1000, 5000])
+def test_bernstein_weights_are_the_binomial_pmf(n):
+    from scipy.stats import binom
+
+    from dqcad.curves import bernstein_weights
+
+    t = np.r_[0.0, 1.0, 1e-9, 1 - 1e-9, np.linspace(0.01, 0.99, 25)]
+    got = bernstein_weights(n, t)
+    want = binom.pmf(np.arange(n)[None, :], n - 1, t[:, None])
+    # relative error ~ n ulps in log space; weights below 1e-250 are zero to any use
+    big = want > 1e-250
+    assert np.abs(got[big] / want[big] - 1).max() < 1e-13 * n
+    assert np.abs(got[~big]).max(initial=0.0) < 1e-240
+    np.testing.assert_array_equal(got[:2], np.eye(n)[[0, n - 1]])
+    assert np.abs(got.sum(axis=1) - 1).max() < 1e-13
+
+
+def test_a_1000_frame_lerp_bezier_framecurve_samples_and_is_right(rng):
+    import dqcad
+
+    n, length, height = 1000, 400.0, 30.0
+    s = np.arange(n) / (n - 1)
+    # one rotation for every frame (40 degrees about (1, 1, 1)) and positions on a parabola:
+    # LERP blends d_i = p_i r / 2 linearly, so the origin is the Bernstein mean of the points,
+    # sum_i B_i(t) (s_i L, s_i^2 H) = (t L, (t^2 + t (1 - t) / (n - 1)) H) (binomial moments)
+    rotation = pr.quaternion_from_axis_angle(np.r_[np.ones(3) / np.sqrt(3), np.deg2rad(40)])
+    points = np.c_[s * length, s**2 * height, np.zeros(n)]
+    control = np.array([pt.dual_quaternion_from_pq(np.r_[p, rotation]) for p in points])
+    curve = dqcad.FrameCurve(control, method="lerp")
+    samples = curve.sample()
+    assert len(samples.t) > 10
+    t = np.array([0.0, 0.1, 0.37, 0.5, 0.999, 1.0])
+    got = curve.evaluate(t)
+    want = np.c_[t * length, (t**2 + t * (1 - t) / (n - 1)) * height, np.zeros(len(t))]
+    np.testing.assert_allclose(got.translation, want, atol=1e-9 * length)
+    want_r = pt.transform_from_dual_quaternion(control[0])[:3, :3]
+    np.testing.assert_allclose(
+        got.as_matrix()[:, :3, :3], np.repeat([want_r], len(t), 0), atol=1e-13
+    )
+
+
+@pytest.mark.parametrize("method", ["sclerp", "dlb"])
+def test_a_screw_bezier_beyond_the_limit_names_the_fix(rng, oracle, method):
+    import dqcad
+    from dqcad.curves import MAX_SCREW_BEZIER_FRAMES
+
+    n = MAX_SCREW_BEZIER_FRAMES + 1
+    control = oracle.random_frames(rng, n, max_angle=0.5, scale=10)
+    with pytest.raises(InputError, match=rf"at most 64 control frames for a {method} Bézier"):
+        bezier_curve(control, [0.5], method=method)
+    curve = dqcad.FrameCurve(control, method=method)  # the default kind is "bezier"
+    with pytest.raises(InputError, match=r"got 65; use kind='bspline'"):
+        curve.sample()
+    # at the limit it still evaluates, and the B-spline the message names works at any size
+    assert bezier_curve(control[:-1], [0.5], method=method).shape == (1,)
+    assert len(dqcad.FrameCurve(control, method=method, kind="bspline").sample(samples=9).t) == 9
