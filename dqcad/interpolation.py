@@ -7,13 +7,7 @@ from typing import Any, Literal
 import numpy as np
 
 from dqcad._compiled import ScreenFailed, interpolate
-from dqcad.algebra import (
-    ZERO_NORM,
-    DualQuaternion,
-    _normalize,
-    as_dual_quaternion_array,
-    check_array,
-)
+from dqcad.algebra import ZERO_NORM, DualQuaternion, as_dual_quaternion_array, check_array
 from dqcad.errors import InputError
 
 Method = Literal["lerp", "dlb", "sclerp"]
@@ -27,33 +21,9 @@ def check_method(method: Any) -> str:
     return method
 
 
-# Array kernels (trusted input: unit dual quaternions for dlb/sclerp, t broadcastable to the
-# batch).  The evaluators call these directly so that no validation repeats inside loops.
-
-
-def _lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
-    return a + t[..., None] * (b - a)
-
-
-def _flip_towards(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``b`` with each element negated where its real part points away from ``a``'s."""
-    dot = np.einsum("...i,...i->...", a[..., :4], b[..., :4])
-    return b * np.where(dot < 0.0, -1.0, 1.0)[..., None]
-
-
-def _dlb(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
-    b = _flip_towards(a, b)
-    return _normalize(a + t[..., None] * (b - a))
-
-
-def _sclerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
-    # A (A* B)^t along the shortest screw, renormalised so that the orthogonality defect cannot
-    # grow from level to level inside De Casteljau.  The fused kernel takes the power in closed
-    # form from the relative screw (no generic log/exp) on cache-sized chunks.
-    return interpolate(a, b, np.asarray(t, dtype=float), "sclerp")
-
-
-KERNELS = {"lerp": _lerp, "dlb": _dlb, "sclerp": _sclerp}
+# The public functions validate once, then hand whole batches to dqcad._compiled.interpolate:
+# its chunked numpy component kernels (which also run every level of the curve and surface
+# evaluators' de_casteljau and de_boor), or for ScLERP the numba kernels once loaded.
 
 
 #: Arrays from this many numbers have their check deferred to a screen inside the evaluation.
@@ -125,7 +95,7 @@ def lerp(a: Any, b: Any, t: Any) -> DualQuaternion:
     DualQuaternion
     """
     a, b, t = _prepare(a, b, t)
-    return DualQuaternion._trusted(_lerp(a, b, t))
+    return DualQuaternion._trusted(interpolate(a, b, t, "lerp"))
 
 
 def dlb(a: Any, b: Any, t: Any) -> DualQuaternion:

@@ -10,13 +10,13 @@ import warnings
 
 import numpy as np
 import pytest
+import pytransform3d.trajectories as ptr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dqcad
 from dqcad import _compiled as fp
-from dqcad.algebra import _align_signs, _dqconj, _dqmul, _exp, _log
-from dqcad.curves import SignWarning, bspline_knots
+from dqcad.curves import SignWarning
 from dqcad.errors import InputError, MissingDependencyError
 
 HAVE_NUMBA = fp.numba_available()
@@ -40,7 +40,7 @@ def _auto_policy_unchanged_for_other_tests():
     fp._kernels, fp._loader, fp._spent, fp._break_even = saved
 
 
-# ---- the plain numpy reference: the generic log/exp ScLERP, level by level ---------------------
+# ---- references that share no code with dqcad: pytransform3d's ScLERP, textbook algebra -------
 
 
 def ref_normalize(q):
@@ -50,15 +50,62 @@ def ref_normalize(q):
     return np.concatenate((r, d - np.sum(r * d, axis=-1, keepdims=True) * r), axis=-1)
 
 
+def ref_qmul(p, q):
+    """Hamilton product of quaternions (..., 4), (w, x, y, z)."""
+    pw, pv, qw, qv = p[..., :1], p[..., 1:], q[..., :1], q[..., 1:]
+    w = pw * qw - np.sum(pv * qv, axis=-1, keepdims=True)
+    return np.concatenate((w, pw * qv + qw * pv + np.cross(pv, qv)), axis=-1)
+
+
+def ref_dqmul(a, b):
+    """Dual-quaternion product (r_a + eps d_a)(r_b + eps d_b) on (..., 8)."""
+    a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    ra, da, rb, db = a[..., :4], a[..., 4:], b[..., :4], b[..., 4:]
+    return np.concatenate((ref_qmul(ra, rb), ref_qmul(ra, db) + ref_qmul(da, rb)), axis=-1)
+
+
+CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0, 1.0, -1.0, -1.0, -1.0])  # the inverse of a unit
+
+
+def ref_screw_power(rel, t):
+    """``rel**t`` of unit dual quaternions whose rotation is not small, from the screw form
+    ``cos(H) + sin(H) L`` with dual half-angle ``H = h + eps d`` and dual axis ``L = l + eps m``."""
+    w, v, dw, dv = rel[..., 0], rel[..., 1:4], rel[..., 4], rel[..., 5:]
+    s = np.linalg.norm(v, axis=-1)
+    h, axis = np.arctan2(s, w), v / s[..., None]
+    d = -dw / s
+    moment = (dv - (d * w)[..., None] * axis) / s[..., None]
+    c, sn = np.cos(t * h), np.sin(t * h)
+    real = np.concatenate((c[..., None], sn[..., None] * axis), axis=-1)
+    dual_w = -t * d * sn
+    dual_v = (t * d * c)[..., None] * axis + sn[..., None] * moment
+    return np.concatenate((real, dual_w[..., None], dual_v), axis=-1)
+
+
+def ref_align(q, axis=0):
+    """Negate elements along ``axis`` one by one so each real part has a non-negative dot with
+    the (already aligned) previous one."""
+    q = np.moveaxis(np.array(q, dtype=float), axis, 0)
+    for i in range(1, len(q)):
+        flip = np.sum(q[i, ..., :4] * q[i - 1, ..., :4], axis=-1) < 0.0
+        q[i][flip] *= -1.0
+    return np.moveaxis(q, 0, axis)
+
+
 def ref_kernel(method, a, b, t):
-    t = np.asarray(t, dtype=float)[..., None]
+    t = np.asarray(t, dtype=float)
+    a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    shape = np.broadcast_shapes(a.shape[:-1], t.shape)
+    a, b = np.broadcast_to(a, (*shape, 8)), np.broadcast_to(b, (*shape, 8))
+    t = np.broadcast_to(t, shape)
     if method == "lerp":
-        return a + t * (b - a)
+        return a + t[..., None] * (b - a)
+    # the short way: b turned towards a (pytransform3d interpolates the given signs)
+    b = b * np.where(np.sum(a[..., :4] * b[..., :4], axis=-1) < 0.0, -1.0, 1.0)[..., None]
     if method == "dlb":
-        b = b * np.where(np.sum(a[..., :4] * b[..., :4], axis=-1) < 0.0, -1.0, 1.0)[..., None]
-        return ref_normalize(a + t * (b - a))
-    with np.errstate(divide="ignore"):  # algebra._log evaluates 2/w on both where-branches
-        return ref_normalize(_dqmul(a, _exp(t * _log(_dqmul(_dqconj(a), b)))))
+        return ref_normalize(a + t[..., None] * (b - a))
+    flat = ptr.dual_quaternions_sclerp(a.reshape(-1, 8), b.reshape(-1, 8), t.reshape(-1))
+    return ref_normalize(flat.reshape(*shape, 8))
 
 
 def ref_de_casteljau(p, t, method):
@@ -85,13 +132,24 @@ def ref_de_boor(p, knots, degree, t, method):
     return out
 
 
+def ref_knots(n, p, knots, closed):
+    """The knot vectors of dqcad's documented contract, built here from their definitions."""
+    if not closed:
+        if knots is None:  # clamped uniform: p + 1 zeros, n - p - 1 even inner knots, p + 1 ones
+            return np.r_[np.zeros(p), np.linspace(0.0, 1.0, n - p + 1), np.ones(p)]
+        return np.asarray(knots, dtype=float)
+    breaks = np.linspace(0.0, 1.0, n + 1) if knots is None else np.asarray(knots, dtype=float)
+    period = breaks[-1] - breaks[0]  # one period, extended by p spans periodically each side
+    return np.r_[breaks[-1 - p : -1] - period, breaks, breaks[1 : p + 1] + period]
+
+
 def ref_bspline(q, t, degree, knots, closed, method):
-    full = bspline_knots(q.shape[0], degree, knots, closed)
+    full = ref_knots(q.shape[0], degree, knots, closed)
     if closed:
         q = np.concatenate((q, q[:degree]), axis=0)
         t = np.mod(t, 1.0)
         if method == "lerp":  # the periodic extension is sign-aligned again
-            q = _align_signs(q, axis=0)
+            q = ref_align(q, axis=0)
     return ref_de_boor(q, full, degree, t, method)
 
 
@@ -124,7 +182,7 @@ def relative(rng, a, angle, translation):
         np.full(n, angle),
         translation=rng.normal(size=(n, 3)) * translation,
     )._data
-    return _dqmul(a, step)
+    return ref_dqmul(a, step)
 
 
 CASES = {
@@ -133,7 +191,7 @@ CASES = {
     "small angle 1e-4": lambda rng, a: relative(rng, a, 1e-4, 10.0),
     "series edge below": lambda rng, a: relative(rng, a, 0.0199, 10.0),
     "series edge above": lambda rng, a: relative(rng, a, 0.0201, 10.0),
-    "pure translation": lambda rng, a: _dqmul(
+    "pure translation": lambda rng, a: ref_dqmul(
         a, dqcad.DualQuaternion.from_translation(rng.normal(size=(len(a), 3)) * 10)._data
     ),
     "identity": lambda rng, a: a.copy(),
@@ -184,11 +242,15 @@ def test_exactly_180_degrees_takes_the_reference_choice(method, mode):
     b = np.zeros((4, 8))
     b[:, 3] = [1.0, -1.0, 1.0, -1.0]  # 180 degrees about z: w = 0 exactly
     b[:, 0] = [0.0, 0.0, -0.0, -0.0]
-    b = _dqmul(dqcad.DualQuaternion.from_translation([[0.0, 5.0, 0.0]] * 4)._data, b)
+    b = ref_dqmul(dqcad.DualQuaternion.from_translation([[0.0, 5.0, 0.0]] * 4)._data, b)
     t = np.array([0.25, 0.5, 0.75, 0.3])
     with fp.accel(mode):
         got = np.asarray(getattr(dqcad, method)(a, b, t))
-    assert np.abs(got - ref_kernel(method, a, b, t)).max() < 1e-12 * 10
+    if method == "dlb":
+        want = ref_kernel(method, a, b, t)
+    else:  # the screw of a* b as given (w = +-0 is not turned); pytransform3d may pick the other
+        want = ref_dqmul(a, ref_screw_power(ref_dqmul(a * CONJUGATE, b), t))
+    assert np.abs(got - want).max() < 1e-12 * 10
 
 
 def pt_sclerp(a, b, t):
@@ -255,7 +317,7 @@ def test_empty_batches(rng):
     assert fp.interpolate(a[:0], a[:0], np.zeros(0), "sclerp").shape == (0, 8)
     assert fp.de_casteljau(a, np.zeros(0), "sclerp").shape == (0, 8)
     assert fp.de_casteljau(a[:, None].repeat(2, axis=1), np.zeros(0), "dlb").shape == (0, 2, 8)
-    knots = bspline_knots(3, 2)
+    knots = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])  # clamped, degree 2, 3 frames
     assert fp.de_boor(a[:, None][:, :0], knots, 2, np.zeros(4), "sclerp").shape == (4, 0, 8)
 
 
@@ -312,7 +374,7 @@ def test_bezier_surface_matches_reference(rng, monkeypatch, method, mode, chunk)
         got = np.asarray(dqcad.bezier_surface(net, u, v, method=method))
     q = ref_normalize(net)
     if method == "lerp":
-        q = _align_signs(_align_signs(q, axis=0), axis=1)
+        q = ref_align(ref_align(q, axis=0), axis=1)
     rows = ref_de_casteljau(np.swapaxes(q, 0, 1), v, method)
     want = ref_de_casteljau(np.swapaxes(rows, 0, 1), u, method)
     assert got.shape == (33, 72, 8)
@@ -332,7 +394,7 @@ def test_bspline_surface_matches_reference(rng, method, mode, closed):
         )
     q = ref_normalize(net)
     if method == "lerp":
-        q = _align_signs(_align_signs(q, axis=0), axis=1)
+        q = ref_align(ref_align(q, axis=0), axis=1)
     cols = np.swapaxes(q, 0, 1)
     rows = np.swapaxes(ref_bspline(cols, v, 3, None, closed[1], method), 0, 1)
     want = ref_bspline(rows, u, 2, None, closed[0], method)
