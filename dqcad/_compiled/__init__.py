@@ -225,14 +225,24 @@ def _add4(p: Sequence[Any], q: Sequence[Any]) -> tuple[Any, ...]:
     return tuple(x + y for x, y in zip(p, q, strict=True))
 
 
-def _normalize(q: Sequence[Any]) -> tuple[Any, ...]:
-    """The full normalisation r = qr/|qr|, d = qd/|qr| - (r.d) r, on components."""
+def _normalize(q: Sequence[Any], out: np.ndarray | None = None) -> Any:
+    """The full normalisation r = qr/|qr|, d = qd/|qr| - (r.d) r, on components.
+
+    Returns the 8 components, or writes them into the rows of ``out`` (8, ...) and returns it.
+    """
     rw, rx, ry, rz, dw, dx, dy, dz = q
     inv = 1.0 / np.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
-    rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+    if out is None:
+        rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+    else:
+        rw, rx, ry, rz = (np.multiply(c, inv, out=out[i]) for i, c in enumerate(q[:4]))
     dw, dx, dy, dz = dw * inv, dx * inv, dy * inv, dz * inv
     dot = rw * dw + rx * dx + ry * dy + rz * dz
-    return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+    if out is None:
+        return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+    for i, (d, r) in enumerate(zip((dw, dx, dy, dz), (rw, rx, ry, rz), strict=True)):
+        np.subtract(d, dot * r, out=out[4 + i])
+    return out
 
 
 def _dot4(p: Sequence[Any], q: Sequence[Any]) -> Any:
@@ -270,7 +280,7 @@ def _coefficients(t: Any, h: Any, s: Any, w: Any, st: Any, ct: Any) -> tuple[Any
     return k, c
 
 
-def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
+def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any, out: np.ndarray | None = None) -> Any:
     """ScLERP of unit ``a``, ``b`` (8 component arrays) at ``t`` along the shortest screw.
 
     The dual form of the slerp identity: with the dual half-angle ``h + eps d`` of ``a* b``
@@ -302,7 +312,7 @@ def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
     dual = [
         ku * x + kb * y + ea * xr + eb * yr for x, y, xr, yr in zip(ad, bd, ar, br, strict=True)
     ]
-    return _normalize((*real, *dual))
+    return _normalize((*real, *dual), out)
 
 
 def dlb_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
@@ -409,7 +419,10 @@ def interpolate(
         ca, cb = af[i:j].T.copy(), bf[i:j].T.copy()
         if unit:
             ca, cb = _normalize_screened(ca, screen), _normalize_screened(cb, screen)
-        np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
+        if method == "sclerp":
+            sclerp_c(ca, cb, tf[i:j], of[i:j].T)
+        else:
+            np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
     _note_numpy(size, time.perf_counter() - start)
     return out
 
