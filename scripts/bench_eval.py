@@ -7,6 +7,8 @@ Measured in one run, best of ``--repeat`` timings each:
   it replaced; the default "auto" path over successive calls in a fresh process (numpy until
   the background load of the compiled kernels completes);
 * a 4x4 ScLERP ``bezier_surface`` at 256x256 on both paths;
+* a LERP Bézier ``FrameCurve`` of 1,000 frames: adaptive sampling, and 2,000 samples in
+  Bernstein form against the level-by-level De Casteljau (on a subset, scaled);
 * the same work through a per-sample loop over pytransform3d's ``dual_quaternion_sclerp``
   (on a subset, scaled up), and the ratios;
 * peak memory beyond the output (tracemalloc) and the first-use cost of the compiled path
@@ -159,6 +161,29 @@ def main():
         with fp.accel(path):
             s = best_of(args.repeat, lambda: dqcad.bezier_surface(net, u, u))
         print(f"  dqcad [{path:5}]           {s:8.4f} s     {pt_surface / s:7.0f}x pytransform3d")
+
+    print("\nBézier FrameCurve of 1,000 LERP frames (Bernstein form; target well under 1 s)")
+    k = 1000
+    angles = np.cumsum(rng.normal(size=k) * 0.05)
+    frames = dqcad.DualQuaternion.from_axis_angle(
+        [0.0, 0.0, 1.0],
+        angles,
+        translation=np.c_[50 * np.cos(angles), 50 * np.sin(angles), 0.5 * np.arange(k)],
+    )
+    curve = dqcad.FrameCurve(frames, method="lerp")
+    start = time.perf_counter()
+    count = len(curve.sample().t)
+    adaptive = time.perf_counter() - start
+    ts = np.linspace(0.0, 1.0, 2000)
+    bern = best_of(args.repeat, lambda: dqcad.bezier_curve(frames, ts, method="lerp"))
+    control = np.asarray(frames)
+    with fp.accel("numpy"):  # level-by-level De Casteljau, O(n^2) per sample, on 20 samples
+        casteljau = best_of(1, lambda: fp.de_casteljau(control, ts[:20], "lerp")) * 100
+    print(f"  FrameCurve.sample()     {adaptive:8.3f} s     ({count} adaptive samples)")
+    print(
+        f"  bezier_curve, 2,000 t   {bern:8.4f} s     De Casteljau {casteljau:7.2f} s "
+        f"(20 samples, scaled): {casteljau / bern:5.0f}x"
+    )
 
     with fp.accel("numpy"):
         tracemalloc.start()

@@ -186,12 +186,16 @@ def _measure_break_even(module: Any) -> float:
     return max(float(MIN_COMPILED), overhead / (_numpy_cost - per_item))
 
 
-def _note_numpy(work: int, seconds: float) -> None:
-    """Account a numpy-path call of ``work`` interpolations that took ``seconds``."""
+def _note_numpy(work: int, seconds: float, method: str) -> None:
+    """Account a numpy-path call of ``work`` interpolations that took ``seconds``.
+
+    Every call counts towards the load budget; ScLERP calls (what the break-even compares)
+    also update the measured cost per interpolation.
+    """
     global _spent, _numpy_cost
     if _accel == "auto":
         _spent += seconds
-        if work >= CHUNK:
+        if method == "sclerp" and work >= CHUNK:
             _numpy_cost = seconds / work
 
 
@@ -423,7 +427,7 @@ def interpolate(
             sclerp_c(ca, cb, tf[i:j], of[i:j].T)
         else:
             np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
-    _note_numpy(size, time.perf_counter() - start)
+    _note_numpy(size, time.perf_counter() - start, method)
     return out
 
 
@@ -487,7 +491,7 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
         out[rows, cols] = np.stack(
             [np.broadcast_to(c[0], tt.shape[:1] + c.shape[2:]) for c in level], axis=-1
         )
-    _note_numpy(work, time.perf_counter() - start)
+    _note_numpy(work, time.perf_counter() - start, method)
     return out.reshape(k, *batch, 8)
 
 
@@ -537,5 +541,5 @@ def de_boor(
             else:
                 level = kernel(*_pairs(level), alpha)
         out[rows, cols] = np.stack([c[0] for c in level], axis=-1)
-    _note_numpy(work, time.perf_counter() - start)
+    _note_numpy(work, time.perf_counter() - start, method)
     return out.reshape(k, *batch, 8)
