@@ -173,13 +173,17 @@ def main():
     curve = dqcad.FrameCurve(frames, method="lerp")
     start = time.perf_counter()
     count = len(curve.sample().t)
-    adaptive = time.perf_counter() - start
+    adaptive = time.perf_counter() - start  # the first call, lazy imports included
+    warm = best_of(args.repeat, curve.sample)
     ts = np.linspace(0.0, 1.0, 2000)
     bern = best_of(args.repeat, lambda: dqcad.bezier_curve(frames, ts, method="lerp"))
     control = np.asarray(frames)
     with fp.accel("numpy"):  # level-by-level De Casteljau, O(n^2) per sample, on 20 samples
         casteljau = best_of(1, lambda: fp.de_casteljau(control, ts[:20], "lerp")) * 100
-    print(f"  FrameCurve.sample()     {adaptive:8.3f} s     ({count} adaptive samples)")
+    print(
+        f"  FrameCurve.sample()     {warm:8.3f} s     ({count} adaptive samples; "
+        f"first call {adaptive:.3f} s)"
+    )
     print(
         f"  bezier_curve, 2,000 t   {bern:8.4f} s     De Casteljau {casteljau:7.2f} s "
         f"(20 samples, scaled): {casteljau / bern:5.0f}x"
