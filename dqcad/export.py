@@ -1,8 +1,10 @@
-"""Write a Body to a file chosen by suffix (STL, 3MF, OBJ, GLB, STEP, BREP); writes are atomic."""
+"""Write a Body to a file chosen by suffix (STL, 3MF, OBJ, GLB, STEP, BREP), atomically.
+
+Every write goes through :func:`dqcad.files.atomic_path`.
+"""
 
 from __future__ import annotations
 
-import contextlib
 import importlib
 import io
 import os
@@ -14,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.errors import DqcadError, ExportError, InputError, MissingDependencyError
+from dqcad.files import atomic_path
 
 __all__ = ["export", "mesh_formats", "supported_suffixes"]
 
@@ -163,27 +166,13 @@ def supported_suffixes() -> list[str]:
     return sorted([*mesh_formats, *brep_formats])
 
 
-@contextlib.contextmanager
-def _atomic_target(path: Path):  # type: ignore[no-untyped-def]
-    # The temporary file lives in the target's directory so the final os.replace is a rename
-    # on one file system: readers see the old file or the complete new one, never a part.
-    # os.open with mode 0o666 honours the umask, so the result gets the permissions any newly
-    # written file would (mkstemp would leave it private, 0o600).
-    temp = path.parent / f".{path.stem}.{os.urandom(6).hex()}.tmp{path.suffix}"
-    try:
-        os.close(os.open(temp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
-    except OSError as exc:
-        raise ExportError(f"cannot create a file in {str(path.parent)!r}: {exc}") from exc
-    try:
-        yield temp
-        os.replace(temp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            temp.unlink()
-        raise
-
-
-def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = None) -> Path:
+def export(
+    body: Any,
+    path: str | os.PathLike[str],
+    tolerance: float | None = None,
+    *,
+    format: str | None = None,
+) -> Path:
     """Write ``body`` to ``path``; the suffix picks the format and the kernel.
 
     ``.stl`` (binary), ``.3mf`` (mm units), ``.obj`` and ``.glb`` come from the mesh kernel
@@ -201,6 +190,9 @@ def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = No
     tolerance : float, optional
         Chordal tolerance (mm) for the B-rep writers; the mesh formats use the body's own
         sampling.
+    format : str, optional
+        The format as a suffix (``".stl"``, ``"step"``, ...) when ``path``'s own suffix is not
+        it (e.g. a temporary file of :func:`dqcad.files.atomic_paths`).
 
     Returns
     -------
@@ -222,15 +214,14 @@ def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = No
         target = Path(os.fspath(path))
     except TypeError:
         raise InputError(f"expected a file path to export to, got {path!r}") from None
-    suffix = target.suffix.lower()
+    given = target.suffix if format is None else "." + str(format).lower().lstrip(".")
+    suffix = given.lower()
     if suffix not in mesh_formats and suffix not in brep_formats:
-        got = repr(target.suffix) if target.suffix else "no suffix"
+        got = repr(given) if given not in ("", ".") else "no suffix"
         raise ExportError(
             f"expected a file suffix among {', '.join(supported_suffixes())}, "
             f"got {got} in {str(target)!r}"
         )
-    if not target.parent.is_dir():
-        raise ExportError(f"expected an existing directory for {str(target)!r}")
     if target.is_dir():
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
 
@@ -238,7 +229,7 @@ def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = No
         vertices, faces = body._cached_triangles()
         writer = mesh_formats[suffix]
         try:
-            with _atomic_target(target) as temp, open(temp, "wb") as stream:
+            with atomic_path(target) as temp, open(temp, "wb") as stream:
                 writer(vertices, faces, stream)
         except DqcadError:
             raise
@@ -254,7 +245,7 @@ def export(body: Any, path: str | os.PathLike[str], tolerance: float | None = No
         ) from exc
     write = getattr(brep, brep_formats[suffix])
     try:
-        with _atomic_target(target) as temp:
+        with atomic_path(target) as temp:
             write(body, temp, tolerance=tolerance)
     except DqcadError:
         raise

@@ -15,6 +15,7 @@ PACKAGE = Path(dqcad.__file__).parent
 # only from layers at or before its own.  Private helper modules sit with the layer they serve.
 LAYERS = {
     "errors": 0,
+    "files": 1,
     "tolerances": 1,
     "algebra": 2,
     "interpolation": 3,
@@ -28,6 +29,7 @@ LAYERS = {
     "export": 9,
     "models": 10,
     "render": 10,
+    "pipeline": 10,
     "cli": 11,
     "__main__": 12,
 }

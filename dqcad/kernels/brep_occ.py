@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
-import secrets
 import sys
 from collections.abc import Iterator, Sequence
 from types import SimpleNamespace
@@ -13,6 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from dqcad.errors import ExportError, GeometryError, InputError, KernelError
+from dqcad.files import atomic_path
 from dqcad.kernels.brep_fit import SplineAxis, SplineSurface
 
 
@@ -329,26 +329,11 @@ def is_closed(shape) -> bool:
 def atomic_write(path: os.PathLike | str, write) -> None:
     """Call ``write(temporary_path)`` and move the result onto ``path`` only on success.
 
-    The temporary file sits beside the target (so the move is a rename) and is created with
-    mode 0o666 less the umask, the permissions any newly written file gets.
+    The temporary comes from :func:`dqcad.files.atomic_path` (beside the target, the umask's
+    mode; inside an enclosing atomic group it is that group's temporary itself).
     """
-    target = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(target))
-    if not os.path.isdir(directory):
-        raise ExportError(f"expected an existing directory for {target!r}, got none at {directory}")
-    stem, suffix = os.path.splitext(os.path.basename(target))
-    temporary = os.path.join(directory, f".{stem}.{secrets.token_hex(6)}.part{suffix}")
-    try:
-        os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
-    except OSError as error:
-        raise ExportError(f"cannot create a file in {directory!r}: {error}") from error
-    try:
-        write(temporary)
-        os.replace(temporary, target)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    with atomic_path(path) as temporary:
+        write(str(temporary))
 
 
 def product_name(path: os.PathLike | str) -> str:

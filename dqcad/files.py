@@ -1,0 +1,210 @@
+"""Atomic file writes: the one place where dqcad creates, syncs and renames output files.
+
+Every writer (mesh formats, STEP/BREP, PNG, JSON summaries) writes into a temporary file beside
+its target, named ``.NAME.dqcad-tmp-XXXXXXXX``, and the temporary is renamed onto the target
+only when everything succeeded. A failure (an exception of any kind, including
+``KeyboardInterrupt``) removes the temporaries and leaves existing targets untouched.
+
+Temporaries are created with mode ``0o666`` less the umask, the permissions any newly written
+file gets (``tempfile.mkstemp`` would make them private, ``0o600``).
+
+A path handed out by :func:`atomic_paths` is itself private until its group commits, so writing
+*into* it needs no second temporary: :func:`atomic_paths` passes such a path through unchanged
+(the outer group renames it). This is what lets ``export()`` and the B-rep writers be atomic on
+their own and still cost one temporary when the build pipeline groups several outputs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import threading
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+from dqcad.errors import ExportError
+
+__all__ = ["TEMPORARY_MARK", "atomic_path", "atomic_paths", "is_temporary", "write_atomic"]
+
+#: The marker in every temporary file name: ``.NAME.dqcad-tmp-XXXXXXXX``.
+TEMPORARY_MARK = ".dqcad-tmp-"
+
+_live: set[str] = set()  # temporaries of open groups, by absolute path
+_lock = threading.Lock()
+
+
+def is_temporary(path: str | os.PathLike[str]) -> bool:
+    """Return whether ``path`` is a temporary of a group that has not committed yet.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Any file path.
+
+    Returns
+    -------
+    bool
+    """
+    with _lock:
+        return os.path.abspath(os.fspath(path)) in _live
+
+
+def _create(target: Path) -> Path:
+    """Create an empty temporary beside ``target`` with the umask's mode and register it."""
+    folder = target.parent
+    if not folder.is_dir():
+        raise ExportError(f"cannot write {target}: expected an existing directory {folder}")
+    temporary = folder / f".{target.name}{TEMPORARY_MARK}{secrets.token_hex(4)}"
+    try:
+        os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+    except OSError as exc:
+        raise ExportError(
+            f"cannot write {target}: cannot create a file in {folder} ({exc.strerror or exc})"
+        ) from None
+    with _lock:
+        _live.add(os.path.abspath(temporary))
+    return temporary
+
+
+def _release(temporary: Path, remove: bool) -> None:
+    with _lock:
+        _live.discard(os.path.abspath(temporary))
+    if remove:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+
+
+def _sync(temporary: Path, target: Path) -> None:
+    try:
+        fd = os.open(temporary, os.O_RDONLY)
+    except OSError as exc:  # a writer removed or renamed its file
+        raise ExportError(f"cannot write {target}: {exc.strerror or exc}") from None
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_paths(targets: Sequence[str | os.PathLike[str]]) -> Iterator[list[Path]]:
+    """Write several files all or none: yield one temporary path per target, rename at the end.
+
+    Each temporary exists (empty) when the block starts; write into it by path or with
+    ``open(temporary, "wb")``. When the block ends normally every temporary is synced to disk
+    and renamed onto its target; when it raises, every temporary is removed and the targets are
+    left as they were. A target that is itself a live temporary of an enclosing group is passed
+    through unchanged (no second temporary; the enclosing group renames it).
+
+    Parameters
+    ----------
+    targets : sequence of str or os.PathLike
+        Destination files; their folders must exist.
+
+    Yields
+    ------
+    list of pathlib.Path
+        The temporaries, in the order of ``targets``.
+
+    Raises
+    ------
+    ExportError
+        When a folder is missing or a temporary cannot be created, synced or renamed
+        (``cannot write TARGET: REASON``). Exceptions raised inside the block propagate
+        unchanged after the clean-up.
+
+    Notes
+    -----
+    The renames run one after another: if the file system refuses one of them (rare, since
+    every temporary already sits in its target's folder), the targets renamed before it keep
+    their new content and the remaining temporaries are removed.
+    """
+    paths = [Path(os.fspath(t)) for t in targets]
+    owned: list[tuple[Path, Path]] = []  # (temporary, target) that this group renames
+    yielded: list[Path] = []
+    try:
+        for target in paths:
+            if is_temporary(target):
+                yielded.append(target)
+            else:
+                temporary = _create(target)
+                owned.append((temporary, target))
+                yielded.append(temporary)
+        yield yielded
+        for temporary, target in owned:
+            _sync(temporary, target)
+        for index, (temporary, target) in enumerate(owned):
+            try:
+                os.replace(temporary, target)
+            except OSError as exc:
+                for rest, _ in owned[index:]:
+                    _release(rest, remove=True)
+                del owned[index:]
+                raise ExportError(f"cannot write {target}: {exc.strerror or exc}") from None
+            _release(temporary, remove=False)
+        owned.clear()
+    finally:
+        for temporary, _ in owned:
+            _release(temporary, remove=True)
+
+
+@contextlib.contextmanager
+def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
+    """Write one file atomically: :func:`atomic_paths` for a single target.
+
+    Parameters
+    ----------
+    target : str or os.PathLike
+        Destination file; its folder must exist.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary to write (or ``target`` itself when it is a live temporary).
+
+    Raises
+    ------
+    ExportError
+        As :func:`atomic_paths`.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_path(folder / "note.txt") as temporary:
+    ...     _ = temporary.write_text("hello")
+    >>> (folder / "note.txt").read_text(), sorted(p.name for p in folder.iterdir())
+    ('hello', ['note.txt'])
+    """
+    with atomic_paths([target]) as (temporary,):
+        yield temporary
+
+
+def write_atomic(target: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``target`` atomically (see :func:`atomic_paths`).
+
+    Parameters
+    ----------
+    target : str or os.PathLike
+        Destination file; its folder must exist.
+    data : bytes
+        The complete content.
+
+    Returns
+    -------
+    pathlib.Path
+        ``target``.
+
+    Raises
+    ------
+    ExportError
+        ``cannot write TARGET: REASON`` when the file cannot be written; the target is untouched.
+    """
+    path = Path(os.fspath(target))
+    with atomic_path(path) as temporary:
+        try:
+            with open(temporary, "wb") as stream:
+                stream.write(data)
+        except OSError as exc:
+            raise ExportError(f"cannot write {path}: {exc.strerror or exc}") from None
+    return path

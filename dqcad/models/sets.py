@@ -1,0 +1,57 @@
+"""Parameter-set files in the OpenSCAD customizer format."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+from dqcad.errors import InputError
+
+
+def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
+    """Read an OpenSCAD-customizer style parameter-set file.
+
+    The file is JSON: ``{"parameterSets": {"set name": {"param": value, ...}, ...},
+    "fileFormatVersion": "1"}``. Values may be strings (as OpenSCAD writes them) or JSON values;
+    they are checked against a model by :meth:`Model.resolve`.
+
+    Returns
+    -------
+    dict
+        Set name to its parameter values, in file order.
+
+    Raises
+    ------
+    InputError
+        When the file is missing, is not JSON or does not have that layout.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read parameter file {path}: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}: not valid JSON: {exc.msg}") from None
+    expected = '{"parameterSets": {"name": {...}}, "fileFormatVersion": "1"}'
+    if not isinstance(data, dict) or not isinstance(data.get("parameterSets"), dict):
+        raise InputError(f"{path}: expected a JSON object like {expected}")
+    version = data.get("fileFormatVersion", "1")
+    if str(version) != "1":
+        raise InputError(f'{path}: expected fileFormatVersion "1", got {version!r}')
+    sets = data["parameterSets"]
+    if not sets:
+        raise InputError(f"{path}: parameterSets is empty; expected at least one set")
+    for name, values in sets.items():
+        if not isinstance(values, dict):
+            raise InputError(
+                f"{path}: parameter set {name!r} must be an object of values, "
+                f"got {type(values).__name__}"
+            )
+        if not name or not re.fullmatch(r"[^/\\\x00]+", name):
+            raise InputError(f"{path}: parameter set name {name!r} cannot be used in a file name")
+    return {str(k): dict(v) for k, v in sets.items()}
