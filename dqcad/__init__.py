@@ -20,6 +20,7 @@ from dqcad.errors import (
 from dqcad.export import export
 from dqcad.interpolation import dlb, lerp, sclerp
 from dqcad.models import Param
+from dqcad.pipeline import build_model
 from dqcad.surfaces import bezier_surface, bspline_surface
 from dqcad.tolerances import Tolerance, get_tolerance, tolerance
 
@@ -41,6 +42,7 @@ __all__ = [
     "bezier_surface",
     "bspline_curve",
     "bspline_surface",
+    "build_model",
     "curve_velocity",
     "dlb",
     "export",

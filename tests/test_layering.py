@@ -16,6 +16,7 @@ PACKAGE = Path(dqcad.__file__).parent
 LAYERS = {
     "errors": 0,
     "files": 1,
+    "measures": 1,
     "tolerances": 1,
     "algebra": 2,
     "interpolation": 3,

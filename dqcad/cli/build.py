@@ -7,9 +7,8 @@ import contextlib
 import json
 import os
 import sys
-import tempfile
 import time
-import traceback
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -26,19 +25,10 @@ from dqcad.cli.common import (
     add_parameter_options,
     check_model_path,
     check_output_dir,
-    expand,
     format_number,
     positive_int,
-    report_error,
 )
-from dqcad.errors import (
-    DqcadError,
-    ExportError,
-    GeometryError,
-    InputError,
-    KernelError,
-    ModelError,
-)
+from dqcad.errors import DqcadError, InputError
 
 EXAMPLES = """\
 examples:
@@ -91,45 +81,67 @@ def add_parser(sub: Any) -> None:
     parser.set_defaults(run=run)
 
 
-def _supported_suffixes() -> list[str]:
-    from dqcad.export import supported_suffixes
-
-    return supported_suffixes()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``dqcad build``; returns the exit status."""
-    from dqcad.models import load_model, load_parameter_sets
+    from dqcad.models import load_model
+    from dqcad.pipeline import check_outputs
 
     model_path = check_model_path(args.model)
-    suffixes = _supported_suffixes()
-    for out in args.outputs:
-        if Path(out).suffix.lower() not in suffixes:
-            raise UsageError(
-                f"expected an output suffix among {', '.join(suffixes)}, got "
-                f"{Path(out).suffix or 'none'!r} in {out}"
-            )
+    with _usage():
+        check_outputs(args.outputs, [None], files=False)
     if args.summary and args.summary != "-":
         check_output_dir(args.summary)
+    sets = _chosen_sets(args)
+    progress = Progress.for_args(args)
+    started = time.perf_counter()
+    try:
+        with progress.stage(f"loading {model_path.name}"):
+            model = load_model(model_path)
+        if sets is None or len(sets) == 1:
+            records = [_build_one(args, model, sets, progress, started)]
+        else:
+            records = _build_many(args, model, sets, progress)
+        if args.summary:
+            _write_summary(args, model, records, time.perf_counter() - started)
+    finally:
+        progress.close()
+    failed = [r for r in records if not r.ok]
+    if failed:
+        worst = max(_status(r) for r in failed)
+        names = ", ".join(str(r.set) for r in failed)
+        raise CommandFailed(
+            f"{len(failed)} of {len(records)} parameter sets failed: {names}", worst
+        )
+    return EXIT_OK
 
-    sets: dict[str, dict[str, Any]] | None = None
-    if args.params:
-        if not Path(args.params).is_file():
-            raise UsageError(f"parameter file not found: {args.params}")
-        try:
-            sets = load_parameter_sets(args.params)
-        except InputError as exc:
-            raise UsageError(str(exc)) from None
-        unknown = [s for s in args.sets if s not in sets]
-        if unknown:
-            raise UsageError(
-                f"no parameter set {unknown[0]!r} in {args.params}; it has: {', '.join(sets)}"
-            )
-        chosen = list(dict.fromkeys(args.sets)) or list(sets)
-    elif args.sets:
-        raise UsageError("--set needs a parameter-set file: --params FILE.json")
-    else:
-        chosen = []
+
+@contextlib.contextmanager
+def _usage(where: str = "") -> Iterator[None]:
+    """Turn an InputError of the pipeline (the call is wrong) into a usage error (exit 2)."""
+    try:
+        yield
+    except InputError as exc:
+        raise UsageError(where + str(exc)) from None
+
+
+def _chosen_sets(args: argparse.Namespace) -> dict[str, dict[str, Any]] | None:
+    """The parameter sets picked by ``--params`` and ``--set``; None without ``--params``."""
+    from dqcad.models import load_parameter_sets
+
+    if not args.params:
+        if args.sets:
+            raise UsageError("--set needs a parameter-set file: --params FILE.json")
+        return None
+    if not Path(args.params).is_file():
+        raise UsageError(f"parameter file not found: {args.params}")
+    with _usage():
+        sets = load_parameter_sets(args.params)
+    unknown = [s for s in args.sets if s not in sets]
+    if unknown:
+        raise UsageError(
+            f"no parameter set {unknown[0]!r} in {args.params}; it has: {', '.join(sets)}"
+        )
+    chosen = list(dict.fromkeys(args.sets)) or list(sets)
     if len(chosen) > 1:
         for out in args.outputs:
             if "{set}" not in out:
@@ -137,323 +149,96 @@ def run(args: argparse.Namespace) -> int:
                     f"{len(chosen)} parameter sets would all write {out}; put {{set}} in the "
                     f"output name (e.g. -o 'out/{{set}}{Path(out).suffix}') or pick one with --set"
                 )
+    return {name: sets[name] for name in chosen}
 
-    progress = Progress.for_args(args)
+
+def _build_one(args, model, sets, progress: Progress, started: float) -> Any:
+    """Build without sets, or one set: errors are raised (after the summary records them)."""
+    from dqcad.pipeline import BuildRecord, build_model
+
+    name, values = next(iter(sets.items())) if sets else (None, {})
+    where = f"parameter set {name!r}: " if name is not None else ""
+    with _usage(where):
+        params = model.resolve(values, args.assignments)
     try:
-        with progress.stage(f"loading {model_path.name}"):
-            model = load_model(model_path)
-        jobs: list[tuple[str | None, dict[str, Any], dict[str, Any]]] = []
-        for name in chosen or [None]:
-            values = sets[name] if sets is not None and name is not None else {}
-            try:
-                params = model.resolve(values, args.assignments)
-            except InputError as exc:
-                where = f"parameter set {name!r}: " if name is not None else ""
-                raise UsageError(where + str(exc)) from None
-            jobs.append((name, values, params))
-        for name, _, _ in jobs:
-            for out in args.outputs:
-                target = expand(out, set_name=name or "default")
-                if "{part}" not in str(Path(target).parent):
-                    check_output_dir(target)
-
-        started = time.perf_counter()
-        workers = min(args.jobs or os.cpu_count() or 1, len(jobs))
-        if len(jobs) > 1 and workers > 1:
-            records = _run_parallel(args, model_path, jobs, workers, progress)
-        else:
-            records = []
-            for index, (name, _, params) in enumerate(jobs, 1):
-                label = f"[{index}/{len(jobs)}] {name}: " if len(jobs) > 1 else ""
-                try:
-                    # measuring re-reads the mesh: only when someone will see the figures
-                    measure = bool(args.summary) or progress.enabled
-                    records.append(build_one(model, name, params, args, progress, label, measure))
-                except UsageError:
-                    raise
-                except DqcadError as exc:
-                    if len(jobs) == 1:
-                        if args.summary:  # the summary records the failure too
-                            record = _failed_record(name, params, exc, EXIT_FAILURE)
-                            _write_summary(args, model, [record], time.perf_counter() - started)
-                        raise
-                    progress.close()  # the next set's stage restarts the status line
-                    status = report_error("build", exc, args.debug)
-                    records.append(_failed_record(name, params, exc, status))
-        failed = [r for r in records if not r["ok"]]
-        if args.summary:
-            _write_summary(args, model, records, time.perf_counter() - started)
-    finally:
-        progress.close()
-    if failed:
-        worst = max(r.get("status", EXIT_FAILURE) for r in failed)
-        names = ", ".join(str(r["set"]) for r in failed)
-        raise CommandFailed(
-            f"{len(failed)} of {len(records)} parameter sets failed: {names}", worst
-        )
-    return EXIT_OK
-
-
-def _failed_record(name, params, exc, status) -> dict[str, Any]:
-    from dqcad.models import parameters_to_json
-
-    return {
-        "set": name,
-        "parameters": parameters_to_json(params),
-        "ok": False,
-        "status": status,
-        "error": str(exc),
-        "outputs": [],
-    }
-
-
-def build_one(
-    model: Any,
-    set_name: str | None,
-    params: dict[str, Any],
-    args: argparse.Namespace,
-    progress: Progress,
-    label: str = "",
-    measure: bool = True,
-) -> dict[str, Any]:
-    """Build one parameter set and write all its outputs (all or none); return its record."""
-    import dqcad
-    from dqcad.models import parameters_to_json
-
-    started = time.perf_counter()
-    tolerance = (
-        dqcad.tolerance(chordal=args.tolerance) if args.tolerance else contextlib.nullcontext()
-    )
-    with tolerance:
-        with progress.stage(f"{label}building {model.path.name}"):
-            result = model.build(params)
-        build_time = time.perf_counter() - started
-        targets = plan_outputs(args.outputs, set_name, result, args.parts)
-        outputs = write_outputs(targets, args.tolerance, progress, label, measure, model.path)
-    return {
-        "set": set_name,
-        "parameters": parameters_to_json(params),
-        "ok": True,
-        "error": None,
-        "build_time": build_time,
-        "time": time.perf_counter() - started,
-        "outputs": outputs,
-    }
-
-
-def plan_outputs(
-    templates: list[str], set_name: str | None, result: Any, wanted: list[str]
-) -> list[tuple[Path, str, Any]]:
-    """Expand the output templates over the parts; returns (path, part name, body) triples."""
-    parts = result.parts
-    if wanted:
-        if result.single:
-            raise UsageError(
-                "--part selects from a dict of bodies, but build() returned a single body"
-            )
-        unknown = [p for p in wanted if p not in parts]
-        if unknown:
-            raise UsageError(f"build() returned no part {unknown[0]!r}; parts: {', '.join(parts)}")
-        parts = {name: parts[name] for name in dict.fromkeys(wanted)}
-    targets: list[tuple[Path, str, Any]] = []
-    for template in templates:
-        name = expand(template, set_name=set_name or "default")
-        if len(parts) > 1 and "{part}" not in name:
-            raise UsageError(
-                f"build() returned {len(parts)} parts ({', '.join(parts)}); put {{part}} in the "
-                f"output name (e.g. -o '{{part}}{Path(name).suffix}') or choose with --part"
-            )
-        for part, body in parts.items():
-            targets.append((Path(expand(name, part=part)), part, body))
-    seen: set[Path] = set()
-    for path, _, _ in targets:
-        key = path.resolve()
-        if key in seen:
-            raise UsageError(f"two outputs would both be written to {path}")
-        seen.add(key)
-        check_output_dir(str(path))
-    return targets
-
-
-def write_outputs(
-    targets: list[tuple[Path, str, Any]],
-    tolerance: float | None,
-    progress: Progress,
-    label: str = "",
-    measure: bool = True,
-    model_path: Path | None = None,
-) -> list[dict[str, Any]]:
-    """Export every target to a temporary file, then rename them all: all outputs or none.
-
-    Bodies are evaluated lazily, so a CSG, meshing or B-rep failure surfaces here, after
-    build() returned; it is reported as a ModelError naming the model and the part.
-    """
-    from dqcad.export import export
-
-    done: list[tuple[Path, Path]] = []
-    records: list[dict[str, Any]] = []
-    try:
-        for path, part, body in targets:
-            started = time.perf_counter()
-            with progress.stage(f"{label}meshing {part}"), _failure(model_path, part, "meshed"):
-                body.mesh()
-            stage = progress.stage(f"{label}writing {path}")
-            with stage, _failure(model_path, part, f"written as {path.suffix.lower()}"):
-                try:
-                    fd, name = tempfile.mkstemp(
-                        prefix=f".{path.name}.", suffix=f".part{path.suffix}", dir=path.parent
-                    )
-                except OSError as exc:
-                    raise ExportError(f"cannot write {path}: {exc.strerror or exc}") from None
-                os.close(fd)
-                temp = Path(name)
-                done.append((temp, path))
-                export(body, temp, tolerance=tolerance)
-            record = {"path": str(path), "part": part, "format": path.suffix.lower()[1:]}
-            if measure:
-                record.update(measure_body(body))
-            record["time"] = time.perf_counter() - started
-            records.append(record)
-    except BaseException:
-        for temp, _ in done:
-            with contextlib.suppress(OSError):
-                temp.unlink()
+        with _usage():
+            record = build_model(
+                model, params, args.outputs, tolerance=args.tolerance, parts=args.parts or None,
+                set_name=name, measure=bool(args.summary) or progress.enabled, reporter=progress,
+            )  # fmt: skip
+    except DqcadError as exc:
+        if args.summary:  # the summary records the failure too
+            failed = BuildRecord.failed(name, params, exc)
+            _write_summary(args, model, [failed], time.perf_counter() - started)
         raise
-    for temp, path in done:
-        try:
-            os.replace(temp, path)
-        except OSError as exc:
-            for t, _ in done:
-                with contextlib.suppress(OSError):
-                    t.unlink()
-            raise ExportError(f"could not write {path}: {exc.strerror or exc}") from None
-    for record in records:
-        tris = record.get("triangles")
-        volume = record.get("volume")
-        detail = f": {tris:,} triangles, volume {format_number(volume)} mm^3" if tris else ""
-        progress.line(f"{label}wrote {record['path']}{detail} ({record['time']:.2f} s)")
-    return records
+    _print_outputs(progress, record)
+    return record
 
 
-@contextlib.contextmanager
-def _failure(model_path: Path | None, part: str, what: str):  # type: ignore[no-untyped-def]
-    """Re-raise a geometry failure of a part as a ModelError that names the model and part."""
-    try:
-        yield
-    except (GeometryError, KernelError, InputError) as exc:
-        where = f"{model_path}: " if model_path is not None else ""
-        raise ModelError(
-            f"{where}part {part!r} could not be {what}\n{type(exc).__name__}: {exc}"
-        ) from exc
+def _build_many(args, model, sets, progress: Progress) -> list[Any]:
+    """Build several sets (in worker processes with -j); a failing set is reported and kept."""
+    from dqcad.pipeline import build_sets
+
+    workers = min(args.jobs or os.cpu_count() or 1, len(sets))
+    label = f"building {len(sets)} parameter sets" + (
+        f" on {workers} workers" if workers > 1 else ""
+    )
+    finished: list[Any] = []
+
+    def report(record: Any) -> None:
+        finished.append(record)
+        progress.update(f"{label}: {len(finished)} done")
+        prefix = f"[{len(finished)}/{len(sets)}] {record.set}: "
+        if record.ok:
+            _print_outputs(progress, record, prefix)
+            return
+        if record.traceback:
+            progress.error(record.traceback)
+        progress.error(f"{PROG} build: error: [set {record.set}] {record.error}")
+
+    with progress.stage(label), _usage():
+        return build_sets(
+            model, sets, args.outputs, assignments=args.assignments, tolerance=args.tolerance,
+            parts=args.parts or None, measure=bool(args.summary) or progress.enabled,
+            jobs=workers, with_traceback=args.debug, on_record=report,
+        )  # fmt: skip
 
 
-def measure_body(body: Any) -> dict[str, Any]:
-    """Volume, area, bounds, triangle count and validity of a body's mesh."""
-    from dqcad.cli.meshfiles import measure
-
-    vertices, faces = body.triangles()
-    m = measure(vertices, faces)
-    return {
-        "volume": m["volume"],
-        "area": m["area"],
-        "bounding_box": m["bounding_box"],
-        "triangles": m["triangles"],
-        "valid": m["valid"],
-        "watertight": m["watertight"],
-    }
+def _print_outputs(progress: Progress, record: Any, prefix: str = "") -> None:
+    for out in record.outputs:
+        detail = ""
+        if out.triangles:
+            detail = f": {out.triangles:,} triangles, volume {format_number(out.volume)} mm^3"
+        progress.line(f"{prefix}wrote {out.path}{detail} ({out.time:.2f} s)")
 
 
-def _write_summary(args, model, records, total) -> None:
+def _status(record: Any) -> int:
+    """The exit status a failed set stands for: 2 when the call was wrong, else 1."""
+    return EXIT_USAGE if record.error_type == "InputError" else EXIT_FAILURE
+
+
+def _write_summary(args: argparse.Namespace, model: Any, records: list[Any], total: float) -> None:
     import dqcad
+    from dqcad.files import write_atomic
 
     tol = dqcad.get_tolerance()
+    builds = []
+    for record in records:
+        entry = record.to_json()
+        if not record.ok:
+            entry["status"] = _status(record)
+        builds.append(entry)
     summary = {
         "dqcad_version": dqcad.__version__,
         "model": str(model.path),
         "tolerance": {"chordal": args.tolerance or tol.chordal, "angular": tol.angular},
-        "ok": all(r["ok"] for r in records),
+        "ok": all(r.ok for r in records),
         "time": total,
-        "builds": records,
+        "builds": builds,
     }
     text = json.dumps(summary, indent=2) + "\n"
     if args.summary == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
         return
-    from dqcad.render import write_atomic
-
-    write_atomic(Path(args.summary), text.encode("utf-8"))
-
-
-def _run_parallel(args, model_path, jobs, workers, progress) -> list[dict[str, Any]]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    tasks = [
-        {
-            "model": str(model_path),
-            "set": name,
-            "values": values,
-            "assignments": list(args.assignments),
-            "outputs": list(args.outputs),
-            "parts": list(args.parts),
-            "tolerance": args.tolerance,
-            "debug": args.debug,
-        }
-        for name, values, _ in jobs
-    ]
-    records: dict[str, dict[str, Any]] = {}
-    # spawn, not fork: the kernels run thread pools that a fork would copy mid-flight
-    context = multiprocessing.get_context("spawn")
-    label = f"building {len(tasks)} parameter sets on {workers} workers"
-    with progress.stage(label):
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(run_task, task): task["set"] for task in tasks}
-            for future in as_completed(futures):
-                name = futures[future]
-                try:
-                    record = future.result()
-                except Exception as exc:  # a worker died (killed, out of memory)
-                    record = {"set": name, "ok": False, "status": EXIT_FAILURE,
-                              "error": f"worker failed: {exc}", "outputs": []}  # fmt: skip
-                records[name] = record
-                progress.update(f"{label}: {len(records)} done")
-                if record["ok"]:
-                    for out in record["outputs"]:
-                        progress.line(
-                            f"[{len(records)}/{len(tasks)}] {name}: wrote {out['path']}: "
-                            f"{out['triangles']:,} triangles ({out['time']:.2f} s)"
-                        )
-                else:
-                    if record.get("traceback") and args.debug:
-                        progress.error(record["traceback"])
-                    progress.error(f"{PROG} build: error: [set {name}] {record['error']}")
-    return [records[task["set"]] for task in tasks]
-
-
-def run_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Worker entry point: build one parameter set; never raises, returns a JSON-able record."""
-    from dqcad.models import load_model
-
-    args = argparse.Namespace(
-        outputs=task["outputs"], parts=task["parts"], tolerance=task["tolerance"]
-    )
-    params: dict[str, Any] = {}
-    try:
-        model = load_model(task["model"])
-        params = model.resolve(task["values"], task["assignments"])
-        return build_one(model, task["set"], params, args, Progress(False), measure=True)
-    except BaseException as exc:
-        status = EXIT_USAGE if isinstance(exc, UsageError) else EXIT_FAILURE
-        if isinstance(exc, DqcadError | UsageError):
-            message = str(exc) if not isinstance(exc, DqcadError) else _error_text(exc)
-        else:
-            message = f"internal error {type(exc).__name__}: {exc}"
-        record = _failed_record(task["set"], params, exc, status)
-        record["error"] = message
-        record["traceback"] = "".join(traceback.format_exception(exc)) if task["debug"] else None
-        return record
-
-
-def _error_text(exc: DqcadError) -> str:
-    return str(exc) if isinstance(exc, ModelError) else f"{type(exc).__name__}: {exc}"
+    write_atomic(args.summary, text.encode("utf-8"))

@@ -85,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
 
 def measure_file(path: Path) -> dict[str, Any]:
     """The info report of one mesh, STEP or BREP file."""
-    from dqcad.cli.meshfiles import measure, read_mesh
+    from dqcad.cli.meshfiles import read_mesh
+    from dqcad.measures import measure_mesh as measure
 
     suffix = path.suffix.lower()
     if suffix in BREP_SUFFIXES:

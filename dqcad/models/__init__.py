@@ -7,7 +7,7 @@ One module per concern: :mod:`~dqcad.models.schema` (``Param``, ``Parameter``),
 :mod:`~dqcad.models.sets` (parameter-set files).
 """
 
-from dqcad.models.loading import BuildResult, Model, load_model
+from dqcad.models.loading import BuildResult, Model, load_model, model_from_module
 from dqcad.models.schema import Param, Parameter, parameter_from_signature
 from dqcad.models.sets import load_parameter_sets
 from dqcad.models.tracebacks import model_error
@@ -20,6 +20,7 @@ __all__ = [
     "Parameter",
     "load_model",
     "load_parameter_sets",
+    "model_from_module",
     "model_error",
     "parameter_from_signature",
     "parameters_to_json",

@@ -236,3 +236,28 @@ def load_model(path: str | os.PathLike[str]) -> Model:
     if not callable(build):
         raise ModelError(f"{path} defines no build() function; a model must define build(...)")
     return Model(path, module, parameters_of(build, path))
+
+
+def model_from_module(module: types.ModuleType) -> Model:
+    """Wrap an imported module that defines ``build(...)`` as a :class:`Model`.
+
+    Parameters
+    ----------
+    module : module
+        A module with a callable ``build``; its ``__file__`` names the model in messages.
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    ModelError
+        When the module defines no callable ``build`` or a parameter has no default or an
+        unsupported type.
+    """
+    path = Path(getattr(module, "__file__", None) or f"{module.__name__}.py")
+    build = getattr(module, "build", None)
+    if not callable(build):
+        raise ModelError(f"{path} defines no build() function; a model must define build(...)")
+    return Model(path, module, parameters_of(build, path))

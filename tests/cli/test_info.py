@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from dqcad.cli.meshfiles import measure, read_mesh
+from dqcad.cli.meshfiles import read_mesh
+from dqcad.measures import measure_mesh as measure
 
 from .conftest import MODELS, run_cli
 

@@ -1,0 +1,661 @@
+"""The build pipeline: model + parameters + outputs -> built, written, measured records.
+
+:func:`build_model` loads a model (a path, an imported module or a loaded
+:class:`~dqcad.models.Model`), checks the parameters against its schema, calls
+``build(**params)``, picks the parts, writes every output all or none and measures each one.
+:func:`build_model_bytes` does the same and returns each output's bytes instead of writing it
+(to build on one machine and write on another); both run one code path. :func:`build_sets`
+builds several parameter sets, in worker processes when asked. ``dqcad build`` is a thin
+command line over these functions.
+
+Errors follow one rule: an :class:`~dqcad.errors.InputError` means the *call* is wrong
+(unknown or out-of-range parameter, unknown part, bad output name, missing folder); a
+:class:`~dqcad.errors.ModelError` means the model failed (build() raised, or a part could not
+be meshed or written), naming the model's file; an :class:`~dqcad.errors.ExportError` means a
+file could not be written. A failure leaves no output file and no temporary behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+import traceback
+import types
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Protocol
+
+from dqcad.errors import DqcadError, GeometryError, InputError, KernelError, ModelError
+from dqcad.files import atomic_paths
+from dqcad.models import Model, load_model, model_from_module, parameters_to_json
+
+__all__ = [
+    "BuildRecord",
+    "OutputRecord",
+    "Reporter",
+    "build_model",
+    "build_model_bytes",
+    "build_sets",
+    "check_outputs",
+    "save_outputs",
+]
+
+ModelSource = str | os.PathLike[str] | types.ModuleType | Model
+
+
+class Reporter(Protocol):
+    """Receives the pipeline's stages (``dqcad build`` draws them as a live status line)."""
+
+    def stage(self, text: str) -> contextlib.AbstractContextManager[Any]:
+        """Return a context manager that is active while the stage ``text`` runs."""
+        ...
+
+
+class _Silent:
+    def stage(self, text: str) -> contextlib.AbstractContextManager[Any]:
+        return contextlib.nullcontext()
+
+
+@dataclass(frozen=True)
+class OutputRecord:
+    """One written (or encoded) output file.
+
+    Attributes
+    ----------
+    path : str
+        The file written (for :func:`build_model_bytes`: the name it would have).
+    part : str
+        The part it holds (the model's file stem when build() returned one body).
+    format : str
+        The format, as its suffix without the dot: ``"stl"``, ``"3mf"``, ``"step"``, ...
+    time : float
+        Seconds spent meshing, writing and measuring this output.
+    volume, area : float or None
+        Of the part's mesh, mm^3 and mm^2; None when not measured.
+    bounding_box : dict or None
+        ``{"min": [x, y, z], "max": [x, y, z]}`` in mm; None when not measured.
+    triangles : int or None
+        Triangle count of the part's mesh; None when not measured.
+    valid, watertight : bool or None
+        Closed, consistently oriented, positive volume / closed; None when not measured.
+    data : bytes or None
+        The file's content (only from :func:`build_model_bytes`).
+    """
+
+    path: str
+    part: str
+    format: str
+    time: float
+    volume: float | None = None
+    area: float | None = None
+    bounding_box: dict[str, list[float]] | None = None
+    triangles: int | None = None
+    valid: bool | None = None
+    watertight: bool | None = None
+    data: bytes | None = field(default=None, repr=False)
+
+    @property
+    def measured(self) -> bool:
+        """Whether the measures (volume, area, ...) were taken."""
+        return self.triangles is not None
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the record as a JSON-ready dict (no ``data``; measures only when taken)."""
+        out: dict[str, Any] = {"path": self.path, "part": self.part, "format": self.format}
+        if self.measured:
+            for key in ("volume", "area", "bounding_box", "triangles", "valid", "watertight"):
+                out[key] = getattr(self, key)
+        out["time"] = self.time
+        return out
+
+
+@dataclass(frozen=True)
+class BuildRecord:
+    """What building one parameter set gave: its parameters, outputs, times or its error.
+
+    Attributes
+    ----------
+    set : str or None
+        The parameter set's name; None for a build without sets.
+    parameters : dict
+        Every parameter's resolved value in JSON form (enums by name, tuples as lists).
+    ok : bool
+        True when every output was written.
+    outputs : tuple of OutputRecord
+        One per written file (empty when not ok).
+    build_time : float or None
+        Seconds inside the model's build(); None when it was not reached.
+    time : float or None
+        Seconds for the whole set (build, mesh, write, measure).
+    error : str or None
+        The error message, prefixed with the error type unless it is a ModelError.
+    error_type : str or None
+        The error's class name (``"ModelError"``, ``"InputError"``, ``"ExportError"``, ...).
+    traceback : str or None
+        The formatted traceback, when it was asked for.
+    """
+
+    set: str | None
+    parameters: dict[str, Any]
+    ok: bool
+    outputs: tuple[OutputRecord, ...] = ()
+    build_time: float | None = None
+    time: float | None = None
+    error: str | None = None
+    error_type: str | None = None
+    traceback: str | None = field(default=None, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the record as a JSON-ready dict (what ``dqcad build --summary`` lists)."""
+        out: dict[str, Any] = {
+            "set": self.set,
+            "parameters": self.parameters,
+            "ok": self.ok,
+            "error": self.error,
+            "build_time": self.build_time,
+            "time": self.time,
+            "outputs": [o.to_json() for o in self.outputs],
+        }
+        if not self.ok:
+            out["error_type"] = self.error_type
+        return out
+
+    @classmethod
+    def failed(
+        cls,
+        set_name: str | None,
+        parameters: Mapping[str, Any],
+        exc: BaseException,
+        with_traceback: bool = False,
+    ) -> BuildRecord:
+        """Return the record of a set that raised ``exc``.
+
+        Parameters
+        ----------
+        set_name : str or None
+            The parameter set's name.
+        parameters : mapping
+            The values known when it failed (resolved, or as given).
+        exc : BaseException
+            The error.
+        with_traceback : bool, optional
+            Keep the formatted traceback in the record.
+
+        Returns
+        -------
+        BuildRecord
+        """
+        if isinstance(exc, ModelError):
+            message = str(exc)
+        elif isinstance(exc, DqcadError):
+            message = f"{type(exc).__name__}: {exc}"
+        else:
+            message = f"internal error {type(exc).__name__}: {exc}"
+        return cls(
+            set=set_name,
+            parameters=parameters_to_json(parameters),
+            ok=False,
+            error=message,
+            error_type=type(exc).__name__,
+            traceback="".join(traceback.format_exception(exc)) if with_traceback else None,
+        )
+
+
+def _as_model(source: ModelSource) -> Model:
+    if isinstance(source, Model):
+        return source
+    if isinstance(source, types.ModuleType):
+        return model_from_module(source)
+    return load_model(source)
+
+
+def _suffix(name: str) -> str:
+    from dqcad.export import supported_suffixes
+
+    suffix = Path(name).suffix.lower()
+    if suffix not in supported_suffixes():
+        raise InputError(
+            f"expected an output suffix among {', '.join(supported_suffixes())}, got "
+            f"{Path(name).suffix or 'none'!r} in {name}"
+        )
+    return suffix
+
+
+def _expand(template: str, set_name: str | None = None, part: str | None = None) -> str:
+    out = template if set_name is None else template.replace("{set}", set_name)
+    return out if part is None else out.replace("{part}", part)
+
+
+def _check_folder(name: str) -> None:
+    path = Path(name)
+    if not path.parent.is_dir():
+        raise InputError(
+            f"output directory does not exist: {path.parent} (for {name}); create it first"
+        )
+    if path.is_dir():
+        raise InputError(f"expected an output file name, got the directory {name}")
+
+
+def check_outputs(
+    outputs: Sequence[str | os.PathLike[str]], set_names: Sequence[str | None], files: bool = True
+) -> list[str]:
+    """Check output names before anything is built; return them as strings.
+
+    Parameters
+    ----------
+    outputs : sequence of str or os.PathLike
+        Output names; ``{set}`` and ``{part}`` expand to the set and part names.
+    set_names : sequence of str or None
+        The parameter sets that will write them (``[None]`` for a build without sets).
+    files : bool, optional
+        Also check that every output's folder exists (not for :func:`build_model_bytes`).
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    InputError
+        An unsupported suffix, several sets without ``{set}`` in a name, or a missing folder.
+    """
+    names = [os.fspath(o) for o in outputs]
+    if not names:
+        raise InputError("expected at least one output file name, got none")
+    for name in names:
+        _suffix(name)
+    if len(set_names) > 1:
+        for name in names:
+            if "{set}" not in name:
+                raise InputError(
+                    f"{len(set_names)} parameter sets would all write {name}; put {{set}} in "
+                    f"the output name (e.g. 'out/{{set}}{Path(name).suffix}') or pick one set"
+                )
+    if files:
+        for set_name in set_names:
+            for name in names:
+                target = _expand(name, set_name=set_name or "default")
+                if "{part}" not in str(Path(target).parent):
+                    _check_folder(target)
+    return names
+
+
+def _plan(
+    names: list[str], set_name: str | None, parts: dict[str, Any], single: bool, wanted, files
+) -> list[tuple[str, str, Any]]:
+    """Expand the output names over the parts: (name, part, body) triples."""
+    if wanted:
+        if single:
+            raise InputError(
+                f"parts {', '.join(wanted)} (--part) select from a dict of bodies, but build() "
+                "returned a single body"
+            )
+        unknown = [p for p in wanted if p not in parts]
+        if unknown:
+            raise InputError(f"build() returned no part {unknown[0]!r}; parts: {', '.join(parts)}")
+        parts = {name: parts[name] for name in dict.fromkeys(wanted)}
+    targets: list[tuple[str, str, Any]] = []
+    for template in names:
+        name = _expand(template, set_name=set_name or "default")
+        if len(parts) > 1 and "{part}" not in name:
+            raise InputError(
+                f"build() returned {len(parts)} parts ({', '.join(parts)}); put {{part}} in the "
+                f"output name (e.g. '{{part}}{Path(name).suffix}') or choose parts with --part"
+            )
+        targets += [(_expand(name, part=part), part, body) for part, body in parts.items()]
+    seen: set[str] = set()
+    for name, _, _ in targets:
+        key = os.path.abspath(name)
+        if key in seen:
+            raise InputError(f"two outputs would both be written to {name}")
+        seen.add(key)
+        if files:
+            _check_folder(name)
+    return targets
+
+
+@contextlib.contextmanager
+def _failure(model: Model, part: str, what: str) -> Iterator[None]:
+    """Re-raise a geometry failure of a part as a ModelError that names the model and part."""
+    try:
+        yield
+    except (GeometryError, KernelError, InputError) as exc:
+        raise ModelError(
+            f"{model.path}: part {part!r} could not be {what}\n{type(exc).__name__}: {exc}"
+        ) from exc
+
+
+def _measure(body: Any) -> dict[str, Any]:
+    from dqcad.measures import measure_mesh
+
+    m = measure_mesh(*body.triangles())
+    keys = ("volume", "area", "bounding_box", "triangles", "valid", "watertight")
+    return {key: m[key] for key in keys}
+
+
+def _run(
+    model: ModelSource,
+    params: Mapping[str, Any] | None,
+    outputs: Sequence[str | os.PathLike[str]],
+    *,
+    assignments: Sequence[str],
+    tolerance: float | None,
+    parts: Sequence[str] | None,
+    set_name: str | None,
+    measure: bool,
+    reporter: Reporter | None,
+    scratch: Path | None,
+) -> BuildRecord:
+    """The one code path: into the outputs' own folders, or into ``scratch`` to read back."""
+    from dqcad.export import export
+    from dqcad.tolerances import tolerance as tolerance_in_force
+
+    reporter = reporter or _Silent()
+    started = time.perf_counter()
+    loaded = _as_model(model)
+    resolved = loaded.resolve(params, list(assignments))
+    names = check_outputs(outputs, [set_name], files=scratch is None)
+    scope = tolerance_in_force(chordal=tolerance) if tolerance else contextlib.nullcontext()
+    with scope:
+        with reporter.stage(f"building {loaded.path.name}"):
+            result = loaded.build(resolved)
+        build_time = time.perf_counter() - started
+        targets = _plan(names, set_name, result.parts, result.single, parts, scratch is None)
+        places = [
+            name if scratch is None else scratch / str(i) for i, (name, *_) in enumerate(targets)
+        ]
+        records = []
+        with atomic_paths(places) as temporaries:
+            for temporary, (name, part, body) in zip(temporaries, targets, strict=True):
+                began = time.perf_counter()
+                suffix = _suffix(name)
+                with reporter.stage(f"meshing {part}"), _failure(loaded, part, "meshed"):
+                    body.mesh()
+                with (
+                    reporter.stage(f"writing {name}"),
+                    _failure(loaded, part, f"written as {suffix}"),
+                ):
+                    export(body, temporary, tolerance=tolerance, format=suffix)
+                figures = _measure(body) if measure else {}
+                records.append(
+                    OutputRecord(name, part, suffix[1:], time.perf_counter() - began, **figures)
+                )
+    if scratch is not None:
+        records = [
+            replace(r, data=Path(p).read_bytes()) for r, p in zip(records, places, strict=True)
+        ]
+    return BuildRecord(
+        set=set_name,
+        parameters=parameters_to_json(resolved),
+        ok=True,
+        outputs=tuple(records),
+        build_time=build_time,
+        time=time.perf_counter() - started,
+    )
+
+
+def build_model(
+    model: ModelSource,
+    params: Mapping[str, Any] | None = None,
+    outputs: Sequence[str | os.PathLike[str]] = (),
+    *,
+    assignments: Sequence[str] = (),
+    tolerance: float | None = None,
+    parts: Sequence[str] | None = None,
+    set_name: str | None = None,
+    measure: bool = True,
+    reporter: Reporter | None = None,
+) -> BuildRecord:
+    """Build a model with one set of parameters and write its outputs, all or none.
+
+    Parameters
+    ----------
+    model : str, os.PathLike, module or Model
+        A model script (``.py`` defining ``build(...)``), an imported module with ``build``,
+        or a :class:`~dqcad.models.Model` from :func:`~dqcad.models.load_model`.
+    params : mapping, optional
+        Parameter values by name, native or as JSON / OpenSCAD strings; checked and coerced
+        against the model's schema. Missing ones take their defaults.
+    outputs : sequence of str or os.PathLike
+        Files to write; the suffix picks the format (``.stl``, ``.3mf``, ``.obj``, ``.glb``,
+        ``.step``, ``.stp``, ``.brep``). ``{part}`` expands to each part's name (needed when
+        build() returns several parts), ``{set}`` to ``set_name`` (``"default"`` when None).
+    assignments : sequence of str, optional
+        ``"name=value"`` texts parsed by each parameter's type, applied after ``params``.
+    tolerance : float, optional
+        Chordal tolerance in mm for the build and the B-rep writers; the one in force by
+        default.
+    parts : sequence of str, optional
+        Build only these parts of a build() that returns a dict of bodies.
+    set_name : str, optional
+        The parameter set's name, recorded and used for ``{set}``.
+    measure : bool, optional
+        Measure every output's mesh (volume, area, bounds, triangles, validity); default True.
+    reporter : Reporter, optional
+        Told each stage (building, meshing, writing) as it starts.
+
+    Returns
+    -------
+    BuildRecord
+        ``ok`` is True; one :class:`OutputRecord` per file written.
+
+    Raises
+    ------
+    InputError
+        Unknown or invalid parameter, unknown part, bad output name or missing folder (all
+        checked before any file is touched; output folders before build() runs).
+    ModelError
+        build() raised or returned no bodies, or a part could not be meshed or written.
+    ExportError
+        A file could not be written. No output is written and no temporary is left.
+
+    Examples
+    --------
+    >>> import dqcad, pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "cube.py").write_text(
+    ...     "import dqcad\\ndef build(size: float = 10.0):\\n    return dqcad.box(size)\\n")
+    >>> record = dqcad.build_model(folder / "cube.py", {"size": 4}, [folder / "cube.stl"])
+    >>> record.ok, record.parameters, round(record.outputs[0].volume, 6)
+    (True, {'size': 4.0}, 64.0)
+    """
+    return _run(
+        model, params, outputs, assignments=assignments, tolerance=tolerance, parts=parts,
+        set_name=set_name, measure=measure, reporter=reporter, scratch=None,
+    )  # fmt: skip
+
+
+def build_model_bytes(
+    model: ModelSource,
+    params: Mapping[str, Any] | None = None,
+    outputs: Sequence[str | os.PathLike[str]] = (),
+    *,
+    assignments: Sequence[str] = (),
+    tolerance: float | None = None,
+    parts: Sequence[str] | None = None,
+    set_name: str | None = None,
+    measure: bool = True,
+    reporter: Reporter | None = None,
+) -> BuildRecord:
+    """Build like :func:`build_model`, but return each output's bytes instead of writing it.
+
+    The outputs are written into a private scratch folder through the same code path and read
+    back; each :class:`OutputRecord` carries ``data`` and ``path`` is the expanded name (its
+    folder need not exist here). Write them later with :func:`save_outputs`.
+
+    Parameters
+    ----------
+    model, params, outputs, assignments, tolerance, parts, set_name, measure, reporter
+        As :func:`build_model`.
+
+    Returns
+    -------
+    BuildRecord
+        ``ok`` is True; every output has ``data``.
+
+    Raises
+    ------
+    InputError, ModelError, ExportError
+        As :func:`build_model`.
+    """
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="dqcad-build-") as scratch:
+        return _run(
+            model, params, outputs, assignments=assignments, tolerance=tolerance, parts=parts,
+            set_name=set_name, measure=measure, reporter=reporter, scratch=Path(scratch),
+        )  # fmt: skip
+
+
+def save_outputs(record: BuildRecord) -> list[Path]:
+    """Write the ``data`` of every output of a :func:`build_model_bytes` record, all or none.
+
+    Parameters
+    ----------
+    record : BuildRecord
+        A successful record whose outputs carry ``data``.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in the record's order.
+
+    Raises
+    ------
+    InputError
+        When an output has no data (the record came from :func:`build_model`).
+    ExportError
+        When a file cannot be written; then none is.
+    """
+    missing = [o.path for o in record.outputs if o.data is None]
+    if missing:
+        raise InputError(
+            f"expected outputs with data (from build_model_bytes), got none for {missing[0]}"
+        )
+    paths = [Path(o.path) for o in record.outputs]
+    with atomic_paths(paths) as temporaries:
+        for temporary, out in zip(temporaries, record.outputs, strict=True):
+            temporary.write_bytes(out.data or b"")
+    return paths
+
+
+@dataclass(frozen=True)
+class _Task:
+    """One parameter set for a worker process (plain data, picklable)."""
+
+    model: str
+    set_name: str | None
+    values: dict[str, Any]
+    assignments: tuple[str, ...]
+    outputs: tuple[str, ...]
+    tolerance: float | None
+    parts: tuple[str, ...] | None
+    measure: bool
+    with_traceback: bool
+
+
+def _build_task(task: _Task, model: ModelSource | None = None) -> BuildRecord:
+    """Build one set; never raises: a failure becomes a record with ``ok=False``."""
+    try:
+        return build_model(
+            model if model is not None else task.model, task.values, task.outputs,
+            assignments=task.assignments, tolerance=task.tolerance, parts=task.parts,
+            set_name=task.set_name, measure=task.measure,
+        )  # fmt: skip
+    except Exception as exc:
+        return BuildRecord.failed(task.set_name, task.values, exc, task.with_traceback)
+
+
+def build_sets(
+    model: ModelSource,
+    sets: Mapping[str, Mapping[str, Any]],
+    outputs: Sequence[str | os.PathLike[str]],
+    *,
+    assignments: Sequence[str] = (),
+    tolerance: float | None = None,
+    parts: Sequence[str] | None = None,
+    measure: bool = True,
+    jobs: int = 1,
+    with_traceback: bool = False,
+    on_record: Any = None,
+) -> list[BuildRecord]:
+    """Build several parameter sets; a failing set is recorded and the others still build.
+
+    Every set's parameters and every output name are checked before anything is built.
+
+    Parameters
+    ----------
+    model : str, os.PathLike, module or Model
+        As :func:`build_model`; worker processes reload it from its file.
+    sets : mapping of str to mapping
+        Set name to parameter values (e.g. from :func:`~dqcad.models.load_parameter_sets`).
+    outputs : sequence of str or os.PathLike
+        Output names; with more than one set each must contain ``{set}``.
+    assignments, tolerance, parts, measure
+        As :func:`build_model`, for every set (``assignments`` override the sets' values).
+    jobs : int, optional
+        Worker processes (spawned; default 1 builds in this process).
+    with_traceback : bool, optional
+        Keep the traceback of a failed set in its record.
+    on_record : callable, optional
+        Called as ``on_record(record)`` when each set finishes (in completion order).
+
+    Returns
+    -------
+    list of BuildRecord
+        One per set, in the order of ``sets``.
+
+    Raises
+    ------
+    InputError
+        A set's parameters do not fit the model (``parameter set 'NAME': ...``), or the
+        output names do not fit the sets (see :func:`check_outputs`). Nothing was built.
+    ModelError
+        The model cannot be loaded.
+    """
+    loaded = _as_model(model)
+    names = tuple(check_outputs(outputs, list(sets)))
+    for name, values in sets.items():
+        try:
+            loaded.resolve(values, list(assignments))
+        except InputError as exc:
+            raise InputError(f"parameter set {name!r}: {exc}") from None
+    tasks = [
+        _Task(str(loaded.path), name, dict(values), tuple(assignments), names, tolerance,
+              None if parts is None else tuple(parts), measure, with_traceback)
+        for name, values in sets.items()
+    ]  # fmt: skip
+    notify = on_record or (lambda record: None)
+    if jobs <= 1 or len(tasks) <= 1:
+        records = []
+        for task in tasks:
+            records.append(_build_task(task, loaded))
+            notify(records[-1])
+        return records
+    return _build_in_workers(tasks, min(jobs, len(tasks)), notify)
+
+
+def _build_in_workers(tasks: list[_Task], workers: int, notify: Any) -> list[BuildRecord]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    done: dict[int, BuildRecord] = {}
+    # spawn, not fork: the kernels run thread pools that a fork would copy mid-flight
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = {pool.submit(_build_task, task): i for i, task in enumerate(tasks)}
+        for future in as_completed(futures):
+            index = futures[future]
+            try:
+                record = future.result()
+            except Exception as exc:  # the worker died (killed, out of memory)
+                task = tasks[index]
+                record = replace(
+                    BuildRecord.failed(task.set_name, task.values, exc),
+                    error=f"worker failed: {exc}",
+                )
+            done[index] = record
+            notify(record)
+    return [done[i] for i in range(len(tasks))]
