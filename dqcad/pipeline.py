@@ -135,6 +135,9 @@ class BuildRecord:
         The error's class name (``"ModelError"``, ``"InputError"``, ``"ExportError"``, ...).
     traceback : str or None
         The formatted traceback, when it was asked for.
+    bodies : dict of str to Body
+        The built parts by name, for a caller that renders or inspects them; not part of
+        :meth:`to_json`, and empty in the records of :func:`build_sets` and of failures.
     """
 
     set: str | None
@@ -146,6 +149,7 @@ class BuildRecord:
     error: str | None = None
     error_type: str | None = None
     traceback: str | None = field(default=None, repr=False)
+    bodies: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def to_json(self) -> dict[str, Any]:
         """Return the record as a JSON-ready dict (what ``dqcad build --summary`` lists)."""
@@ -262,8 +266,6 @@ def check_outputs(
         An unsupported suffix, several sets without ``{set}`` in a name, or a missing folder.
     """
     names = [os.fspath(o) for o in outputs]
-    if not names:
-        raise InputError("expected at least one output file name, got none")
     for name in names:
         _suffix(name)
     if len(set_names) > 1:
@@ -282,20 +284,25 @@ def check_outputs(
     return names
 
 
+def _pick(parts: dict[str, Any], single: bool, wanted: Sequence[str] | None) -> dict[str, Any]:
+    """The parts asked for (all of them when ``wanted`` is empty)."""
+    if not wanted:
+        return dict(parts)
+    if single:
+        raise InputError(
+            f"parts {', '.join(wanted)} (--part) select from a dict of bodies, but build() "
+            "returned a single body"
+        )
+    unknown = [p for p in wanted if p not in parts]
+    if unknown:
+        raise InputError(f"build() returned no part {unknown[0]!r}; parts: {', '.join(parts)}")
+    return {name: parts[name] for name in dict.fromkeys(wanted)}
+
+
 def _plan(
-    names: list[str], set_name: str | None, parts: dict[str, Any], single: bool, wanted, files
+    names: list[str], set_name: str | None, parts: dict[str, Any], files: bool
 ) -> list[tuple[str, str, Any]]:
     """Expand the output names over the parts: (name, part, body) triples."""
-    if wanted:
-        if single:
-            raise InputError(
-                f"parts {', '.join(wanted)} (--part) select from a dict of bodies, but build() "
-                "returned a single body"
-            )
-        unknown = [p for p in wanted if p not in parts]
-        if unknown:
-            raise InputError(f"build() returned no part {unknown[0]!r}; parts: {', '.join(parts)}")
-        parts = {name: parts[name] for name in dict.fromkeys(wanted)}
     targets: list[tuple[str, str, Any]] = []
     for template in names:
         name = _expand(template, set_name=set_name or "default")
@@ -335,6 +342,13 @@ def _measure(body: Any) -> dict[str, Any]:
     return {key: m[key] for key in keys}
 
 
+def _scratch_place(scratch: Path, index: int, name: str) -> Path:
+    """A private place for output ``index`` that keeps its file name (STEP product names)."""
+    folder = scratch / str(index)
+    folder.mkdir()
+    return folder / Path(name).name
+
+
 def _run(
     model: ModelSource,
     params: Mapping[str, Any] | None,
@@ -362,9 +376,11 @@ def _run(
         with reporter.stage(f"building {loaded.path.name}"):
             result = loaded.build(resolved)
         build_time = time.perf_counter() - started
-        targets = _plan(names, set_name, result.parts, result.single, parts, scratch is None)
+        picked = _pick(result.parts, result.single, parts)
+        targets = _plan(names, set_name, picked, scratch is None)
         places = [
-            name if scratch is None else scratch / str(i) for i, (name, *_) in enumerate(targets)
+            name if scratch is None else _scratch_place(scratch, i, name)
+            for i, (name, *_) in enumerate(targets)
         ]
         records = []
         with atomic_paths(places) as temporaries:
@@ -393,6 +409,7 @@ def _run(
         outputs=tuple(records),
         build_time=build_time,
         time=time.perf_counter() - started,
+        bodies=picked,
     )
 
 
@@ -418,10 +435,11 @@ def build_model(
     params : mapping, optional
         Parameter values by name, native or as JSON / OpenSCAD strings; checked and coerced
         against the model's schema. Missing ones take their defaults.
-    outputs : sequence of str or os.PathLike
-        Files to write; the suffix picks the format (``.stl``, ``.3mf``, ``.obj``, ``.glb``,
-        ``.step``, ``.stp``, ``.brep``). ``{part}`` expands to each part's name (needed when
-        build() returns several parts), ``{set}`` to ``set_name`` (``"default"`` when None).
+    outputs : sequence of str or os.PathLike, optional
+        Files to write (none: only build, see ``bodies``); the suffix picks the format
+        (``.stl``, ``.3mf``, ``.obj``, ``.glb``, ``.step``, ``.stp``, ``.brep``). ``{part}``
+        expands to each part's name (needed when build() returns several parts), ``{set}`` to
+        ``set_name`` (``"default"`` when None).
     assignments : sequence of str, optional
         ``"name=value"`` texts parsed by each parameter's type, applied after ``params``.
     tolerance : float, optional
@@ -559,11 +577,12 @@ class _Task:
 def _build_task(task: _Task, model: ModelSource | None = None) -> BuildRecord:
     """Build one set; never raises: a failure becomes a record with ``ok=False``."""
     try:
-        return build_model(
+        record = build_model(
             model if model is not None else task.model, task.values, task.outputs,
             assignments=task.assignments, tolerance=task.tolerance, parts=task.parts,
             set_name=task.set_name, measure=task.measure,
         )  # fmt: skip
+        return replace(record, bodies={})  # plain data: cheap to send back from a worker
     except Exception as exc:
         return BuildRecord.failed(task.set_name, task.values, exc, task.with_traceback)
 

@@ -60,13 +60,16 @@ def shrink_png(path: Path) -> None:
 
 def render_model(path: Path, out: Path | None, pictures: Path = GALLERY) -> str:
     """Build one model at its defaults, write its STL/3MF (when ``out``) and its PNG."""
-    from dqcad.models import load_model
+    import dqcad
     from dqcad.render import render, render_body, save_png
 
-    model = load_model(path)
-    result = model.build()
+    outputs = []
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        outputs = [out / "{part}.stl", out / "{part}.3mf"]
+    record = dqcad.build_model(path, outputs=outputs, measure=False)
     lines = []
-    for name, body in result.parts.items():
+    for name, body in record.bodies.items():
         vertices, faces = body.triangles()
         view = VIEWS.get(path.stem, "iso")
         png = pictures / f"{name}.png"
@@ -76,10 +79,6 @@ def render_model(path: Path, out: Path | None, pictures: Path = GALLERY) -> str:
             image = render_body(body, frames=True, size=(800, 600), view=view)
             save_png(image, pictures / f"{name}_frames.png")
             shrink_png(pictures / f"{name}_frames.png")
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
-            body.export(out / f"{name}.stl")
-            body.export(out / f"{name}.3mf")
         lines.append(f"{name}: {len(faces)} triangles, {body.volume:.1f} mm^3 -> {png.name}")
     return "; ".join(lines)
 

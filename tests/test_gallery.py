@@ -35,11 +35,11 @@ _BUILT: dict[str, dqcad.Body] = {}
 
 
 def built(name: str) -> dqcad.Body:
-    """The model built once per session at its defaults, through dqcad.models like the CLI."""
+    """The model built once per session at its defaults, through dqcad.build_model like the CLI."""
     if name not in _BUILT:
-        result = load_model(GALLERY / f"{name}.py").build()
-        assert result.single
-        (_BUILT[name],) = result.parts.values()
+        record = dqcad.build_model(GALLERY / f"{name}.py")
+        assert record.ok and list(record.bodies) == [name]
+        (_BUILT[name],) = record.bodies.values()
     return _BUILT[name]
 
 
@@ -128,8 +128,8 @@ def test_model_is_a_valid_solid(name):
     ],
 )
 def test_model_builds_a_valid_solid_away_from_its_defaults(name, params):
-    model = load_model(GALLERY / f"{name}.py")
-    (body,) = model.build(model.resolve(params)).parts.values()
+    record = dqcad.build_model(GALLERY / f"{name}.py", params)
+    (body,) = record.bodies.values()
     mesh = judged(body)
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     assert len(mesh.split(only_watertight=False)) == 1
