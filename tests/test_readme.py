@@ -56,3 +56,16 @@ def test_readme_library_example_runs(tmp_path):
     )
     assert info.returncode == 0, info.stdout + info.stderr
     assert "valid closed solid" in info.stdout
+
+
+def test_readme_build_model_call_runs(tmp_path):
+    model = next(b for b in python_blocks() if "def build(" in b)
+    (tmp_path / "handle.py").write_text(model)
+    call = next(b for b in python_blocks() if "dqcad.build_model(" in b)
+    run = subprocess.run([sys.executable, "-c", call], cwd=tmp_path, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    volume, triangles, valid = run.stdout.split()
+    mesh = trimesh.load(tmp_path / "handle.stl")  # an independent reader of the written file
+    assert mesh.is_watertight and valid == "True" and int(triangles) == len(mesh.faces)
+    assert abs(float(volume) - mesh.volume) < 1e-6 * mesh.volume
+    assert (tmp_path / "handle.3mf").stat().st_size > 0
