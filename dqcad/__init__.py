@@ -2,6 +2,8 @@
 
 # `dqcad.export` is imported here, while `import dqcad` runs, so that the package attribute is
 # the function: a later `import dqcad.export` finds the module loaded and does not rebind it.
+from typing import TYPE_CHECKING
+
 from dqcad.algebra import DualQuaternion
 from dqcad.bodies import *  # noqa: F403
 from dqcad.bodies import __all__ as _bodies_all
@@ -20,9 +22,11 @@ from dqcad.errors import (
 from dqcad.export import export
 from dqcad.interpolation import dlb, lerp, sclerp
 from dqcad.models import Param
-from dqcad.pipeline import build_model
 from dqcad.surfaces import bezier_surface, bspline_surface
 from dqcad.tolerances import Tolerance, get_tolerance, tolerance
+
+if TYPE_CHECKING:
+    from dqcad.pipeline import build_model
 
 __version__ = "0.1.0"
 
@@ -53,3 +57,12 @@ __all__ = [
     *_dsl_all,
     *_bodies_all,
 ]
+
+
+def __getattr__(name: str):  # type: ignore[no-untyped-def]
+    # The build pipeline loads on first use of `dqcad.build_model`: `import dqcad` stays light.
+    if name == "build_model":
+        from dqcad.pipeline import build_model
+
+        return build_model
+    raise AttributeError(f"module 'dqcad' has no attribute {name!r}")

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import secrets
 import threading
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -55,7 +54,7 @@ def _create(target: Path) -> Path:
     folder = target.parent
     if not folder.is_dir():
         raise ExportError(f"cannot write {target}: expected an existing directory {folder}")
-    temporary = folder / f".{target.name}{TEMPORARY_MARK}{secrets.token_hex(4)}"
+    temporary = folder / f".{target.name}{TEMPORARY_MARK}{os.urandom(4).hex()}"
     try:
         os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
     except OSError as exc:
