@@ -53,7 +53,9 @@ def _create(target: Path) -> Path:
     """Create an empty temporary beside ``target`` with the umask's mode and register it."""
     folder = target.parent
     if not folder.is_dir():
-        raise ExportError(f"cannot write {target}: expected an existing directory {folder}")
+        raise ExportError(
+            f"cannot write {target}: expected an existing directory, but {folder} does not exist"
+        )
     temporary = folder / f".{target.name}{TEMPORARY_MARK}{os.urandom(4).hex()}"
     try:
         os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))

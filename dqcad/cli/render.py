@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 from pathlib import Path
 from typing import Any
 
@@ -145,8 +144,8 @@ def _from_file(args: argparse.Namespace, source: Path, progress: Progress):
 def _from_model(args: argparse.Namespace, progress: Progress):
     import numpy as np
 
-    import dqcad
     from dqcad.models import load_model, load_parameter_sets
+    from dqcad.pipeline import build_model
     from dqcad.render import collect_frame_sets
 
     model_path = check_model_path(args.source)
@@ -173,34 +172,21 @@ def _from_model(args: argparse.Namespace, progress: Progress):
     with progress.stage(f"loading {model_path.name}"):
         model = load_model(model_path)
     try:
-        params = model.resolve(values, args.assignments)
-    except InputError as exc:
+        record = build_model(
+            model, values, assignments=args.assignments, tolerance=args.tolerance,
+            parts=args.parts or None, measure=False, reporter=progress,
+        )  # fmt: skip
+    except InputError as exc:  # the call is wrong: a usage error
         raise UsageError(str(exc)) from None
-    tolerance = (
-        dqcad.tolerance(chordal=args.tolerance) if args.tolerance else contextlib.nullcontext()
-    )
-    with tolerance:
-        with progress.stage(f"building {model_path.name}"):
-            result = model.build(params)
-        parts = result.parts
-        if args.parts:
-            if result.single:
-                raise UsageError("--part selects from a dict of bodies; build() returned one body")
-            unknown = [p for p in args.parts if p not in parts]
-            if unknown:
-                raise UsageError(
-                    f"build() returned no part {unknown[0]!r}; parts: {', '.join(parts)}"
-                )
-            parts = {p: parts[p] for p in args.parts}
-        vertices, faces, frame_sets, offset = [], [], [], 0
-        with progress.stage("meshing"):
-            for body in parts.values():
-                v, f = body.triangles()
-                vertices.append(v)
-                faces.append(f + offset)
-                offset += len(v)
-                if args.frames:
-                    frame_sets.extend(collect_frame_sets(body))
+    vertices, faces, frame_sets, offset = [], [], [], 0
+    with progress.stage("meshing"):
+        for body in record.bodies.values():
+            v, f = body.triangles()
+            vertices.append(v)
+            faces.append(f + offset)
+            offset += len(v)
+            if args.frames:
+                frame_sets.extend(collect_frame_sets(body))
     if args.frames and not frame_sets:
         progress.line("note: no sweep, loft or net frames found in this model")
     return np.concatenate(vertices), np.concatenate(faces), frame_sets
