@@ -164,16 +164,6 @@ def check_model_path(path: str) -> Path:
     return model
 
 
-def expand(template: str, set_name: str | None = None, part: str | None = None) -> str:
-    """Replace the ``{set}`` and ``{part}`` placeholders of an output name."""
-    out = template
-    if set_name is not None:
-        out = out.replace("{set}", set_name)
-    if part is not None:
-        out = out.replace("{part}", part)
-    return out
-
-
 def check_output_dir(path: str) -> None:
     """Raise UsageError when the directory an output goes to does not exist."""
     folder = Path(path).parent
