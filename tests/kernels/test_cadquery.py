@@ -87,3 +87,16 @@ def test_bad_cadquery_inputs():
         brep.from_cadquery(cq.Workplane("XY").rect(2.0, 2.0))
     with pytest.raises(InputError, match="mesh-only"):
         dqcad.Body.from_mesh(*dqcad.box(1.0).triangles()).to_cadquery()
+
+
+def test_a_model_returning_a_cadquery_workplane_builds(tmp_path):
+    # models route CadQuery results to Body.from_cadquery (build123d/OCP ones to from_build123d)
+    model = tmp_path / "cqbox.py"
+    model.write_text(
+        "import cadquery as cq\n\n\ndef build(height: float = 5.0):\n"
+        '    return cq.Workplane("XY").box(10.0, 10.0, height)\n'
+    )
+    record = dqcad.build_model(model, {"height": 4.0}, [tmp_path / "cqbox.stl"])
+    (body,) = record.bodies.values()
+    assert isinstance(body, dqcad.Body) and record.outputs[0].valid
+    assert record.outputs[0].volume == pytest.approx(400.0, rel=1e-6)
