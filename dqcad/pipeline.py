@@ -22,7 +22,7 @@ import os
 import time
 import traceback
 import types
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
@@ -598,7 +598,7 @@ def build_sets(
     measure: bool = True,
     jobs: int = 1,
     with_traceback: bool = False,
-    on_record: Any = None,
+    on_record: Callable[[BuildRecord], None] | None = None,
 ) -> list[BuildRecord]:
     """Build several parameter sets; a failing set is recorded and the others still build.
 
@@ -656,7 +656,9 @@ def build_sets(
     return _build_in_workers(tasks, min(jobs, len(tasks)), notify)
 
 
-def _build_in_workers(tasks: list[_Task], workers: int, notify: Any) -> list[BuildRecord]:
+def _build_in_workers(
+    tasks: list[_Task], workers: int, notify: Callable[[BuildRecord], None]
+) -> list[BuildRecord]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
