@@ -632,3 +632,25 @@ def test_lerp_bspline_surface_warns_only_within_a_block():
         dqcad.bspline_surface(
             tube, [0.5], [0.5], degree=(3, 5), closed=(False, True), method="lerp"
         )
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba (the 'fast' extra) is not installed")
+def test_a_forked_child_stays_on_numpy_in_auto_mode():
+    code = (
+        "import os, numpy as np, dqcad, dqcad._compiled as fp\n"
+        "with fp.accel('numba'):\n"
+        "    dqcad.sclerp(np.eye(8)[[0, 0]], np.eye(8)[[0, 0]], [0.5, 0.5])\n"
+        "fp._break_even = 0.0  # the parent would use the loaded kernels for any call\n"
+        "print('parent', fp.compiled_for(10**6) is not None, flush=True)\n"
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    ok = fp.compiled_for(10**6) is None and fp._loader is None\n"
+        "    fp._spent = 1e9  # past any load budget: still no loader in the child\n"
+        "    ok = ok and fp.compiled_for(10**6) is None and fp._loader is None\n"
+        "    print('child', ok, flush=True)\n"
+        "    os._exit(0)\n"
+        "os.waitpid(pid, 0)\n"
+    )
+    result = run(code, DQCAD_ACCEL="auto")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["parent", "True", "child", "True"]

@@ -56,10 +56,12 @@ _loader: threading.Thread | None = None
 _load_error: BaseException | None = None
 
 
-def _forget_loader() -> None:  # a forked child has no loader thread
-    global _loader
-    if _kernels is None:
-        _loader = None
+_forked = False  # a forked child: "auto" stays on numpy (no loader thread, no numba pool)
+
+
+def _forget_loader() -> None:
+    global _loader, _kernels, _forked
+    _loader, _kernels, _forked = None, None, True
 
 
 if hasattr(os, "register_at_fork"):
@@ -111,6 +113,8 @@ def compiled_for(work: int) -> Any:
             f"expected the environment variable DQCAD_ACCEL in {ACCEL_MODES}, got {_accel!r}"
         )
     if _accel == "auto":
+        if _forked:
+            return None
         if _kernels is not None:
             return _kernels if work >= _break_even else None
         if _load_error is not None:
