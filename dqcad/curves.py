@@ -82,11 +82,17 @@ def warn_if_wide(
     extended net of a closed one and the original ``shape``, onto which indices wrap).
     """
     if window is None:
-        flat = q.reshape(-1, 8)[:, :4]
-        dots = flat @ flat.T
-        if (dots < -1e-12).any():
-            i, j = np.unravel_index(int(np.argmin(dots)), dots.shape)
-            _sign_warning(name, str(int(i)), str(int(j)), stacklevel + 1)
+        flat = np.ascontiguousarray(q.reshape(-1, 8)[:, :4])  # BLAS needs contiguous rows
+        worst, pair = -1e-12, None
+        step = max(1, 2**18 // len(flat))  # blocks of rows: memory linear in the frames
+        for start in range(0, len(flat), step):
+            dots = flat[start : start + step] @ flat.T
+            k = int(np.argmin(dots))
+            if dots.flat[k] < worst:
+                i, j = np.unravel_index(k, dots.shape)
+                worst, pair = float(dots.flat[k]), (start + int(i), int(j))
+        if pair is not None:
+            _sign_warning(name, str(min(pair)), str(max(pair)), stacklevel + 1)
         return
     axes = q.ndim - 1
     real = q[..., :4]
