@@ -236,7 +236,22 @@ def _bernstein_blend(p: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def check_bezier_size(n: int, method: str, what: str = "control frames") -> None:
-    """Refuse a ScLERP/DLB Bézier of more than :data:`MAX_SCREW_BEZIER_FRAMES` frames."""
+    """Refuse a ScLERP/DLB Bézier of more than :data:`MAX_SCREW_BEZIER_FRAMES` frames.
+
+    Parameters
+    ----------
+    n : int
+        Control frames along the direction checked.
+    method : {"lerp", "dlb", "sclerp"}
+    what : str
+        How the message names the frames (e.g. "columns of the control net").
+
+    Raises
+    ------
+    InputError
+        For DLB or ScLERP with ``n > MAX_SCREW_BEZIER_FRAMES``, naming ``kind='bspline'`` and
+        ``method='lerp'`` as the fixes.
+    """
     if method != "lerp" and n > MAX_SCREW_BEZIER_FRAMES:
         raise InputError(
             f"expected at most {MAX_SCREW_BEZIER_FRAMES} {what} for a {method} Bézier "
