@@ -494,7 +494,7 @@ def test_auto_loads_the_compiled_path_in_the_background_when_it_pays():
         "        break\n"
         "    dqcad.sclerp(a, b, t)\n"
         "fp._loader.join()\n"
-        "print('loaded', fp._kernels is not None, fp._break_even < n)\n"
+        "print('loaded', fp._kernels is not None, fp._break_even >= fp.MIN_COMPILED)\n"
         "d = np.abs(np.asarray(dqcad.sclerp(a, b, t)) - np.asarray(ref)).max()\n"
         "print('same', d < 1e-12, np.abs(np.asarray(first) - np.asarray(ref)).max() < 1e-12)\n"
     )
