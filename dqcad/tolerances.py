@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -57,6 +58,61 @@ def resolve(chordal: float | None = None, angular: float | None = None) -> Toler
         base.chordal if chordal is None else chordal,
         base.angular if angular is None else angular,
     )
+
+
+def as_tolerance(value: Tolerance | float | None, name: str = "chordal tolerance") -> Tolerance:
+    """Return the tolerance an operation uses: the one home of tolerance coercion.
+
+    Parameters
+    ----------
+    value : Tolerance, float or None
+        A :class:`Tolerance` is used as it is; a number is a chordal tolerance in mm (the
+        angular one stays the one in force); None means the tolerance in force.
+    name : str
+        What the value is, for the error message.
+
+    Returns
+    -------
+    Tolerance
+
+    Raises
+    ------
+    InputError
+        When a number is not finite and positive.
+    """
+    if isinstance(value, Tolerance):
+        return value
+    if value is None:
+        return _current
+    return resolve(chordal=check_positive(name, value))
+
+
+def check_segments(segments: object, where: str, minimum: int = 3) -> int | None:
+    """Return a segment-count override as an int (None stays None), or raise.
+
+    The one home of segment-count checks: every ``segments=`` argument goes through here.
+
+    Parameters
+    ----------
+    segments : int or None
+        Segments per full turn (or sides of a primitive); None lets the tolerance decide.
+    where : str
+        The operation, for the error message.
+    minimum : int
+        The smallest count accepted.
+
+    Raises
+    ------
+    InputError
+        For a non-integer (a bool counts as one) or a count below ``minimum``.
+    """
+    if segments is None:
+        return None
+    if isinstance(segments, bool) or not isinstance(segments, int | numbers.Integral):
+        raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
+    if segments < minimum:
+        raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
+    return int(segments)
 
 
 @contextlib.contextmanager

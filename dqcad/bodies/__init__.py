@@ -1,42 +1,33 @@
-"""Bodies: the immutable CSG tree and the sweep, loft and thicken operations that build it."""
+"""Bodies: the immutable CSG tree and the sweep, loft and thicken operations that build it.
 
-from dqcad.bodies.sections import Section
-from dqcad.bodies.sweep import Loft, SectionGrid, Sweep, loft, sweep
-from dqcad.bodies.thicken import Thicken, ThickenGrid, thicken
-from dqcad.bodies.tree import (
-    Body,
+Only :class:`Body` and the factories are public here (and in ``dqcad``); the node classes live
+in :mod:`dqcad.bodies.nodes` (they stay importable from this package too).
+"""
+
+from dqcad.bodies.nodes import (  # noqa: F401  (node classes, importable from here too)
     Box,
     Cylinder,
     Difference,
     Intersection,
+    Loft,
     MeshLeaf,
     Moved,
+    NodeFrames,
+    Section,
+    SectionGrid,
     ShapeLeaf,
     Sphere,
+    Sweep,
+    Thicken,
+    ThickenGrid,
     Union,
-    box,
-    cylinder,
-    pattern,
-    sphere,
 )
+from dqcad.bodies.sweep import loft, sweep
+from dqcad.bodies.thicken import thicken
+from dqcad.bodies.tree import Body, box, cylinder, pattern, sphere
 
 __all__ = [
     "Body",
-    "Box",
-    "Cylinder",
-    "Difference",
-    "Intersection",
-    "Loft",
-    "MeshLeaf",
-    "Moved",
-    "Section",
-    "SectionGrid",
-    "ShapeLeaf",
-    "Sphere",
-    "Sweep",
-    "Thicken",
-    "ThickenGrid",
-    "Union",
     "box",
     "cylinder",
     "loft",

@@ -13,6 +13,7 @@ from dqcad.tolerances import Tolerance
 
 __all__ = [
     "Section",
+    "is_profile",
     "matched_sections",
     "section_of",
     "seam_permutation",
@@ -83,7 +84,8 @@ def signed_area(points: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
-def _is_profile(profile: Any) -> bool:
+def is_profile(profile: Any) -> bool:
+    """True for a dqcad Profile (loops of edges), False for raw point polygons."""
     return hasattr(profile, "loops") and all(hasattr(lp, "discretize") for lp in profile.loops)
 
 
@@ -145,7 +147,7 @@ def section_of(profile: Any, tol: Tolerance, segments: int | None, where: str) -
     segments : int or None
         Segments per full turn of curved edges (overrides the tolerance).
     """
-    if _is_profile(profile):
+    if is_profile(profile):
         if hasattr(profile, "polygons"):
             polys = profile.polygons(tol, segments)
             raw = zip(polys, polys.edge_index, polys.edge_parameter, strict=True)
@@ -452,7 +454,7 @@ def matched_sections(
             for li in range(len(sections[0].points))
         )
         return [Section(s.points, s.edge_index, s.edge_parameter, line) for s in sections]
-    structured = all(_is_profile(p) for p in profiles)
+    structured = all(is_profile(p) for p in profiles)
     if structured:
         edge_counts = [[len(lp.edges) for lp in p.loops] for p in profiles]
         structured = all(c == edge_counts[0] for c in edge_counts)

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
-from dqcad.errors import GeometryError, InputError, KernelError
-from dqcad.tolerances import Tolerance
+from dqcad.errors import GeometryError, InputError
+from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 from .paths import (
     PathSamples,
@@ -26,6 +25,7 @@ from .paths import (
 )
 from .sections import (
     Section,
+    is_profile,
     matched_sections,
     seam_permutation,
     section_of,
@@ -33,9 +33,9 @@ from .sections import (
     symmetry_turns,
     twist_pieces,
 )
-from .tree import Body, tolerance_of
+from .tree import Body, NodeFrames, control_matrices, frozen_array
 
-__all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "ring_mesh", "sweep"]
+__all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "sweep"]
 
 Align = Literal["frame", "tangent"]
 
@@ -81,6 +81,13 @@ class SectionGrid:
     seam: np.ndarray | None = None
     seam_turn: float = 0.0
 
+    def __post_init__(self) -> None:
+        # The grid is what kernels evaluate: its arrays are frozen (not copied: it is built
+        # from fresh arrays by the sweep and loft sampling).
+        for value in (self.t, self.matrices, *self.loops, *self.local, self.seam):
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+
     @property
     def frames(self) -> Any:
         """The section frames as a :class:`~dqcad.DualQuaternion` batch ``(k,)``."""
@@ -102,88 +109,6 @@ class SectionGrid:
     def sample_count(self) -> int:
         """Number of sections ``k``."""
         return len(self.t)
-
-
-def _cap(local: tuple[np.ndarray, ...], index: int) -> np.ndarray:
-    kernel = importlib.import_module("dqcad.kernels.mesh")
-    return kernel.triangulate([loop[index] for loop in local])
-
-
-def ring_mesh(
-    loops: tuple[np.ndarray, ...],
-    closed: bool,
-    start_cap: np.ndarray | None,
-    end_cap: np.ndarray | None,
-    orientation: int,
-    seam: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles joining stacked rings: side quads split in two, plus planar end caps.
-
-    Quad ``(j, i)`` is split along the diagonal from ring ``j`` point ``i`` when ``i + j`` is
-    even, along the other one when it is odd.
-
-    Parameters
-    ----------
-    loops : tuple of (k, n_i, 3) float
-        Rings of each loop; ring ``j`` point ``i`` joins ring ``j + 1`` point ``i``.
-    closed : bool
-        Join the last ring to the first (no caps).
-    start_cap, end_cap : (m, 3) int or None
-        Triangles of the section polygons in the stacked point numbering of one ring
-        (counter-clockwise seen from the frame's +Z).
-    orientation : int
-        +1 when the rings advance along their frames' +Z.
-    seam : (sum n_i,) int, optional
-        For a closed path, the point of the first ring each point of the last ring joins
-        (stacked loop numbering, as :attr:`SectionGrid.seam`); default: the same point.
-
-    Returns
-    -------
-    vertices : (k * sum n_i, 3) float
-    faces : (f, 3) int64, wound outward
-    """
-    k = loops[0].shape[0]
-    counts = [loop.shape[1] for loop in loops]
-    offsets = np.concatenate([[0], np.cumsum([k * n for n in counts])])
-    vertices = np.concatenate([loop.reshape(-1, 3) for loop in loops])
-    steps = k if closed else k - 1
-    j = np.arange(steps)[:, None]
-    j1 = (j + 1) % k
-    faces = []
-    ring_start, ring_end = [], []
-    stacked = np.concatenate([[0], np.cumsum(counts)])
-    # The first ring's vertex for each point of the stacked numbering of one ring.
-    first_ring = np.concatenate(
-        [offset + np.arange(n) for offset, n in zip(offsets, counts, strict=False)]
-    )
-    for loop, (offset, n) in enumerate(zip(offsets[:-1], counts, strict=True)):
-        i = np.arange(n)[None, :]
-        i1 = (i + 1) % n
-        a = offset + j * n + i
-        b = offset + j * n + i1
-        c = offset + j1 * n + i1
-        d = offset + j1 * n + i
-        if closed and seam is not None:
-            joined = first_ring[seam[stacked[loop] : stacked[loop + 1]]]
-            c[-1], d[-1] = np.roll(joined, -1), joined
-        quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
-        # Diagonals alternate like a checkerboard: a twisted (saddle) quad's two triangles lie
-        # on one side of it, the side set by the diagonal, so a fixed diagonal biases the
-        # volume; alternating it keeps each quad's deviation and lets neighbours' cancel.
-        odd = ((j + i) % 2 == 1).reshape(-1, 1)
-        faces.append(np.where(odd, quads[:, [0, 1, 3]], quads[:, [0, 1, 2]]))
-        faces.append(np.where(odd, quads[:, [1, 2, 3]], quads[:, [0, 2, 3]]))
-        ring_start.append(offset + np.arange(n))
-        ring_end.append(offset + (k - 1) * n + np.arange(n))
-    if not closed:
-        first = np.concatenate(ring_start)
-        last = np.concatenate(ring_end)
-        faces.append(first[start_cap][:, ::-1])
-        faces.append(last[end_cap])
-    tri = np.concatenate(faces).astype(np.int64)
-    if orientation < 0:
-        tri = tri[:, ::-1]
-    return vertices, np.ascontiguousarray(tri)
 
 
 def _scale_values(scale: Any, path: PathSamples, where: str) -> np.ndarray:
@@ -430,32 +355,72 @@ def _check_closed(closed: Any, where: str) -> bool | None:
     raise InputError(f"expected closed=True, False or None for {where}, got {closed!r}")
 
 
-def _check_segments(segments: Any, where: str) -> int | None:
-    if segments is None:
-        return None
-    if isinstance(segments, bool) or not isinstance(segments, int | np.integer) or segments < 3:
-        raise InputError(f"expected an integer segments >= 3 for {where}, got {segments!r}")
-    return int(segments)
+def _check_node(node: Any, where: str) -> None:
+    """Check the fields a sweep and a loft share (their ``__post_init__``)."""
+    object.__setattr__(node, "closed", _check_closed(node.closed, where))
+    object.__setattr__(node, "segments", check_segments(node.segments, where))
+    if node.samples is not None and (
+        isinstance(node.samples, bool) or not isinstance(node.samples, int | np.integer)
+    ):
+        raise InputError(f"expected an integer samples= for {where}, got {node.samples!r}")
+    object.__setattr__(node, "tolerance", as_tolerance(node.tolerance))
+    if not isinstance(node.grid, SectionGrid):
+        raise InputError(
+            f"expected a SectionGrid as the grid of {where}, got {type(node.grid).__name__}"
+        )
+
+
+def _frozen_batch(frames: Any) -> Any:
+    """A frame batch given as an array is stored as a read-only copy; other values as they are."""
+    return frozen_array(frames) if isinstance(frames, np.ndarray) else frames
 
 
 class _Swept(Body):
     """Shared behaviour of bodies built from a :class:`SectionGrid`."""
 
     grid: SectionGrid
+    tolerance: Tolerance
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points (resampled when ``tolerance`` differs)."""
+    def section_grid(
+        self, tolerance: float | Tolerance | None = None, samples: int | None = None
+    ) -> SectionGrid:
+        """The sampled frames and section points of this node, or of it resampled.
+
+        Parameters
+        ----------
+        tolerance : float or Tolerance, optional
+            Sample for this tolerance instead of the node's own.
+        samples : int, optional
+            Sample the FrameCurve at this many frames instead (the B-rep kernel asks for
+            denser grids of the same node to check its fit).
+
+        Returns
+        -------
+        SectionGrid
+            The node's own :attr:`grid` when neither argument changes anything.
+
+        Raises
+        ------
+        DqcadError
+            When the node cannot be sampled so (a per-frame scale array fixes the count).
+        """
+        tol = self.tolerance if tolerance is None else as_tolerance(tolerance)
+        if tol == self.tolerance and samples is None:
+            return self.grid
+        return self._resample(tol, self.samples if samples is None else samples)
+
+    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
         raise NotImplementedError
 
-    def tessellate(self) -> tuple[np.ndarray, np.ndarray]:
-        """The closed triangle mesh ``(vertices (n, 3), faces (m, 3))``, wound outward."""
-        g = self.grid
-        start = end = None
-        if not g.closed_path:
-            start = _cap(g.local, 0)
-            # A sweep's end section is its start section scaled: one triangulation serves both.
-            end = start if isinstance(self, Sweep) else _cap(g.local, -1)
-        return ring_mesh(g.loops, g.closed_path, start, end, g.orientation, g.seam)
+    @property
+    def frame_curve(self) -> Any:
+        """The FrameCurve the node samples (its exact path), or None for a given frame batch."""
+        raise NotImplementedError
+
+    @property
+    def end_cap_shared(self) -> bool:
+        """True when the end section is the start section scaled (one cap triangulation)."""
+        return False
 
     @property
     def samples_used(self) -> int:
@@ -468,14 +433,14 @@ class _Swept(Body):
         return tuple(loop.shape[1] for loop in self.grid.loops)
 
     def _sampling_info(self) -> dict[str, Any]:
-        tol = getattr(self, "tolerance", None)
+        tol = self.tolerance
         return {
             "samples": self.samples_used,
             "segments": list(self.segments_used),
             "closed_path": self.grid.closed_path,
-            "seam_turn": round(math.degrees(getattr(self.grid, "seam_turn", 0.0)), 9),
-            "chordal_tolerance": None if tol is None else tol.chordal,
-            "angular_tolerance": None if tol is None else tol.angular,
+            "seam_turn": round(math.degrees(self.grid.seam_turn), 9),
+            "chordal_tolerance": tol.chordal,
+            "angular_tolerance": tol.angular,
         }
 
 
@@ -493,38 +458,33 @@ class Sweep(_Swept):
     tolerance: Tolerance
     grid: SectionGrid = field(repr=False)
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points; resampled when ``tolerance`` is given.
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "align", _check_align(self.align))
+        object.__setattr__(self, "path", _frozen_batch(self.path))
+        object.__setattr__(self, "scale", _frozen_batch(self.scale))
+        _check_node(self, "sweep")
 
-        Raises
-        ------
-        KernelError
-            For a Möbius-like seam (:attr:`SectionGrid.seam`): the grid is for a B-rep fit of
-            one face per profile edge, and at such a seam each edge's face would have to join
-            another edge's. The mesh kernel (``.stl``, ``.3mf``, ...) uses :attr:`grid`.
-        """
-        if tolerance is None or tolerance_of(tolerance) == self.tolerance:
-            grid = self.grid
-        else:
-            grid = _sweep_grid(
-                self.profile,
-                self.path,
-                self.align,
-                self.closed,
-                self.scale,
-                self.samples,
-                self.segments,
-                tolerance_of(tolerance),
-            )
-        if grid.seam is not None:
-            raise KernelError(
-                f"expected a sweep whose path closes exactly for B-rep (STEP/BREP) output, got "
-                f"one whose last section joins the first turned "
-                f"{math.degrees(grid.seam_turn):.4g} degrees about its frame's Z axis (a "
-                f"Möbius-like seam), which one B-spline face per profile edge cannot follow; "
-                f"export it as .stl, .3mf, .obj or .glb (mesh kernel) instead"
-            )
-        return grid
+    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
+        return _sweep_grid(
+            self.profile, self.path, self.align, self.closed, self.scale, samples,
+            self.segments, tol,
+        )  # fmt: skip
+
+    @property
+    def frame_curve(self) -> Any:
+        """The FrameCurve the sweep follows, or None when it was given a frame batch."""
+        return self.path if is_frame_curve(self.path) else None
+
+    @property
+    def end_cap_shared(self) -> bool:
+        """A sweep's end section is its start section scaled: one triangulation serves both."""
+        return True
+
+    def node_frames(self) -> NodeFrames:
+        """The FrameCurve's control frames (none for a frame batch) and the sampled frames."""
+        curve = self.frame_curve
+        control, shape = control_matrices(curve) if curve is not None else (np.zeros((0, 4, 4)), None)
+        return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
 
 
 def sweep(
@@ -599,8 +559,8 @@ def sweep(
     """
     align = _check_align(align)
     closed = _check_closed(closed, "sweep")
-    segments = _check_segments(segments, "sweep")
-    tol = tolerance_of(tolerance)
+    segments = check_segments(segments, "sweep")
+    tol = as_tolerance(tolerance)
     grid = _sweep_grid(profile, path, align, closed, scale, samples, segments, tol)
     return Sweep(profile, path, align, closed, scale, samples, segments, tol, grid)
 
@@ -732,18 +692,36 @@ class Loft(_Swept):
     tolerance: Tolerance
     grid: SectionGrid = field(repr=False)
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points; resampled when ``tolerance`` is given."""
-        if tolerance is None or tolerance_of(tolerance) == self.tolerance:
-            return self.grid
-        return _loft_grid(
-            self.profiles,
-            self.frames,
-            self.closed,
-            self.samples,
-            self.segments,
-            tolerance_of(tolerance),
-        )
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "profiles", tuple(self.profiles))
+        object.__setattr__(self, "frames", _frozen_batch(self.frames))
+        _check_node(self, "loft")
+
+    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
+        return _loft_grid(self.profiles, self.frames, self.closed, samples, self.segments, tol)
+
+    @property
+    def frame_curve(self) -> Any:
+        """The FrameCurve the loft blends along, or None when it was given a frame batch."""
+        return self.frames if is_frame_curve(self.frames) else None
+
+    @property
+    def matched_by_resampling(self) -> bool:
+        """True when the profiles differ in their edges, so each loop was resampled as one.
+
+        Such loops are matched point to point by arc length, not edge by edge; the B-rep
+        cuts them at their corners instead of giving each profile edge its own face.
+        """
+        layouts = {
+            tuple(len(lp.edges) for lp in p.loops) if is_profile(p) else None
+            for p in self.profiles
+        }
+        return len(layouts) != 1 or None in layouts
+
+    def node_frames(self) -> NodeFrames:
+        """The loft's frames (a FrameCurve's control frames, or the batch) and sampled frames."""
+        control, shape = control_matrices(self.frames)
+        return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
 
 
 def loft(
@@ -780,7 +758,7 @@ def loft(
     if len(profiles) < 2:
         raise GeometryError(f"expected at least 2 profiles for loft, got {len(profiles)}")
     closed = _check_closed(closed, "loft")
-    segments = _check_segments(segments, "loft")
-    tol = tolerance_of(tolerance)
+    segments = check_segments(segments, "loft")
+    tol = as_tolerance(tolerance)
     grid = _loft_grid(profiles, frames, closed, samples, segments, tol)
     return Loft(profiles, frames, closed, samples, segments, tol, grid)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -11,10 +10,17 @@ import numpy as np
 from dqcad.algebra import DualQuaternion
 from dqcad.dsl.frames import frames
 from dqcad.errors import DqcadError, GeometryError, InputError
-from dqcad.tolerances import Tolerance
+from dqcad.tolerances import Tolerance, as_tolerance
 
 from .paths import check_overlaps
-from .tree import Body, check_finite_positive, check_rigid_matrices, tolerance_of
+from .tree import (
+    Body,
+    NodeFrames,
+    check_finite_positive,
+    check_rigid_matrices,
+    control_matrices,
+    frozen_array,
+)
 
 __all__ = ["Side", "Thicken", "ThickenGrid", "thicken"]
 
@@ -53,6 +59,62 @@ class ThickenGrid:
     closed: tuple[bool, bool]
     thickness: np.ndarray
 
+    def __post_init__(self) -> None:
+        # Frozen, not copied: the grid is built from fresh arrays by the sampling.
+        for value in (self.u, self.v, self.matrices, self.points, self.normals, self.outer):
+            value.flags.writeable = False
+        self.inner.flags.writeable = False
+        self.thickness.flags.writeable = False
+
+    def bottom_rim(self) -> BottomRim:
+        """The mid-wall ring at the open start of a tube, where a vase's bottom plate goes.
+
+        Both kernels build the plate from this one description: the mesh kernel triangulates
+        the ring's plane polygon, the B-rep kernel fits a planar B-spline face to it.
+        """
+        mid = 0.5 * (self.outer + self.inner)
+        ring = mid[0] if not self.closed[0] else mid[:, 0]
+        following = mid[1] if not self.closed[0] else mid[:, 1]
+        centre = ring.mean(axis=0)
+        # The plate's normal is the ring's best-fit plane normal, pointing into the tube.
+        _, _, vt = np.linalg.svd(ring - centre)
+        axis = vt[2]
+        if float(np.dot(following.mean(axis=0) - centre, axis)) < 0.0:
+            axis = -axis
+        e1 = vt[0]
+        e2 = np.cross(axis, e1)
+        return BottomRim(ring, centre, axis, np.stack([e1, e2]))
+
+
+@dataclass(frozen=True, eq=False)
+class BottomRim:
+    """The ring a vase's bottom plate closes (see :meth:`ThickenGrid.bottom_rim`).
+
+    Attributes
+    ----------
+    ring : (k, 3) float
+        Mid-wall points of the open start, in the net's order.
+    centre : (3,) float
+        Their mean.
+    axis : (3,) float
+        Unit normal of their best-fit plane, pointing into the tube (the plate grows along it).
+    basis : (2, 3) float
+        Two unit vectors spanning that plane (``basis[0] x basis[1] = axis``).
+    """
+
+    ring: np.ndarray
+    centre: np.ndarray
+    axis: np.ndarray
+    basis: np.ndarray
+
+    def flat(self) -> np.ndarray:
+        """The ring in plane coordinates ``(k, 2)`` about :attr:`centre`."""
+        return (self.ring - self.centre) @ self.basis.T
+
+    def flatness(self) -> float:
+        """Largest distance in mm of a ring point from the plane."""
+        return float(np.abs((self.ring - self.centre) @ self.axis).max())
+
 
 def _derivative(p: np.ndarray, axis: int, closed: bool) -> np.ndarray:
     if closed:
@@ -60,10 +122,21 @@ def _derivative(p: np.ndarray, axis: int, closed: bool) -> np.ndarray:
     return np.gradient(p, axis=axis)
 
 
+def _is_frame_net(net: Any) -> bool:
+    """True for a FrameNet-like net (it samples itself), False for a given frame grid."""
+    return hasattr(net, "sample")
+
+
+def _check_side(side: Any) -> str:
+    if side not in ("both", "out", "in"):
+        raise InputError(f"expected side='both', 'out' or 'in', got {side!r}")
+    return str(side)
+
+
 def _net_samples(
     net: Any, samples: Any, tol: Tolerance, closed: Any, extent: float
 ) -> tuple[Any, ...]:
-    if hasattr(net, "sample"):
+    if _is_frame_net(net):
         if closed is not None:
             raise InputError("closed= applies to frame grids; a FrameNet knows if it is closed")
         s = net.sample(samples=samples, tolerance=tol, extent=extent)
@@ -321,85 +394,6 @@ def _check_sheet_overlaps(
         )
 
 
-def _grid_faces(ku: int, kv: int, closed: tuple[bool, bool], offset: int) -> np.ndarray:
-    nu = ku if closed[0] else ku - 1
-    nv = kv if closed[1] else kv - 1
-    i = np.arange(nu)[:, None]
-    j = np.arange(nv)[None, :]
-    i1, j1 = (i + 1) % ku, (j + 1) % kv
-    a, b = offset + i * kv + j, offset + i1 * kv + j
-    c, d = offset + i1 * kv + j1, offset + i * kv + j1
-    quads = np.stack(np.broadcast_arrays(a, b, c, d), axis=-1).reshape(-1, 4)
-    return np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-
-
-def _strip(outer_idx: np.ndarray, inner_idx: np.ndarray, wrap: bool) -> np.ndarray:
-    n = len(outer_idx)
-    s = np.arange(n if wrap else n - 1)
-    s1 = (s + 1) % n
-    a, b, c, d = outer_idx[s], outer_idx[s1], inner_idx[s1], inner_idx[s]
-    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-
-
-def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
-    t = vertices[faces]
-    return float(np.einsum("ki,ki->", t[:, 0], np.cross(t[:, 1], t[:, 2]))) / 6.0
-
-
-def shell_mesh(grid: ThickenGrid) -> tuple[np.ndarray, np.ndarray]:
-    """Closed triangle mesh ``(vertices, faces)`` of the two sheets joined along open edges."""
-    ku, kv = grid.points.shape[:2]
-    n = ku * kv
-    vertices = np.concatenate([grid.outer.reshape(-1, 3), grid.inner.reshape(-1, 3)])
-    faces = [_grid_faces(ku, kv, grid.closed, 0), _grid_faces(ku, kv, grid.closed, n)[:, ::-1]]
-    idx = np.arange(n).reshape(ku, kv)
-    if not grid.closed[0]:
-        faces.append(_strip(idx[0], idx[0] + n, grid.closed[1]))
-        faces.append(_strip(idx[-1], idx[-1] + n, grid.closed[1])[:, ::-1])
-    if not grid.closed[1]:
-        faces.append(_strip(idx[:, 0], idx[:, 0] + n, grid.closed[0])[:, ::-1])
-        faces.append(_strip(idx[:, -1], idx[:, -1] + n, grid.closed[0]))
-    tri = np.concatenate(faces).astype(np.int64)
-    if _signed_volume(vertices, tri) < 0.0:
-        tri = tri[:, ::-1]
-    return vertices, np.ascontiguousarray(tri)
-
-
-def bottom_mesh(grid: ThickenGrid, thickness: float) -> tuple[np.ndarray, np.ndarray]:
-    """A plate closing the open start of a tube: the mid-wall ring, extruded inward by thickness.
-
-    The plate overlaps the wall, so their union (done by the mesh kernel) is one solid vase.
-    """
-    mid = 0.5 * (grid.outer + grid.inner)
-    ring = mid[0] if not grid.closed[0] else mid[:, 0]
-    nxt = mid[1] if not grid.closed[0] else mid[:, 1]
-    centre = ring.mean(axis=0)
-    # The plate's normal is the ring's best-fit plane normal, pointing into the tube.
-    _, _, vt = np.linalg.svd(ring - centre)
-    axis = vt[2]
-    if float(np.dot(nxt.mean(axis=0) - centre, axis)) < 0.0:
-        axis = -axis
-    e1 = vt[0]
-    e2 = np.cross(axis, e1)
-    flat = np.column_stack([(ring - centre) @ e1, (ring - centre) @ e2])
-    area = 0.5 * float(
-        np.dot(flat[:, 0], np.roll(flat[:, 1], -1)) - np.dot(np.roll(flat[:, 0], -1), flat[:, 1])
-    )
-    if area < 0.0:
-        ring, flat = ring[::-1], flat[::-1]
-    kernel = importlib.import_module("dqcad.kernels.mesh")
-    cap = kernel.triangulate([flat])
-    k = len(ring)
-    vertices = np.concatenate([ring, ring + thickness * axis])
-    faces = [cap[:, ::-1], cap + k]
-    bottom = np.arange(k)
-    faces.append(_strip(bottom, bottom + k, True))
-    tri = np.concatenate(faces).astype(np.int64)
-    if _signed_volume(vertices, tri) < 0.0:
-        tri = tri[:, ::-1]
-    return vertices, tri
-
-
 @dataclass(frozen=True, eq=False)
 class Thicken(Body):
     """A frame net thickened into a solid (see :func:`thicken`)."""
@@ -414,20 +408,53 @@ class Thicken(Body):
     grid: ThickenGrid = field(repr=False)
     varying: bool = False
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> ThickenGrid:
-        """The sampled net and offset sheets; resampled when ``tolerance`` is given."""
-        tol = tolerance_of(tolerance)
-        if tolerance is None or tol == self.tolerance:
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "thickness", check_finite_positive(self.thickness, "thickness"))
+        object.__setattr__(self, "side", _check_side(self.side))
+        object.__setattr__(self, "bottom", bool(self.bottom))
+        object.__setattr__(self, "varying", bool(self.varying))
+        object.__setattr__(self, "tolerance", as_tolerance(self.tolerance))
+        if isinstance(self.net, np.ndarray):
+            object.__setattr__(self, "net", frozen_array(self.net))
+        if not isinstance(self.grid, ThickenGrid):
+            raise InputError(
+                f"expected a ThickenGrid as the grid of thicken, got {type(self.grid).__name__}"
+            )
+
+    def section_grid(
+        self, tolerance: float | Tolerance | None = None, samples: Any = None
+    ) -> ThickenGrid:
+        """The sampled net and offset sheets of this node, or of it resampled.
+
+        Parameters
+        ----------
+        tolerance : float or Tolerance, optional
+            Sample for this tolerance instead of the node's own.
+        samples : int or (int, int), optional
+            Sample the FrameNet on this grid instead (the B-rep kernel asks for denser grids
+            of the same node to check its fit).
+
+        Returns
+        -------
+        ThickenGrid
+            The node's own :attr:`grid` when neither argument changes anything.
+        """
+        tol = self.tolerance if tolerance is None else as_tolerance(tolerance)
+        if tol == self.tolerance and samples is None:
             return self.grid
         thickness = None if self.varying else self.thickness
-        return _thicken_grid(self.net, thickness, self.side, self.samples, tol, self.closed)
+        samples = self.samples if samples is None else samples
+        return _thicken_grid(self.net, thickness, self.side, samples, tol, self.closed)
 
-    def tessellate(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Closed meshes whose union is the solid: the shell, plus the bottom plate of a vase."""
-        parts = [shell_mesh(self.grid)]
-        if self.bottom:
-            parts.append(bottom_mesh(self.grid, self.thickness))  # the rim's mean thickness
-        return parts
+    @property
+    def frame_net(self) -> Any:
+        """The FrameNet the node samples (its exact surface), or None for a given frame grid."""
+        return self.net if _is_frame_net(self.net) else None
+
+    def node_frames(self) -> NodeFrames:
+        """The net's control frames (or the given grid) and a sub-grid of the sampled frames."""
+        control, shape = control_matrices(self.net)
+        return NodeFrames(control, self.grid.matrices, tuple(self.grid.closed), shape)
 
     def _sampling_info(self) -> dict[str, Any]:
         ku, kv = self.grid.points.shape[:2]
@@ -494,9 +521,8 @@ def thicken(
             raise InputError(
                 f"expected a positive finite thickness in mm, got {thickness!r}"
             ) from None
-    if side not in ("both", "out", "in"):
-        raise InputError(f"expected side='both', 'out' or 'in', got {side!r}")
-    tol = tolerance_of(tolerance)
+    side = _check_side(side)
+    tol = as_tolerance(tolerance)
     grid = _thicken_grid(net, thickness, side, samples, tol, closed)
     varying = thickness is None
     if varying:

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
-import importlib
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Hashable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
+from dqcad.algebra import DualQuaternion
 from dqcad.errors import InputError
-from dqcad.tolerances import Tolerance, resolve
+from dqcad.tolerances import Tolerance, as_tolerance, check_segments
+
+from ._seam import kernel
 
 __all__ = [
     "Body",
@@ -26,19 +28,19 @@ __all__ = [
     "Sphere",
     "Union",
     "box",
+    "NodeFrames",
+    "check_finite_positive",
+    "check_rigid_matrices",
     "circle_segments",
+    "frozen_array",
+    "matrix_of_frame",
     "cylinder",
     "pattern",
     "sphere",
 ]
 
 
-def _mesh_kernel() -> Any:
-    return importlib.import_module("dqcad.kernels.mesh")
-
-
-def _brep_kernel() -> Any:
-    return importlib.import_module("dqcad.kernels.brep")
+T = TypeVar("T")
 
 
 def check_finite_positive(value: Any, name: str) -> float:
@@ -52,11 +54,11 @@ def check_finite_positive(value: Any, name: str) -> float:
     return number
 
 
-def tolerance_of(tolerance: Any) -> Tolerance:
-    """The tolerance in force with an override: None, a chordal float (mm) or a Tolerance."""
-    if isinstance(tolerance, Tolerance):
-        return tolerance
-    return resolve(tolerance)
+def frozen_array(value: Any, dtype: Any = np.float64) -> np.ndarray:
+    """Return a read-only copy of ``value`` as an array of ``dtype`` (node fields are frozen)."""
+    a = np.array(value, dtype=dtype)
+    a.flags.writeable = False
+    return a
 
 
 def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
@@ -94,7 +96,7 @@ def _at(mask: np.ndarray) -> int:
 
 def matrix_of_frame(frame: Any, name: str = "frame") -> np.ndarray:
     """Return one rigid frame (a DualQuaternion, a (4, 4) matrix or an (8,) array) as (4, 4)."""
-    if hasattr(frame, "as_matrix"):
+    if isinstance(frame, DualQuaternion):
         m = np.asarray(frame.as_matrix(), dtype=np.float64)
     else:
         try:
@@ -105,8 +107,6 @@ def matrix_of_frame(frame: Any, name: str = "frame") -> np.ndarray:
                 f"{name}, got {frame!r}"
             ) from None
         if a.shape == (8,):
-            from dqcad.algebra import DualQuaternion
-
             m = DualQuaternion(a).as_matrix()
         else:
             m = a
@@ -130,6 +130,51 @@ def circle_segments(radius: float, tol: Tolerance) -> int:
     return max(8, math.ceil(by_chord - 1e-9), math.ceil(by_angle - 1e-9))
 
 
+@dataclass(frozen=True)
+class NodeFrames:
+    """The frames a node is built from, for drawing (``dqcad render --frames``).
+
+    Attributes
+    ----------
+    control : (n, 4, 4) float
+        Control frames (of a FrameCurve or FrameNet, or a loft's given frames); may be empty.
+    samples : (k, 4, 4) or (ku, kv, 4, 4) float
+        The sampled frames the mesh was built on; may be empty.
+    closed : bool or (bool, bool)
+        Whether the sampled path (or net, per direction) wraps.
+    shape : tuple of int or None
+        ``(nu, nv)`` when ``control`` is a flattened net, else None.
+    """
+
+    control: np.ndarray
+    samples: np.ndarray
+    closed: bool | tuple[bool, bool]
+    shape: tuple[int, ...] | None = None
+
+
+def control_matrices(frames: Any) -> tuple[np.ndarray, tuple[int, ...] | None]:
+    """Control frames of a FrameCurve, FrameNet or frame batch as ``(n, 4, 4)`` and net shape.
+
+    A batch of DualQuaternions, ``(k, 8)`` numbers or ``(k, 4, 4)`` matrices (or a ``(ku, kv)``
+    grid of them) is its own control; anything else gives no frames.
+    """
+    control = getattr(frames, "control", None)
+    if isinstance(control, DualQuaternion):
+        frames = control
+    if isinstance(frames, DualQuaternion):
+        m = np.asarray(frames.as_matrix(), dtype=np.float64)
+    else:
+        try:
+            a = np.asarray(frames, dtype=np.float64)
+        except (TypeError, ValueError):
+            return np.zeros((0, 4, 4)), None
+        m = np.asarray(DualQuaternion(a).as_matrix()) if a.shape[-1:] == (8,) else a
+    if m.ndim < 2 or m.shape[-2:] != (4, 4):
+        return np.zeros((0, 4, 4)), None
+    shape = tuple(m.shape[:-2]) if m.ndim == 4 else None
+    return m.reshape(-1, 4, 4), shape
+
+
 @dataclass(frozen=True, eq=False)
 class Body:
     """An immutable solid described as a tree; kernels evaluate it lazily and cache the result.
@@ -137,17 +182,65 @@ class Body:
     Combine bodies with ``a + b`` (union), ``a - b`` (difference) and ``a & b`` (intersection);
     place them with :meth:`moved`. Equality is identity: two separately built bodies are
     different descriptions even when they describe the same solid.
+
+    Every node class checks and freezes its fields at construction (arrays are read-only
+    copies) and offers the node protocol: :attr:`children`, :meth:`walk`, :meth:`placements`,
+    :meth:`cached` and :meth:`node_frames`.
     """
 
-    def _kernel_cache(self) -> dict[str, Any]:
-        # A frozen dataclass forbids attribute assignment, not its own __dict__; the cache is
-        # invisible to fields(), repr and equality.
-        return self.__dict__.setdefault("_cache", {})
+    #: The nodes this node is built from (leaves have none; ``Moved`` has its one child).
+    children: ClassVar[tuple[Body, ...]] = ()
+
+    # -- the node protocol ---------------------------------------------------------------------
+    def walk(self) -> Iterator[Body]:
+        """Yield this node and every node below it, depth first, children in order."""
+        for node, _ in self.placements():
+            yield node
+
+    def placements(self) -> Iterator[tuple[Body, np.ndarray]]:
+        """Yield ``(node, placement (4, 4))`` for this node and every node below it.
+
+        The placement composes the matrices of the ``Moved`` nodes above a node (the identity at
+        the root); the order is that of :meth:`walk`.
+        """
+        stack: list[tuple[Body, np.ndarray]] = [(self, np.eye(4))]
+        while stack:
+            node, placement = stack.pop()
+            yield node, placement
+            inner = placement @ node.matrix if isinstance(node, Moved) else placement
+            stack.extend((child, inner) for child in reversed(node.children))
+
+    def cached(self, key: Hashable, compute: Callable[[], T]) -> T:
+        """Return the kernel result stored under ``key``, computing and storing it once.
+
+        Kernels keep what they evaluate with the node through this method (for example
+        ``("manifold",)`` or ``("brep", chordal)``); the store is invisible to the node's fields,
+        repr and equality, and the node's description never changes, so results stay valid.
+
+        Parameters
+        ----------
+        key : hashable
+            Which result (kernels prefix their own name).
+        compute : callable () -> object
+            Called once, when ``key`` is not stored yet.
+        """
+        # A frozen dataclass forbids attribute assignment, not its own __dict__.
+        store = self.__dict__.setdefault("_kernel_results", {})
+        if key not in store:
+            store[key] = compute()
+        return store[key]
+
+    def node_frames(self) -> NodeFrames | None:
+        """The frames this node (not its children) is built from, or None (primitives, CSG)."""
+        return None
+
+    def _sampling_info(self) -> dict[str, Any]:
+        return {}
 
     # -- kernel results -----------------------------------------------------------------------
     def mesh(self) -> Any:
         """Return the manifold3d ``Manifold`` of this body (built once, cached)."""
-        return _mesh_kernel().solid_of(self)
+        return kernel("mesh").solid_of(self)
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(vertices (n, 3) float64, faces (m, 3) int64)``, faces wound outward."""
@@ -156,13 +249,7 @@ class Body:
 
     def _cached_triangles(self) -> tuple[np.ndarray, np.ndarray]:
         # Shared, read-only arrays for writers inside dqcad; users get copies.
-        cache = self._kernel_cache()
-        if "triangles" not in cache:
-            vertices, faces = _mesh_kernel().triangles_of(self.mesh())
-            vertices.flags.writeable = False
-            faces.flags.writeable = False
-            cache["triangles"] = (vertices, faces)
-        return cache["triangles"]
+        return kernel("mesh").shared_triangles(self)
 
     @property
     def volume(self) -> float:
@@ -198,71 +285,54 @@ class Body:
         )
         return summary
 
-    def _sampling_info(self) -> dict[str, Any]:
-        return {}
-
     # -- output and interop --------------------------------------------------------------------
     def export(self, path: str | os.PathLike[str], **options: Any) -> None:
         """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`)."""
-        importlib.import_module("dqcad.export").export(self, path, **options)
+        kernel("export").export(self, path, **options)
 
     def to_build123d(self, tolerance: float | None = None) -> Any:
         """Return this body as a build123d shape (needs ``pip install dqcad[step]``)."""
-        return _brep_kernel().to_build123d(self, tolerance)
+        return kernel("brep").to_build123d(self, tolerance)
 
     def to_cadquery(self, tolerance: float | None = None) -> Any:
         """Return this body as a CadQuery Workplane (needs ``pip install dqcad[cadquery]``)."""
-        return _brep_kernel().to_cadquery(self, tolerance)
+        return kernel("brep").to_cadquery(self, tolerance)
 
     @staticmethod
     def from_cadquery(workplane: Any, tolerance: float | None = None) -> ShapeLeaf:
         """Wrap a CadQuery Workplane or Shape as a leaf (through its OCP shape)."""
-        return _brep_kernel().from_cadquery(workplane, tolerance)
+        return kernel("brep").from_cadquery(workplane, tolerance)
 
     @staticmethod
     def from_build123d(shape: Any, tolerance: float | None = None) -> ShapeLeaf:
-        """Wrap a build123d (or OCP) shape as a leaf; its mesh is the shape's tessellation."""
+        """Wrap a build123d (or OCP) shape as a leaf; its mesh is the shape's tessellation.
+
+        Raises
+        ------
+        InputError
+            For None or an object that is not a shape.
+        GeometryError
+            For a shape without a closed solid (a bare Face, a wire).
+        """
         if shape is None:
             raise InputError("expected a build123d shape for Body.from_build123d, got None")
-        return ShapeLeaf(shape, tolerance_of(tolerance))
+        return kernel("brep").from_build123d(shape, tolerance)
 
     @staticmethod
     def from_mesh(vertices: Any, faces: Any) -> MeshLeaf:
         """Wrap a closed triangle mesh (``(n, 3)`` vertices, ``(m, 3)`` faces) as a mesh-only leaf.
 
-        The mesh is checked to be a closed oriented 2-manifold with positive volume when it is
-        first evaluated; mesh-only leaves cannot be written as STEP.
+        The mesh is checked to be a closed oriented 2-manifold with positive volume here;
+        mesh-only leaves cannot be written as STEP.
         """
-        v = np.asarray(vertices, dtype=np.float64)
-        f = np.asarray(faces)
-        if v.ndim != 2 or v.shape[1] != 3 or len(v) < 4:
-            raise InputError(f"expected (n >= 4, 3) vertices for Body.from_mesh, got {v.shape}")
-        if not np.isfinite(v).all():
-            raise InputError("expected finite vertices for Body.from_mesh, got NaN/inf")
-        if f.ndim != 2 or f.shape[1] != 3 or len(f) < 4 or not np.issubdtype(f.dtype, np.integer):
-            raise InputError(
-                f"expected (m >= 4, 3) integer faces for Body.from_mesh, got {f.shape} {f.dtype}"
-            )
-        if f.min() < 0 or f.max() >= len(v):
-            raise InputError(
-                f"expected face indices in [0, {len(v) - 1}] for Body.from_mesh, "
-                f"got [{f.min()}, {f.max()}]"
-            )
-        leaf = MeshLeaf(v.copy(), f.astype(np.int64), None)
+        leaf = MeshLeaf(vertices, faces, None)
         leaf.mesh()
         return leaf
 
     @staticmethod
     def from_manifold(manifold: Any) -> MeshLeaf:
         """Wrap a manifold3d ``Manifold`` as a mesh-only leaf (checked, non-empty)."""
-        kernel = _mesh_kernel()
-        if type(manifold).__name__ != "Manifold":
-            raise InputError(
-                f"expected a manifold3d.Manifold for Body.from_manifold, got "
-                f"{type(manifold).__name__}"
-            )
-        kernel.check_status(manifold, "Body.from_manifold")
-        leaf = MeshLeaf(None, None, manifold)
+        leaf = MeshLeaf(None, None, kernel("mesh").check_manifold(manifold, "Body.from_manifold"))
         leaf.mesh()
         return leaf
 
@@ -306,10 +376,15 @@ def _flatten(kind: type, items: Iterable[Body]) -> tuple[Body, ...]:
     out: list[Body] = []
     for item in items:
         if type(item) is kind:
-            out.extend(item.children)  # type: ignore[attr-defined]
+            out.extend(item.children)
         else:
             out.append(item)
     return tuple(out)
+
+
+def _set(node: Body, name: str, value: Any) -> None:
+    """Store a checked value on a frozen node (only from the node's own ``__post_init__``)."""
+    object.__setattr__(node, name, value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -318,6 +393,10 @@ class Box(Body):
 
     size: tuple[float, float, float]
     center: bool = False
+
+    def __post_init__(self) -> None:
+        _set(self, "size", _size3(self.size))
+        _set(self, "center", bool(self.center))
 
 
 @dataclass(frozen=True, eq=False)
@@ -328,6 +407,12 @@ class Cylinder(Body):
     h: float
     center: bool = False
     segments: int = 32
+
+    def __post_init__(self) -> None:
+        _set(self, "r", check_finite_positive(self.r, "cylinder radius r"))
+        _set(self, "h", check_finite_positive(self.h, "cylinder height h"))
+        _set(self, "center", bool(self.center))
+        _set(self, "segments", _segments(self.segments, "cylinder segments", 3))
 
     def _sampling_info(self) -> dict[str, Any]:
         return {"segments": self.segments}
@@ -340,8 +425,34 @@ class Sphere(Body):
     r: float
     segments: int = 32
 
+    def __post_init__(self) -> None:
+        _set(self, "r", check_finite_positive(self.r, "sphere radius r"))
+        _set(self, "segments", _segments(self.segments, "sphere segments", 4))
+
     def _sampling_info(self) -> dict[str, Any]:
         return {"segments": self.segments}
+
+
+def _segments(segments: Any, where: str, minimum: int) -> int:
+    if segments is None:
+        raise InputError(f"expected an integer for {where}, got None")
+    return int(check_segments(segments, where, minimum))  # type: ignore[arg-type]
+
+
+def _children(node: Body, children: Any) -> tuple[Body, ...]:
+    name = type(node).__name__
+    if isinstance(children, Body) or not isinstance(children, tuple | list):
+        raise InputError(
+            f"expected a tuple of Body children for {name}, got {type(children).__name__}"
+        )
+    for index, child in enumerate(children):
+        if not isinstance(child, Body):
+            raise InputError(
+                f"expected a Body as child {index} of {name}, got {type(child).__name__}"
+            )
+    if not children:
+        raise InputError(f"expected at least one child for {name}, got none")
+    return tuple(children)
 
 
 @dataclass(frozen=True, eq=False)
@@ -350,12 +461,18 @@ class Union(Body):
 
     children: tuple[Body, ...]
 
+    def __post_init__(self) -> None:
+        _set(self, "children", _children(self, self.children))
+
 
 @dataclass(frozen=True, eq=False)
 class Difference(Body):
     """``children[0]`` minus every later child."""
 
     children: tuple[Body, ...]
+
+    def __post_init__(self) -> None:
+        _set(self, "children", _children(self, self.children))
 
 
 @dataclass(frozen=True, eq=False)
@@ -364,22 +481,65 @@ class Intersection(Body):
 
     children: tuple[Body, ...]
 
+    def __post_init__(self) -> None:
+        _set(self, "children", _children(self, self.children))
+
 
 @dataclass(frozen=True, eq=False)
 class Moved(Body):
-    """``child`` placed by the rigid (4, 4) ``matrix``."""
+    """``child`` placed by the rigid (4, 4) ``matrix`` (stored as a read-only copy)."""
 
     child: Body
     matrix: np.ndarray
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.child, Body):
+            raise InputError(f"expected a Body as the child of Moved, got {type(self.child)}")
+        matrix = check_rigid_matrices(self.matrix, "Moved matrix")
+        if matrix.shape != (4, 4):
+            raise InputError(f"expected one (4, 4) matrix for Moved, got shape {matrix.shape}")
+        _set(self, "matrix", frozen_array(matrix))
+
+    @property
+    def children(self) -> tuple[Body, ...]:  # type: ignore[override]
+        """``(child,)``."""
+        return (self.child,)
+
 
 @dataclass(frozen=True, eq=False)
 class MeshLeaf(Body):
-    """A mesh-only leaf: triangles ``vertices (n, 3)``/``faces (m, 3)`` or a ready ``manifold``."""
+    """A mesh-only leaf: triangles ``vertices (n, 3)``/``faces (m, 3)`` or a ready ``manifold``.
+
+    The arrays are checked (shape, finite, indices in range) and stored as read-only copies;
+    whether they close into a solid is the mesh kernel's check, on first evaluation.
+    """
 
     vertices: np.ndarray | None
     faces: np.ndarray | None
     manifold: Any = None
+
+    def __post_init__(self) -> None:
+        if self.manifold is not None:
+            if self.vertices is not None or self.faces is not None:
+                raise InputError("expected either triangles or a manifold for MeshLeaf, got both")
+            return
+        v = np.asarray(self.vertices, dtype=np.float64)
+        f = np.asarray(self.faces)
+        if v.ndim != 2 or v.shape[1] != 3 or len(v) < 4:
+            raise InputError(f"expected (n >= 4, 3) vertices for Body.from_mesh, got {v.shape}")
+        if not np.isfinite(v).all():
+            raise InputError("expected finite vertices for Body.from_mesh, got NaN/inf")
+        if f.ndim != 2 or f.shape[1] != 3 or len(f) < 4 or not np.issubdtype(f.dtype, np.integer):
+            raise InputError(
+                f"expected (m >= 4, 3) integer faces for Body.from_mesh, got {f.shape} {f.dtype}"
+            )
+        if f.min() < 0 or f.max() >= len(v):
+            raise InputError(
+                f"expected face indices in [0, {len(v) - 1}] for Body.from_mesh, "
+                f"got [{f.min()}, {f.max()}]"
+            )
+        _set(self, "vertices", frozen_array(v))
+        _set(self, "faces", frozen_array(f, np.int64))
 
 
 @dataclass(frozen=True, eq=False)
@@ -388,6 +548,11 @@ class ShapeLeaf(Body):
 
     shape: Any
     tolerance: Tolerance
+
+    def __post_init__(self) -> None:
+        if self.shape is None:
+            raise InputError("expected a build123d shape for ShapeLeaf, got None")
+        _set(self, "tolerance", as_tolerance(self.tolerance, "ShapeLeaf tolerance"))
 
 
 def _size3(size: Any) -> tuple[float, float, float]:
@@ -417,16 +582,6 @@ def box(size: Any, center: bool = False) -> Box:
     return Box(_size3(size), bool(center))
 
 
-def _segments_override(segments: Any, name: str, minimum: int = 3) -> int | None:
-    if segments is None:
-        return None
-    if isinstance(segments, bool) or not isinstance(segments, int | np.integer):
-        raise InputError(f"expected an integer segments= for {name}, got {segments!r}")
-    if segments < minimum:
-        raise InputError(f"expected segments >= {minimum} for {name}, got {segments}")
-    return int(segments)
-
-
 def cylinder(
     r: float,
     h: float,
@@ -449,9 +604,9 @@ def cylinder(
     """
     r = check_finite_positive(r, "cylinder radius r")
     h = check_finite_positive(h, "cylinder height h")
-    n = _segments_override(segments, "cylinder")
+    n = check_segments(segments, "cylinder")
     if n is None:
-        n = circle_segments(r, tolerance_of(tolerance))
+        n = circle_segments(r, as_tolerance(tolerance))
     return Cylinder(r, h, bool(center), n)
 
 
@@ -463,9 +618,9 @@ def sphere(
     ``segments`` (rounded up to a multiple of 4 by manifold3d) defaults from the tolerance.
     """
     r = check_finite_positive(r, "sphere radius r")
-    n = _segments_override(segments, "sphere", minimum=4)
+    n = check_segments(segments, "sphere", minimum=4)
     if n is None:
-        n = circle_segments(r, tolerance_of(tolerance))
+        n = circle_segments(r, as_tolerance(tolerance))
     return Sphere(r, 4 * math.ceil(n / 4))
 
 

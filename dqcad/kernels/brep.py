@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import importlib
+import math
 import os
 from typing import Any
 
@@ -15,7 +17,8 @@ from dqcad.errors import (
     KernelError,
     MissingDependencyError,
 )
-from dqcad.tolerances import Tolerance, check_positive, get_tolerance
+import dqcad.bodies.nodes as n
+from dqcad.tolerances import as_tolerance
 
 __all__ = [
     "from_build123d",
@@ -44,21 +47,6 @@ def _require(module: str, extra: str, what: str) -> Any:
 
 def _ocp() -> None:
     _require("OCP", STEP_EXTRA, "the B-rep kernel")
-
-
-def _chordal(tolerance: Any) -> float:
-    """Return the chordal tolerance in mm from None, a number or a :class:`Tolerance`."""
-    if tolerance is None:
-        return get_tolerance().chordal
-    if isinstance(tolerance, Tolerance):
-        return tolerance.chordal
-    return check_positive("B-rep tolerance", tolerance)
-
-
-def _angular(tolerance: Any) -> float:
-    if isinstance(tolerance, Tolerance):
-        return tolerance.angular
-    return get_tolerance().angular
 
 
 # -- shapes coming in ---------------------------------------------------------------------------
@@ -120,25 +108,22 @@ def _compound(shapes: list) -> Any:
     return compound
 
 
-def from_build123d(shape: Any, tolerance: float | None = None) -> Any:
+def from_build123d(shape: Any, tolerance: float | None = None) -> n.ShapeLeaf:
     """Return a dqcad ``ShapeLeaf`` for a build123d (or OCP) solid.
 
-    The shape must hold at least one closed solid; its mesh is its tessellation.
+    The shape must hold at least one closed solid (checked here: a bare Face fails now, not
+    at export); its mesh is its tessellation.
     """
-    from dqcad.bodies import Body
-
     inner = occ_shape(shape, "Body.from_build123d")
     _check_leaf_solid(inner, "Body.from_build123d")
-    return Body.from_build123d(shape, tolerance)
+    return n.ShapeLeaf(shape, as_tolerance(tolerance, "Body.from_build123d tolerance"))
 
 
-def from_cadquery(workplane: Any, tolerance: float | None = None) -> Any:
+def from_cadquery(workplane: Any, tolerance: float | None = None) -> n.ShapeLeaf:
     """Return a dqcad ``ShapeLeaf`` for a CadQuery Workplane or Shape (through its OCP shape)."""
-    from dqcad.bodies import Body
-
     inner = occ_shape(workplane, "Body.from_cadquery")
     _check_leaf_solid(inner, "Body.from_cadquery")
-    return Body.from_build123d(inner, tolerance)
+    return n.ShapeLeaf(inner, as_tolerance(tolerance, "Body.from_cadquery tolerance"))
 
 
 def _check_leaf_solid(shape: Any, where: str) -> None:
@@ -169,77 +154,45 @@ def shape_of(body: Any, tolerance: Any = None) -> Any:
     GeometryError
         When a node's B-rep is not a valid closed solid or is empty.
     """
-    from dqcad.bodies import Body
-
-    if not isinstance(body, Body):
+    if not isinstance(body, n.Body):
         raise InputError(f"expected a dqcad Body for the B-rep kernel, got {type(body).__name__}")
     _ocp()
-    chordal = _chordal(tolerance)
+    tol = as_tolerance(tolerance, "B-rep tolerance")
     _refuse_mesh_leaves(body)
-    return _evaluate_cached(body, chordal, _angular(tolerance))
+    return evaluate(body, tol.chordal, tol.angular)
 
 
-def _kinds(body: Any) -> set[str]:
-    """Names of the node classes a body is an instance of (dispatch that survives re-exports)."""
-    return {cls.__name__ for cls in type(body).__mro__}
+def _refuse_mesh_leaves(body: n.Body) -> None:
+    # Checked over the whole tree first, so a refusal comes before any face is fitted.
+    for node in body.walk():
+        if isinstance(node, n.MeshLeaf):
+            _mesh_leaf(node, 0.0, 0.0)
 
 
-def _refuse_mesh_leaves(body: Any) -> None:
-    stack = [body]
-    while stack:
-        node = stack.pop()
-        if "MeshLeaf" in _kinds(node):
-            raise InputError(
-                "expected a body with a B-rep for STEP/BREP output, got a mesh-only leaf "
-                "(Body.from_mesh / from_manifold, e.g. an imported STL): a triangle mesh has no "
-                "exact surfaces; export this body as .stl/.3mf, or model that part with dqcad "
-                "operations or a build123d shape (Body.from_build123d)"
-            )
-        stack.extend(getattr(node, "children", ()))
-        if hasattr(node, "child"):
-            stack.append(node.child)
+def evaluate(body: n.Body, chordal: float, angular: float) -> Any:
+    """Return the cached OCP shape of ``body`` at this chordal tolerance (mm).
+
+    Handlers evaluate their children through this function, so every node is evaluated once
+    per tolerance.
+    """
+    return body.cached(("brep", chordal), lambda: brep_handler(body, chordal, angular))
 
 
-def _evaluate_cached(body: Any, chordal: float, angular: float) -> Any:
-    cache = body._kernel_cache()
-    key = ("brep", chordal)
-    if key not in cache:
-        cache[key] = _evaluate(body, chordal, angular)
-    return cache[key]
+# -- the registry: one handler per node type ----------------------------------------------------
+@functools.singledispatch
+def brep_handler(node: Any, chordal: float, angular: float) -> Any:
+    """Evaluate one node into an OCP shape; dispatched on the node's type.
+
+    A node type registers its handler with ``@brep_handler.register(NodeType)``; the handler
+    gets ``(node, chordal mm, angular degrees)`` and returns a ``TopoDS_Shape`` (a closed
+    solid, or a compound of them), evaluating children through :func:`evaluate`.  Lookup
+    follows the MRO.
+    """
+    raise KernelError(f"the B-rep kernel cannot evaluate a {type(node).__name__} node")
 
 
-def _evaluate(body: Any, chordal: float, angular: float) -> Any:
-    kinds = _kinds(body)
-    if "Box" in kinds:
-        return _box(body)
-    if "Cylinder" in kinds:
-        return _cylinder(body)
-    if "Sphere" in kinds:
-        return _sphere(body)
-    for kind in ("Union", "Difference", "Intersection"):
-        if kind in kinds:
-            parts = [_evaluate_cached(child, chordal, angular) for child in body.children]
-            result = _boolean(kind, parts)
-            _check_against_mesh(body, result, kind, chordal)
-            return result
-    if "Moved" in kinds:
-        return _moved(_evaluate_cached(body.child, chordal, angular), body.matrix)
-    if "ShapeLeaf" in kinds:
-        shape = occ_shape(body.shape, "a build123d leaf")
-        _check_leaf_solid(shape, "a build123d leaf (Body.from_build123d)")
-        return shape
-    if "Thicken" in kinds:
-        from dqcad.kernels.brep_nodes import thicken_shape
-
-        return thicken_shape(body, chordal)
-    if hasattr(body, "section_grid"):
-        from dqcad.kernels.brep_nodes import sweep_shape
-
-        return sweep_shape(body, chordal)
-    raise KernelError(f"the B-rep kernel cannot evaluate a {type(body).__name__} node")
-
-
-def _box(body: Any) -> Any:
+@brep_handler.register(n.Box)
+def _box(body: n.Box, chordal: float, angular: float) -> Any:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
     from OCP.gp import gp_Pnt
 
@@ -248,7 +201,8 @@ def _box(body: Any) -> Any:
     return BRepPrimAPI_MakeBox(gp_Pnt(*map(float, corner)), *map(float, size)).Solid()
 
 
-def _cylinder(body: Any) -> Any:
+@brep_handler.register(n.Cylinder)
+def _cylinder(body: n.Cylinder, chordal: float, angular: float) -> Any:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
@@ -257,7 +211,8 @@ def _cylinder(body: Any) -> Any:
     return BRepPrimAPI_MakeCylinder(axis, float(body.r), float(body.h)).Solid()
 
 
-def _sphere(body: Any) -> Any:
+@brep_handler.register(n.Sphere)
+def _sphere(body: n.Sphere, chordal: float, angular: float) -> Any:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeSphere
 
     return BRepPrimAPI_MakeSphere(float(body.r)).Solid()
@@ -272,13 +227,69 @@ def _trsf(matrix: np.ndarray) -> Any:
     return trsf
 
 
-def _moved(shape: Any, matrix: np.ndarray) -> Any:
+@brep_handler.register(n.Moved)
+def _moved(body: n.Moved, chordal: float, angular: float) -> Any:
     from OCP.TopLoc import TopLoc_Location
 
-    return shape.Moved(TopLoc_Location(_trsf(matrix)))
+    shape = evaluate(body.child, chordal, angular)
+    return shape.Moved(TopLoc_Location(_trsf(body.matrix)))
 
 
-def _boolean(kind: str, parts: list) -> Any:
+@brep_handler.register(n.ShapeLeaf)
+def _shape_leaf(body: n.ShapeLeaf, chordal: float, angular: float) -> Any:
+    shape = occ_shape(body.shape, "a build123d leaf")
+    _check_leaf_solid(shape, "a build123d leaf (Body.from_build123d)")
+    return shape
+
+
+@brep_handler.register(n.MeshLeaf)
+def _mesh_leaf(body: n.MeshLeaf, chordal: float, angular: float) -> Any:
+    raise InputError(
+        "expected a body with a B-rep for STEP/BREP output, got a mesh-only leaf "
+        "(Body.from_mesh / from_manifold, e.g. an imported STL): a triangle mesh has no "
+        "exact surfaces; export this body as .stl/.3mf, or model that part with dqcad "
+        "operations or a build123d shape (Body.from_build123d)"
+    )
+
+
+@brep_handler.register(n.Sweep)
+@brep_handler.register(n.Loft)
+def _swept(body: n.Sweep | n.Loft, chordal: float, angular: float) -> Any:
+    from dqcad.kernels.brep_nodes import sweep_shape
+
+    if body.grid.seam is not None:
+        raise KernelError(
+            f"expected a sweep whose path closes exactly for B-rep (STEP/BREP) output, got "
+            f"one whose last section joins the first turned "
+            f"{math.degrees(body.grid.seam_turn):.4g} degrees about its frame's Z axis (a "
+            f"Möbius-like seam), which one B-spline face per profile edge cannot follow; "
+            f"export it as .stl, .3mf, .obj or .glb (mesh kernel) instead"
+        )
+    return sweep_shape(body, chordal)
+
+
+@brep_handler.register(n.Thicken)
+def _thickened(body: n.Thicken, chordal: float, angular: float) -> Any:
+    from dqcad.kernels.brep_nodes import thicken_shape
+
+    return thicken_shape(body, chordal)
+
+
+_BOOLEAN_NAMES = {n.Union: "Union", n.Difference: "Difference", n.Intersection: "Intersection"}
+
+
+@brep_handler.register(n.Union)
+@brep_handler.register(n.Difference)
+@brep_handler.register(n.Intersection)
+def _csg(body: n.Union | n.Difference | n.Intersection, chordal: float, angular: float) -> Any:
+    kind = _BOOLEAN_NAMES[type(body)]
+    parts = [evaluate(child, chordal, angular) for child in body.children]
+    result = boolean(kind, parts)
+    _check_against_mesh(body, result, kind, chordal)
+    return result
+
+
+def boolean(kind: str, parts: list) -> Any:
     """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
 
@@ -373,7 +384,6 @@ def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
 
 def read_step(path: str | os.PathLike[str], tolerance: float | None = None) -> Any:
     """Read a STEP (or ``.brep``) file as a dqcad ``ShapeLeaf`` (a B-rep leaf of a CSG tree)."""
-    from dqcad.bodies import Body
     from dqcad.kernels import brep_occ as occ
 
     _ocp()
@@ -381,7 +391,7 @@ def read_step(path: str | os.PathLike[str], tolerance: float | None = None) -> A
     reader = occ.read_brep_file if suffix == ".brep" else occ.read_step_file
     shape = reader(path)
     _check_leaf_solid(shape, f"the file {os.fspath(path)!r}")
-    return Body.from_build123d(shape, tolerance)
+    return n.ShapeLeaf(shape, as_tolerance(tolerance, "read_step tolerance"))
 
 
 def to_build123d(body: Any, tolerance: Any = None) -> Any:
@@ -427,7 +437,8 @@ def mesh_of_shape(shape: Any, tolerance: Any = None) -> tuple[np.ndarray, np.nda
 
     inner = occ_shape(shape, "the mesh of a build123d leaf")
     try:
-        return occ.triangulate(inner, _chordal(tolerance), _angular(tolerance))
+        tol = as_tolerance(tolerance, "B-rep tolerance")
+        return occ.triangulate(inner, tol.chordal, tol.angular)
     except DqcadError:
         raise
     except Exception as error:  # OCCT raises its own Standard_Failure types

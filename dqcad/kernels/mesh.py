@@ -1,20 +1,29 @@
-"""The mesh kernel: evaluates a Body tree into a checked manifold3d Manifold."""
+"""The mesh kernel: evaluates a Body tree into a checked manifold3d Manifold.
+
+One handler per node type in the :func:`mesh_handler` registry; results are kept with each
+node through :meth:`Body.cached <dqcad.bodies.tree.Body.cached>`.
+"""
 
 from __future__ import annotations
 
-import importlib
+import functools
 from typing import Any
 
 import manifold3d
 import numpy as np
 
-import dqcad.bodies as b
+import dqcad.bodies.nodes as n
 from dqcad.errors import GeometryError, InputError, KernelError
+from dqcad.kernels.mesh_nodes import swept_mesh, thickened_meshes, triangulate
 
 __all__ = [
+    "check_manifold",
     "check_status",
     "manifold_from_triangles",
+    "mesh_handler",
+    "shared_triangles",
     "solid_of",
+    "solid_of_unchecked",
     "triangles_of",
     "triangulate",
 ]
@@ -75,15 +84,6 @@ def manifold_from_triangles(
     return result
 
 
-def triangulate(polygons: list[np.ndarray]) -> np.ndarray:
-    """Triangulate planar loops (outer CCW, holes CW) into (m, 3) indices of the stacked points."""
-    loops = [np.ascontiguousarray(p, dtype=np.float64) for p in polygons]
-    triangles = np.asarray(manifold3d.triangulate(loops), dtype=np.int64).reshape(-1, 3)
-    if len(triangles) == 0:
-        raise GeometryError("expected a profile with positive area, got one with no triangles")
-    return triangles
-
-
 def triangles_of(manifold: manifold3d.Manifold) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(vertices (n, 3) float64, faces (m, 3) int64)`` of a Manifold."""
     mesh = manifold.to_mesh64()
@@ -92,64 +92,129 @@ def triangles_of(manifold: manifold3d.Manifold) -> tuple[np.ndarray, np.ndarray]
     return np.ascontiguousarray(vertices), faces
 
 
+def check_manifold(manifold: Any, where: str) -> manifold3d.Manifold:
+    """Return ``manifold`` if it is a manifold3d ``Manifold`` with a clean status, or raise.
+
+    Raises
+    ------
+    InputError
+        For anything that is not a ``manifold3d.Manifold``.
+    KernelError
+        For a Manifold whose status reports a failure.
+    """
+    if not isinstance(manifold, manifold3d.Manifold):
+        raise InputError(
+            f"expected a manifold3d.Manifold for {where}, got {type(manifold).__name__}"
+        )
+    return check_status(manifold, where)
+
+
+# -- the registry: one handler per node type ----------------------------------------------------
+@functools.singledispatch
+def mesh_handler(node: Any) -> manifold3d.Manifold:
+    """Evaluate one node into a Manifold (status unchecked); dispatched on the node's type.
+
+    A node type registers its handler with ``@mesh_handler.register(NodeType)``; the handler
+    gets the node and returns a ``manifold3d.Manifold``, evaluating children through
+    :func:`solid_of_unchecked` (which caches).  Lookup follows the MRO, so a subclass uses its
+    base's handler unless it registers its own.
+    """
+    raise InputError(f"expected a dqcad Body node, got {type(node).__name__}")
+
+
 def _affine(matrix: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(matrix[:3, :4], dtype=np.float64)
 
 
-def _evaluate(body: Any) -> manifold3d.Manifold:
-    name = type(body).__name__
-    if isinstance(body, b.Box):
-        size = tuple(float(s) for s in body.size)
-        result = manifold3d.Manifold.cube(size, bool(body.center))
-    elif isinstance(body, b.Cylinder):
-        result = manifold3d.Manifold.cylinder(
-            float(body.h), float(body.r), float(body.r), int(body.segments), bool(body.center)
-        )
-    elif isinstance(body, b.Sphere):
-        result = manifold3d.Manifold.sphere(float(body.r), int(body.segments))
-    elif isinstance(body, b.Union | b.Difference | b.Intersection):
-        parts = [solid_of_unchecked(child) for child in body.children]
-        op = {
-            b.Union: manifold3d.OpType.Add,
-            b.Difference: manifold3d.OpType.Subtract,
-            b.Intersection: manifold3d.OpType.Intersect,
-        }[type(body)]
-        result = manifold3d.Manifold.batch_boolean(parts, op)
-    elif isinstance(body, b.Moved):
-        result = solid_of_unchecked(body.child).transform(_affine(body.matrix))
-    elif isinstance(body, b.MeshLeaf):
-        if body.manifold is not None:
-            result = body.manifold
-        else:
-            result = manifold_from_triangles(
-                body.vertices, body.faces, "Body.from_mesh", user_input=True
-            )
-    elif hasattr(body, "tessellate"):
-        parts = body.tessellate()
-        # A node may describe itself as a union of closed meshes (a vase: wall + bottom plate).
-        parts = parts if isinstance(parts, list) else [parts]
-        solids = [manifold_from_triangles(v, f, f"the {name} mesh") for v, f in parts]
-        if len(solids) == 1:
-            return solids[0]
-        result = manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add)
-    elif isinstance(body, b.ShapeLeaf):
-        # The B-rep kernel (build123d/OCP) is loaded only when a B-rep leaf is met.
-        brep = importlib.import_module("dqcad.kernels.brep")
-        vertices, faces = brep.mesh_of_shape(body.shape, body.tolerance)
-        return manifold_from_triangles(
-            np.asarray(vertices), np.asarray(faces), "the tessellated build123d shape"
-        )
-    else:
-        raise InputError(f"expected a dqcad Body node, got {type(body).__name__}")
-    return check_status(result, f"the {name} node")
+@mesh_handler.register(n.Box)
+def _box(node: n.Box) -> manifold3d.Manifold:
+    return manifold3d.Manifold.cube(node.size, node.center)
 
 
-def solid_of_unchecked(body: Any) -> manifold3d.Manifold:
+@mesh_handler.register(n.Cylinder)
+def _cylinder(node: n.Cylinder) -> manifold3d.Manifold:
+    return manifold3d.Manifold.cylinder(node.h, node.r, node.r, node.segments, node.center)
+
+
+@mesh_handler.register(n.Sphere)
+def _sphere(node: n.Sphere) -> manifold3d.Manifold:
+    return manifold3d.Manifold.sphere(node.r, node.segments)
+
+
+_OPERATIONS = {
+    n.Union: manifold3d.OpType.Add,
+    n.Difference: manifold3d.OpType.Subtract,
+    n.Intersection: manifold3d.OpType.Intersect,
+}
+
+
+@mesh_handler.register(n.Union)
+@mesh_handler.register(n.Difference)
+@mesh_handler.register(n.Intersection)
+def _boolean(node: n.Union | n.Difference | n.Intersection) -> manifold3d.Manifold:
+    parts = [solid_of_unchecked(child) for child in node.children]
+    return manifold3d.Manifold.batch_boolean(parts, _OPERATIONS[type(node)])
+
+
+@mesh_handler.register(n.Moved)
+def _moved(node: n.Moved) -> manifold3d.Manifold:
+    return solid_of_unchecked(node.child).transform(_affine(node.matrix))
+
+
+@mesh_handler.register(n.MeshLeaf)
+def _mesh_leaf(node: n.MeshLeaf) -> manifold3d.Manifold:
+    if node.manifold is not None:
+        return node.manifold
+    return manifold_from_triangles(node.vertices, node.faces, "Body.from_mesh", user_input=True)
+
+
+@mesh_handler.register(n.ShapeLeaf)
+def _shape_leaf(node: n.ShapeLeaf) -> manifold3d.Manifold:
+    # The B-rep kernel (build123d/OCP) is loaded only when a B-rep leaf is met.
+    from dqcad.kernels import brep
+
+    vertices, faces = brep.mesh_of_shape(node.shape, node.tolerance)
+    return manifold_from_triangles(
+        np.asarray(vertices), np.asarray(faces), "the tessellated build123d shape"
+    )
+
+
+@mesh_handler.register(n.Sweep)
+@mesh_handler.register(n.Loft)
+def _swept(node: n.Sweep | n.Loft) -> manifold3d.Manifold:
+    vertices, faces = swept_mesh(node)
+    return manifold_from_triangles(vertices, faces, f"the {type(node).__name__} mesh")
+
+
+@mesh_handler.register(n.Thicken)
+def _thickened(node: n.Thicken) -> manifold3d.Manifold:
+    # A vase is the union of closed meshes: wall + bottom plate.
+    where = f"the {type(node).__name__} mesh"
+    solids = [manifold_from_triangles(v, f, where) for v, f in thickened_meshes(node)]
+    if len(solids) == 1:
+        return solids[0]
+    return manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add)
+
+
+def solid_of_unchecked(body: n.Body) -> manifold3d.Manifold:
     """Return the cached Manifold of ``body`` (status checked; may be empty, e.g. a - a)."""
-    cache = body._kernel_cache()
-    if "manifold" not in cache:
-        cache["manifold"] = _evaluate(body)
-    return cache["manifold"]
+
+    def evaluate() -> manifold3d.Manifold:
+        return check_status(mesh_handler(body), f"the {type(body).__name__} node")
+
+    return body.cached(("mesh", "manifold"), evaluate)
+
+
+def shared_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray]:
+    """Return the body's mesh as read-only ``(vertices (n, 3), faces (m, 3))``, cached."""
+
+    def compute() -> tuple[np.ndarray, np.ndarray]:
+        vertices, faces = triangles_of(solid_of(body))
+        vertices.flags.writeable = False
+        faces.flags.writeable = False
+        return vertices, faces
+
+    return body.cached(("mesh", "triangles"), compute)
 
 
 def solid_of(body: Any) -> manifold3d.Manifold:
@@ -161,6 +226,8 @@ def solid_of(body: Any) -> manifold3d.Manifold:
         When the result has no volume (for example ``a - b`` with ``b`` containing ``a``, or the
         intersection of disjoint bodies): dqcad never hands out an empty solid.
     """
+    if not isinstance(body, n.Body):
+        raise InputError(f"expected a dqcad Body node, got {type(body).__name__}")
     result = solid_of_unchecked(body)
     if result.is_empty() or result.volume() <= 0.0:
         raise GeometryError(

@@ -1,0 +1,204 @@
+"""Triangle meshes of the sweep-like nodes: section grids joined into closed meshes in numpy.
+
+The mesh kernel's handlers for ``Sweep``, ``Loft`` and ``Thicken`` build their meshes here from
+the grids the nodes sample (:class:`~dqcad.bodies.nodes.SectionGrid`,
+:class:`~dqcad.bodies.nodes.ThickenGrid`); planar caps and a vase's bottom plate are
+triangulated with manifold3d.
+"""
+
+from __future__ import annotations
+
+import manifold3d
+import numpy as np
+
+from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
+from dqcad.bodies.sections import signed_area
+from dqcad.errors import GeometryError
+
+__all__ = ["ring_mesh", "shell_mesh", "swept_mesh", "thickened_meshes", "triangulate"]
+
+Triangles = tuple[np.ndarray, np.ndarray]
+
+
+def triangulate(polygons: list[np.ndarray]) -> np.ndarray:
+    """Triangulate planar loops (outer CCW, holes CW) into (m, 3) indices of the stacked points.
+
+    Parameters
+    ----------
+    polygons : list of (n_i, 2) float
+        The loops in one plane, in mm.
+
+    Returns
+    -------
+    (m, 3) int64
+
+    Raises
+    ------
+    GeometryError
+        When the loops enclose no area.
+    """
+    loops = [np.ascontiguousarray(p, dtype=np.float64) for p in polygons]
+    triangles = np.asarray(manifold3d.triangulate(loops), dtype=np.int64).reshape(-1, 3)
+    if len(triangles) == 0:
+        raise GeometryError("expected a profile with positive area, got one with no triangles")
+    return triangles
+
+
+def swept_mesh(node: Sweep | Loft) -> Triangles:
+    """The closed triangle mesh ``(vertices (n, 3), faces (m, 3))`` of a sweep or loft."""
+    g: SectionGrid = node.grid
+    start = end = None
+    if not g.closed_path:
+        start = triangulate([loop[0] for loop in g.local])
+        end = start if node.end_cap_shared else triangulate([loop[-1] for loop in g.local])
+    return ring_mesh(g.loops, g.closed_path, start, end, g.orientation, g.seam)
+
+
+def thickened_meshes(node: Thicken) -> list[Triangles]:
+    """Closed meshes whose union is a thickened net: the shell, plus a vase's bottom plate."""
+    parts = [shell_mesh(node.grid)]
+    if node.bottom:
+        parts.append(_bottom_plate(node.grid, node.thickness))  # the rim's mean thickness
+    return parts
+
+
+def ring_mesh(
+    loops: tuple[np.ndarray, ...],
+    closed: bool,
+    start_cap: np.ndarray | None,
+    end_cap: np.ndarray | None,
+    orientation: int,
+    seam: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles joining stacked rings: side quads split in two, plus planar end caps.
+
+    Quad ``(j, i)`` is split along the diagonal from ring ``j`` point ``i`` when ``i + j`` is
+    even, along the other one when it is odd.
+
+    Parameters
+    ----------
+    loops : tuple of (k, n_i, 3) float
+        Rings of each loop; ring ``j`` point ``i`` joins ring ``j + 1`` point ``i``.
+    closed : bool
+        Join the last ring to the first (no caps).
+    start_cap, end_cap : (m, 3) int or None
+        Triangles of the section polygons in the stacked point numbering of one ring
+        (counter-clockwise seen from the frame's +Z).
+    orientation : int
+        +1 when the rings advance along their frames' +Z.
+    seam : (sum n_i,) int, optional
+        For a closed path, the point of the first ring each point of the last ring joins
+        (stacked loop numbering, as :attr:`SectionGrid.seam`); default: the same point.
+
+    Returns
+    -------
+    vertices : (k * sum n_i, 3) float
+    faces : (f, 3) int64, wound outward
+    """
+    k = loops[0].shape[0]
+    counts = [loop.shape[1] for loop in loops]
+    offsets = np.concatenate([[0], np.cumsum([k * n for n in counts])])
+    vertices = np.concatenate([loop.reshape(-1, 3) for loop in loops])
+    steps = k if closed else k - 1
+    j = np.arange(steps)[:, None]
+    j1 = (j + 1) % k
+    faces = []
+    ring_start, ring_end = [], []
+    stacked = np.concatenate([[0], np.cumsum(counts)])
+    # The first ring's vertex for each point of the stacked numbering of one ring.
+    first_ring = np.concatenate(
+        [offset + np.arange(n) for offset, n in zip(offsets, counts, strict=False)]
+    )
+    for loop, (offset, n) in enumerate(zip(offsets[:-1], counts, strict=True)):
+        i = np.arange(n)[None, :]
+        i1 = (i + 1) % n
+        a = offset + j * n + i
+        b = offset + j * n + i1
+        c = offset + j1 * n + i1
+        d = offset + j1 * n + i
+        if closed and seam is not None:
+            joined = first_ring[seam[stacked[loop] : stacked[loop + 1]]]
+            c[-1], d[-1] = np.roll(joined, -1), joined
+        quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
+        # Diagonals alternate like a checkerboard: a twisted (saddle) quad's two triangles lie
+        # on one side of it, the side set by the diagonal, so a fixed diagonal biases the
+        # volume; alternating it keeps each quad's deviation and lets neighbours' cancel.
+        odd = ((j + i) % 2 == 1).reshape(-1, 1)
+        faces.append(np.where(odd, quads[:, [0, 1, 3]], quads[:, [0, 1, 2]]))
+        faces.append(np.where(odd, quads[:, [1, 2, 3]], quads[:, [0, 2, 3]]))
+        ring_start.append(offset + np.arange(n))
+        ring_end.append(offset + (k - 1) * n + np.arange(n))
+    if not closed:
+        first = np.concatenate(ring_start)
+        last = np.concatenate(ring_end)
+        faces.append(first[start_cap][:, ::-1])
+        faces.append(last[end_cap])
+    tri = np.concatenate(faces).astype(np.int64)
+    if orientation < 0:
+        tri = tri[:, ::-1]
+    return vertices, np.ascontiguousarray(tri)
+
+
+def _grid_faces(ku: int, kv: int, closed: tuple[bool, bool], offset: int) -> np.ndarray:
+    nu = ku if closed[0] else ku - 1
+    nv = kv if closed[1] else kv - 1
+    i = np.arange(nu)[:, None]
+    j = np.arange(nv)[None, :]
+    i1, j1 = (i + 1) % ku, (j + 1) % kv
+    a, b = offset + i * kv + j, offset + i1 * kv + j
+    c, d = offset + i1 * kv + j1, offset + i * kv + j1
+    quads = np.stack(np.broadcast_arrays(a, b, c, d), axis=-1).reshape(-1, 4)
+    return np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+
+
+def _strip(outer_idx: np.ndarray, inner_idx: np.ndarray, wrap: bool) -> np.ndarray:
+    n = len(outer_idx)
+    s = np.arange(n if wrap else n - 1)
+    s1 = (s + 1) % n
+    a, b, c, d = outer_idx[s], outer_idx[s1], inner_idx[s1], inner_idx[s]
+    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
+    t = vertices[faces]
+    return float(np.einsum("ki,ki->", t[:, 0], np.cross(t[:, 1], t[:, 2]))) / 6.0
+
+
+def shell_mesh(grid: ThickenGrid) -> tuple[np.ndarray, np.ndarray]:
+    """Closed triangle mesh ``(vertices, faces)`` of the two sheets joined along open edges."""
+    ku, kv = grid.points.shape[:2]
+    n = ku * kv
+    vertices = np.concatenate([grid.outer.reshape(-1, 3), grid.inner.reshape(-1, 3)])
+    faces = [_grid_faces(ku, kv, grid.closed, 0), _grid_faces(ku, kv, grid.closed, n)[:, ::-1]]
+    idx = np.arange(n).reshape(ku, kv)
+    if not grid.closed[0]:
+        faces.append(_strip(idx[0], idx[0] + n, grid.closed[1]))
+        faces.append(_strip(idx[-1], idx[-1] + n, grid.closed[1])[:, ::-1])
+    if not grid.closed[1]:
+        faces.append(_strip(idx[:, 0], idx[:, 0] + n, grid.closed[0])[:, ::-1])
+        faces.append(_strip(idx[:, -1], idx[:, -1] + n, grid.closed[0]))
+    tri = np.concatenate(faces).astype(np.int64)
+    if _signed_volume(vertices, tri) < 0.0:
+        tri = tri[:, ::-1]
+    return vertices, np.ascontiguousarray(tri)
+
+
+def _bottom_plate(grid: ThickenGrid, thickness: float) -> Triangles:
+    """A plate closing the open start of a tube: the mid-wall ring, extruded inward by thickness.
+
+    The plate overlaps the wall, so their union (done by the mesh kernel) is one solid vase.
+    """
+    rim = grid.bottom_rim()
+    ring, flat = rim.ring, rim.flat()
+    if signed_area(flat) < 0.0:
+        ring, flat = ring[::-1], flat[::-1]
+    cap = triangulate([flat])
+    k = len(ring)
+    vertices = np.concatenate([ring, ring + thickness * rim.axis])
+    faces = [cap[:, ::-1], cap + k]
+    bottom = np.arange(k)
+    faces.append(_strip(bottom, bottom + k, True))
+    tri = np.concatenate(faces).astype(np.int64)
+    if _signed_volume(vertices, tri) < 0.0:
+        tri = tri[:, ::-1]
+    return vertices, tri
