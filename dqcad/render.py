@@ -490,89 +490,25 @@ def collect_frame_sets(body: Any) -> list[FrameSet]:
     A sweep along a FrameCurve gives the curve's control frames and the sampled section frames;
     a sweep along a frame batch and a loft give their frames; a thickened FrameNet gives its
     control net. ``Moved`` placements (and so patterns) are composed onto the frames below.
+    Each node says which frames it is built from (:meth:`Body.node_frames`).
 
     Returns
     -------
     list of FrameSet
     """
     out: list[FrameSet] = []
-    _walk(body, np.eye(4), out, 0)
-    return out
-
-
-def _walk(node: Any, placement: np.ndarray, out: list[FrameSet], depth: int) -> None:
-    import dataclasses
-
-    from dqcad.bodies import Body, Moved
-
-    if depth > 200:
-        return
-    if isinstance(node, Moved):
-        _walk(node.child, placement @ np.asarray(node.matrix, dtype=float), out, depth + 1)
-        return
-    grid = getattr(node, "grid", None)
-    sampled = getattr(grid, "matrices", None)
-    if hasattr(node, "path"):
-        # a sweep: a FrameCurve has control frames; a given frame batch is all samples
-        control, shape = _control_matrices(node.path) if _is_curve(node.path) else (None, None)
-    elif hasattr(node, "net"):
-        control, shape = _control_matrices(node.net)
-    else:
-        control, shape = _control_matrices(getattr(node, "frames", None))  # a loft's sections
-    if sampled is not None or control is not None:
-        samples = np.zeros((0, 4, 4)) if sampled is None else np.asarray(sampled, dtype=float)
+    for node, placement in body.placements():
+        frames = node.node_frames()
+        if frames is None:
+            continue
+        samples = np.asarray(frames.samples, dtype=float)
         if samples.ndim == 4:  # a sampled net: an even sub-grid of at most 9 x 9 triads
             rows = np.unique(np.linspace(0, samples.shape[0] - 1, 9).round().astype(int))
             cols = np.unique(np.linspace(0, samples.shape[1] - 1, 9).round().astype(int))
             samples = samples[rows][:, cols].reshape(-1, 4, 4)
-        if control is None:
-            control = np.zeros((0, 4, 4))
-        closed = getattr(grid, "closed_path", None)
-        if closed is None:
-            closed = tuple(bool(c) for c in getattr(grid, "closed", (False, False)))
-        out.append(FrameSet(placement @ control, placement @ samples, closed, shape))
-    if dataclasses.is_dataclass(node):
-        for f in dataclasses.fields(node):
-            value = getattr(node, f.name, None)
-            children = value if isinstance(value, tuple | list) else (value,)
-            for child in children:
-                if isinstance(child, Body):
-                    _walk(child, placement, out, depth + 1)
-
-
-def _is_curve(obj: Any) -> bool:
-    return hasattr(obj, "sample") and hasattr(obj, "evaluate")
-
-
-def _control_matrices(obj: Any) -> tuple[np.ndarray | None, tuple[int, ...] | None]:
-    """Control frames of a FrameCurve / FrameNet / frame batch as (n, 4, 4) and the net shape."""
-    if obj is None:
-        return None, None
-    if _is_curve(obj):
-        for name in ("control", "control_frames", "frames", "grid", "points"):
-            inner = getattr(obj, name, None)
-            if inner is not None and not callable(inner):
-                matrices, shape = _control_matrices(inner)
-                if matrices is not None:
-                    return matrices, shape
-        return None, None
-    try:
-        if hasattr(obj, "as_matrix"):
-            m = np.asarray(obj.as_matrix(), dtype=float)
-        else:
-            a = np.asarray(obj, dtype=float)
-            if a.shape[-1:] == (8,):
-                from dqcad.algebra import DualQuaternion
-
-                m = np.asarray(DualQuaternion(a).as_matrix(), dtype=float)
-            else:
-                m = a
-    except (TypeError, ValueError):
-        return None, None
-    if m.ndim < 2 or m.shape[-2:] != (4, 4):
-        return None, None
-    shape = m.shape[:-2] if m.ndim == 4 else None
-    return m.reshape(-1, 4, 4), shape
+        control = np.asarray(frames.control, dtype=float)
+        out.append(FrameSet(placement @ control, placement @ samples, frames.closed, frames.shape))
+    return out
 
 
 def render_body(body: Any, *, frames: bool = False, **kwargs: Any) -> np.ndarray:

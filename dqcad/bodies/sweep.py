@@ -483,7 +483,7 @@ class Sweep(_Swept):
     def node_frames(self) -> NodeFrames:
         """The FrameCurve's control frames (none for a frame batch) and the sampled frames."""
         curve = self.frame_curve
-        control, shape = control_matrices(curve) if curve is not None else (np.zeros((0, 4, 4)), None)
+        control, shape = control_matrices(curve) if curve is not None else control_matrices(None)
         return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
 
 
@@ -713,8 +713,7 @@ class Loft(_Swept):
         cuts them at their corners instead of giving each profile edge its own face.
         """
         layouts = {
-            tuple(len(lp.edges) for lp in p.loops) if is_profile(p) else None
-            for p in self.profiles
+            tuple(len(lp.edges) for lp in p.loops) if is_profile(p) else None for p in self.profiles
         }
         return len(layouts) != 1 or None in layouts
 

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+import dqcad.bodies.nodes as n
 from dqcad.errors import (
     DqcadError,
     GeometryError,
@@ -17,7 +18,7 @@ from dqcad.errors import (
     KernelError,
     MissingDependencyError,
 )
-import dqcad.bodies.nodes as n
+from dqcad.kernels.brep_nodes import sweep_shape, thicken_shape
 from dqcad.tolerances import as_tolerance
 
 __all__ = [
@@ -255,8 +256,6 @@ def _mesh_leaf(body: n.MeshLeaf, chordal: float, angular: float) -> Any:
 @brep_handler.register(n.Sweep)
 @brep_handler.register(n.Loft)
 def _swept(body: n.Sweep | n.Loft, chordal: float, angular: float) -> Any:
-    from dqcad.kernels.brep_nodes import sweep_shape
-
     if body.grid.seam is not None:
         raise KernelError(
             f"expected a sweep whose path closes exactly for B-rep (STEP/BREP) output, got "
@@ -270,9 +269,7 @@ def _swept(body: n.Sweep | n.Loft, chordal: float, angular: float) -> Any:
 
 @brep_handler.register(n.Thicken)
 def _thickened(body: n.Thicken, chordal: float, angular: float) -> Any:
-    from dqcad.kernels.brep_nodes import thicken_shape
-
-    return thicken_shape(body, chordal)
+    return thicken_shape(body, chordal, lambda parts: boolean("Union", parts))
 
 
 _BOOLEAN_NAMES = {n.Union: "Union", n.Difference: "Difference", n.Intersection: "Intersection"}

@@ -49,7 +49,7 @@ class SweepSolid:
         return max(s.max_error for s in self.surfaces)
 
 
-def _split_loop(
+def split_loop(
     loop: LoopGrid, where: str, corner_angle: float | None = None
 ) -> list[tuple[np.ndarray, bool, np.ndarray | None]]:
     """Cut a loop's grid into per-edge grids; neighbours share their corner column.
@@ -172,7 +172,7 @@ def sweep_solid(
     if not loops:
         raise InputError(f"expected at least one profile loop for {where}, got none")
     end_frames = check_end_frames(end_frames, where)
-    pieces = [_split_loop(loop, f"{where}, loop {i}", corner_angle) for i, loop in enumerate(loops)]
+    pieces = [split_loop(loop, f"{where}, loop {i}", corner_angle) for i, loop in enumerate(loops)]
     grids = [grid for loop in pieces for grid, _, _ in loop]
     periodic = [p for loop in pieces for _, p, _ in loop]
     u_params = [u for loop in pieces for _, _, u in loop]

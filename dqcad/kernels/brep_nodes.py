@@ -2,18 +2,25 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from dqcad.kernels.brep_build import LoopGrid, sweep_solid
+from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
+from dqcad.errors import DqcadError, GeometryError
+from dqcad.kernels import brep_occ as occ
+from dqcad.kernels.brep_build import LoopGrid, split_loop, sweep_solid
+from dqcad.kernels.brep_fit import fit_direction, fit_faces
 from dqcad.tolerances import Tolerance
 
+__all__ = ["LOFT_CORNER_DEGREES", "REFINEMENTS", "sweep_shape", "thicken_shape"]
 
-def _grid_for(body: Any, chordal: float) -> Any:
+
+def _grid_for(body: Sweep | Loft | Thicken, chordal: float) -> Any:
     """The body's own samples, or denser ones when the B-rep tolerance is finer."""
-    own = getattr(body, "tolerance", None)
-    if isinstance(own, Tolerance) and chordal < own.chordal:
+    own = body.tolerance
+    if chordal < own.chordal:
         return body.section_grid(Tolerance(chordal, own.angular))
     return body.section_grid()
 
@@ -39,25 +46,19 @@ def _loop_grids(grid: Any) -> list[LoopGrid]:
 LOFT_CORNER_DEGREES: float = 30.0
 
 
-def _corner_angle(body: Any) -> float | None:
+def _corner_angle(body: Sweep | Loft) -> float | None:
     """The turn, in degrees, above which the B-rep cuts a loop at a corner, or None.
 
     Only a loft whose profiles differ in their edges has its loops resampled as one matched
     loop each (one smooth B-spline through a square's corners would overshoot them); other
     sweeps and lofts have one face per profile edge.
     """
-    if "Loft" not in {c.__name__ for c in type(body).__mro__}:
-        return None
-    try:
-        layouts = {tuple(len(lp.edges) for lp in p.loops) for p in body.profiles}
-    except (AttributeError, TypeError):
-        layouts = {None}  # raw point loops: matched by resampling
-    if len(layouts) == 1 and None not in layouts:
-        return None
-    return LOFT_CORNER_DEGREES
+    if isinstance(body, Loft) and body.matched_by_resampling:
+        return LOFT_CORNER_DEGREES
+    return None
 
 
-def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
+def _fit(body: Sweep | Loft, grid: SectionGrid, chordal: float, ruled: bool | None) -> Any:
     ends = None if grid.closed_path else np.stack([grid.matrices[0], grid.matrices[-1]])
     return sweep_solid(
         _loop_grids(grid),
@@ -71,46 +72,24 @@ def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
     )
 
 
-def _resampled(body: Any, samples: int) -> Any:
+def _resampled(body: Sweep | Loft, samples: int) -> SectionGrid | None:
     """The section grid of the same sweep or loft with ``samples`` exact sections, or None."""
-    import dqcad
-    from dqcad.errors import DqcadError
-
-    kinds = {c.__name__ for c in type(body).__mro__}
-    chordal = body.tolerance.chordal
     try:
-        if "Loft" in kinds:
-            again = dqcad.loft(
-                body.profiles, body.frames, body.closed, samples, body.segments, chordal
-            )
-        else:
-            again = dqcad.sweep(
-                body.profile,
-                body.path,
-                align=body.align,
-                closed=body.closed,
-                scale=body.scale,
-                samples=samples,
-                segments=body.segments,
-                tolerance=chordal,
-            )
-    except (DqcadError, AttributeError, TypeError):
+        grid = body.section_grid(samples=samples)
+    except DqcadError:
         # A per-frame scale array fixes the sample count: nothing denser can be asked for.
         return None
-    grid = again.section_grid()
-    if [lp.shape[1] for lp in grid.loops] != [lp.shape[1] for lp in body.section_grid().loops]:
+    if [lp.shape[1] for lp in grid.loops] != [lp.shape[1] for lp in body.grid.loops]:
         return None
     return grid
 
 
-def _stray(result: Any, dense: Any, corner_angle: float | None = None) -> float:
+def _stray(result: Any, dense: SectionGrid, corner_angle: float | None = None) -> float:
     """Largest distance from the fitted faces to the exact points of a denser grid."""
-    from dqcad.kernels.brep_build import _split_loop
-
     faces = [
         piece
         for i, lp in enumerate(_loop_grids(dense))
-        for piece in _split_loop(lp, str(i), corner_angle)
+        for piece in split_loop(lp, str(i), corner_angle)
     ]
     t = np.asarray(dense.t, dtype=float)
     worst = 0.0
@@ -121,7 +100,7 @@ def _stray(result: Any, dense: Any, corner_angle: float | None = None) -> float:
     return worst
 
 
-def sweep_shape(body: Any, chordal: float) -> Any:
+def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     """Return the OCP solid of a Sweep or Loft: one B-spline face per profile edge + caps.
 
     Sections sampled from a FrameCurve are exact samples of a smooth motion and get one smooth
@@ -132,10 +111,8 @@ def sweep_shape(body: Any, chordal: float) -> Any:
     near those straight joins.
     """
     grid = _grid_for(body, chordal)
-    kinds = {c.__name__ for c in type(body).__mro__}
-    path = getattr(body, "frames", None) if "Loft" in kinds else getattr(body, "path", None)
-    if not hasattr(path, "sample"):
-        return _fit(body, grid, chordal, True if "Loft" in kinds else None).shape
+    if body.frame_curve is None:
+        return _fit(body, grid, chordal, True if isinstance(body, Loft) else None).shape
     result = _fit(body, grid, chordal, False)
     for _ in range(REFINEMENTS):
         count = len(grid.t)
@@ -147,17 +124,16 @@ def sweep_shape(body: Any, chordal: float) -> Any:
     return result.shape
 
 
-def thicken_shape(body: Any, chordal: float) -> Any:
+def thicken_shape(body: Thicken, chordal: float, union: Callable[[list], Any]) -> Any:
     """Return the OCP solid of a thickened net: two fitted sheets joined by ruled walls.
 
     A net closed in one direction has walls only along its open ends (a tube); closed in both,
-    the inner sheet bounds a void.  ``bottom=True`` adds the plate of a vase, fused on.
+    the inner sheet bounds a void.  ``bottom=True`` adds the plate of a vase, fused on with
+    ``union`` (the B-rep kernel's checked Boolean union of a list of shapes).
     """
-    from dqcad.kernels import brep_occ as occ
-
     grid = _grid_for(body, chordal)
     surfaces = _fit_sheets(grid, chordal)
-    if hasattr(body.net, "sample"):
+    if body.frame_net is not None:
         # A FrameNet: check the sheets against twice as many exact samples in each direction
         # and refit on those while the fit strays between the body's own samples.
         for _ in range(REFINEMENTS):
@@ -180,15 +156,13 @@ def thicken_shape(body: Any, chordal: float) -> Any:
     tolerance = 1e-7 * size
     groups = [sheets + walls] if walls else [[sheets[0]], [sheets[1]]]
     solid = occ.sew_solid(groups, tolerance, "the thickened net")
-    if getattr(body, "bottom", False):
-        solid = _with_bottom(solid, grid, float(body.thickness), chordal, closed_u)
+    if body.bottom:
+        solid = union([solid, _bottom_plate(grid, body.thickness, chordal)])
     return solid
 
 
-def _fit_sheets(grid: Any, chordal: float) -> list:
+def _fit_sheets(grid: ThickenGrid, chordal: float) -> list:
     """Fit the outer and inner sheets, sharing one layout along the net's u."""
-    from dqcad.kernels.brep_fit import fit_faces
-
     closed_u, closed_v = (bool(c) for c in grid.closed)
     # The net's u index runs along the fit's sections (v), its v index across them (u).
     return fit_faces(
@@ -201,27 +175,15 @@ def _fit_sheets(grid: Any, chordal: float) -> list:
     )
 
 
-def _resampled_net(body: Any, grid: Any) -> Any:
+def _resampled_net(body: Thicken, grid: ThickenGrid) -> ThickenGrid | None:
     """The thickened net's grid with about twice the samples in each direction, or None."""
-    import dqcad
-    from dqcad.errors import DqcadError
-
-    ku, kv = np.asarray(grid.points).shape[:2]
+    ku, kv = grid.points.shape[:2]
     closed_u, closed_v = (bool(c) for c in grid.closed)
     samples = (2 * ku if closed_u else 2 * ku - 1, 2 * kv if closed_v else 2 * kv - 1)
     try:
-        again = dqcad.thicken(
-            body.net,
-            None if getattr(body, "varying", False) else body.thickness,
-            side=body.side,
-            bottom=body.bottom,
-            samples=samples,
-            closed=getattr(body, "closed", None),
-            tolerance=body.tolerance,
-        )
-    except (DqcadError, AttributeError, TypeError):
+        return body.section_grid(samples=samples)
+    except DqcadError:
         return None
-    return again.section_grid()
 
 
 def _sheet_stray(surfaces: list, dense: Any) -> float:
@@ -244,29 +206,18 @@ def _unit_interval(values: Any, periodic: bool) -> np.ndarray:
     return (values - values[0]) / (values[-1] - values[0])
 
 
-def _with_bottom(solid: Any, grid: Any, thickness: float, chordal: float, closed_u: bool) -> Any:
-    """Fuse the vase's bottom plate: the mid-wall ring at the open start, extruded inward."""
-    from dqcad.errors import GeometryError
-    from dqcad.kernels import brep_occ as occ
-    from dqcad.kernels.brep import _boolean
-    from dqcad.kernels.brep_fit import fit_direction
-
-    mid = 0.5 * (np.asarray(grid.outer) + np.asarray(grid.inner))
-    ring, following = (mid[:, 0], mid[:, 1]) if closed_u else (mid[0], mid[1])
-    centre = ring.mean(axis=0)
-    axis = np.linalg.svd(ring - centre)[2][2]
-    if float(np.dot(following.mean(axis=0) - centre, axis)) < 0.0:
-        axis = -axis
-    flatness = float(np.abs((ring - centre) @ axis).max())
+def _bottom_plate(grid: ThickenGrid, thickness: float, chordal: float) -> Any:
+    """The vase's bottom plate: the planar mid-wall rim at the open start, extruded inward."""
+    rim = grid.bottom_rim()
+    flatness = rim.flatness()
     if flatness > chordal:
         raise GeometryError(
             f"expected a planar rim at the start of the vase for its B-rep bottom, got one "
             f"{flatness:.3g} mm out of plane (tolerance {chordal:g} mm)"
         )
-    flat_ring = ring - np.outer((ring - centre) @ axis, axis)
-    params = np.linspace(0.0, 1.0, len(ring), endpoint=False)
+    flat_ring = rim.ring - np.outer((rim.ring - rim.centre) @ rim.axis, rim.axis)
+    params = np.linspace(0.0, 1.0, len(flat_ring), endpoint=False)
     poles, spline_axis, _ = fit_direction(flat_ring[None], params, True, chordal / 2.0, 3)
     curve = occ.bspline_curve(poles[0], spline_axis)
-    face = occ.planar_face(centre, axis, occ.wire_of_edges([occ.edge_of_curve(curve)]))
-    plate = occ.prism(face, axis * thickness)
-    return _boolean("Union", [solid, plate])
+    face = occ.planar_face(rim.centre, rim.axis, occ.wire_of_edges([occ.edge_of_curve(curve)]))
+    return occ.prism(face, rim.axis * thickness)

@@ -60,9 +60,10 @@ def manifold_from_triangles(
         :class:`GeometryError` (the input is at fault) instead of :class:`KernelError` (a bug in
         our own tessellation).
     """
+    # manifold3d takes writable C arrays only: read-only node arrays are copied.
     mesh = manifold3d.Mesh64(
-        vert_properties=np.ascontiguousarray(vertices, dtype=np.float64),
-        tri_verts=np.ascontiguousarray(faces, dtype=np.uint32),
+        vert_properties=np.require(vertices, np.float64, ("C", "W")),
+        tri_verts=np.require(faces, np.uint32, ("C", "W")),
     )
     if user_input:
         # Meshes read from files are often triangle soups (STL repeats every corner); merge

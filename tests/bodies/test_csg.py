@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import dqcad
-from dqcad.bodies import Difference, Intersection, MeshLeaf, Moved, Union
+from dqcad.bodies.nodes import Difference, Intersection, MeshLeaf, Moved, ShapeLeaf, Union
 from dqcad.errors import GeometryError, InputError
 
 
@@ -185,7 +185,7 @@ def test_build123d_shape_enters_the_mesh_tree(valid_solid):
     import build123d
 
     leaf = dqcad.Body.from_build123d(build123d.Box(4, 2, 3))
-    assert isinstance(leaf, dqcad.ShapeLeaf)
+    assert isinstance(leaf, ShapeLeaf)
     valid_solid(leaf)
     assert leaf.volume == pytest.approx(24.0, rel=1e-9)
     holed = leaf - dqcad.box(1, center=True)
