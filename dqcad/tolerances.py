@@ -28,12 +28,21 @@ class Tolerance:
     angular: float = ANGULAR_TOLERANCE
 
     def __post_init__(self) -> None:
-        check_positive("chordal tolerance", self.chordal)
-        check_positive("angular tolerance", self.angular)
+        check_positive(self.chordal, "chordal tolerance")
+        check_positive(self.angular, "angular tolerance")
 
 
-def check_positive(name: str, value: float) -> float:
-    """Return ``value`` as a float, or raise when it is not a finite positive number."""
+def check_positive(value: object, name: str) -> float:
+    """Return ``value`` as a float, or raise when it is not a finite positive number.
+
+    The one positive-number checker; like every dqcad checker it takes the value first and
+    then the name used in the error message.
+
+    Raises
+    ------
+    InputError
+        For anything that is not a finite number > 0 (the message names ``name``).
+    """
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -84,7 +93,7 @@ def as_tolerance(value: Tolerance | float | None, name: str = "chordal tolerance
         return value
     if value is None:
         return _current
-    return resolve(chordal=check_positive(name, value))
+    return resolve(chordal=check_positive(value, name))
 
 
 def check_segments(segments: object, where: str, minimum: int = 3) -> int | None:

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
@@ -76,12 +77,6 @@ class Section:
     def extent(self) -> float:
         """Largest distance of a section point from the frame origin, in mm."""
         return float(max(np.linalg.norm(p, axis=1).max() for p in self.points))
-
-
-def signed_area(points: np.ndarray) -> float:
-    """Shoelace signed area of a closed polygon ``(n, 2)``: positive when counter-clockwise."""
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def is_profile(profile: Any) -> bool:

@@ -10,13 +10,12 @@ import numpy as np
 from dqcad.algebra import DualQuaternion
 from dqcad.dsl.frames import frames
 from dqcad.errors import DqcadError, GeometryError, InputError
-from dqcad.tolerances import Tolerance, as_tolerance
+from dqcad.tolerances import Tolerance, as_tolerance, check_positive
 
 from .paths import check_overlaps
 from .tree import (
     Body,
     NodeFrames,
-    check_finite_positive,
     check_rigid_matrices,
     control_matrices,
     frozen_array,
@@ -409,7 +408,7 @@ class Thicken(Body):
     varying: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "thickness", check_finite_positive(self.thickness, "thickness"))
+        object.__setattr__(self, "thickness", check_positive(self.thickness, "thickness"))
         object.__setattr__(self, "side", _check_side(self.side))
         object.__setattr__(self, "bottom", bool(self.bottom))
         object.__setattr__(self, "varying", bool(self.varying))
@@ -516,7 +515,7 @@ def thicken(
     """
     if thickness is not None:
         try:
-            thickness = check_finite_positive(thickness, "thickness")
+            thickness = check_positive(thickness, "thickness")
         except InputError:
             raise InputError(
                 f"expected a positive finite thickness in mm, got {thickness!r}"

@@ -12,7 +12,7 @@ import numpy as np
 
 from dqcad.algebra import DualQuaternion
 from dqcad.errors import InputError
-from dqcad.tolerances import Tolerance, as_tolerance, check_segments
+from dqcad.tolerances import Tolerance, as_tolerance, check_positive, check_segments
 
 from ._seam import kernel
 
@@ -29,7 +29,6 @@ __all__ = [
     "Union",
     "box",
     "NodeFrames",
-    "check_finite_positive",
     "check_rigid_matrices",
     "circle_segments",
     "frozen_array",
@@ -41,17 +40,6 @@ __all__ = [
 
 
 T = TypeVar("T")
-
-
-def check_finite_positive(value: Any, name: str) -> float:
-    """Return ``value`` as a float or raise :class:`InputError` naming ``name``."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"expected a positive number for {name}, got {value!r}") from None
-    if not math.isfinite(number) or number <= 0.0:
-        raise InputError(f"expected a positive finite number for {name}, got {value!r}")
-    return number
 
 
 def frozen_array(value: Any, dtype: Any = np.float64) -> np.ndarray:
@@ -409,8 +397,8 @@ class Cylinder(Body):
     segments: int = 32
 
     def __post_init__(self) -> None:
-        _set(self, "r", check_finite_positive(self.r, "cylinder radius r"))
-        _set(self, "h", check_finite_positive(self.h, "cylinder height h"))
+        _set(self, "r", check_positive(self.r, "cylinder radius r"))
+        _set(self, "h", check_positive(self.h, "cylinder height h"))
         _set(self, "center", bool(self.center))
         _set(self, "segments", _segments(self.segments, "cylinder segments", 3))
 
@@ -426,7 +414,7 @@ class Sphere(Body):
     segments: int = 32
 
     def __post_init__(self) -> None:
-        _set(self, "r", check_finite_positive(self.r, "sphere radius r"))
+        _set(self, "r", check_positive(self.r, "sphere radius r"))
         _set(self, "segments", _segments(self.segments, "sphere segments", 4))
 
     def _sampling_info(self) -> dict[str, Any]:
@@ -602,8 +590,8 @@ def cylinder(
     tolerance : float, optional
         Chordal tolerance override in mm.
     """
-    r = check_finite_positive(r, "cylinder radius r")
-    h = check_finite_positive(h, "cylinder height h")
+    r = check_positive(r, "cylinder radius r")
+    h = check_positive(h, "cylinder height h")
     n = check_segments(segments, "cylinder")
     if n is None:
         n = circle_segments(r, as_tolerance(tolerance))
@@ -617,7 +605,7 @@ def sphere(
 
     ``segments`` (rounded up to a multiple of 4 by manifold3d) defaults from the tolerance.
     """
-    r = check_finite_positive(r, "sphere radius r")
+    r = check_positive(r, "sphere radius r")
     n = check_segments(segments, "sphere", minimum=4)
     if n is None:
         n = circle_segments(r, as_tolerance(tolerance))

@@ -8,6 +8,7 @@ from typing import Literal
 
 import numpy as np
 
+from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError, InputError
 
 EdgeKind = Literal["line", "arc", "smooth"]
@@ -398,9 +399,7 @@ class Loop:
     def signed_area(self) -> float:
         """Exact signed area in mm^2: positive when counter-clockwise."""
         if self.is_polygon:
-            p = np.array([e.p0 for e in self.edges])
-            q = np.roll(p, -1, axis=0)
-            return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+            return signed_area(np.array([e.p0 for e in self.edges]))
         return float(sum(e.signed_area_term() for e in self.edges))
 
     @property

@@ -19,8 +19,9 @@ from dqcad.dsl.edges import (
     polygon_loop,
     segments_intersect,
 )
+from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError, InputError
-from dqcad.tolerances import Tolerance, check_positive, resolve
+from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 Join = Literal["round", "miter"]
 
@@ -29,11 +30,7 @@ ToleranceLike = Tolerance | float | None
 
 def resolve_tolerance(tolerance: ToleranceLike) -> Tolerance:
     """A :class:`Tolerance` from ``None`` (the one in force), a chordal float, or a Tolerance."""
-    if tolerance is None:
-        return resolve()
-    if isinstance(tolerance, Tolerance):
-        return tolerance
-    return resolve(chordal=check_positive("tolerance", tolerance))
+    return as_tolerance(tolerance, "tolerance")
 
 
 def _check_size(name: str, value: object) -> float:
@@ -47,11 +44,7 @@ def _check_size(name: str, value: object) -> float:
 
 
 def _check_segments(segments: object) -> int | None:
-    if segments is None:
-        return None
-    if isinstance(segments, bool) or not isinstance(segments, int | np.integer) or segments < 3:
-        raise InputError(f"expected segments to be None or an integer >= 3, got {segments!r}")
-    return int(segments)
+    return check_segments(segments, "the profile")
 
 
 class ProfilePolygons(tuple):
@@ -545,10 +538,7 @@ def _offset_polygonal(profile: Profile, d: float, join: Join, tol: Tolerance) ->
     result = section.offset(d, join_type, 2.0, max(12, math.ceil(TAU / step)))
     contours = [np.asarray(c, dtype=float) for c in result.to_polygons()]
     contours = [c for c in contours if len(c) >= 3]
-    areas = [
-        0.5 * float(np.sum(c[:, 0] * np.roll(c[:, 1], -1) - np.roll(c[:, 0], -1) * c[:, 1]))
-        for c in contours
-    ]
+    areas = [signed_area(c) for c in contours]
     # Slivers thinner than the chordal tolerance are discretisation noise, not material.
     perimeters = [float(np.linalg.norm(c - np.roll(c, 1, axis=0), axis=1).sum()) for c in contours]
     kept = [
@@ -660,13 +650,9 @@ def polygon(points: object, radius: float | Sequence[float] = 0.0) -> Profile:
     r = _check_radii(radius, len(p))
     if not np.any(r > 0.0):
         return Profile(p)
-    if _shoelace(p) < 0.0:
+    if signed_area(p) < 0.0:
         p, r = p[::-1].copy(), r[::-1].copy()
     return Profile(_filleted_loop(p, r))
-
-
-def _shoelace(p: np.ndarray) -> float:
-    return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
 
 
 def _check_radii(radius: object, n: int) -> np.ndarray:

@@ -12,7 +12,7 @@ import manifold3d
 import numpy as np
 
 from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
-from dqcad.bodies.sections import signed_area
+from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError
 
 __all__ = ["ring_mesh", "shell_mesh", "swept_mesh", "thickened_meshes", "triangulate"]
