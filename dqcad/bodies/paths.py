@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.dsl.frames import frames
+from dqcad.algebra import DualQuaternion
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
-from .tree import check_rigid_matrices
+from .tree import check_rigid_matrices, frame_matrices, is_frame_curve
 
 __all__ = [
     "PathSamples",
@@ -74,39 +74,20 @@ def turn_about_z(angle: float) -> np.ndarray:
     return m
 
 
-def is_frame_curve(path: Any) -> bool:
-    """True for a FrameCurve-like object (it can be sampled and evaluated)."""
-    return hasattr(path, "sample") and hasattr(path, "evaluate")
-
-
 def _matrices_of(path: Any, where: str) -> tuple[np.ndarray, str]:
-    if hasattr(path, "as_matrix"):
-        m = np.asarray(path.as_matrix(), dtype=np.float64)
-        if m.ndim == 2:
-            raise GeometryError(_one_frame(where))
-        return m, "DualQuaternion batch"
-    try:
-        a = np.asarray(path, dtype=np.float64)
-    except (TypeError, ValueError):
-        if isinstance(path, list | tuple):
-            # A list mixing DualQuaternions, (8,) values and (4, 4) matrices, as FrameCurve takes.
-            return np.asarray(frames(path).as_matrix()), "DualQuaternion batch"
-        raise InputError(
-            f"expected a FrameCurve, a DualQuaternion batch (k,) or (k, 4, 4) matrices for "
-            f"{where}, got {type(path).__name__}"
-        ) from None
-    if a.shape in ((8,), (4, 4)):
-        raise GeometryError(_one_frame(where))
-    if a.ndim == 2 and a.shape[1] == 8:
-        from dqcad.algebra import DualQuaternion
-
-        return DualQuaternion(a).as_matrix(), "DualQuaternion batch"
-    if a.ndim == 3 and a.shape[1:] == (4, 4):
-        return a, "matrices"
-    raise InputError(
-        f"expected a FrameCurve, a DualQuaternion batch (k,), (k, 8) dual quaternions or "
-        f"(k, 4, 4) matrices for {where}, got an array of shape {a.shape}"
+    expected = (
+        "a FrameCurve, a DualQuaternion batch (k,), (k, 8) dual quaternions or (k, 4, 4) matrices"
     )
+    m = frame_matrices(path, where, expected)
+    if m.ndim == 2:
+        raise GeometryError(_one_frame(where))
+    if m.ndim != 3:
+        raise InputError(f"expected {expected} for {where}, got frames of shape {m.shape[:-2]}")
+    try:
+        given = () if isinstance(path, DualQuaternion) else np.shape(path)
+    except ValueError:  # a list mixing kinds of frames
+        given = ()
+    return m, "matrices" if given[-2:] == (4, 4) else "DualQuaternion batch"
 
 
 def _one_frame(where: str) -> str:

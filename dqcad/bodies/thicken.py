@@ -7,9 +7,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dqcad.algebra import DualQuaternion
-from dqcad.dsl.frames import frames
-from dqcad.errors import DqcadError, GeometryError, InputError
+from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance, as_tolerance, check_positive
 
 from .paths import check_overlaps
@@ -18,6 +16,7 @@ from .tree import (
     NodeFrames,
     check_rigid_matrices,
     control_matrices,
+    frame_matrices,
     frozen_array,
 )
 
@@ -146,23 +145,12 @@ def _net_samples(
         return _join_meeting_ends(u, v, matrices, closed, attrs, uniform=False)
     if samples is not None:
         raise InputError(f"samples= applies to FrameNet surfaces, got samples={samples!r}")
-    if hasattr(net, "as_matrix"):
-        matrices = np.asarray(net.as_matrix(), dtype=np.float64)
-    else:
-        try:
-            matrices = np.asarray(net, dtype=np.float64)
-        except (TypeError, ValueError):
-            if not isinstance(net, list | tuple):
-                raise InputError(
-                    f"expected a FrameNet, a (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) "
-                    f"matrices to thicken, got {type(net).__name__}"
-                ) from None
-            matrices = _grid_of_rows(net)
-        if matrices.ndim == 3 and matrices.shape[-1] == 8:
-            matrices = np.asarray(DualQuaternion(matrices).as_matrix())
-    if matrices.ndim != 4 or matrices.shape[2:] != (4, 4):
+    expected = "a FrameNet, a (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) matrices"
+    matrices = frame_matrices(net, "the thickened frame grid", expected)
+    if matrices.ndim != 4:
         raise InputError(
-            f"expected a (ku, kv) grid of frames to thicken, got an array of shape {matrices.shape}"
+            f"expected a (ku, kv) grid of frames to thicken, got frames of shape "
+            f"{matrices.shape[:-2]}"
         )
     matrices = check_rigid_matrices(matrices, "the thickened frame grid")
     ku, kv = matrices.shape[:2]
@@ -216,22 +204,6 @@ def _join_meeting_ends(
         params[axis] = np.linspace(0, 1, k - 1, endpoint=False) if uniform else params[axis][:-1]
         closed[axis] = True
     return params[0], params[1], matrices, (closed[0], closed[1]), attrs
-
-
-def _grid_of_rows(rows: list | tuple) -> np.ndarray:
-    """(ku, kv, 4, 4) matrices of rows mixing DualQuaternions and (4, 4) matrices (as FrameNet)."""
-    out = []
-    for i, row in enumerate(rows):
-        try:
-            out.append(np.asarray(frames(row).as_matrix()))
-        except DqcadError as exc:
-            raise type(exc)(f"row {i} of the thickened frame grid: {exc}") from None
-    lengths = [len(m) for m in out]
-    if len(set(lengths)) != 1:
-        raise InputError(
-            f"expected rows of equal length in the thickened frame grid, got lengths {lengths}"
-        )
-    return np.stack(out)
 
 
 def _thickness_values(

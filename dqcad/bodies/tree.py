@@ -11,7 +11,8 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
-from dqcad.errors import InputError
+from dqcad.dsl.frames import frames as stack_frames
+from dqcad.errors import DqcadError, InputError
 from dqcad.tolerances import Tolerance, as_tolerance, check_positive, check_segments
 
 from ._seam import kernel
@@ -31,7 +32,9 @@ __all__ = [
     "NodeFrames",
     "check_rigid_matrices",
     "circle_segments",
+    "frame_matrices",
     "frozen_array",
+    "is_frame_curve",
     "matrix_of_frame",
     "cylinder",
     "pattern",
@@ -82,27 +85,76 @@ def _at(mask: np.ndarray) -> int:
     return int(np.flatnonzero(mask)[0])
 
 
+FRAMES_EXPECTED = "frames (DualQuaternions, 8 numbers or (4, 4) matrices each)"
+
+
+def is_frame_curve(value: Any) -> bool:
+    """True for a FrameCurve-like object (it can be sampled and evaluated)."""
+    return hasattr(value, "sample") and hasattr(value, "evaluate")
+
+
+def frame_matrices(value: Any, where: str, expected: str = FRAMES_EXPECTED) -> np.ndarray:
+    """Return frames as ``(..., 4, 4)`` float64 matrices: the one frame coercion of bodies.
+
+    Parameters
+    ----------
+    value : DualQuaternion, array_like (..., 8) or (..., 4, 4), or a list
+        A DualQuaternion of any batch shape; dual-quaternion numbers; homogeneous matrices;
+        a list of single frames (mixing those kinds, as FrameCurve takes) or a list of rows
+        of them (a frame grid).
+    where : str
+        What the frames are for, for error messages.
+    expected : str
+        What was expected, for error messages.
+
+    Returns
+    -------
+    ndarray of float64, shape (..., 4, 4)
+        Not checked to be rigid (see :func:`check_rigid_matrices`).
+
+    Raises
+    ------
+    InputError
+        For anything else; list entries are named by their index.
+    """
+    if isinstance(value, DualQuaternion):
+        return np.asarray(value.as_matrix(), dtype=np.float64)
+    try:
+        a = np.asarray(value, dtype=np.float64) if value is not None else np.zeros(0)
+    except (TypeError, ValueError):
+        if not isinstance(value, list | tuple) or not value:
+            raise InputError(f"expected {expected} for {where}, got {value!r}") from None
+        if all(isinstance(item, list | tuple) for item in value):
+            return _rows_of_frames(value, where, expected)
+        # Messages name the control frame at fault.
+        return np.asarray(stack_frames(value).as_matrix(), dtype=np.float64)
+    if a.shape[-1:] == (8,):
+        return np.asarray(DualQuaternion(a).as_matrix(), dtype=np.float64)
+    if a.ndim >= 2 and a.shape[-2:] == (4, 4):
+        return a
+    raise InputError(f"expected {expected} for {where}, got shape {a.shape}")
+
+
+def _rows_of_frames(rows: list | tuple, where: str, expected: str) -> np.ndarray:
+    out = []
+    for i, row in enumerate(rows):
+        try:
+            out.append(frame_matrices(row, where, expected))
+        except DqcadError as exc:
+            raise type(exc)(f"row {i} of {where}: {exc}") from None
+    shapes = [m.shape for m in out]
+    if len(set(shapes)) != 1:
+        lengths = [len(m) for m in out]
+        raise InputError(f"expected rows of equal length in {where}, got lengths {lengths}")
+    return np.stack(out)
+
+
 def matrix_of_frame(frame: Any, name: str = "frame") -> np.ndarray:
     """Return one rigid frame (a DualQuaternion, a (4, 4) matrix or an (8,) array) as (4, 4)."""
-    if isinstance(frame, DualQuaternion):
-        m = np.asarray(frame.as_matrix(), dtype=np.float64)
-    else:
-        try:
-            a = np.asarray(frame, dtype=np.float64) if frame is not None else np.zeros(0)
-        except (TypeError, ValueError):
-            raise InputError(
-                f"expected one frame (a DualQuaternion, a (4, 4) matrix or 8 numbers) for "
-                f"{name}, got {frame!r}"
-            ) from None
-        if a.shape == (8,):
-            m = DualQuaternion(a).as_matrix()
-        else:
-            m = a
+    one = "one frame (a DualQuaternion, a (4, 4) matrix or 8 numbers)"
+    m = frame_matrices(frame, name, one)
     if m.shape != (4, 4):
-        raise InputError(
-            f"expected one frame (a DualQuaternion, a (4, 4) matrix or 8 numbers) for {name}, "
-            f"got shape {m.shape}"
-        )
+        raise InputError(f"expected {one} for {name}, got shape {m.shape}")
     return check_rigid_matrices(m, name)
 
 
@@ -146,18 +198,11 @@ def control_matrices(frames: Any) -> tuple[np.ndarray, tuple[int, ...] | None]:
     A batch of DualQuaternions, ``(k, 8)`` numbers or ``(k, 4, 4)`` matrices (or a ``(ku, kv)``
     grid of them) is its own control; anything else gives no frames.
     """
-    control = getattr(frames, "control", None)
-    if isinstance(control, DualQuaternion):
-        frames = control
-    if isinstance(frames, DualQuaternion):
-        m = np.asarray(frames.as_matrix(), dtype=np.float64)
-    else:
-        try:
-            a = np.asarray(frames, dtype=np.float64)
-        except (TypeError, ValueError):
-            return np.zeros((0, 4, 4)), None
-        m = np.asarray(DualQuaternion(a).as_matrix()) if a.shape[-1:] == (8,) else a
-    if m.ndim < 2 or m.shape[-2:] != (4, 4):
+    if is_frame_curve(frames):
+        frames = frames.control
+    try:
+        m = frame_matrices(frames, "the control frames")
+    except DqcadError:
         return np.zeros((0, 4, 4)), None
     shape = tuple(m.shape[:-2]) if m.ndim == 4 else None
     return m.reshape(-1, 4, 4), shape
@@ -628,7 +673,7 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
     """
     if not isinstance(body, Body):
         raise InputError(f"expected a Body to pattern, got {type(body).__name__}")
-    if hasattr(frames, "evaluate") and hasattr(frames, "sample"):
+    if is_frame_curve(frames):
         if count is None or isinstance(count, bool) or not isinstance(count, int | np.integer):
             raise InputError(f"expected an integer count= to pattern along a curve, got {count!r}")
         if count < 1:
@@ -641,7 +686,7 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
             f"count= applies to patterns along a FrameCurve, got count={count!r} with "
             f"{type(frames).__name__} frames; give one frame per copy instead"
         )
-    elif hasattr(frames, "as_matrix"):
+    elif isinstance(frames, DualQuaternion):
         matrices = np.asarray(frames.as_matrix(), dtype=np.float64)
     elif isinstance(frames, list | tuple) and len(frames) > 0:
         # A list like FrameCurve takes: DualQuaternions, (4, 4) matrices or 8 numbers each.
