@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
+from dqcad.dsl.framecurve import CurveSamples
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
 from .tree import check_rigid_matrices, frame_matrices, is_frame_curve
 
 __all__ = [
-    "PathSamples",
     "align_to_tangent",
     "check_folds",
     "check_overlaps",
@@ -26,52 +25,6 @@ __all__ = [
     "refine_for_scale",
     "refine_for_tangent",
 ]
-
-
-@dataclass(frozen=True)
-class PathSamples:
-    """Sampled frames of a path.
-
-    Attributes
-    ----------
-    t : (k,) float
-        Path parameter of each frame (a batch's index mapped onto [0, 1]).
-    matrices : (k, 4, 4) float
-        Rigid frames; a closed path does not repeat its first frame.
-    linear : (k, 3) float or None
-        d origin / dt when the path is a curve (None for a given batch).
-    closed : bool
-        Whether the last frame joins the first.
-    attributes : dict of str to (k,) float
-        Per-frame attributes (``scale``, ...) sampled from a FrameCurve.
-    kind : str
-        Where the frames came from (for messages).
-    seam_turn : float
-        For a closed path whose end frame is its start frame turned about its own Z axis (a
-        Möbius-like seam), that angle in radians; the end frame is dropped and the last frame
-        joins the first turned by it. 0 for a path that closes exactly (or is open).
-    """
-
-    t: np.ndarray
-    matrices: np.ndarray
-    linear: np.ndarray | None
-    closed: bool
-    attributes: dict[str, np.ndarray] = field(default_factory=dict)
-    kind: str = "frames"
-    seam_turn: float = 0.0
-
-    @property
-    def seam_frame(self) -> np.ndarray:
-        """(4, 4) frame the last frame of a closed path joins: the first, turned by the seam."""
-        return self.matrices[0] @ turn_about_z(self.seam_turn)
-
-
-def turn_about_z(angle: float) -> np.ndarray:
-    """(4, 4) rotation by ``angle`` radians about Z."""
-    c, s = math.cos(angle), math.sin(angle)
-    m = np.eye(4)
-    m[0, 0], m[0, 1], m[1, 0], m[1, 1] = c, -s, s, c
-    return m
 
 
 def _matrices_of(path: Any, where: str) -> tuple[np.ndarray, str]:
@@ -124,7 +77,7 @@ def path_samples(
     where: str,
     extent: float = 0.0,
     seam_ok: Callable[[float], bool] | None = None,
-) -> PathSamples:
+) -> CurveSamples:
     """Sample ``path`` into rigid frames for ``where``.
 
     A FrameCurve is sampled by the tolerance (or ``samples``) so that points ``extent`` mm from
@@ -181,7 +134,7 @@ def path_samples(
         attributes = {k: v[:-1] for k, v in attributes.items()}
         if kind != "FrameCurve":
             t = np.linspace(0.0, 1.0, len(matrices), endpoint=False)
-        return PathSamples(t, matrices, linear, True, attributes, kind, turn)
+        return CurveSamples(t, matrices, linear, True, attributes, kind, turn)
     if closed is None and ends_meet and len(matrices) > 3:
         # An open path that returns onto its first frame would put two caps on one another:
         # it is a loop, so join it (closed=False keeps it open on purpose).
@@ -198,10 +151,10 @@ def path_samples(
             f"expected at least {3 if is_closed else 2} distinct frames for a "
             f"{'closed' if is_closed else 'open'} {where}, got {len(matrices)}"
         )
-    return PathSamples(t, matrices, linear, is_closed, attributes, kind)
+    return CurveSamples(t, matrices, linear, is_closed, attributes, kind)
 
 
-def _insert_samples(curve: Any, path: PathSamples, mids: np.ndarray) -> PathSamples:
+def _insert_samples(curve: Any, path: CurveSamples, mids: np.ndarray) -> CurveSamples:
     """``path`` with the FrameCurve evaluated at the extra parameters ``mids``, in order."""
     t, m, lin = path.t, path.matrices, path.linear
     order = np.argsort(np.concatenate([t, mids]), kind="stable")
@@ -210,7 +163,7 @@ def _insert_samples(curve: Any, path: PathSamples, mids: np.ndarray) -> PathSamp
         k: np.concatenate([v, np.asarray(curve.attribute(k, mids))])[order]
         for k, v in path.attributes.items()
     }
-    return PathSamples(
+    return CurveSamples(
         np.concatenate([t, mids])[order],
         np.concatenate([m, m_new])[order],
         np.concatenate([lin, np.asarray(curve.velocity(mids)[0])])[order],
@@ -221,12 +174,14 @@ def _insert_samples(curve: Any, path: PathSamples, mids: np.ndarray) -> PathSamp
     )
 
 
-def _step_mids(path: PathSamples, split: np.ndarray) -> np.ndarray:
+def _step_mids(path: CurveSamples, split: np.ndarray) -> np.ndarray:
     ends = np.append(path.t, 1.0) if path.closed else path.t
     return (0.5 * (ends[1:] + ends[:-1]))[split]
 
 
-def refine_for_tangent(curve: Any, path: PathSamples, tol: Tolerance, extent: float) -> PathSamples:
+def refine_for_tangent(
+    curve: Any, path: CurveSamples, tol: Tolerance, extent: float
+) -> CurveSamples:
     """Bisect steps of a sampled FrameCurve until its tangent turns within the tolerances.
 
     The curve's own sampling follows its frames; with ``align="tangent"`` the section follows
@@ -249,11 +204,11 @@ def refine_for_tangent(curve: Any, path: PathSamples, tol: Tolerance, extent: fl
 
 def refine_for_scale(
     curve: Any,
-    path: PathSamples,
-    scale_of: Callable[[PathSamples, np.ndarray], np.ndarray],
+    path: CurveSamples,
+    scale_of: Callable[[CurveSamples, np.ndarray], np.ndarray],
     tol: Tolerance,
     extent: float,
-) -> PathSamples:
+) -> CurveSamples:
     """Bisect steps of a sampled FrameCurve until the section's scale is linear within tolerance.
 
     The curve's own sampling sees its frames (and its ``scale`` attribute) only; a scale given
@@ -276,7 +231,7 @@ def refine_for_scale(
     return path
 
 
-def _tangents(path: PathSamples) -> np.ndarray:
+def _tangents(path: CurveSamples) -> np.ndarray:
     c = path.matrices[:, :3, 3]
     if path.linear is not None:
         return path.linear
@@ -285,7 +240,7 @@ def _tangents(path: PathSamples) -> np.ndarray:
     return np.gradient(c, axis=0)
 
 
-def align_to_tangent(path: PathSamples, where: str) -> PathSamples:
+def align_to_tangent(path: CurveSamples, where: str) -> CurveSamples:
     """Turn each frame minimally so its Z axis follows the path tangent, keeping its roll.
 
     The turn is the smallest rotation taking the frame's Z onto the unit tangent (Rodrigues with
@@ -320,7 +275,7 @@ def align_to_tangent(path: PathSamples, where: str) -> PathSamples:
     turn = np.eye(3) + vx + np.einsum("kij,kjl->kil", vx, vx) / (1.0 + c)[:, None, None]
     out = path.matrices.copy()
     out[:, :3, :3] = np.einsum("kij,kjl->kil", turn, rot)
-    return PathSamples(
+    return CurveSamples(
         path.t, out, path.linear, path.closed, path.attributes, path.kind, path.seam_turn
     )
 

@@ -8,11 +8,11 @@ from typing import Any, Literal
 
 import numpy as np
 
+from dqcad.dsl.framecurve import CurveSamples
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 from .paths import (
-    PathSamples,
     align_to_tangent,
     check_folds,
     check_overlaps,
@@ -111,7 +111,7 @@ class SectionGrid:
         return len(self.t)
 
 
-def _scale_values(scale: Any, path: PathSamples, where: str) -> np.ndarray:
+def _scale_values(scale: Any, path: CurveSamples, where: str) -> np.ndarray:
     k = len(path.t)
     if scale is None:
         attrs = path.attributes
@@ -256,7 +256,7 @@ def _frames(
     seam_ok: Any,
     scale: Any = None,
     extent: float = 0.0,
-) -> PathSamples:
+) -> CurveSamples:
     """Sampled frames of ``path``; a FrameCurve is refined where a varying ``scale`` bulges.
 
     ``reach`` is the section's reach at its largest scale (for the curve's sampling),
@@ -270,7 +270,7 @@ def _frames(
         )
         if varying:
 
-            def scale_of(p: PathSamples, t: np.ndarray) -> np.ndarray:
+            def scale_of(p: CurveSamples, t: np.ndarray) -> np.ndarray:
                 if callable(scale):
                     s = np.asarray(scale(t), dtype=np.float64)
                     return np.broadcast_to(s.reshape(s.shape + (1,) * (2 - s.ndim)), (len(t), 2))
@@ -296,7 +296,7 @@ def _frames(
 def _placed(
     points: tuple[np.ndarray, ...],
     scale: np.ndarray,
-    frames: PathSamples,
+    frames: CurveSamples,
     tol: Tolerance,
     where: str,
 ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], np.ndarray | None]:
@@ -328,7 +328,7 @@ def _placed(
 
 def _line_pieces(
     loops: tuple[np.ndarray, ...],
-    frames: PathSamples,
+    frames: CurveSamples,
     seam: np.ndarray | None,
     straight: tuple[np.ndarray, ...],
     tol: Tolerance,
@@ -617,7 +617,7 @@ def _loft_rings(
     segments: int | None,
     tol: Tolerance,
     where: str,
-) -> tuple[list[Section], PathSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+) -> tuple[list[Section], CurveSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """The matched sections, the sampled path, and the blended local and world loops."""
     sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
     n = len(sections)
@@ -636,7 +636,7 @@ def _loft_rings(
         t, matrices, weights = _refine_loft(
             frames, t, path.matrices, weights, per_loop, tol, path.closed
         )
-        path = PathSamples(t, matrices, None, path.closed, {}, path.kind)
+        path = CurveSamples(t, matrices, None, path.closed, {}, path.kind)
         local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)
     else:
         if len(path.matrices) != n:

@@ -99,26 +99,36 @@ def _check_frames_array(frames: Any) -> np.ndarray:
 
 @dataclass(frozen=True)
 class CurveSamples:
-    """Frames sampled along a :class:`FrameCurve`.
+    """Frames sampled along a path: a :class:`FrameCurve`, or a batch of frames given as is.
+
+    The one samples type of paths: :meth:`FrameCurve.sample` returns it, and sweeps and lofts
+    carry it through closing, refinement and tangent alignment.
 
     Attributes
     ----------
     t : (k,) parameters in [0, 1] (in [0, 1) for a closed curve: the last frame is not repeated)
-    frames : DualQuaternion (k,), unit
     matrices : (k, 4, 4) homogeneous matrices of the frames
-    linear : (k, 3) d origin / dt in mm per unit parameter
-    angular : (k, 3) world angular velocity in rad per unit parameter
-    attributes : dict name -> (k,) interpolated attribute values
+    linear : (k, 3) d origin / dt in mm per unit parameter, or None for a given batch
     closed : bool
+    attributes : dict name -> (k,) interpolated attribute values
+    kind : str
+        Where the frames came from (``"FrameCurve"``, ``"matrices"``, ...; for messages).
+    seam_turn : float
+        For a closed path whose end frame is its start frame turned about its own Z axis (a
+        Möbius-like seam), that angle in radians; 0 for a path that closes exactly (or is open).
+    frames : DualQuaternion (k,), unit, or None when only the matrices are kept
+    angular : (k, 3) world angular velocity in rad per unit parameter, or None
     """
 
     t: np.ndarray
-    frames: DualQuaternion
     matrices: np.ndarray
-    linear: np.ndarray
-    angular: np.ndarray
-    attributes: dict[str, np.ndarray] = field(default_factory=dict)
+    linear: np.ndarray | None
     closed: bool = False
+    attributes: dict[str, np.ndarray] = field(default_factory=dict)
+    kind: str = "FrameCurve"
+    seam_turn: float = 0.0
+    frames: DualQuaternion | None = None
+    angular: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.t)
@@ -155,7 +165,75 @@ class NetSamples:
         return self.matrices[..., :3, 3]
 
 
-class FrameCurve:
+class FrameBlend:
+    """What FrameCurve and FrameNet share: control frames blended by a method and a kind.
+
+    Subclasses set ``_control``, ``_method``, ``_kind``, ``_degree``, ``_closed`` and
+    ``_attributes`` in their constructor.
+    """
+
+    _control: DualQuaternion
+    _method: str
+    _kind: str
+    _degree: Any
+    _closed: Any
+    _attributes: dict[str, np.ndarray]
+
+    @property
+    def control(self) -> DualQuaternion:
+        """Control frames, unit: (n,) for a curve, (m, n) for a net."""
+        return self._control
+
+    @property
+    def method(self) -> str:
+        """Interpolation method."""
+        return self._method
+
+    @property
+    def kind(self) -> str:
+        """``"bezier"`` or ``"bspline"``."""
+        return self._kind
+
+    @property
+    def degree(self) -> Any:
+        """Polynomial degree of the blend (a pair (u, v) for a net)."""
+        return self._degree
+
+    @property
+    def closed(self) -> Any:
+        """Periodic (closed): a bool for a curve, a pair (u, v) for a net."""
+        return self._closed
+
+    @property
+    def attributes(self) -> dict[str, np.ndarray]:
+        """Per-control-frame attribute values, name -> array of the control shape (read-only)."""
+        return dict(self._attributes)
+
+    def _attribute_values(self, name: str) -> np.ndarray:
+        if name not in self._attributes:
+            raise InputError(
+                f"expected an attribute name among {sorted(self._attributes)}, got {name!r}"
+            )
+        return self._attributes[name]
+
+    @staticmethod
+    def _parameters(x: Any, name: str, what: str, closed: bool) -> tuple[np.ndarray, bool]:
+        """Parameters as a 1-D array (and whether a scalar was given), checked in [0, 1]."""
+        try:
+            a = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"expected {what} in [0, 1], got {x!r}") from None
+        if a.ndim > 1:
+            raise InputError(f"expected {name} as a scalar or 1-D array, got shape {a.shape}")
+        flat = np.atleast_1d(a)
+        bad = ~np.isfinite(flat) if closed else ~np.isfinite(flat) | (flat < 0.0) | (flat > 1.0)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"expected {what} in [0, 1], got {float(flat[i])!r} at index {i}")
+        return flat, a.ndim == 0
+
+
+class FrameCurve(FrameBlend):
     """A curve of frames: control frames blended by De Casteljau (Bézier) or de Boor (B-spline).
 
     Parameters
@@ -233,36 +311,6 @@ class FrameCurve:
 
     # ---- properties ---------------------------------------------------------------------------
 
-    @property
-    def control(self) -> DualQuaternion:
-        """Control frames (n,), unit."""
-        return self._control
-
-    @property
-    def method(self) -> str:
-        """Interpolation method."""
-        return self._method
-
-    @property
-    def kind(self) -> str:
-        """``"bezier"`` or ``"bspline"``."""
-        return self._kind
-
-    @property
-    def degree(self) -> int:
-        """Polynomial degree of the blend."""
-        return self._degree
-
-    @property
-    def closed(self) -> bool:
-        """True for a periodic (closed) B-spline."""
-        return self._closed
-
-    @property
-    def attributes(self) -> dict[str, np.ndarray]:
-        """Per-control-frame attribute values, name -> (n,) (read-only arrays)."""
-        return dict(self._attributes)
-
     def __len__(self) -> int:
         return len(self._control)
 
@@ -282,20 +330,7 @@ class FrameCurve:
         )
 
     def _check_t(self, t: Any) -> tuple[np.ndarray, bool]:
-        try:
-            a = np.asarray(t, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"expected curve parameters t in [0, 1], got {t!r}") from None
-        if a.ndim > 1:
-            raise InputError(f"expected t as a scalar or 1-D array, got shape {a.shape}")
-        bad = ~np.isfinite(a) if self._closed else ~np.isfinite(a) | (a < 0.0) | (a > 1.0)
-        if np.any(bad):
-            i = int(np.flatnonzero(np.atleast_1d(bad))[0])
-            raise InputError(
-                f"expected curve parameters t in [0, 1], got {float(np.atleast_1d(a)[i])!r} "
-                f"at index {i}"
-            )
-        return np.atleast_1d(a), a.ndim == 0
+        return self._parameters(t, "t", "curve parameters t", self._closed)
 
     def evaluate(self, t: Any) -> DualQuaternion:
         """Unit frames at ``t`` (k,) in [0, 1] (wrapping when closed): DualQuaternion (k,)."""
@@ -328,12 +363,9 @@ class FrameCurve:
 
     def attribute(self, name: str, t: Any) -> np.ndarray:
         """Attribute ``name`` at ``t`` (k,), blended with the frames' basis: shape (k,)."""
-        if name not in self._attributes:
-            raise InputError(
-                f"expected an attribute name among {sorted(self._attributes)}, got {name!r}"
-            )
+        values = self._attribute_values(name)
         tt, scalar = self._check_t(t)
-        out = self.basis(tt) @ self._attributes[name]
+        out = self.basis(tt) @ values
         return out[0] if scalar else out
 
     def basis(self, t: np.ndarray) -> np.ndarray:
@@ -405,7 +437,9 @@ class FrameCurve:
         lin, ang = curve_velocity(self._raw, t, closed=self._closed, breaks=self.breaks)
         basis = self.basis(t) if self._attributes else None
         attrs = {name: basis @ vals for name, vals in self._attributes.items()}
-        return CurveSamples(t, frames, frames.as_matrix(), lin, ang, attrs, self._closed)
+        return CurveSamples(
+            t, frames.as_matrix(), lin, self._closed, attrs, frames=frames, angular=ang
+        )
 
 
 def _check_grid(grid: Any) -> np.ndarray:
@@ -443,7 +477,7 @@ def _pair(value: Any, name: str) -> tuple[Any, Any]:
     return value, value
 
 
-class FrameNet:
+class FrameNet(FrameBlend):
     """A tensor-product surface of frames over a grid (m, n) of control frames.
 
     Parameters
@@ -507,39 +541,9 @@ class FrameNet:
         self._attributes = _check_attributes(attributes, (m, n), "control frame")
 
     @property
-    def control(self) -> DualQuaternion:
-        """Control frames (m, n), unit."""
-        return self._control
-
-    @property
     def shape(self) -> tuple[int, int]:
         """``(m, n)`` control frames."""
         return self._control.shape  # type: ignore[return-value]
-
-    @property
-    def degree(self) -> tuple[int, int]:
-        """Degrees in u and v."""
-        return self._degree
-
-    @property
-    def closed(self) -> tuple[bool, bool]:
-        """Periodic in u, in v."""
-        return self._closed
-
-    @property
-    def method(self) -> str:
-        """Interpolation method."""
-        return self._method
-
-    @property
-    def kind(self) -> str:
-        """``"bezier"`` or ``"bspline"``."""
-        return self._kind
-
-    @property
-    def attributes(self) -> dict[str, np.ndarray]:
-        """Per-control-frame attribute values, name -> (m, n)."""
-        return dict(self._attributes)
 
     def __repr__(self) -> str:
         m, n = self.shape
@@ -556,19 +560,7 @@ class FrameNet:
         )
 
     def _check_uv(self, x: Any, name: str, closed: bool) -> np.ndarray:
-        try:
-            a = np.atleast_1d(np.asarray(x, dtype=float))
-        except (TypeError, ValueError):
-            raise InputError(f"expected {name} parameters in [0, 1], got {x!r}") from None
-        if a.ndim != 1:
-            raise InputError(f"expected {name} as a scalar or 1-D array, got shape {a.shape}")
-        bad = ~np.isfinite(a) if closed else ~np.isfinite(a) | (a < 0.0) | (a > 1.0)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise InputError(
-                f"expected {name} parameters in [0, 1], got {float(a[i])!r} at index {i}"
-            )
-        return a
+        return self._parameters(x, name, f"{name} parameters", closed)[0]
 
     def evaluate(self, u: Any, v: Any) -> DualQuaternion:
         """Unit frames on the grid ``u`` (ku,) x ``v`` (kv,): DualQuaternion (ku, kv)."""
@@ -584,13 +576,10 @@ class FrameNet:
 
     def attribute(self, name: str, u: Any, v: Any) -> np.ndarray:
         """Attribute ``name`` on the grid ``u`` x ``v``: shape (ku, kv)."""
-        if name not in self._attributes:
-            raise InputError(
-                f"expected an attribute name among {sorted(self._attributes)}, got {name!r}"
-            )
+        values = self._attribute_values(name)
         uu = self._check_uv(u, "u", self._closed[0])
         vv = self._check_uv(v, "v", self._closed[1])
-        return self._basis(0, uu) @ self._attributes[name] @ self._basis(1, vv).T
+        return self._basis(0, uu) @ values @ self._basis(1, vv).T
 
     def sample(
         self, samples: Any = None, tolerance: ToleranceLike = None, extent: float = 0.0
