@@ -15,6 +15,7 @@ from dqcad.bodies.sweep import Loft, SectionGrid, Sweep
 from dqcad.bodies.thicken import Thicken, ThickenGrid
 from dqcad.bodies.tree import (
     Body,
+    Boolean,
     Box,
     Cylinder,
     Difference,
@@ -29,6 +30,7 @@ from dqcad.bodies.tree import (
 
 __all__ = [
     "Body",
+    "Boolean",
     "Box",
     "Cylinder",
     "Difference",

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.dsl.planar import signed_area
+from dqcad.dsl.profiles import Profile
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
@@ -80,8 +81,8 @@ class Section:
 
 
 def is_profile(profile: Any) -> bool:
-    """True for a dqcad Profile (loops of edges), False for raw point polygons."""
-    return hasattr(profile, "loops") and all(hasattr(lp, "discretize") for lp in profile.loops)
+    """True for a dqcad :class:`~dqcad.Profile` (loops of edges), False for raw polygons."""
+    return isinstance(profile, Profile)
 
 
 def _check_polygon(points: Any, where: str, index: int) -> np.ndarray:
@@ -143,14 +144,8 @@ def section_of(profile: Any, tol: Tolerance, segments: int | None, where: str) -
         Segments per full turn of curved edges (overrides the tolerance).
     """
     if is_profile(profile):
-        if hasattr(profile, "polygons"):
-            polys = profile.polygons(tol, segments)
-            raw = zip(polys, polys.edge_index, polys.edge_parameter, strict=True)
-        else:
-            raw = (
-                lp.discretize(tol.chordal, math.radians(tol.angular), segments)
-                for lp in profile.loops
-            )
+        polys = profile.polygons(tol, segments)
+        raw = zip(polys, polys.edge_index, polys.edge_parameter, strict=True)
         pts, idx, par = [], [], []
         for p, i, s in raw:
             pts.append(np.asarray(p, dtype=np.float64))

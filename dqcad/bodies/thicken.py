@@ -7,6 +7,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from dqcad.dsl.framecurve import FrameNet
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance, as_tolerance, check_positive
 
@@ -121,8 +122,8 @@ def _derivative(p: np.ndarray, axis: int, closed: bool) -> np.ndarray:
 
 
 def _is_frame_net(net: Any) -> bool:
-    """True for a FrameNet-like net (it samples itself), False for a given frame grid."""
-    return hasattr(net, "sample")
+    """True for a :class:`~dqcad.FrameNet` (it samples itself), False for a given frame grid."""
+    return isinstance(net, FrameNet)
 
 
 def _check_side(side: Any) -> str:
@@ -237,7 +238,7 @@ def _thicken_grid(
 ) -> ThickenGrid:
     a, b = {"both": (0.5, 0.5), "out": (1.0, 0.0), "in": (0.0, 1.0)}[side]
     if thickness is None:
-        control = dict(getattr(net, "attributes", {}) or {}).get("thickness")
+        control = net.attributes.get("thickness") if _is_frame_net(net) else None
         nominal = 0.0 if control is None else float(np.nanmax(np.abs(control)))
     else:
         nominal = thickness

@@ -11,6 +11,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
+from dqcad.dsl.framecurve import FrameBlend, FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
 from dqcad.errors import DqcadError, InputError
 from dqcad.tolerances import Tolerance, as_tolerance, check_positive, check_segments
@@ -19,6 +20,7 @@ from ._seam import kernel
 
 __all__ = [
     "Body",
+    "Boolean",
     "Box",
     "Cylinder",
     "Difference",
@@ -89,8 +91,8 @@ FRAMES_EXPECTED = "frames (DualQuaternions, 8 numbers or (4, 4) matrices each)"
 
 
 def is_frame_curve(value: Any) -> bool:
-    """True for a FrameCurve-like object (it can be sampled and evaluated)."""
-    return hasattr(value, "sample") and hasattr(value, "evaluate")
+    """True for a :class:`~dqcad.FrameCurve` (a path that samples itself)."""
+    return isinstance(value, FrameCurve)
 
 
 def frame_matrices(value: Any, where: str, expected: str = FRAMES_EXPECTED) -> np.ndarray:
@@ -198,7 +200,7 @@ def control_matrices(frames: Any) -> tuple[np.ndarray, tuple[int, ...] | None]:
     A batch of DualQuaternions, ``(k, 8)`` numbers or ``(k, 4, 4)`` matrices (or a ``(ku, kv)``
     grid of them) is its own control; anything else gives no frames.
     """
-    if is_frame_curve(frames):
+    if isinstance(frames, FrameBlend):  # a FrameCurve or FrameNet
         frames = frames.control
     try:
         m = frame_matrices(frames, "the control frames")
@@ -489,33 +491,28 @@ def _children(node: Body, children: Any) -> tuple[Body, ...]:
 
 
 @dataclass(frozen=True, eq=False)
-class Union(Body):
+class Boolean(Body):
+    """A Boolean combination of ``children`` (at least one Body); see its three subclasses."""
+
+    children: tuple[Body, ...]
+
+    def __post_init__(self) -> None:
+        _set(self, "children", _children(self, self.children))
+
+
+@dataclass(frozen=True, eq=False)
+class Union(Boolean):
     """The union of ``children``."""
 
-    children: tuple[Body, ...]
-
-    def __post_init__(self) -> None:
-        _set(self, "children", _children(self, self.children))
-
 
 @dataclass(frozen=True, eq=False)
-class Difference(Body):
+class Difference(Boolean):
     """``children[0]`` minus every later child."""
 
-    children: tuple[Body, ...]
-
-    def __post_init__(self) -> None:
-        _set(self, "children", _children(self, self.children))
-
 
 @dataclass(frozen=True, eq=False)
-class Intersection(Body):
+class Intersection(Boolean):
     """The intersection of ``children``."""
-
-    children: tuple[Body, ...]
-
-    def __post_init__(self) -> None:
-        _set(self, "children", _children(self, self.children))
 
 
 @dataclass(frozen=True, eq=False)
@@ -678,7 +675,7 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
             raise InputError(f"expected an integer count= to pattern along a curve, got {count!r}")
         if count < 1:
             raise InputError(f"expected count >= 1 to pattern along a curve, got {count}")
-        closed = bool(getattr(frames, "closed", False))
+        closed = bool(frames.closed)
         t = np.linspace(0.0, 1.0, int(count), endpoint=not closed)
         matrices = np.asarray(frames.evaluate(t).as_matrix(), dtype=np.float64)
     elif count is not None:
