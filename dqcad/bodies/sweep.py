@@ -33,7 +33,7 @@ from .sections import (
     symmetry_turns,
     twist_pieces,
 )
-from .tree import Body, NodeFrames, control_matrices, frozen_array
+from .tree import Body, NodeFrames, control_matrices, frozen_array, read_only
 
 __all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "sweep"]
 
@@ -82,11 +82,12 @@ class SectionGrid:
     seam_turn: float = 0.0
 
     def __post_init__(self) -> None:
-        # The grid is what kernels evaluate: its arrays are frozen (not copied: it is built
-        # from fresh arrays by the sweep and loft sampling).
-        for value in (self.t, self.matrices, *self.loops, *self.local, self.seam):
-            if isinstance(value, np.ndarray):
-                value.flags.writeable = False
+        # The grid is what kernels evaluate: its arrays are read-only views (not copies: the
+        # factories sample from frozen copies of what they were given).
+        for name in ("t", "matrices", "seam"):
+            object.__setattr__(self, name, read_only(getattr(self, name)))
+        for name in ("loops", "local", "edge_index", "edge_parameter"):
+            object.__setattr__(self, name, tuple(read_only(a) for a in getattr(self, name)))
 
     @property
     def frames(self) -> Any:
@@ -372,7 +373,9 @@ def _check_node(node: Any, where: str) -> None:
 
 def _frozen_batch(frames: Any) -> Any:
     """A frame batch given as an array is stored as a read-only copy; other values as they are."""
-    return frozen_array(frames) if isinstance(frames, np.ndarray) else frames
+    if isinstance(frames, np.ndarray) and frames.flags.writeable:
+        return frozen_array(frames)
+    return frames
 
 
 class _Swept(Body):
@@ -561,6 +564,7 @@ def sweep(
     closed = _check_closed(closed, "sweep")
     segments = check_segments(segments, "sweep")
     tol = as_tolerance(tolerance)
+    path, scale = _frozen_batch(path), _frozen_batch(scale)
     grid = _sweep_grid(profile, path, align, closed, scale, samples, segments, tol)
     return Sweep(profile, path, align, closed, scale, samples, segments, tol, grid)
 
@@ -759,5 +763,6 @@ def loft(
     closed = _check_closed(closed, "loft")
     segments = check_segments(segments, "loft")
     tol = as_tolerance(tolerance)
+    frames = _frozen_batch(frames)
     grid = _loft_grid(profiles, frames, closed, samples, segments, tol)
     return Loft(profiles, frames, closed, samples, segments, tol, grid)

@@ -19,6 +19,7 @@ from .tree import (
     control_matrices,
     frame_matrices,
     frozen_array,
+    read_only,
 )
 
 __all__ = ["Side", "Thicken", "ThickenGrid", "thicken"]
@@ -59,11 +60,9 @@ class ThickenGrid:
     thickness: np.ndarray
 
     def __post_init__(self) -> None:
-        # Frozen, not copied: the grid is built from fresh arrays by the sampling.
-        for value in (self.u, self.v, self.matrices, self.points, self.normals, self.outer):
-            value.flags.writeable = False
-        self.inner.flags.writeable = False
-        self.thickness.flags.writeable = False
+        # Read-only views, not copies: the factory samples from a frozen copy of its input.
+        for name in ("u", "v", "matrices", "points", "normals", "outer", "inner", "thickness"):
+            object.__setattr__(self, name, read_only(getattr(self, name)))
 
     def bottom_rim(self) -> BottomRim:
         """The mid-wall ring at the open start of a tube, where a vase's bottom plate goes.
@@ -386,7 +385,7 @@ class Thicken(Body):
         object.__setattr__(self, "bottom", bool(self.bottom))
         object.__setattr__(self, "varying", bool(self.varying))
         object.__setattr__(self, "tolerance", as_tolerance(self.tolerance))
-        if isinstance(self.net, np.ndarray):
+        if isinstance(self.net, np.ndarray) and self.net.flags.writeable:
             object.__setattr__(self, "net", frozen_array(self.net))
         if not isinstance(self.grid, ThickenGrid):
             raise InputError(
@@ -494,6 +493,8 @@ def thicken(
                 f"expected a positive finite thickness in mm, got {thickness!r}"
             ) from None
     side = _check_side(side)
+    if isinstance(net, np.ndarray):
+        net = frozen_array(net)
     tol = as_tolerance(tolerance)
     grid = _thicken_grid(net, thickness, side, samples, tol, closed)
     varying = thickness is None

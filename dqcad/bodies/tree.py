@@ -38,6 +38,7 @@ __all__ = [
     "frozen_array",
     "is_frame_curve",
     "matrix_of_frame",
+    "read_only",
     "cylinder",
     "pattern",
     "sphere",
@@ -52,6 +53,15 @@ def frozen_array(value: Any, dtype: Any = np.float64) -> np.ndarray:
     a = np.array(value, dtype=dtype)
     a.flags.writeable = False
     return a
+
+
+def read_only(value: Any) -> Any:
+    """A read-only view of an array (its base, maybe the caller's, stays writable); else value."""
+    if not isinstance(value, np.ndarray):
+        return value
+    view = value.view()
+    view.flags.writeable = False
+    return view
 
 
 def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
