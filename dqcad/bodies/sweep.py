@@ -68,6 +68,10 @@ class SectionGrid:
         joins point ``seam[p]`` of the first. None when point ``p`` joins point ``p``.
     seam_turn : float
         That turn in radians (0 without a seam).
+    pieces : tuple of (n_i,) int or None
+        How many pieces each straight profile segment is cut into at the tolerance's own
+        sampling (None when not known); a denser resampling of the same node reuses it
+        instead of sampling the path a second time.
     """
 
     t: np.ndarray
@@ -80,6 +84,7 @@ class SectionGrid:
     orientation: int
     seam: np.ndarray | None = None
     seam_turn: float = 0.0
+    pieces: tuple[np.ndarray, ...] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         # The grid is what kernels evaluate: its arrays are read-only views (not copies: the
@@ -192,6 +197,7 @@ def _sweep_grid(
     samples: int | None,
     segments: int | None,
     tol: Tolerance,
+    own_pieces: tuple[np.ndarray, ...] | None = None,
 ) -> SectionGrid:
     where = "the sweep"
     section = section_of(profile, tol, segments, f"{where} profile")
@@ -213,19 +219,15 @@ def _sweep_grid(
     index, parameter = section.edge_index, section.edge_parameter
     pieces = _line_pieces(loops, frames, seam, section.straight_segments(), tol)
     straight = section.straight_segments()
-    if samples is not None and is_frame_curve(path) and any(f.any() for f in straight):
+    if samples is None:
+        own_pieces = pieces
+    elif is_frame_curve(path) and any(f.any() for f in straight):
         # The cuts are a property of the tolerance, not of the sample count: at least as many
         # as the tolerance's own sampling needs, so a sweep resampled more densely (as the
         # B-rep kernel does to check its fit) keeps the same points around the section.
-        own = _frames(path, align, closed, None, tol, reach, seam_ok, scale, section.extent)
-        try:
-            own_scale = _scale_values(scale, own, where)
-        except InputError:
-            # Per-frame scale values fit the given samples only.
-            own_scale = None
-        if own_scale is not None:
-            _, own_loops, own_seam = _placed(section.points, own_scale, own, tol, where)
-            own_pieces = _line_pieces(own_loops, own, own_seam, section.straight_segments(), tol)
+        if own_pieces is None:
+            own_pieces = _own_sweep_pieces(section, path, align, closed, scale, tol, reach, seam_ok)
+        if own_pieces is not None:
             pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         base, index, parameter = split_segments(section.points, index, parameter, pieces)
@@ -244,7 +246,30 @@ def _sweep_grid(
         sign,
         seam,
         frames.seam_turn,
+        own_pieces,
     )
+
+
+def _own_sweep_pieces(
+    section: Section,
+    path: Any,
+    align: str,
+    closed: bool | None,
+    scale: Any,
+    tol: Tolerance,
+    reach: float,
+    seam_ok: Any,
+) -> tuple[np.ndarray, ...] | None:
+    """The straight-segment cuts of the tolerance's own sampling of a sweep, or None."""
+    where = "the sweep"
+    own = _frames(path, align, closed, None, tol, reach, seam_ok, scale, section.extent)
+    try:
+        own_scale = _scale_values(scale, own, where)
+    except InputError:
+        # Per-frame scale values fit the given samples only.
+        return None
+    _, own_loops, own_seam = _placed(section.points, own_scale, own, tol, where)
+    return _line_pieces(own_loops, own, own_seam, section.straight_segments(), tol)
 
 
 def _frames(
@@ -468,9 +493,10 @@ class Sweep(_Swept):
         _check_node(self, "sweep")
 
     def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
+        own = self.grid.pieces if tol == self.tolerance else None
         return _sweep_grid(
             self.profile, self.path, self.align, self.closed, self.scale, samples,
-            self.segments, tol,
+            self.segments, tol, own,
         )  # fmt: skip
 
     @property
@@ -660,6 +686,7 @@ def _loft_grid(
     samples: int | None,
     segments: int | None,
     tol: Tolerance,
+    own_pieces: tuple[np.ndarray, ...] | None = None,
 ) -> SectionGrid:
     where = "the loft"
     sections, path, local, loops = _loft_rings(
@@ -670,10 +697,13 @@ def _loft_grid(
     # the segment commutes with blending, so the cuts are exact.
     straight = sections[0].straight_segments()
     pieces = _line_pieces(loops, path, None, straight, tol)
-    if samples is not None and is_frame_curve(frames) and any(f.any() for f in straight):
+    if samples is None:
+        own_pieces = pieces
+    elif is_frame_curve(frames) and any(f.any() for f in straight):
         # As for sweeps: the cuts follow the tolerance's own sampling, at the least.
-        _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
-        own_pieces = _line_pieces(own_loops, own, None, straight, tol)
+        if own_pieces is None:
+            _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
+            own_pieces = _line_pieces(own_loops, own, None, straight, tol)
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         local, index, parameter = split_segments(local, index, parameter, pieces)
@@ -681,7 +711,10 @@ def _loft_grid(
     extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
-    return SectionGrid(path.t, path.matrices, loops, local, index, parameter, path.closed, sign)
+    return SectionGrid(
+        path.t, path.matrices, loops, local, index, parameter, path.closed, sign,
+        pieces=own_pieces,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -702,7 +735,8 @@ class Loft(_Swept):
         _check_node(self, "loft")
 
     def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
-        return _loft_grid(self.profiles, self.frames, self.closed, samples, self.segments, tol)
+        own = self.grid.pieces if tol == self.tolerance else None
+        return _loft_grid(self.profiles, self.frames, self.closed, samples, self.segments, tol, own)
 
     @property
     def frame_curve(self) -> Any:

@@ -212,12 +212,20 @@ def test_from_manifold_checks_the_type_in_the_kernel():
 
 
 # -- what nodes offer kernels ------------------------------------------------------------------
-def test_section_grid_resamples_the_same_node():
-    curve = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((0, 0, 30), rotate=(0, 40, 0))])
-    body = dqcad.sweep(dqcad.rect(4, 2), curve)
+@pytest.mark.parametrize("kind", ["sweep", "loft"])
+def test_section_grid_resamples_the_same_node(kind):
+    # A twisting path cuts the rect's straight edges; the node's denser grid reuses its own
+    # cuts and must equal what a fresh call with that sample count builds.
+    curve = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((0, 0, 30), rotate=(0, 20, 70))])
+    if kind == "sweep":
+        body = dqcad.sweep(dqcad.rect(4, 2), curve)
+        again = dqcad.sweep(dqcad.rect(4, 2), curve, samples=17).section_grid()
+    else:
+        body = dqcad.loft([dqcad.rect(4, 2), dqcad.rect(3, 3)], curve)
+        again = dqcad.loft([dqcad.rect(4, 2), dqcad.rect(3, 3)], curve, samples=17).grid
     assert body.section_grid() is body.grid
+    assert any((p > 1).any() for p in body.grid.pieces)
     dense = body.section_grid(samples=17)
-    again = dqcad.sweep(dqcad.rect(4, 2), curve, samples=17).section_grid()
     assert len(dense.t) == 17
     np.testing.assert_allclose(dense.matrices, again.matrices, atol=1e-12)
     for a, b in zip(dense.loops, again.loops, strict=True):
