@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -27,12 +28,21 @@ class Tolerance:
     angular: float = ANGULAR_TOLERANCE
 
     def __post_init__(self) -> None:
-        check_positive("chordal tolerance", self.chordal)
-        check_positive("angular tolerance", self.angular)
+        check_positive(self.chordal, "chordal tolerance")
+        check_positive(self.angular, "angular tolerance")
 
 
-def check_positive(name: str, value: float) -> float:
-    """Return ``value`` as a float, or raise when it is not a finite positive number."""
+def check_positive(value: object, name: str) -> float:
+    """Return ``value`` as a float, or raise when it is not a finite positive number.
+
+    The one positive-number checker; like every dqcad checker it takes the value first and
+    then the name used in the error message.
+
+    Raises
+    ------
+    InputError
+        For anything that is not a finite number > 0 (the message names ``name``).
+    """
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -57,6 +67,61 @@ def resolve(chordal: float | None = None, angular: float | None = None) -> Toler
         base.chordal if chordal is None else chordal,
         base.angular if angular is None else angular,
     )
+
+
+def as_tolerance(value: Tolerance | float | None, name: str = "chordal tolerance") -> Tolerance:
+    """Return the tolerance an operation uses: the one home of tolerance coercion.
+
+    Parameters
+    ----------
+    value : Tolerance, float or None
+        A :class:`Tolerance` is used as it is; a number is a chordal tolerance in mm (the
+        angular one stays the one in force); None means the tolerance in force.
+    name : str
+        What the value is, for the error message.
+
+    Returns
+    -------
+    Tolerance
+
+    Raises
+    ------
+    InputError
+        When a number is not finite and positive.
+    """
+    if isinstance(value, Tolerance):
+        return value
+    if value is None:
+        return _current
+    return resolve(chordal=check_positive(value, name))
+
+
+def check_segments(segments: object, where: str, minimum: int = 3) -> int | None:
+    """Return a segment-count override as an int (None stays None), or raise.
+
+    The one home of segment-count checks: every ``segments=`` argument goes through here.
+
+    Parameters
+    ----------
+    segments : int or None
+        Segments per full turn (or sides of a primitive); None lets the tolerance decide.
+    where : str
+        The operation, for the error message.
+    minimum : int
+        The smallest count accepted.
+
+    Raises
+    ------
+    InputError
+        For a non-integer (a bool counts as one) or a count below ``minimum``.
+    """
+    if segments is None:
+        return None
+    if isinstance(segments, bool) or not isinstance(segments, int | numbers.Integral):
+        raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
+    if segments < minimum:
+        raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
+    return int(segments)
 
 
 @contextlib.contextmanager
