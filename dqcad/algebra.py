@@ -10,7 +10,7 @@ import numpy as np
 from dqcad.errors import InputError
 
 #: Below this norm of the rotation's vector part a screw is treated as a pure translation.
-#: With the atan2 formulas the general path stays accurate down to |v_r| ~ 1e-14 (MATH.md).
+#: With the atan2 formulas the general path stays accurate down to |v_r| ~ 1e-14.
 SMALL_ANGLE = 1e-12
 
 #: Rotation angles below this use the series form of the SE(3) Jacobian coefficients.
@@ -661,15 +661,16 @@ class DualQuaternion:
         )
 
     def normalized(self) -> DualQuaternion:
-        """Unit dual quaternions of the same transforms: r = q_r/|q_r|, d orthogonalised.
+        """Unit dual quaternions of the same transforms: ``r = q_r / |q_r|``, d orthogonalised.
 
-        The only normalisation that keeps the translation (MATH.md); shape unchanged.
+        ``d = q_d / |q_r|`` with its component along ``r`` removed: this keeps the translation
+        ``2 d r*`` (dividing by ``|q_r|`` alone would change it). Shape unchanged.
         """
         self._checked_rotation_part()
         return DualQuaternion._trusted(_normalize(self._data))
 
     def norm_defects(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(| |q_r| - 1 |, |q_r . q_d|)``, each ``(...)``: how far from a unit dual quaternion."""
+        """``(abs(|q_r| - 1), abs(dot(q_r, q_d)))``, each ``(...)``: distance from a unit one."""
         n = _real_norm(self._data)
         dot = np.einsum("...i,...i->...", self._data[..., :4], self._data[..., 4:])
         return np.abs(n - 1.0), np.abs(dot)

@@ -43,8 +43,17 @@ class Param:
     Examples
     --------
     >>> from typing import Annotated
+    >>> from dqcad import Param
     >>> def build(radius: Annotated[float, Param("tube radius", gt=0, max=50, unit="mm")] = 4.0):
-    ...     ...
+    ...     path = dqcad.frames([dqcad.frame(), dqcad.frame((0, 0, 9))])
+    ...     return dqcad.sweep(dqcad.circle(radius), path)
+    >>> import types
+    >>> from dqcad.models import model_from_module
+    >>> script = types.ModuleType("tube")
+    >>> script.build = build
+    >>> print(model_from_module(script).describe())
+    parameters of tube.py:
+      radius: float = 4.0 in (0, 50] mm  -- tube radius
     """
 
     help: str | None = None
