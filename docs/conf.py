@@ -74,4 +74,7 @@ doctest_default_flags = (
 html_theme = "alabaster"
 html_static_path = ["_static"]
 html_title = f"dqcad {release}"
-html_theme_options = {"description": "CAD scripting with dual-quaternion frames"}
+html_theme_options = {
+    "description": "CAD scripting with dual-quaternion frames",
+    "page_width": "1200px",
+}
