@@ -204,7 +204,28 @@ def _index_text(flat_index: int, shape: tuple[int, ...]) -> str:
 
 
 def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
-    """Return ``x`` as a float64 array whose trailing dimensions are ``last``, all finite."""
+    """Return ``x`` as a float64 array whose trailing dimensions are ``last``, all finite.
+
+    Parameters
+    ----------
+    x : DualQuaternion or array_like, shape (..., *last)
+        The values to check (a DualQuaternion gives its ``(..., 8)`` components).
+    last : tuple of int
+        The required trailing shape, e.g. ``(3,)`` for points or ``(4, 4)`` for matrices.
+    name : str
+        What the values are, for the error message.
+
+    Returns
+    -------
+    ndarray, shape (..., *last)
+        A float64 array (not copied when ``x`` already is one).
+
+    Raises
+    ------
+    InputError
+        When ``x`` is not numeric, its trailing shape is not ``last``, or it holds NaN or
+        infinity (the message names the first bad index).
+    """
     if isinstance(x, DualQuaternion):
         x = x._data
     try:
@@ -228,7 +249,25 @@ def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
 
 
 def check_dual_quaternions(x: Any, name: str = "dual quaternions") -> np.ndarray:
-    """Return ``x`` as a finite float64 array of shape ``(..., 8)`` with non-zero real parts."""
+    """Return ``x`` as a finite float64 array of shape ``(..., 8)`` with non-zero real parts.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., 8)
+        Dual-quaternion components ``(w, x, y, z, dw, dx, dy, dz)``.
+    name : str
+        What the values are, for the error message.
+
+    Returns
+    -------
+    ndarray, shape (..., 8)
+
+    Raises
+    ------
+    InputError
+        As :func:`check_array`, or when a rotation part ``(w, x, y, z)`` is zero (the message
+        names its index and norm).
+    """
     a = check_array(x, (8,), name)
     n = _real_norm(a)
     if (n < ZERO_NORM).any():
@@ -241,7 +280,25 @@ def check_dual_quaternions(x: Any, name: str = "dual quaternions") -> np.ndarray
 
 
 def as_dual_quaternion_array(x: Any, name: str = "dual quaternions") -> np.ndarray:
-    """Array ``(..., 8)`` of a DualQuaternion, ``(..., 8)`` array or ``(..., 4, 4)`` matrices."""
+    """Array ``(..., 8)`` of a DualQuaternion, ``(..., 8)`` array or ``(..., 4, 4)`` matrices.
+
+    Parameters
+    ----------
+    x : DualQuaternion, array_like (..., 8) or array_like (..., 4, 4)
+        Transforms in any of dqcad's three forms; matrices must be rigid.
+    name : str
+        What the values are, for the error message.
+
+    Returns
+    -------
+    ndarray, shape (..., 8)
+        Not normalised (a DualQuaternion's stored values are returned as they are).
+
+    Raises
+    ------
+    InputError
+        Non-numeric input, a wrong shape, NaN/inf, a zero rotation part or a non-rigid matrix.
+    """
     if isinstance(x, DualQuaternion):
         return x._data
     try:
@@ -322,7 +379,28 @@ class DualQuaternion:
 
     @classmethod
     def identity(cls, shape: int | Sequence[int] = ()) -> DualQuaternion:
-        """Identity transforms with batch ``shape`` (an int or a tuple of non-negative ints)."""
+        """Identity transforms with batch ``shape``.
+
+        Parameters
+        ----------
+        shape : int or sequence of int
+            The batch shape (non-negative ints); ``()`` for one transform.
+
+        Returns
+        -------
+        DualQuaternion, shape ``shape``
+
+        Raises
+        ------
+        InputError
+            For a negative, non-integer or boolean dimension.
+
+        Examples
+        --------
+        >>> from dqcad import DualQuaternion
+        >>> DualQuaternion.identity(3).as_matrix().shape
+        (3, 4, 4)
+        """
         dims = (shape,) if isinstance(shape, int | np.integer) else shape
         try:
             dims = tuple(dims)
@@ -336,7 +414,28 @@ class DualQuaternion:
 
     @classmethod
     def from_translation(cls, translation: Any) -> DualQuaternion:
-        """Pure translations ``x -> x + t`` from ``translation`` of shape ``(..., 3)``."""
+        """Pure translations ``x -> x + t``.
+
+        Parameters
+        ----------
+        translation : array_like, shape (..., 3)
+            The translations ``t`` (mm in dqcad's models).
+
+        Returns
+        -------
+        DualQuaternion, shape (...)
+
+        Raises
+        ------
+        InputError
+            For a trailing dimension other than 3 or non-finite values.
+
+        Examples
+        --------
+        >>> from dqcad import DualQuaternion
+        >>> DualQuaternion.from_translation([1, 2, 3]).transform_points([0, 0, 0]).tolist()
+        [1.0, 2.0, 3.0]
+        """
         t = check_array(translation, (3,), "translations")
         r = np.zeros((*t.shape[:-1], 4))
         r[..., 0] = 1.0
@@ -346,8 +445,22 @@ class DualQuaternion:
     def from_quaternion(cls, quaternion: Any, translation: Any = None) -> DualQuaternion:
         """Rotations ``quaternion`` ``(..., 4)`` in ``(w, x, y, z)`` order, then ``translation``.
 
-        ``quaternion`` is normalised here (a zero one is an error naming its index);
-        ``translation`` ``(..., 3)`` is applied after the rotation and broadcasts against it.
+        Parameters
+        ----------
+        quaternion : array_like, shape (..., 4)
+            Rotation quaternions, scalar first; normalised here.
+        translation : array_like, shape (..., 3), optional
+            Applied after the rotation; broadcasts against the quaternions. Default: none.
+
+        Returns
+        -------
+        DualQuaternion, the broadcast batch shape; unit.
+
+        Raises
+        ------
+        InputError
+            A zero quaternion (the message names its index), wrong shapes, non-finite values or
+            batch shapes that do not broadcast.
         """
         q = check_array(quaternion, (4,), "quaternions (w, x, y, z)")
         n = np.linalg.norm(q, axis=-1)
@@ -367,9 +480,33 @@ class DualQuaternion:
     ) -> DualQuaternion:
         """Rotations by ``angle`` about ``axis`` through the origin, then ``translation``.
 
-        ``axis`` ``(..., 3)`` has any non-zero length (a zero one is an error naming its index);
-        ``angle`` ``(...)`` is right-handed, in radians unless ``degrees``; ``translation``
-        ``(..., 3)`` is applied after the rotation.  The three inputs broadcast.
+        Parameters
+        ----------
+        axis : array_like, shape (..., 3)
+            Rotation axes of any non-zero length.
+        angle : float or array_like, shape (...)
+            Right-handed angles, in radians unless ``degrees``.
+        degrees : bool
+            Read ``angle`` in degrees.
+        translation : array_like, shape (..., 3), optional
+            Applied after the rotation.
+
+        Returns
+        -------
+        DualQuaternion, the broadcast batch shape of the three inputs; unit.
+
+        Raises
+        ------
+        InputError
+            A zero axis (the message names its index), wrong shapes, non-finite values or batch
+            shapes that do not broadcast.
+
+        Examples
+        --------
+        >>> from dqcad import DualQuaternion
+        >>> q = DualQuaternion.from_axis_angle([0, 0, 1], 90, degrees=True)
+        >>> q.transform_points([1, 0, 0]).round(12).tolist()
+        [0.0, 1.0, 0.0]
         """
         ax = check_array(axis, (3,), "rotation axes")
         n = np.linalg.norm(ax, axis=-1)
@@ -444,9 +581,32 @@ class DualQuaternion:
     def from_matrix(cls, matrix: Any) -> DualQuaternion:
         """Rigid transforms from homogeneous matrices ``(..., 4, 4)``; result shape ``(...)``.
 
-        Matrices must be rigid within ``MATRIX_TOLERANCE`` (orthonormal rotation with
-        determinant +1, last row ``0 0 0 1``), else an error names the first bad index and why;
-        the rotation is re-orthonormalised.
+        Parameters
+        ----------
+        matrix : array_like, shape (..., 4, 4)
+            Homogeneous matrices ``[[R, t], [0, 1]]``; rigid within ``MATRIX_TOLERANCE``
+            (orthonormal rotation with determinant +1, last row ``0 0 0 1``). The rotation is
+            re-orthonormalised.
+
+        Returns
+        -------
+        DualQuaternion, shape (...)
+            Unit dual quaternions of the same transforms.
+
+        Raises
+        ------
+        InputError
+            For a matrix that is not rigid: the message names the first bad index and why (last
+            row, reflection, or not orthonormal).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dqcad import DualQuaternion
+        >>> m = np.eye(4)
+        >>> m[:3, 3] = (1, 2, 3)
+        >>> DualQuaternion.from_matrix(m).translation.tolist()
+        [1.0, 2.0, 3.0]
         """
         m = check_array(matrix, (4, 4), "homogeneous matrices")
         rot = m[..., :3, :3]
@@ -474,7 +634,24 @@ class DualQuaternion:
 
     @classmethod
     def from_scipy(cls, rotation: Any, translation: Any = None) -> DualQuaternion:
-        """From a scipy ``Rotation`` (one or many) and ``translation`` ``(..., 3)``."""
+        """From a scipy ``Rotation`` (one or many) and ``translation`` ``(..., 3)``.
+
+        Parameters
+        ----------
+        rotation : scipy.spatial.transform.Rotation
+            One rotation or a stack of them (batch shape ``(...)``).
+        translation : array_like, shape (..., 3), optional
+            Applied after the rotation.
+
+        Returns
+        -------
+        DualQuaternion, the broadcast batch shape; unit.
+
+        Raises
+        ------
+        InputError
+            When ``rotation`` has no ``as_quat`` method (is not a scipy Rotation).
+        """
         if not callable(getattr(rotation, "as_quat", None)):
             raise InputError(
                 f"expected a scipy.spatial.transform.Rotation, got {type(rotation).__name__}"
@@ -550,6 +727,28 @@ class DualQuaternion:
         velocity ``omega`` (angle ``|omega|`` about the axis ``omega / |omega|``) while the point
         at the origin starts with velocity ``v`` (the spatial twist, as in pytransform3d's
         exponential coordinates).
+
+        Parameters
+        ----------
+        twist : array_like, shape (..., 6)
+            ``omega`` in radians (first three), ``v`` in length units (last three).
+
+        Returns
+        -------
+        DualQuaternion, shape (...); unit.
+
+        Raises
+        ------
+        InputError
+            For a trailing dimension other than 6 or non-finite values.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dqcad import DualQuaternion
+        >>> q = DualQuaternion.exp([0, 0, np.pi / 2, 0, 0, 0])
+        >>> q.transform_points([1, 0, 0]).round(12).tolist()
+        [0.0, 1.0, 0.0]
         """
         return cls._trusted(_exp(check_array(twist, (6,), "twists (omega, v)")))
 
@@ -557,7 +756,28 @@ class DualQuaternion:
     def concatenate(cls, items: Sequence[Any]) -> DualQuaternion:
         """Join batches along the first axis; single transforms count as batches of one.
 
-        Every item needs the same trailing batch shape: ``(k_i, *B)`` joins into ``(sum k_i, *B)``.
+        Parameters
+        ----------
+        items : sequence of DualQuaternion, (..., 8) or (..., 4, 4) array_like
+            Every item needs the same trailing batch shape: ``(k_i, *B)`` items join into
+            ``(sum k_i, *B)``.
+
+        Returns
+        -------
+        DualQuaternion, shape (sum k_i, *B)
+
+        Raises
+        ------
+        InputError
+            For no items, an item that is not a transform, or items whose trailing batch shapes
+            differ.
+
+        Examples
+        --------
+        >>> from dqcad import DualQuaternion
+        >>> pair, one = DualQuaternion.identity(2), DualQuaternion.identity()
+        >>> DualQuaternion.concatenate([pair, one]).shape
+        (3,)
         """
         arrays = [
             np.atleast_2d(as_dual_quaternion_array(x, f"item {i} to concatenate"))
@@ -612,7 +832,22 @@ class DualQuaternion:
         return (self[i] for i in range(self.shape[0]))
 
     def reshape(self, *shape: int) -> DualQuaternion:
-        """The same transforms with another batch shape (``-1`` allowed once, as in numpy)."""
+        """The same transforms with another batch shape (``-1`` allowed once, as in numpy).
+
+        Parameters
+        ----------
+        *shape : int or one tuple of int
+            The new batch shape, holding as many transforms as this batch.
+
+        Returns
+        -------
+        DualQuaternion, shape ``shape``
+
+        Raises
+        ------
+        InputError
+            When the shape holds another number of transforms.
+        """
         if len(shape) == 1 and not isinstance(shape[0], int):
             shape = tuple(shape[0])
         try:
@@ -642,20 +877,49 @@ class DualQuaternion:
         return DualQuaternion._trusted(_dqmul(self._data, other._data))
 
     def inv(self) -> DualQuaternion:
-        """Inverse transforms, unit, shape unchanged (exact for raw non-unit values too)."""
+        """Inverse transforms, unit, shape unchanged (exact for raw non-unit values too).
+
+        Returns
+        -------
+        DualQuaternion, same shape
+            ``q.inv() * q`` is the identity.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import dqcad
+        >>> f = dqcad.frame((1, 2, 3), rotate=(10, 20, 30))
+        >>> np.allclose((f.inv() * f).as_matrix(), np.eye(4))
+        True
+        """
         q = _normalize(self._data)
         return DualQuaternion._trusted(_dqconj(q))
 
     def quaternion_conjugate(self) -> DualQuaternion:
-        """Quaternion conjugate of both parts ``(w,-x,-y,-z, dw,-dx,-dy,-dz)``; inverse if unit."""
+        """Quaternion conjugate of both parts ``(w,-x,-y,-z, dw,-dx,-dy,-dz)``; inverse if unit.
+
+        Returns
+        -------
+        DualQuaternion, same shape
+        """
         return DualQuaternion._trusted(_dqconj(self._data))
 
     def dual_conjugate(self) -> DualQuaternion:
-        """Dual-number conjugate ``q_r - eps q_d``: ``(w,x,y,z, -dw,-dx,-dy,-dz)``."""
+        """Dual-number conjugate ``q_r - eps q_d``: ``(w,x,y,z, -dw,-dx,-dy,-dz)``.
+
+        Returns
+        -------
+        DualQuaternion, same shape
+        """
         return DualQuaternion._trusted(self._data * np.array([1.0] * 4 + [-1.0] * 4))
 
     def combined_conjugate(self) -> DualQuaternion:
-        """Both conjugates ``(w,-x,-y,-z, -dw,dx,dy,dz)``; the sandwich ``q p q̄*`` moves points."""
+        """Both conjugates ``(w,-x,-y,-z, -dw,dx,dy,dz)``; the sandwich ``q p q̄*`` moves points.
+
+        Returns
+        -------
+        DualQuaternion, same shape
+        """
         return DualQuaternion._trusted(
             self._data * np.array([1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
         )
@@ -664,13 +928,30 @@ class DualQuaternion:
         """Unit dual quaternions of the same transforms: ``r = q_r / |q_r|``, d orthogonalised.
 
         ``d = q_d / |q_r|`` with its component along ``r`` removed: this keeps the translation
-        ``2 d r*`` (dividing by ``|q_r|`` alone would change it). Shape unchanged.
+        ``2 d r*`` (dividing by ``|q_r|`` alone would change it).
+
+        Returns
+        -------
+        DualQuaternion, same shape; unit.
+
+        Raises
+        ------
+        InputError
+            When a rotation part vanishes (a LERP blend of opposite frames can do this).
         """
         self._checked_rotation_part()
         return DualQuaternion._trusted(_normalize(self._data))
 
     def norm_defects(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(abs(|q_r| - 1), abs(dot(q_r, q_d)))``, each ``(...)``: distance from a unit one."""
+        """How far each value is from a unit dual quaternion.
+
+        Returns
+        -------
+        norm_defect : ndarray, shape (...)
+            ``abs(|q_r| - 1)``.
+        orthogonality_defect : ndarray, shape (...)
+            ``abs(dot(q_r, q_d))``; both are 0 for a unit dual quaternion.
+        """
         n = _real_norm(self._data)
         dot = np.einsum("...i,...i->...", self._data[..., :4], self._data[..., 4:])
         return np.abs(n - 1.0), np.abs(dot)
@@ -681,8 +962,18 @@ class DualQuaternion:
         ``omega = angle * axis`` with the angle in ``[0, pi]``; ``v`` is the velocity of the
         point at the origin under the unit-time screw motion (pytransform3d's exponential
         coordinates), so ``DualQuaternion.exp(s * dq.log())`` equals ``dq.pow(s)``.
-        Sign-invariant: ``q`` and ``-q`` give the same twist.  At exactly 180 degrees either
+        Sign-invariant: ``q`` and ``-q`` give the same twist. At exactly 180 degrees either
         sense of the axis is shortest; one is returned.
+
+        Returns
+        -------
+        ndarray, shape (..., 6)
+            ``omega`` in radians, ``v`` in length units.
+
+        Raises
+        ------
+        InputError
+            When a rotation part vanishes.
         """
         self._checked_rotation_part()
         return _log(_normalize(self._data))
@@ -690,9 +981,27 @@ class DualQuaternion:
     def pow(self, exponent: Any) -> DualQuaternion:
         """Screw-motion powers ``q**s`` along the shortest screw.
 
-        ``exponent`` (a float or an array ``(...)``) broadcasts against the batch; ``q**0`` is
-        the identity, ``q**1`` is ``q``, and ``q**s`` for ``s`` in ``[0, 1]`` moves along one
-        screw at constant speed.
+        Parameters
+        ----------
+        exponent : float or array_like, shape (...)
+            Broadcasts against the batch; ``q**0`` is the identity, ``q**1`` is ``q``, and
+            ``q**s`` for ``s`` in ``[0, 1]`` moves along one screw at constant speed.
+
+        Returns
+        -------
+        DualQuaternion, the broadcast batch shape; unit.
+
+        Raises
+        ------
+        InputError
+            For non-finite exponents, shapes that do not broadcast, or a vanishing rotation part.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> half = dqcad.screw(90, 4).pow(0.5)
+        >>> half.transform_points([1, 0, 0]).round(6).tolist()
+        [0.707107, 0.707107, 2.0]
         """
         s = check_array(exponent, (), "exponents")
         _broadcast_batch(("dual quaternions", self.shape), ("exponents", s.shape))
@@ -703,7 +1012,19 @@ class DualQuaternion:
         return self.pow(exponent)
 
     def allclose(self, other: Any, atol: float = 1e-9) -> bool:
-        """True when every transform equals ``other``'s up to the sign of the dual quaternion."""
+        """True when every transform equals ``other``'s up to the sign of the dual quaternion.
+
+        Parameters
+        ----------
+        other : DualQuaternion, (..., 8) or (..., 4, 4) array_like
+            Broadcasts against this batch.
+        atol : float
+            Largest difference allowed in any normalised component.
+
+        Returns
+        -------
+        bool
+        """
         a = _normalize(self._data)
         b = _normalize(as_dual_quaternion_array(other))
         a, b = np.broadcast_arrays(a, b)
@@ -738,12 +1059,39 @@ class DualQuaternion:
         return _translation(self._data)
 
     def as_rotation_matrix(self) -> np.ndarray:
-        """Rotation matrices ``(..., 3, 3)``, proper orthogonal (raw values normalised)."""
+        """Rotation matrices ``(..., 3, 3)``, proper orthogonal (raw values normalised).
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+
+        Raises
+        ------
+        InputError
+            When a rotation part vanishes.
+        """
         self._checked_rotation_part()
         return _rotation_matrix(self._data[..., :4])
 
     def as_matrix(self) -> np.ndarray:
-        """Homogeneous matrices ``(..., 4, 4)`` (normalising raw LERP values)."""
+        """Homogeneous matrices ``(..., 4, 4)`` (normalising raw LERP values).
+
+        Returns
+        -------
+        ndarray, shape (..., 4, 4)
+            ``[[R, t], [0, 1]]`` with ``t`` in the model's length unit.
+
+        Raises
+        ------
+        InputError
+            When a rotation part vanishes.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> dqcad.frame((1, 2, 3)).as_matrix()[:3, 3].tolist()
+        [1.0, 2.0, 3.0]
+        """
         self._checked_rotation_part()
         m = np.zeros((*self.shape, 4, 4))
         m[..., :3, :3] = _rotation_matrix(self._data[..., :4])
@@ -752,7 +1100,14 @@ class DualQuaternion:
         return m
 
     def as_scipy(self) -> tuple[Any, np.ndarray]:
-        """``(scipy Rotation, translations (..., 3))``; needs scipy."""
+        """The rotations as a scipy ``Rotation`` and the translations; needs scipy.
+
+        Returns
+        -------
+        rotation : scipy.spatial.transform.Rotation
+            Batch shape ``(...)``.
+        translation : ndarray, shape (..., 3)
+        """
         from scipy.spatial.transform import Rotation
 
         r = self.rotation
@@ -800,7 +1155,28 @@ class DualQuaternion:
         return ldir, moment, theta, d
 
     def transform_points(self, points: Any) -> np.ndarray:
-        """``R p + t`` for points ``(..., 3)``, broadcasting against the batch: ``(..., 3)``."""
+        """``R p + t`` for points ``(..., 3)``, broadcasting against the batch.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., 3)
+
+        Returns
+        -------
+        ndarray, shape: the broadcast batch shape + (3,)
+
+        Raises
+        ------
+        InputError
+            Wrong shapes, non-finite points, or a vanishing rotation part.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> f = dqcad.frame((10, 0, 0), rotate=(0, 0, 90))
+        >>> f.transform_points([1, 0, 0]).round(12).tolist()
+        [10.0, 1.0, 0.0]
+        """
         p = check_array(points, (3,), "points")
         _broadcast_batch(("transforms", self.shape), ("points", p.shape[:-1]))
         self._checked_rotation_part()
@@ -808,7 +1184,28 @@ class DualQuaternion:
         return np.einsum("...ij,...j->...i", r, p) + _translation(self._data)
 
     def transform_vectors(self, vectors: Any) -> np.ndarray:
-        """``R v`` for directions or normals ``(..., 3)`` (no translation): ``(..., 3)``."""
+        """``R v`` for directions or normals ``(..., 3)`` (no translation).
+
+        Parameters
+        ----------
+        vectors : array_like, shape (..., 3)
+
+        Returns
+        -------
+        ndarray, shape: the broadcast batch shape + (3,)
+
+        Raises
+        ------
+        InputError
+            Wrong shapes, non-finite vectors, or a vanishing rotation part.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> f = dqcad.frame((10, 0, 0), rotate=(0, 0, 90))
+        >>> f.transform_vectors([1, 0, 0]).round(12).tolist()
+        [0.0, 1.0, 0.0]
+        """
         v = check_array(vectors, (3,), "vectors")
         _broadcast_batch(("transforms", self.shape), ("vectors", v.shape[:-1]))
         self._checked_rotation_part()
