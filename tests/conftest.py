@@ -32,7 +32,7 @@ def _matrices(dq) -> np.ndarray:
 
 
 def _normalize(dq) -> np.ndarray:
-    """MATH.md's normalisation, written out here independently of dqcad."""
+    """The translation-keeping normalisation, written out here independently of dqcad."""
     dq = np.asarray(dq, dtype=float)
     r, d = dq[..., :4], dq[..., 4:]
     n = np.linalg.norm(r, axis=-1, keepdims=True)

@@ -407,7 +407,7 @@ def test_point_sandwich_with_combined_conjugate_is_rotation_plus_translation(rng
         np.testing.assert_allclose(
             pt.dq_prod_vector(np.asarray(frames[i]), points[i]), expected[i], atol=1e-12 * 100
         )
-    # The paper's zeta p zeta^-1 loses the translation (MATH.md): only R v remains.
+    # The paper's zeta p zeta^-1 loses the translation: only R v remains.
     wrong = np.asarray(frames * as_dq * frames.inv())
     np.testing.assert_allclose(wrong[:, 5:], frames.transform_vectors(points), atol=1e-12 * 100)
 

@@ -1,4 +1,4 @@
-"""Bézier and B-spline frame curves against reference evaluators written here, and MATH.md's
+"""Bézier and B-spline frame curves against reference evaluators written here, and their
 properties: endpoints, reversal, translation/rotation-only nets, signs, helices, drift, tangents."""
 
 from __future__ import annotations
@@ -121,7 +121,7 @@ def test_bezier_dlb_matches_reference(rng, oracle, n):
     expected = [de_casteljau(control, t, step) for t in T]
     assert oracle.same_transform(got, expected) < 1e-12 * 100
 
-    # Dividing by |q_r| alone (MATH.md pitfall 7) gives another curve: the check discriminates.
+    # Dividing by |q_r| alone gives another curve: the check discriminates.
     def divide_only(a, b, t):
         blend = (1 - t) * a + t * (b if np.dot(a[:4], b[:4]) >= 0 else -b)
         return blend / np.linalg.norm(blend[:4])
@@ -176,7 +176,7 @@ def test_closed_bspline_matches_periodic_reference(rng, oracle, method):
     assert oracle.same_transform(got, expected) < 1e-12 * 50
 
 
-# ---- MATH.md properties --------------------------------------------------------------------
+# ---- curve properties ----------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -754,7 +754,7 @@ def test_curve_velocity_is_accurate_at_b_spline_knots(rng, oracle, degree):
 
 def test_lerp_point_paths_are_rational_of_degree_2n(rng, oracle):
     # The LERP value q(t) is a polynomial of degree n in R^8, so |q_r|^2 (R p + t) is a
-    # polynomial of degree 2n in t for every body point p (MATH.md pitfall 6).
+    # polynomial of degree 2n in t for every body point p.
     n = 3
     control = oracle.random_frames(rng, n + 1, max_angle=1.0, scale=20)
     body_point = np.array([1.0, -2.0, 0.5])

@@ -237,7 +237,7 @@ def test_sclerp_matches_reference_across_scales(log_angle, log_length, t, seed):
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("method", ["dlb", "sclerp"])
 def test_exactly_180_degrees_takes_the_reference_choice(method, mode):
-    # Two screws are equally short (MATH.md): either is right, but every path picks the same.
+    # Two screws are equally short: either is right, but every path picks the same.
     a = dqcad.DualQuaternion.from_translation([[1.0, 2.0, 3.0]] * 4)._data
     b = np.zeros((4, 8))
     b[:, 3] = [1.0, -1.0, 1.0, -1.0]  # 180 degrees about z: w = 0 exactly

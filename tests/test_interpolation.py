@@ -1,4 +1,4 @@
-"""lerp, dlb and sclerp against pytransform3d and closed-form screw motions; MATH.md pitfalls."""
+"""lerp, dlb and sclerp against pytransform3d and closed-form screw motions; known pitfalls."""
 
 from __future__ import annotations
 
@@ -126,7 +126,7 @@ def test_lerp_accessors_normalise_the_raw_value(rng, oracle):
     )
 
 
-# ---- MATH.md properties and pitfalls -----------------------------------------------------------
+# ---- properties and pitfalls -------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("method", METHODS)
