@@ -19,7 +19,23 @@ PARALLEL_ANGLE = 1e-6
 
 
 def check_vector(name: str, value: Any) -> np.ndarray:
-    """Return ``value`` as a finite (3,) float vector or raise :class:`InputError`."""
+    """Return ``value`` as a finite (3,) float vector or raise :class:`InputError`.
+
+    Parameters
+    ----------
+    name : str
+        What the vector is, for the error message.
+    value : array_like, shape (3,)
+
+    Returns
+    -------
+    ndarray, shape (3,)
+
+    Raises
+    ------
+    InputError
+        For a non-numeric value, another shape, or NaN/inf components.
+    """
     try:
         v = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -32,7 +48,23 @@ def check_vector(name: str, value: Any) -> np.ndarray:
 
 
 def check_angle(name: str, value: Any) -> float:
-    """Return ``value`` as a finite float (degrees) or raise :class:`InputError`."""
+    """Return ``value`` as a finite float (degrees) or raise :class:`InputError`.
+
+    Parameters
+    ----------
+    name : str
+        What the angle is, for the error message.
+    value : float
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        For a value that is not a finite number.
+    """
     try:
         a = float(value)
     except (TypeError, ValueError):
@@ -98,7 +130,30 @@ def frame(
 
 
 def translate(x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> DualQuaternion:
-    """A pure translation by ``(x, y, z)`` mm; ``translate((x, y, z))`` also works."""
+    """A pure translation by ``(x, y, z)`` mm; ``translate((x, y, z))`` also works.
+
+    Parameters
+    ----------
+    x : float or array_like, shape (3,)
+        The x offset in mm, or the whole vector ``(x, y, z)``.
+    y, z : float
+        The y and z offsets in mm (only with a number ``x``).
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+
+    Raises
+    ------
+    InputError
+        For non-finite values, or a vector ``x`` together with ``y``/``z``.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.translate(1, 2, 3).transform_points([0, 0, 0]).tolist()
+    [1.0, 2.0, 3.0]
+    """
     if np.ndim(x) == 1:
         if y != 0.0 or z != 0.0:
             raise InputError("expected translate(x, y, z) or translate((x, y, z)), got both forms")
@@ -111,22 +166,108 @@ def _rotation(axis: tuple[float, float, float], angle: Any, name: str) -> DualQu
 
 
 def rotate_x(angle: float) -> DualQuaternion:
-    """A rotation by ``angle`` degrees about the X axis through the origin."""
+    """A rotation by ``angle`` degrees about the X axis through the origin (right-handed).
+
+    Parameters
+    ----------
+    angle : float, degrees
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+
+    Raises
+    ------
+    InputError
+        For an angle that is not a finite number.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.rotate_x(90).transform_points([0, 1, 0]).round(12).tolist()
+    [0.0, 0.0, 1.0]
+    """
     return _rotation((1.0, 0.0, 0.0), angle, "rotate_x angle")
 
 
 def rotate_y(angle: float) -> DualQuaternion:
-    """A rotation by ``angle`` degrees about the Y axis through the origin."""
+    """A rotation by ``angle`` degrees about the Y axis through the origin (right-handed).
+
+    Parameters
+    ----------
+    angle : float, degrees
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+
+    Raises
+    ------
+    InputError
+        For an angle that is not a finite number.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.rotate_y(90).transform_points([0, 0, 1]).round(12).tolist()
+    [1.0, 0.0, 0.0]
+    """
     return _rotation((0.0, 1.0, 0.0), angle, "rotate_y angle")
 
 
 def rotate_z(angle: float) -> DualQuaternion:
-    """A rotation by ``angle`` degrees about the Z axis through the origin."""
+    """A rotation by ``angle`` degrees about the Z axis through the origin (right-handed).
+
+    Parameters
+    ----------
+    angle : float, degrees
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+
+    Raises
+    ------
+    InputError
+        For an angle that is not a finite number.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.rotate_z(90).transform_points([1, 0, 0]).round(12).tolist()
+    [0.0, 1.0, 0.0]
+    """
     return _rotation((0.0, 0.0, 1.0), angle, "rotate_z angle")
 
 
 def rotate_about(axis: Any, angle: float, point: Any = (0.0, 0.0, 0.0)) -> DualQuaternion:
-    """A rotation by ``angle`` degrees about the line through ``point`` (mm) along ``axis``."""
+    """A rotation by ``angle`` degrees about the line through ``point`` (mm) along ``axis``.
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,)
+        Direction of the line, any non-zero length.
+    angle : float, degrees
+        Right-handed about ``axis``.
+    point : array_like, shape (3,), mm
+        A point of the line (default the origin).
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+
+    Raises
+    ------
+    InputError
+        A zero axis or non-finite values.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> turn = dqcad.rotate_about((0, 0, 1), 180, point=(5, 0, 0))
+    >>> (turn.transform_points([0, 0, 0]).round(12) + 0.0).tolist()
+    [10.0, 0.0, 0.0]
+    """
     ax = _unit("rotation axis", check_vector("rotation axis", axis))
     c = check_vector("rotation point", point)
     rot = DualQuaternion.from_axis_angle(ax, check_angle("rotation angle", angle), degrees=True)
@@ -139,9 +280,35 @@ def screw(
     axis: Any = (0.0, 0.0, 1.0),
     point: Any = (0.0, 0.0, 0.0),
 ) -> DualQuaternion:
-    """A screw motion: rotate ``angle`` degrees about the line through ``point`` along ``axis``
-    while advancing ``displacement`` mm along it (one turn of a spring of pitch p is
-    ``screw(360, p)``)."""
+    """A screw motion: turn about a line while advancing along it.
+
+    Parameters
+    ----------
+    angle : float, degrees
+        Right-handed turn about ``axis``.
+    displacement : float, mm
+        Advance along ``axis`` (one turn of a spring of pitch ``p`` is ``screw(360, p)``).
+    axis : array_like, shape (3,)
+        Direction of the screw's line, any non-zero length (default +Z).
+    point : array_like, shape (3,), mm
+        A point of the line (default the origin).
+
+    Returns
+    -------
+    DualQuaternion, shape ()
+        Apply it to a frame with ``screw(...) * frame``.
+
+    Raises
+    ------
+    InputError
+        A zero axis or non-finite values.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> (dqcad.screw(90, 1.5) * dqcad.frame((10, 0, 0))).translation.round(12).tolist()
+    [0.0, 10.0, 1.5]
+    """
     ax = _unit("screw axis", check_vector("screw axis", axis))
     c = check_vector("screw point", point)
     d = check_angle("screw displacement (mm)", displacement)
@@ -167,6 +334,21 @@ def look_at(position: Any, direction: Any, up: Any = None) -> DualQuaternion:
     Returns
     -------
     DualQuaternion, shape ()
+
+    Raises
+    ------
+    InputError
+        A zero direction or up vector, an ``up`` parallel to ``direction``, or non-finite
+        values.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> f = dqcad.look_at((0, 0, 0), (1, 0, 0))
+    >>> f.transform_vectors([0, 0, 1]).round(12).tolist()  # Z along the direction
+    [1.0, 0.0, 0.0]
+    >>> f.transform_vectors([0, 1, 0]).round(12).tolist()  # Y towards world Z
+    [0.0, 0.0, 1.0]
     """
     p = check_vector("look_at position", position)
     z = _unit("look_at direction", check_vector("look_at direction", direction))
@@ -200,6 +382,18 @@ def frames(items: Iterable[Any] | Any) -> DualQuaternion:
     Returns
     -------
     DualQuaternion, shape (n,), normalised.
+
+    Raises
+    ------
+    InputError
+        An empty sequence, an element that is not a single frame (the message names its
+        index), a batch of another shape, or a non-rigid matrix.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.frames([dqcad.frame((i, 0, 0)) for i in range(4)]).shape
+    (4,)
     """
     if isinstance(items, DualQuaternion):
         if items.ndim != 1:
