@@ -50,8 +50,27 @@ def check_control(
 ) -> np.ndarray:
     """Validated, normalised control frames ``(n, ..., 8)``; sign-aligned along axis 0 for LERP.
 
-    With ``warn`` a LERP net whose frames span more than 180 degrees raises a SignWarning
-    (B-splines pass ``warn=False`` and check their local windows with :func:`warn_if_wide`).
+    Parameters
+    ----------
+    control : DualQuaternion, (n, ..., 8) or (n, ..., 4, 4) array_like
+        At least 2 control frames along the first axis.
+    method : {"lerp", "dlb", "sclerp"}
+        For ``"lerp"`` the signs are aligned along every batch axis (LERP is sign-sensitive).
+    name : str
+        What the frames are, for messages.
+    warn : bool
+        Warn (:class:`SignWarning`) when a LERP net spans more than 180 degrees. B-splines pass
+        ``False`` and check their local windows with :func:`warn_if_wide`.
+
+    Returns
+    -------
+    ndarray, shape (n, ..., 8)
+        Unit dual quaternions.
+
+    Raises
+    ------
+    InputError
+        A single frame, fewer than 2 frames, or invalid frames.
     """
     q = _normalize(as_dual_quaternion_array(control, name))
     if q.ndim < 2:
@@ -76,10 +95,26 @@ def warn_if_wide(
 ) -> None:
     """Warn when two sign-aligned control frames that blend together are over 180 degrees apart.
 
-    Without ``window`` every pair of frames counts (a Bézier blends them all; the message gives
-    flat frame indices).  With it only pairs inside each block of ``window`` consecutive frames
-    along the leading axes count (the local support of a B-spline; pass the periodically
-    extended net of a closed one and the original ``shape``, onto which indices wrap).
+    Parameters
+    ----------
+    q : ndarray, shape (n, ..., 8)
+        Sign-aligned unit control frames.
+    name : str
+        What the frames are, for the warning.
+    window : tuple of int, optional
+        Without it every pair of frames counts (a Bézier blends them all; the message gives
+        flat frame indices). With it only pairs inside each block of ``window`` consecutive
+        frames along the leading axes count (the local support of a B-spline).
+    shape : tuple of int, optional
+        For the periodically extended net of a closed B-spline: the original batch shape,
+        onto which the reported indices wrap.
+    stacklevel : int
+        Passed to :func:`warnings.warn`.
+
+    Warns
+    -----
+    SignWarning
+        Naming the two frames and the fixes (``method='sclerp'`` or ``'dlb'``, more frames).
     """
     if window is None:
         flat = np.ascontiguousarray(q.reshape(-1, 8)[:, :4])  # BLAS needs contiguous rows
@@ -124,7 +159,29 @@ def _sign_warning(name: str, first: str, second: str, stacklevel: int) -> None:
 
 
 def check_parameters(t: Any, closed: bool, name: str = "t") -> tuple[np.ndarray, bool]:
-    """Parameters as a 1-D array in [0, 1] (wrapped when ``closed``) and whether t was scalar."""
+    """Parameters as a 1-D array in [0, 1] (wrapped when ``closed``) and whether t was scalar.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (k,)
+        Curve parameters; values within :data:`DOMAIN_SLACK` of ``[0, 1]`` are clipped.
+    closed : bool
+        Wrap ``t`` modulo 1 (a periodic curve) instead of refusing values outside ``[0, 1]``.
+    name : str
+        The parameter's name in messages.
+
+    Returns
+    -------
+    t : ndarray, shape (k,)
+    scalar : bool
+        Whether ``t`` was a scalar.
+
+    Raises
+    ------
+    InputError
+        Non-finite values, more than one dimension, or values outside ``[0, 1]`` on an open
+        curve (the message names the first).
+    """
     a = check_array(t, (), f"curve parameters {name}")
     scalar = a.ndim == 0
     a = np.atleast_1d(a)
@@ -281,7 +338,28 @@ _BERNSTEIN_BLOCK = 65536
 
 
 def check_degree(degree: Any, n: int, closed: bool, name: str = "degree") -> int:
-    """The B-spline degree as an int in ``[1, n-1]``."""
+    """The B-spline degree as an int in ``[1, n-1]``.
+
+    Parameters
+    ----------
+    degree : int
+    n : int
+        Number of control frames.
+    closed : bool
+        For the message only.
+    name : str
+        The argument's name in messages.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+        A non-integer (a bool counts as one), below 1, or above ``n - 1`` (the message says to
+        add frames or lower the degree).
+    """
     if isinstance(degree, bool) or not isinstance(degree, int | np.integer):
         raise InputError(f"expected an integer {name}, got {degree!r}")
     degree = int(degree)
@@ -299,8 +377,31 @@ def check_degree(degree: Any, n: int, closed: bool, name: str = "degree") -> int
 def bspline_knots(n: int, degree: int, knots: Any = None, closed: bool = False) -> np.ndarray:
     """Full knot vector for ``n`` control frames (``n + degree`` extended ones when closed).
 
-    Open curves: ``knots`` is ``None`` (clamped uniform) or ``n + degree + 1`` non-decreasing
-    values.  Closed curves: ``None`` (uniform) or ``n + 1`` increasing breakpoints of one period.
+    Parameters
+    ----------
+    n : int
+        Number of control frames.
+    degree : int
+    knots : array_like, optional
+        Open curves: ``None`` (clamped uniform) or ``n + degree + 1`` non-decreasing values.
+        Closed curves: ``None`` (uniform) or ``n + 1`` increasing breakpoints of one period.
+    closed : bool
+
+    Returns
+    -------
+    ndarray, shape (n + degree + 1,) open, (n + 2 degree + 1,) closed
+
+    Raises
+    ------
+    InputError
+        A knot vector of the wrong length, not 1-D, decreasing (open) or not strictly
+        increasing (closed breakpoints).
+
+    Examples
+    --------
+    >>> from dqcad.curves import bspline_knots
+    >>> bspline_knots(4, 2).tolist()
+    [0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0]
     """
     p = degree
     if knots is None:
@@ -456,7 +557,22 @@ MAX_STEP = 0.25
 
 
 def check_step(step: Any) -> float:
-    """The finite-difference step as a float in ``(0, MAX_STEP]``."""
+    """The finite-difference step as a float in ``(0, MAX_STEP]``.
+
+    Parameters
+    ----------
+    step : float
+        Step in the curve parameter.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        A non-number, NaN, or a value outside ``(0, MAX_STEP]``.
+    """
     if isinstance(step, bool) or not isinstance(step, int | float | np.integer | np.floating):
         raise InputError(f"expected a finite-difference step as a number, got {step!r}")
     h = float(step)
@@ -466,7 +582,24 @@ def check_step(step: Any) -> float:
 
 
 def check_breaks(breaks: Any, closed: bool) -> np.ndarray:
-    """Sorted unique break parameters in ``[0, 1)`` (closed) or ``(0, 1)`` (open)."""
+    """Sorted unique break parameters in ``[0, 1)`` (closed) or ``(0, 1)`` (open).
+
+    Parameters
+    ----------
+    breaks : array_like, shape (b,), or None
+        Parameters in ``[0, 1]`` where the curve may have a corner; None for none.
+    closed : bool
+        Wrap the values modulo 1 (1 becomes 0); open curves drop the ends 0 and 1.
+
+    Returns
+    -------
+    ndarray, shape (b',)
+
+    Raises
+    ------
+    InputError
+        Non-finite values, more than one dimension, or values outside ``[0, 1]``.
+    """
     if breaks is None:
         return np.zeros(0)
     b = check_array(breaks, (), "break parameters")

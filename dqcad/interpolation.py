@@ -15,7 +15,22 @@ METHODS: tuple[str, ...] = ("lerp", "dlb", "sclerp")
 
 
 def check_method(method: Any) -> str:
-    """Return ``method`` when it names an interpolation, else raise listing the choices."""
+    """Return ``method`` when it names an interpolation, else raise listing the choices.
+
+    Parameters
+    ----------
+    method : str
+        One of ``"lerp"``, ``"dlb"``, ``"sclerp"``.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        For anything else (the message lists the three).
+    """
     if method not in METHODS:
         raise InputError(f"expected method one of {', '.join(map(repr, METHODS))}, got {method!r}")
     return method
@@ -82,17 +97,32 @@ def lerp(a: Any, b: Any, t: Any) -> DualQuaternion:
     """The paper's LERP: the raw linear blend ``(1 - t) a + t b`` in R^8.
 
     The result is generally not a unit dual quaternion; every geometric accessor of
-    :class:`~dqcad.DualQuaternion` normalises it.  LERP is sign-sensitive: ``b`` is *not*
+    :class:`~dqcad.DualQuaternion` normalises it. LERP is sign-sensitive: ``b`` is *not*
     flipped towards ``a`` (the curve evaluators align the signs of a control net once).
 
     Parameters
     ----------
-    a, b : DualQuaternion or array_like, shape (..., 8)
-    t : float or array_like, broadcasting against the batch shapes of ``a`` and ``b``
+    a, b : DualQuaternion or array_like, shape (..., 8) or (..., 4, 4)
+        The frames to blend; batch shapes broadcast.
+    t : float or array_like, shape (...)
+        Blend parameters (0 gives ``a``, 1 gives ``b``; others extrapolate), broadcasting
+        against the batch shapes of ``a`` and ``b``.
 
     Returns
     -------
-    DualQuaternion
+    DualQuaternion, the broadcast batch shape; raw (not unit).
+
+    Raises
+    ------
+    InputError
+        Invalid frames or parameters, or batch shapes that do not broadcast.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> mid = dqcad.lerp(dqcad.frame((0, 0, 0)), dqcad.frame((10, 0, 0)), 0.5)
+    >>> mid.translation.tolist()
+    [5.0, 0.0, 0.0]
     """
     a, b, t = _prepare(a, b, t)
     return DualQuaternion._trusted(interpolate(a, b, t, "lerp"))
@@ -102,7 +132,32 @@ def dlb(a: Any, b: Any, t: Any) -> DualQuaternion:
     """Dual-quaternion linear blending (Kavan et al.): ``N((1 - t) a + t b')``.
 
     ``b'`` is ``b`` or ``-b``, whichever is nearer ``a`` (the shortest path); ``N`` is the full
-    normalisation.  Inputs are normalised first.  Returns unit dual quaternions.
+    normalisation. Between two frames DLB follows ScLERP's screw, at a speed that varies
+    along it.
+
+    Parameters
+    ----------
+    a, b : DualQuaternion or array_like, shape (..., 8) or (..., 4, 4)
+        The frames to blend (normalised first); batch shapes broadcast.
+    t : float or array_like, shape (...)
+        Blend parameters, broadcasting against the batch shapes.
+
+    Returns
+    -------
+    DualQuaternion, the broadcast batch shape; unit.
+
+    Raises
+    ------
+    InputError
+        Invalid frames (NaN, a zero rotation part, a non-rigid matrix) or parameters, or batch
+        shapes that do not broadcast.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> a, b = dqcad.frame(), dqcad.frame((10, 0, 0), rotate=(0, 0, 90))
+    >>> dqcad.dlb(a, b, [0, 1]).translation.round(12).tolist()
+    [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]]
     """
     return _unit_interpolation(a, b, t, "dlb")
 
@@ -111,7 +166,34 @@ def sclerp(a: Any, b: Any, t: Any) -> DualQuaternion:
     """Screw linear interpolation ``a (a^-1 b)^t`` along the shortest screw.
 
     Constant linear and angular speed along one screw axis; negating ``a`` or ``b`` changes
-    nothing.  At exactly 180 degrees of relative rotation two screws are equally short and
-    either may be returned.  Inputs are normalised first.  Returns unit dual quaternions.
+    nothing. At exactly 180 degrees of relative rotation two screws are equally short and
+    either may be returned. ``t`` outside ``[0, 1]`` continues the screw motion.
+
+    Parameters
+    ----------
+    a, b : DualQuaternion or array_like, shape (..., 8) or (..., 4, 4)
+        The frames to interpolate (normalised first); batch shapes broadcast.
+    t : float or array_like, shape (...)
+        Interpolation parameters, broadcasting against the batch shapes.
+
+    Returns
+    -------
+    DualQuaternion, the broadcast batch shape; unit.
+
+    Raises
+    ------
+    InputError
+        Invalid frames (NaN, a zero rotation part, a non-rigid matrix) or parameters, or batch
+        shapes that do not broadcast.
+
+    Examples
+    --------
+    Extrapolating a quarter turn to a full turn of a 6 mm pitch helix:
+
+    >>> import dqcad
+    >>> start = dqcad.frame((10, 0, 0))
+    >>> quarter = dqcad.screw(90, 1.5) * start
+    >>> (dqcad.sclerp(start, quarter, 4).translation.round(9) + 0.0).tolist()
+    [10.0, 0.0, 6.0]
     """
     return _unit_interpolation(a, b, t, "sclerp")

@@ -22,7 +22,28 @@ ANGULAR_TOLERANCE: float = 5.0
 
 @dataclass(frozen=True)
 class Tolerance:
-    """A pair of sampling tolerances: ``chordal`` in mm and ``angular`` in degrees."""
+    """A pair of sampling tolerances: ``chordal`` in mm and ``angular`` in degrees.
+
+    Parameters
+    ----------
+    chordal : float, mm
+        Largest distance between an exact curve or surface and its facets (default
+        :data:`CHORDAL_TOLERANCE`).
+    angular : float, degrees
+        Largest turn of a frame or tangent between consecutive samples (default
+        :data:`ANGULAR_TOLERANCE`).
+
+    Raises
+    ------
+    InputError
+        When either is not a finite positive number.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.Tolerance(chordal=0.05)
+    Tolerance(chordal=0.05, angular=5.0)
+    """
 
     chordal: float = CHORDAL_TOLERANCE
     angular: float = ANGULAR_TOLERANCE
@@ -56,12 +77,40 @@ _current = Tolerance()
 
 
 def get_tolerance() -> Tolerance:
-    """Return the tolerance in force (the defaults unless inside :func:`tolerance`)."""
+    """Return the tolerance in force (the defaults unless inside :func:`tolerance`).
+
+    Returns
+    -------
+    Tolerance
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.get_tolerance()
+    Tolerance(chordal=0.02, angular=5.0)
+    """
     return _current
 
 
 def resolve(chordal: float | None = None, angular: float | None = None) -> Tolerance:
-    """Return the tolerance in force with the given per-operation overrides applied."""
+    """Return the tolerance in force with the given per-operation overrides applied.
+
+    Parameters
+    ----------
+    chordal : float, mm, optional
+        Replaces the chordal tolerance in force.
+    angular : float, degrees, optional
+        Replaces the angular tolerance in force.
+
+    Returns
+    -------
+    Tolerance
+
+    Raises
+    ------
+    InputError
+        When an override is not a finite positive number.
+    """
     base = _current
     return Tolerance(
         base.chordal if chordal is None else chordal,
@@ -127,6 +176,23 @@ def check_segments(segments: object, where: str, minimum: int = 3) -> int | None
 @contextlib.contextmanager
 def tolerance(chordal: float | None = None, angular: float | None = None) -> Iterator[Tolerance]:
     """Temporarily change the tolerance in force; restored on exit even after an error.
+
+    Parameters
+    ----------
+    chordal : float, mm, optional
+        The chordal tolerance inside the block (default: unchanged).
+    angular : float, degrees, optional
+        The angular tolerance inside the block (default: unchanged).
+
+    Yields
+    ------
+    Tolerance
+        The tolerance in force inside the block.
+
+    Raises
+    ------
+    InputError
+        When a value is not a finite positive number.
 
     Examples
     --------
