@@ -162,7 +162,13 @@ brep_formats: dict[str, str] = {".step": "write_step", ".stp": "write_step", ".b
 
 
 def supported_suffixes() -> list[str]:
-    """Return the file suffixes :func:`export` understands."""
+    """Return the file suffixes :func:`export` understands.
+
+    Returns
+    -------
+    list of str
+        Sorted, with the dot: ``[".3mf", ".brep", ".glb", ...]``.
+    """
     return sorted([*mesh_formats, *brep_formats])
 
 

@@ -6,7 +6,25 @@ import inspect
 
 
 def doc_help(doc: str | None) -> dict[str, str]:
-    """Help text per parameter from a numpydoc ``Parameters`` section of build()'s docstring."""
+    r"""Help text per parameter from a numpydoc ``Parameters`` section of build()'s docstring.
+
+    Parameters
+    ----------
+    doc : str or None
+        The docstring.
+
+    Returns
+    -------
+    dict of str to str
+        The description of each parameter, joined into one line; parameters without one are
+        left out.
+
+    Examples
+    --------
+    >>> from dqcad.models.docstrings import doc_help
+    >>> doc_help("Make a tube.\n\nParameters\n----------\nradius : float\n    Outer radius.\n")
+    {'radius': 'Outer radius.'}
+    """
     if not doc:
         return {}
     lines = inspect.cleandoc(doc).splitlines()

@@ -27,8 +27,12 @@ _load_counter = itertools.count(1)
 class BuildResult:
     """What a model's build() returned, normalised to named bodies.
 
-    ``parts`` maps part names to ``Body``; ``single`` is true when build() returned one body
-    (its part is named after the model file).
+    Attributes
+    ----------
+    parts : dict of str to Body
+        The bodies by part name.
+    single : bool
+        True when build() returned one body (its part is named after the model file).
     """
 
     parts: dict[str, Any]
@@ -38,8 +42,22 @@ class BuildResult:
 class Model:
     """A loaded model script: its ``build`` function and its parameter schema.
 
-    Use :func:`load_model` to create one; loading runs the script's top level (imports and
-    definitions) but never ``build()``.
+    Use :func:`load_model` (or :func:`model_from_module`) to create one; loading runs the
+    script's top level (imports and definitions) but never ``build()``.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The model file.
+    module : module
+        The loaded script, with its ``build`` function.
+    parameters : tuple of Parameter
+        The schema read from ``build()``'s signature.
+
+    Attributes
+    ----------
+    name : str
+        The file's stem: the part name of a single-body model.
     """
 
     def __init__(self, path: Path, module: types.ModuleType, parameters: tuple[Parameter, ...]):
@@ -59,14 +77,34 @@ class Model:
         return lines[0] if lines else ""
 
     def parameter(self, name: str) -> Parameter:
-        """Return the parameter called ``name`` or raise InputError listing the parameters."""
+        """Return the parameter called ``name`` or raise InputError listing the parameters.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        Parameter
+
+        Raises
+        ------
+        InputError
+            When the model has no such parameter (the message lists those it has).
+        """
         for param in self.parameters:
             if param.name == name:
                 return param
         raise InputError(f"{self.path.name} has no parameter '{name}'\n{self.describe()}")
 
     def describe(self) -> str:
-        """Return a human-readable list of the parameters, one per line."""
+        """Return a human-readable list of the parameters, one per line.
+
+        Returns
+        -------
+        str
+            What ``dqcad params --text`` prints.
+        """
         if not self.parameters:
             return f"{self.path.name} takes no parameters"
         lines = [f"parameters of {self.path.name}:"]
@@ -74,7 +112,14 @@ class Model:
         return "\n".join(lines)
 
     def schema(self) -> dict[str, Any]:
-        """Return the JSON-ready parameter schema (what ``dqcad params`` prints)."""
+        """Return the JSON-ready parameter schema (what ``dqcad params`` prints).
+
+        Returns
+        -------
+        dict
+            ``model`` (the path), ``name``, ``description`` and ``parameters`` (a list of
+            :meth:`Parameter.to_json` entries).
+        """
         return {
             "model": str(self.path),
             "name": self.name,
@@ -83,7 +128,12 @@ class Model:
         }
 
     def defaults(self) -> dict[str, Any]:
-        """Return every parameter's default value, by name."""
+        """Return every parameter's default value, by name.
+
+        Returns
+        -------
+        dict of str to object
+        """
         return {p.name: p.default for p in self.parameters}
 
     def resolve(
@@ -92,6 +142,18 @@ class Model:
         assignments: list[str] | tuple[str, ...] = (),
     ) -> dict[str, Any]:
         """Return the full parameter dict: defaults, then ``values`` (JSON), then ``-P`` texts.
+
+        Parameters
+        ----------
+        values : mapping of str to object, optional
+            JSON values by name (e.g. one parameter set), converted by :meth:`Parameter.coerce`.
+        assignments : sequence of str
+            ``name=value`` texts, parsed by :meth:`Parameter.parse`; they override ``values``.
+
+        Returns
+        -------
+        dict of str to object
+            Every parameter, by name.
 
         Raises
         ------
@@ -115,6 +177,15 @@ class Model:
 
     def build(self, parameters: Mapping[str, Any] | None = None) -> BuildResult:
         """Call the script's ``build(**parameters)`` and normalise what it returns.
+
+        Parameters
+        ----------
+        parameters : mapping of str to object, optional
+            Resolved values (see :meth:`resolve`); the defaults when None.
+
+        Returns
+        -------
+        BuildResult
 
         Raises
         ------

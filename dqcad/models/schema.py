@@ -74,8 +74,35 @@ class Param:
 class Parameter:
     """One parameter of a model's ``build()``: its type, default, bounds and help.
 
-    ``kind`` is one of ``"bool"``, ``"int"``, ``"float"``, ``"str"`` or ``"list"``; a list has
-    ``items`` (the kind of each item) and ``length`` (``None`` when any length is accepted).
+    Made by :func:`parameter_from_signature` from ``build()``'s signature; the fields are
+    those of :class:`Param` plus what the type hint says.
+
+    Parameters
+    ----------
+    name : str
+        The keyword of ``build()``.
+    kind : {"bool", "int", "float", "str", "list"}
+        The value type; a list has ``items`` (the kind of each item) and ``length`` (``None``
+        when any length is accepted).
+    default : object
+        The keyword's default value.
+    help : str, optional
+        From :class:`Param` or the ``Parameters`` section of ``build()``'s docstring.
+    min, max, gt, lt : float, optional
+        Inclusive (``min``/``max``) and exclusive (``gt``/``lt``) bounds of numbers (of every
+        item of a list).
+    step : float, optional
+        Step of a customizer slider (not enforced).
+    choices : tuple, optional
+        The allowed values (a ``Literal`` or an ``Enum`` hint).
+    unit : str, optional
+        Unit shown in help texts, e.g. ``"mm"``.
+    items : str, optional
+        Kind of the items of a list.
+    length : int, optional
+        Required length of a list.
+    enum_type : type, optional
+        The ``Enum`` class of an enum parameter.
     """
 
     name: str
@@ -101,7 +128,14 @@ class Parameter:
         return f"{self.items}[{self.length}]" if self.length is not None else f"list[{self.items}]"
 
     def to_json(self) -> dict[str, Any]:
-        """Return the schema entry as a JSON-ready dict (absent facets are left out)."""
+        """Return the schema entry as a JSON-ready dict (absent facets are left out).
+
+        Returns
+        -------
+        dict
+            ``name``, ``type`` and ``default``, then whichever of ``min``, ``max``, ``gt``, ``lt``,
+            ``step``, ``unit``, ``help``, ``choices`` are set (``items``/``length`` for lists).
+        """
         out: dict[str, Any] = {"name": self.name, "type": self.type_name}
         out["default"] = jsonable(self.default)
         for key in ("min", "max", "gt", "lt", "step", "unit", "help"):
@@ -116,7 +150,12 @@ class Parameter:
         return out
 
     def describe(self) -> str:
-        """Return one line such as ``radius: float = 4.0 in (0, 50] mm -- tube radius``."""
+        """Return one line such as ``radius: float = 4.0 in (0, 50] mm -- tube radius``.
+
+        Returns
+        -------
+        str
+        """
         text = f"{self.name}: {self.type_name} = {show_value(self.default)}"
         bounds = self._bounds_text()
         if bounds:
@@ -141,7 +180,25 @@ class Parameter:
         return f"in {left}{low_text}, {high_text}{right}"
 
     def parse(self, text: str) -> Any:
-        """Parse a command-line value (``-P name=text``) by this parameter's type and check it."""
+        """Parse a command-line value (``-P name=text``) by this parameter's type and check it.
+
+        Parameters
+        ----------
+        text : str
+            The value as typed: a number, ``true``/``false``, a string (optionally in double
+            quotes), an enum member's name or value, or a list as ``1,2,3`` or ``[1, 2, 3]``.
+
+        Returns
+        -------
+        object
+            The value, of the parameter's type.
+
+        Raises
+        ------
+        InputError
+            When the text is not of the type, or the value breaks a bound or the choices (the
+            message names the parameter).
+        """
         if self.enum_type is not None:
             value = self._parse_enum(text)
         elif self.kind == "list":
@@ -153,7 +210,23 @@ class Parameter:
         return self.check(value)
 
     def coerce(self, value: Any) -> Any:
-        """Convert a JSON value (string as OpenSCAD writes it, or a native value) and check it."""
+        """Convert a JSON value (string as OpenSCAD writes it, or a native value) and check it.
+
+        Parameters
+        ----------
+        value : object
+            A JSON value from a parameter-set file: strings are parsed as by :meth:`parse`.
+
+        Returns
+        -------
+        object
+            The value, of the parameter's type (lists become tuples).
+
+        Raises
+        ------
+        InputError
+            When the value is not of the type, or breaks a bound or the choices.
+        """
         if isinstance(value, str) and self.kind != "str":
             return self.parse(value)
         if self.enum_type is not None:
@@ -167,7 +240,23 @@ class Parameter:
         return self.check(self._coerce_item(value, self.kind))
 
     def check(self, value: Any) -> Any:
-        """Return ``value`` when it satisfies the bounds and choices, or raise InputError."""
+        """Return ``value`` when it satisfies the bounds and choices, or raise InputError.
+
+        Parameters
+        ----------
+        value : object
+            A value of the parameter's type.
+
+        Returns
+        -------
+        object
+            ``value`` itself.
+
+        Raises
+        ------
+        InputError
+            When it is not among the choices, breaks a bound, or is a list of another length.
+        """
         if self.choices is not None and value not in self.choices:
             shown = ", ".join(show_value(c) for c in self.choices)
             raise self._error(f"expected one of {shown}", value)
@@ -312,7 +401,26 @@ def _classify(name: str, annotation: Any) -> tuple[str, Any, Any, Any, Any]:
 
 
 def parameters_of(build: Callable[..., Any], path: Path) -> tuple[Parameter, ...]:
-    """The schema of a model's ``build()``: one Parameter per keyword, or ModelError."""
+    """The schema of a model's ``build()``: one Parameter per keyword, or ModelError.
+
+    Parameters
+    ----------
+    build : callable
+        The model's ``build`` function; every parameter needs a default.
+    path : pathlib.Path
+        The model file, for messages.
+
+    Returns
+    -------
+    tuple of Parameter
+        In the order of the signature (``*args``/``**kwargs`` are left out).
+
+    Raises
+    ------
+    ModelError
+        Unresolvable type hints, a positional-only parameter, one without a default, or an
+        unsupported type hint.
+    """
     try:
         hints = typing.get_type_hints(build, include_extras=True)
     except Exception as exc:

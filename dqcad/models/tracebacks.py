@@ -16,6 +16,19 @@ def model_error(exc: BaseException, path: Path | str) -> ModelError:
     in dqcad is reported at the model line that called it; outer model frames are listed as
     "called from". The original exception is kept as ``__cause__`` and in ``original``;
     ``filename`` and ``lineno`` hold the location.
+
+    Parameters
+    ----------
+    exc : BaseException
+        What the model script raised (a ``SyntaxError`` points at its own line).
+    path : pathlib.Path or str
+        The model file.
+
+    Returns
+    -------
+    ModelError
+        To be raised ``from exc``; an exception that left dqcad's own code as a non-dqcad
+        error also says that it is a bug in dqcad.
     """
     shown = _display_path(Path(path))
     resolved = Path(path).resolve()

@@ -16,7 +16,32 @@ _FALSE = {"false", "no", "off", "0"}
 
 
 def parse_scalar(kind: str, text: str, name: str) -> Any:
-    """Parse one scalar of ``kind`` from text, raising InputError naming the parameter."""
+    """Parse one scalar of ``kind`` from text, raising InputError naming the parameter.
+
+    Parameters
+    ----------
+    kind : {"bool", "int", "float", "str"}
+    text : str
+        ``true/yes/on/1`` and ``false/no/off/0`` for a bool; a number; a string, in double
+        quotes or not.
+    name : str
+        The parameter's name, for the message.
+
+    Returns
+    -------
+    bool, int, float or str
+
+    Raises
+    ------
+    InputError
+        Text that is not of the kind, a non-finite number, or a non-integer for an int.
+
+    Examples
+    --------
+    >>> from dqcad.models.values import parse_scalar
+    >>> parse_scalar("int", "8", "turns"), parse_scalar("bool", "yes", "hollow")
+    (8, True)
+    """
     stripped = text.strip()
     if kind == "str":
         return _unquoted(text)
@@ -54,12 +79,37 @@ def _unquoted(text: str) -> str:
 
 
 def article(kind: str | None) -> str:
-    """The indefinite article of a type name: ``an int``, ``a float``."""
+    """The indefinite article of a type name: ``an int``, ``a float``.
+
+    Parameters
+    ----------
+    kind : str or None
+
+    Returns
+    -------
+    str
+        ``"an"`` for ``"int"``, else ``"a"``.
+    """
     return "an" if kind == "int" else "a"
 
 
 def show_value(value: Any) -> str:
-    """A value as users write it: enums by name, ``true``/``false``, lists in brackets."""
+    """A value as users write it: enums by name, ``true``/``false``, lists in brackets.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from dqcad.models.values import show_value
+    >>> show_value((1.0, True, "a"))
+    "[1.0, true, 'a']"
+    """
     if isinstance(value, enum.Enum):
         return value.name
     if isinstance(value, bool):
@@ -74,7 +124,17 @@ def show_value(value: Any) -> str:
 
 
 def jsonable(value: Any) -> Any:
-    """A parameter value in JSON form: enums by name, tuples as lists."""
+    """A parameter value in JSON form: enums by name, tuples as lists.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    object
+        ``value`` with enums replaced by their names and tuples by lists.
+    """
     if isinstance(value, enum.Enum):
         return value.name
     if isinstance(value, tuple | list):
@@ -83,7 +143,31 @@ def jsonable(value: Any) -> Any:
 
 
 def parse_assignment(text: str) -> tuple[str, str]:
-    """Split ``name=value`` into its parts, or raise InputError."""
+    """Split ``name=value`` into its parts, or raise InputError.
+
+    Parameters
+    ----------
+    text : str
+        One ``-P`` assignment.
+
+    Returns
+    -------
+    name : str
+        The parameter name (an identifier).
+    value : str
+        Everything after the first ``=``, unparsed.
+
+    Raises
+    ------
+    InputError
+        Without ``=`` or with a name that is not an identifier.
+
+    Examples
+    --------
+    >>> from dqcad.models import parse_assignment
+    >>> parse_assignment("turns=8")
+    ('turns', '8')
+    """
     name, sep, value = text.partition("=")
     name = name.strip()
     if not sep or not name.isidentifier():
@@ -92,5 +176,15 @@ def parse_assignment(text: str) -> tuple[str, str]:
 
 
 def parameters_to_json(values: Mapping[str, Any]) -> dict[str, Any]:
-    """Return resolved parameter values in JSON form (enums by name, tuples as lists)."""
+    """Return resolved parameter values in JSON form (enums by name, tuples as lists).
+
+    Parameters
+    ----------
+    values : mapping of str to object
+        Parameter values by name.
+
+    Returns
+    -------
+    dict of str to object
+    """
     return {name: jsonable(value) for name, value in values.items()}
