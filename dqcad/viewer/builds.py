@@ -1,0 +1,210 @@
+"""Run builds in worker processes, with a timeout, and say what went wrong in the model's terms."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import linecache
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+from dqcad.viewer.worker import EXIT_MARK
+
+__all__ = ["WorkerPool", "crash_location"]
+
+#: Seconds the server waits beyond the build timeout before it kills a worker itself.
+GRACE = 5.0
+
+_FRAME = re.compile(r'File "([^"]+)", line (\d+)(?:,)? in (\S+)')
+
+
+def crash_location(stderr: str, files: list[str]) -> tuple[str | None, int | None, str | None]:
+    """The innermost frame in one of ``files`` of a traceback a dying worker left on stderr.
+
+    faulthandler (a crash or a timeout) lists frames most recent first; Python's traceback
+    module (the ``os._exit`` guard) most recent last. The model file is preferred over the other
+    local modules.
+
+    Parameters
+    ----------
+    stderr : str
+        The worker's standard error.
+    files : list of str
+        The model file first, then the local modules it imports (resolved paths).
+
+    Returns
+    -------
+    (file, line, function) or (None, None, None)
+    """
+    recent_last = EXIT_MARK in stderr
+    text = stderr.split(EXIT_MARK, 1)[1] if recent_last else stderr
+    if not recent_last and "most recent call first" in text:
+        # the current thread's block only, when faulthandler dumped all threads
+        blocks = re.split(r"\n(?=(?:Current thread|Thread) 0x)", text)
+        current = [b for b in blocks if b.lstrip().startswith("Current thread")]
+        if current:
+            text = current[0]
+    frames = [(m.group(1), int(m.group(2)), m.group(3)) for m in _FRAME.finditer(text)]
+    if recent_last:
+        frames.reverse()
+    resolved = []
+    for name, line, func in frames:
+        with contextlib.suppress(OSError):
+            name = str(Path(name).resolve())
+        resolved.append((name, line, func))
+    for wanted in files[:1], files[1:]:
+        for name, line, func in resolved:
+            if name in wanted:
+                return name, line, func
+    return None, None, None
+
+
+def _signal_name(code: int) -> str:
+    try:
+        return f"{signal.Signals(-code).name}, signal {-code}"
+    except ValueError:
+        return f"signal {-code}"
+
+
+class WorkerPool:
+    """Fresh worker processes, one per job, the next one started (and importing) ahead of time.
+
+    Parameters
+    ----------
+    timeout : float
+        Seconds a build may run; then the worker is stopped and the build reported as failed.
+    """
+
+    def __init__(self, timeout: float) -> None:
+        self.timeout = timeout
+        self._lock = threading.Lock()
+        self._spare: subprocess.Popen[bytes] | None = None
+        self._running: set[subprocess.Popen[bytes]] = set()
+        self._closed = False
+
+    def _spawn(self) -> subprocess.Popen[bytes]:
+        env = dict(os.environ)
+        env.setdefault("PYTHONUNBUFFERED", "1")
+        return subprocess.Popen(
+            [sys.executable, "-m", "dqcad.viewer.worker"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            env=env,
+        )
+
+    def warm(self) -> None:
+        """Start the spare worker now if there is none (it imports dqcad while it waits)."""
+        with self._lock:
+            if self._spare is None and not self._closed:
+                self._spare = self._spawn()
+
+    def _take(self) -> subprocess.Popen[bytes]:
+        with self._lock:
+            proc, self._spare = self._spare, None
+            if proc is None or proc.poll() is not None:
+                proc = self._spawn()
+            self._running.add(proc)
+            return proc
+
+    def run(self, job: dict[str, Any], files: list[str]) -> dict[str, Any]:
+        """Run one job in a worker and return its reply (a failure reply when the worker died).
+
+        Parameters
+        ----------
+        job : dict
+            The job (see :mod:`dqcad.viewer.worker`); its timeout is set here.
+        files : list of str
+            The model file and its local modules, to find the model's line in a crash.
+
+        Returns
+        -------
+        dict
+            The worker's reply; for a timeout or a crash ``{"ok": False, "error", "file",
+            "line", "watch"}``.
+        """
+        job = dict(job, timeout=self.timeout)
+        proc = self._take()
+        try:
+            try:
+                out, err = proc.communicate(
+                    (json.dumps(job) + "\n").encode(), timeout=self.timeout + GRACE
+                )
+                timed_out = False
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                out, err = proc.communicate()
+                timed_out = True
+        finally:
+            with self._lock:
+                self._running.discard(proc)
+        lines = [line for line in out.decode(errors="replace").splitlines() if line.strip()]
+        reply = None
+        for line in reversed(lines):
+            with contextlib.suppress(json.JSONDecodeError):
+                candidate = json.loads(line)
+                if isinstance(candidate, dict) and "ok" in candidate:
+                    reply = candidate
+                    break
+        self.warm()
+        if reply is not None:
+            return reply
+        return self._death_reply(proc.returncode, err.decode(errors="replace"), files, timed_out)
+
+    def _death_reply(
+        self, code: int | None, stderr: str, files: list[str], killed: bool
+    ) -> dict[str, Any]:
+        file, line, func = crash_location(stderr, files)
+        if killed or "Timeout (" in stderr:
+            what = (
+                f"the build did not finish within {self.timeout:g} s (an endless loop?) and was "
+                "stopped; raise the limit with --timeout"
+            )
+        elif EXIT_MARK in stderr:
+            status = re.search(re.escape(EXIT_MARK) + r" \((-?\d+)\)", stderr)
+            shown = status.group(1) if status else "?"
+            what = f"the model called os._exit({shown}); the build process ended without a result"
+        elif code is not None and code < 0:
+            what = f"the build process crashed ({_signal_name(code)})"
+        else:
+            what = f"the build process ended with exit status {code} without a result"
+        where = ""
+        if file is not None:
+            where = f"{_shown(file)}:{line} in {func}()\n"
+            source = linecache.getline(file, line).strip() if line else ""
+            if source:
+                where += f"    {source}\n"
+        return {
+            "ok": False,
+            "error": where + what,
+            "file": file,
+            "line": line,
+            "stderr": stderr[-4000:],
+            "watch": files,
+        }
+
+    def close(self) -> None:
+        """Stop the spare worker and any running one."""
+        with self._lock:
+            self._closed = True
+            procs = [p for p in (self._spare, *self._running) if p is not None]
+            self._spare = None
+        for proc in procs:
+            with contextlib.suppress(OSError):
+                proc.kill()
+            with contextlib.suppress(Exception):
+                proc.communicate(timeout=5)
+
+
+def _shown(file: str) -> str:
+    try:
+        rel = os.path.relpath(file)
+    except ValueError:
+        return file
+    return rel if not rel.startswith("..") else file

@@ -1,0 +1,392 @@
+"""What the viewer shows of a Body: its GLB, its frames, its frame curves and per-vertex fields.
+
+Everything here is computed on the server side (in the build worker) from the Body tree; the
+browser only draws it. Per-vertex fields follow the vertex order of the GLB that
+:func:`scene_files` writes, so the client attaches them to the mesh as they come.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+__all__ = ["combined_mesh", "fold_margin", "scene_data", "section_twist_rate", "write_glb"]
+
+#: Samples of each frame curve sent for the t-scrubber.
+CURVE_SAMPLES = 257
+
+
+def _b64(array: np.ndarray) -> str:
+    """Little-endian float32 bytes of ``array``, base64-encoded (how the client reads arrays)."""
+    return base64.b64encode(np.ascontiguousarray(array, dtype="<f4").tobytes()).decode("ascii")
+
+
+def _column_major(matrices: np.ndarray) -> np.ndarray:
+    """(n, 4, 4) homogeneous matrices flattened column by column (three.js Matrix4 order)."""
+    return np.asarray(matrices, dtype=float).transpose(0, 2, 1).reshape(-1)
+
+
+def combined_mesh(parts: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """The triangles of every part, side by side in one vertex and face array.
+
+    Parameters
+    ----------
+    parts : dict of str to Body
+        What the model's ``build()`` returned, by part name.
+
+    Returns
+    -------
+    vertices : (n, 3) float
+        Millimetres.
+    faces : (m, 3) int
+        Counter-clockwise seen from outside.
+    """
+    verts, faces, offset = [], [], 0
+    for body in parts.values():
+        v, f = body._cached_triangles()
+        verts.append(np.asarray(v, dtype=float))
+        faces.append(np.asarray(f, dtype=np.int64) + offset)
+        offset += len(v)
+    return np.concatenate(verts), np.concatenate(faces)
+
+
+def write_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
+    """The mesh as GLB bytes, written by dqcad's own GLB exporter (mm, Z up in the node matrix).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+
+    Returns
+    -------
+    bytes
+    """
+    from dqcad.export import mesh_formats
+
+    stream = io.BytesIO()
+    mesh_formats[".glb"](vertices, faces, stream)  # type: ignore[arg-type]
+    return stream.getvalue()
+
+
+def _swept_nodes(body: Any) -> Iterator[tuple[np.ndarray, Any]]:
+    """(placement (4, 4), node) for every sweep or loft in a Body tree (a grid with loops)."""
+    import dataclasses
+
+    from dqcad.bodies import Body, Moved
+
+    stack: list[tuple[np.ndarray, Any, int]] = [(np.eye(4), body, 0)]
+    while stack:
+        placement, node, depth = stack.pop()
+        if depth > 200:
+            continue
+        if isinstance(node, Moved):
+            stack.append((placement @ np.asarray(node.matrix, dtype=float), node.child, depth + 1))
+            continue
+        grid = getattr(node, "grid", None)
+        if grid is not None and hasattr(grid, "loops") and hasattr(grid, "matrices"):
+            yield placement, node
+        if dataclasses.is_dataclass(node):
+            for f in dataclasses.fields(node):
+                value = getattr(node, f.name, None)
+                for child in value if isinstance(value, tuple | list) else (value,):
+                    if isinstance(child, Body):
+                        stack.append((placement, child, depth + 1))
+
+
+def _rotation_vectors(rel: np.ndarray) -> np.ndarray:
+    """Rotation vectors (k, 3), axis times angle in radians, of rotation matrices (k, 3, 3)."""
+    cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    axis = np.stack(
+        [rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0], rel[:, 1, 0] - rel[:, 0, 1]],
+        axis=1,
+    )
+    sin = np.sin(angle)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(sin > 1e-12, angle / (2.0 * sin), 0.5)
+    return axis * factor[:, None]
+
+
+def section_twist_rate(matrices: np.ndarray, closed: bool, seam: bool = False) -> np.ndarray:
+    """Twist rate of sampled section frames: turn about the frame's own Z per mm of path.
+
+    The rotation between consecutive frames, seen in the first one's axes, has a Z component
+    (the twist of the section about the path) and X/Y components (the bend); the twist over
+    the distance between the origins is the rate. A section's value is the mean of the steps
+    on either side. A rotation-minimising frame has a twist rate of zero.
+
+    Parameters
+    ----------
+    matrices : (k, 4, 4) float
+        Section frames, in path order.
+    closed : bool
+        The last frame joins the first.
+    seam : bool
+        The closing step carries a seam's turn (a Möbius band's last section joins the first
+        turned): that step is left out, so the seam's turn is not counted as twist.
+
+    Returns
+    -------
+    (k,) float
+        Degrees per millimetre, signed (right-handed about the frame's +Z); 0 where the origins
+        do not move.
+    """
+    m = np.asarray(matrices, dtype=float)
+    k = len(m)
+    if k < 2:
+        return np.zeros(k)
+    nxt = np.roll(np.arange(k), -1)
+    steps = k if closed else k - 1
+    r0, r1 = m[:steps, :3, :3], m[nxt[:steps], :3, :3]
+    rel = np.einsum("kji,kjl->kil", r0, r1)  # R0^T R1: the step seen in the first frame's axes
+    twist = _rotation_vectors(rel)[:, 2]
+    ds = np.linalg.norm(m[nxt[:steps], :3, 3] - m[:steps, :3, 3], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = np.where(ds > 1e-12, np.degrees(twist) / ds, 0.0)
+    used = np.ones(steps, dtype=bool)
+    if closed and seam:
+        used[-1] = False
+    out = np.zeros(k)
+    count = np.zeros(k)
+    np.add.at(out, np.arange(steps)[used], rate[used])
+    np.add.at(count, np.arange(steps)[used], 1)
+    np.add.at(out, nxt[:steps][used], rate[used])
+    np.add.at(count, nxt[:steps][used], 1)
+    return out / np.maximum(count, 1)
+
+
+def fold_margin(
+    rings: list[np.ndarray], matrices: np.ndarray, closed: bool, seam: np.ndarray | None = None
+) -> list[np.ndarray]:
+    """How far each section point is from folding: its distance in mm to the fold line.
+
+    Between consecutive frames every section point moves by ``d``; ``J = z . d`` (``z`` the
+    mean frame Z) is the discrete Jacobian the sweep's fold check uses: the surface folds where
+    ``J`` changes sign across the section. ``J`` is affine in the point's position in the
+    section plane, so ``J = 0`` on a line there (for a bend of radius ``R`` it lies ``R`` from
+    the path, on the inside of the bend). The margin is the point's distance to that line on
+    the side the sweep advances: it is ``R`` minus the point's reach towards the bend's centre,
+    and 0 where the section just folds. Where the frames do not turn (a straight path) the line
+    is at infinity and the margin is ``inf``. A point's margin is the smaller of the steps
+    before and after it.
+
+    Parameters
+    ----------
+    rings : list of (k, n_i, 3) float
+        World points of each profile loop in every section.
+    matrices : (k, 4, 4) float
+        The section frames.
+    closed : bool
+        The last section joins the first.
+    seam : (sum n_i,) int, optional
+        For a closed path whose last section joins the first turned (a Möbius band): the point
+        of the first section each point of the last joins, over the stacked loops.
+
+    Returns
+    -------
+    list of (k, n_i) float
+        Millimetres, one array per loop; negative where the section has folded.
+    """
+    from dqcad.bodies.paths import following_rings
+
+    m = np.asarray(matrices, dtype=float)
+    k = len(m)
+    if k < 2:
+        return [np.full(r.shape[:2], np.inf) for r in rings]
+    nxt = np.roll(np.arange(k), -1)
+    steps = k if closed else k - 1
+    nxt = nxt[:steps]
+    z = m[:, :3, 2]
+    zmid = z[:steps] + z[nxt]
+    zmid /= np.maximum(np.linalg.norm(zmid, axis=1, keepdims=True), 1e-300)
+    turn = np.einsum("kij,klj->kil", m[nxt, :3, :3], m[:steps, :3, :3]) - np.eye(3)
+    gradient = np.einsum("kji,kj->ki", turn, zmid)  # dJ/dr = (R1 R0^T - I)^T zmid
+    gradient -= np.einsum("ki,ki->k", gradient, z[:steps])[:, None] * z[:steps]
+    slope = np.linalg.norm(gradient, axis=1)
+    jacobians = []
+    total = 0.0
+    for ring, following in zip(rings, following_rings(rings, closed, seam), strict=True):
+        j = np.einsum("kni,ki->kn", following - ring[:steps], zmid)
+        jacobians.append(j)
+        total += float(j.sum())
+    sign = 1.0 if total > 0.0 else -1.0
+    out = []
+    for ring, j in zip(rings, jacobians, strict=True):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step_margin = np.where(slope[:, None] > 1e-12, sign * j / slope[:, None], np.inf)
+        margin = np.full(ring.shape[:2], np.inf)
+        margin[:steps] = step_margin
+        margin[nxt] = np.minimum(margin[nxt], step_margin)
+        out.append(margin)
+    return out
+
+
+def _vertex_lookup(vertices: np.ndarray, scale: float) -> dict[bytes, int]:
+    keys = np.round(np.asarray(vertices, dtype=float) / scale).astype(np.int64)
+    return {row.tobytes(): i for i, row in enumerate(keys)}
+
+
+def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
+    """Twist rate and fold margin per mesh vertex, NaN where no sweep or loft put the vertex."""
+    twist = np.full(len(vertices), np.nan)
+    fold = np.full(len(vertices), np.nan)
+    extent = 0.0
+    size = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
+    scale = max(size, 1e-9) * 1e-7  # coordinates that agree to 1e-7 of the part are one vertex
+    lookup = _vertex_lookup(vertices, scale)
+    for placement, node in _swept_nodes(body):
+        grid = node.grid
+        rings = [np.asarray(loop, dtype=float) for loop in grid.loops]
+        closed = bool(grid.closed_path)
+        seam = getattr(grid, "seam", None)
+        rate = section_twist_rate(grid.matrices, closed, seam is not None)
+        margins = fold_margin(rings, grid.matrices, closed, seam)
+        extent = max(extent, *(float(np.abs(loc).max()) for loc in grid.local))
+        for ring, margin in zip(rings, margins, strict=True):
+            world = ring @ placement[:3, :3].T + placement[:3, 3]
+            keys = np.round(world.reshape(-1, 3) / scale).astype(np.int64)
+            flat_rate = np.repeat(rate, ring.shape[1])
+            flat_margin = margin.reshape(-1)
+            for key, r, g in zip(keys, flat_rate, flat_margin, strict=True):
+                index = lookup.get(key.tobytes())
+                if index is not None:
+                    twist[index] = r
+                    fold[index] = g if np.isnan(fold[index]) else min(fold[index], g)
+    fields: dict[str, Any] = {}
+    if np.isfinite(twist).any():
+        peak = float(np.nanmax(np.abs(twist)))
+        peak = peak if peak > 1e-9 else 1.0
+        fields["twist"] = {
+            "label": "twist rate",
+            "unit": "deg/mm",
+            "range": [-peak, peak],
+            "diverging": True,
+            "values": _b64(twist),
+        }
+    if not np.isnan(fold).all():
+        # the colour scale spans the margins found (most of them), at least the section's reach
+        # and at most ten times it: beyond that nothing is near folding
+        finite = fold[np.isfinite(fold)]
+        reach = extent if extent > 0 else 1.0
+        cap = float(np.percentile(finite, 95)) if len(finite) else reach
+        cap = float(np.clip(cap, reach, 10.0 * reach))
+        shown = np.where(np.isnan(fold), np.nan, np.minimum(fold, cap))
+        fields["fold"] = {
+            "label": "fold margin",
+            "unit": "mm",
+            "range": [0.0, cap],
+            "diverging": False,
+            "capped": True,
+            "min": float(np.nanmin(fold)) if np.isfinite(np.nanmin(fold)) else None,
+            "values": _b64(shown),
+        }
+    return fields
+
+
+def _curves(body: Any) -> list[dict[str, Any]]:
+    """Dense samples of every frame curve a sweep runs along, for the t-scrubber."""
+    from dqcad.render import _is_curve
+
+    out = []
+    for placement, node in _swept_nodes(body):
+        path = getattr(node, "path", None)
+        if path is None or not _is_curve(path) or not hasattr(path, "velocity"):
+            continue
+        t = np.linspace(0.0, 1.0, CURVE_SAMPLES)
+        matrices = placement @ np.asarray(path.evaluate(t).as_matrix(), dtype=float)
+        linear, angular = path.velocity(t)
+        z = matrices[:, :3, 2]
+        speed = np.linalg.norm(linear, axis=1)
+        world_angular = angular @ placement[:3, :3].T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            twist = np.where(
+                speed > 1e-12, np.degrees(np.einsum("ki,ki->k", world_angular, z)) / speed, 0.0
+            )
+        out.append({"t": _b64(t), "matrices": _b64(_column_major(matrices)), "twist": _b64(twist)})
+    return out
+
+
+def scene_data(parts: dict[str, Any], vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
+    """The JSON the page reads beside the GLB: bounds, frames, curves and per-vertex fields.
+
+    Parameters
+    ----------
+    parts : dict of str to Body
+        The built parts, in the order :func:`combined_mesh` stacked them.
+    vertices : (n, 3) float
+        The stacked vertices (the GLB's vertex order).
+    faces : (m, 3) int
+
+    Returns
+    -------
+    dict
+        JSON-ready. Arrays are base64 float32; matrices are column-major 4 x 4.
+    """
+    from dqcad.render import collect_frame_sets
+
+    frame_sets = []
+    curves: list[dict[str, Any]] = []
+    twist_parts, fold_parts = [], []
+    offset = 0
+    for body in parts.values():
+        for fs in collect_frame_sets(body):
+            frame_sets.append(
+                {
+                    "control": _b64(_column_major(fs.control)),
+                    "controlCount": len(fs.control),
+                    "samples": _b64(_column_major(fs.samples)),
+                    "sampleCount": len(fs.samples),
+                    "shape": list(fs.shape) if fs.shape is not None else None,
+                    "closed": list(fs.closed) if isinstance(fs.closed, tuple) else fs.closed,
+                }
+            )
+        curves += _curves(body)
+        n = len(body._cached_triangles()[0])
+        fields = _fields(body, vertices[offset : offset + n])
+        twist_parts.append(fields.get("twist"))
+        fold_parts.append(fields.get("fold"))
+        offset += n
+    lo = vertices.min(axis=0) if len(vertices) else np.zeros(3)
+    hi = vertices.max(axis=0) if len(vertices) else np.zeros(3)
+    return {
+        "bounds": [lo.tolist(), hi.tolist()],
+        "vertexCount": len(vertices),
+        "triangleCount": len(faces),
+        "frameSets": frame_sets,
+        "curves": curves,
+        "fields": _merge_fields({"twist": twist_parts, "fold": fold_parts}, parts, vertices),
+    }
+
+
+def _merge_fields(per_part: dict[str, list], parts: dict[str, Any], vertices: np.ndarray) -> dict:
+    """One field over all parts' vertices (NaN on parts without it)."""
+    out = {}
+    sizes = [len(b._cached_triangles()[0]) for b in parts.values()]
+    for name, items in per_part.items():
+        present = [f for f in items if f is not None]
+        if not present:
+            continue
+        if len(items) == 1:
+            out[name] = items[0]
+            continue
+        values = []
+        for field_, n in zip(items, sizes, strict=True):
+            if field_ is None:
+                values.append(np.full(n, np.nan, dtype="<f4"))
+            else:
+                values.append(np.frombuffer(base64.b64decode(field_["values"]), dtype="<f4"))
+        merged = dict(present[0])
+        merged["range"] = [
+            min(f["range"][0] for f in present),
+            max(f["range"][1] for f in present),
+        ]
+        merged["values"] = _b64(np.concatenate(values))
+        out[name] = merged
+    assert all(math.isfinite(v) for f in out.values() for v in f["range"])
+    return out

@@ -1,0 +1,581 @@
+"""The local viewer server: the page, its assets, the current model's outputs and live updates.
+
+It binds to the loopback interface only, answers only requests whose ``Host`` is that address
+(so a web page elsewhere cannot reach it by DNS rebinding), and serves exactly two kinds of
+files: the viewer's own assets, listed once at start-up, and the outputs of the current build,
+by fixed names. No request path is ever joined onto a directory, so ``..``, encoded dots,
+absolute paths and symbolic links cannot lead anywhere else.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import ipaddress
+import json
+import os
+import shutil
+import tempfile
+import threading
+import time
+import urllib.parse
+from http import HTTPStatus
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+from typing import Any
+
+from dqcad.errors import InputError
+from dqcad.viewer.builds import WorkerPool
+
+__all__ = ["STATIC", "ViewerServer", "check_loopback", "static_files"]
+
+#: The viewer's own assets (the page, its script and the vendored three.js).
+STATIC = Path(__file__).resolve().parent / "static"
+
+_TYPES = {
+    ".html": "text/html; charset=utf-8",
+    ".js": "text/javascript; charset=utf-8",
+    ".css": "text/css; charset=utf-8",
+    ".txt": "text/plain; charset=utf-8",
+    "": "text/plain; charset=utf-8",
+}
+
+#: Downloads of what is shown: name -> (content type, how it is made).
+DOWNLOADS = {
+    "stl": "model/stl",
+    "3mf": "model/3mf",
+    "step": "model/step",
+}
+
+
+def check_loopback(host: str) -> str:
+    """Return ``host`` when it is a loopback address, else raise InputError.
+
+    Parameters
+    ----------
+    host : str
+        ``127.0.0.1``, ``::1`` or ``localhost``.
+
+    Raises
+    ------
+    InputError
+        For any other address: the viewer runs the model's code and serves its files, so it must
+        not be reachable from other machines.
+    """
+    if host == "localhost":
+        return "127.0.0.1"
+    try:
+        address = ipaddress.ip_address(host)
+    except ValueError:
+        address = None
+    if address is None or not address.is_loopback:
+        raise InputError(
+            f"expected a loopback address (127.0.0.1, ::1 or localhost) to bind the viewer to, "
+            f"got {host!r}; the viewer runs model code and serves its files, so it listens on "
+            "this machine only"
+        )
+    return host
+
+
+def static_files(root: Path = STATIC) -> dict[str, Path]:
+    """Every regular file under ``root`` by its ``/``-separated relative path; links are skipped.
+
+    Parameters
+    ----------
+    root : pathlib.Path
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+    """
+    files: dict[str, Path] = {}
+    for folder, dirs, names in os.walk(root, followlinks=False):
+        dirs[:] = [d for d in dirs if not (Path(folder) / d).is_symlink()]
+        for name in names:
+            path = Path(folder) / name
+            if path.is_symlink() or not path.is_file():
+                continue
+            files[path.relative_to(root).as_posix()] = path
+    return files
+
+
+class _State:
+    """The server's view of the model: the last good build, the last error, who is waiting."""
+
+    def __init__(self) -> None:
+        self.changed = threading.Condition()
+        self.seq = 0  # bumps on every change the page should hear about
+        self.version = 0  # bumps on every successful build
+        self.status = "building"
+        self.error: dict[str, Any] | None = None
+        self.schema: dict[str, Any] | None = None
+        self.values: dict[str, Any] = {}
+        self.build_time: float | None = None
+        self.triangles: int | None = None
+        self.build_dir: Path | None = None
+        self.changed_at: float | None = None  # when the watcher saw the file change
+
+    def snapshot(self) -> dict[str, Any]:
+        return {
+            "seq": self.seq,
+            "version": self.version,
+            "status": self.status,
+            "error": self.error,
+            "schema": self.schema,
+            "values": self.values,
+            "buildTime": self.build_time,
+            "triangles": self.triangles,
+            "changedAt": self.changed_at,
+        }
+
+
+class ViewerServer:
+    """Build a model in worker processes and serve the viewer page for it on the loopback.
+
+    Parameters
+    ----------
+    model : str or path-like
+        The model script.
+    assignments : list of str
+        ``name=value`` parameter texts (``-P``), applied before the page's own values.
+    host : str
+        A loopback address (anything else raises InputError).
+    port : int
+        0 picks a free port.
+    timeout : float
+        Seconds a build may take.
+    watch : bool
+        Rebuild when the model or a local module it imports changes.
+    polling : bool or None
+        Poll file times instead of using ``watchfiles``; None uses watchfiles when installed.
+
+    Raises
+    ------
+    InputError
+        For a non-loopback host.
+    """
+
+    def __init__(
+        self,
+        model: str | os.PathLike[str],
+        assignments: list[str] | tuple[str, ...] = (),
+        host: str = "127.0.0.1",
+        port: int = 0,
+        timeout: float = 60.0,
+        watch: bool = True,
+        polling: bool | None = None,
+    ) -> None:
+        self.host = check_loopback(host)
+        self.model = Path(model)
+        self.assignments = list(assignments)
+        self.pool = WorkerPool(timeout)
+        self.state = _State()
+        self.static = static_files()
+        self.outputs = Path(tempfile.mkdtemp(prefix="dqcad-view-"))
+        self.watch_files = [str(self.model.resolve())]
+        self._requested: dict[str, Any] = {}
+        self._wake = threading.Condition()
+        self._pending = True
+        self._builds = 0
+        self._stop = threading.Event()
+        self._step_lock = threading.Lock()
+        self._watch_enabled = watch
+        self._polling = polling
+        self._watch_restart = threading.Event()
+        self.httpd = ThreadingHTTPServer((self.host, port), _handler(self))
+        self.httpd.daemon_threads = True
+        self.port = self.httpd.server_address[1]
+        self._threads: list[threading.Thread] = []
+
+    @property
+    def url(self) -> str:
+        """The page's address."""
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}/"
+
+    # ---- life cycle -----------------------------------------------------------------------
+
+    def start(self) -> ViewerServer:
+        """Start serving, building and watching in background threads; returns self."""
+        self.pool.warm()
+        for target in (self.httpd.serve_forever, self._build_loop, self._watch_loop):
+            if target == self._watch_loop and not self._watch_enabled:
+                continue
+            name = f"dqcad-view-{target.__name__}"
+            thread = threading.Thread(target=target, daemon=True, name=name)
+            thread.start()
+            self._threads.append(thread)
+        return self
+
+    def close(self) -> None:
+        """Stop the server, the watcher and the workers; remove the build outputs."""
+        self._stop.set()
+        with self._wake:
+            self._wake.notify_all()
+        with self.state.changed:
+            self.state.changed.notify_all()
+        self.httpd.shutdown()
+        self.httpd.server_close()
+        self.pool.close()
+        for thread in self._threads:
+            thread.join(timeout=5)
+        shutil.rmtree(self.outputs, ignore_errors=True)
+
+    def __enter__(self) -> ViewerServer:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ---- builds ---------------------------------------------------------------------------
+
+    def request_build(self, values: dict[str, Any] | None = None, changed_at: float | None = None):
+        """Ask for a rebuild (with new parameter values, when given); builds coalesce."""
+        with self._wake:
+            if values is not None:
+                self._requested = dict(values)
+            self._pending = True
+            if changed_at is not None:
+                self.state.changed_at = changed_at
+            self._wake.notify_all()
+
+    def _publish(self, **changes: Any) -> None:
+        with self.state.changed:
+            for key, value in changes.items():
+                setattr(self.state, key, value)
+            self.state.seq += 1
+            self.state.changed.notify_all()
+
+    def _build_loop(self) -> None:
+        while not self._stop.is_set():
+            with self._wake:
+                while not self._pending and not self._stop.is_set():
+                    self._wake.wait()
+                if self._stop.is_set():
+                    return
+                self._pending = False
+                values = dict(self._requested)
+            self._publish(status="building")
+            self._build_once(values)
+
+    def _build_once(self, values: dict[str, Any]) -> None:
+        self._builds += 1
+        folder = self.outputs / f"build{self._builds}"
+        folder.mkdir()
+        job = {
+            "job": "build",
+            "model": str(self.model),
+            "values": values,
+            "assignments": self.assignments,
+            "out": str(folder),
+        }
+        reply = self.pool.run(job, self.watch_files)
+        if reply.get("watch"):
+            if set(reply["watch"]) != set(self.watch_files):
+                self.watch_files = list(reply["watch"])
+                self._watch_restart.set()
+        schema = reply.get("schema") or self.state.schema
+        if reply.get("ok"):
+            previous = self.state.build_dir
+            self._publish(
+                status="ready",
+                error=None,
+                schema=schema,
+                values=reply.get("values", {}),
+                build_time=reply.get("build_time"),
+                triangles=reply.get("triangles"),
+                build_dir=folder,
+                version=self.state.version + 1,
+            )
+            if previous is not None:
+                shutil.rmtree(previous, ignore_errors=True)
+        else:
+            error = {k: reply.get(k) for k in ("error", "file", "line")}
+            self._publish(status="error", error=error, schema=schema)
+            shutil.rmtree(folder, ignore_errors=True)
+
+    def wait_for(self, predicate, timeout: float = 60.0) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+        """Block until ``predicate(state snapshot)`` holds; return the snapshot.
+
+        Raises
+        ------
+        TimeoutError
+            When it does not hold within ``timeout`` seconds.
+        """
+        deadline = time.monotonic() + timeout
+        with self.state.changed:
+            while True:
+                snap = self.state.snapshot()
+                if predicate(snap):
+                    return snap
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError(f"viewer state did not settle: {snap}")
+                self.state.changed.wait(left)
+
+    def step_file(self) -> Path:
+        """Build the STEP file of what is shown, in a worker, once per build; return its path.
+
+        Raises
+        ------
+        InputError
+            When there is no model to export, or the export fails (the message says why).
+        """
+        with self._step_lock:
+            folder = self.state.build_dir
+            if folder is None:
+                raise InputError("no model has been built yet")
+            target = folder / "model.step"
+            if target.is_file():
+                return target
+            job = {
+                "job": "step",
+                "model": str(self.model),
+                "values": self.state.values,
+                "assignments": [],
+                "out": str(folder),
+            }
+            reply = self.pool.run(job, self.watch_files)
+            if not reply.get("ok") or not target.is_file():
+                raise InputError(f"STEP export failed: {reply.get('error')}")
+            return target
+
+    def mesh_file(self, kind: str) -> bytes:
+        """STL or 3MF bytes of what is shown, written from the build's mesh.
+
+        Raises
+        ------
+        InputError
+            When there is no model yet.
+        """
+        import numpy as np
+
+        from dqcad.export import mesh_formats
+
+        folder = self.state.build_dir
+        if folder is None:
+            raise InputError("no model has been built yet")
+        with np.load(folder / "mesh.npz") as data:
+            vertices, faces = data["vertices"], data["faces"]
+        stream = io.BytesIO()
+        mesh_formats["." + kind](vertices, faces, stream)  # type: ignore[arg-type]
+        return stream.getvalue()
+
+    # ---- watching -------------------------------------------------------------------------
+
+    def _watch_loop(self) -> None:
+        use_polling = self._polling
+        if use_polling is None:
+            try:
+                import watchfiles  # noqa: F401
+            except ImportError:
+                use_polling = True
+            else:
+                use_polling = False
+        while not self._stop.is_set():
+            self._watch_restart.clear()
+            files = set(self.watch_files)
+            if use_polling:
+                self._poll(files)
+            else:
+                self._watchfiles(files)
+
+    def _changed(self) -> None:
+        self.request_build(changed_at=time.time())
+
+    def _poll(self, files: set[str]) -> None:
+        def stamp() -> dict[str, tuple[int, int] | None]:
+            out: dict[str, tuple[int, int] | None] = {}
+            for name in files:
+                try:
+                    st = os.stat(name)
+                    out[name] = (st.st_mtime_ns, st.st_size)
+                except OSError:
+                    out[name] = None
+            return out
+
+        seen = stamp()
+        while not self._stop.is_set() and not self._watch_restart.is_set():
+            time.sleep(0.1)
+            now = stamp()
+            if now != seen:
+                seen = now
+                self._changed()
+
+    def _watchfiles(self, files: set[str]) -> None:
+        import watchfiles
+
+        folders = sorted({str(Path(f).parent) for f in files})
+        stop = threading.Event()
+
+        def relay() -> None:
+            while not self._stop.is_set() and not self._watch_restart.is_set():
+                self._watch_restart.wait(0.2)
+            stop.set()
+
+        threading.Thread(target=relay, daemon=True).start()
+        # the folders, not the files: an editor that saves by renaming a new file over the old
+        # one replaces the file the watch would be on
+        for changes in watchfiles.watch(
+            *folders,
+            watch_filter=lambda _change, path: str(Path(path).resolve()) in files,
+            recursive=False,
+            step=20,
+            stop_event=stop,
+            rust_timeout=500,
+            yield_on_timeout=False,
+        ):
+            if changes:
+                self._changed()
+        stop.set()
+
+
+def _handler(server: ViewerServer) -> type[BaseHTTPRequestHandler]:
+    class Handler(_Handler):
+        viewer = server
+
+    return Handler
+
+
+class _Handler(BaseHTTPRequestHandler):
+    viewer: ViewerServer
+    server_version = "dqcad-view"
+    protocol_version = "HTTP/1.1"
+
+    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
+        pass  # the terminal shows build results, not every request
+
+    # ---- helpers --------------------------------------------------------------------------
+
+    def _send(self, status: int, body: bytes, kind: str, extra: dict[str, str] | None = None):
+        self.send_response(status)
+        self.send_header("Content-Type", kind)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        self.send_header("Referrer-Policy", "no-referrer")
+        for key, value in (extra or {}).items():
+            self.send_header(key, value)
+        self.end_headers()
+        if self.command != "HEAD":
+            self.wfile.write(body)
+
+    def _error(self, status: int, message: str) -> None:
+        self._send(status, (message + "\n").encode(), "text/plain; charset=utf-8")
+
+    def _json(self, data: Any, status: int = 200) -> None:
+        self._send(status, json.dumps(data).encode(), "application/json")
+
+    def _host_ok(self) -> bool:
+        host = self.headers.get("Host", "")
+        port = self.viewer.port
+        allowed = {f"127.0.0.1:{port}", f"localhost:{port}", f"[::1]:{port}"}
+        return host in allowed
+
+    # ---- requests -------------------------------------------------------------------------
+
+    def do_HEAD(self) -> None:
+        self.do_GET()
+
+    def do_GET(self) -> None:
+        if not self._host_ok():
+            return self._error(HTTPStatus.FORBIDDEN, "unexpected Host header")
+        parsed = urllib.parse.urlsplit(self.path)
+        path = parsed.path
+        if path in ("/", "/index.html"):
+            return self._static("index.html")
+        if path.startswith("/static/"):
+            return self._static(path[len("/static/") :])
+        if path == "/api/state":
+            return self._json(self.viewer.state.snapshot())
+        if path == "/api/events":
+            return self._events()
+        if path in ("/api/model.glb", "/api/scene.json"):
+            return self._output(path.rsplit("/", 1)[1])
+        if path.startswith("/api/download/"):
+            return self._download(path[len("/api/download/") :])
+        return self._error(HTTPStatus.NOT_FOUND, "not found")
+
+    def do_POST(self) -> None:
+        if not self._host_ok():
+            return self._error(HTTPStatus.FORBIDDEN, "unexpected Host header")
+        origin = self.headers.get("Origin")
+        if origin is not None and origin.rstrip("/") + "/" != self.viewer.url:
+            return self._error(HTTPStatus.FORBIDDEN, "cross-origin request refused")
+        if urllib.parse.urlsplit(self.path).path != "/api/params":
+            return self._error(HTTPStatus.NOT_FOUND, "not found")
+        # a JSON content type needs a CORS preflight from other origins, which we never grant
+        if self.headers.get("Content-Type", "").split(";")[0].strip() != "application/json":
+            return self._error(HTTPStatus.UNSUPPORTED_MEDIA_TYPE, "expected application/json")
+        try:
+            length = int(self.headers.get("Content-Length", "0"))
+        except ValueError:
+            length = -1
+        if not 0 <= length <= 1_000_000:
+            return self._error(HTTPStatus.BAD_REQUEST, "expected a JSON body under 1 MB")
+        try:
+            data = json.loads(self.rfile.read(length) or b"{}")
+        except json.JSONDecodeError as exc:
+            return self._error(HTTPStatus.BAD_REQUEST, f"expected JSON: {exc}")
+        values = data.get("values") if isinstance(data, dict) else None
+        if not isinstance(values, dict):
+            return self._error(HTTPStatus.BAD_REQUEST, 'expected {"values": {name: value}}')
+        self.viewer.request_build(values)
+        self._json({"accepted": True}, HTTPStatus.ACCEPTED)
+
+    def _static(self, name: str) -> None:
+        path = self.viewer.static.get(name)  # exact names only: nothing is joined to a folder
+        if path is None:
+            return self._error(HTTPStatus.NOT_FOUND, "not found")
+        kind = _TYPES.get(path.suffix, "application/octet-stream")
+        self._send(HTTPStatus.OK, path.read_bytes(), kind)
+
+    def _output(self, name: str) -> None:
+        folder = self.viewer.state.build_dir
+        if folder is None:
+            return self._error(HTTPStatus.NOT_FOUND, "no model has been built yet")
+        try:
+            body = (folder / name).read_bytes()
+        except OSError:
+            return self._error(HTTPStatus.NOT_FOUND, "the build was replaced; reload")
+        kind = "model/gltf-binary" if name.endswith(".glb") else "application/json"
+        self._send(HTTPStatus.OK, body, kind)
+
+    def _download(self, name: str) -> None:
+        stem, _, kind = name.rpartition(".")
+        if kind not in DOWNLOADS or not stem or stem != self.viewer.model.stem:
+            return self._error(HTTPStatus.NOT_FOUND, "not found")
+        try:
+            if kind == "step":
+                body = self.viewer.step_file().read_bytes()
+            else:
+                body = self.viewer.mesh_file(kind)
+        except InputError as exc:
+            return self._error(HTTPStatus.CONFLICT, str(exc))
+        disposition = f'attachment; filename="{self.viewer.model.stem}.{kind}"'
+        self._send(HTTPStatus.OK, body, DOWNLOADS[kind], {"Content-Disposition": disposition})
+
+    def _events(self) -> None:
+        self.send_response(HTTPStatus.OK)
+        self.send_header("Content-Type", "text/event-stream")
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("Connection", "keep-alive")
+        self.end_headers()
+        state = self.viewer.state
+        last = -1
+        try:
+            while not self.viewer._stop.is_set():
+                with state.changed:
+                    if state.seq == last:
+                        state.changed.wait(15.0)
+                    snap = state.snapshot()
+                if snap["seq"] != last:
+                    last = snap["seq"]
+                    self.wfile.write(f"event: state\ndata: {json.dumps(snap)}\n\n".encode())
+                else:
+                    self.wfile.write(b": keep-alive\n\n")
+                self.wfile.flush()
+        except (BrokenPipeError, ConnectionResetError, OSError):
+            pass
+        with contextlib.suppress(OSError):
+            self.close_connection = True

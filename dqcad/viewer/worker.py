@@ -1,0 +1,220 @@
+"""The build worker: one fresh Python process per build, so the server survives any model.
+
+The server starts ``python -m dqcad.viewer.worker`` ahead of time; the worker imports dqcad
+(the slow part), prints one ``ready`` line and waits for one job on stdin, a JSON line::
+
+    {"job": "build" | "step", "model": PATH, "values": {...}, "assignments": [...],
+     "out": DIR, "timeout": SECONDS}
+
+It loads and builds the model exactly as ``dqcad build`` does, writes ``model.glb``,
+``scene.json`` and ``mesh.npz`` (or ``model.step``) into ``out``, prints one JSON line with the
+outcome and exits. A fresh process per build means an edited helper module is imported anew,
+and an exception, an endless loop or a crash of the model cannot take the server down: an
+endless loop is stopped by :func:`faulthandler.dump_traceback_later` after ``timeout`` seconds
+(the server kills the process shortly after, in case even that fails), a crash leaves its
+Python traceback on stderr, from which the server reads the model's file and line.
+"""
+
+from __future__ import annotations
+
+import faulthandler
+import json
+import os
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+#: Marks the stack printed on stderr when the model calls ``os._exit``.
+EXIT_MARK = "dqcad-view: the model called os._exit"
+
+
+def build_model(
+    path: str,
+    values: dict[str, Any],
+    assignments: list[str],
+    loaded: Callable[[Any], None] | None = None,
+) -> tuple[Any, Any, Any]:
+    """Load the model and build it with ``values`` then ``assignments``.
+
+    This is the one place the viewer calls dqcad's model pipeline.
+
+    Parameters
+    ----------
+    path : str
+        The model script.
+    values : dict
+        Parameter values as JSON (they override the defaults).
+    assignments : list of str
+        ``name=value`` texts as ``-P`` takes them (applied after ``values``).
+    loaded : callable, optional
+        Called with the loaded model before it is built (the page's inputs need the parameter
+        schema even when the build then fails).
+
+    Returns
+    -------
+    model : dqcad.models.Model
+    parameters : dict
+        The resolved parameter values.
+    result : dqcad.models.BuildResult
+        Its ``parts`` are Bodies by part name.
+
+    Raises
+    ------
+    ModelError, InputError
+        As ``dqcad build`` raises them.
+    """
+    from dqcad.models import load_model
+
+    model = load_model(path)
+    if loaded is not None:
+        loaded(model)
+    parameters = model.resolve(values, assignments)
+    return model, parameters, model.build(parameters)
+
+
+def _local_modules(model_path: Path) -> list[str]:
+    """The model file and every imported module file under the model's folder."""
+    folder = model_path.resolve().parent
+    files = {str(model_path.resolve())}
+    for module in list(sys.modules.values()):
+        name = getattr(module, "__file__", None)
+        if not name:
+            continue
+        try:
+            file = Path(name).resolve()
+        except OSError:
+            continue
+        local = file.is_relative_to(folder) and "site-packages" not in file.parts
+        if file.suffix == ".py" and local:
+            files.add(str(file))
+    return sorted(files)
+
+
+def _error_reply(exc: BaseException, model_path: Path) -> dict[str, Any]:
+    from dqcad.errors import DqcadError, ModelError
+    from dqcad.models import model_error
+
+    if not isinstance(exc, ModelError):
+        located = model_error(exc, model_path)
+        if getattr(located, "lineno", None) is not None and not isinstance(exc, DqcadError):
+            exc = located
+        elif getattr(located, "lineno", None) is not None:
+            where = str(located).splitlines()[0]
+            text = f"{where}\n{type(exc).__name__}: {exc}"
+            return {
+                "ok": False,
+                "error": text,
+                "file": getattr(located, "filename", None),
+                "line": located.lineno,  # type: ignore[attr-defined]
+            }
+    text = str(exc) if isinstance(exc, ModelError) else f"{type(exc).__name__}: {exc}"
+    return {
+        "ok": False,
+        "error": text,
+        "file": getattr(exc, "filename", None),
+        "line": getattr(exc, "lineno", None),
+        "traceback": "".join(traceback.format_exception(exc)),
+    }
+
+
+def run_job(job: dict[str, Any]) -> dict[str, Any]:
+    """Do one job and return the JSON-ready reply; never raises for a model's failure.
+
+    Parameters
+    ----------
+    job : dict
+        As described in the module docstring.
+
+    Returns
+    -------
+    dict
+        ``ok``, and on success ``build_time``, ``triangles``; on failure ``error``, ``file`` and
+        ``line``. Always ``watch`` (the files to watch) and, once the model loaded, ``schema``
+        and ``values``.
+    """
+    import numpy as np
+
+    from dqcad.models import parameters_to_json
+
+    model_path = Path(job["model"])
+    out = Path(job["out"])
+    reply: dict[str, Any] = {"ok": False}
+    started = time.perf_counter()
+
+    def loaded(model: Any) -> None:
+        reply["schema"] = model.schema()
+
+    try:
+        _, params, result = build_model(
+            str(model_path), job.get("values") or {}, job.get("assignments") or [], loaded
+        )
+        reply["values"] = parameters_to_json(params)
+        if job.get("job") == "step":
+            from dqcad.export import export
+
+            parts = list(result.parts.values())
+            body = parts[0] if len(parts) == 1 else sum(parts[1:], parts[0])
+            export(body, out / "model.step")
+            reply.update(ok=True, build_time=time.perf_counter() - started)
+        else:
+            from dqcad.viewer.scene import combined_mesh, scene_data, write_glb
+
+            vertices, faces = combined_mesh(result.parts)
+            reply["build_time"] = time.perf_counter() - started
+            if len(faces) == 0:
+                raise ValueError("build() returned an empty body: no triangles to show")
+            (out / "model.glb").write_bytes(write_glb(vertices, faces))
+            scene = scene_data(result.parts, vertices, faces)
+            (out / "scene.json").write_text(json.dumps(scene), encoding="utf-8")
+            np.savez(out / "mesh.npz", vertices=vertices, faces=faces)
+            reply.update(ok=True, triangles=int(len(faces)), parts=list(result.parts))
+    except Exception as exc:
+        reply.update(_error_reply(exc, model_path))
+    reply["watch"] = _local_modules(model_path)
+    reply["time"] = time.perf_counter() - started
+    return reply
+
+
+def _guard_exit() -> None:
+    """Print the caller's stack before ``os._exit`` so the server can name the model's line."""
+    real_exit = os._exit
+
+    def _exit(status: int) -> None:
+        sys.stderr.write(EXIT_MARK + f" ({status})\n")
+        sys.stderr.write("".join(traceback.format_stack()[:-1]))
+        sys.stderr.flush()
+        real_exit(status)
+
+    os._exit = _exit  # type: ignore[assignment]
+
+
+def main() -> int:
+    """Entry point of ``python -m dqcad.viewer.worker``; returns the exit status."""
+    faulthandler.enable(file=sys.stderr, all_threads=True)
+    import dqcad  # noqa: F401  (the slow import happens before the job arrives)
+    import dqcad.viewer.scene  # noqa: F401
+
+    stdout = sys.stdout
+    sys.stdout = sys.stderr  # a model's print() must not garble the reply line
+    stdout.write(json.dumps({"ready": os.getpid()}) + "\n")
+    stdout.flush()
+    line = sys.stdin.readline()
+    if not line.strip():
+        return 0
+    job = json.loads(line)
+    timeout = float(job.get("timeout") or 0)
+    if timeout > 0:
+        faulthandler.dump_traceback_later(timeout, exit=True, file=sys.stderr)
+    _guard_exit()
+    reply = run_job(job)
+    faulthandler.cancel_dump_traceback_later()
+    stdout.write(json.dumps(reply) + "\n")
+    stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
