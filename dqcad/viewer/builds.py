@@ -177,6 +177,7 @@ class WorkerPool:
         where = ""
         if file is not None:
             where = f"{_shown(file)}:{line} in {func}()\n"
+            linecache.checkcache(file)  # the model was edited since the last look
             source = linecache.getline(file, line).strip() if line else ""
             if source:
                 where += f"    {source}\n"

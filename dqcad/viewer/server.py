@@ -269,11 +269,17 @@ class ViewerServer:
             "assignments": self.assignments,
             "out": str(folder),
         }
+        before = _stamps(self.watch_files)
         reply = self.pool.run(job, self.watch_files)
         if reply.get("watch"):
-            if set(reply["watch"]) != set(self.watch_files):
-                self.watch_files = list(reply["watch"])
+            folders = _folders(self.watch_files)
+            self.watch_files = list(reply["watch"])
+            if _folders(self.watch_files) != folders:
                 self._watch_restart.set()
+        # a save while the worker ran (or while the watcher restarted) must not be lost
+        after = _stamps(before)
+        if after != before:
+            self.request_build()
         schema = reply.get("schema") or self.state.schema
         if reply.get("ok"):
             previous = self.state.build_dir
@@ -378,34 +384,23 @@ class ViewerServer:
             if use_polling:
                 self._poll(files)
             else:
-                self._watchfiles(files)
+                self._watchfiles(_folders(files))
 
     def _changed(self) -> None:
         self.request_build(changed_at=time.time())
 
     def _poll(self, files: set[str]) -> None:
-        def stamp() -> dict[str, tuple[int, int] | None]:
-            out: dict[str, tuple[int, int] | None] = {}
-            for name in files:
-                try:
-                    st = os.stat(name)
-                    out[name] = (st.st_mtime_ns, st.st_size)
-                except OSError:
-                    out[name] = None
-            return out
-
-        seen = stamp()
+        seen = _stamps(files)
         while not self._stop.is_set() and not self._watch_restart.is_set():
             time.sleep(0.1)
-            now = stamp()
+            now = _stamps(files)
             if now != seen:
                 seen = now
                 self._changed()
 
-    def _watchfiles(self, files: set[str]) -> None:
+    def _watchfiles(self, folders: set[str]) -> None:
         import watchfiles
 
-        folders = sorted({str(Path(f).parent) for f in files})
         stop = threading.Event()
 
         def relay() -> None:
@@ -416,9 +411,12 @@ class ViewerServer:
         threading.Thread(target=relay, daemon=True).start()
         # the folders, not the files: an editor that saves by renaming a new file over the old
         # one replaces the file the watch would be on
+        def wanted(_change: Any, path: str) -> bool:
+            return str(Path(path).resolve()) in self.watch_files  # the list of the latest build
+
         for changes in watchfiles.watch(
-            *folders,
-            watch_filter=lambda _change, path: str(Path(path).resolve()) in files,
+            *sorted(folders),
+            watch_filter=wanted,
             recursive=False,
             step=20,
             stop_event=stop,
@@ -428,6 +426,22 @@ class ViewerServer:
             if changes:
                 self._changed()
         stop.set()
+
+
+def _folders(files: list[str] | set[str]) -> set[str]:
+    return {str(Path(f).parent) for f in files}
+
+
+def _stamps(files) -> dict[str, tuple[int, int] | None]:  # type: ignore[no-untyped-def]
+    """Modification time and size of each file (None when it is missing)."""
+    out: dict[str, tuple[int, int] | None] = {}
+    for name in files:
+        try:
+            st = os.stat(name)
+            out[name] = (st.st_mtime_ns, st.st_size)
+        except OSError:
+            out[name] = None
+    return out
 
 
 def _handler(server: ViewerServer) -> type[BaseHTTPRequestHandler]:
