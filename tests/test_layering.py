@@ -28,6 +28,7 @@ LAYERS = {
     "export": 9,
     "models": 10,
     "render": 10,
+    "viewer": 10,
     "cli": 11,
     "__main__": 12,
 }

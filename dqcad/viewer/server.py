@@ -380,21 +380,22 @@ class ViewerServer:
                 use_polling = False
         while not self._stop.is_set():
             self._watch_restart.clear()
-            files = set(self.watch_files)
             if use_polling:
-                self._poll(files)
+                self._poll()
             else:
-                self._watchfiles(_folders(files))
+                self._watchfiles(_folders(self.watch_files))
 
     def _changed(self) -> None:
         self.request_build(changed_at=time.time())
 
-    def _poll(self, files: set[str]) -> None:
-        seen = _stamps(files)
+    def _poll(self) -> None:
+        seen = _stamps(self.watch_files)
         while not self._stop.is_set() and not self._watch_restart.is_set():
             time.sleep(0.1)
-            now = _stamps(files)
-            if now != seen:
+            now = _stamps(self.watch_files)  # the list of the latest build
+            if set(now) != set(seen):
+                seen = now  # new files: a save during that build was caught by _build_once
+            elif now != seen:
                 seen = now
                 self._changed()
 
@@ -409,6 +410,7 @@ class ViewerServer:
             stop.set()
 
         threading.Thread(target=relay, daemon=True).start()
+
         # the folders, not the files: an editor that saves by renaming a new file over the old
         # one replaces the file the watch would be on
         def wanted(_change: Any, path: str) -> bool:

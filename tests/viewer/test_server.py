@@ -1,0 +1,253 @@
+"""The viewer server: each endpoint, what it refuses, and builds that fail in every way."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+import zipfile
+from xml.etree import ElementTree
+
+import numpy as np
+import pytest
+import trimesh
+
+from dqcad.errors import InputError
+from dqcad.viewer.server import STATIC, ViewerServer, check_loopback, static_files
+
+
+def _mesh(data: bytes, kind: str) -> trimesh.Trimesh:
+    if kind == "3mf":  # read with the standard library (trimesh's 3MF reader needs networkx)
+        ns = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            root = ElementTree.fromstring(archive.read("3D/3dmodel.model"))
+        assert root.get("unit") == "millimeter"
+        vertices = [[float(v.get(k)) for k in "xyz"] for v in root.iter(f"{ns}vertex")]
+        faces = [[int(t.get(k)) for k in ("v1", "v2", "v3")] for t in root.iter(f"{ns}triangle")]
+        return trimesh.Trimesh(vertices, faces, process=False)
+    return trimesh.load(io.BytesIO(data), file_type=kind, force="mesh")
+
+
+def test_page_and_assets(viewer, http):
+    status, headers, body = http(viewer, "GET", "/")
+    assert status == 200 and headers["Content-Type"].startswith("text/html")
+    assert b'type="importmap"' in body and b"/static/viewer.js" in body
+    for path, kind in [
+        ("/static/viewer.js", "text/javascript"),
+        ("/static/viewer.css", "text/css"),
+        ("/static/vendor/three/build/three.module.js", "text/javascript"),
+        ("/static/vendor/three/addons/loaders/GLTFLoader.js", "text/javascript"),
+    ]:
+        status, headers, body = http(viewer, "GET", path)
+        assert status == 200, path
+        assert headers["Content-Type"].startswith(kind)
+        assert body == (STATIC / path.removeprefix("/static/")).read_bytes()
+    status, _, body = http(viewer, "GET", "/static/vendor/three/LICENSE")
+    assert status == 200 and b"MIT" in body
+
+
+def test_state_glb_and_scene(viewer, http):
+    status, _, body = http(viewer, "GET", "/api/state")
+    state = json.loads(body)
+    assert status == 200 and state["status"] == "ready" and state["version"] == 1
+    assert state["values"] == {"size": 10.0}
+    assert state["schema"]["parameters"][0]["unit"] == "mm"
+    status, headers, glb = http(viewer, "GET", "/api/model.glb?v=1")
+    assert status == 200 and headers["Content-Type"] == "model/gltf-binary"
+    mesh = _mesh(glb, "glb")
+    # the GLB node converts mm -> m; trimesh applies it
+    assert mesh.volume == pytest.approx(1000.0 * 1e-9, rel=1e-6)
+    status, _, body = http(viewer, "GET", "/api/scene.json")
+    scene = json.loads(body)
+    assert scene["triangleCount"] == len(mesh.faces)
+    assert np.allclose(scene["bounds"], [[-5, -5, -5], [5, 5, 5]])
+    assert scene["frameSets"] == [] and scene["fields"] == {}
+
+
+def test_downloads_are_what_is_shown(viewer, http):
+    status, headers, stl = http(viewer, "GET", "/api/download/box.stl")
+    assert status == 200 and 'filename="box.stl"' in headers["Content-Disposition"]
+    assert _mesh(stl, "stl").volume == pytest.approx(1000.0, rel=1e-9)
+    status, _, three_mf = http(viewer, "GET", "/api/download/box.3mf")
+    assert status == 200 and _mesh(three_mf, "3mf").volume == pytest.approx(1000.0, rel=1e-9)
+    status, _, _ = http(viewer, "GET", "/api/download/other.stl")
+    assert status == 404
+    status, _, _ = http(viewer, "GET", "/api/download/box.obj")
+    assert status == 404
+
+
+def test_step_download_is_built_in_the_worker(viewer, http, tmp_path):
+    pytest.importorskip("build123d")
+    status, headers, step = http(viewer, "GET", "/api/download/box.step")
+    assert status == 200, step
+    assert step.startswith(b"ISO-10303-21;")
+    # re-read it with the B-rep kernel: a 10 mm cube
+    path = tmp_path / "box.step"
+    path.write_bytes(step)
+    code = "import sys, build123d as b; print(b.import_step(sys.argv[1]).volume)"
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True
+    )
+    assert float(out.stdout.split()[-1]) == pytest.approx(1000.0, rel=1e-6)
+
+
+def test_params_rebuild(viewer, http):
+    status, _, _ = http(viewer, "POST", "/api/params", {"values": {"size": 20}})
+    assert status == 202
+    state = viewer.wait_for(lambda s: s["version"] >= 2 and s["status"] != "building", 60)
+    assert state["status"] == "ready" and state["values"] == {"size": 20.0}
+    _, _, stl = http(viewer, "GET", "/api/download/box.stl")
+    assert _mesh(stl, "stl").volume == pytest.approx(20 * 20 * 10, rel=1e-9)
+    # out of bounds: the model's own check, reported; the last good model stays
+    http(viewer, "POST", "/api/params", {"values": {"size": 99}})
+    state = viewer.wait_for(lambda s: s["status"] == "error", 60)
+    assert "size" in state["error"]["error"] and "50" in state["error"]["error"]
+    assert state["version"] == 2
+    status, _, glb = http(viewer, "GET", "/api/model.glb")
+    assert status == 200 and _mesh(glb, "glb").volume == pytest.approx(4000e-9, rel=1e-6)
+
+
+def test_post_refusals(viewer, http):
+    body = json.dumps({"values": {"size": 12}}).encode()
+    assert http(viewer, "POST", "/api/params", body, {"Content-Type": "text/plain"})[0] == 415
+    headers = {"Content-Type": "application/json", "Origin": "http://evil.example"}
+    assert http(viewer, "POST", "/api/params", body, headers)[0] == 403
+    assert http(viewer, "POST", "/api/params", {"values": 3})[0] == 400
+    assert http(viewer, "POST", "/api/other", {"values": {}})[0] == 404
+    assert viewer.state.version == 1  # nothing was rebuilt
+
+
+def test_host_header_must_be_the_loopback(viewer, http):
+    # a page on another name resolving to 127.0.0.1 (DNS rebinding) gets nothing
+    status, _, _ = http(viewer, "GET", "/api/state", headers={"Host": "evil.example"})
+    assert status == 403
+    assert http(viewer, "GET", "/", headers={"Host": f"localhost:{viewer.port}"})[0] == 200
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        "/static/../server.py",
+        "/static/../../viewer/server.py",
+        "/static/%2e%2e/server.py",
+        "/static/%2E%2E%2Fserver.py",
+        "/static/vendor/../../server.py",
+        "/static/..%2fserver.py",
+        "/static//etc/passwd",
+        "/static/%2fetc%2fpasswd",
+        "/../../../../etc/passwd",
+        "/etc/passwd",
+        "/static/vendor/three/../../../worker.py",
+        "/api/download/../server.py",
+        "/api/download/..%2f..%2fetc%2fpasswd.stl",
+        "/static/vendor",
+        "/static/",
+        "/api/model.glb/../../server.py",
+    ],
+)
+def test_no_path_traversal(viewer, http, path):
+    status, _, body = http(viewer, "GET", path)
+    assert status == 404, (path, body[:200])
+
+
+def test_symlinks_in_the_assets_are_not_served(tmp_path):
+    root = tmp_path / "static"
+    (root / "sub").mkdir(parents=True)
+    (root / "page.js").write_text("ok")
+    secret = tmp_path / "secret.txt"
+    secret.write_text("secret")
+    os.symlink(secret, root / "link.txt")
+    os.symlink(tmp_path, root / "sub" / "up")
+    files = static_files(root)
+    assert set(files) == {"page.js"}
+    # the real asset folder has no links and no files outside it
+    for name, path in static_files().items():
+        assert not path.is_symlink() and path.resolve().is_relative_to(STATIC), name
+
+
+def test_non_loopback_binding_is_refused(model_dir):
+    for host in ("0.0.0.0", "192.168.1.10", "::", "example.com", ""):
+        with pytest.raises(InputError, match="loopback"):
+            ViewerServer(model_dir / "box.py", host=host)
+    assert check_loopback("localhost") == "127.0.0.1"
+    assert check_loopback("::1") == "::1"
+
+
+def test_the_server_listens_on_the_loopback_only(viewer):
+    assert viewer.httpd.server_address[0] == "127.0.0.1"
+    addresses = {a[4][0] for a in socket.getaddrinfo(socket.gethostname(), None)}
+    outside = [a for a in addresses if not a.startswith("127.") and a != "::1"]
+    for address in outside[:1]:
+        with pytest.raises(OSError):
+            socket.create_connection((address, viewer.port), timeout=2).close()
+
+
+def test_events_stream_the_state(viewer):
+    url = viewer.url + "api/events"
+    with urllib.request.urlopen(url, timeout=30) as stream:
+        assert stream.headers["Content-Type"] == "text/event-stream"
+        lines = []
+        while not lines or lines[-1] != b"\n":
+            lines.append(stream.readline())
+    assert lines[0] == b"event: state\n"
+    state = json.loads(lines[1].removeprefix(b"data: "))
+    assert state["status"] == "ready" and state["version"] == 1
+
+
+def test_live_reload_of_model_and_helper(viewer, model_dir):
+    model = model_dir / "box.py"
+    assert str((model_dir / "box_helper.py").resolve()) in viewer.watch_files
+    model.write_text(model.read_text().replace("= 10.0):", "= 12.0):"))
+    state = viewer.wait_for(lambda s: s["version"] >= 2, 60)
+    assert state["values"] == {"size": 12.0}
+    (model_dir / "box_helper.py").write_text("HEIGHT = 30.0\n")
+    viewer.wait_for(lambda s: s["version"] >= 3, 60)
+    with np.load(viewer.state.build_dir / "mesh.npz") as mesh:
+        assert np.ptp(mesh["vertices"], axis=0) == pytest.approx([12, 12, 30])
+
+
+def test_polling_fallback(model_dir):
+    with ViewerServer(model_dir / "box.py", timeout=5.0, polling=True) as server:
+        server.wait_for(lambda s: s["version"] == 1, 120)
+        time.sleep(0.2)
+        (model_dir / "box_helper.py").write_text("HEIGHT = 25.0\n")
+        server.wait_for(lambda s: s["version"] == 2, 60)
+
+
+BREAKS = {
+    "exception": ("    x = 1 / 0\n", "ZeroDivisionError"),
+    "endless loop": ("    while True:\n        pass\n", "did not finish within 3 s"),
+    "segfault": ("    import ctypes\n    ctypes.string_at(0)\n", "crashed (SIGSEGV"),
+    "os._exit": ("    import os\n    os._exit(3)\n", "os._exit(3)"),
+}
+
+
+def test_failures_show_file_and_line_and_keep_the_last_model(model_dir):
+    model = model_dir / "box.py"
+    good = model.read_text()
+    ret = "    return dqcad.box((size, size, box_helper.HEIGHT), center=True)"
+    line = good.splitlines().index(ret) + 1  # 1-based
+    with ViewerServer(model, timeout=3.0) as server:
+        server.wait_for(lambda s: s["version"] == 1, 120)
+        for name, (code, message) in BREAKS.items():
+            good_version = server.state.version
+            model.write_text(good.replace("    return dqcad.box", code + "    return dqcad.box"))
+            state = server.wait_for(lambda s: s["status"] == "error", 60)
+            error = state["error"]
+            assert message in error["error"], (name, error)
+            assert error["file"] == str(model.resolve()), (name, error)
+            # the inserted code occupies lines line .. line + n - 1
+            assert line <= error["line"] < line + code.count("\n"), (name, error)
+            assert f"box.py:{error['line']}" in error["error"].splitlines()[0], name
+            assert state["version"] == good_version  # the last good model is still served
+            assert (server.state.build_dir / "model.glb").is_file()
+            model.write_text(good)
+            server.wait_for(lambda s: s["status"] == "ready", 60)
+        model.write_text(good.replace("center=True)", "center=True"))
+        error = server.wait_for(lambda s: s["status"] == "error", 60)["error"]
+        assert "SyntaxError" in error["error"] and error["line"] == line
