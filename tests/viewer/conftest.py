@@ -64,3 +64,60 @@ def _request(server, method: str, path: str, body=None, headers=None):  # type: 
         return response.status, dict(response.getheaders()), response.read()
     finally:
         conn.close()
+
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMEDRIVER = "/usr/bin/chromedriver"
+#: Headless WebGL on the CPU (SwiftShader through ANGLE): no GPU needed.
+CHROMIUM_FLAGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--use-gl=angle",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--window-size=1280,860",
+    "--disable-dev-shm-usage",
+]
+
+
+def start_browser():  # type: ignore[no-untyped-def]
+    """Selenium driving the system chromium, or pytest.skip naming what is missing."""
+    import shutil
+
+    chromium = shutil.which("chromium") or (CHROMIUM if Path(CHROMIUM).exists() else None)
+    driver = shutil.which("chromedriver") or (CHROMEDRIVER if Path(CHROMEDRIVER).exists() else None)
+    if chromium is None or driver is None:
+        pytest.skip("the browser tests need Debian's chromium and chromium-driver")
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        pytest.skip("the browser tests need selenium (pip install 'dqcad[test]')")
+    options = webdriver.ChromeOptions()
+    options.binary_location = chromium
+    for flag in CHROMIUM_FLAGS:
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service(driver), options=options)
+
+
+@pytest.fixture(scope="module")
+def browser():  # type: ignore[no-untyped-def]
+    """A headless chromium shared by the tests of one module."""
+    driver = start_browser()
+    try:
+        yield driver
+    finally:
+        driver.quit()
+
+
+@pytest.fixture
+def shots(tmp_path_factory):  # type: ignore[no-untyped-def]
+    """A folder for screenshots (DQCAD_SHOTS, when set, keeps them somewhere to look at)."""
+    import os
+
+    folder = os.environ.get("DQCAD_SHOTS")
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        return Path(folder)
+    return tmp_path_factory.mktemp("shots")

@@ -485,7 +485,7 @@ function buildParams(schema, values) {
         range.type = 'range';
         range.min = low;
         range.max = high;
-        range.step = p.step ?? (p.type === 'int' ? 1 : (high - low) / 200);
+        range.step = p.step ?? (p.type === 'int' ? 1 : niceStep(high - low));
         range.dataset.param = p.name;
         range.addEventListener('input', () => { input.value = range.value; });
         range.addEventListener('change', () => { input.value = range.value; submitParams(); });
@@ -516,6 +516,11 @@ function buildParams(schema, values) {
     form.appendChild(div);
     setInput(p, values[p.name]);
   }
+}
+
+function niceStep(span) {
+  // a round step giving at least 100 slider positions: 0.1 for a span of 49, 1 for 360, ...
+  return Math.pow(10, Math.floor(Math.log10(Math.max(span, 1e-9) / 100)));
 }
 
 function setInput(p, value) {
@@ -677,6 +682,9 @@ function frame() {
 
 for (const id of ['show-control', 'show-samples', 'show-labels']) $(id).addEventListener('change', applyToggles);
 $('xray').addEventListener('change', setXray);
+const fitView = () => { if (state.scene) { fitCamera(state.scene.bounds); saveCamera(); } };
+$('fit').addEventListener('click', fitView);
+canvas.addEventListener('dblclick', fitView);
 $('colour').addEventListener('change', colourGeometry);
 $('scrub').addEventListener('input', updateScrubber);
 

@@ -1,0 +1,128 @@
+"""What the viewer computes of a Body: fold margin and twist rate against closed forms."""
+
+from __future__ import annotations
+
+import base64
+import math
+
+import numpy as np
+import pytest
+
+import dqcad
+from dqcad.viewer.scene import (
+    combined_mesh,
+    fold_margin,
+    scene_data,
+    section_twist_rate,
+    write_glb,
+)
+
+
+def _values(field: dict) -> np.ndarray:
+    return np.frombuffer(base64.b64decode(field["values"]), dtype="<f4")
+
+
+def ring_frames(radius: float, count: int) -> np.ndarray:
+    """Frames around a circle of ``radius`` in XY: Z along the tangent, X pointing outwards."""
+    theta = np.linspace(0.0, 2 * np.pi, count, endpoint=False)
+    m = np.zeros((count, 4, 4))
+    c, s = np.cos(theta), np.sin(theta)
+    m[:, :3, 0] = np.stack([c, s, 0 * c], axis=1)  # x: outwards
+    m[:, :3, 2] = np.stack([-s, c, 0 * c], axis=1)  # z: the tangent
+    m[:, :3, 1] = np.cross(m[:, :3, 2], m[:, :3, 0])
+    m[:, :3, 3] = radius * m[:, :3, 0]
+    m[:, 3, 3] = 1.0
+    return m
+
+
+def test_fold_margin_of_a_torus_is_the_distance_to_the_bend_axis():
+    # a circle of radius r swept around a circle of radius R: the section would fold where it
+    # reaches the axis, so a point at local x (outwards) has the margin R + x; the least is R - r
+    R, r = 30.0, 8.0
+    frames = dqcad.DualQuaternion.from_matrix(ring_frames(R, 180))
+    body = dqcad.sweep(dqcad.circle(r, segments=48), frames, closed=True)
+    grid = body.grid
+    margins = fold_margin(list(grid.loops), grid.matrices, True)
+    local_x = grid.local[0][..., 0]
+    assert margins[0] == pytest.approx(R + local_x, rel=2e-3)
+    assert margins[0].min() == pytest.approx(R - r, rel=2e-3)
+
+
+def test_fold_margin_is_infinite_on_a_straight_path_and_negative_when_folded():
+    m = np.repeat(np.eye(4)[None], 5, axis=0)
+    m[:, 2, 3] = np.arange(5.0)
+    ring = np.stack([m[:, :3, 3] + [x, y, 0] for x, y in [(1, 0), (0, 1), (-1, 0)]], axis=1)
+    assert np.isinf(fold_margin([ring], m, False)[0]).all()
+    # a bend of radius 5 mm about the Y axis with a section reaching 8 mm inwards has folded
+    bend = ring_frames(5.0, 90)[:10]
+    points = np.stack([bend[:, :3, 3] + x * bend[:, :3, 0] for x in (-8.0, 0.0, 3.0)], axis=1)
+    margin = fold_margin([points], bend, False)[0]
+    assert margin[:, 0] == pytest.approx(-3.0, rel=1e-2)
+    assert margin[:, 2] == pytest.approx(8.0, rel=1e-2)
+
+
+def test_twist_rate_of_a_uniformly_twisted_bar():
+    # twisted_handle's closed form: 180 degrees over 90 mm is 2 deg/mm everywhere
+    z = np.linspace(0.0, 90.0, 4)
+    roll = np.linspace(0.0, 180.0, 4)
+    path = dqcad.FrameCurve(
+        [dqcad.frame((0, 0, zi), rotate=(0, 0, ri)) for zi, ri in zip(z, roll, strict=True)]
+    )
+    body = dqcad.sweep(dqcad.rect(20, 8), path)
+    assert section_twist_rate(body.grid.matrices, False) == pytest.approx(2.0, rel=1e-6)
+    vertices, faces = combined_mesh({"bar": body})
+    scene = scene_data({"bar": body}, vertices, faces)
+    twist = _values(scene["fields"]["twist"])
+    assert np.isfinite(twist).all() and twist == pytest.approx(2.0, rel=1e-5)
+    # the t-scrubber's rate comes from the curve's velocity: the same closed form
+    (curve,) = scene["curves"]
+    assert _values({"values": curve["twist"]}) == pytest.approx(2.0, rel=1e-4)
+    positions = _values({"values": curve["matrices"]}).reshape(-1, 16)[:, 12:15]
+    assert positions[:, 2] == pytest.approx(np.linspace(0, 90, len(positions)), abs=1e-3)
+    # a left-handed twist is negative
+    flipped = dqcad.FrameCurve(
+        [dqcad.frame((0, 0, zi), rotate=(0, 0, -ri)) for zi, ri in zip(z, roll, strict=True)]
+    )
+    bar = dqcad.sweep(dqcad.rect(20, 8), flipped)
+    assert section_twist_rate(bar.grid.matrices, False) == pytest.approx(-2.0, rel=1e-6)
+
+
+def test_a_rotation_minimising_frame_has_no_twist():
+    m = ring_frames(40.0, 120)  # turning about the ring's axis only: no turn about Z
+    assert section_twist_rate(m, True) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_fields_follow_placement_and_leave_other_solids_grey():
+    frames = dqcad.DualQuaternion.from_matrix(ring_frames(30.0, 120))
+    torus = dqcad.sweep(dqcad.circle(5.0, segments=32), frames, closed=True)
+    moved = torus.moved(dqcad.frame((100, 0, 0), rotate=(30, 0, 0)))
+    block = dqcad.box((10, 10, 10)).moved(dqcad.frame((200, 0, 0)))
+    body = moved + block
+    vertices, faces = combined_mesh({"b": body})
+    scene = scene_data({"b": body}, vertices, faces)
+    fold = _values(scene["fields"]["fold"])
+    on_torus = vertices[:, 0] < 150
+    assert np.isfinite(fold[on_torus]).all() and np.isnan(fold[~on_torus]).all()
+    # the margin is rigid-motion invariant: least 30 - 5 mm, on the inside of the ring
+    assert scene["fields"]["fold"]["min"] == pytest.approx(25.0, rel=2e-3)
+    lo, hi = scene["fields"]["fold"]["range"]
+    assert lo == 0 and hi >= 5.0
+    (frame_set,) = scene["frameSets"]
+    assert frame_set["sampleCount"] == len(torus.grid.matrices)
+
+
+def test_frames_and_glb_of_a_net():
+    net = dqcad.FrameNet(
+        [[dqcad.frame((i * 10.0, j * 10.0, 0.0)) for j in range(4)] for i in range(3)],
+        kind="bspline",
+    )
+    body = dqcad.thicken(net, 1.0)
+    vertices, faces = combined_mesh({"sheet": body})
+    scene = scene_data({"sheet": body}, vertices, faces)
+    (frame_set,) = scene["frameSets"]
+    assert frame_set["controlCount"] == 12 and frame_set["shape"] == [3, 4]
+    control = _values({"values": frame_set["control"]}).reshape(-1, 4, 4)
+    assert control[5, 3, :3] == pytest.approx([10.0, 10.0, 0.0])  # column-major: origin last
+    glb = write_glb(vertices, faces)
+    assert glb[:4] == b"glTF" and len(glb) % 4 == 0
+    assert math.isfinite(scene["bounds"][1][0])
