@@ -139,8 +139,8 @@ def _write_html(args: argparse.Namespace, model_path) -> int:  # type: ignore[no
 
     check_output_dir(args.html)
     started = time.perf_counter()
-    model, _, result = build_model(str(model_path), {}, args.assignments)
-    target = write_html(result.parts, args.html, model.name + ".py")
+    model, _, parts = build_model(str(model_path), {}, args.assignments)
+    target = write_html(parts, args.html, model.name + ".py")
     if not args.quiet:
         size = target.stat().st_size / 1e6
         print(

@@ -173,7 +173,7 @@ def write_html(parts: dict[str, Any], path: str | os.PathLike[str], title: str) 
     -------
     pathlib.Path
     """
-    from dqcad.render import write_atomic
+    from dqcad.files import write_atomic
 
     target = Path(path)
     write_atomic(target, _body_page(parts, title).encode("utf-8"))

@@ -36,10 +36,11 @@ def build_model(
     values: dict[str, Any],
     assignments: list[str],
     loaded: Callable[[Any], None] | None = None,
-) -> tuple[Any, Any, Any]:
-    """Load the model and build it with ``values`` then ``assignments``.
+) -> tuple[Any, dict[str, Any], dict[str, Any]]:
+    """Load the model and build it with ``values`` then ``assignments``, as ``dqcad build`` does.
 
-    This is the one place the viewer calls dqcad's model pipeline.
+    This is the one place the viewer calls dqcad's model pipeline
+    (:func:`dqcad.pipeline.build_model`).
 
     Parameters
     ----------
@@ -57,9 +58,9 @@ def build_model(
     -------
     model : dqcad.models.Model
     parameters : dict
-        The resolved parameter values.
-    result : dqcad.models.BuildResult
-        Its ``parts`` are Bodies by part name.
+        The resolved parameter values, in JSON form.
+    parts : dict of str to Body
+        The built parts by name (the model file's stem when build() returned one body).
 
     Raises
     ------
@@ -67,12 +68,13 @@ def build_model(
         As ``dqcad build`` raises them.
     """
     from dqcad.models import load_model
+    from dqcad.pipeline import build_model as pipeline_build
 
     model = load_model(path)
     if loaded is not None:
         loaded(model)
-    parameters = model.resolve(values, assignments)
-    return model, parameters, model.build(parameters)
+    record = pipeline_build(model, values, assignments=assignments, measure=False)
+    return model, record.parameters, record.bodies
 
 
 def _local_modules(model_path: Path) -> list[str]:
@@ -137,8 +139,6 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
     """
     import numpy as np
 
-    from dqcad.models import parameters_to_json
-
     model_path = Path(job["model"])
     out = Path(job["out"])
     reply: dict[str, Any] = {"ok": False}
@@ -148,29 +148,29 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         reply["schema"] = model.schema()
 
     try:
-        _, params, result = build_model(
+        _, params, parts = build_model(
             str(model_path), job.get("values") or {}, job.get("assignments") or [], loaded
         )
-        reply["values"] = parameters_to_json(params)
+        reply["values"] = params
         if job.get("job") == "step":
             from dqcad.export import export
 
-            parts = list(result.parts.values())
-            body = parts[0] if len(parts) == 1 else sum(parts[1:], parts[0])
+            bodies = list(parts.values())
+            body = bodies[0] if len(bodies) == 1 else sum(bodies[1:], bodies[0])
             export(body, out / "model.step")
             reply.update(ok=True, build_time=time.perf_counter() - started)
         else:
             from dqcad.viewer.scene import combined_mesh, scene_data, write_glb
 
-            vertices, faces = combined_mesh(result.parts)
+            vertices, faces = combined_mesh(parts)
             reply["build_time"] = time.perf_counter() - started
             if len(faces) == 0:
                 raise ValueError("build() returned an empty body: no triangles to show")
             (out / "model.glb").write_bytes(write_glb(vertices, faces))
-            scene = scene_data(result.parts, vertices, faces)
+            scene = scene_data(parts, vertices, faces)
             (out / "scene.json").write_text(json.dumps(scene), encoding="utf-8")
             np.savez(out / "mesh.npz", vertices=vertices, faces=faces)
-            reply.update(ok=True, triangles=int(len(faces)), parts=list(result.parts))
+            reply.update(ok=True, triangles=int(len(faces)), parts=list(parts))
     except Exception as exc:
         reply.update(_error_reply(exc, model_path))
     reply["watch"] = _local_modules(model_path)

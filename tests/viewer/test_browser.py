@@ -71,7 +71,8 @@ def test_load_slider_edit_break_and_fix(browser, model_dir, shots):
         assert unit == "(mm)"
         browser.execute_script(
             "const r = document.querySelector('input[type=range][data-param=size]');"
-            "r.value = 30; r.dispatchEvent(new Event('input')); r.dispatchEvent(new Event('change'));"
+            "r.value = 30; r.dispatchEvent(new Event('input'));"
+            "r.dispatchEvent(new Event('change'));"
         )
         wait(browser, "window.dqcadViewer.info().renderedVersion >= 2")
         assert server.state.values == {"size": 30.0}

@@ -97,7 +97,7 @@ def test_vendored_three_is_pinned_with_its_license():
     three = static / "three"
     assert "The MIT License" in (three / "LICENSE").read_text()
     version = re.search(r"REVISION = '(\d+)'", (three / "build" / "three.core.js").read_text())
-    assert version and "three 0.%s.0" % version.group(1) in (three / "VERSION.txt").read_text()
+    assert version and f"three 0.{version.group(1)}.0" in (three / "VERSION.txt").read_text()
     # every relative import of a vendored module resolves to a vendored file
     for path in three.rglob("*.js"):
         for target in re.findall(r"""from\s*['"](\.{1,2}/[^'"]+)['"]""", path.read_text()):
