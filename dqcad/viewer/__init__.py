@@ -87,9 +87,9 @@ def page_html(glb: bytes, scene: dict[str, Any], title: str, description: str = 
     Parameters
     ----------
     glb : bytes
-        The model as GLB (from :func:`dqcad.viewer.scene.write_glb`).
+        The model as GLB (from :func:`dqcad.viewer.scene.view_payload`).
     scene : dict
-        Its frames and fields (from :func:`dqcad.viewer.scene.scene_data`).
+        Its frames and fields (from :func:`dqcad.viewer.scene.view_payload`).
     title : str
         Shown as the page's heading.
     description : str, optional
@@ -128,11 +128,10 @@ def page_html(glb: bytes, scene: dict[str, Any], title: str, description: str = 
 
 
 def _body_page(parts: dict[str, Any], title: str, description: str = "") -> str:
-    from dqcad.viewer.scene import combined_mesh, scene_data, write_glb
+    from dqcad.viewer.scene import view_payload
 
-    vertices, faces = combined_mesh(parts)
-    scene = scene_data(parts, vertices, faces)
-    return page_html(write_glb(vertices, faces), scene, title, description)
+    glb, scene, _, _ = view_payload(parts)
+    return page_html(glb, scene, title, description)
 
 
 def body_html(body: Any, title: str = "dqcad body", height: int = 480) -> str:

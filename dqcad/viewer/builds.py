@@ -6,6 +6,7 @@ import contextlib
 import json
 import linecache
 import os
+import queue
 import re
 import signal
 import subprocess
@@ -131,27 +132,47 @@ class WorkerPool:
         """
         job = dict(job, timeout=self.timeout)
         proc = self._take()
+        replies: queue.Queue[dict[str, Any] | None] = queue.Queue()
+        errors: list[bytes] = []
+
+        def read_stdout() -> None:
+            assert proc.stdout is not None
+            for raw in proc.stdout:
+                with contextlib.suppress(json.JSONDecodeError, UnicodeDecodeError):
+                    candidate = json.loads(raw)
+                    if isinstance(candidate, dict) and "ok" in candidate:
+                        replies.put(candidate)  # answer now, not after the process has exited
+                        return
+            replies.put(None)
+
+        def read_stderr() -> None:
+            assert proc.stderr is not None
+            errors.append(proc.stderr.read())
+
+        readers = [threading.Thread(target=t, daemon=True) for t in (read_stdout, read_stderr)]
+        for reader in readers:
+            reader.start()
+        timed_out = False
         try:
+            assert proc.stdin is not None
+            with contextlib.suppress(OSError):
+                proc.stdin.write((json.dumps(job) + "\n").encode())
+                proc.stdin.close()
             try:
-                out, err = proc.communicate(
-                    (json.dumps(job) + "\n").encode(), timeout=self.timeout + GRACE
-                )
-                timed_out = False
-            except subprocess.TimeoutExpired:
+                reply = replies.get(timeout=self.timeout + GRACE)
+            except queue.Empty:
+                reply, timed_out = None, True
                 proc.kill()
-                out, err = proc.communicate()
-                timed_out = True
+            if reply is None:  # the worker died (or was stopped): wait for its last words
+                proc.wait()
+                for reader in readers:
+                    reader.join(timeout=5)
+            else:
+                threading.Thread(target=proc.wait, daemon=True).start()  # reap it when it exits
         finally:
             with self._lock:
                 self._running.discard(proc)
-        lines = [line for line in out.decode(errors="replace").splitlines() if line.strip()]
-        reply = None
-        for line in reversed(lines):
-            with contextlib.suppress(json.JSONDecodeError):
-                candidate = json.loads(line)
-                if isinstance(candidate, dict) and "ok" in candidate:
-                    reply = candidate
-                    break
+        err = errors[0] if errors else b""
         self.warm()
         if reply is not None:
             return reply

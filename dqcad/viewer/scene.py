@@ -8,14 +8,21 @@ browser only draws it. Per-vertex fields follow the vertex order of the GLB that
 from __future__ import annotations
 
 import base64
-import io
 import math
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
-__all__ = ["combined_mesh", "fold_margin", "scene_data", "section_twist_rate", "write_glb"]
+__all__ = [
+    "combined_mesh",
+    "fold_margin",
+    "scene_data",
+    "section_twist_rate",
+    "shading_mesh",
+    "view_payload",
+    "write_glb",
+]
 
 #: Samples of each frame curve sent for the t-scrubber.
 CURVE_SAMPLES = 257
@@ -55,23 +62,169 @@ def combined_mesh(parts: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(verts), np.concatenate(faces)
 
 
-def write_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
-    """The mesh as GLB bytes, written by dqcad's own GLB exporter (mm, Z up in the node matrix).
+def shading_mesh(
+    vertices: np.ndarray, faces: np.ndarray, crease: float = 30.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Vertex normals that are smooth across smooth surfaces and sharp along edges.
+
+    A vertex's normal is the area-weighted mean of its faces' normals. Where one of its faces
+    is more than ``crease`` degrees from that mean (a box's corner, a cap's rim), the vertex is
+    split: each face's corner takes the mean over the faces within ``crease`` of it, and
+    corners that agree share one new vertex. So edges stay crisp and both sides of a rim stay
+    smooth, at the cost of pairing faces only around those few vertices.
 
     Parameters
     ----------
     vertices : (n, 3) float
     faces : (m, 3) int
+    crease : float
+        Degrees.
+
+    Returns
+    -------
+    positions : (k, 3) float
+    normals : (k, 3) float
+        Unit normals.
+    faces : (m, 3) int
+        The same triangles over ``positions``.
+    source : (k,) int
+        The input vertex each output vertex copies (to carry per-vertex values over).
+    """
+    v = np.asarray(vertices, dtype=float)
+    f = np.asarray(faces, dtype=np.int64)
+    n = len(v)
+    area_normal = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    unit = area_normal / np.maximum(np.linalg.norm(area_normal, axis=1, keepdims=True), 1e-300)
+    corner_vertex = f.ravel()
+    corner_face = np.repeat(np.arange(len(f)), 3)
+    smooth = np.stack(
+        [np.bincount(corner_vertex, weights=area_normal[corner_face, k], minlength=n) for k in
+         range(3)], axis=1,
+    )  # fmt: skip
+    smooth /= np.maximum(np.linalg.norm(smooth, axis=1, keepdims=True), 1e-300)
+    cos = np.cos(np.radians(crease))
+    off = np.einsum("ki,ki->k", unit[corner_face], smooth[corner_vertex]) < cos
+    split = np.zeros(n, dtype=bool)
+    split[corner_vertex[off]] = True
+    # the corners around split vertices, grouped by vertex; every pair in a group compared
+    corners = np.flatnonzero(split[corner_vertex])
+    corners = corners[np.argsort(corner_vertex[corners], kind="stable")]
+    sv = corner_vertex[corners]
+    index = corner_vertex.copy()
+    extra_normals = np.zeros((0, 3))
+    extra_source = np.zeros(0, dtype=np.int64)
+    if len(corners):
+        starts = np.flatnonzero(np.r_[True, sv[1:] != sv[:-1]])
+        sizes = np.diff(np.r_[starts, len(sv)])
+        size_of = np.repeat(sizes, sizes)
+        first = np.cumsum(size_of) - size_of  # where each corner's run of pairs begins
+        i = np.repeat(np.arange(len(sv)), size_of)
+        j = np.repeat(np.repeat(starts, sizes), size_of) + np.arange(len(i)) - np.repeat(
+            first, size_of
+        )
+        fi, fj = corner_face[corners[i]], corner_face[corners[j]]
+        near = np.einsum("ki,ki->k", unit[fi], unit[fj]) >= cos
+        summed = np.stack(
+            [np.bincount(i[near], weights=area_normal[fj[near], k], minlength=len(sv)) for k in
+             range(3)], axis=1,
+        )  # fmt: skip
+        # corners that agree share a vertex: the same first near corner in their group
+        representative = np.minimum.reduceat(np.where(near, j, len(sv)), first)
+        groups, which = np.unique(representative, return_inverse=True)
+        index[corners] = n + which
+        extra_normals = summed[groups]
+        extra_normals /= np.maximum(np.linalg.norm(extra_normals, axis=1, keepdims=True), 1e-300)
+        extra_source = sv[groups]
+    source = np.concatenate([np.arange(n), extra_source])
+    normals = np.concatenate([smooth, extra_normals])
+    used, index = np.unique(index, return_inverse=True)  # drop the vertices that were split
+    return v[source[used]], normals[used], index.reshape(-1, 3), source[used]
+
+
+def write_glb(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> bytes:
+    """The mesh as GLB bytes with vertex normals: mm and Z up, as dqcad's GLB export writes.
+
+    The node's matrix converts (x, y, z) mm to glTF's metres, Y up, like ``dqcad build -o
+    x.glb``; the viewer reads the mesh in mm and ignores it.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    normals : (n, 3) float
+        Unit vertex normals.
 
     Returns
     -------
     bytes
     """
-    from dqcad.export import mesh_formats
+    import json
+    import struct
 
-    stream = io.BytesIO()
-    mesh_formats[".glb"](vertices, faces, stream)  # type: ignore[arg-type]
-    return stream.getvalue()
+    positions = np.ascontiguousarray(vertices, dtype="<f4")
+    chunks = [positions.tobytes(), np.ascontiguousarray(normals, dtype="<f4").tobytes()]
+    chunks.append(np.ascontiguousarray(faces, dtype="<u4").tobytes())
+    views, offset = [], 0
+    for data, target in zip(chunks, (34962, 34962, 34963), strict=True):
+        views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data), "target": target})
+        offset += len(data)
+    binary = b"".join(chunks)
+    binary += b"\x00" * (-len(binary) % 4)
+    s = 0.001
+    document = {
+        "asset": {"version": "2.0", "generator": "dqcad view"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [
+            {"mesh": 0, "matrix": [s, 0, 0, 0, 0, 0, -s, 0, 0, s, 0, 0, 0, 0, 0, 1], "name": "mm"}
+        ],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2, "mode": 4}]}
+        ],
+        "accessors": [
+            {
+                "bufferView": 0,
+                "componentType": 5126,
+                "count": len(positions),
+                "type": "VEC3",
+                "min": positions.min(axis=0).astype(float).tolist(),
+                "max": positions.max(axis=0).astype(float).tolist(),
+            },
+            {"bufferView": 1, "componentType": 5126, "count": len(positions), "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5125, "count": int(np.size(faces)), "type": "SCALAR"},
+        ],
+        "bufferViews": views,
+        "buffers": [{"byteLength": len(binary)}],
+    }
+    text = json.dumps(document, separators=(",", ":")).encode("utf-8")
+    text += b" " * (-len(text) % 4)
+    header = struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + 8 + len(binary))
+    return b"".join(
+        [header, struct.pack("<I4s", len(text), b"JSON"), text,
+         struct.pack("<I4s", len(binary), b"BIN\x00"), binary]
+    )  # fmt: skip
+
+
+def view_payload(parts: dict[str, Any]) -> tuple[bytes, dict[str, Any], np.ndarray, np.ndarray]:
+    """What the page loads for built parts: the GLB, the scene JSON, and the plain mesh.
+
+    Parameters
+    ----------
+    parts : dict of str to Body
+
+    Returns
+    -------
+    glb : bytes
+        The shading mesh (:func:`shading_mesh`) with normals.
+    scene : dict
+        :func:`scene_data`, its per-vertex fields in the GLB's vertex order.
+    vertices, faces : ndarray
+        The parts' meshes side by side (what STL and 3MF downloads hold).
+    """
+    vertices, faces = combined_mesh(parts)
+    positions, normals, shaded, source = shading_mesh(vertices, faces)
+    scene = scene_data(parts, vertices, faces, source)
+    return write_glb(positions, shaded, normals), scene, vertices, faces
 
 
 def _swept_nodes(body: Any) -> Iterator[tuple[np.ndarray, Any]]:
@@ -239,8 +392,10 @@ def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
     extent = 0.0
     size = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
     scale = max(size, 1e-9) * 1e-7  # coordinates that agree to 1e-7 of the part are one vertex
-    lookup = _vertex_lookup(vertices, scale)
+    lookup: dict[bytes, int] | None = None
     for placement, node in _swept_nodes(body):
+        if lookup is None:  # only a body with sweeps or lofts pays for it
+            lookup = _vertex_lookup(vertices, scale)
         grid = node.grid
         rings = [np.asarray(loop, dtype=float) for loop in grid.loops]
         closed = bool(grid.closed_path)
@@ -267,7 +422,7 @@ def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
             "unit": "deg/mm",
             "range": [-peak, peak],
             "diverging": True,
-            "values": _b64(twist),
+            "values": twist,
         }
     if not np.isnan(fold).all():
         # the colour scale spans the margins found (most of them), at least the section's reach
@@ -284,7 +439,7 @@ def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
             "diverging": False,
             "capped": True,
             "min": float(np.nanmin(fold)) if np.isfinite(np.nanmin(fold)) else None,
-            "values": _b64(shown),
+            "values": shown,
         }
     return fields
 
@@ -312,7 +467,12 @@ def _curves(body: Any) -> list[dict[str, Any]]:
     return out
 
 
-def scene_data(parts: dict[str, Any], vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
+def scene_data(
+    parts: dict[str, Any],
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    source: np.ndarray | None = None,
+) -> dict[str, Any]:
     """The JSON the page reads beside the GLB: bounds, frames, curves and per-vertex fields.
 
     Parameters
@@ -320,19 +480,25 @@ def scene_data(parts: dict[str, Any], vertices: np.ndarray, faces: np.ndarray) -
     parts : dict of str to Body
         The built parts, in the order :func:`combined_mesh` stacked them.
     vertices : (n, 3) float
-        The stacked vertices (the GLB's vertex order).
+        The stacked vertices.
     faces : (m, 3) int
+    source : (k,) int, optional
+        The GLB's vertices as indices into ``vertices`` (:func:`shading_mesh`); the fields are
+        given in that order. Default: the GLB has ``vertices`` themselves.
 
     Returns
     -------
     dict
-        JSON-ready. Arrays are base64 float32; matrices are column-major 4 x 4.
+        JSON-ready. Arrays are base64 float32; matrices are column-major 4 x 4. Each field has
+        ``label``, ``unit``, ``range`` (the colour scale's ends), ``diverging`` and ``values``
+        (NaN where no sweep or loft made the vertex).
     """
     from dqcad.render import collect_frame_sets
 
     frame_sets = []
     curves: list[dict[str, Any]] = []
-    twist_parts, fold_parts = [], []
+    per_part: dict[str, list[dict[str, Any] | None]] = {"twist": [], "fold": []}
+    sizes = []
     offset = 0
     for body in parts.values():
         for fs in collect_frame_sets(body):
@@ -349,44 +515,47 @@ def scene_data(parts: dict[str, Any], vertices: np.ndarray, faces: np.ndarray) -
         curves += _curves(body)
         n = len(body._cached_triangles()[0])
         fields = _fields(body, vertices[offset : offset + n])
-        twist_parts.append(fields.get("twist"))
-        fold_parts.append(fields.get("fold"))
+        for name in per_part:
+            per_part[name].append(fields.get(name))
+        sizes.append(n)
         offset += n
     lo = vertices.min(axis=0) if len(vertices) else np.zeros(3)
     hi = vertices.max(axis=0) if len(vertices) else np.zeros(3)
+    merged = _merge_fields(per_part, sizes)
+    for field_ in merged.values():
+        values = field_["values"] if source is None else field_["values"][source]
+        field_["values"] = _b64(values)
     return {
         "bounds": [lo.tolist(), hi.tolist()],
-        "vertexCount": len(vertices),
+        "vertexCount": len(vertices) if source is None else len(source),
         "triangleCount": len(faces),
         "frameSets": frame_sets,
         "curves": curves,
-        "fields": _merge_fields({"twist": twist_parts, "fold": fold_parts}, parts, vertices),
+        "fields": merged,
     }
 
 
-def _merge_fields(per_part: dict[str, list], parts: dict[str, Any], vertices: np.ndarray) -> dict:
+def _merge_fields(
+    per_part: dict[str, list[dict[str, Any] | None]], sizes: list[int]
+) -> dict[str, dict[str, Any]]:
     """One field over all parts' vertices (NaN on parts without it)."""
     out = {}
-    sizes = [len(b._cached_triangles()[0]) for b in parts.values()]
     for name, items in per_part.items():
         present = [f for f in items if f is not None]
         if not present:
             continue
-        if len(items) == 1:
-            out[name] = items[0]
-            continue
-        values = []
-        for field_, n in zip(items, sizes, strict=True):
-            if field_ is None:
-                values.append(np.full(n, np.nan, dtype="<f4"))
-            else:
-                values.append(np.frombuffer(base64.b64decode(field_["values"]), dtype="<f4"))
         merged = dict(present[0])
         merged["range"] = [
             min(f["range"][0] for f in present),
             max(f["range"][1] for f in present),
         ]
-        merged["values"] = _b64(np.concatenate(values))
+        if "min" in merged:
+            lows = [f["min"] for f in present if f.get("min") is not None]
+            merged["min"] = min(lows) if lows else None
+        merged["values"] = np.concatenate(
+            [f["values"] if f is not None else np.full(n, np.nan) for f, n in
+             zip(items, sizes, strict=True)]
+        )  # fmt: skip
+        assert all(math.isfinite(v) for v in merged["range"])
         out[name] = merged
-    assert all(math.isfinite(v) for f in out.values() for v in f["range"])
     return out

@@ -114,6 +114,7 @@ class _State:
         self.triangles: int | None = None
         self.build_dir: Path | None = None
         self.changed_at: float | None = None  # when the watcher saw the file change
+        self.timing: dict[str, float] = {}  # stages of the last build, seconds since the epoch
 
     def snapshot(self) -> dict[str, Any]:
         return {
@@ -126,6 +127,7 @@ class _State:
             "buildTime": self.build_time,
             "triangles": self.triangles,
             "changedAt": self.changed_at,
+            "timing": self.timing,
         }
 
 
@@ -270,7 +272,10 @@ class ViewerServer:
             "out": str(folder),
         }
         before = _stamps(self.watch_files)
+        timing = {"changed": self.state.changed_at or 0.0, "started": time.time()}
         reply = self.pool.run(job, self.watch_files)
+        timing["replied"] = time.time()
+        timing["worker"] = reply.get("time") or 0.0
         if reply.get("watch"):
             folders = _folders(self.watch_files)
             self.watch_files = list(reply["watch"])
@@ -292,6 +297,7 @@ class ViewerServer:
                 triangles=reply.get("triangles"),
                 build_dir=folder,
                 version=self.state.version + 1,
+                timing=timing,
             )
             if previous is not None:
                 shutil.rmtree(previous, ignore_errors=True)
@@ -361,8 +367,7 @@ class ViewerServer:
         folder = self.state.build_dir
         if folder is None:
             raise InputError("no model has been built yet")
-        with np.load(folder / "mesh.npz") as data:
-            vertices, faces = data["vertices"], data["faces"]
+        vertices, faces = np.load(folder / "vertices.npy"), np.load(folder / "faces.npy")
         stream = io.BytesIO()
         mesh_formats["." + kind](vertices, faces, stream)  # type: ignore[arg-type]
         return stream.getvalue()

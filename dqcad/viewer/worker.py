@@ -7,7 +7,7 @@ The server starts ``python -m dqcad.viewer.worker`` ahead of time; the worker im
      "out": DIR, "timeout": SECONDS}
 
 It loads and builds the model exactly as ``dqcad build`` does, writes ``model.glb``,
-``scene.json`` and ``mesh.npz`` (or ``model.step``) into ``out``, prints one JSON line with the
+``scene.json``, ``vertices.npy`` and ``faces.npy`` (or ``model.step``) into ``out``, prints one JSON line with the
 outcome and exits. A fresh process per build means an edited helper module is imported anew,
 and an exception, an endless loop or a crash of the model cannot take the server down: an
 endless loop is stopped by :func:`faulthandler.dump_traceback_later` after ``timeout`` seconds
@@ -160,16 +160,17 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             export(body, out / "model.step")
             reply.update(ok=True, build_time=time.perf_counter() - started)
         else:
-            from dqcad.viewer.scene import combined_mesh, scene_data, write_glb
+            from dqcad.viewer.scene import combined_mesh, view_payload
 
-            vertices, faces = combined_mesh(parts)
+            vertices, faces = combined_mesh(parts)  # the meshing: part of the build's time
             reply["build_time"] = time.perf_counter() - started
             if len(faces) == 0:
                 raise ValueError("build() returned an empty body: no triangles to show")
-            (out / "model.glb").write_bytes(write_glb(vertices, faces))
-            scene = scene_data(parts, vertices, faces)
+            glb, scene, vertices, faces = view_payload(parts)
             (out / "scene.json").write_text(json.dumps(scene), encoding="utf-8")
-            np.savez(out / "mesh.npz", vertices=vertices, faces=faces)
+            (out / "model.glb").write_bytes(glb)
+            np.save(out / "vertices.npy", vertices)
+            np.save(out / "faces.npy", faces)
             reply.update(ok=True, triangles=int(len(faces)), parts=list(parts))
     except Exception as exc:
         reply.update(_error_reply(exc, model_path))
@@ -194,7 +195,14 @@ def _guard_exit() -> None:
 def main() -> int:
     """Entry point of ``python -m dqcad.viewer.worker``; returns the exit status."""
     faulthandler.enable(file=sys.stderr, all_threads=True)
-    import dqcad  # noqa: F401  (the slow import happens before the job arrives)
+    # the slow imports happen while the worker waits for its job, not after the save
+    import numpy.ma  # noqa: F401  (numpy loads it on first use of some functions)
+
+    import dqcad  # noqa: F401
+    import dqcad.export
+    import dqcad.kernels.mesh
+    import dqcad.pipeline
+    import dqcad.render
     import dqcad.viewer.scene  # noqa: F401
 
     stdout = sys.stdout

@@ -14,6 +14,7 @@ from dqcad.viewer.scene import (
     fold_margin,
     scene_data,
     section_twist_rate,
+    shading_mesh,
     write_glb,
 )
 
@@ -123,6 +124,33 @@ def test_frames_and_glb_of_a_net():
     assert frame_set["controlCount"] == 12 and frame_set["shape"] == [3, 4]
     control = _values({"values": frame_set["control"]}).reshape(-1, 4, 4)
     assert control[5, 3, :3] == pytest.approx([10.0, 10.0, 0.0])  # column-major: origin last
-    glb = write_glb(vertices, faces)
-    assert glb[:4] == b"glTF" and len(glb) % 4 == 0
     assert math.isfinite(scene["bounds"][1][0])
+
+
+def test_shading_mesh_keeps_edges_sharp_and_surfaces_smooth():
+    import io
+
+    import trimesh
+
+    cube = dqcad.box((10, 10, 10))
+    vertices, faces = cube.triangles()
+    positions, normals, shaded, source = shading_mesh(vertices, faces)
+    assert np.allclose(positions[shaded], vertices[faces])  # the same triangles
+    assert np.allclose(positions, vertices[source])
+    # every cube corner is sharp: each normal is one of the six face normals
+    assert np.allclose(np.abs(normals).max(axis=1), 1.0)
+    # a finely tessellated cylinder: its side is smooth (normals radial at every vertex, not
+    # one per facet) and its caps flat, split along the rims
+    tube = dqcad.cylinder(5.0, 10.0, segments=64)
+    v, f = tube.triangles()
+    p, nrm, shaded_tube, src = shading_mesh(v, f)
+    assert np.allclose(p[shaded_tube], v[f])
+    side = np.abs(nrm[:, 2]) < 0.5
+    radial = p[side][:, :2] / np.linalg.norm(p[side][:, :2], axis=1, keepdims=True)
+    cos = np.einsum("ki,ki->k", nrm[side][:, :2], radial) / np.linalg.norm(nrm[side][:, :2], axis=1)
+    assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 2.0
+    assert np.allclose(np.abs(nrm[~side][:, 2]), 1.0)
+    assert len(p) == len(v) + 128  # each rim vertex once for the side, once for its cap
+    # the GLB re-reads with trimesh as the same solid (the node scales mm to m)
+    mesh = trimesh.load(io.BytesIO(write_glb(p, shaded_tube, nrm)), file_type="glb", force="mesh")
+    assert mesh.volume * 1e9 == pytest.approx(tube.volume, rel=1e-6)

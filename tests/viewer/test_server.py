@@ -207,8 +207,8 @@ def test_live_reload_of_model_and_helper(viewer, model_dir):
     assert state["values"] == {"size": 12.0}
     (model_dir / "box_helper.py").write_text("HEIGHT = 30.0\n")
     viewer.wait_for(lambda s: s["version"] >= 3, 60)
-    with np.load(viewer.state.build_dir / "mesh.npz") as mesh:
-        assert np.ptp(mesh["vertices"], axis=0) == pytest.approx([12, 12, 30])
+    vertices = np.load(viewer.state.build_dir / "vertices.npy")
+    assert np.ptp(vertices, axis=0) == pytest.approx([12, 12, 30])
 
 
 def test_polling_fallback(model_dir):

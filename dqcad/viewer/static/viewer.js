@@ -5,7 +5,6 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
-import { toCreasedNormals } from 'three/addons/utils/BufferGeometryUtils.js';
 
 const embed = window.DQCAD_EMBED || null;
 const $ = (id) => document.getElementById(id);
@@ -188,12 +187,13 @@ function colourGeometry() {
     colours[3 * i] = c[0]; colours[3 * i + 1] = c[1]; colours[3 * i + 2] = c[2];
   }
   base.setAttribute('color', new THREE.BufferAttribute(colours, 3));
-  const shaded = toCreasedNormals(base, THREE.MathUtils.degToRad(35));
-  if (modelMesh) {
+  // the server sends normals that are sharp along edges and smooth elsewhere
+  if (!base.getAttribute('normal')) base.computeVertexNormals();
+  if (modelMesh && modelMesh.geometry !== base) {
     modelMesh.geometry.dispose();
-    modelMesh.geometry = shaded;
-  } else {
-    modelMesh = new THREE.Mesh(shaded, material);
+    modelMesh.geometry = base;
+  } else if (!modelMesh) {
+    modelMesh = new THREE.Mesh(base, material);
     world.add(modelMesh);
   }
   showLegend(mode);
@@ -576,6 +576,7 @@ function showError(error) {
 
 async function loadModel(glb, sceneJson) {
   const gltf = await new GLTFLoader().parseAsync(glb, '');
+  if (state.timing) state.timing.parsed = Date.now();
   let mesh = null;
   gltf.scene.traverse((o) => { if (o.isMesh && !mesh) mesh = o; });
   const geometry = mesh.geometry; // in the file's mm, Z up (the node matrix is not applied)
@@ -591,6 +592,7 @@ async function loadModel(glb, sceneJson) {
   }
   if ($('colour').selectedOptions[0].disabled) $('colour').value = 'plain';
   colourGeometry();
+  if (state.timing) state.timing.shaded = Date.now();
   buildFrames();
   if (!state.cameraFitted) {
     // a sweep's path runs inside the solid: start see-through so its frames show
@@ -623,13 +625,16 @@ async function onState(snap) {
   else if (snap.status === 'error') setStatus('error', 'build failed');
   if (snap.version > state.version && snap.status !== 'building') {
     const version = snap.version;
+    state.timing = { event: Date.now() };
     const [glb, sceneJson] = await Promise.all([
       fetch(`/api/model.glb?v=${version}`).then((r) => r.arrayBuffer()),
       fetch(`/api/scene.json?v=${version}`).then((r) => r.json()),
     ]);
     if (version <= state.version) return;
+    state.timing.fetched = Date.now();
     state.version = version;
     await loadModel(glb, sceneJson);
+    state.timing.loaded = Date.now();
     state.pendingVersion = version;
   }
   if (snap.status === 'ready') setStatus('ready', `ready · version ${state.version}`);
@@ -694,7 +699,7 @@ window.dqcadViewer = {
   info: () => ({
     version: state.version, renderedVersion: state.renderedVersion, renderedAt: state.renderedAt,
     status: state.status, error: state.error, calls: state.lastCalls,
-    triangles: state.scene ? state.scene.triangleCount : 0,
+    triangles: state.scene ? state.scene.triangleCount : 0, timing: state.timing,
   }),
   requestRender,
   benchTriads(count) {
