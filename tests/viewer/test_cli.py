@@ -120,3 +120,19 @@ def test_worker_crash_location_parsing():
     )
     assert crash_location(stack, ["/m/model.py"]) == ("/m/model.py", 9, "build")
     assert crash_location("no traceback", ["/m/model.py"]) == (None, None, None)
+
+
+def test_readme_view_section_is_true(tmp_path):
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = readme.split("## View in the browser", 1)[1].split("\n## ", 1)[0]
+    assert "127.0.0.1 only" in section and "exactly as `dqcad build` does" in section
+    assert (Path(__file__).resolve().parents[2] / "docs" / "viewer.png").is_file()
+    model = next(
+        b for b in re.findall(r"```python\n(.*?)```", readme, flags=re.S) if "def build(" in b
+    )
+    (tmp_path / "handle.py").write_text(model)
+    command = next(line for line in section.splitlines() if "--html handle.html" in line)
+    args = command.split("#")[0].split()[2:]  # after "dqcad view"
+    run = dqcad("view", *args, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert (tmp_path / "handle.html").stat().st_size > 100_000
