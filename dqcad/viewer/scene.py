@@ -119,8 +119,10 @@ def shading_mesh(
         size_of = np.repeat(sizes, sizes)
         first = np.cumsum(size_of) - size_of  # where each corner's run of pairs begins
         i = np.repeat(np.arange(len(sv)), size_of)
-        j = np.repeat(np.repeat(starts, sizes), size_of) + np.arange(len(i)) - np.repeat(
-            first, size_of
+        j = (
+            np.repeat(np.repeat(starts, sizes), size_of)
+            + np.arange(len(i))
+            - np.repeat(first, size_of)
         )
         fi, fj = corner_face[corners[i]], corner_face[corners[j]]
         near = np.einsum("ki,ki->k", unit[fi], unit[fj]) >= cos
@@ -191,7 +193,12 @@ def write_glb(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> b
                 "max": positions.max(axis=0).astype(float).tolist(),
             },
             {"bufferView": 1, "componentType": 5126, "count": len(positions), "type": "VEC3"},
-            {"bufferView": 2, "componentType": 5125, "count": int(np.size(faces)), "type": "SCALAR"},
+            {
+                "bufferView": 2,
+                "componentType": 5125,
+                "count": int(np.size(faces)),
+                "type": "SCALAR",
+            },  # fmt: skip
         ],
         "bufferViews": views,
         "buffers": [{"byteLength": len(binary)}],

@@ -7,12 +7,13 @@ The server starts ``python -m dqcad.viewer.worker`` ahead of time; the worker im
      "out": DIR, "timeout": SECONDS}
 
 It loads and builds the model exactly as ``dqcad build`` does, writes ``model.glb``,
-``scene.json``, ``vertices.npy`` and ``faces.npy`` (or ``model.step``) into ``out``, prints one JSON line with the
-outcome and exits. A fresh process per build means an edited helper module is imported anew,
-and an exception, an endless loop or a crash of the model cannot take the server down: an
-endless loop is stopped by :func:`faulthandler.dump_traceback_later` after ``timeout`` seconds
-(the server kills the process shortly after, in case even that fails), a crash leaves its
-Python traceback on stderr, from which the server reads the model's file and line.
+``scene.json``, ``vertices.npy`` and ``faces.npy`` (or ``model.step``) into ``out``, prints one
+JSON line with the outcome and exits. A fresh process per build means an edited helper module
+is imported anew, and an exception, an endless loop or a crash of the model cannot take the
+server down: an endless loop is stopped by :func:`faulthandler.dump_traceback_later` after
+``timeout`` seconds (the server kills the process shortly after, in case even that fails), and
+a crash leaves its Python traceback on stderr, from which the server reads the model's file and
+line.
 """
 
 from __future__ import annotations
