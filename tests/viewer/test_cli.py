@@ -23,15 +23,20 @@ def dqcad(*args: str, timeout: float = 120, **kwargs):  # type: ignore[no-untype
 
 
 def test_view_serves_until_interrupted(model_dir):
+    import socket
+
+    with socket.socket() as probe:  # a free port to ask for
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
     proc = subprocess.Popen(
         [sys.executable, "-m", "dqcad", "view", str(model_dir / "box.py"), "--no-browser",
-         "-P", "size=7"],
+         "-P", "size=7", "--port", str(port)],
         stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
         line = proc.stderr.readline()
         match = re.search(r"at (http://127\.0\.0\.1:(\d+)/)", line)
-        assert match, line
+        assert match and int(match.group(2)) == port, line
         url = match.group(1)
         deadline = time.monotonic() + 120
         while True:

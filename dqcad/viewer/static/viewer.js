@@ -91,7 +91,7 @@ function fitCamera(bounds) {
   const lo = new THREE.Vector3(...bounds[0]), hi = new THREE.Vector3(...bounds[1]);
   const centre = lo.clone().add(hi).multiplyScalar(0.5);
   const radius = Math.max(hi.clone().sub(lo).length() / 2, 1e-3);
-  const distance = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.05;
+  const distance = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.2;
   const dir = new THREE.Vector3(1.0, -1.3, 0.85).normalize();
   camera.position.copy(centre).addScaledVector(dir, distance);
   controls.target.copy(centre);
