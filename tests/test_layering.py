@@ -150,10 +150,11 @@ def test_the_lazy_seam_reaches_only_kernels():
     """The seam is the one upward import; it names modules of later layers that exist."""
     from dqcad.bodies import _seam
 
-    assert set(_seam.KERNELS) == {"mesh", "brep", "export"}
+    assert set(_seam.KERNELS) == {"mesh", "brep", "export", "viewer"}
     for module in _seam.KERNELS.values():
         assert LAYERS[module.split(".")[1]] > LAYERS["bodies"], module
-        assert (PACKAGE.joinpath(*module.split(".")[1:]).with_suffix(".py")).exists(), module
+        path = PACKAGE.joinpath(*module.split(".")[1:])
+        assert path.with_suffix(".py").exists() or (path / "__init__.py").exists(), module
     computed = [how for _, _, how in dqcad_imports(PACKAGE / SEAM) if how == "computed"]
     assert computed == ["computed"], "the seam imports its kernels through one call"
 

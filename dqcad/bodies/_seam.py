@@ -19,6 +19,7 @@ KERNELS: dict[str, str] = {
     "mesh": "dqcad.kernels.mesh",
     "brep": "dqcad.kernels.brep",
     "export": "dqcad.export",
+    "viewer": "dqcad.viewer",  # Body._repr_html_: the notebook display
 }
 
 
@@ -27,9 +28,9 @@ def kernel(name: str) -> ModuleType:
 
     Parameters
     ----------
-    name : {"mesh", "brep", "export"}
-        Which kernel: the manifold3d mesh kernel, the build123d/OCP B-rep kernel or the
-        file exporter.
+    name : {"mesh", "brep", "export", "viewer"}
+        Which kernel: the manifold3d mesh kernel, the build123d/OCP B-rep kernel, the
+        file exporter or the browser viewer.
 
     Returns
     -------

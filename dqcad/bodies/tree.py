@@ -333,7 +333,7 @@ class Body:
     # -- output and interop --------------------------------------------------------------------
     def _repr_html_(self) -> str:
         """The body in a notebook cell: the dqcad viewer, self-contained (see dqcad.viewer)."""
-        return importlib.import_module("dqcad.viewer").body_html(self)
+        return kernel("viewer").body_html(self)
 
     def export(self, path: str | os.PathLike[str], **options: Any) -> None:
         """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`)."""

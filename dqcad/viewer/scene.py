@@ -236,27 +236,10 @@ def view_payload(parts: dict[str, Any]) -> tuple[bytes, dict[str, Any], np.ndarr
 
 def _swept_nodes(body: Any) -> Iterator[tuple[np.ndarray, Any]]:
     """(placement (4, 4), node) for every sweep or loft in a Body tree (a grid with loops)."""
-    import dataclasses
-
-    from dqcad.bodies import Body, Moved
-
-    stack: list[tuple[np.ndarray, Any, int]] = [(np.eye(4), body, 0)]
-    while stack:
-        placement, node, depth = stack.pop()
-        if depth > 200:
-            continue
-        if isinstance(node, Moved):
-            stack.append((placement @ np.asarray(node.matrix, dtype=float), node.child, depth + 1))
-            continue
+    for node, placement in body.placements():
         grid = getattr(node, "grid", None)
         if grid is not None and hasattr(grid, "loops") and hasattr(grid, "matrices"):
             yield placement, node
-        if dataclasses.is_dataclass(node):
-            for f in dataclasses.fields(node):
-                value = getattr(node, f.name, None)
-                for child in value if isinstance(value, tuple | list) else (value,):
-                    if isinstance(child, Body):
-                        stack.append((placement, child, depth + 1))
 
 
 def _rotation_vectors(rel: np.ndarray) -> np.ndarray:
@@ -453,13 +436,11 @@ def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
 
 def _curves(body: Any) -> list[dict[str, Any]]:
     """Dense samples of every frame curve a sweep runs along, for the t-scrubber."""
-    from dqcad.render import _is_curve
-
     out = []
     for placement, node in _swept_nodes(body):
         path = getattr(node, "path", None)
-        if path is None or not _is_curve(path) or not hasattr(path, "velocity"):
-            continue
+        if not (hasattr(path, "evaluate") and hasattr(path, "velocity")):
+            continue  # a sweep along a given batch of frames: no curve to scrub along
         t = np.linspace(0.0, 1.0, CURVE_SAMPLES)
         matrices = placement @ np.asarray(path.evaluate(t).as_matrix(), dtype=float)
         linear, angular = path.velocity(t)

@@ -199,7 +199,6 @@ def main() -> int:
     # the slow imports happen while the worker waits for its job, not after the save
     import numpy.ma  # noqa: F401  (numpy loads it on first use of some functions)
 
-    import dqcad  # noqa: F401
     import dqcad.export
     import dqcad.kernels.mesh
     import dqcad.pipeline
