@@ -236,6 +236,7 @@ class ViewerServer:
         with self._wake:
             if values is not None:
                 self._requested = dict(values)
+                self.assignments = []  # -P gave the starting values; the page's now win
             self._pending = True
             if changed_at is not None:
                 self.state.changed_at = changed_at

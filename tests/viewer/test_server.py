@@ -112,6 +112,18 @@ def test_params_rebuild(viewer, http):
     assert status == 200 and _mesh(glb, "glb").volume == pytest.approx(4000e-9, rel=1e-6)
 
 
+def test_page_values_override_the_command_line_start(model_dir, http):
+    with ViewerServer(model_dir / "box.py", ["size=7"], timeout=5.0) as server:
+        assert server.wait_for(lambda s: s["version"] == 1, 120)["values"] == {"size": 7.0}
+        http(server, "POST", "/api/params", {"values": {"size": 20}})
+        state = server.wait_for(lambda s: s["version"] == 2, 60)
+        assert state["values"] == {"size": 20.0}
+        # a save rebuilds with the page's values, not the command line's
+        model = model_dir / "box.py"
+        model.write_text(model.read_text() + "\n")
+        assert server.wait_for(lambda s: s["version"] == 3, 60)["values"] == {"size": 20.0}
+
+
 def test_post_refusals(viewer, http):
     body = json.dumps({"values": {"size": 12}}).encode()
     assert http(viewer, "POST", "/api/params", body, {"Content-Type": "text/plain"})[0] == 415
