@@ -370,22 +370,39 @@ def fold_margin(
     return out
 
 
-def _vertex_lookup(vertices: np.ndarray, scale: float) -> dict[bytes, int]:
-    keys = np.round(np.asarray(vertices, dtype=float) / scale).astype(np.int64)
-    return {row.tobytes(): i for i, row in enumerate(keys)}
+class _VertexMatch:
+    """Find mesh vertices by position: coordinates that agree to ``scale`` are one vertex."""
+
+    def __init__(self, vertices: np.ndarray, scale: float) -> None:
+        self.scale = scale
+        keys = self._keys(vertices)
+        self.order = np.argsort(keys, kind="stable")
+        self.sorted = keys[self.order]
+
+    def _keys(self, points: np.ndarray) -> np.ndarray:
+        rows = np.ascontiguousarray(np.round(points / self.scale).astype("<i8"))
+        return rows.view("V24").ravel()  # one opaque 24-byte key per point
+
+    def __call__(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return (mesh vertex indices, point indices) of the points that are mesh vertices."""
+        keys = self._keys(points)
+        at = np.minimum(np.searchsorted(self.sorted, keys), len(self.sorted) - 1)
+        hit = self.sorted[at] == keys
+        return self.order[at[hit]], np.flatnonzero(hit)
 
 
 def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
     """Twist rate and fold margin per mesh vertex, NaN where no sweep or loft put the vertex."""
     twist = np.full(len(vertices), np.nan)
-    fold = np.full(len(vertices), np.nan)
+    least = np.full(len(vertices), np.inf)  # fold margin; inf also where the path is straight
+    seen = np.zeros(len(vertices), dtype=bool)
     extent = 0.0
     size = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
     scale = max(size, 1e-9) * 1e-7  # coordinates that agree to 1e-7 of the part are one vertex
-    lookup: dict[bytes, int] | None = None
+    match: _VertexMatch | None = None
     for placement, node in _swept_nodes(body):
-        if lookup is None:  # only a body with sweeps or lofts pays for it
-            lookup = _vertex_lookup(vertices, scale)
+        if match is None:  # only a body with sweeps or lofts pays for it
+            match = _VertexMatch(vertices, scale)
         grid = node.grid
         rings = [np.asarray(loop, dtype=float) for loop in grid.loops]
         closed = bool(grid.closed_path)
@@ -394,15 +411,13 @@ def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
         margins = fold_margin(rings, grid.matrices, closed, seam)
         extent = max(extent, *(float(np.abs(loc).max()) for loc in grid.local))
         for ring, margin in zip(rings, margins, strict=True):
-            world = ring @ placement[:3, :3].T + placement[:3, 3]
-            keys = np.round(world.reshape(-1, 3) / scale).astype(np.int64)
-            flat_rate = np.repeat(rate, ring.shape[1])
-            flat_margin = margin.reshape(-1)
-            for key, r, g in zip(keys, flat_rate, flat_margin, strict=True):
-                index = lookup.get(key.tobytes())
-                if index is not None:
-                    twist[index] = r
-                    fold[index] = g if np.isnan(fold[index]) else min(fold[index], g)
+            world = ring.reshape(-1, 3) @ placement[:3, :3].T + placement[:3, 3]
+            mesh_index, point = match(world)
+            twist[mesh_index] = np.repeat(rate, ring.shape[1])[point]
+            # a vertex two sections share (a seam, a joint) keeps the smaller margin
+            np.minimum.at(least, mesh_index, margin.reshape(-1)[point])
+            seen[mesh_index] = True
+    fold = np.where(seen, least, np.nan)
     fields: dict[str, Any] = {}
     if np.isfinite(twist).any():
         peak = float(np.nanmax(np.abs(twist)))
