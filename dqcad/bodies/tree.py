@@ -331,6 +331,10 @@ class Body:
         return summary
 
     # -- output and interop --------------------------------------------------------------------
+    def _repr_html_(self) -> str:
+        """The body in a notebook cell: the dqcad viewer, self-contained (see dqcad.viewer)."""
+        return kernel("viewer").body_html(self)
+
     def export(self, path: str | os.PathLike[str], **options: Any) -> None:
         """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`)."""
         kernel("export").export(self, path, **options)
