@@ -12,7 +12,6 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import inspect
-import shutil
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +28,7 @@ MODULES = [
     ("dqcad.tolerances", "dqcad.tolerances: sampling tolerances"),
     ("dqcad.errors", "dqcad.errors: the error family"),
     ("dqcad.render", "dqcad.render: the headless renderer"),
+    ("dqcad.viewer", "dqcad.viewer: the browser viewer"),
 ]
 
 
@@ -59,12 +59,15 @@ def summary(module_name: str) -> str:
     return doc.splitlines()[0].strip() if doc else ""
 
 
-def module_page(module_name: str, title: str, documented: dict[int, str]) -> str:
+def module_page(
+    module_name: str, title: str, documented: dict[int, str], stubs: set[str]
+) -> str:
     """The reST source of one module's reference page.
 
     ``documented`` maps the ``id`` of each object already documented on an earlier page to its
     full name: such a name is listed as a link to that page (one description per object, so
-    every cross-reference has one target), and new ones are added to it.
+    every cross-reference has one target), and new ones are added to it. The full names the
+    page lists (the names of their autosummary pages) are added to ``stubs``.
     """
     module = importlib.import_module(module_name)
     groups: dict[str, list[str]] = {}
@@ -76,6 +79,7 @@ def module_page(module_name: str, title: str, documented: dict[int, str]) -> str
             again.append(documented[key])
             continue
         documented[key] = f"{module_name}.{name}"
+        stubs.add(f"{module_name}.{name}")
         groups.setdefault(home(value, module_name), []).append(name)
     lines = [title, "=" * len(title), "", f".. automodule:: {module_name}", "   :no-members:", ""]
     if again:
@@ -91,20 +95,38 @@ def module_page(module_name: str, title: str, documented: dict[int, str]) -> str
     return "\n".join(lines)
 
 
+def write_if_changed(path: Path, text: str) -> None:
+    """Write ``text`` unless the file already holds it (unchanged pages stay unchanged)."""
+    if not path.is_file() or path.read_text() != text:
+        path.write_text(text)
+
+
 def write_pages(app: Any, config: Any) -> None:
-    """Rebuild ``api/`` from the modules present in this version of the package."""
+    """Write ``api/`` for the modules present in this version of the package.
+
+    Pages are rewritten only when their text changes, and the per-name pages of names that
+    are no longer exported are removed (autosummary writes the others).
+    """
     out = Path(app.srcdir) / "api"
-    shutil.rmtree(out, ignore_errors=True)
-    out.mkdir()
+    out.mkdir(exist_ok=True)
     entries = []
     documented: dict[int, str] = {}
+    stubs: set[str] = set()
     for module_name, title in MODULES:
         if module_name == "dqcad.bodies.nodes" and importlib.util.find_spec("dqcad.nodes"):
             continue  # the same classes under their public module name
         if importlib.util.find_spec(module_name) is None:
             continue
-        (out / f"{module_name}.rst").write_text(module_page(module_name, title, documented))
+        write_if_changed(out / f"{module_name}.rst", module_page(module_name, title, documented, stubs))
         entries.append(module_name)
+    for page in out.glob("*.rst"):
+        if page.stem not in {*entries, "index", "cli"}:
+            page.unlink()
+    generated = out / "generated"
+    if generated.is_dir():
+        for stub in generated.glob("*.rst"):
+            if stub.stem not in stubs:
+                stub.unlink()
     index = [
         "API reference",
         "=============",
@@ -120,11 +142,12 @@ def write_pages(app: Any, config: Any) -> None:
         "   cli",
         "",
     ]
-    (out / "index.rst").write_text("\n".join(index))
-    (out / "cli.rst").write_text(
+    write_if_changed(out / "index.rst", "\n".join(index))
+    write_if_changed(
+        out / "cli.rst",
         "The ``dqcad`` command line\n==========================\n\n"
         "Generated from the argument parser of ``dqcad`` (``dqcad COMMAND --help`` prints the\n"
-        "same text).\n\n.. dqcad-cli::\n"
+        "same text).\n\n.. dqcad-cli::\n",
     )
 
 
