@@ -59,9 +59,7 @@ def summary(module_name: str) -> str:
     return doc.splitlines()[0].strip() if doc else ""
 
 
-def module_page(
-    module_name: str, title: str, documented: dict[int, str], stubs: set[str]
-) -> str:
+def module_page(module_name: str, title: str, documented: dict[int, str], stubs: set[str]) -> str:
     """The reST source of one module's reference page.
 
     ``documented`` maps the ``id`` of each object already documented on an earlier page to its
@@ -117,7 +115,8 @@ def write_pages(app: Any, config: Any) -> None:
             continue  # the same classes under their public module name
         if importlib.util.find_spec(module_name) is None:
             continue
-        write_if_changed(out / f"{module_name}.rst", module_page(module_name, title, documented, stubs))
+        page = module_page(module_name, title, documented, stubs)
+        write_if_changed(out / f"{module_name}.rst", page)
         entries.append(module_name)
     for page in out.glob("*.rst"):
         if page.stem not in {*entries, "index", "cli"}:
