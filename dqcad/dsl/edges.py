@@ -24,7 +24,24 @@ _DENSITY_STEPS = 512
 
 
 def check_finite_point(name: str, value: object) -> tuple[float, float]:
-    """Return ``value`` as a finite 2D point ``(x, y)`` or raise :class:`InputError`."""
+    """Return ``value`` as a finite 2D point ``(x, y)`` or raise :class:`InputError`.
+
+    Parameters
+    ----------
+    name : str
+        What the point is, for the message.
+    value : array_like, shape (2,)
+
+    Returns
+    -------
+    tuple of float
+        ``(x, y)``.
+
+    Raises
+    ------
+    InputError
+        A non-numeric value, another shape, or non-finite coordinates.
+    """
     try:
         p = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -37,7 +54,22 @@ def check_finite_point(name: str, value: object) -> tuple[float, float]:
 
 
 def check_parameters(s: object) -> np.ndarray:
-    """Return edge parameters as a float array, raising when outside [0, 1] or not finite."""
+    """Return edge parameters as a float array, raising when outside [0, 1] or not finite.
+
+    Parameters
+    ----------
+    s : float or array_like
+
+    Returns
+    -------
+    ndarray, the shape of ``s``
+
+    Raises
+    ------
+    InputError
+        A non-numeric value, or a value outside [0, 1] or not finite (the message names the
+        first).
+    """
     try:
         arr = np.asarray(s, dtype=float)
     except (TypeError, ValueError):
@@ -76,11 +108,47 @@ class Edge:
     kind: EdgeKind
 
     def evaluate(self, s: object) -> np.ndarray:
-        """Points at parameters ``s`` in [0, 1]: shape ``s.shape + (2,)``."""
+        """Points at parameters ``s`` in [0, 1].
+
+        Parameters
+        ----------
+        s : float or array_like
+            Edge parameters in [0, 1], in loop direction.
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + (2,)``, mm
+
+        Raises
+        ------
+        InputError
+            Parameters outside [0, 1] or not finite.
+
+        Examples
+        --------
+        >>> from dqcad.dsl.edges import LineEdge
+        >>> LineEdge((0, 0), (10, 0)).evaluate([0, 0.5, 1]).tolist()
+        [[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]]
+        """
         return self._points(check_parameters(s))
 
     def derivative(self, s: object) -> np.ndarray:
-        """Derivative d point / d s at ``s`` in [0, 1]: shape ``s.shape + (2,)``."""
+        """Derivative d point / d s at ``s`` in [0, 1].
+
+        Parameters
+        ----------
+        s : float or array_like
+            Edge parameters in [0, 1].
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + (2,)``, mm per unit ``s``
+
+        Raises
+        ------
+        InputError
+            Parameters outside [0, 1] or not finite.
+        """
         return self._derivative(check_parameters(s))
 
     @property
@@ -107,7 +175,18 @@ class Edge:
 
 @dataclass(frozen=True)
 class LineEdge(Edge):
-    """A straight edge from ``p0`` to ``p1`` (each ``(x, y)`` in mm)."""
+    """A straight edge from ``p0`` to ``p1`` (each ``(x, y)`` in mm).
+
+    Parameters
+    ----------
+    p0, p1 : array_like, shape (2,), mm
+        Start and end point.
+
+    Raises
+    ------
+    InputError
+        A point that is not two finite numbers.
+    """
 
     p0: tuple[float, float]
     p1: tuple[float, float]
@@ -140,31 +219,73 @@ class LineEdge(Edge):
         return math.dist(self.p0, self.p1)
 
     def reversed(self) -> LineEdge:
-        """The same edge traversed the other way."""
+        """The same edge traversed the other way.
+
+        Returns
+        -------
+        LineEdge
+        """
         return LineEdge._trusted(self.p1, self.p0)
 
     def transformed(self, matrix: np.ndarray, offset: np.ndarray) -> LineEdge:
-        """The edge mapped by ``p -> matrix @ p + offset`` (matrix (2, 2), offset (2,))."""
+        """The edge mapped by ``p -> matrix @ p + offset``.
+
+        Parameters
+        ----------
+        matrix : ndarray, shape (2, 2)
+        offset : ndarray, shape (2,), mm
+
+        Returns
+        -------
+        LineEdge
+        """
         return LineEdge(matrix @ self.p0 + offset, matrix @ self.p1 + offset)
 
     def signed_area_term(self) -> float:
-        """This edge's share of the loop's signed area, (1/2) integral of x dy - y dx."""
+        """This edge's share of the loop's signed area, (1/2) integral of x dy - y dx.
+
+        Returns
+        -------
+        float, mm^2
+        """
         (x0, y0), (x1, y1) = self.p0, self.p1
         return 0.5 * (x0 * y1 - x1 * y0)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Exact ``(min (2,), max (2,))`` of the edge."""
+        """Exact axis-aligned bounds of the edge.
+
+        Returns
+        -------
+        min, max : ndarray, shape (2,), mm
+        """
         pts = np.array([self.p0, self.p1])
         return pts.min(axis=0), pts.max(axis=0)
 
     def extent(self) -> float:
-        """Largest distance of the edge from the origin."""
+        """Largest distance of the edge from the origin.
+
+        Returns
+        -------
+        float, mm
+        """
         return max(math.hypot(*self.p0), math.hypot(*self.p1))
 
     def sample_parameters(
         self, chordal: float, angular_rad: float, segments: int | None
     ) -> np.ndarray:
-        """Parameters in [0, 1) of the discretisation: a line needs only its start."""
+        """Parameters in [0, 1) of the discretisation: a line needs only its start.
+
+        Parameters
+        ----------
+        chordal : float, mm
+        angular_rad : float, radians
+        segments : int or None
+            Unused by a line (its start is exact).
+
+        Returns
+        -------
+        ndarray, shape (1,)
+        """
         return np.zeros(1)
 
 
@@ -211,7 +332,36 @@ class ArcEdge(Edge):
     def circular(
         cls, center: object, radius: float, start: float = 0.0, sweep: float = TAU
     ) -> ArcEdge:
-        """A circular arc of ``radius`` (mm) about ``center``; angles in radians."""
+        """A circular arc of ``radius`` (mm) about ``center``; angles in radians.
+
+        Parameters
+        ----------
+        center : array_like, shape (2,), mm
+        radius : float, mm
+        start : float, radians
+            Angle of the first point, from +X.
+        sweep : float, radians
+            Positive runs counter-clockwise; a full turn by default.
+
+        Returns
+        -------
+        ArcEdge
+
+        Raises
+        ------
+        InputError
+            Non-finite values or a sweep of zero or beyond a full turn.
+        GeometryError
+            A zero radius.
+
+        Examples
+        --------
+        >>> import math
+        >>> from dqcad.dsl.edges import ArcEdge
+        >>> arc = ArcEdge.circular((0, 0), 10, 0, math.pi / 2)
+        >>> arc.evaluate(1.0).round(12).tolist(), round(arc.length, 9)
+        ([0.0, 10.0], 15.707963268)
+        """
         return cls(center, ((radius, 0.0), (0.0, radius)), start, sweep)
 
     @property
@@ -271,11 +421,27 @@ class ArcEdge(Edge):
         return float(simpson) / (3 * 2048)
 
     def reversed(self) -> ArcEdge:
-        """The same arc traversed the other way."""
+        """The same arc traversed the other way.
+
+        Returns
+        -------
+        ArcEdge
+        """
         return ArcEdge(self.center, self.axes, self.start_angle + self.sweep, -self.sweep)
 
     def transformed(self, matrix: np.ndarray, offset: np.ndarray) -> ArcEdge:
-        """The arc mapped by ``p -> matrix @ p + offset`` (matrix (2, 2), offset (2,))."""
+        """The arc mapped by ``p -> matrix @ p + offset``.
+
+        Parameters
+        ----------
+        matrix : ndarray, shape (2, 2)
+            Any invertible matrix (a circle may become an ellipse).
+        offset : ndarray, shape (2,), mm
+
+        Returns
+        -------
+        ArcEdge
+        """
         return ArcEdge(
             matrix @ np.array(self.center) + offset,
             matrix @ np.array(self.axes),
@@ -284,7 +450,12 @@ class ArcEdge(Edge):
         )
 
     def signed_area_term(self) -> float:
-        """Exact share of the loop's signed area, (1/2) integral of x dy - y dx."""
+        """Exact share of the loop's signed area, (1/2) integral of x dy - y dx.
+
+        Returns
+        -------
+        float, mm^2
+        """
         a = np.array(self.axes)
         c = np.array(self.center)
         a0, a1 = self.start_angle, self.start_angle + self.sweep
@@ -299,7 +470,12 @@ class ArcEdge(Edge):
         return frac <= 1.0
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Exact ``(min (2,), max (2,))`` of the arc."""
+        """Exact axis-aligned bounds of the arc.
+
+        Returns
+        -------
+        min, max : ndarray, shape (2,), mm
+        """
         a = np.array(self.axes)
         crit = np.arctan2(a[:, 1], a[:, 0])
         cand = np.concatenate([crit, crit + math.pi])
@@ -311,7 +487,12 @@ class ArcEdge(Edge):
         return pts.min(axis=0), pts.max(axis=0)
 
     def extent(self) -> float:
-        """Largest distance of the arc from the origin (exact for circles)."""
+        """Largest distance of the arc from the origin (exact for circles).
+
+        Returns
+        -------
+        float, mm
+        """
         r = self.radius
         c = np.array(self.center)
         if r is not None:
@@ -335,6 +516,21 @@ class ArcEdge(Edge):
         With ``segments`` (per full turn) the arc is cut uniformly in angle; otherwise a circle is
         cut uniformly with the exact sagitta bound and an ellipse by equidistributing the number
         of steps its local curvature needs.
+
+        Parameters
+        ----------
+        chordal : float, mm
+            Largest distance between the arc and its chords.
+        angular_rad : float, radians
+            Largest tangent turn per segment.
+        segments : int or None
+            Segments per full turn (overrides the tolerances).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Increasing, starting at 0; at least :data:`MIN_SEGMENTS_PER_TURN` per full turn
+            without ``segments``.
         """
         turns = abs(self.sweep) / TAU
         floor = 3 if self.closed else 1
@@ -365,8 +561,20 @@ class ArcEdge(Edge):
 class Loop:
     """A closed chain of edges, each starting where the previous one ends.
 
-    ``edges`` : tuple of :class:`Edge`. Orientation is the edges' order; a :class:`Profile`
-    stores its outer loop counter-clockwise and its holes clockwise.
+    Parameters
+    ----------
+    edges : sequence of Edge
+        In loop order; the last one ends where the first starts. Orientation is the edges'
+        order; a :class:`Profile` stores its outer loop counter-clockwise and its holes
+        clockwise.
+
+    Raises
+    ------
+    InputError
+        No edges, or an item that is not an :class:`Edge`.
+    GeometryError
+        When an edge does not end where the next one starts (the message names both and the
+        gap).
     """
 
     edges: tuple[Edge, ...]
@@ -413,15 +621,35 @@ class Loop:
         return float(sum(e.length for e in self.edges))
 
     def reversed(self) -> Loop:
-        """The loop traversed the other way."""
+        """The loop traversed the other way.
+
+        Returns
+        -------
+        Loop
+        """
         return Loop(tuple(e.reversed() for e in reversed(self.edges)))
 
     def transformed(self, matrix: np.ndarray, offset: np.ndarray) -> Loop:
-        """The loop mapped by ``p -> matrix @ p + offset``."""
+        """The loop mapped by ``p -> matrix @ p + offset``.
+
+        Parameters
+        ----------
+        matrix : ndarray, shape (2, 2)
+        offset : ndarray, shape (2,), mm
+
+        Returns
+        -------
+        Loop
+        """
         return Loop(tuple(e.transformed(matrix, offset) for e in self.edges))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Exact ``(min (2,), max (2,))``."""
+        """Exact axis-aligned bounds of the loop.
+
+        Returns
+        -------
+        min, max : ndarray, shape (2,), mm
+        """
         if self.is_polygon:
             p = np.array([e.p0 for e in self.edges])
             return p.min(axis=0), p.max(axis=0)
@@ -429,7 +657,12 @@ class Loop:
         return np.min([x[0] for x in b], axis=0), np.max([x[1] for x in b], axis=0)
 
     def extent(self) -> float:
-        """Largest distance of the loop from the origin."""
+        """Largest distance of the loop from the origin.
+
+        Returns
+        -------
+        float, mm
+        """
         return max(e.extent() for e in self.edges)
 
     def discretize(
@@ -457,7 +690,17 @@ class Loop:
 
 
 def polygon_loop(points: np.ndarray) -> Loop:
-    """A loop of line edges through ``points`` (n, 2), closing back to the first."""
+    """A loop of line edges through ``points`` (n, 2), closing back to the first.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2), mm
+        Corners in order; the first is not repeated at the end.
+
+    Returns
+    -------
+    Loop
+    """
     p = [tuple(map(float, x)) for x in np.asarray(points, dtype=float)]
     n = len(p)
     return Loop(tuple(LineEdge._trusted(p[i], p[(i + 1) % n]) for i in range(n)))
@@ -518,7 +761,29 @@ def segments_intersect(segments: np.ndarray, adjacent_ok: np.ndarray) -> tuple[i
 
 
 def point_in_polygon(point: np.ndarray, polygon: np.ndarray) -> bool:
-    """Crossing-number test of one point (2,) against a polygon (n, 2)."""
+    """Crossing-number test of one point (2,) against a polygon (n, 2).
+
+    Parameters
+    ----------
+    point : ndarray, shape (2,)
+    polygon : ndarray, shape (n, 2)
+        Corners in order (closed implicitly).
+
+    Returns
+    -------
+    bool
+        True when the point is inside.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.dsl.edges import point_in_polygon
+    >>> square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    >>> point_in_polygon(np.array([0.5, 0.5]), square)
+    True
+    >>> point_in_polygon(np.array([2.0, 0.5]), square)
+    False
+    """
     x, y = point
     p, q = polygon, np.roll(polygon, -1, axis=0)
     straddle = (p[:, 1] > y) != (q[:, 1] > y)
