@@ -328,7 +328,24 @@ class Profile:
         return ProfilePolygons([o[0] for o in out], [o[1] for o in out], [o[2] for o in out])
 
     def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> Profile:
-        """The profile mapped by ``p -> matrix @ p + offset``; matrix (2, 2) invertible."""
+        """The profile mapped by ``p -> matrix @ p + offset``; matrix (2, 2) invertible.
+
+        Parameters
+        ----------
+        matrix : array_like, shape (2, 2)
+            Any invertible linear map (a mirror reverses the loops back to the profile's
+            orientation rule).
+        offset : array_like, shape (2,), mm
+
+        Returns
+        -------
+        Profile
+
+        Raises
+        ------
+        InputError
+            A matrix or offset of the wrong shape, non-finite, or a singular matrix.
+        """
         m = np.asarray(matrix, dtype=float)
         o = np.asarray(offset, dtype=float)
         if m.shape != (2, 2) or not np.all(np.isfinite(m)):
@@ -344,7 +361,28 @@ class Profile:
         return Profile._trusted(loops, self._segments)
 
     def scaled(self, s: float | Sequence[float]) -> Profile:
-        """The profile scaled about the origin by ``s`` or ``(sx, sy)``; negative mirrors."""
+        """The profile scaled about the origin by ``s`` or ``(sx, sy)``; negative mirrors.
+
+        Parameters
+        ----------
+        s : float or (float, float)
+            One factor, or one per axis; non-zero.
+
+        Returns
+        -------
+        Profile
+
+        Raises
+        ------
+        InputError
+            A zero or non-finite factor, or more than two.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> dqcad.rect(10, 4).scaled((2, 0.5)).area
+        40.0
+        """
         f = np.broadcast_to(np.asarray(s, dtype=float), (2,)) if np.ndim(s) == 0 else None
         if f is None:
             f = np.asarray(s, dtype=float)
@@ -357,11 +395,39 @@ class Profile:
         return self.transformed(np.diag(f))
 
     def translated(self, x: float, y: float) -> Profile:
-        """The profile moved by ``(x, y)`` mm in its plane."""
+        """The profile moved by ``(x, y)`` mm in its plane.
+
+        Parameters
+        ----------
+        x, y : float, mm
+
+        Returns
+        -------
+        Profile
+
+        Raises
+        ------
+        InputError
+            Non-finite values.
+        """
         return self.transformed(np.eye(2), (x, y))
 
     def rotated(self, angle: float) -> Profile:
-        """The profile rotated counter-clockwise by ``angle`` degrees about the origin."""
+        """The profile rotated counter-clockwise by ``angle`` degrees about the origin.
+
+        Parameters
+        ----------
+        angle : float, degrees
+
+        Returns
+        -------
+        Profile
+
+        Raises
+        ------
+        InputError
+            A non-finite angle.
+        """
         a = math.radians(float(angle))
         if not math.isfinite(a):
             raise InputError(f"expected a finite angle in degrees, got {angle!r}")
@@ -373,11 +439,35 @@ class Profile:
 
         Exact (still lines and arcs, exact area) when every loop can be offset edge by edge:
         circles, annuli, rectangles and rounded rectangles, polygons whose offset does not
-        collide with itself. ``join`` says how convex corners are filled when growing:
-        ``"round"`` (the true distance offset) or ``"miter"`` (lines extended to meet). Otherwise
-        the discretised profile is offset by manifold3d and the result is a polygon profile.
-        A hole that closes up disappears; raises GeometryError when the whole region vanishes or
-        splits into several pieces.
+        collide with itself. Otherwise the discretised profile is offset by manifold3d and the
+        result is a polygon profile. A hole that closes up disappears.
+
+        Parameters
+        ----------
+        d : float, mm
+            Offset distance; negative shrinks.
+        join : {"round", "miter"}
+            How convex corners are filled when growing: ``"round"`` (the true distance offset) or
+            ``"miter"`` (lines extended to meet).
+        tolerance : Tolerance, float (chordal, mm) or None
+            Sampling of the curved edges for the polygonal fallback.
+
+        Returns
+        -------
+        Profile
+
+        Raises
+        ------
+        InputError
+            A non-finite distance or an unknown ``join``.
+        GeometryError
+            When the whole region vanishes or splits into several pieces.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> round(dqcad.circle(5).offset(1).area / 3.141592653589793, 9)
+        36.0
         """
         try:
             d = float(d)
@@ -563,15 +653,54 @@ def _offset_polygonal(profile: Profile, d: float, join: Join, tol: Tolerance) ->
 def circle(r: float, segments: int | None = None) -> Profile:
     """A circle of radius ``r`` mm about the origin: one closed smooth edge starting at (r, 0).
 
-    ``segments`` is the default number of polygon segments (OpenSCAD's ``$fn``); the edge stays
-    an exact circle for B-rep export and :attr:`Profile.area`.
+    The edge stays an exact circle for B-rep export and :attr:`Profile.area`.
+
+    Parameters
+    ----------
+    r : float, mm
+        Positive radius.
+    segments : int >= 3, optional
+        Default number of polygon segments per turn (OpenSCAD's ``$fn``); the tolerance decides
+        without it.
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        A radius that is not a positive finite number, or a bad ``segments``.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> round(dqcad.circle(2).area, 9)
+    12.566370614
     """
     r = _check_size("circle radius r", r)
     return Profile._trusted((Loop((ArcEdge.circular((0.0, 0.0), r),)),), _check_segments(segments))
 
 
 def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
-    """An ellipse with semi-axes ``a`` (along x) and ``b`` (along y) mm: one closed smooth edge."""
+    """An ellipse with semi-axes ``a`` (along x) and ``b`` (along y) mm: one closed smooth edge.
+
+    Parameters
+    ----------
+    a, b : float, mm
+        Positive semi-axes.
+    segments : int >= 3, optional
+        Default number of polygon segments per turn.
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        A semi-axis that is not a positive finite number, or a bad ``segments``.
+    """
     a = _check_size("ellipse semi-axis a", a)
     b = _check_size("ellipse semi-axis b", b)
     edge = ArcEdge((0.0, 0.0), ((a, 0.0), (0.0, b)), 0.0, TAU)
@@ -579,7 +708,33 @@ def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
 
 
 def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Profile:
-    """A ring between radii ``r_inner < r_outer`` (mm): an outer circle and one circular hole."""
+    """A ring between radii ``r_inner < r_outer`` (mm): an outer circle and one circular hole.
+
+    Parameters
+    ----------
+    r_outer, r_inner : float, mm
+        Positive radii.
+    segments : int >= 3, optional
+        Default number of polygon segments per turn.
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        A radius that is not a positive finite number.
+    GeometryError
+        ``r_inner >= r_outer``.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> ring = dqcad.annulus(5, 3)
+    >>> len(ring.holes), round(ring.area / 3.141592653589793, 9)
+    (1, 16.0)
+    """
     ro = _check_size("annulus r_outer", r_outer)
     ri = _check_size("annulus r_inner", r_inner)
     if not ri < ro:
@@ -592,8 +747,35 @@ def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Prof
 def rect(w: float, h: float, radius: float = 0.0) -> Profile:
     """A ``w`` x ``h`` mm rectangle centred on the origin, corners rounded by ``radius`` mm.
 
-    Four line edges counter-clockwise from the bottom edge, and a quarter-circle arc edge at each
-    corner when ``radius > 0`` (lines of zero length are left out when ``2 radius`` equals a side).
+    Four line edges counter-clockwise from the bottom edge, and a quarter-circle arc edge at
+    each corner when ``radius > 0`` (lines of zero length are left out when ``2 radius``
+    equals a side).
+
+    Parameters
+    ----------
+    w, h : float, mm
+        Width along x and height along y; positive.
+    radius : float, mm
+        Corner radius, ``0 <= radius <= min(w, h) / 2``.
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        A size that is not a positive finite number, or a negative or non-finite radius.
+    GeometryError
+        A radius larger than half the shorter side.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.rect(20, 10).area
+    200.0
+    >>> [e.kind for e in dqcad.rect(20, 10, radius=2).outer.edges][:2]
+    ['line', 'arc']
     """
     w = _check_size("rect width w", w)
     h = _check_size("rect height h", h)
@@ -631,7 +813,30 @@ def rect(w: float, h: float, radius: float = 0.0) -> Profile:
 
 
 def regular_polygon(n: int, r: float) -> Profile:
-    """A regular ``n``-gon inscribed in a circle of radius ``r`` mm, first vertex at (r, 0)."""
+    """A regular ``n``-gon inscribed in a circle of radius ``r`` mm, first vertex at (r, 0).
+
+    Parameters
+    ----------
+    n : int >= 3
+        Number of sides.
+    r : float, mm
+        Circumradius; positive.
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        ``n`` not an integer >= 3, or a radius that is not a positive finite number.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> round(dqcad.regular_polygon(4, 1).area, 12)
+    2.0
+    """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
         raise InputError(f"expected an integer number of sides n >= 3, got {n!r}")
     r = _check_size("regular_polygon radius r", r)
@@ -642,9 +847,34 @@ def regular_polygon(n: int, r: float) -> Profile:
 def polygon(points: object, radius: float | Sequence[float] = 0.0) -> Profile:
     """A polygon profile through ``points`` (n, 2) mm, n >= 3, simple (no self-intersection).
 
-    Either orientation is accepted (it is made counter-clockwise); a repeated closing point is
-    dropped. ``radius`` (mm, one value or one per point) fillets the corners with exact
-    tangent arcs, like BOSL2's ``round_corners``; straight (collinear) points need none.
+    Either orientation is accepted (it is made counter-clockwise); a repeated closing point
+    is dropped.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2), mm
+        The corners in order.
+    radius : float or array_like, shape (n,), mm
+        Fillet radius of every corner, or one per point: exact tangent arcs, like BOSL2's
+        ``round_corners``; straight (collinear) points need none.
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        Malformed points or radii.
+    GeometryError
+        Fewer than 3 distinct points, a self-intersecting or zero-area polygon, or fillets
+        that do not fit their corners.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.polygon([(0, 0), (4, 0), (0, 3)]).area
+    6.0
     """
     p = _check_polygon_points(points, "the polygon")
     r = _check_radii(radius, len(p))
