@@ -333,13 +333,61 @@ class FrameCurve(FrameBlend):
         return self._parameters(t, "t", "curve parameters t", self._closed)
 
     def evaluate(self, t: Any) -> DualQuaternion:
-        """Unit frames at ``t`` (k,) in [0, 1] (wrapping when closed): DualQuaternion (k,)."""
+        """Unit frames at ``t`` (k,) in [0, 1] (wrapping when closed).
+
+        Parameters
+        ----------
+        t : float or array_like, shape (k,)
+            Curve parameters in [0, 1]; any value for a closed curve (taken modulo 1).
+
+        Returns
+        -------
+        DualQuaternion, shape (k,), or () for a scalar ``t``
+
+        Raises
+        ------
+        InputError
+            Non-finite parameters, or parameters outside [0, 1] on an open curve.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> c = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((0, 0, 10))])
+        >>> c.evaluate([0, 0.5, 1]).translation[:, 2].tolist()
+        [0.0, 5.0, 10.0]
+        """
         tt, scalar = self._check_t(t)
         out = self._raw(tt).normalized()
         return out[0] if scalar else out
 
     def velocity(self, t: Any) -> tuple[np.ndarray, np.ndarray]:
-        """``(linear (k, 3), angular (k, 3))`` derivatives per unit parameter at ``t`` (k,)."""
+        """Derivatives of the frames per unit parameter at ``t`` (k,).
+
+        Parameters
+        ----------
+        t : float or array_like, shape (k,)
+            Curve parameters, as for :meth:`evaluate`.
+
+        Returns
+        -------
+        linear : ndarray, shape (k, 3), mm per unit t
+            Velocity of the frame origin.
+        angular : ndarray, shape (k, 3), radians per unit t
+            World angular velocity ``w`` with ``dR/dt = [w]x R``.
+
+        Raises
+        ------
+        InputError
+            Parameters as for :meth:`evaluate`.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> c = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((0, 0, 10))])
+        >>> linear, angular = c.velocity(0.5)
+        >>> linear.round(6).tolist(), angular.round(6).tolist()
+        ([0.0, 0.0, 10.0], [0.0, 0.0, 0.0])
+        """
         tt, scalar = self._check_t(t)
         if self._closed:
             tt = np.mod(tt, 1.0)
@@ -362,7 +410,32 @@ class FrameCurve(FrameBlend):
         return np.unique((inner - lo) / (hi - lo))
 
     def attribute(self, name: str, t: Any) -> np.ndarray:
-        """Attribute ``name`` at ``t`` (k,), blended with the frames' basis: shape (k,)."""
+        """Attribute ``name`` at ``t`` (k,), blended with the frames' basis.
+
+        Parameters
+        ----------
+        name : str
+            One of the curve's ``attributes``.
+        t : float or array_like, shape (k,)
+            Curve parameters, as for :meth:`evaluate`.
+
+        Returns
+        -------
+        ndarray, shape (k,), or a float for a scalar ``t``
+
+        Raises
+        ------
+        InputError
+            An unknown name (the message lists the attributes) or bad parameters.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> ends = [dqcad.frame(), dqcad.frame((0, 0, 10))]
+        >>> c = dqcad.FrameCurve(ends, attributes={"scale": [1, 3]})
+        >>> c.attribute("scale", [0, 0.5, 1]).tolist()
+        [1.0, 2.0, 3.0]
+        """
         values = self._attribute_values(name)
         tt, scalar = self._check_t(t)
         out = self.basis(tt) @ values
@@ -373,6 +446,16 @@ class FrameCurve(FrameBlend):
 
         Bernstein weights for a Bézier curve, the (periodic) B-spline basis otherwise; the
         attributes and lofted sections are blended with them.
+
+        Parameters
+        ----------
+        t : ndarray, shape (k,)
+            Checked curve parameters.
+
+        Returns
+        -------
+        ndarray, shape (k, n)
+            Each row sums to 1.
         """
         n = len(self._control)
         if self._kind == "bezier":
@@ -563,7 +646,31 @@ class FrameNet(FrameBlend):
         return self._parameters(x, name, f"{name} parameters", closed)[0]
 
     def evaluate(self, u: Any, v: Any) -> DualQuaternion:
-        """Unit frames on the grid ``u`` (ku,) x ``v`` (kv,): DualQuaternion (ku, kv)."""
+        """Unit frames on the grid ``u`` (ku,) x ``v`` (kv,).
+
+        Parameters
+        ----------
+        u : float or array_like, shape (ku,)
+            Parameters along the rows' direction, in [0, 1] (any value when closed in u).
+        v : float or array_like, shape (kv,)
+            Parameters along the columns' direction, likewise.
+
+        Returns
+        -------
+        DualQuaternion, shape (ku, kv)
+
+        Raises
+        ------
+        InputError
+            Non-finite parameters, or parameters outside [0, 1] in an open direction.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> grid = [[dqcad.frame((10 * i, 10 * j, 0)) for j in range(2)] for i in range(2)]
+        >>> dqcad.FrameNet(grid).evaluate([0, 1], [0.5]).translation.tolist()
+        [[[0.0, 5.0, 0.0]], [[10.0, 5.0, 0.0]]]
+        """
         uu = self._check_uv(u, "u", self._closed[0])
         vv = self._check_uv(v, "v", self._closed[1])
         return self._raw(uu, vv).normalized()
@@ -575,7 +682,24 @@ class FrameNet(FrameBlend):
         return bspline_matrix(count, self._degree[axis], t, None, self._closed[axis])
 
     def attribute(self, name: str, u: Any, v: Any) -> np.ndarray:
-        """Attribute ``name`` on the grid ``u`` x ``v``: shape (ku, kv)."""
+        """Attribute ``name`` on the grid ``u`` x ``v``.
+
+        Parameters
+        ----------
+        name : str
+            One of the net's ``attributes``.
+        u, v : float or array_like, shapes (ku,) and (kv,)
+            Parameters, as for :meth:`evaluate`.
+
+        Returns
+        -------
+        ndarray, shape (ku, kv)
+
+        Raises
+        ------
+        InputError
+            An unknown name or bad parameters.
+        """
         values = self._attribute_values(name)
         uu = self._check_uv(u, "u", self._closed[0])
         vv = self._check_uv(v, "v", self._closed[1])
