@@ -49,7 +49,17 @@ class Reporter(Protocol):
     """Receives the pipeline's stages (``dqcad build`` draws them as a live status line)."""
 
     def stage(self, text: str) -> contextlib.AbstractContextManager[Any]:
-        """Return a context manager that is active while the stage ``text`` runs."""
+        """Return a context manager that is active while the stage ``text`` runs.
+
+        Parameters
+        ----------
+        text : str
+            What the stage does, e.g. ``"meshing"`` or ``"writing spring.stl"``.
+
+        Returns
+        -------
+        contextlib.AbstractContextManager
+        """
         ...
 
 
@@ -102,7 +112,14 @@ class OutputRecord:
         return self.triangles is not None
 
     def to_json(self) -> dict[str, Any]:
-        """Return the record as a JSON-ready dict (no ``data``; measures only when taken)."""
+        """Return the record as a JSON-ready dict (no ``data``; measures only when taken).
+
+        Returns
+        -------
+        dict
+            ``path``, ``part``, ``format``, then ``volume``, ``area``, ``bounding_box``,
+            ``triangles``, ``valid`` and ``watertight`` when measured, and ``time``.
+        """
         out: dict[str, Any] = {"path": self.path, "part": self.part, "format": self.format}
         if self.measured:
             for key in ("volume", "area", "bounding_box", "triangles", "valid", "watertight"):
@@ -152,7 +169,14 @@ class BuildRecord:
     bodies: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def to_json(self) -> dict[str, Any]:
-        """Return the record as a JSON-ready dict (what ``dqcad build --summary`` lists)."""
+        """Return the record as a JSON-ready dict (what ``dqcad build --summary`` lists).
+
+        Returns
+        -------
+        dict
+            ``set``, ``parameters``, ``ok``, ``error``, ``build_time``, ``time`` and ``outputs``
+            (each :meth:`OutputRecord.to_json`), plus ``error_type`` when not ok.
+        """
         out: dict[str, Any] = {
             "set": self.set,
             "parameters": self.parameters,

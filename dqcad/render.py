@@ -52,7 +52,17 @@ _PIXEL_BUDGET = 3_000_000  # candidate pixels per rasterisation chunk (bounds me
 class FrameSet:
     """Frames to draw as axis triads: a curve's control frames and its sampled frames.
 
-    ``control`` is (n, 4, 4) and ``samples`` is (k, 4, 4), homogeneous world matrices.
+    Parameters
+    ----------
+    control : ndarray, shape (n, 4, 4)
+        Control frames as homogeneous world matrices (drawn large, joined by the control
+        polygon).
+    samples : ndarray, shape (k, 4, 4)
+        Sampled frames (drawn small).
+    closed : bool or (bool, bool)
+        A closed curve (the control polygon wraps), or per direction (u, v) for a net.
+    shape : tuple of int, optional
+        ``(m, n)`` when the control frames are a net (drawn as rows and columns).
     """
 
     control: np.ndarray
@@ -65,7 +75,15 @@ class FrameSet:
 
 @dataclass
 class Scene:
-    """What :func:`render` draws: a mesh, frame sets and a camera."""
+    """What :func:`render` draws: a mesh and frame sets.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3), mm
+    faces : ndarray, shape (m, 3), int
+        Triangles as indices into ``vertices``, counter-clockwise seen from outside.
+    frame_sets : sequence of FrameSet
+    """
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -113,7 +131,28 @@ def view_basis(view: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def check_size(size: Any) -> tuple[int, int]:
-    """Parse ``"WxH"`` or a pair into (width, height) pixels, each in [16, 8192]."""
+    """Parse ``"WxH"`` or a pair into (width, height) pixels, each in [16, 8192].
+
+    Parameters
+    ----------
+    size : str or (int, int)
+        ``"800x600"`` or ``(800, 600)``.
+
+    Returns
+    -------
+    width, height : int
+
+    Raises
+    ------
+    InputError
+        Another form, or a side outside 16..8192.
+
+    Examples
+    --------
+    >>> from dqcad.render import check_size
+    >>> check_size("800x600")
+    (800, 600)
+    """
     if isinstance(size, str):
         parts = size.lower().split("x")
         try:
@@ -445,7 +484,22 @@ def _downsample(image: np.ndarray, s: int) -> np.ndarray:
 
 
 def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
-    """Write an (H, W, 3) uint8 image as PNG, atomically (temporary file then rename)."""
+    """Write an (H, W, 3) uint8 image as PNG, atomically (temporary file then rename).
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), uint8
+        RGB pixels, top row first.
+    path : str or os.PathLike
+        The PNG file; its directory must exist.
+
+    Raises
+    ------
+    InputError
+        An image of another shape.
+    ExportError
+        When the file cannot be written.
+    """
     image = np.ascontiguousarray(image, dtype=np.uint8)
     if image.ndim != 3 or image.shape[2] != 3:
         raise InputError(f"expected an image with shape (H, W, 3), got {image.shape}")
@@ -495,7 +549,25 @@ def collect_frame_sets(body: Any) -> list[FrameSet]:
 def render_body(body: Any, *, frames: bool = False, **kwargs: Any) -> np.ndarray:
     """Render a Body's mesh, optionally with the frames of every sweep/loft/net in it.
 
-    Keyword arguments go to :func:`render`.
+    Parameters
+    ----------
+    body : Body
+    frames : bool
+        Also draw the control and sampled frames (see :func:`collect_frame_sets`).
+    **kwargs
+        Passed to :func:`render` (``size``, ``view``, ...).
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), uint8
+        The image, ready for :func:`save_png`.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> from dqcad.render import render_body
+    >>> render_body(dqcad.box(10), size=(64, 48)).shape
+    (48, 64, 3)
     """
     vertices, faces = body.triangles()
     sets = collect_frame_sets(body) if frames else []
