@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import os
 import types
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# CI runs Hypothesis derandomized, so a run is reproducible; locally it explores new examples.
+if os.environ.get("CI"):
+    settings.register_profile("ci", derandomize=True, print_blob=True)
+    settings.load_profile("ci")
 
 
 def _random_frames(rng: np.random.Generator, shape=(), max_angle=np.pi, scale=10.0) -> np.ndarray:

@@ -219,7 +219,9 @@ def test_sclerp_matches_reference(rng, case, mode):
 
 @settings(max_examples=60, deadline=None)
 @given(
-    log_angle=st.floats(-12.0, np.log10(np.pi)),
+    # At 180 degrees two screws are equally short and rounding picks either (its own test covers
+    # that), so the angles stop a millionth short of it.
+    log_angle=st.floats(-12.0, np.log10(np.pi * (1.0 - 1e-6))),
     log_length=st.floats(-3.0, 3.0),
     t=st.floats(-0.5, 1.5),
     seed=st.integers(0, 2**32 - 1),
