@@ -230,7 +230,20 @@ class Body:
 
     Every node class checks and freezes its fields at construction (arrays are read-only
     copies) and offers the node protocol: :attr:`children`, :meth:`walk`, :meth:`placements`,
-    :meth:`cached` and :meth:`node_frames`.
+    :meth:`cached` and :meth:`node_frames`. Build bodies with the factories
+    (:func:`dqcad.box`, :func:`dqcad.sweep`, ...); ``Body`` itself has no fields.
+
+    Attributes
+    ----------
+    children : tuple of Body
+        The nodes this node is built from (leaves have none; ``Moved`` has its one child).
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> plate = dqcad.box((20, 20, 2)) - dqcad.cylinder(3, 10).moved(dqcad.frame((10, 10, -1)))
+    >>> [type(node).__name__ for node in plate.walk()]
+    ['Difference', 'Box', 'Moved', 'Cylinder']
     """
 
     #: The nodes this node is built from (leaves have none; ``Moved`` has its one child).
@@ -238,7 +251,12 @@ class Body:
 
     # -- the node protocol ---------------------------------------------------------------------
     def walk(self) -> Iterator[Body]:
-        """Yield this node and every node below it, depth first, children in order."""
+        """Yield this node and every node below it, depth first, children in order.
+
+        Yields
+        ------
+        Body
+        """
         for node, _ in self.placements():
             yield node
 
@@ -247,6 +265,12 @@ class Body:
 
         The placement composes the matrices of the ``Moved`` nodes above a node (the identity at
         the root); the order is that of :meth:`walk`.
+
+        Yields
+        ------
+        node : Body
+        placement : ndarray, shape (4, 4)
+            Where the node's own coordinates sit in the root's.
         """
         stack: list[tuple[Body, np.ndarray]] = [(self, np.eye(4))]
         while stack:
@@ -276,7 +300,13 @@ class Body:
         return store[key]
 
     def node_frames(self) -> NodeFrames | None:
-        """The frames this node (not its children) is built from, or None (primitives, CSG)."""
+        """The frames this node (not its children) is built from, or None (primitives, CSG).
+
+        Returns
+        -------
+        NodeFrames or None
+            Control and sampled frames of a sweep, loft or thickened net, for drawing.
+        """
         return None
 
     def _sampling_info(self) -> dict[str, Any]:
@@ -284,11 +314,36 @@ class Body:
 
     # -- kernel results -----------------------------------------------------------------------
     def mesh(self) -> Any:
-        """Return the manifold3d ``Manifold`` of this body (built once, cached)."""
+        """Return the manifold3d ``Manifold`` of this body (built once, cached).
+
+        Returns
+        -------
+        manifold3d.Manifold
+
+        Raises
+        ------
+        KernelError
+            When manifold3d reports a failure.
+        GeometryError
+            When the result is empty (e.g. a difference that removes everything).
+        """
         return kernel("mesh").solid_of(self)
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
-        """Return ``(vertices (n, 3) float64, faces (m, 3) int64)``, faces wound outward."""
+        """Return the body's triangle mesh, faces wound outward.
+
+        Returns
+        -------
+        vertices : ndarray, shape (n, 3), float64, mm
+        faces : ndarray, shape (m, 3), int64
+            Indices into ``vertices``, counter-clockwise seen from outside (copies: yours to
+            change).
+
+        Raises
+        ------
+        KernelError, GeometryError
+            As :meth:`mesh`.
+        """
         vertices, faces = self._cached_triangles()
         return vertices.copy(), faces.copy()
 
@@ -318,7 +373,23 @@ class Body:
         return int(self.mesh().num_tri())
 
     def info(self) -> dict[str, Any]:
-        """Return a JSON-friendly summary: node type, sampling counts, triangles, volume."""
+        """Return a JSON-friendly summary: node type, sampling counts, triangles, volume.
+
+        Returns
+        -------
+        dict
+            ``type`` (the node class), the node's sampling (``samples``, ``segments``,
+            ``chordal_tolerance``, ... for sweep-like nodes; ``segments`` for cylinders and
+            spheres), ``triangles``, ``volume`` (mm^3), ``area`` (mm^2) and ``bounding_box``
+            (``[min, max]`` lists, mm).
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> info = dqcad.box(10).info()
+        >>> info["type"], info["volume"], info["triangles"]
+        ('Box', 1000.0, 12)
+        """
         lo, hi = self.bounding_box
         summary: dict[str, Any] = {"type": type(self).__name__}
         summary.update(self._sampling_info())
@@ -336,25 +407,106 @@ class Body:
         return kernel("viewer").body_html(self)
 
     def export(self, path: str | os.PathLike[str], **options: Any) -> None:
-        """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`)."""
+        """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            ``.stl``, ``.3mf``, ``.obj``, ``.glb`` (mesh) or ``.step``, ``.stp``, ``.brep`` (B-rep).
+        **options
+            Passed to :func:`dqcad.export` (``tolerance``, ``format``).
+
+        Raises
+        ------
+        ExportError
+            Unknown suffix, missing directory or a failed write (no partial file is left).
+        MissingDependencyError
+            STEP/BREP without the ``step`` extra.
+        KernelError
+            When a kernel cannot build the body (e.g. a Möbius seam as STEP).
+        """
         kernel("export").export(self, path, **options)
 
     def to_build123d(self, tolerance: float | None = None) -> Any:
-        """Return this body as a build123d shape (needs ``pip install dqcad[step]``)."""
+        """Return this body as a build123d shape (needs ``pip install dqcad[step]``).
+
+        Parameters
+        ----------
+        tolerance : float, mm, optional
+            Chordal tolerance of the fitted B-spline faces; the tolerance in force by default.
+
+        Returns
+        -------
+        build123d.Shape
+            A closed solid.
+
+        Raises
+        ------
+        MissingDependencyError
+            Without build123d.
+        KernelError
+            When the body has no B-rep (a mesh-only leaf, a Möbius seam) or OCP fails.
+        """
         return kernel("brep").to_build123d(self, tolerance)
 
     def to_cadquery(self, tolerance: float | None = None) -> Any:
-        """Return this body as a CadQuery Workplane (needs ``pip install dqcad[cadquery]``)."""
+        """Return this body as a CadQuery Workplane (needs ``pip install dqcad[cadquery]``).
+
+        Parameters
+        ----------
+        tolerance : float, mm, optional
+            Chordal tolerance of the fitted B-spline faces.
+
+        Returns
+        -------
+        cadquery.Workplane
+
+        Raises
+        ------
+        MissingDependencyError
+            Without CadQuery.
+        KernelError
+            As :meth:`to_build123d`.
+        """
         return kernel("brep").to_cadquery(self, tolerance)
 
     @staticmethod
     def from_cadquery(workplane: Any, tolerance: float | None = None) -> ShapeLeaf:
-        """Wrap a CadQuery Workplane or Shape as a leaf (through its OCP shape)."""
+        """Wrap a CadQuery Workplane or Shape as a leaf (through its OCP shape).
+
+        Parameters
+        ----------
+        workplane : cadquery.Workplane or cadquery.Shape
+        tolerance : float, mm, optional
+            Chordal tolerance of the leaf's tessellation for the mesh formats.
+
+        Returns
+        -------
+        ShapeLeaf
+
+        Raises
+        ------
+        MissingDependencyError
+            Without CadQuery.
+        InputError
+            For an object that is not a CadQuery shape.
+        """
         return kernel("brep").from_cadquery(workplane, tolerance)
 
     @staticmethod
     def from_build123d(shape: Any, tolerance: float | None = None) -> ShapeLeaf:
         """Wrap a build123d (or OCP) shape as a leaf; its mesh is the shape's tessellation.
+
+        Parameters
+        ----------
+        shape : build123d.Shape or OCP TopoDS_Shape
+            A closed solid (or a compound of them).
+        tolerance : float, mm, optional
+            Chordal tolerance of the tessellation; the tolerance in force by default.
+
+        Returns
+        -------
+        ShapeLeaf
 
         Raises
         ------
@@ -373,6 +525,33 @@ class Body:
 
         The mesh is checked to be a closed oriented 2-manifold with positive volume here;
         mesh-only leaves cannot be written as STEP.
+
+        Parameters
+        ----------
+        vertices : array_like, shape (n, 3), mm
+            At least 4 finite points.
+        faces : array_like, shape (m, 3), int
+            At least 4 triangles, indices into ``vertices``, counter-clockwise seen from outside.
+
+        Returns
+        -------
+        MeshLeaf
+
+        Raises
+        ------
+        InputError
+            Arrays of the wrong shape or type, non-finite vertices, indices out of range.
+        GeometryError
+            When the triangles do not close into a consistently oriented solid (the message
+            gives manifold3d's status).
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> v = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+        >>> f = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+        >>> round(dqcad.Body.from_mesh(v, f).volume, 12)
+        0.166666666667
         """
         leaf = MeshLeaf(vertices, faces, None)
         leaf.mesh()
@@ -380,7 +559,25 @@ class Body:
 
     @staticmethod
     def from_manifold(manifold: Any) -> MeshLeaf:
-        """Wrap a manifold3d ``Manifold`` as a mesh-only leaf (checked, non-empty)."""
+        """Wrap a manifold3d ``Manifold`` as a mesh-only leaf (checked, non-empty).
+
+        Parameters
+        ----------
+        manifold : manifold3d.Manifold
+
+        Returns
+        -------
+        MeshLeaf
+
+        Raises
+        ------
+        InputError
+            For an object that is not a Manifold.
+        KernelError
+            For a Manifold whose status reports a failure.
+        GeometryError
+            For an empty Manifold.
+        """
         leaf = MeshLeaf(None, None, kernel("mesh").check_manifold(manifold, "Body.from_manifold"))
         leaf.mesh()
         return leaf
@@ -414,7 +611,32 @@ class Body:
         return self._other(other, "+") + self
 
     def moved(self, frame: Any) -> Body:
-        """Return this body placed by ``frame`` (a DualQuaternion or a (4, 4) rigid matrix)."""
+        """Return this body placed by ``frame`` (a DualQuaternion or a (4, 4) rigid matrix).
+
+        The body is placed as if its origin frame were ``frame``; moving a moved body composes
+        the two placements into one node.
+
+        Parameters
+        ----------
+        frame : DualQuaternion, shape (), or array_like, shape (4, 4)
+            A rigid transform (lengths in mm).
+
+        Returns
+        -------
+        Moved
+
+        Raises
+        ------
+        InputError
+            A batch of frames, or a matrix that is not rigid.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> lo, hi = dqcad.box(10).moved(dqcad.frame((5, 0, 0))).bounding_box
+        >>> lo.tolist(), hi.tolist()
+        ([5.0, 0.0, 0.0], [15.0, 10.0, 10.0])
+        """
         matrix = matrix_of_frame(frame, "Body.moved")
         if isinstance(self, Moved):
             return Moved(self.child, matrix @ self.matrix)
@@ -438,7 +660,20 @@ def _set(node: Body, name: str, value: Any) -> None:
 
 @dataclass(frozen=True, eq=False)
 class Box(Body):
-    """An axis-aligned box of ``size`` (3,) mm; corner at the origin unless ``center``."""
+    """An axis-aligned box of ``size`` (3,) mm; corner at the origin unless ``center``.
+
+    Parameters
+    ----------
+    size : (float, float, float) or float, mm
+        Positive edge lengths along x, y, z (one number for a cube).
+    center : bool
+        Centre the box on the origin.
+
+    Raises
+    ------
+    InputError
+        A size of another shape, or edges that are not positive finite numbers.
+    """
 
     size: tuple[float, float, float]
     center: bool = False
@@ -450,7 +685,22 @@ class Box(Body):
 
 @dataclass(frozen=True, eq=False)
 class Cylinder(Body):
-    """A cylinder along Z of radius ``r`` and height ``h`` with ``segments`` around."""
+    """A cylinder along Z of radius ``r`` and height ``h`` with ``segments`` around.
+
+    Parameters
+    ----------
+    r, h : float, mm
+        Positive radius and height.
+    center : bool
+        Centre the cylinder on the origin (else it stands on z = 0).
+    segments : int >= 3
+        Sides of the polygon around.
+
+    Raises
+    ------
+    InputError
+        Non-positive sizes or too few segments.
+    """
 
     r: float
     h: float
@@ -469,7 +719,20 @@ class Cylinder(Body):
 
 @dataclass(frozen=True, eq=False)
 class Sphere(Body):
-    """A sphere of radius ``r`` about the origin, ``segments`` around a great circle."""
+    """A sphere of radius ``r`` about the origin, ``segments`` around a great circle.
+
+    Parameters
+    ----------
+    r : float, mm
+        Positive radius.
+    segments : int >= 4
+        Segments around a great circle.
+
+    Raises
+    ------
+    InputError
+        A non-positive radius or too few segments.
+    """
 
     r: float
     segments: int = 32
@@ -506,7 +769,18 @@ def _children(node: Body, children: Any) -> tuple[Body, ...]:
 
 @dataclass(frozen=True, eq=False)
 class Boolean(Body):
-    """A Boolean combination of ``children`` (at least one Body); see its three subclasses."""
+    """A Boolean combination of ``children`` (at least one Body); see its three subclasses.
+
+    Parameters
+    ----------
+    children : tuple of Body
+        The operands, at least one.
+
+    Raises
+    ------
+    InputError
+        No children, or a child that is not a Body.
+    """
 
     children: tuple[Body, ...]
 
@@ -531,7 +805,19 @@ class Intersection(Boolean):
 
 @dataclass(frozen=True, eq=False)
 class Moved(Body):
-    """``child`` placed by the rigid (4, 4) ``matrix`` (stored as a read-only copy)."""
+    """``child`` placed by the rigid (4, 4) ``matrix`` (stored as a read-only copy).
+
+    Parameters
+    ----------
+    child : Body
+    matrix : array_like, shape (4, 4)
+        A rigid homogeneous transform (lengths in mm).
+
+    Raises
+    ------
+    InputError
+        A child that is not a Body, or a matrix that is not one rigid (4, 4) transform.
+    """
 
     child: Body
     matrix: np.ndarray
@@ -555,7 +841,20 @@ class MeshLeaf(Body):
     """A mesh-only leaf: triangles ``vertices (n, 3)``/``faces (m, 3)`` or a ready ``manifold``.
 
     The arrays are checked (shape, finite, indices in range) and stored as read-only copies;
-    whether they close into a solid is the mesh kernel's check, on first evaluation.
+    whether they close into a solid is the mesh kernel's check, on first evaluation. Made by
+    :meth:`Body.from_mesh` and :meth:`Body.from_manifold`.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3), mm, or None
+    faces : array_like, shape (m, 3), int, or None
+    manifold : manifold3d.Manifold, optional
+        Instead of the triangles.
+
+    Raises
+    ------
+    InputError
+        Both forms, or malformed triangles.
     """
 
     vertices: np.ndarray | None
@@ -588,7 +887,21 @@ class MeshLeaf(Body):
 
 @dataclass(frozen=True, eq=False)
 class ShapeLeaf(Body):
-    """A build123d/OCP shape; the mesh kernel tessellates it with ``tolerance``."""
+    """A build123d/OCP shape; the mesh kernel tessellates it with ``tolerance``.
+
+    Made by :meth:`Body.from_build123d` and :meth:`Body.from_cadquery`.
+
+    Parameters
+    ----------
+    shape : build123d.Shape or OCP TopoDS_Shape
+    tolerance : Tolerance
+        Tessellation tolerance for the mesh formats.
+
+    Raises
+    ------
+    InputError
+        A missing shape or a bad tolerance.
+    """
 
     shape: Any
     tolerance: Tolerance
@@ -659,7 +972,31 @@ def sphere(
 ) -> Sphere:
     """A sphere of radius ``r`` mm centered on the origin.
 
-    ``segments`` (rounded up to a multiple of 4 by manifold3d) defaults from the tolerance.
+    Parameters
+    ----------
+    r : float, mm
+        Positive radius.
+    segments : int >= 4, optional
+        Segments around a great circle, rounded up to a multiple of 4; from the tolerance when
+        not given.
+    tolerance : float (chordal, mm) or Tolerance, optional
+        The tolerance that chooses ``segments``; the one in force by default.
+
+    Returns
+    -------
+    Sphere
+
+    Raises
+    ------
+    InputError
+        A non-positive radius, too few segments or a bad tolerance.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> ball = dqcad.sphere(10, segments=64)
+    >>> abs(ball.volume - 4 / 3 * 3.141592653589793 * 1000) < 0.01 * 4189
+    True
     """
     r = check_positive(r, "sphere radius r")
     n = check_segments(segments, "sphere", minimum=4)
