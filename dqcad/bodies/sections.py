@@ -59,7 +59,14 @@ class Section:
     straight: tuple[np.ndarray, ...] = ()
 
     def straight_segments(self) -> tuple[np.ndarray, ...]:
-        """The ``straight`` flags per loop, all False when they are unknown."""
+        """The ``straight`` flags per loop, all False when they are unknown.
+
+        Returns
+        -------
+        tuple of ndarray
+            One boolean array ``(n_i,)`` per loop: whether the segment from point ``j`` to point
+            ``j + 1`` is straight.
+        """
         if len(self.straight) == len(self.points):
             return self.straight
         return tuple(np.zeros(len(p), dtype=bool) for p in self.points)

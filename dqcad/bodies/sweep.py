@@ -474,7 +474,29 @@ class _Swept(Body):
 
 @dataclass(frozen=True, eq=False)
 class Sweep(_Swept):
-    """A profile swept through sampled frames (see :func:`sweep`)."""
+    """A profile swept through sampled frames (see :func:`sweep`, which builds and checks it).
+
+    Parameters
+    ----------
+    profile : Profile or polygons
+        The section, as given to :func:`sweep`.
+    path : FrameCurve or ndarray
+        The FrameCurve, or the frame batch (stored read-only).
+    align : {"frame", "tangent"}
+    closed : bool or None
+    scale : float, array or callable, or None
+    samples, segments : int or None
+        The fixed counts asked for, if any.
+    tolerance : Tolerance
+    grid : SectionGrid
+        The sampled sections.
+
+    Raises
+    ------
+    InputError
+        An unknown ``align``, a bad ``closed``, ``samples``, ``segments`` or ``tolerance``, or
+        a ``grid`` that is not a SectionGrid.
+    """
 
     profile: Any
     path: Any
@@ -510,7 +532,12 @@ class Sweep(_Swept):
         return True
 
     def node_frames(self) -> NodeFrames:
-        """The FrameCurve's control frames (none for a frame batch) and the sampled frames."""
+        """The FrameCurve's control frames (none for a frame batch) and the sampled frames.
+
+        Returns
+        -------
+        NodeFrames
+        """
         curve = self.frame_curve
         control, shape = control_matrices(curve) if curve is not None else control_matrices(None)
         return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
@@ -719,7 +746,26 @@ def _loft_grid(
 
 @dataclass(frozen=True, eq=False)
 class Loft(_Swept):
-    """Different profiles at the frames, matched point to point (see :func:`loft`)."""
+    """Different profiles at the frames, matched point to point (see :func:`loft`).
+
+    Parameters
+    ----------
+    profiles : tuple of Profile or polygons
+        One per frame (per control frame of a FrameCurve).
+    frames : FrameCurve or ndarray
+        The FrameCurve, or the frame batch (stored read-only).
+    closed : bool or None
+    samples, segments : int or None
+    tolerance : Tolerance
+    grid : SectionGrid
+        The sampled sections.
+
+    Raises
+    ------
+    InputError
+        A bad ``closed``, ``samples``, ``segments`` or ``tolerance``, or a ``grid`` that is not
+        a SectionGrid.
+    """
 
     profiles: tuple[Any, ...]
     frames: Any
@@ -756,7 +802,12 @@ class Loft(_Swept):
         return len(layouts) != 1 or None in layouts
 
     def node_frames(self) -> NodeFrames:
-        """The loft's frames (a FrameCurve's control frames, or the batch) and sampled frames."""
+        """The loft's frames (a FrameCurve's control frames, or the batch) and sampled frames.
+
+        Returns
+        -------
+        NodeFrames
+        """
         control, shape = control_matrices(self.frames)
         return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
 

@@ -69,6 +69,11 @@ class ThickenGrid:
 
         Both kernels build the plate from this one description: the mesh kernel triangulates
         the ring's plane polygon, the B-rep kernel fits a planar B-spline face to it.
+
+        Returns
+        -------
+        BottomRim
+            The ring's points, centre, axis and plane basis.
         """
         mid = 0.5 * (self.outer + self.inner)
         ring = mid[0] if not self.closed[0] else mid[:, 0]
@@ -367,7 +372,31 @@ def _check_sheet_overlaps(
 
 @dataclass(frozen=True, eq=False)
 class Thicken(Body):
-    """A frame net thickened into a solid (see :func:`thicken`)."""
+    """A frame net thickened into a solid (see :func:`thicken`, which builds and checks it).
+
+    Parameters
+    ----------
+    net : FrameNet or ndarray
+        The net, or the frame grid ``(ku, kv, 4, 4)`` given to :func:`thicken` (stored
+        read-only).
+    thickness : float, mm
+        Positive wall thickness (the mean one when it varies).
+    side : {"both", "out", "in"}
+    bottom : bool
+        Whether a vase's bottom plate closes the open start.
+    samples : int, (int, int) or None
+    closed : bool, (bool, bool) or None
+    tolerance : Tolerance
+    grid : ThickenGrid
+        The sampled net with its offset sheets.
+    varying : bool
+        True when the thickness comes from the net's ``"thickness"`` attribute.
+
+    Raises
+    ------
+    InputError
+        A non-positive thickness, an unknown side, or a ``grid`` that is not a ThickenGrid.
+    """
 
     net: Any
     thickness: float
@@ -423,7 +452,12 @@ class Thicken(Body):
         return self.net if _is_frame_net(self.net) else None
 
     def node_frames(self) -> NodeFrames:
-        """The net's control frames (or the given grid) and a sub-grid of the sampled frames."""
+        """The net's control frames (or the given grid) and a sub-grid of the sampled frames.
+
+        Returns
+        -------
+        NodeFrames
+        """
         control, shape = control_matrices(self.net)
         return NodeFrames(control, self.grid.matrices, tuple(self.grid.closed), shape)
 

@@ -198,7 +198,13 @@ class ViewerServer:
     # ---- life cycle -----------------------------------------------------------------------
 
     def start(self) -> ViewerServer:
-        """Start serving, building and watching in background threads; returns self."""
+        """Start serving, building and watching in background threads; returns self.
+
+        Returns
+        -------
+        ViewerServer
+            ``self``, serving at :attr:`url`.
+        """
         self.pool.warm()
         for target in (self.httpd.serve_forever, self._build_loop, self._watch_loop):
             if target == self._watch_loop and not self._watch_enabled:
@@ -232,7 +238,16 @@ class ViewerServer:
     # ---- builds ---------------------------------------------------------------------------
 
     def request_build(self, values: dict[str, Any] | None = None, changed_at: float | None = None):
-        """Ask for a rebuild (with new parameter values, when given); builds coalesce."""
+        """Ask for a rebuild (with new parameter values, when given); builds coalesce.
+
+        Parameters
+        ----------
+        values : dict, optional
+            Parameter values from the page; once given they replace the ``-P`` assignments.
+        changed_at : float, optional
+            When the watcher saw the file change (``time.time()``); the page is told it with
+            the build's state.
+        """
         with self._wake:
             if values is not None:
                 self._requested = dict(values)
