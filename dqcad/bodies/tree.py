@@ -49,14 +49,35 @@ T = TypeVar("T")
 
 
 def frozen_array(value: Any, dtype: Any = np.float64) -> np.ndarray:
-    """Return a read-only copy of ``value`` as an array of ``dtype`` (node fields are frozen)."""
+    """Return a read-only copy of ``value`` as an array of ``dtype`` (node fields are frozen).
+
+    Parameters
+    ----------
+    value : array_like
+    dtype : numpy dtype
+
+    Returns
+    -------
+    ndarray
+        A copy with ``flags.writeable`` False.
+    """
     a = np.array(value, dtype=dtype)
     a.flags.writeable = False
     return a
 
 
 def read_only(value: Any) -> Any:
-    """A read-only view of an array (its base, maybe the caller's, stays writable); else value."""
+    """A read-only view of an array (its base, maybe the caller's, stays writable); else value.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    object
+        A read-only view when ``value`` is an ndarray, else ``value`` itself.
+    """
     if not isinstance(value, np.ndarray):
         return value
     view = value.view()
@@ -67,8 +88,24 @@ def read_only(value: Any) -> Any:
 def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     """Return ``matrices`` as a float64 ``(..., 4, 4)`` array of rigid motions or raise.
 
-    A rigid motion has a rotation block with ``R^T R = I`` and ``det R = +1`` (within 1e-6) and
-    the last row ``(0, 0, 0, 1)``.
+    A rigid motion has a rotation block with ``R^T R = I`` and ``det R = +1`` (within 1e-6)
+    and the last row ``(0, 0, 0, 1)``.
+
+    Parameters
+    ----------
+    matrices : array_like, shape (..., 4, 4)
+    name : str
+        What the matrices are, for the message.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+
+    Raises
+    ------
+    InputError
+        Another shape, NaN/inf, or a non-rigid matrix (the message names the first index and
+        says to put scaling in the profile or the sweep's ``scale=``).
     """
     try:
         m = np.asarray(matrices, dtype=np.float64)
@@ -101,7 +138,16 @@ FRAMES_EXPECTED = "frames (DualQuaternions, 8 numbers or (4, 4) matrices each)"
 
 
 def is_frame_curve(value: Any) -> bool:
-    """True for a :class:`~dqcad.FrameCurve` (a path that samples itself)."""
+    """True for a :class:`~dqcad.FrameCurve` (a path that samples itself).
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    bool
+    """
     return isinstance(value, FrameCurve)
 
 
@@ -162,7 +208,23 @@ def _rows_of_frames(rows: list | tuple, where: str, expected: str) -> np.ndarray
 
 
 def matrix_of_frame(frame: Any, name: str = "frame") -> np.ndarray:
-    """Return one rigid frame (a DualQuaternion, a (4, 4) matrix or an (8,) array) as (4, 4)."""
+    """Return one rigid frame (a DualQuaternion, a (4, 4) matrix or an (8,) array) as (4, 4).
+
+    Parameters
+    ----------
+    frame : DualQuaternion, array_like (4, 4) or array_like (8,)
+    name : str
+        What the frame is, for the message.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+
+    Raises
+    ------
+    InputError
+        A batch of frames, or a frame that is not rigid.
+    """
     one = "one frame (a DualQuaternion, a (4, 4) matrix or 8 numbers)"
     m = frame_matrices(frame, name, one)
     if m.shape != (4, 4):
@@ -175,6 +237,22 @@ def circle_segments(radius: float, tol: Tolerance) -> int:
 
     The sagitta of one chord is ``r (1 - cos(pi / n))``; the chordal tolerance bounds it, the
     angular tolerance bounds ``360 / n``; at least 8 segments.
+
+    Parameters
+    ----------
+    radius : float, mm
+    tol : Tolerance
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> from dqcad.bodies.tree import circle_segments
+    >>> circle_segments(5.0, dqcad.Tolerance(chordal=0.02, angular=5.0))
+    72
     """
     chordal = min(tol.chordal, radius)
     by_chord = math.pi / math.acos(1.0 - chordal / radius)
@@ -209,6 +287,17 @@ def control_matrices(frames: Any) -> tuple[np.ndarray, tuple[int, ...] | None]:
 
     A batch of DualQuaternions, ``(k, 8)`` numbers or ``(k, 4, 4)`` matrices (or a ``(ku, kv)``
     grid of them) is its own control; anything else gives no frames.
+
+    Parameters
+    ----------
+    frames : FrameCurve, FrameNet, frame batch or anything
+
+    Returns
+    -------
+    control : ndarray, shape (n, 4, 4)
+        Empty ``(0, 4, 4)`` when there are none.
+    shape : tuple of int or None
+        ``(ku, kv)`` for a net or grid, else None.
     """
     if isinstance(frames, FrameBlend):  # a FrameCurve or FrameNet
         frames = frames.control

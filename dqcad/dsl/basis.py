@@ -10,7 +10,26 @@ from dqcad.curves import bspline_knots
 
 
 def bernstein_matrix(n: int, t: np.ndarray) -> np.ndarray:
-    """Bernstein basis of degree ``n - 1`` at ``t`` (k,): shape (k, n), rows sum to 1."""
+    """Bernstein basis of degree ``n - 1`` at ``t`` (k,): shape (k, n), rows sum to 1.
+
+    Parameters
+    ----------
+    n : int
+        Number of control points.
+    t : ndarray, shape (k,)
+        Parameters in [0, 1].
+
+    Returns
+    -------
+    ndarray, shape (k, n)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.dsl.basis import bernstein_matrix
+    >>> bernstein_matrix(3, np.array([0.5])).tolist()
+    [[0.25, 0.5, 0.25]]
+    """
     deg = n - 1
     i = np.arange(n)
     coef = np.array([math.comb(deg, int(j)) for j in i], dtype=float)
@@ -25,6 +44,27 @@ def bspline_matrix(
 
     Uses the same knot vectors as :func:`dqcad.bspline_curve` (clamped uniform by default, or
     periodic when ``closed``, whose ``n + degree`` extended functions fold back onto ``n``).
+
+    Parameters
+    ----------
+    n : int
+        Number of control points.
+    degree : int
+    t : ndarray, shape (k,)
+        Parameters in [0, 1] (taken modulo 1 when closed).
+    knots : array_like, optional
+        As for :func:`dqcad.curves.bspline_knots`.
+    closed : bool
+
+    Returns
+    -------
+    ndarray, shape (k, n)
+        Rows sum to 1.
+
+    Raises
+    ------
+    InputError
+        A bad knot vector.
     """
     p = degree
     full = bspline_knots(n, p, knots, closed)
