@@ -90,6 +90,34 @@ def path_samples(
     turn: with ``closed=True``, or with ``closed=None`` when ``seam_ok`` accepts the angle, the
     end frame is dropped and ``seam_turn`` records the angle (the caller joins the rings with
     the matching shift, or says why it cannot).
+
+    Parameters
+    ----------
+    path : FrameCurve, DualQuaternion (k,), (k, 8) or (k, 4, 4) array_like
+    closed : bool or None
+        Join the last frame to the first; None follows the FrameCurve (False for batches).
+    samples : int >= 2, optional
+        Samples of a FrameCurve (overrides the tolerance).
+    tol : Tolerance
+    where : str
+        The operation, for messages.
+    extent : float, mm
+        The section's reach from the path.
+    seam_ok : callable float -> bool, optional
+        Whether a turn by this angle (radians) about Z maps the section onto itself.
+
+    Returns
+    -------
+    CurveSamples
+        Rigid frames, with ``closed`` and ``seam_turn`` set.
+
+    Raises
+    ------
+    InputError
+        A bad ``samples`` (or any ``samples`` with a frame batch), malformed or non-rigid
+        frames, or ``closed=False`` with a closed FrameCurve.
+    GeometryError
+        A single frame, or fewer than 2 (3 closed) distinct frames.
     """
     if samples is not None and (
         isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2
@@ -187,6 +215,20 @@ def refine_for_tangent(
     The curve's own sampling follows its frames; with ``align="tangent"`` the section follows
     the tangent instead, so a step is split while the tangent turns more than the angular
     tolerance or moves section points ``extent`` mm out by more than the chordal tolerance.
+
+    Parameters
+    ----------
+    curve : FrameCurve
+    path : CurveSamples
+        The curve's own samples.
+    tol : Tolerance
+    extent : float, mm
+        The section's reach.
+
+    Returns
+    -------
+    CurveSamples
+        ``path`` with the extra samples inserted (at most 16 rounds of bisection).
     """
     max_turn = min(math.radians(tol.angular), math.sqrt(8.0 * tol.chordal / max(extent, 1e-300)))
     for _ in range(16):
@@ -216,6 +258,19 @@ def refine_for_scale(
     straight path. ``scale_of(path, t)`` gives the (len(t), 2) scale at parameters ``t``; a step
     is split while the scale at its midpoint moves section points ``extent`` mm out by more than
     the chordal tolerance from the mean of its ends.
+
+    Parameters
+    ----------
+    curve : FrameCurve
+    path : CurveSamples
+    scale_of : callable (CurveSamples, ndarray (m,)) -> ndarray (m, 2)
+    tol : Tolerance
+    extent : float, mm
+
+    Returns
+    -------
+    CurveSamples
+        ``path`` with the extra samples inserted.
     """
     limit = tol.chordal / max(extent, 1e-300)
     for _ in range(16):
@@ -246,6 +301,22 @@ def align_to_tangent(path: CurveSamples, where: str) -> CurveSamples:
     The turn is the smallest rotation taking the frame's Z onto the unit tangent (Rodrigues with
     axis z x T); the origin stays. A frame whose Z points backwards (more than 120 degrees off
     the tangent) is first turned half a turn about its own X axis.
+
+    Parameters
+    ----------
+    path : CurveSamples
+    where : str
+        The operation, for messages.
+
+    Returns
+    -------
+    CurveSamples
+        The same samples with turned frames.
+
+    Raises
+    ------
+    GeometryError
+        Where the path does not move (no tangent), naming the parameter.
     """
     tangent = _tangents(path)
     speed = np.linalg.norm(tangent, axis=1)
@@ -281,7 +352,21 @@ def align_to_tangent(path: CurveSamples, where: str) -> CurveSamples:
 
 
 def place_rings(matrices: np.ndarray, points: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """World points ``(k, n, 3)`` of profile ``points`` (n, 2) or (k, n, 2) scaled by (k, 2)."""
+    """World points ``(k, n, 3)`` of profile ``points`` (n, 2) or (k, n, 2) scaled by (k, 2).
+
+    Parameters
+    ----------
+    matrices : ndarray, shape (k, 4, 4)
+        The section frames.
+    points : ndarray, shape (n, 2) or (k, n, 2), mm
+        Profile points, the same for every frame or per frame.
+    scale : ndarray, shape (k, 2)
+        Per-frame ``(sx, sy)``.
+
+    Returns
+    -------
+    ndarray, shape (k, n, 3), mm
+    """
     local = points * scale[:, None, :] if points.ndim == 3 else points[None] * scale[:, None, :]
     # matmul, not einsum: this runs on every point of every section.
     rings = np.matmul(local, np.swapaxes(matrices[:, :3, :2], 1, 2))
@@ -297,6 +382,18 @@ def following_rings(
     Ring ``j`` joins ring ``j + 1``; a closed path's last ring joins the first, through the
     ``seam`` permutation when one is given (``(sum n_i,)`` over the stacked loops of one ring:
     point ``p`` of the last ring joins point ``seam[p]`` of the first).
+
+    Parameters
+    ----------
+    rings : list of ndarray, each (k, n_i, 3)
+        One array per profile loop.
+    closed : bool
+    seam : ndarray, shape (sum n_i,), int, optional
+
+    Returns
+    -------
+    list of ndarray
+        Per loop, ``(k - 1, n_i, 3)`` open or ``(k, n_i, 3)`` closed.
     """
     if not closed:
         return [r[1:] for r in rings]
@@ -328,6 +425,30 @@ def check_folds(
     sign change means the surface folds over itself (the section is larger than the local radius
     of the frames' turning); ``J = 0`` for a whole step means the frames did not advance.
     ``seam`` is the permutation of a closed path's last join (see :func:`following_rings`).
+
+    Parameters
+    ----------
+    rings : list of ndarray, each (k, n_i, 3)
+        World points of every profile loop at every frame.
+    matrices : ndarray, shape (k, 4, 4)
+    t : ndarray, shape (k,)
+        The frames' path parameters, for the message.
+    closed : bool
+    extent : float, mm
+        The section's reach, for the message.
+    where : str
+    seam : ndarray, optional
+
+    Returns
+    -------
+    int
+        +1 or -1.
+
+    Raises
+    ------
+    GeometryError
+        A fold (the message names the t range, the section's reach and the frames' turning
+        radius, and the fixes) or a step in which the frames do not advance.
     """
     nxt = np.roll(np.arange(len(matrices)), -1)
     steps = len(matrices) if closed else len(matrices) - 1
@@ -423,6 +544,26 @@ def check_overlaps(
     tested point by point: a section point inside another section's slab (its polygon,
     extruded half a step each way along its frame's Z) is an overlap. ``parameter`` names the
     parameter of ``t`` and ``advice`` ends the message (the thickened nets use their own).
+
+    Parameters
+    ----------
+    loops : list of ndarray, each (k, n_i, 3)
+        World points of every profile loop at every frame.
+    local : list of ndarray, each (k, n_i, 2)
+        The same points in the frames' XY planes.
+    matrices : ndarray, shape (k, 4, 4)
+    t : ndarray, shape (k,)
+    closed : bool
+    where : str
+    parameter : str
+        Name of ``t`` in the message.
+    advice : str
+        How the message ends.
+
+    Raises
+    ------
+    GeometryError
+        When two far-apart sections overlap (the message names both parameter values).
     """
     k = len(matrices)
     c = matrices[:, :3, 3]
