@@ -88,7 +88,16 @@ class Section:
 
 
 def is_profile(profile: Any) -> bool:
-    """True for a dqcad :class:`~dqcad.Profile` (loops of edges), False for raw polygons."""
+    """True for a dqcad :class:`~dqcad.Profile` (loops of edges), False for raw polygons.
+
+    Parameters
+    ----------
+    profile : object
+
+    Returns
+    -------
+    bool
+    """
     return isinstance(profile, Profile)
 
 
@@ -344,7 +353,20 @@ def seam_permutation(
 
 
 def symmetry_turns(points: tuple[np.ndarray, ...], tolerance: float) -> list[float]:
-    """Turns in degrees, in [0, 360), that map the section onto itself (0 always does)."""
+    """Turns in degrees, in [0, 360), that map the section onto itself (0 always does).
+
+    Parameters
+    ----------
+    points : tuple of ndarray, each (n_i, 2), mm
+        The discretised loops, outer first.
+    tolerance : float, mm
+        How close mapped points must land on the section's own points.
+
+    Returns
+    -------
+    list of float
+        Sorted, degrees; ``[0.0, 180.0]`` for a rectangle.
+    """
     outer = points[0]
     centred = outer[0]
     turns = {0.0}
@@ -430,6 +452,25 @@ def matched_sections(
     start on the same side) and is resampled to a common count equally spaced in arc length,
     with each corner (a turn above the angular tolerance) taken by its nearest sample so corners
     stay sharp. The correspondence is fixed by this rule; nothing is searched for.
+
+    Parameters
+    ----------
+    profiles : list of Profile or polygons
+    tol : Tolerance
+    segments : int or None
+        Segments per full turn of curved edges (overrides the tolerance).
+    where : str
+        The operation, for messages.
+
+    Returns
+    -------
+    list of Section
+        One per profile, with equal point counts loop by loop.
+
+    Raises
+    ------
+    GeometryError
+        Profiles with different numbers of loops, or a degenerate profile.
     """
     sections = [
         section_of(p, tol, segments, f"{where} profile {i}") for i, p in enumerate(profiles)

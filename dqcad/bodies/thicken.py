@@ -111,11 +111,21 @@ class BottomRim:
     basis: np.ndarray
 
     def flat(self) -> np.ndarray:
-        """The ring in plane coordinates ``(k, 2)`` about :attr:`centre`."""
+        """The ring in plane coordinates ``(k, 2)`` about :attr:`centre`.
+
+        Returns
+        -------
+        ndarray, shape (k, 2), mm
+        """
         return (self.ring - self.centre) @ self.basis.T
 
     def flatness(self) -> float:
-        """Largest distance in mm of a ring point from the plane."""
+        """Largest distance in mm of a ring point from the plane.
+
+        Returns
+        -------
+        float, mm
+        """
         return float(np.abs((self.ring - self.centre) @ self.axis).max())
 
 

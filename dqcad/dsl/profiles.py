@@ -29,7 +29,21 @@ ToleranceLike = Tolerance | float | None
 
 
 def resolve_tolerance(tolerance: ToleranceLike) -> Tolerance:
-    """A :class:`Tolerance` from ``None`` (the one in force), a chordal float, or a Tolerance."""
+    """A :class:`Tolerance` from ``None`` (the one in force), a chordal float, or a Tolerance.
+
+    Parameters
+    ----------
+    tolerance : Tolerance, float (chordal, mm) or None
+
+    Returns
+    -------
+    Tolerance
+
+    Raises
+    ------
+    InputError
+        A number that is not finite and positive.
+    """
     return as_tolerance(tolerance, "tolerance")
 
 
