@@ -38,9 +38,11 @@ def test_guide_page_examples_run(page, tmp_path):
 
 
 def test_guide_images_exist():
+    # A path starting with "/" is relative to the docs' source directory (as Sphinx reads it).
     for page in GUIDE:
         for image in re.findall(r"!\[[^]]*\]\(([^)]+)\)", page.read_text()):
-            assert (page.parent / image).resolve().is_file(), f"{page.name}: {image}"
+            base = ROOT / "docs" if image.startswith("/") else page.parent
+            assert (base / image.lstrip("/")).resolve().is_file(), f"{page.name}: {image}"
 
 
 def tracked_text_files() -> list[Path]:
@@ -71,6 +73,8 @@ def test_markdown_links_stay_inside_the_repository():
         for target in re.findall(r"\]\(([^)#]+)", path.read_text()):
             if re.match(r"[a-z]+:", target):
                 continue  # an address (none point outside by file path)
-            resolved = (path.parent / target).resolve()
+            docs_root = path.is_relative_to(ROOT / "docs") and target.startswith("/")
+            base = ROOT / "docs" if docs_root else path.parent
+            resolved = (base / target.lstrip("/")).resolve()
             assert resolved.is_relative_to(ROOT), f"{path.name}: {target}"
             assert resolved.exists(), f"{path.name}: {target} does not exist"
