@@ -494,6 +494,13 @@ def bezier_curve(control: Any, t: Any, method: str = "sclerp") -> DualQuaternion
     -----
     LERP De Casteljau is linear in the control frames and is evaluated in its Bernstein form
     ``sum_i B_i(t) q_i`` (see :func:`bernstein_weights`): ``n`` blends per sample.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> ends = dqcad.frames([dqcad.frame(), dqcad.frame((10, 0, 0), rotate=(0, 0, 90))])
+    >>> dqcad.bezier_curve(ends, [0.0, 1.0]).translation.round(9).tolist()
+    [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]]
     """
     method = check_method(method)
     q = check_control(control, method)
@@ -536,6 +543,15 @@ def bspline_curve(
     Notes
     -----
     Each sample depends on ``degree + 1`` control frames only (local control).
+
+    Examples
+    --------
+    A clamped B-spline starts and ends on its end control frames:
+
+    >>> import dqcad
+    >>> control = dqcad.frames([dqcad.frame((x, x % 2, 0)) for x in range(5)])
+    >>> dqcad.bspline_curve(control, [0.0, 1.0]).translation.round(9).tolist()
+    [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0]]
     """
     method = check_method(method)
     q = check_control(control, method, warn=False)
@@ -653,6 +669,17 @@ def curve_velocity(
     accuracy near 1e-10 for h = 1e-4 on a curve that is smooth across each stencil.  Without
     ``breaks``, a stencil straddling a B-spline knot is only as accurate as the jump in the
     curve's higher derivatives allows (about 1e-4 relative for degree 2).
+
+    Examples
+    --------
+    A quarter turn about Z per unit t, rising 2 mm:
+
+    >>> import numpy as np
+    >>> import dqcad
+    >>> a, b = dqcad.frame((10, 0, 0)), dqcad.screw(90, 2) * dqcad.frame((10, 0, 0))
+    >>> linear, angular = dqcad.curve_velocity(lambda t: dqcad.sclerp(a, b, t), [0.5])
+    >>> bool(np.allclose(angular, [[0, 0, np.pi / 2]], atol=1e-6))
+    True
     """
     tt, _ = check_parameters(t, closed=closed)
     h = check_step(step)

@@ -211,6 +211,12 @@ def export(
         Unknown suffix, missing directory or a failed write.
     MissingDependencyError
         A STEP/BREP export without build123d installed.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> dqcad.export(dqcad.box(10), "cube.3mf").name
+    'cube.3mf'
     """
     from dqcad.bodies import Body
 

@@ -80,6 +80,15 @@ def bezier_surface(net: Any, u: Any, v: Any, method: str = "sclerp") -> DualQuat
     InputError
         An invalid net or parameters, or more than 64 rows or columns for ScLERP or DLB
         (:data:`~dqcad.curves.MAX_SCREW_BEZIER_FRAMES`; the message names ``kind='bspline'``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import dqcad
+    >>> grid = [[dqcad.frame((10 * i, 10 * j, 0)) for j in range(2)] for i in range(2)]
+    >>> net = np.asarray(dqcad.frames([f for row in grid for f in row])).reshape(2, 2, 8)
+    >>> dqcad.bezier_surface(net, [0.5], [0.5]).translation.round(9).tolist()
+    [[[5.0, 5.0, 0.0]]]
     """
     method = check_method(method)
     q = _check_net(net, method)
@@ -118,6 +127,15 @@ def bspline_surface(
     Returns
     -------
     DualQuaternion, shape (ku, kv)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import dqcad
+    >>> rows = [[dqcad.frame((10 * i, 10 * j, 0)) for j in range(3)] for i in range(3)]
+    >>> net = np.asarray(dqcad.frames([f for row in rows for f in row])).reshape(3, 3, 8)
+    >>> dqcad.bspline_surface(net, [0.0, 1.0], [0.0], degree=(2, 2)).shape
+    (2, 1)
     """
     method = check_method(method)
     q = _check_net(net, method, warn=False)

@@ -612,6 +612,16 @@ def sweep(
         message names the angle and the turns that would).
     InputError
         Malformed arguments, NaN/inf, non-rigid matrices, non-positive scale.
+
+    Examples
+    --------
+    A 20 x 10 mm bar, 40 mm long, turned a quarter turn along its length:
+
+    >>> import dqcad
+    >>> path = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((0, 0, 40), rotate=(0, 0, 90))])
+    >>> bar = dqcad.sweep(dqcad.rect(20, 10), path)
+    >>> round(bar.volume / (20 * 10 * 40), 2)  # the facets lie within the chordal tolerance
+    1.0
     """
     align = _check_align(align)
     closed = _check_closed(closed, "sweep")
@@ -839,6 +849,16 @@ def loft(
         Bernstein weights (Bézier) or piecewise linearly (other kinds).
     closed, samples, segments, tolerance
         As for :func:`sweep`.
+
+    Examples
+    --------
+    A square floor turning into a circle 20 mm up:
+
+    >>> import dqcad
+    >>> ends = dqcad.frames([dqcad.frame(), dqcad.frame((0, 0, 20))])
+    >>> piece = dqcad.loft([dqcad.rect(20, 20), dqcad.circle(10)], ends)
+    >>> [round(float(x), 6) for x in piece.bounding_box[1]]
+    [10.0, 10.0, 20.0]
     """
     if isinstance(profiles, str | bytes) or not hasattr(profiles, "__len__"):
         raise InputError(f"expected a sequence of profiles for loft, got {type(profiles).__name__}")

@@ -528,6 +528,16 @@ def thicken(
         thick U, an arc of more than a turn), or the net has no area.
     InputError
         Negative or zero thickness, an unknown side, ``bottom`` on a net that is not a tube.
+
+    Examples
+    --------
+    A flat 20 x 20 mm patch thickened into a 2 mm plate centred on it:
+
+    >>> import dqcad
+    >>> grid = [[dqcad.frame((10 * i, 10 * j, 0)) for j in range(3)] for i in range(3)]
+    >>> plate = dqcad.thicken(dqcad.FrameNet(grid), 2.0)
+    >>> round(plate.volume, 6), round(float(plate.bounding_box[0][2]), 6)
+    (800.0, -1.0)
     """
     if thickness is not None:
         try:

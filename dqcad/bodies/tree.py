@@ -1024,6 +1024,15 @@ def box(size: Any, center: bool = False) -> Box:
         Edge lengths in mm (one number makes a cube).
     center : bool
         Center the box on the origin instead of putting its minimum corner there.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> cube = dqcad.box(10)
+    >>> cube.volume, cube.bounding_box[1].tolist()
+    (1000.0, [10.0, 10.0, 10.0])
+    >>> dqcad.box((4, 2, 1), center=True).bounding_box[0].tolist()
+    [-2.0, -1.0, -0.5]
     """
     return Box(_size3(size), bool(center))
 
@@ -1047,6 +1056,13 @@ def cylinder(
         Number of sides; by default the chordal and angular tolerance decide.
     tolerance : float, optional
         Chordal tolerance override in mm.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> rod = dqcad.cylinder(5, 20, segments=64)
+    >>> float(rod.bounding_box[0][2]), float(rod.bounding_box[1][2])
+    (0.0, 20.0)
     """
     r = check_positive(r, "cylinder radius r")
     h = check_positive(h, "cylinder height h")
@@ -1107,6 +1123,13 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
         curve does not repeat its first frame).
     count : int, optional
         Number of copies along a FrameCurve (an error with any other ``frames``).
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> row = dqcad.pattern(dqcad.box(2), [dqcad.frame((5 * i, 0, 0)) for i in range(3)])
+    >>> row.volume
+    24.0
     """
     if not isinstance(body, Body):
         raise InputError(f"expected a Body to pattern, got {type(body).__name__}")

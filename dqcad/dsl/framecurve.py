@@ -580,6 +580,14 @@ class FrameNet(FrameBlend):
     -----
     ScLERP/DLB surfaces depend on the order of reduction; dqcad reduces each row at ``v`` first,
     then the resulting column at ``u`` (see :mod:`dqcad.surfaces`).
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> grid = [[dqcad.frame((10 * i, 10 * j, 0)) for j in range(3)] for i in range(2)]
+    >>> net = dqcad.FrameNet(grid)
+    >>> net.shape, net.evaluate([0.5], [0.5]).translation.round(9).tolist()
+    ((2, 3), [[[5.0, 10.0, 0.0]]])
     """
 
     def __init__(

@@ -714,6 +714,12 @@ def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
     ------
     InputError
         A semi-axis that is not a positive finite number, or a bad ``segments``.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> round(dqcad.ellipse(4, 2).area / 3.141592653589793, 9)
+    8.0
     """
     a = _check_size("ellipse semi-axis a", a)
     b = _check_size("ellipse semi-axis b", b)
