@@ -93,7 +93,10 @@ def interpolation_figure() -> Path:
         xyz = getattr(dqcad, method)(a, b, t).translation
         path_ax.plot(xyz[:, 0], xyz[:, 1], "o-", color=colour, ms=size, lw=1, label=method)
         step = np.linalg.norm(np.diff(xyz, axis=0), axis=1)
-        speed_ax.plot((t[1:] + t[:-1]) / 2, step / np.diff(t), "o-", color=colour, label=method)
+        width = 6 if method == "lerp" else 1.5  # LERP's speed is DLB's: draw it wider, below
+        speed_ax.plot(
+            (t[1:] + t[:-1]) / 2, step / np.diff(t), "o-", color=colour, lw=width, label=method
+        )
     path_ax.set_title("the same path, points at t = 0, 0.05, ..., 1")
     path_ax.set_aspect("equal")
     path_ax.legend()
