@@ -194,7 +194,17 @@ def _guard_exit() -> None:
 
 
 def main() -> int:
-    """Entry point of ``python -m dqcad.viewer.worker``; returns the exit status."""
+    """Entry point of ``python -m dqcad.viewer.worker``; returns the exit status.
+
+    The worker imports the pipeline, prints ``{"ready": pid}`` as one JSON line, reads one job
+    as a JSON line from stdin, runs it (with a faulthandler time limit when the job has a
+    ``timeout``) and prints the reply as one JSON line; a model's own prints go to stderr.
+
+    Returns
+    -------
+    int
+        0 (also when stdin closes without a job).
+    """
     faulthandler.enable(file=sys.stderr, all_threads=True)
     # the slow imports happen while the worker waits for its job, not after the save
     import numpy.ma  # noqa: F401  (numpy loads it on first use of some functions)
