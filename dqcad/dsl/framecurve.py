@@ -263,6 +263,30 @@ class FrameCurve:
         """Per-control-frame attribute values, name -> (n,) (read-only arrays)."""
         return dict(self._attributes)
 
+    @classmethod
+    def through(cls, poses: Any, params: Any = None, kind: Kind = "bspline", **options: Any) -> Any:
+        """A curve through every pose at ``curve.pose_params``: :func:`dqcad.dsl.interpolate.through`."""
+        from dqcad.dsl.interpolate import through
+
+        return through(poses, params, kind, **options)
+
+    @classmethod
+    def fit(cls, poses: Any, n_control: int, **options: Any) -> Any:
+        """A least-squares curve near the poses: :func:`dqcad.dsl.interpolate.fit`."""
+        from dqcad.dsl.interpolate import fit
+
+        return fit(poses, n_control, **options)
+
+    @property
+    def pose_params(self) -> np.ndarray | None:
+        """Parameters (n,) of the poses a ``through``/``fit`` curve was made for, else None."""
+        return getattr(self, "_pose_params", None)
+
+    @property
+    def fit_error(self) -> Any:
+        """How far a ``through``/``fit`` curve is from its poses (a ``PoseError``), else None."""
+        return getattr(self, "_fit_error", None)
+
     def __len__(self) -> int:
         return len(self._control)
 
