@@ -13,6 +13,8 @@ from dqcad.dsl.frames import (
     screw,
     translate,
 )
+from dqcad.dsl.interpolate import InterpolationWarning, PoseCurve, PoseError
+from dqcad.dsl.moving_frames import frames_along
 from dqcad.dsl.profiles import (
     Profile,
     ProfilePolygons,
@@ -31,9 +33,12 @@ __all__ = [
     "Edge",
     "FrameCurve",
     "FrameNet",
+    "InterpolationWarning",
     "LineEdge",
     "Loop",
     "NetSamples",
+    "PoseCurve",
+    "PoseError",
     "Profile",
     "ProfilePolygons",
     "SamplingWarning",
@@ -42,6 +47,7 @@ __all__ = [
     "ellipse",
     "frame",
     "frames",
+    "frames_along",
     "look_at",
     "polygon",
     "rect",

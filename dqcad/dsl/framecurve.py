@@ -265,7 +265,7 @@ class FrameCurve:
 
     @classmethod
     def through(cls, poses: Any, params: Any = None, kind: Kind = "bspline", **options: Any) -> Any:
-        """A curve through every pose at ``curve.pose_params``: :func:`dqcad.dsl.interpolate.through`."""
+        """A curve through every pose at ``pose_params`` (:func:`dqcad.dsl.interpolate.through`)."""
         from dqcad.dsl.interpolate import through
 
         return through(poses, params, kind, **options)
@@ -529,6 +529,16 @@ class FrameNet:
             )
         self._control = DualQuaternion._trusted(q)
         self._attributes = _check_attributes(attributes, (m, n), "control frame")
+
+    @classmethod
+    def from_points(
+        cls, grid: Any, closed: Any = (False, False), flip: bool = False, **options: Any
+    ) -> FrameNet:
+        """A net whose control frames sit on ``grid`` (m, n, 3) with Z along the surface normal
+        (:func:`dqcad.dsl.moving_frames.frames_on_points`); ``options`` as for FrameNet."""
+        from dqcad.dsl.moving_frames import frames_on_points
+
+        return cls(frames_on_points(grid, closed, flip), closed=closed, **options)
 
     @property
     def control(self) -> DualQuaternion:

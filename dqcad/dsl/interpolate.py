@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from dqcad.algebra import DualQuaternion, _align_signs, _qconj, _qmul
+from dqcad.curves import bspline_knots
+from dqcad.dsl.basis import bspline_matrix
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
 from dqcad.errors import GeometryError, InputError
@@ -137,13 +139,21 @@ class PoseCurve(FrameCurve):
     """
 
     _raw_control: np.ndarray | None = None
+    _wrap_sign: float = 1.0
 
     def _raw(self, t: np.ndarray) -> DualQuaternion:
         if self._raw_control is None:
             return super()._raw(t)
         tt = np.asarray(t, dtype=float)
-        tt = np.mod(tt, 1.0) if self._closed else np.clip(tt, 0.0, 1.0)
-        return DualQuaternion._trusted(self.basis(tt) @ self._raw_control)
+        if not self._closed:
+            return DualQuaternion._trusted(self.basis(np.clip(tt, 0.0, 1.0)) @ self._raw_control)
+        # As the evaluator does: the periodic extension repeats the first controls with the
+        # sign that keeps the extended polygon aligned (a full turn returns to -q).
+        p = self._degree
+        ext = np.concatenate((self._raw_control, self._wrap_sign * self._raw_control[:p]))
+        return DualQuaternion._trusted(
+            _unfolded_basis(len(self), p, np.mod(tt, 1.0), self._knots) @ ext
+        )
 
     @property
     def control(self) -> DualQuaternion:
@@ -151,6 +161,17 @@ class PoseCurve(FrameCurve):
         if self._raw_control is None:
             return self._control
         return DualQuaternion._trusted(self._raw_control.copy())
+
+
+def _unfolded_basis(n: int, degree: int, t: np.ndarray, breaks: Any) -> np.ndarray:
+    """The ``n + degree`` periodic B-spline functions at ``t`` (k,), before folding onto n."""
+    full = bspline_knots(n, degree, breaks, True)
+    return bspline_matrix(n + degree, degree, t, full, False)
+
+
+def _wrap_sign(q: np.ndarray) -> float:
+    """+1 when the last aligned frame blends with the first as it is, -1 when with its negative."""
+    return 1.0 if float(q[-1, :4] @ q[0, :4]) >= 0.0 else -1.0
 
 
 def _curve(
@@ -162,6 +183,7 @@ def _curve(
         raw = np.array(control, dtype=float)
         raw.flags.writeable = False
         curve._raw_control = raw
+        curve._wrap_sign = _wrap_sign(raw)
     return curve
 
 
@@ -309,7 +331,18 @@ def through(
         knots = None
     probe = _curve(q, method, kind, p, knots, closed)
     basis = probe.basis(t)
-    control = np.linalg.solve(basis, q)
+    if closed and method == "lerp":
+        full = _unfolded_basis(n, p, t, knots)
+        lerp_basis = full[:, :n].copy()
+        lerp_basis[:, :p] += _wrap_sign(q) * full[:, n:]
+    else:
+        lerp_basis = basis
+    control = np.linalg.solve(lerp_basis, q)
+    if closed and method == "lerp" and _wrap_sign(control) != _wrap_sign(q):
+        raise GeometryError(
+            "the closed LERP curve through these poses would need its control frames to change "
+            "sign across the seam; add poses near the seam or use method='sclerp'"
+        )
     if method == "lerp":
         return _finish(_curve(control, "lerp", kind, p, knots, closed), t, q, 0)
     start = np.asarray(DualQuaternion._trusted(_align_signs(control, axis=0)).normalized())
@@ -380,7 +413,8 @@ def fit(
     Examples
     --------
     >>> import numpy as np, dqcad
-    >>> poses = [dqcad.frame((10 * np.cos(a), 10 * np.sin(a), 2 * a)) for a in np.linspace(0, 3, 40)]
+    >>> a = np.linspace(0, 3, 40)
+    >>> poses = [dqcad.frame((10 * np.cos(s), 10 * np.sin(s), 2 * s)) for s in a]
     >>> c = dqcad.FrameCurve.fit(poses, n_control=8)
     >>> c.fit_error.position < 0.05
     True

@@ -230,3 +230,85 @@ def frames_along(
     m[:, :3, 3] = p
     m[:, 3, 3] = 1.0
     return DualQuaternion.from_matrix(m)
+
+
+def _axis_tangents(p: np.ndarray, axis: int, closed: bool) -> np.ndarray:
+    """Derivatives (unnormalised directions) of a point grid along ``axis``: chord-length
+    central differences inside (periodic when closed), one-sided at open ends."""
+    a = np.moveaxis(p, axis, 0)
+    if closed:
+        prev, nxt = np.roll(a, 1, axis=0), np.roll(a, -1, axis=0)
+        h0 = np.linalg.norm(a - prev, axis=-1, keepdims=True)
+        h1 = np.linalg.norm(nxt - a, axis=-1, keepdims=True)
+        d = h1 * (a - prev) / np.maximum(h0, 1e-300) + h0 * (nxt - a) / np.maximum(h1, 1e-300)
+        d = d / np.maximum(h0 + h1, 1e-300)
+    else:
+        d = np.gradient(a, axis=0)
+    return np.moveaxis(d, 0, axis)
+
+
+def frames_on_points(grid: Any, closed: Any = (False, False), flip: bool = False) -> DualQuaternion:
+    """Frames on a grid of surface points: Z along the surface normal, X along the u rows.
+
+    Parameters
+    ----------
+    grid : (m, n, 3) array_like, mm
+        Points of a surface, rows along u, columns along v (m, n >= 2).
+    closed : bool or (bool, bool)
+        Whether u and/or v wrap around (the last row/column neighbours the first).
+    flip : bool
+        Turn every normal round (Z = dv x du instead of du x dv).
+
+    Returns
+    -------
+    DualQuaternion, shape (m, n)
+        Unit frames at the points: Z = the unit normal ``du x dv`` (differences of the
+        neighbouring points), X = the u direction made perpendicular to it.
+
+    Raises
+    ------
+    InputError
+        A grid that is not (m >= 2, n >= 2, 3) finite numbers.
+    GeometryError
+        A point where the normal is undefined (a collapsed row or column, a fold).
+
+    Examples
+    --------
+    >>> import numpy as np, dqcad
+    >>> u, v = np.meshgrid(np.linspace(0, 40, 5), np.linspace(0, 30, 4), indexing="ij")
+    >>> f = dqcad.dsl.moving_frames.frames_on_points(np.stack([u, v, 0 * u], axis=-1))
+    >>> f.as_matrix()[0, 0, :3, 2].round(9).tolist()
+    [0.0, 0.0, 1.0]
+    """
+    try:
+        p = np.asarray(grid, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected an (m, n, 3) grid of points, got {type(grid).__name__}"
+        ) from None
+    if p.ndim != 3 or p.shape[2] != 3 or p.shape[0] < 2 or p.shape[1] < 2:
+        raise InputError(f"expected an (m >= 2, n >= 2, 3) grid of points, got shape {p.shape}")
+    if not np.isfinite(p).all():
+        i = np.argwhere(~np.isfinite(p).all(axis=2))[0]
+        raise InputError(f"expected finite points, got {p[i[0], i[1]].tolist()} at {tuple(i)}")
+    cu, cv = (closed, closed) if isinstance(closed, bool | np.bool_) else tuple(closed)
+    du = _axis_tangents(p, 0, bool(cu))
+    dv = _axis_tangents(p, 1, bool(cv))
+    z = np.cross(dv, du) if flip else np.cross(du, dv)
+    norm = np.linalg.norm(z, axis=2)
+    size = max(float(np.ptp(p.reshape(-1, 3), axis=0).max()), 1e-300)
+    scale = np.linalg.norm(du, axis=2) * np.linalg.norm(dv, axis=2)
+    bad = ~(norm > 1e-9 * np.maximum(scale, 1e-300 * size))
+    if bad.any():
+        i, j = (int(x) for x in np.argwhere(bad)[0])
+        raise GeometryError(
+            f"the surface normal is undefined at grid point ({i}, {j}) {p[i, j].tolist()}: "
+            "its row and column directions are parallel or a neighbour coincides with it"
+        )
+    z = z / norm[..., None]
+    x = du - np.sum(du * z, axis=2, keepdims=True) * z
+    x = x / np.linalg.norm(x, axis=2, keepdims=True)
+    m = np.zeros(p.shape[:2] + (4, 4))
+    m[..., :3, 0], m[..., :3, 1], m[..., :3, 2], m[..., :3, 3] = x, np.cross(z, x), z, p
+    m[..., 3, 3] = 1.0
+    return DualQuaternion.from_matrix(m)
