@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.dsl.profiles import validate_polygon_loops
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
@@ -130,6 +131,7 @@ def _polygon_loops(profile: Any, where: str) -> list[np.ndarray]:
         if ccw != (i == 0):
             p = p[::-1].copy()
         out.append(p)
+    validate_polygon_loops(out, where)
     return out
 
 

@@ -220,6 +220,19 @@ def _validate_circles(circles: list[tuple[np.ndarray, float]]) -> None:
                 raise GeometryError(f"the hole {m} and the hole {k} of the profile intersect")
 
 
+def validate_polygon_loops(loops: Sequence[np.ndarray], where: str) -> None:
+    """Check raw polygon loops (outer first, then holes) exactly as a :class:`Profile` is checked.
+
+    The one validation every path into a profile goes through: orientation, self-intersection
+    of each loop, crossings between loops, holes inside the outer loop and outside each other,
+    zero area. Raises GeometryError naming ``where``.
+    """
+    try:
+        Profile(loops[0], loops[1:])
+    except GeometryError as exc:
+        raise GeometryError(f"{where}: {exc}") from None
+
+
 class Profile:
     """An immutable planar region: one outer loop and optional holes, in mm in the XY plane.
 
@@ -264,6 +277,18 @@ class Profile:
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"Profile is immutable; cannot set {name!r}")
+
+    def __add__(self, other: object) -> Profile:
+        """Union with another profile (see :func:`dqcad.dsl.profile_ops.boolean`)."""
+        return importlib.import_module("dqcad.dsl.profile_ops").boolean(self, other, "+")
+
+    def __sub__(self, other: object) -> Profile:
+        """This profile with ``other`` removed (see :func:`dqcad.dsl.profile_ops.boolean`)."""
+        return importlib.import_module("dqcad.dsl.profile_ops").boolean(self, other, "-")
+
+    def __and__(self, other: object) -> Profile:
+        """Intersection with another profile (see :func:`dqcad.dsl.profile_ops.boolean`)."""
+        return importlib.import_module("dqcad.dsl.profile_ops").boolean(self, other, "&")
 
     def __repr__(self) -> str:
         kinds = [

@@ -214,7 +214,7 @@ def test_fold_is_caught_with_the_parameter_range():
         (square(1), straight(0.0), {}, GeometryError, "zero-length path"),
         (square(1), straight(1, 3)[[0, 0, 1, 2]], {}, GeometryError, "coincident consecutive"),
         ([[0, 0], [1, 0]], straight(1), {}, GeometryError, "at least 3 points"),
-        ([[0, 0], [1, 0], [2, 0]], straight(1), {}, GeometryError, "positive area"),
+        ([[0, 0], [1, 0], [2, 0]], straight(1), {}, GeometryError, "zero area"),
         ([[0, 0], [1, np.nan], [2, 0]], straight(1), {}, InputError, "finite"),
         (square(1), np.where(straight(1) == 1, np.nan, straight(1)), {}, InputError, "finite"),
         (square(1), straight(1) * 2, {}, InputError, "rigid"),
