@@ -1,6 +1,7 @@
 """Bodies: the immutable CSG tree and the sweep, loft and thicken operations that build it."""
 
 from dqcad.bodies.sections import Section
+from dqcad.bodies.solids import cone, extrude, hole, polyhedron, revolve, torus
 from dqcad.bodies.sweep import Loft, SectionGrid, Sweep, loft, sweep
 from dqcad.bodies.thicken import Thicken, ThickenGrid, thicken
 from dqcad.bodies.tree import (
@@ -21,6 +22,12 @@ from dqcad.bodies.tree import (
 )
 
 __all__ = [
+    "cone",
+    "extrude",
+    "hole",
+    "polyhedron",
+    "revolve",
+    "torus",
     "Body",
     "Box",
     "Cylinder",
