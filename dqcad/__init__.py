@@ -2,6 +2,7 @@
 
 # `dqcad.export` is imported here, while `import dqcad` runs, so that the package attribute is
 # the function: a later `import dqcad.export` finds the module loaded and does not rebind it.
+from dqcad import parts
 from dqcad.algebra import DualQuaternion
 from dqcad.bodies import *  # noqa: F403
 from dqcad.bodies import __all__ as _bodies_all
@@ -46,6 +47,7 @@ __all__ = [
     "export",
     "get_tolerance",
     "lerp",
+    "parts",
     "sclerp",
     "tolerance",
     *_dsl_all,

@@ -24,6 +24,7 @@ LAYERS = {
     "surfaces": 5,
     "dsl": 6,
     "bodies": 7,
+    "parts": 7,
     "kernels": 8,
     "export": 9,
     "models": 10,

@@ -1,0 +1,245 @@
+"""ISO metric threads, hexagon bolts and nuts, built as screw motions of one section."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from dqcad.bodies.solids import extrude
+from dqcad.bodies.sweep import loft
+from dqcad.bodies.tree import Body, circle_segments, tolerance_of
+from dqcad.dsl.frames import screw, translate
+from dqcad.dsl.profiles import regular_polygon
+from dqcad.errors import GeometryError, InputError
+from dqcad.parts.iso import HEX_HEAD, HEX_NUT, ThreadSpec, thread_spec
+from dqcad.tolerances import Tolerance
+
+#: Fractions of a turn where the basic profile's flanks meet its crest and root flats, in the
+#: section perpendicular to the axis at z = 0 (crest flat P/8 wide, root flat P/4).
+_KINKS = np.array([1.0, 6.0, 10.0, 15.0]) / 16.0
+
+
+def _basic_radius(w: np.ndarray, spec: ThreadSpec) -> np.ndarray:
+    """ISO 68-1 basic profile of an external thread: radius at axial offset ``w`` (mm) from the
+    middle of a crest, periodic in the pitch. Crest flat P/8 at d/2, root flat P/4 at d1/2, and
+    straight 30-degree flanks between."""
+    p = spec.pitch
+    a = np.abs(np.mod(w + 0.5 * p, p) - 0.5 * p)  # distance from the nearest crest middle
+    r_max, r_min = 0.5 * spec.d, 0.5 * spec.d1
+    s = np.clip((a - p / 16.0) / (5.0 * p / 16.0), 0.0, 1.0)
+    return r_max + s * (r_min - r_max)
+
+
+def thread_section(
+    spec: str | ThreadSpec, depth: float = 1.0, offset: float = 0.0, samples: int = 96
+) -> np.ndarray:
+    """The section (n, 2) perpendicular to the axis of a right-hand thread at z = 0.
+
+    Its radius at angle a is the basic profile at axial offset ``-P a / 2 pi``, so the
+    thread is this section carried by the screw motion of one pitch per turn. ``depth``
+    in [0, 1] scales the ridge above the minor radius (0 gives the minor circle: the
+    run-out); ``offset`` (mm) is added to every radius (a printing clearance is negative for
+    an external thread).
+    """
+    s = thread_spec(spec)
+    a = np.union1d(np.arange(samples) / samples, _KINKS)
+    r = _basic_radius(-s.pitch * a, s)
+    r = 0.5 * s.d1 + depth * (r - 0.5 * s.d1) + offset
+    ang = 2.0 * math.pi * a
+    return np.stack([r * np.cos(ang), r * np.sin(ang)], axis=1)
+
+
+def _runout(value: Any, pitch: float) -> tuple[float, float]:
+    if value is None:
+        return pitch, pitch
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        if len(value) != 2:
+            raise InputError(f"expected runout as one length or (bottom, top), got {value!r}")
+        vals = value
+    else:
+        vals = (value, value)
+    out = []
+    for v in vals:
+        try:
+            f = float(v)
+        except (TypeError, ValueError):
+            raise InputError(f"expected a run-out length in mm, got {v!r}") from None
+        if not math.isfinite(f) or f < 0:
+            raise InputError(f"expected a run-out length >= 0 mm, got {v!r}")
+        out.append(f)
+    return out[0], out[1]
+
+
+def thread(
+    spec: str = "M8",
+    length: float = 20.0,
+    clearance: float = 0.0,
+    internal: bool = False,
+    runout: Any = None,
+    tolerance: float | Tolerance | None = None,
+) -> Body:
+    """An ISO metric thread (ISO 68-1 basic profile) along +Z from z = 0 to ``length``.
+
+    Built as ONE section carried by the screw motion of one pitch per turn (a loft of that
+    section through screw frames): ridge and core are one surface, no Boolean is involved.
+
+    Parameters
+    ----------
+    spec : str
+        ``"M8"`` (coarse pitch) or ``"M8x1"`` (a fine pitch of ISO 261), M2 to M24.
+    length : float, mm
+    clearance : float >= 0, mm
+        Radial printing clearance: an external thread shrinks by it, an internal one grows.
+    internal : bool
+        False: the threaded rod (external thread, a bolt's shank). True: the body to subtract
+        for a tapped hole or a nut (the same profile, grown by ``clearance``), without run-out.
+    runout : float or (bottom, top), mm, optional
+        Length over which the ridge fades into the minor diameter at each end (default one
+        pitch at both ends of an external thread, 0 for an internal one).
+    tolerance : float or Tolerance, optional
+
+    Returns
+    -------
+    Body
+        Right-hand thread; its major diameter is ``d - 2 clearance`` (external), minor ``d1``.
+
+    Raises
+    ------
+    InputError
+        Unknown size or pitch, bad length, clearance or run-out.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> rod = dqcad.parts.thread("M8x1.25", length=10)
+    >>> lo, hi = rod.bounding_box
+    >>> bool(abs(hi[0] - 4.0) < 0.02 and abs(hi[2] - 10.0) < 1e-9)
+    True
+    """
+    s = thread_spec(spec)
+    try:
+        L = float(length)
+        c = float(clearance)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected length and clearance in mm, got {length!r}, {clearance!r}"
+        ) from None
+    if not math.isfinite(L) or L <= 0:
+        raise InputError(f"expected a thread length > 0 mm, got {length!r}")
+    if not math.isfinite(c) or c < 0 or c >= 0.25 * s.pitch:
+        raise InputError(
+            f"expected a clearance in [0, {0.25 * s.pitch:g}) mm for {s.name}, got {clearance!r}"
+        )
+    if not isinstance(internal, bool):
+        raise InputError(f"expected internal to be True or False, got {internal!r}")
+    lo_run, hi_run = _runout(0.0 if internal and runout is None else runout, s.pitch)
+    if lo_run + hi_run > L:
+        raise GeometryError(f"the run-outs ({lo_run:g} + {hi_run:g} mm) exceed the {L:g} mm length")
+    tol = tolerance_of(tolerance)
+    per_turn = max(24, circle_segments(0.5 * s.d, tol))
+    offset = c if internal else -c
+    n = max(2, math.ceil(L / s.pitch * per_turn))
+    z = np.linspace(0.0, L, n + 1)
+    depth = np.ones_like(z)
+    if lo_run > 0:
+        depth = np.minimum(depth, z / lo_run)
+    if hi_run > 0:
+        depth = np.minimum(depth, (L - z) / hi_run)
+    depth = np.clip(depth, 0.0, 1.0)
+    cache: dict[float, np.ndarray] = {}
+    sections = []
+    for k in depth:
+        key = round(float(k), 9)
+        if key not in cache:
+            cache[key] = thread_section(s, key, offset, per_turn)
+        sections.append(cache[key])
+    frames = [screw(360.0 * float(x) / s.pitch, float(x)) for x in z]
+    return loft(sections, frames, tolerance=tol)
+
+
+def _hex(s_flats: float, height: float, chamfer: Any, tol: Tolerance) -> Body:
+    # regular_polygon puts a corner on +X, so the flats face +-Y: the width across them is
+    # 2 r cos 30.
+    return extrude(
+        regular_polygon(6, s_flats / math.sqrt(3.0)), height, chamfer=chamfer, tolerance=tol
+    )
+
+
+def _hex_size(table: dict, s: ThreadSpec, what: str) -> tuple[float, float]:
+    if s.d not in table:
+        sizes = ", ".join(f"M{x:g}" for x in table)
+        raise InputError(f"expected a {what} size among {sizes}, got M{s.d:g}")
+    return table[s.d]
+
+
+def bolt(
+    spec: str = "M8",
+    length: float = 20.0,
+    head: str = "hex",
+    clearance: float = 0.0,
+    tolerance: float | Tolerance | None = None,
+) -> Body:
+    """A fully threaded hexagon head bolt (ISO 4017 head sizes), head on top of z = 0.
+
+    The thread runs from z = -``length`` (its tip, with a one-pitch run-out) up into the
+    head; the head, ``s`` across flats (flats facing +-Y) and ``k`` high, sits on z in [0, k]
+    with a small chamfer on its top edges.
+
+    Parameters
+    ----------
+    spec : str
+        ``"M8"`` or ``"M8x1"``.
+    length : float, mm
+        Nominal length (under the head).
+    head : {"hex"}
+    clearance : float, mm
+        Radial printing clearance of the thread.
+    tolerance : float or Tolerance, optional
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> b = dqcad.parts.bolt("M8x1.25", length=20)
+    >>> lo, hi = b.bounding_box
+    >>> round(float(hi[1] - lo[1]), 6), round(float(hi[2]), 6)   # across flats, head height
+    (13.0, 5.3)
+    """
+    s = thread_spec(spec)
+    if head != "hex":
+        raise InputError(f"expected head='hex', got {head!r}")
+    s_flats, k = _hex_size(HEX_HEAD, s, "hexagon head (ISO 4017)")
+    tol = tolerance_of(tolerance)
+    inside = 0.5 * k
+    rod = thread(s, float(length) + inside, clearance, runout=(s.pitch, 0.0), tolerance=tol)
+    top = min(0.1 * k, 0.05 * s_flats)
+    return _hex(s_flats, k, (0.0, top), tol) + rod.moved(translate(0, 0, -float(length)))
+
+
+def nut(
+    spec: str = "M8",
+    clearance: float = 0.0,
+    tolerance: float | Tolerance | None = None,
+) -> Body:
+    """A hexagon nut (ISO 4032 width across flats ``s`` and height ``m``) on z in [0, m].
+
+    The tapped hole is the internal thread of the same basic profile grown by ``clearance``
+    (radially), subtracted through the whole height. Flats face +-Y.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> n = dqcad.parts.nut("M8")
+    >>> lo, hi = n.bounding_box
+    >>> round(float(hi[1] - lo[1]), 6), round(float(hi[2] - lo[2]), 6)
+    (13.0, 6.8)
+    """
+    s = thread_spec(spec)
+    s_flats, m = _hex_size(HEX_NUT, s, "hexagon nut (ISO 4032)")
+    tol = tolerance_of(tolerance)
+    extra = s.pitch
+    bore = thread(s, m + 2 * extra, clearance, internal=True, tolerance=tol)
+    edge = min(0.1 * m, 0.05 * s_flats)
+    return _hex(s_flats, m, edge, tol) - bore.moved(translate(0, 0, -extra))
