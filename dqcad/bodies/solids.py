@@ -332,7 +332,7 @@ def torus(
     Examples
     --------
     >>> import dqcad
-    >>> v = dqcad.torus(20, 5).volume
+    >>> v = dqcad.torus(20, 5, tolerance=0.002).volume
     >>> abs(v / (2 * 3.141592653589793**2 * 20 * 25) - 1) < 1e-3  # 2 pi^2 R r^2
     True
     """

@@ -1,0 +1,197 @@
+"""extrude, revolve, cone, torus, hole, polyhedron: closed forms, valid STL and STEP."""
+
+from __future__ import annotations
+
+import doctest
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+import dqcad
+import dqcad.bodies.solids as solids
+
+FINE = dqcad.Tolerance(0.002, 2.0)
+
+
+def valid_stl(body, path):
+    """Write the STL, read it back with trimesh: closed, consistently wound, same volume."""
+    body.export(path)
+    mesh = trimesh.load(path)
+    assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
+    assert mesh.volume == pytest.approx(body.volume, rel=1e-6)
+    return mesh
+
+
+def valid_step(body, path):
+    """Write the STEP, read it back with OCCT: BRepCheck_Analyzer clean; return its volume."""
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+
+    body.export(path)
+    reader = STEPControl_Reader()
+    assert reader.ReadFile(str(path)) == IFSelect_RetDone
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    assert BRepCheck_Analyzer(shape).IsValid()
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
+    return props.Mass()
+
+
+def test_extrude_is_area_times_height(tmp_path):
+    prof = dqcad.rect(30, 20, radius=4) - dqcad.circle(5)
+    body = dqcad.extrude(prof, 7, tolerance=FINE)
+    assert body.volume == pytest.approx(7 * prof.area, rel=1e-3)
+    lo, hi = body.bounding_box
+    assert lo[2] == 0 and hi[2] == 7
+    valid_stl(body, tmp_path / "e.stl")
+    assert valid_step(body, tmp_path / "e.step") == pytest.approx(7 * prof.area, rel=1e-4)
+    centred = dqcad.extrude(prof, 7, center=True)
+    assert centred.bounding_box[0][2] == pytest.approx(-3.5)
+
+
+def test_twisted_extrusion_keeps_the_volume_and_turns_the_top(tmp_path):
+    body = dqcad.extrude(dqcad.rect(10, 4), 30, twist=90, tolerance=FINE)
+    assert body.volume == pytest.approx(30 * 40, rel=2e-3)
+    v, _ = body.triangles()
+    top = v[np.abs(v[:, 2] - 30) < 1e-9]
+    # the 10 mm side now runs along Y (turned 90 degrees counter-clockwise)
+    assert np.ptp(top[:, 1]) == pytest.approx(10, abs=1e-6)
+    assert np.ptp(top[:, 0]) == pytest.approx(4, abs=1e-6)
+    valid_stl(body, tmp_path / "t.stl")
+
+
+def test_scaled_extrusion_is_a_frustum():
+    body = dqcad.extrude(dqcad.rect(10, 10), 6, scale=0.5)
+    a1, a2 = 100.0, 25.0
+    assert body.volume == pytest.approx(6 / 3 * (a1 + a2 + math.sqrt(a1 * a2)), rel=1e-12)
+    body = dqcad.extrude(dqcad.rect(10, 10), 6, scale=(0.5, 1.0))
+    assert body.volume == pytest.approx(6 * 0.75 * 100, rel=1e-12)
+
+
+def test_chamfered_extrusion_matches_the_frustum_closed_form(tmp_path):
+    body = dqcad.extrude(dqcad.rect(10, 10), 5, chamfer=1)
+    end = 100 - (64 + 100 + 80) / 3  # one end: a 1 mm slab minus the 8x8 -> 10x10 frustum
+    assert body.volume == pytest.approx(500 - 2 * end, rel=1e-12)
+    one = dqcad.extrude(dqcad.rect(10, 10), 5, chamfer=(0, 1))
+    assert one.volume == pytest.approx(500 - end, rel=1e-12)
+    valid_stl(body, tmp_path / "c.stl")
+
+
+def test_filleted_extrusion_matches_pappus_of_the_spandrel(tmp_path):
+    r, h, f = 5.0, 5.0, 1.0
+    body = dqcad.extrude(dqcad.circle(r), h, fillet=(f, 0), tolerance=FINE)
+    spandrel = f * f * (1 - math.pi / 4)
+    centroid = f * (10 - 3 * math.pi) / (3 * (4 - math.pi))  # from the corner, each axis
+    removed = 2 * math.pi * (r - centroid) * spandrel
+    assert body.volume == pytest.approx(math.pi * r * r * h - removed, rel=1e-3)
+    valid_stl(body, tmp_path / "f.stl")
+
+
+def test_revolve_follows_pappus_and_the_openscad_convention(tmp_path):
+    section = dqcad.rect(2, 4).transformed(np.eye(2), (11, 1))  # x in [10, 12], y in [-1, 3]
+    body = dqcad.revolve(section, tolerance=FINE)
+    assert body.volume == pytest.approx(2 * math.pi * 11 * 8, rel=1e-3)
+    lo, hi = body.bounding_box
+    np.testing.assert_allclose([lo[2], hi[2]], [-1, 3], atol=1e-9)  # profile y is z
+    assert hi[0] == pytest.approx(12, abs=1e-9)
+    valid_stl(body, tmp_path / "r.stl")
+    assert valid_step(body, tmp_path / "r.step") == pytest.approx(2 * math.pi * 11 * 8, rel=1e-3)
+    quarter = dqcad.revolve(section, angle=90, tolerance=FINE)
+    assert quarter.volume == pytest.approx(2 * math.pi * 11 * 8 / 4, rel=1e-3)
+    lo, hi = quarter.bounding_box
+    assert lo[0] > -1e-9 and lo[1] > -1e-9  # from angle 0 counter-clockwise to 90
+    valid_stl(quarter, tmp_path / "q.stl")
+
+
+def test_cone_and_frustum_volumes(tmp_path):
+    cone = dqcad.cone(10, 0, 30, tolerance=FINE)
+    assert cone.volume == pytest.approx(math.pi * 100 * 30 / 3, rel=1e-3)
+    frustum = dqcad.cone(10, 5, 30, center=True, tolerance=FINE)
+    assert frustum.volume == pytest.approx(math.pi * 30 / 3 * (100 + 50 + 25), rel=1e-3)
+    assert frustum.bounding_box[0][2] == pytest.approx(-15)
+    valid_stl(cone, tmp_path / "c.stl")
+    assert valid_step(cone, tmp_path / "c.step") == pytest.approx(math.pi * 1000, rel=1e-3)
+
+
+def test_torus_volume(tmp_path):
+    body = dqcad.torus(20, 5, tolerance=FINE)
+    assert body.volume == pytest.approx(2 * math.pi**2 * 20 * 25, rel=1e-3)
+    valid_stl(body, tmp_path / "t.stl")
+    assert valid_step(body, tmp_path / "t.step") == pytest.approx(
+        2 * math.pi**2 * 20 * 25, rel=1e-3
+    )
+
+
+def test_countersunk_hole_is_a_cylinder_and_a_90_degree_cone(tmp_path):
+    d, depth, dk, extra = 3.4, 6.0, 6.7, 1.0
+    body = dqcad.hole(d, depth, countersink=dk, extra=extra, tolerance=FINE)
+    sink = (dk - d) / 2  # 90 degrees: as deep as the radius grows
+    r, rk = d / 2, dk / 2
+    v = math.pi * (r * r * (depth - sink) + sink / 3 * (r * r + r * rk + rk * rk) + rk * rk * extra)
+    assert body.volume == pytest.approx(v, rel=1e-3)
+    plate = dqcad.box((20, 20, depth), center=True).moved(dqcad.translate(0, 0, -depth / 2))
+    tab = plate - body
+    assert tab.volume == pytest.approx(20 * 20 * depth - (v - math.pi * rk * rk * extra), rel=1e-3)
+    valid_stl(tab, tmp_path / "tab.stl")
+    assert valid_step(body, tmp_path / "h.step") == pytest.approx(v, rel=1e-3)
+    bored = dqcad.hole(3.4, 6, counterbore=(6, 3), extra=0, tolerance=FINE)
+    assert bored.volume == pytest.approx(math.pi * (1.7**2 * 3 + 9 * 3), rel=1e-3)
+
+
+def test_polyhedron_in_either_winding(tmp_path):
+    v = [[0, 0, 0], [10, 0, 0], [10, 10, 0], [0, 10, 0], [5, 5, 8]]
+    faces = [[0, 1, 2, 3], [0, 4, 1], [1, 4, 2], [2, 4, 3], [3, 4, 0]]  # OpenSCAD: clockwise
+    pyramid = dqcad.polyhedron(v, faces)
+    assert pyramid.volume == pytest.approx(100 * 8 / 3, rel=1e-12)
+    flipped = dqcad.polyhedron(v, [f[::-1] for f in faces])
+    assert flipped.volume == pytest.approx(100 * 8 / 3, rel=1e-12)
+    valid_stl(pyramid, tmp_path / "p.stl")
+
+
+@pytest.mark.parametrize(
+    ("call", "kind", "match"),
+    [
+        (lambda: dqcad.extrude(dqcad.rect(5, 5), 0), dqcad.InputError, "height"),
+        (lambda: dqcad.extrude(dqcad.rect(5, 5), 5, twist="x"), dqcad.InputError, "twist"),
+        (lambda: dqcad.extrude(dqcad.rect(5, 5), 5, scale=0), dqcad.InputError, "scale"),
+        (
+            lambda: dqcad.extrude(dqcad.rect(5, 5), 5, chamfer=3, fillet=1),
+            dqcad.InputError,
+            "or a fillet",
+        ),
+        (lambda: dqcad.extrude(dqcad.rect(5, 5), 5, chamfer=3), dqcad.GeometryError, "fit"),
+        (lambda: dqcad.extrude(dqcad.rect(5, 5), 2, chamfer=1.5), dqcad.GeometryError, "fit"),
+        (lambda: dqcad.extrude("square", 2), dqcad.InputError, "Profile"),
+        (lambda: dqcad.revolve(dqcad.circle(2)), dqcad.GeometryError, "x >= 0"),
+        (
+            lambda: dqcad.revolve(dqcad.rect(1, 1).transformed(np.eye(2), (3, 0)), angle=400),
+            dqcad.InputError,
+            "360",
+        ),
+        (lambda: dqcad.cone(0, 0, 3), dqcad.InputError, "non-zero"),
+        (lambda: dqcad.cone(-1, 2, 3), dqcad.InputError, "r1"),
+        (lambda: dqcad.torus(5, 5), dqcad.GeometryError, "r < R"),
+        (lambda: dqcad.hole(3, 2, countersink=8), dqcad.GeometryError, "does not fit"),
+        (lambda: dqcad.hole(3, 5, countersink=6, counterbore=(6, 2)), dqcad.InputError, "both"),
+        (lambda: dqcad.hole(3, 5, countersink=2), dqcad.GeometryError, "above the hole"),
+        (
+            lambda: dqcad.polyhedron([[0, 0, 0]] * 4, [[0, 1, 2]] * 4),
+            dqcad.GeometryError,
+            "zero area",
+        ),
+        (lambda: dqcad.polyhedron(np.eye(4)[:, :3], [[0, 1, 7]] * 4), dqcad.InputError, "indices"),
+    ],
+)
+def test_bad_input_is_refused(call, kind, match):
+    with pytest.raises(kind, match=match):
+        call()
+
+
+def test_doctests():
+    assert doctest.testmod(solids).failed == 0
