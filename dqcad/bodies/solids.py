@@ -16,12 +16,22 @@ import numpy as np
 
 from dqcad.bodies.sweep import loft, sweep
 from dqcad.bodies.tree import Body, circle_segments, tolerance_of
+from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frame
 from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
-__all__ = ["cone", "end_stations", "extrude", "hole", "polyhedron", "revolve", "torus"]
+__all__ = [
+    "cone",
+    "end_stations",
+    "extrude",
+    "hole",
+    "polyhedron",
+    "revolve",
+    "station_samples",
+    "torus",
+]
 
 
 def _number(value: Any, name: str, minimum: float = 0.0, strict: bool = True) -> float:
@@ -221,7 +231,20 @@ def extrude(
         if key not in cache:
             cache[key] = _inset(prof, float(d), tol, where)
         sections.append(cache[key].scaled(tuple(f)) if (f != 1.0).any() else cache[key])
-    return loft(sections, frames, segments=segments, tolerance=tol)
+    # Piecewise ScLERP between the stations is exactly the (twisting) straight motion, and
+    # the sections blend linearly between stations.
+    path = FrameCurve(frames, method="sclerp", kind="bspline", degree=1)
+    span_twist = float(np.abs(np.diff(z)).max()) / h * abs(tw)
+    samples = station_samples(len(frames), span_twist, prof.extent, tol)
+    return loft(sections, path, samples=samples, segments=segments, tolerance=tol)
+
+
+def station_samples(n: int, span_degrees: float, extent: float, tol: Tolerance) -> int:
+    """Uniform samples of a degree-1 FrameCurve through ``n`` stations that land on every
+    station (its knots are uniform), with enough per span for a section ``extent`` mm from the
+    axis turning ``span_degrees`` per span to stay within the tolerance."""
+    per_span = max(1, math.ceil(span_degrees / 360.0 * circle_segments(max(extent, 1e-9), tol)))
+    return (n - 1) * per_span + 1
 
 
 def revolve(

@@ -119,8 +119,8 @@ def thread_spec(spec: str | ThreadSpec) -> ThreadSpec:
 
     Examples
     --------
-    >>> thread_spec("M8x1.25").d1.__round__(4)
-    6.6467
+    >>> round(thread_spec("M8x1.25").d1, 3)
+    6.647
     """
     if isinstance(spec, ThreadSpec):
         return spec

@@ -8,48 +8,51 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.bodies.solids import extrude
+from dqcad.bodies.solids import extrude, station_samples
 from dqcad.bodies.sweep import loft
-from dqcad.bodies.tree import Body, circle_segments, tolerance_of
+from dqcad.bodies.tree import Body, tolerance_of
+from dqcad.dsl.edges import TAU, ArcEdge, Loop
+from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import screw, translate
-from dqcad.dsl.profiles import regular_polygon
+from dqcad.dsl.profiles import Profile, regular_polygon
+from dqcad.dsl.spiral import SpiralEdge
 from dqcad.errors import GeometryError, InputError
 from dqcad.parts.iso import HEX_HEAD, HEX_NUT, ThreadSpec, thread_spec
 from dqcad.tolerances import Tolerance
 
 #: Fractions of a turn where the basic profile's flanks meet its crest and root flats, in the
-#: section perpendicular to the axis at z = 0 (crest flat P/8 wide, root flat P/4).
-_KINKS = np.array([1.0, 6.0, 10.0, 15.0]) / 16.0
+#: section perpendicular to the axis at z = 0 (crest flat P/8 wide, root flat P/4, flanks
+#: 5P/16 each): the crest is centred on angle 0.
+_KINKS = (1.0 / 16.0, 6.0 / 16.0, 10.0 / 16.0, 15.0 / 16.0)
 
 
-def _basic_radius(w: np.ndarray, spec: ThreadSpec) -> np.ndarray:
-    """ISO 68-1 basic profile of an external thread: radius at axial offset ``w`` (mm) from the
-    middle of a crest, periodic in the pitch. Crest flat P/8 at d/2, root flat P/4 at d1/2, and
-    straight 30-degree flanks between."""
-    p = spec.pitch
-    a = np.abs(np.mod(w + 0.5 * p, p) - 0.5 * p)  # distance from the nearest crest middle
-    r_max, r_min = 0.5 * spec.d, 0.5 * spec.d1
-    s = np.clip((a - p / 16.0) / (5.0 * p / 16.0), 0.0, 1.0)
-    return r_max + s * (r_min - r_max)
+def thread_section(spec: str | ThreadSpec, depth: float = 1.0, offset: float = 0.0) -> Profile:
+    """The section perpendicular to the axis of a right-hand thread at z = 0.
 
+    Its radius at angle a is the ISO 68-1 basic profile at axial offset ``-P a / 2 pi``, so the
+    thread is this section carried by the screw motion of one pitch per turn: a crest arc
+    (P/8 of a turn at d/2), a flank spiral (5/16 of a turn, radius falling linearly to d1/2),
+    the root arc (1/4 turn at d1/2) and the rising flank spiral. ``depth`` in [0, 1] scales
+    the ridge above the minor radius (0 gives the minor circle: the run-out); ``offset`` (mm)
+    is added to every radius (a printing clearance is negative for an external thread).
 
-def thread_section(
-    spec: str | ThreadSpec, depth: float = 1.0, offset: float = 0.0, samples: int = 96
-) -> np.ndarray:
-    """The section (n, 2) perpendicular to the axis of a right-hand thread at z = 0.
-
-    Its radius at angle a is the basic profile at axial offset ``-P a / 2 pi``, so the
-    thread is this section carried by the screw motion of one pitch per turn. ``depth``
-    in [0, 1] scales the ridge above the minor radius (0 gives the minor circle: the
-    run-out); ``offset`` (mm) is added to every radius (a printing clearance is negative for
-    an external thread).
+    Examples
+    --------
+    >>> sec = thread_section("M8x1.25")
+    >>> [e.kind for e in sec.outer.edges]
+    ['arc', 'smooth', 'arc', 'smooth']
     """
     s = thread_spec(spec)
-    a = np.union1d(np.arange(samples) / samples, _KINKS)
-    r = _basic_radius(-s.pitch * a, s)
-    r = 0.5 * s.d1 + depth * (r - 0.5 * s.d1) + offset
-    ang = 2.0 * math.pi * a
-    return np.stack([r * np.cos(ang), r * np.sin(ang)], axis=1)
+    r_min = 0.5 * s.d1 + offset
+    r_max = 0.5 * s.d1 + depth * (0.5 * s.d - 0.5 * s.d1) + offset
+    k1, k6, k10, k15 = (TAU * x for x in _KINKS)
+    edges = (
+        ArcEdge.circular((0.0, 0.0), r_max, k15 - TAU, k1 - (k15 - TAU)),
+        SpiralEdge((0.0, 0.0), ((1.0, 0.0), (0.0, 1.0)), r_max, r_min, k1, k6 - k1),
+        ArcEdge.circular((0.0, 0.0), r_min, k6, k10 - k6),
+        SpiralEdge((0.0, 0.0), ((1.0, 0.0), (0.0, 1.0)), r_min, r_max, k10, k15 - k10),
+    )
+    return Profile(Loop(edges))
 
 
 def _runout(value: Any, pitch: float) -> tuple[float, float]:
@@ -139,25 +142,28 @@ def thread(
     if lo_run + hi_run > L:
         raise GeometryError(f"the run-outs ({lo_run:g} + {hi_run:g} mm) exceed the {L:g} mm length")
     tol = tolerance_of(tolerance)
-    per_turn = max(24, circle_segments(0.5 * s.d, tol))
     offset = c if internal else -c
-    n = max(2, math.ceil(L / s.pitch * per_turn))
-    z = np.linspace(0.0, L, n + 1)
+    # Control frames every quarter turn: piecewise ScLERP between them is exactly the screw
+    # motion, and the sections (the run-out depths) blend piecewise linearly between them.
+    n = max(2, math.ceil(4.0 * L / s.pitch))
+    z = np.union1d(np.linspace(0.0, L, n + 1), [x for x in (lo_run, L - hi_run) if 0 < x < L])
     depth = np.ones_like(z)
     if lo_run > 0:
         depth = np.minimum(depth, z / lo_run)
     if hi_run > 0:
         depth = np.minimum(depth, (L - z) / hi_run)
     depth = np.clip(depth, 0.0, 1.0)
-    cache: dict[float, np.ndarray] = {}
+    cache: dict[float, Profile] = {}
     sections = []
     for k in depth:
         key = round(float(k), 9)
         if key not in cache:
-            cache[key] = thread_section(s, key, offset, per_turn)
+            cache[key] = thread_section(s, key, offset)
         sections.append(cache[key])
     frames = [screw(360.0 * float(x) / s.pitch, float(x)) for x in z]
-    return loft(sections, frames, tolerance=tol)
+    path = FrameCurve(frames, method="sclerp", kind="bspline", degree=1)
+    samples = station_samples(len(frames), 90.0, 0.5 * s.d, tol)
+    return loft(sections, path, samples=samples, tolerance=tol)
 
 
 def _hex(s_flats: float, height: float, chamfer: Any, tol: Tolerance) -> Body:
