@@ -218,6 +218,7 @@ def extrude(
     turns = abs(tw) / 360.0
     steps = max(1, math.ceil(turns * circle_segments(max(prof.extent, 1e-9), tol))) if tw else 1
     z = np.union1d(np.linspace(0.0, h, steps + 1), [s for s, _ in stations])
+    z = z[np.r_[True, np.diff(z) > 1e-9 * h]]
     inset = np.interp(z, [s for s, _ in stations], [d for _, d in stations])
     frames = [frame((0.0, 0.0, z0 + float(x)), rotate=(0.0, 0.0, tw * float(x) / h)) for x in z]
     factors = 1.0 + np.outer(z / h, top - 1.0)

@@ -147,6 +147,7 @@ def thread(
     # motion, and the sections (the run-out depths) blend piecewise linearly between them.
     n = max(2, math.ceil(4.0 * L / s.pitch))
     z = np.union1d(np.linspace(0.0, L, n + 1), [x for x in (lo_run, L - hi_run) if 0 < x < L])
+    z = z[np.r_[True, np.diff(z) > 1e-9 * L]]
     depth = np.ones_like(z)
     if lo_run > 0:
         depth = np.minimum(depth, z / lo_run)
