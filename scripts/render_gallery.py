@@ -20,6 +20,8 @@ VIEWS = {
     "loft_transition": "-35,12",
     "staircase": "30,15",
     "mobius": "-60,35",
+    "fastener": "-60,20",
+    "duct": "-40,20",
 }
 
 

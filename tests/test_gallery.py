@@ -125,6 +125,10 @@ def test_model_is_a_valid_solid(name):
         ("loft_transition", {"lean": -30.0, "twist": -120.0}),
         ("staircase", {"steps": 2}),
         ("wall_hook", {"bar": 2.0, "hole": 10.0}),
+        ("fastener", {"part": "nut", "size": "M6"}),
+        ("cable_clip", {"cable": 5.0, "opening": 3.0}),
+        ("morph_handle", {"span": 64.0, "grip": 14.0}),
+        ("duct", {"bend": 20.0, "hose": 30.0}),
     ],
 )
 def test_model_builds_a_valid_solid_away_from_its_defaults(name, params):
@@ -513,3 +517,92 @@ def test_render_script_reports_a_broken_model(tmp_path):
     )
     assert run.returncode == 2
     assert "no_such_model" in run.stderr
+
+
+# ---- the everyday parts: fastener, cable clip, morphing handle, duct ---------------------------
+
+
+def _iso_section_area(d: float, p: float) -> float:
+    """Area of an ISO 68-1 external thread's section across the axis, by quadrature: the
+    radius at angle a is the basic profile (crest P/8 at d/2, root P/4 at d1/2, straight
+    flanks) at axial offset P a / 2 pi."""
+    h = np.sqrt(3) / 2 * p
+    r_max, r_min = d / 2, d / 2 - 5 / 8 * h
+    u = (np.arange(200_000) + 0.5) / 200_000 * p  # axial offset over one pitch
+    w = np.abs(u - p / 2)  # distance from the root middle
+    r = np.where(
+        w <= p / 8,
+        r_min,
+        np.where(w >= p / 2 - p / 16, r_max, r_min + (w - p / 8) / (5 * p / 16) * (r_max - r_min)),
+    )
+    return float(np.pi * np.mean(r * r))
+
+
+def test_fastener_bolt_volume_is_head_plus_thread_and_the_nut_fits():
+    d, p, length, c = 8.0, 1.25, 20.0, 0.1  # the defaults, restated
+    s, k = 13.0, 5.3  # ISO 4017 M8
+    bolt = built("fastener")
+    head = 3 * np.sqrt(3) / 2 * (s / np.sqrt(3)) ** 2 * k
+    rod = _iso_section_area(d - 2 * c, p) * length  # the run-out and the chamfer remove a little
+    assert bolt.volume == pytest.approx(head + rod, rel=0.02)
+    assert bolt.volume < head + rod
+    nut = dqcad.build_model(GALLERY / "fastener.py", {"part": "nut"})
+    (nut_body,) = nut.bodies.values()
+    screwed = nut_body.moved(dqcad.translate(0, 0, -length + 8 * p))
+    with pytest.raises(dqcad.GeometryError, match="empty"):
+        (bolt & screwed).mesh()
+
+
+def test_cable_clip_volume_against_a_rasterised_section():
+    cable, wall, width, opening, tab = 8.0, 2.0, 10.0, 6.0, 12.0  # defaults
+    r = cable / 2 + wall
+    h = 0.01
+    x, y = np.meshgrid(np.arange(-r, r + tab, h) + h / 2, np.arange(-r, r, h) + h / 2)
+    rho = np.hypot(x, y)
+    ring = (rho <= r) & (rho >= cable / 2) & ~((np.abs(x) < opening / 2) & (y > 0))
+    plate = (x >= 0) & (x <= r + tab) & (y <= -r + wall)
+    area = float(np.count_nonzero(ring | plate)) * h * h
+    perimeter = 2 * np.pi * (r + cable / 2) + 2 * tab  # rough: for the 0.5 mm chamfers
+    sink = (6.72 - 3.4) / 2
+    hole = np.pi * ((1.7**2) * (wall - sink) + sink / 3 * (1.7**2 + 1.7 * 3.36 + 3.36**2))
+    expected = area * width - 2 * perimeter * 0.5**2 / 2 - hole
+    assert built("cable_clip").volume == pytest.approx(expected, rel=0.01)
+
+
+def test_morph_handle_passes_through_its_feet_and_grip():
+    span, height, grip = 96.0, 30.0, 20.0  # defaults
+    body = built("morph_handle")
+    lo, hi = body.bounding_box
+    assert hi[1] - lo[1] == pytest.approx(grip, abs=1e-6)  # the flat section is reached
+    v = body.triangles()[0]
+    for x0 in (0.0, span):
+        foot = v[(np.abs(v[:, 2]) < 1e-9) & (np.abs(v[:, 0] - x0) < 7)]
+        rho = np.hypot(foot[:, 0] - x0, foot[:, 1])
+        assert rho.max() == pytest.approx(6.0, abs=1e-6)  # the foot circle, centred on the pose
+        assert rho.min() == pytest.approx((4 - 5 / 4 * np.sqrt(3) / 2 * 0.7) / 2 + 0.1, abs=1e-2)
+    middle = v[np.abs(v[:, 0] - span / 2) < 0.3]
+    assert middle[:, 2].max() == pytest.approx(height + 4, abs=0.02)
+
+
+def test_duct_ends_are_its_profiles():
+    width, depth, hose, wall = 60.0, 40.0, 40.0, 2.0  # defaults
+    body = built("duct")
+    v, f = body.triangles()
+    tri = v[f]
+    flat = np.all(np.abs(tri[:, :, 2]) < 1e-9, axis=1)
+    cross = np.cross(tri[flat, 1] - tri[flat, 0], tri[flat, 2] - tri[flat, 0])
+    outer = width * depth - (4 - np.pi) * 25
+    inner = (width - 2 * wall) * (depth - 2 * wall) - (4 - np.pi) * 9
+    assert 0.5 * np.linalg.norm(cross, axis=1).sum() == pytest.approx(outer - inner, rel=2e-3)
+    lo, hi = body.bounding_box
+    assert (lo[0], lo[1], lo[2]) == pytest.approx((-width / 2, -depth / 2, 0.0))
+    # the far end: the 45-degree turn about the line y-parallel through (80, 0, 40), 30 mm on
+    a = np.radians(45.0)
+    normal = np.array([np.sin(a), 0.0, np.cos(a)])
+    centre = (
+        np.array([80.0, 0.0, 40.0]) + 30.0 * normal - 80.0 * np.array([np.cos(a), 0, -np.sin(a)])
+    )
+    far = np.all(np.abs((tri - centre) @ normal) < 1e-6, axis=1)
+    cross = np.cross(tri[far, 1] - tri[far, 0], tri[far, 2] - tri[far, 0])
+    ring = np.pi * ((hose / 2) ** 2 - (hose / 2 - wall) ** 2)
+    assert 0.5 * np.linalg.norm(cross, axis=1).sum() == pytest.approx(ring, rel=5e-3)  # polygons

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.algebra import DualQuaternion, _align_signs, _qconj, _qmul
-from dqcad.curves import bspline_knots
+from dqcad.curves import SignWarning, bspline_knots
 from dqcad.dsl.basis import bspline_matrix
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
@@ -178,7 +178,11 @@ def _curve(
     control: np.ndarray, method: str, kind: str, degree: int, knots: Any, closed: bool
 ) -> PoseCurve:
     unit = np.asarray(DualQuaternion._trusted(control).normalized())
-    curve = PoseCurve(unit, method, kind, degree, closed, knots=knots)
+    with warnings.catch_warnings():
+        # A LERP pose curve never evaluates its unit copy of the controls (_raw uses the raw
+        # ones), so the width warning of that copy's evaluator does not apply.
+        warnings.simplefilter("ignore", SignWarning)
+        curve = PoseCurve(unit, method, kind, degree, closed, knots=knots)
     if method == "lerp":
         raw = np.array(control, dtype=float)
         raw.flags.writeable = False
