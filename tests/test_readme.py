@@ -69,3 +69,13 @@ def test_readme_build_model_call_runs(tmp_path):
     assert mesh.is_watertight and valid == "True" and int(triangles) == len(mesh.faces)
     assert abs(float(volume) - mesh.volume) < 1e-6 * mesh.volume
     assert (tmp_path / "handle.3mf").stat().st_size > 0
+
+
+def test_readme_everyday_example_runs(tmp_path):
+    example = next(b for b in python_blocks() if "dqcad.parts.bolt" in b)
+    run = subprocess.run(
+        [sys.executable, "-c", example], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert run.returncode == 0, run.stderr
+    tab, knob, bolt = (float(x) for x in run.stdout.split())
+    assert tab > 0 and knob > 0 and bolt > 0
