@@ -15,12 +15,12 @@ from typing import Any
 import numpy as np
 
 from dqcad.bodies.sweep import loft, sweep
-from dqcad.bodies.tree import Body, circle_segments, tolerance_of
+from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frame
 from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
-from dqcad.tolerances import Tolerance
+from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
     "cone",
@@ -96,7 +96,7 @@ def end_stations(
     >>> end_stations(10.0, chamfer=(1.0, 0.0))
     [(0.0, 1.0), (1.0, 0.0), (10.0, 0.0)]
     """
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     ch, fi = _pair(chamfer, "chamfer"), _pair(fillet, "fillet")
     ends = []
     for k, end in enumerate(("bottom", "top")):
@@ -211,7 +211,7 @@ def extrude(
     top = _scale_pair(scale)
     if not isinstance(center, bool):
         raise InputError(f"expected center to be True or False, got {center!r}")
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     stations = end_stations(h, chamfer, fillet, tol)
     z0 = -0.5 * h if center else 0.0
     # Twist: enough sections that the outermost point moves within the tolerance per step.
@@ -298,7 +298,7 @@ def revolve(
             f"expected a profile in x >= 0 to revolve about the axis (x is the radius), got one "
             f"reaching x = {lo[0]:.6g}; move it with profile.transformed(..., offset) or cut it"
         )
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     if segments is not None:
         if isinstance(segments, bool) or not isinstance(segments, int) or segments < 3:
             raise InputError(f"expected segments to be an integer >= 3, got {segments!r}")

@@ -9,11 +9,11 @@ import numpy as np
 
 from dqcad.algebra import DualQuaternion
 from dqcad.bodies.sweep import sweep
-from dqcad.bodies.tree import Body, box, circle_segments, tolerance_of
+from dqcad.bodies.tree import Body, box, circle_segments
 from dqcad.dsl.frames import translate
 from dqcad.dsl.profiles import circle
 from dqcad.errors import GeometryError, InputError
-from dqcad.tolerances import Tolerance
+from dqcad.tolerances import Tolerance, as_tolerance
 
 #: Pitch of a closed end coil as a multiple of the wire diameter: the coils nearly touch; the
 #: 5 % gap keeps the solid one valid manifold instead of coils fused along a line.
@@ -90,7 +90,7 @@ def spring(
         )
     if not p > w * (1 + 1e-9):
         raise GeometryError(f"expected a pitch above the wire diameter {w:g} mm, got {p:g} mm")
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     tau = 2.0 * math.pi
     if ends == "open":
         knots, values = [0.0, turns * tau], [p, p]

@@ -10,7 +10,7 @@ import numpy as np
 
 from dqcad.bodies.solids import extrude, station_samples
 from dqcad.bodies.sweep import loft
-from dqcad.bodies.tree import Body, tolerance_of
+from dqcad.bodies.tree import Body
 from dqcad.dsl.edges import TAU, ArcEdge, Loop
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import screw, translate
@@ -18,7 +18,7 @@ from dqcad.dsl.profiles import Profile, regular_polygon
 from dqcad.dsl.spiral import SpiralEdge
 from dqcad.errors import GeometryError, InputError
 from dqcad.parts.iso import HEX_HEAD, HEX_NUT, ThreadSpec, thread_spec
-from dqcad.tolerances import Tolerance
+from dqcad.tolerances import Tolerance, as_tolerance
 
 #: Fractions of a turn where the basic profile's flanks meet its crest and root flats, in the
 #: section perpendicular to the axis at z = 0 (crest flat P/8 wide, root flat P/4, flanks
@@ -141,7 +141,7 @@ def thread(
     lo_run, hi_run = _runout(0.0 if internal and runout is None else runout, s.pitch)
     if lo_run + hi_run > L:
         raise GeometryError(f"the run-outs ({lo_run:g} + {hi_run:g} mm) exceed the {L:g} mm length")
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     offset = c if internal else -c
     # Control frames every quarter turn: piecewise ScLERP between them is exactly the screw
     # motion, and the sections (the run-out depths) blend piecewise linearly between them.
@@ -218,7 +218,7 @@ def bolt(
     if head != "hex":
         raise InputError(f"expected head='hex', got {head!r}")
     s_flats, k = _hex_size(HEX_HEAD, s, "hexagon head (ISO 4017)")
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     inside = 0.5 * k
     rod = thread(s, float(length) + inside, clearance, runout=(s.pitch, 0.0), tolerance=tol)
     top = min(0.1 * k, 0.05 * s_flats)
@@ -245,7 +245,7 @@ def nut(
     """
     s = thread_spec(spec)
     s_flats, m = _hex_size(HEX_NUT, s, "hexagon nut (ISO 4032)")
-    tol = tolerance_of(tolerance)
+    tol = as_tolerance(tolerance)
     extra = s.pitch
     bore = thread(s, m + 2 * extra, clearance, internal=True, tolerance=tol)
     edge = min(0.1 * m, 0.05 * s_flats)
