@@ -416,6 +416,33 @@ class Body:
             return Moved(self.child, matrix @ self.matrix)
         return Moved(self, matrix)
 
+    def translated(self, x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> Body:
+        """This body moved by ``(x, y, z)`` mm (or one (3,) vector as ``x``)."""
+        from dqcad.dsl.frames import translate
+
+        return self.moved(translate(x, y, z))
+
+    def rotated(self, rx: float = 0.0, ry: float = 0.0, rz: float = 0.0) -> Body:
+        """This body turned about the origin by ``rx, ry, rz`` degrees (xyz extrinsic, as
+        :func:`dqcad.frame`'s ``rotate``)."""
+        from dqcad.dsl.frames import frame
+
+        return self.moved(frame(rotate=(rx, ry, rz)))
+
+    def mirrored(self, normal: Any) -> Body:
+        """This body reflected in the plane through the origin with ``normal`` (3,); kept
+        outward in both kernels. ``body.mirrored((1, 0, 0))`` maps x to -x."""
+        from dqcad.bodies.transforms import Mirrored
+
+        return Mirrored(self, normal)
+
+    def scaled(self, s: Any) -> Body:
+        """This body scaled about the origin by ``s`` (one factor) or ``(sx, sy, sz)``, all > 0
+        (exact in B-rep: ``gp_Trsf`` when uniform, ``gp_GTrsf`` otherwise)."""
+        from dqcad.bodies.transforms import Scaled, scale_factors
+
+        return Scaled(self, scale_factors(s))
+
 
 def _flatten(kind: type, items: Iterable[Body]) -> tuple[Body, ...]:
     out: list[Body] = []

@@ -440,3 +440,6 @@ def mesh_of_shape(shape: Any, tolerance: Any = None) -> tuple[np.ndarray, np.nda
         raise
     except Exception as error:  # OCCT raises its own Standard_Failure types
         raise KernelError(f"OCCT could not tessellate the shape: {error}") from error
+
+
+import dqcad.kernels.brep_transforms  # noqa: E402, F401  (registers the mirror and scale handlers)

@@ -236,3 +236,6 @@ def solid_of(body: Any) -> manifold3d.Manifold:
             f"{type(body).__name__} node (check that the operands overlap as intended)"
         )
     return result
+
+
+import dqcad.kernels.mesh_transforms  # noqa: E402, F401  (registers the mirror and scale handlers)
