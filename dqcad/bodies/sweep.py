@@ -647,6 +647,7 @@ def _loft_rings(
     segments: int | None,
     tol: Tolerance,
     where: str,
+    align: str = "frame",
 ) -> tuple[list[Section], CurveSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """The matched sections, the sampled path, and the blended local and world loops."""
     sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
@@ -666,7 +667,8 @@ def _loft_rings(
         t, matrices, weights = _refine_loft(
             frames, t, path.matrices, weights, per_loop, tol, path.closed
         )
-        path = CurveSamples(t, matrices, None, path.closed, {}, path.kind)
+        linear = np.asarray(frames.velocity(t)[0]) if align == "tangent" else None
+        path = CurveSamples(t, matrices, linear, path.closed, {}, path.kind)
         local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)
     else:
         if len(path.matrices) != n:
@@ -675,6 +677,8 @@ def _loft_rings(
                 f"{len(path.matrices)} frames"
             )
         local = tuple(per_loop)
+    if align == "tangent":
+        path = align_to_tangent(path, where)
     loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
     return sections, path, local, loops
 
@@ -687,10 +691,11 @@ def _loft_grid(
     segments: int | None,
     tol: Tolerance,
     own_pieces: tuple[np.ndarray, ...] | None = None,
+    align: str = "frame",
 ) -> SectionGrid:
     where = "the loft"
     sections, path, local, loops = _loft_rings(
-        profiles, frames, closed, samples, segments, tol, where
+        profiles, frames, closed, samples, segments, tol, where, align
     )
     index, parameter = sections[0].edge_index, sections[0].edge_parameter
     # Straight in every profile: the blend of the profiles is straight there too, and cutting
@@ -702,7 +707,9 @@ def _loft_grid(
     elif is_frame_curve(frames) and any(f.any() for f in straight):
         # As for sweeps: the cuts follow the tolerance's own sampling, at the least.
         if own_pieces is None:
-            _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
+            _, own, _, own_loops = _loft_rings(
+                profiles, frames, closed, None, segments, tol, where, align
+            )
             own_pieces = _line_pieces(own_loops, own, None, straight, tol)
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
@@ -728,15 +735,19 @@ class Loft(_Swept):
     segments: int | None
     tolerance: Tolerance
     grid: SectionGrid = field(repr=False)
+    align: str = "frame"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "align", _check_align(self.align))
         object.__setattr__(self, "profiles", tuple(self.profiles))
         object.__setattr__(self, "frames", _frozen_batch(self.frames))
         _check_node(self, "loft")
 
     def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
         own = self.grid.pieces if tol == self.tolerance else None
-        return _loft_grid(self.profiles, self.frames, self.closed, samples, self.segments, tol, own)
+        return _loft_grid(
+            self.profiles, self.frames, self.closed, samples, self.segments, tol, own, self.align
+        )
 
     @property
     def frame_curve(self) -> Any:
@@ -768,6 +779,7 @@ def loft(
     samples: int | None = None,
     segments: int | None = None,
     tolerance: float | Tolerance | None = None,
+    align: Align = "frame",
 ) -> Loft:
     """Loft different profiles placed at frames into one closed solid.
 
@@ -788,6 +800,9 @@ def loft(
         Bernstein weights (Bézier) or piecewise linearly (other kinds).
     closed, samples, segments, tolerance
         As for :func:`sweep`.
+    align : {"frame", "tangent"}
+        As for :func:`sweep`: ``"tangent"`` turns each sampled frame minimally so its Z follows
+        the path's tangent, keeping its roll.
     """
     if isinstance(profiles, str | bytes) or not hasattr(profiles, "__len__"):
         raise InputError(f"expected a sequence of profiles for loft, got {type(profiles).__name__}")
@@ -798,5 +813,6 @@ def loft(
     segments = check_segments(segments, "loft")
     tol = as_tolerance(tolerance)
     frames = _frozen_batch(frames)
-    grid = _loft_grid(profiles, frames, closed, samples, segments, tol)
-    return Loft(profiles, frames, closed, samples, segments, tol, grid)
+    align = _check_align(align)
+    grid = _loft_grid(profiles, frames, closed, samples, segments, tol, None, align)
+    return Loft(profiles, frames, closed, samples, segments, tol, grid, align)
