@@ -14,16 +14,19 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.algebra import DualQuaternion
 from dqcad.bodies.sweep import loft, sweep
 from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frame
 from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
+from dqcad.interpolation import sclerp
 from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
     "cone",
+    "end_treated_sweep",
     "end_stations",
     "extrude",
     "hole",
@@ -519,3 +522,57 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
     if float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum()) < 0.0:
         f = f[:, ::-1].copy()  # clockwise faces (OpenSCAD's order): wind them outward
     return Body.from_mesh(v, f)
+
+
+def end_treated_sweep(
+    profile: Any,
+    path: Any,
+    chamfer: Any,
+    fillet: Any,
+    align: str = "frame",
+    segments: int | None = None,
+    tolerance: float | Tolerance | None = None,
+) -> Body:
+    """A sweep whose ends are chamfered or filleted (``dqcad.sweep(..., chamfer=, fillet=)``).
+
+    The path is sampled as the plain sweep samples it; the end stations (:func:`end_stations`,
+    by arc length along the path) are inserted by ScLERP between neighbouring frames, and the
+    section at each frame is the profile offset inward by the station's inset. The frames
+    become a degree-1 ScLERP FrameCurve (exactly the sampled motion) that the sections are
+    lofted along.
+    """
+    prof = _profile(profile, "sweep")
+    tol = as_tolerance(tolerance)
+    plain = sweep(prof, path, align=align, segments=segments, tolerance=tol)
+    grid = plain.grid
+    if grid.closed_path:
+        raise InputError("a closed sweep has no ends to chamfer or fillet")
+    m = np.asarray(grid.matrices, dtype=float)
+    p = m[:, :3, 3]
+    s = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))))
+    stations = end_stations(float(s[-1]), chamfer, fillet, tol)
+    at = np.array([x for x, _ in stations])
+    dq = np.asarray(DualQuaternion.from_matrix(m))
+    frames, where_s = [], []
+    k = 0
+    for i in range(len(s)):
+        while k < len(at) and at[k] < s[i] - 1e-9 * s[-1]:
+            # a station between samples i - 1 and i: ScLERP between them
+            u = (at[k] - s[i - 1]) / (s[i] - s[i - 1])
+            frames.append(np.asarray(sclerp(dq[i - 1], dq[i], u)))
+            where_s.append(at[k])
+            k += 1
+        if k < len(at) and abs(at[k] - s[i]) <= 1e-9 * s[-1]:
+            k += 1
+        frames.append(dq[i])
+        where_s.append(s[i])
+    inset = np.interp(where_s, at, [d for _, d in stations])
+    cache: dict[float, Profile] = {}
+    sections = []
+    for d in inset:
+        key = round(float(d), 12)
+        if key not in cache:
+            cache[key] = _inset(prof, float(d), tol, "the sweep")
+        sections.append(cache[key])
+    curve = FrameCurve(np.array(frames), method="sclerp", kind="bspline", degree=1)
+    return loft(sections, curve, samples=len(frames), segments=segments, tolerance=tol)

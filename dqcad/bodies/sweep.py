@@ -525,6 +525,8 @@ def sweep(
     samples: int | None = None,
     segments: int | None = None,
     tolerance: float | Tolerance | None = None,
+    chamfer: Any = 0.0,
+    fillet: Any = 0.0,
 ) -> Sweep:
     """Sweep a profile through frames into a closed solid.
 
@@ -563,6 +565,10 @@ def sweep(
     tolerance : float, optional
         Chordal tolerance in mm (default :data:`dqcad.tolerances.CHORDAL_TOLERANCE`), or a
         :class:`~dqcad.Tolerance` (chordal and angular).
+    chamfer, fillet : float or (start, end), mm
+        Bevel (45 degrees) or round the edges of the end faces: the sections near the ends are
+        the profile offset inward (see :func:`dqcad.bodies.solids.end_treated_sweep`); the
+        result is then a Loft along the sampled frames.
 
     Returns
     -------
@@ -586,6 +592,14 @@ def sweep(
     InputError
         Malformed arguments, NaN/inf, non-rigid matrices, non-positive scale.
     """
+    if np.any(np.asarray(chamfer, dtype=object) != 0) or np.any(
+        np.asarray(fillet, dtype=object) != 0
+    ):
+        if scale is not None or samples is not None or closed:
+            raise InputError("chamfer= and fillet= apply to open sweeps without scale= or samples=")
+        from dqcad.bodies.solids import end_treated_sweep
+
+        return end_treated_sweep(profile, path, chamfer, fillet, align, segments, tolerance)
     align = _check_align(align)
     closed = _check_closed(closed, "sweep")
     segments = check_segments(segments, "sweep")

@@ -195,3 +195,22 @@ def test_bad_input_is_refused(call, kind, match):
 
 def test_doctests():
     assert doctest.testmod(solids).failed == 0
+
+
+def test_sweep_end_treatments_against_closed_forms(tmp_path):
+    path = [dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, 10))]
+    body = dqcad.sweep(dqcad.rect(10, 10), path, chamfer=1)
+    end = 100 - (64 + 100 + 80) / 3
+    assert body.volume == pytest.approx(1000 - 2 * end, rel=1e-12)
+    curve = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((20, 0, 20), rotate=(0, 90, 0))])
+    t = np.linspace(0, 1, 20001)
+    p = np.asarray(curve.evaluate(t).translation)
+    length = np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+    r, f = 3.0, 1.0
+    spandrel = f * f * (1 - math.pi / 4)
+    removed = 2 * math.pi * (r - f * (10 - 3 * math.pi) / (3 * (4 - math.pi))) * spandrel
+    rounded = dqcad.sweep(dqcad.circle(r), curve, align="tangent", fillet=f, tolerance=FINE)
+    assert rounded.volume == pytest.approx(math.pi * r * r * length - 2 * removed, rel=1e-3)
+    valid_stl(rounded, tmp_path / "rounded.stl")
+    with pytest.raises(dqcad.InputError, match="open sweeps"):
+        dqcad.sweep(dqcad.circle(1), path, chamfer=0.5, scale=2)
