@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
-from dqcad.bodies.sweep import loft, sweep
+from dqcad.bodies.sweep import Sweep, loft, sweep
 from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frame
@@ -25,6 +26,8 @@ from dqcad.interpolation import sclerp
 from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
+    "Extrusion",
+    "Revolution",
     "cone",
     "end_treated_sweep",
     "end_stations",
@@ -154,6 +157,30 @@ def _scale_pair(scale: Any) -> np.ndarray:
     return s
 
 
+@dataclass(frozen=True, eq=False)
+class Extrusion(Sweep):
+    """A straight extrusion (no twist, no scale): a Sweep whose B-rep is OCCT's exact prism of
+    the profile's face (lines, circles and ellipses exact) from z = ``z0`` by ``height``."""
+
+    height: float = 0.0
+    z0: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Revolution(Sweep):
+    """A profile revolved about Z (see :func:`revolve`): a Sweep whose B-rep is OCCT's exact
+    revolution of the profile's face in the XZ plane by ``angle`` degrees."""
+
+    angle: float = 360.0
+
+
+def _as_node(kind: type, body: Sweep, **extra: Any) -> Any:
+    return kind(
+        body.profile, body.path, body.align, body.closed, body.scale, body.samples,
+        body.segments, body.tolerance, body.grid, **extra,
+    )  # fmt: skip
+
+
 def extrude(
     profile: Any,
     height: float,
@@ -226,7 +253,10 @@ def extrude(
     frames = [frame((0.0, 0.0, z0 + float(x)), rotate=(0.0, 0.0, tw * float(x) / h)) for x in z]
     factors = 1.0 + np.outer(z / h, top - 1.0)
     if not (inset > 0).any():
-        return sweep(prof, frames, scale=factors, segments=segments, tolerance=tol)
+        body = sweep(prof, frames, scale=factors, segments=segments, tolerance=tol)
+        if tw == 0.0 and (top == 1.0).all():
+            return _as_node(Extrusion, body, height=h, z0=z0)
+        return body
     where = "the extrusion"
     cache: dict[float, Profile] = {}
     sections = []
@@ -317,7 +347,8 @@ def revolve(
         frame(rotate=(0.0, 0.0, a - a * float(i) / k)) * frame(rotate=(90.0, 0.0, 0.0))
         for i in steps
     ]
-    return sweep(prof, frames, closed=full, segments=segments, tolerance=tol)
+    body = sweep(prof, frames, closed=full, segments=segments, tolerance=tol)
+    return _as_node(Revolution, body, angle=360.0 if full else a)
 
 
 def cone(

@@ -39,7 +39,9 @@ def valid_step(body, path):
     shape = reader.OneShape()
     assert BRepCheck_Analyzer(shape).IsValid()
     props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props)
+    # adaptive integration to 1e-9: OCCT's default fixed Gauss rule is off by up to 1 % on
+    # B-spline faces
+    BRepGProp.VolumeProperties_s(shape, props, 1e-9, False)
     return props.Mass()
 
 
@@ -214,3 +216,31 @@ def test_sweep_end_treatments_against_closed_forms(tmp_path):
     valid_stl(rounded, tmp_path / "rounded.stl")
     with pytest.raises(dqcad.InputError, match="open sweeps"):
         dqcad.sweep(dqcad.circle(1), path, chamfer=0.5, scale=2)
+
+
+def _surface_types(body):
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+
+    from dqcad.kernels.brep_occ import subshapes
+
+    shape = body.to_build123d().wrapped
+    return {str(BRepAdaptor_Surface(face).GetType()) for face in subshapes(shape, "face")}
+
+
+def test_prisms_and_revolutions_are_exact_in_the_brep(tmp_path):
+    cone = dqcad.cone(10, 0, 30)
+    assert any("Cone" in t for t in _surface_types(cone))
+    assert valid_step(cone, tmp_path / "c.step") == pytest.approx(math.pi * 1000, rel=1e-9)
+    torus = dqcad.torus(20, 5)
+    assert any("Torus" in t for t in _surface_types(torus))
+    assert valid_step(torus, tmp_path / "t.step") == pytest.approx(
+        2 * math.pi**2 * 20 * 25, rel=1e-9
+    )
+    prof = dqcad.rect(30, 20, radius=4) - dqcad.circle(5)
+    prism = dqcad.extrude(prof, 7)
+    assert any("Cylinder" in t for t in _surface_types(prism))
+    assert valid_step(prism, tmp_path / "p.step") == pytest.approx(7 * prof.area, rel=1e-9)
+    ring = dqcad.revolve(dqcad.rect(2, 4).transformed(np.eye(2), (11, 1)), angle=90)
+    assert valid_step(ring, tmp_path / "r.step") == pytest.approx(
+        2 * math.pi * 11 * 8 / 4, rel=1e-9
+    )

@@ -1,0 +1,117 @@
+"""Exact B-rep handlers for extrusions and revolutions (registered when dqcad.kernels.brep loads).
+
+The profile's edges become OCCT edges as they are: lines, circles and ellipses exactly, any
+other smooth edge (a spiral) as a B-spline through its points; the face is extruded with
+``BRepPrimAPI_MakePrism`` or revolved with ``BRepPrimAPI_MakeRevol``. The result is checked
+against the mesh kernel's volume; on disagreement the generic fitted sweep is used instead.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from dqcad.bodies.nodes import Sweep
+from dqcad.bodies.solids import Extrusion, Revolution
+from dqcad.dsl.edges import ArcEdge, LineEdge
+from dqcad.kernels.brep import brep_handler
+
+#: Largest relative disagreement with the mesh volume accepted for an exact solid (the mesh is
+#: a polygonal approximation within the chordal tolerance).
+VOLUME_AGREEMENT = 0.02
+
+
+def _edge(edge: Any, place: Any) -> Any:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.GC import GC_MakeArcOfCircle, GC_MakeSegment
+    from OCP.GeomAPI import GeomAPI_PointsToBSpline
+    from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Elips, gp_Pnt
+
+    from dqcad.kernels.brep_occ import collections
+
+    def pnt(p: Any) -> Any:
+        return gp_Pnt(*map(float, place(np.asarray(p, dtype=float))))
+
+    if isinstance(edge, LineEdge):
+        return BRepBuilderAPI_MakeEdge(GC_MakeSegment(pnt(edge.p0), pnt(edge.p1)).Value()).Edge()
+    if isinstance(edge, ArcEdge) and edge.is_circular and not edge.closed:
+        mid = edge.evaluate(0.5)
+        arc = GC_MakeArcOfCircle(pnt(edge.start), pnt(mid), pnt(edge.end)).Value()
+        return BRepBuilderAPI_MakeEdge(arc).Edge()
+    if isinstance(edge, ArcEdge) and edge.closed:
+        a = np.array(edge.axes)
+        u, sig, vt = np.linalg.svd(a)
+        c = place(np.array(edge.center))
+        major = place(np.array(edge.center) + u[:, 0]) - c
+        normal = np.cross(place(np.array(edge.center) + u[:, 0]) - c,
+                          place(np.array(edge.center) + u[:, 1]) - c)  # fmt: skip
+        axes = gp_Ax2(gp_Pnt(*map(float, c)), gp_Dir(*map(float, normal)),
+                      gp_Dir(*map(float, major)))  # fmt: skip
+        if abs(sig[0] - sig[1]) <= 1e-12 * sig[0]:
+            return BRepBuilderAPI_MakeEdge(gp_Circ(axes, float(sig[0]))).Edge()
+        return BRepBuilderAPI_MakeEdge(gp_Elips(axes, float(sig[0]), float(sig[1]))).Edge()
+    # any other smooth edge: a B-spline through dense points (within 1e-6 mm)
+    pts = edge.evaluate(np.linspace(0.0, 1.0, 129))
+    array = collections().Array1_gp_Pnt(1, len(pts))
+    for i, p in enumerate(pts):
+        array.SetValue(i + 1, pnt(p))
+    curve = GeomAPI_PointsToBSpline(array, 3, 8, 2, 1e-6).Curve()
+    return BRepBuilderAPI_MakeEdge(curve).Edge()
+
+
+def profile_face(profile: Any, place: Any, origin: np.ndarray, normal: np.ndarray) -> Any:
+    """The OCCT face of a profile mapped into 3D by ``place`` ((2,) -> (3,)), in the plane
+    (origin, normal)."""
+    from dqcad.kernels import brep_occ as occ
+
+    wires = [occ.wire_of_edges([_edge(e, place) for e in lp.edges]) for lp in profile.loops]
+    return occ.planar_face(origin, normal, wires[0], wires[1:])
+
+
+def _agrees(shape: Any, node: Any) -> bool:
+    from dqcad.kernels import brep_occ as occ
+
+    try:
+        occ.check_solid(shape, "an exact solid")
+    except Exception:  # noqa: BLE001 - any OCCT trouble: use the fitted sweep
+        return False
+    exact, mesh = occ.volume_of(shape), node.volume
+    return abs(exact - mesh) <= VOLUME_AGREEMENT * mesh
+
+
+@brep_handler.register(Extrusion)
+def _extrusion(node: Extrusion, chordal: float, angular: float) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+
+    z0 = float(node.z0)
+
+    def place(p: np.ndarray) -> np.ndarray:
+        return np.array([p[0], p[1], z0])
+
+    face = profile_face(node.profile, place, np.array([0.0, 0.0, z0]), np.array([0.0, 0.0, 1.0]))
+    shape = BRepPrimAPI_MakePrism(face, gp_Vec(0.0, 0.0, float(node.height))).Shape()
+    if _agrees(shape, node):
+        return shape
+    return brep_handler.dispatch(Sweep)(node, chordal, angular)
+
+
+@brep_handler.register(Revolution)
+def _revolution(node: Revolution, chordal: float, angular: float) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt
+
+    def place(p: np.ndarray) -> np.ndarray:
+        return np.array([p[0], 0.0, p[1]])
+
+    face = profile_face(node.profile, place, np.zeros(3), np.array([0.0, -1.0, 0.0]))
+    axis = gp_Ax1(gp_Pnt(0.0, 0.0, 0.0), gp_Dir(0.0, 0.0, 1.0))
+    if node.angle >= 360.0:
+        shape = BRepPrimAPI_MakeRevol(face, axis).Shape()
+    else:
+        shape = BRepPrimAPI_MakeRevol(face, axis, math.radians(float(node.angle))).Shape()
+    if _agrees(shape, node):
+        return shape
+    return brep_handler.dispatch(Sweep)(node, chordal, angular)
