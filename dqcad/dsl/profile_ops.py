@@ -1,11 +1,12 @@
 """Profile Booleans (``+ - &``) through manifold3d's CrossSection, keeping the exact edges.
 
 The profiles are discretised, combined by CrossSection (Clipper2), and every piece of the
-result that runs along consecutive points of one original edge is given that edge back: a
-whole line or arc that the Boolean did not touch is the original edge, and an arc that was cut
-keeps its exact sub-arc between the surviving discretisation points. Only the short pieces
-from the last surviving point of a cut curve to the crossing point, and the crossing points
-themselves, are polygonal (straight segments within the chordal tolerance of the true curve).
+result that runs along one original edge is given that edge back: a whole line or arc that the
+Boolean did not touch is the original edge, and a cut one keeps its exact sub-edge. Where two
+lines or circular arcs cross, the crossing point is computed exactly, so the result is exact
+(its area to rounding). Only next to crossings involving an ellipse or another curve (a
+spiral) do the short pieces from the last surviving discretisation point to the crossing stay
+straight, within the chordal tolerance of the true curve.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.dsl.edges import ArcEdge, Edge, LineEdge, Loop
+from dqcad.dsl.edges import TAU, ArcEdge, Edge, LineEdge, Loop
 from dqcad.errors import GeometryError, InputError
 
 #: A result vertex within this fraction of the operands' size of an original point is that
@@ -123,6 +124,180 @@ def _rebuild(contour: np.ndarray, match: np.ndarray, owner: np.ndarray, loops: l
     return Loop(tuple(edges))
 
 
+def _sources(contour: np.ndarray, loops: list, eps: float) -> list[tuple[int, int] | None]:
+    """For each result segment k -> k + 1, the original polygon segment (loop, j) holding it."""
+    starts, ends, owners = [], [], []
+    for li, (_, pts, _, _) in enumerate(loops):
+        starts.append(pts)
+        ends.append(np.roll(pts, -1, axis=0))
+        owners += [(li, j) for j in range(len(pts))]
+    a, b = np.concatenate(starts), np.concatenate(ends)
+    d = b - a
+    dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+
+    def distance(p: np.ndarray) -> np.ndarray:
+        t = np.clip(np.einsum("ij,ij->i", p - a, d) / dd, 0.0, 1.0)
+        return np.linalg.norm(a + t[:, None] * d - p, axis=1)
+
+    near = [distance(p) <= eps for p in contour]
+    out: list[tuple[int, int] | None] = []
+    m = len(contour)
+    for k in range(m):
+        both = np.flatnonzero(near[k] & near[(k + 1) % m])
+        out.append(owners[int(both[0])] if len(both) else None)
+    return out
+
+
+def _edge_param(edge: Edge, p: np.ndarray, estimate: float) -> float | None:
+    """Parameter of the point ``p`` (on the edge) in [0, 1], nearest ``estimate``."""
+    if isinstance(edge, LineEdge):
+        a, b = np.array(edge.p0), np.array(edge.p1)
+        d = b - a
+        return float(np.dot(p - a, d) / np.dot(d, d))
+    if isinstance(edge, ArcEdge) and edge.is_circular:
+        u = np.linalg.solve(np.array(edge.axes), p - np.array(edge.center))
+        theta = np.arctan2(u[1], u[0])
+        k = np.round((edge.start_angle + estimate * edge.sweep - theta) / TAU)
+        return float((theta + k * TAU - edge.start_angle) / edge.sweep)
+    return None
+
+
+def _circle(edge: Edge) -> tuple[np.ndarray, float] | None:
+    if isinstance(edge, ArcEdge) and edge.is_circular:
+        return np.array(edge.center), float(edge.radius)
+    return None
+
+
+def _crossing(e1: Edge, e2: Edge, near: np.ndarray) -> np.ndarray | None:
+    """The exact crossing of two line / circular edges nearest ``near``, or None."""
+    cands: list[np.ndarray] = []
+    lines = [e for e in (e1, e2) if isinstance(e, LineEdge)]
+    circles = [c for c in (_circle(e1), _circle(e2)) if c is not None]
+    if len(lines) == 2:
+        p, r = np.array(lines[0].p0), np.array(lines[0].p1) - np.array(lines[0].p0)
+        q, s = np.array(lines[1].p0), np.array(lines[1].p1) - np.array(lines[1].p0)
+        den = r[0] * s[1] - r[1] * s[0]
+        if abs(den) > 1e-14 * float(np.dot(r, r) + np.dot(s, s)):
+            w = q - p
+            cands.append(p + (w[0] * s[1] - w[1] * s[0]) / den * r)
+    elif len(lines) == 1 and len(circles) == 1:
+        p, d = np.array(lines[0].p0), np.array(lines[0].p1) - np.array(lines[0].p0)
+        c, rad = circles[0]
+        f = p - c
+        A, B, C = float(d @ d), 2.0 * float(f @ d), float(f @ f) - rad * rad
+        disc = B * B - 4 * A * C
+        if disc >= 0.0:
+            for sign in (-1.0, 1.0):
+                cands.append(p + (-B + sign * np.sqrt(disc)) / (2 * A) * d)
+    elif len(circles) == 2:
+        (c1, r1), (c2, r2) = circles
+        dvec = c2 - c1
+        dist = float(np.linalg.norm(dvec))
+        if 0.0 < dist <= r1 + r2 and dist >= abs(r1 - r2):
+            a = (r1 * r1 - r2 * r2 + dist * dist) / (2 * dist)
+            h = np.sqrt(max(r1 * r1 - a * a, 0.0))
+            mid = c1 + a * dvec / dist
+            perp = np.array([-dvec[1], dvec[0]]) / dist
+            cands += [mid + h * perp, mid - h * perp]
+    if not cands:
+        return None
+    return min(cands, key=lambda x: float(np.linalg.norm(x - near)))
+
+
+def _rebuild_exact(
+    contour: np.ndarray, match: np.ndarray, owner: np.ndarray, loops: list, chordal: float
+) -> Loop:
+    """Like :func:`_rebuild`, and the crossings of two line or circular edges are computed
+    exactly, so a cut edge keeps its exact (sub-)edge right up to the crossing point."""
+    m = len(contour)
+    size = max(float(np.ptp(contour, axis=0).max()), 1e-300)
+    src = _sources(contour, loops, max(2.0 * chordal, 1e-7 * size))
+    point = [contour[k].copy() for k in range(m)]
+    params: list[dict[tuple[int, int], list[float]]] = [{} for _ in range(m)]
+    for k in range(m):
+        if match[k] < 0:
+            continue
+        li, i = (int(x) for x in owner[k])
+        _, pts, idx, par = loops[li]
+        point[k] = pts[i]
+        params[k].setdefault((li, int(idx[i])), []).append(float(par[i]))
+        if par[i] == 0.0:
+            params[k].setdefault((li, int(idx[i - 1])), []).append(1.0)
+
+    def edge_of(source: tuple[int, int]) -> tuple[int, int, float, float]:
+        li, j = source
+        _, pts, idx, par = loops[li]
+        n = len(pts)
+        e = int(idx[j])
+        s_b = float(par[(j + 1) % n]) if (j + 1 < n and idx[j + 1] == e) else 1.0
+        return li, e, float(par[j]), s_b
+
+    for k in range(m):
+        before, after = src[k - 1], src[k]
+        if before is None or after is None or before[0] == after[0]:
+            continue  # not where the boundary passes from one operand's loop to another's
+        l1, e1, a1, b1 = edge_of(before)
+        l2, e2, a2, b2 = edge_of(after)
+        edge1, edge2 = loops[l1][0].edges[e1], loops[l2][0].edges[e2]
+        exact = _crossing(edge1, edge2, contour[k])
+        if exact is None or np.linalg.norm(exact - contour[k]) > 4.0 * chordal + 1e-7 * size:
+            continue
+        s1 = _edge_param(edge1, exact, 0.5 * (a1 + b1))
+        s2 = _edge_param(edge2, exact, 0.5 * (a2 + b2))
+        if s1 is None or s2 is None:
+            continue
+        point[k] = exact
+        params[k] = {(l1, e1): [min(max(s1, 0.0), 1.0)], (l2, e2): [min(max(s2, 0.0), 1.0)]}
+
+    def on_edge(k: int) -> tuple[int, int, float, float] | None:
+        if src[k] is None:
+            return None
+        li, e, s_a, s_b = edge_of(src[k])
+        lo, hi = min(s_a, s_b), max(s_a, s_b)
+        ends = []
+        for v in (k, (k + 1) % m):
+            ok = [x for x in params[v].get((li, e), []) if lo - 1e-9 <= x <= hi + 1e-9]
+            if not ok:
+                return None
+            ends.append(ok)
+        if len(ends[0]) == 1 and len(ends[1]) == 1 and ends[0][0] == ends[1][0]:
+            return None
+        # the run's direction follows the contour; pick the distinct end parameters
+        s0 = ends[0][0] if len(ends[0]) == 1 else (hi if ends[1][0] <= lo + 1e-9 else lo)
+        s1 = ends[1][0] if len(ends[1]) == 1 else (hi if s0 <= lo + 1e-9 else lo)
+        return li, e, s0, s1
+
+    seg = [on_edge(k) for k in range(m)]
+
+    def joins(k: int) -> bool:
+        a, b = seg[k - 1], seg[k]
+        return a is not None and b is not None and a[:2] == b[:2] and abs(a[3] - b[2]) < 1e-12
+
+    start = next((k for k in range(m) if not joins(k)), None)
+    if start is None:
+        la, e, s0, s1 = seg[0]
+        edge = loops[la][0].edges[e]
+        return Loop((edge if s1 > s0 else edge.reversed(),))
+    order = [(start + k) % m for k in range(m)]
+    edges: list[Edge] = []
+    k = 0
+    while k < m:
+        i = order[k]
+        if seg[i] is None:
+            edges.append(LineEdge(tuple(point[i]), tuple(point[(i + 1) % m])))
+            k += 1
+            continue
+        j = k
+        while j + 1 < m and joins(order[j + 1]):
+            j += 1
+        last = order[j]
+        la, e, s0, _ = seg[i]
+        s1 = seg[last][3]
+        edges.append(_piece(loops[la][0].edges[e], s0, s1, point[i], point[(last + 1) % m]))
+        k = j + 1
+    return Loop(tuple(edges))
+
+
 def _check_operand(other: Any, op: str) -> Any:
     from dqcad.dsl.profiles import Profile
 
@@ -200,6 +375,10 @@ def boolean(a: Any, b: Any, op: str, tolerance: Any = None) -> Any:
     for k in [outers[0]] + [k for k in range(len(contours)) if k not in outers]:
         c = contours[k]
         match = _match(c, originals, _MATCH * size)
-        rebuilt.append(_rebuild(c, match, owner[np.maximum(match, 0)], loops))
+        own = owner[np.maximum(match, 0)]
+        try:
+            rebuilt.append(_rebuild_exact(c, match, own, loops, tol.chordal))
+        except (GeometryError, InputError, ValueError, np.linalg.LinAlgError):
+            rebuilt.append(_rebuild(c, match, own, loops))  # polygonal crossings
     segments = a.segments if a.segments is not None else b.segments
     return Profile(rebuilt[0], rebuilt[1:], segments=segments)

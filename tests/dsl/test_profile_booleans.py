@@ -21,6 +21,12 @@ def _perimeter(*profiles):
     return sum(lp.length for p in profiles for lp in p.loops)
 
 
+def _raster_area(square, a, b, h=0.01):
+    """Area of the 20 x 20 square (centred) inside the ellipse x^2/a^2 + y^2/b^2 <= 1, on a grid."""
+    x, y = np.meshgrid(np.arange(-10, 10, h) + h / 2, np.arange(-10, 10, h) + h / 2)
+    return float(np.count_nonzero((x / a) ** 2 + (y / b) ** 2 <= 1)) * h * h
+
+
 def test_difference_with_an_untouched_circle_is_exact():
     sq, c = dqcad.rect(20, 20), dqcad.circle(6)
     r = sq - c
@@ -34,27 +40,35 @@ def test_lens_of_two_circles_matches_the_closed_form():
     a, b = dqcad.circle(r), _moved(dqcad.circle(r), d)
     lens = a & b
     exact = 2 * r * r * math.acos(d / (2 * r)) - 0.5 * d * math.sqrt(4 * r * r - d * d)
-    assert lens.area == pytest.approx(exact, abs=TOL * _perimeter(a, b))
-    # the cut arcs are kept as exact sub-arcs of radius 10, not as polygons
+    # crossings of lines and circles are exact: the lens is arcs only, to rounding
+    assert lens.area == pytest.approx(exact, rel=1e-12)
     arcs = [e for e in lens.outer.edges if isinstance(e, ArcEdge)]
-    assert len(arcs) >= 2 and all(e.radius == pytest.approx(r, rel=1e-12) for e in arcs)
-    assert sum(abs(e.sweep) for e in arcs) > 0.95 * 2 * (2 * math.pi / 3)
+    assert len(arcs) == len(lens.outer.edges)
+    assert all(e.radius == pytest.approx(r, rel=1e-12) for e in arcs)
+    assert sum(abs(e.sweep) for e in arcs) == pytest.approx(2 * (2 * math.pi / 3), rel=1e-12)
     union = a + b
-    assert union.area == pytest.approx(2 * math.pi * r * r - exact, abs=TOL * _perimeter(a, b))
+    assert union.area == pytest.approx(2 * math.pi * r * r - exact, rel=1e-12)
 
 
 def test_square_with_a_half_disc_on_one_side():
     sq = dqcad.rect(20, 20)
     u = sq + _moved(dqcad.circle(6), 10)
-    assert u.area == pytest.approx(400 + 18 * math.pi, abs=TOL * _perimeter(sq, dqcad.circle(6)))
+    assert u.area == pytest.approx(400 + 18 * math.pi, rel=1e-12)
     d = sq - _moved(dqcad.circle(6), 10)
-    assert d.area == pytest.approx(400 - 18 * math.pi, abs=TOL * _perimeter(sq, dqcad.circle(6)))
+    assert d.area == pytest.approx(400 - 18 * math.pi, rel=1e-12)
+    # a circle cutting the corners: four segments beyond x, y = +-10 removed
+    c = sq & dqcad.circle(12)
+    segment = 144 * math.acos(10 / 12) - 10 * math.sqrt(144 - 100)
+    assert c.area == pytest.approx(144 * math.pi - 4 * segment, rel=1e-12)
+    # an ellipse's crossings stay polygonal (within the tolerance)
+    e = sq & dqcad.ellipse(14, 8)
+    assert e.area == pytest.approx(_raster_area(sq, 14, 8), rel=2e-3)
 
 
 def test_booleans_of_profiles_with_holes():
     ring = dqcad.annulus(10, 6)
     half = ring & _moved(dqcad.rect(40, 40), 20)
-    assert half.area == pytest.approx(0.5 * math.pi * (100 - 36), abs=TOL * _perimeter(ring) * 2)
+    assert half.area == pytest.approx(0.5 * math.pi * (100 - 36), rel=1e-12)
     washer = dqcad.circle(10) - dqcad.circle(3) - _moved(dqcad.circle(1), 6)
     assert washer.area == pytest.approx(math.pi * (100 - 9 - 1), rel=1e-12)
     assert len(washer.holes) == 2
