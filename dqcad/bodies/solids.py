@@ -27,6 +27,7 @@ from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
     "Extrusion",
+    "Polyhedron",
     "Revolution",
     "cone",
     "end_treated_sweep",
@@ -164,6 +165,26 @@ class Extrusion(Sweep):
 
     height: float = 0.0
     z0: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Polyhedron(Body):
+    """A closed polyhedron: ``vertices`` (n, 3) and planar convex ``faces`` (tuples of indices,
+    wound outward). The mesh kernel triangulates the faces as fans (``triangles``); the B-rep
+    kernel sews one planar face per polygon."""
+
+    vertices: np.ndarray
+    faces: tuple[tuple[int, ...], ...]
+    triangles: np.ndarray
+
+    def __post_init__(self) -> None:
+        v = np.array(self.vertices, dtype=float)
+        t = np.array(self.triangles, dtype=np.int64)
+        v.flags.writeable = False
+        t.flags.writeable = False
+        object.__setattr__(self, "vertices", v)
+        object.__setattr__(self, "triangles", t)
+        object.__setattr__(self, "faces", tuple(tuple(int(i) for i in f) for f in self.faces))
 
 
 @dataclass(frozen=True, eq=False)
@@ -498,7 +519,8 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
     Returns
     -------
     Body
-        A mesh body (checked closed and manifold when evaluated).
+        A :class:`Polyhedron` (checked closed and manifold here); its B-rep has one planar
+        face per polygon.
 
     Raises
     ------
@@ -524,7 +546,8 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
     if isinstance(faces, str) or not isinstance(faces, Sequence | np.ndarray) or len(faces) < 4:
         raise InputError("expected at least 4 polyhedron faces (sequences of vertex indices)")
     size = float(np.ptp(v, axis=0).max())
-    tris = []
+    tris: list[tuple[int, int, int]] = []
+    polygons: list[tuple[int, ...]] = []
     for k, face in enumerate(faces):
         try:
             idx = [int(i) for i in face]
@@ -548,11 +571,16 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
                 f"face {k} of the polyhedron is not convex; split it into convex faces"
             )
         tris += [(idx[0], idx[i], idx[i + 1]) for i in range(1, len(idx) - 1)]
+        polygons.append(tuple(idx))
     f = np.array(tris, dtype=np.int64)
     a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
     if float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum()) < 0.0:
-        f = f[:, ::-1].copy()  # clockwise faces (OpenSCAD's order): wind them outward
-    return Body.from_mesh(v, f)
+        # clockwise faces (OpenSCAD's order): wind them outward
+        f = f[:, ::-1].copy()
+        polygons = [p[::-1] for p in polygons]
+    body = Polyhedron(v, tuple(polygons), f)
+    body.mesh()  # closed and manifold, or a clear error now
+    return body
 
 
 def end_treated_sweep(

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.bodies.nodes import Sweep
-from dqcad.bodies.solids import Extrusion, Revolution
+from dqcad.bodies.solids import Extrusion, Polyhedron, Revolution
 from dqcad.dsl.edges import ArcEdge, LineEdge
 from dqcad.kernels.brep import brep_handler
 
@@ -115,3 +115,23 @@ def _revolution(node: Revolution, chordal: float, angular: float) -> Any:
     if _agrees(shape, node):
         return shape
     return brep_handler.dispatch(Sweep)(node, chordal, angular)
+
+
+@brep_handler.register(Polyhedron)
+def _polyhedron(node: Polyhedron, chordal: float, angular: float) -> Any:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
+    from OCP.gp import gp_Pnt
+
+    from dqcad.kernels import brep_occ as occ
+
+    faces = []
+    for polygon in node.faces:
+        maker = BRepBuilderAPI_MakePolygon()
+        for i in polygon:
+            maker.Add(gp_Pnt(*map(float, node.vertices[i])))
+        maker.Close()
+        faces.append(BRepBuilderAPI_MakeFace(maker.Wire(), True).Face())
+    size = float(np.ptp(node.vertices, axis=0).max())
+    solid = occ.sew_solid([faces], 1e-7 * max(size, 1.0), "the polyhedron")
+    occ.check_solid(solid, "the polyhedron")
+    return solid

@@ -154,6 +154,11 @@ def test_polyhedron_in_either_winding(tmp_path):
     flipped = dqcad.polyhedron(v, [f[::-1] for f in faces])
     assert flipped.volume == pytest.approx(100 * 8 / 3, rel=1e-12)
     valid_stl(pyramid, tmp_path / "p.stl")
+    assert valid_step(pyramid, tmp_path / "p.step") == pytest.approx(100 * 8 / 3, rel=1e-9)
+    assert valid_step(flipped, tmp_path / "f.step") == pytest.approx(100 * 8 / 3, rel=1e-9)
+    open_faces = faces[:4] + [[3, 4, 1]]
+    with pytest.raises(dqcad.GeometryError, match="2-manifold"):
+        dqcad.polyhedron(v, open_faces)
 
 
 @pytest.mark.parametrize(
