@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
-from dqcad.bodies.sweep import Sweep, loft, sweep
+from dqcad.bodies.sweep import Loft, Sweep, loft, sweep
 from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frame
@@ -26,6 +26,7 @@ from dqcad.interpolation import sclerp
 from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
+    "EndTreatedExtrusion",
     "Extrusion",
     "Polyhedron",
     "Revolution",
@@ -168,6 +169,16 @@ class Extrusion(Sweep):
 
 
 @dataclass(frozen=True, eq=False)
+class EndTreatedExtrusion(Loft):
+    """A chamfered or filleted straight extrusion: a Loft of inward-offset sections at heights
+    ``z`` (one per profile). Without twist or scale (``straight``) its B-rep is OCCT's ruled
+    loft through the sections' exact wires; otherwise the fitted loft."""
+
+    z: tuple[float, ...] = ()
+    straight: bool = False
+
+
+@dataclass(frozen=True, eq=False)
 class Polyhedron(Body):
     """A closed polyhedron: ``vertices`` (n, 3) and planar convex ``faces`` (tuples of indices,
     wound outward). The mesh kernel triangulates the faces as fans (``triangles``); the B-rep
@@ -291,7 +302,12 @@ def extrude(
     path = FrameCurve(frames, method="sclerp", kind="bspline", degree=1)
     span_twist = float(np.abs(np.diff(z)).max()) / h * abs(tw)
     samples = station_samples(len(frames), span_twist, prof.extent, tol)
-    return loft(sections, path, samples=samples, segments=segments, tolerance=tol)
+    body = loft(sections, path, samples=samples, segments=segments, tolerance=tol)
+    return EndTreatedExtrusion(
+        body.profiles, body.frames, body.closed, body.samples, body.segments, body.tolerance,
+        body.grid, body.align, z=tuple(float(z0 + x) for x in z),
+        straight=bool(tw == 0.0 and (top == 1.0).all()),
+    )  # fmt: skip
 
 
 def station_samples(n: int, span_degrees: float, extent: float, tol: Tolerance) -> int:

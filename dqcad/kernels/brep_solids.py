@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.bodies.nodes import Sweep
-from dqcad.bodies.solids import Extrusion, Polyhedron, Revolution
+from dqcad.bodies.nodes import Loft, Sweep
+from dqcad.bodies.solids import EndTreatedExtrusion, Extrusion, Polyhedron, Revolution
 from dqcad.dsl.edges import ArcEdge, LineEdge
 from dqcad.kernels.brep import brep_handler
 
@@ -135,3 +135,33 @@ def _polyhedron(node: Polyhedron, chordal: float, angular: float) -> Any:
     solid = occ.sew_solid([faces], 1e-7 * max(size, 1.0), "the polyhedron")
     occ.check_solid(solid, "the polyhedron")
     return solid
+
+
+@brep_handler.register(EndTreatedExtrusion)
+def _end_treated(node: EndTreatedExtrusion, chordal: float, angular: float) -> Any:
+    from OCP.BRepOffsetAPI import BRepOffsetAPI_ThruSections
+
+    from dqcad.kernels import brep_occ as occ
+
+    layouts = {tuple(len(lp.edges) for lp in p.loops) for p in node.profiles}
+    if node.straight and len(layouts) == 1 and len(node.profiles[0].loops) == 1:
+        # consecutive equal sections are one prism-like span: keep only where the shape changes
+        keep = [
+            i
+            for i in range(len(node.profiles))
+            if i in (0, len(node.profiles) - 1)
+            or not (node.profiles[i] is node.profiles[i - 1] is node.profiles[i + 1])
+        ]
+        maker = BRepOffsetAPI_ThruSections(True, True)
+        for i in keep:
+            z = float(node.z[i])
+
+            def place(p: np.ndarray, z: float = z) -> np.ndarray:
+                return np.array([p[0], p[1], z])
+
+            edges = [_edge(e, place) for e in node.profiles[i].outer.edges]
+            maker.AddWire(occ.wire_of_edges(edges))
+        maker.Build()
+        if maker.IsDone() and _agrees(maker.Shape(), node):
+            return maker.Shape()
+    return brep_handler.dispatch(Loft)(node, chordal, angular)

@@ -249,3 +249,16 @@ def test_prisms_and_revolutions_are_exact_in_the_brep(tmp_path):
     assert valid_step(ring, tmp_path / "r.step") == pytest.approx(
         2 * math.pi * 11 * 8 / 4, rel=1e-9
     )
+
+
+def test_chamfered_extrusion_is_a_ruled_loft_in_the_brep(tmp_path):
+    body = dqcad.extrude(dqcad.rect(10, 10), 5, chamfer=1)
+    end = 100 - (64 + 100 + 80) / 3
+    assert valid_step(body, tmp_path / "sq.step") == pytest.approx(500 - 2 * end, rel=1e-9)
+    # rounded rectangle: an inward offset d has area A - P d + pi d^2 (P its perimeter)
+    rounded = dqcad.rect(10, 10, radius=2)
+    a, p = rounded.area, 4 * 6 + 2 * math.pi * 2
+    chamfer_zone = a - p / 2 + math.pi / 3  # the mean of A(d) over d in [0, 1]
+    exact = 2 * chamfer_zone + 3 * a
+    body = dqcad.extrude(rounded, 5, chamfer=1)
+    assert valid_step(body, tmp_path / "r.step") == pytest.approx(exact, rel=1e-9)
