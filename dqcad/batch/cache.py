@@ -139,8 +139,12 @@ class BuildCache:
                 fields = {k: item.get(k) for k in _MEASURES}
                 outputs.append(
                     OutputRecord(
-                        template.replace("{part}", item["part"]), item["part"], item["format"],
-                        item["time"], **fields, data=data,
+                        template.replace("{part}", item["part"]),
+                        item["part"],
+                        item["format"],
+                        item["time"],
+                        **fields,
+                        data=data,
                     )  # fmt: skip
                 )
         except (OSError, ValueError, KeyError, IndexError, TypeError):

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -30,6 +31,7 @@ from dqcad.pipeline import BuildRecord, build_model_bytes, check_outputs
 __all__ = ["build_on_cluster", "dashboard_link", "open_client"]
 
 EXTRA = "pip install 'dqcad[dask]'"
+_no_dashboard: weakref.WeakSet[Any] = weakref.WeakSet()  # local clients whose pages are empty
 
 
 def _distributed() -> Any:
@@ -56,7 +58,8 @@ def open_client(
     workers : int, optional
         Worker processes of a local cluster (default: one per core).
     dashboard : bool, optional
-        Serve the dashboard of a local cluster on a free port (when bokeh is installed).
+        Report the dashboard of a local cluster (served on a free port; its pages need
+        bokeh, and :func:`dashboard_link` gives None without it).
 
     Yields
     ------
@@ -74,15 +77,18 @@ def open_client(
         if scheduler == "local":
             import importlib.util
 
-            serve = dashboard and importlib.util.find_spec("bokeh") is not None
+            # the scheduler's HTTP server always starts: on a free port, never a fixed one
             cluster = distributed.LocalCluster(
                 n_workers=workers or os.cpu_count() or 1,
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address="127.0.0.1:0" if serve else None,
+                dashboard_address="127.0.0.1:0",
             )
             client = distributed.Client(cluster)
+            # the dashboard's pages need bokeh; without it the link would show nothing
+            if not (dashboard and importlib.util.find_spec("bokeh") is not None):
+                _no_dashboard.add(client)
         else:
             try:
                 client = distributed.Client(scheduler, timeout="10s")
@@ -113,6 +119,8 @@ def dashboard_link(client: Any) -> str | None:
     str or None
     """
     try:
+        if client in _no_dashboard:
+            return None
         if "dashboard" not in client.scheduler_info().get("services", {}):
             return None
         return str(client.dashboard_link)

@@ -106,9 +106,7 @@ def _save_urls(record: BuildRecord) -> None:
     try:
         import fsspec
     except ImportError:
-        raise InputError(
-            "an output URL needs fsspec: pip install 'dqcad[dask]'"
-        ) from None
+        raise InputError("an output URL needs fsspec: pip install 'dqcad[dask]'") from None
     local: list[tuple[Path, bytes]] = []
     remote = []
     for out in record.outputs:

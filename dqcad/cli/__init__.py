@@ -1,4 +1,4 @@
-"""The `dqcad` command line: build, params, info and render."""
+"""The `dqcad` command line: build, params, info, render and sample."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from dqcad.cli import build, info, params, render
+from dqcad.cli import build, info, params, render, sample
 from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
 
 __all__ = ["main", "make_parser"]
@@ -19,6 +19,7 @@ examples:
   dqcad build spring.py --params sets.json -o 'out/{set}.3mf' -j 4
   dqcad info spring.stl                           # volume, bounds, watertight (exit 1 if not)
   dqcad render spring.py --frames -o spring.png   # shaded preview with the control frames
+  dqcad sample spring.py --grid turns=2:8:4 -o sets.json   # parameter sets over the bounds
 
 Run 'dqcad COMMAND --help' for the options of each command.
 Exit status: 0 success, 1 model, geometry or file error, 2 usage error.
@@ -41,6 +42,7 @@ def make_parser() -> argparse.ArgumentParser:
     params.add_parser(sub)
     info.add_parser(sub)
     render.add_parser(sub)
+    sample.add_parser(sub)
     return parser
 
 

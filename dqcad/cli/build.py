@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from dqcad.cli import batch
 from dqcad.cli.common import (
     EXIT_FAILURE,
     EXIT_OK,
@@ -38,6 +39,8 @@ examples:
   dqcad build gearbox.py -o 'parts/{part}.stl'          # build() returns a dict of parts
   dqcad build gearbox.py --part housing -o housing.stl
   dqcad build spring.py -o spring.stl --summary -       # JSON measures on stdout
+  dqcad build spring.py --params sets.json -o 'out/{set}.stl' --scheduler tcp://HOST:8786 \
+      --manifest out/manifest.jsonl --contact-sheet out/sheet.png
 
 Outputs are written atomically: a failing build leaves existing files untouched.
 Exit status: 0 success, 1 model, geometry or write error, 2 usage error.
@@ -77,6 +80,7 @@ def add_parser(sub: Any) -> None:
         metavar="FILE.json|-",
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
     )
+    batch.add_options(parser)
     add_common_options(parser)
     parser.set_defaults(run=run)
 
@@ -97,7 +101,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         with progress.stage(f"loading {model_path.name}"):
             model = load_model(model_path)
-        if sets is None or len(sets) == 1:
+        if batch.wanted(args, sets):  # the cache, --scheduler, --manifest, --contact-sheet
+            records = batch.build(args, model, sets, progress)
+        elif sets is None or len(sets) == 1:
             records = [_build_one(args, model, sets, progress, started)]
         else:
             records = _build_many(args, model, sets, progress)

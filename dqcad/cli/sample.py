@@ -1,0 +1,104 @@
+"""`dqcad sample`: parameter sets over a model's design space (grid, random, Latin hypercube)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from dqcad.cli.common import (
+    EXIT_OK,
+    HelpFormatter,
+    UsageError,
+    add_common_options,
+    check_model_path,
+    check_output_dir,
+)
+from dqcad.errors import InputError
+
+EXAMPLES = """\
+examples:
+  dqcad sample spring.py --grid turns=2:8:4 --grid wire=1,1.5 -o sets.json   # 8 sets
+  dqcad sample bracket.py --lhs 200 --seed 1 -o sets.json
+  dqcad sample spring.py --random 50 --range radius=5:20 --range wire=0.5:1.5 \\
+      --range pitch=3:6 -P per_turn=24 -o sets.json
+  dqcad build spring.py --params sets.json -o 'out/{set}.stl' --manifest out/manifest.jsonl
+
+Grid, random and Latin hypercube combine as a product: every grid point with every sample.
+Random and --lhs vary every number (and choice) not on the grid or fixed with -P; each varied
+number needs both bounds: Param(min=..., max=...) in the model, or --range NAME=LO:HI here.
+"""
+
+
+def add_parser(sub: Any) -> None:
+    """Register the ``sample`` sub-command."""
+    parser = sub.add_parser(
+        "sample",
+        help="write parameter sets over a model's bounds (grid, random, Latin hypercube)",
+        description="Make parameter sets for MODEL.py from its Param bounds and write them in "
+        "the OpenSCAD customizer format that 'dqcad build --params' reads.",
+        epilog=EXAMPLES,
+        formatter_class=HelpFormatter,
+    )
+    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
+    parser.add_argument(
+        "--grid",
+        metavar="NAME=LO:HI:N",
+        action="append",
+        default=[],
+        help="N evenly spaced values from LO to HI, or NAME=A,B,C (repeatable: a product)",
+    )
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--random", metavar="N", type=int, default=0, help="N uniform samples")
+    mode.add_argument("--lhs", metavar="N", type=int, default=0, help="N Latin hypercube samples")
+    parser.add_argument("--seed", metavar="S", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument(
+        "--range",
+        dest="ranges",
+        metavar="NAME=LO:HI",
+        action="append",
+        default=[],
+        help="sample NAME within LO..HI (for parameters without bounds, or to narrow them)",
+    )
+    parser.add_argument(
+        "-P",
+        "-D",
+        dest="assignments",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="fix a parameter in every set (not varied)",
+    )
+    parser.add_argument(
+        "--prefix", default="set", help="set names are PREFIX0001, PREFIX0002, ... (default set)"
+    )
+    parser.add_argument(
+        "-o", "--output", required=True, metavar="SETS.json|-", help="the parameter-set file"
+    )
+    add_common_options(parser)
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``dqcad sample``; returns the exit status."""
+    from dqcad.batch.sample import format_sets, sample_sets, write_sets
+    from dqcad.models import load_model
+
+    model_path = check_model_path(args.model)
+    if args.output != "-":
+        check_output_dir(args.output)
+    model = load_model(model_path)
+    try:
+        sets = sample_sets(
+            model, grid=args.grid, random=args.random, lhs=args.lhs, seed=args.seed,
+            ranges=args.ranges, fixed=args.assignments, prefix=args.prefix,
+        )  # fmt: skip
+    except InputError as exc:
+        raise UsageError(str(exc)) from None
+    if args.output == "-":
+        sys.stdout.write(format_sets(sets))
+    else:
+        write_sets(sets, args.output)
+        if not args.quiet:
+            sys.stderr.write(f"wrote {len(sets)} parameter sets to {args.output}\n")
+    return EXIT_OK
