@@ -64,3 +64,9 @@ def oracle() -> types.SimpleNamespace:
         normalize=_normalize,
         same_transform=_same_transform,
     )
+
+
+@pytest.fixture(autouse=True)
+def _private_build_cache(tmp_path_factory, monkeypatch):
+    """Every test (and every `dqcad` it runs) gets its own build cache, never ~/.cache/dqcad."""
+    monkeypatch.setenv("DQCAD_CACHE_DIR", str(tmp_path_factory.mktemp("dqcad-cache")))

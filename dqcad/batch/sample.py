@@ -216,7 +216,12 @@ def _grid_points(model: Model, grid: Sequence[str]) -> list[dict[str, Any]]:
             )
             values = list(dict.fromkeys(values))
         else:
-            values = [param.parse(piece) for piece in spec.split(",")]
+            try:
+                values = [param.parse(piece) for piece in spec.split(",")]
+            except InputError as exc:
+                raise InputError(
+                    f"expected --grid {name}=LO:HI:N or {name}=A,B,C, got {spec!r} ({exc})"
+                ) from None
         points = [{**p, name: v} for p in points for v in values]
     return points
 
