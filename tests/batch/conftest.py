@@ -57,7 +57,7 @@ def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
     )
 
 
-SLOW_CUBE = '''"""A cube that takes a while to build (to have time to kill a worker or press Ctrl-C)."""
+SLOW_CUBE = '''"""A cube that takes a while to build (time to kill a worker or press Ctrl-C)."""
 
 import time
 from typing import Annotated
