@@ -244,9 +244,11 @@ def build_on_cluster(
     done: dict[int, BuildRecord] = {}
     notify = on_record or (lambda record: None)
     try:
-        for future in distributed.as_completed(futures):
+        # results are fetched by the client's own event loop as tasks finish
+        finished = distributed.as_completed(futures, with_results=True, raise_errors=False)
+        for future, result in finished:
             i = index[future.key]
-            record = _result(future, jobs[i])
+            record = _result(future, result, jobs[i])
             future.release()
             if record.ok and not direct:
                 try:
@@ -262,10 +264,13 @@ def build_on_cluster(
     return [done[i] for i in range(len(jobs))]
 
 
-def _result(future: Any, job: _Job) -> BuildRecord:
+def _result(future: Any, result: Any, job: _Job) -> BuildRecord:
     """The record a task returned, or a failure record when it failed on every worker."""
-    try:
-        return future.result()
-    except Exception as exc:  # KilledWorker (lost on too many workers), or the task raised
-        record = BuildRecord.failed(job.set_name, job.values, exc)
-        return replace(record, error=f"worker failed: {type(exc).__name__}: {exc}")
+    if future.status == "finished" and isinstance(result, BuildRecord):
+        return result
+    # KilledWorker (lost on too many workers), the task raised, or it was cancelled
+    exc = result[1] if isinstance(result, tuple) and len(result) == 3 else result
+    if not isinstance(exc, BaseException):
+        exc = RuntimeError(f"task ended as {future.status}")
+    record = BuildRecord.failed(job.set_name, job.values, exc)
+    return replace(record, error=f"worker failed: {type(exc).__name__}: {exc}")

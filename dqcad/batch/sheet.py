@@ -15,10 +15,21 @@ import numpy as np
 
 from dqcad.errors import InputError
 
-__all__ = ["contact_sheet"]
+__all__ = ["contact_sheet", "require_pillow"]
 
 _LABEL = 18  # pixels under each tile for its name
 _GAP = 4
+
+
+def require_pillow() -> None:
+    """Raise InputError naming the extra to install when Pillow is missing.
+
+    Raises
+    ------
+    InputError
+        When Pillow cannot be imported.
+    """
+    _pillow()
 
 
 def _pillow():

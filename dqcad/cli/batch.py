@@ -79,6 +79,11 @@ def build(
     for path in (args.manifest, args.contact_sheet):
         if path:
             check_output_dir(path)
+    if args.contact_sheet:
+        from dqcad.batch.sheet import require_pillow
+
+        with _usage():
+            require_pillow()  # before anything is built
     if args.contact_sheet and not any(
         Path(o).suffix.lower() in MESH_SUFFIXES for o in args.outputs
     ):

@@ -25,7 +25,7 @@ def client():
 
 
 def spring_sets(count: int, seed: int = 0) -> dict[str, dict[str, float]]:
-    """``count`` small, fast spring variants (about 10 ms each)."""
+    """``count`` small, fast spring variants (a few ms each)."""
     import numpy as np
 
     rng = np.random.default_rng(seed)
@@ -34,8 +34,8 @@ def spring_sets(count: int, seed: int = 0) -> dict[str, dict[str, float]]:
             "radius": float(rng.uniform(4, 8)),
             "wire": float(rng.uniform(0.5, 1.0)),
             "pitch": float(rng.uniform(2.0, 4.0)),
-            "turns": float(rng.uniform(1.0, 2.5)),
-            "per_turn": 12,
+            "turns": float(rng.uniform(1.0, 2.0)),
+            "per_turn": 8,
         }
         for i in range(count)
     }

@@ -13,7 +13,7 @@ import pytest
 from dqcad.batch.cache import BuildCache, default_cache_dir
 from dqcad.batch.runner import build_batch
 from dqcad.batch.sources import ModelSources
-from dqcad.models import load_model
+from dqcad.models import load_model, load_parameter_sets
 
 from .conftest import SCHEMA, SPRING, run_cli, spring_sets, write_sets
 
@@ -159,3 +159,64 @@ def test_plain_build_does_not_import_dask(tmp_path):
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.stdout.strip() == "0 []", result.stderr
     assert len(list((tmp_path / "a").glob("*.stl"))) == 2
+
+
+def test_readme_sample_command_makes_eight_sets(tmp_path):
+    out = tmp_path / "sets.json"
+    result = run_cli("sample", SPRING, "--grid", "turns=2:8:4", "--grid", "wire=1,1.5", "-o", out)
+    assert result.returncode == 0, result.stderr
+    sets = load_parameter_sets(out)
+    assert [(float(s["turns"]), float(s["wire"])) for s in sets.values()] == [
+        (t, w) for t in (2.0, 4.0, 6.0, 8.0) for w in (1.0, 1.5)
+    ]
+
+
+def test_contact_sheet_without_pillow_names_the_extra_before_building(tmp_path):
+    params = write_sets(tmp_path / "sets.json", spring_sets(2))
+    code = (
+        "import sys\nsys.modules['PIL'] = None  # as if Pillow were not installed\n"
+        "from dqcad.cli import main\n"
+        f"sys.exit(main(['build', {str(SPRING)!r}, '--params', {str(params)!r}, '-o', "
+        f"{str(tmp_path / 'a' / '{set}.stl')!r}, '--contact-sheet', "
+        f"{str(tmp_path / 'sheet.png')!r}]))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 2, result.stderr
+    assert "--contact-sheet needs Pillow" in result.stderr
+    assert "pip install 'dqcad[dask]'" in result.stderr
+    assert not list((tmp_path / "a").iterdir())
+
+
+def test_progress_bar_on_a_terminal(tmp_path):
+    params = write_sets(tmp_path / "sets.json", {**spring_sets(5), "bad": {"wire": 9.0}})
+    status, stderr = _on_terminal(
+        "build", SPRING, "--params", params, "-o", tmp_path / "a" / "{set}.stl", "-j", "1"
+    )
+    assert status == 1
+    assert "[####################] 6/6 done, 1 failed" in stderr
+    assert "sets/s" not in stderr and "/s, ETA " in stderr
+    assert "(cached)" not in stderr and "wrote " in stderr
+
+
+def _on_terminal(*args):
+    import os
+    import pty
+
+    leader, follower = pty.openpty()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "dqcad", *map(str, args)], stdout=subprocess.DEVNULL,
+        stderr=follower,
+    )  # fmt: skip
+    os.close(follower)
+    chunks = []
+    while True:
+        try:
+            data = os.read(leader, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    status = process.wait(timeout=120)
+    os.close(leader)
+    return status, b"".join(chunks).decode("utf-8", "replace")

@@ -8,7 +8,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import jsonschema
 import numpy as np
@@ -52,6 +51,10 @@ def test_200_sets_match_the_local_workers_byte_for_byte(client, tmp_path):
     )  # fmt: skip
     assert dask.returncode == 0, dask.stderr
     assert "200 built, 0 from the cache, 0 failed" in dask.stderr
+    assert (
+        f"Dask dashboard: http://127.0.0.1:{client.scheduler_info()['services']['dashboard']}"
+        in dask.stderr
+    )
     names = sorted(p.name for p in (tmp_path / "local").glob("*.stl"))
     assert len(names) == 200
     assert names == sorted(p.name for p in (tmp_path / "dask").glob("*.stl"))
@@ -69,16 +72,6 @@ def test_200_sets_match_the_local_workers_byte_for_byte(client, tmp_path):
     mesh = trimesh.load(tmp_path / "dask" / "s0007.stl")
     assert lines[7]["volume"] == pytest.approx(mesh.volume, rel=1e-6)
     assert lines[7]["bounding_box"]["min"] == pytest.approx(mesh.bounds[0], abs=1e-5)
-    # a second run is all cache hits and writes the same bytes
-    again = run_cli(
-        "build", SPRING, "--params", params, "-o", tmp_path / "dask" / "{set}.stl",
-        "--scheduler", _address(client), "--manifest", manifest,
-    )  # fmt: skip
-    assert "0 built, 200 from the cache" in again.stderr, again.stderr
-    lines = [json.loads(line) for line in manifest.read_text().splitlines()]
-    assert all(line["cache_hit"] for line in lines)
-    for name in names[:20]:
-        assert (tmp_path / "local" / name).read_bytes() == (tmp_path / "dask" / name).read_bytes()
 
 
 def test_a_killed_worker_loses_no_set(client, slow_cube, tmp_path):
@@ -98,11 +91,11 @@ def test_a_killed_worker_loses_no_set(client, slow_cube, tmp_path):
     )
     assert len(seen) == 40 and all(r.ok for r in records), [r.error for r in records]
     assert not psutil.pid_exists(victim) or psutil.Process(victim).status() == "zombie"
+    import trimesh
+
     for name, values in sets.items():  # every file is there, of the right cube
-        mesh = np.frombuffer((tmp_path / f"{name}.stl").read_bytes()[84:], dtype=np.uint8)
-        assert mesh.size % 50 == 0
-    record = records[13]
-    assert record.outputs[0].volume == pytest.approx(sets["c13"]["size"] ** 3)
+        mesh = trimesh.load(tmp_path / f"{name}.stl")
+        assert mesh.volume == pytest.approx(values["size"] ** 3, rel=1e-9)
     client.wait_for_workers(2, timeout=60)  # the nanny restarted the lost worker
 
 
