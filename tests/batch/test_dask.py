@@ -95,7 +95,7 @@ def test_a_killed_worker_loses_no_set(client, slow_cube, tmp_path):
 
     for name, values in sets.items():  # every file is there, of the right cube
         mesh = trimesh.load(tmp_path / f"{name}.stl")
-        assert mesh.volume == pytest.approx(values["size"] ** 3, rel=1e-9)
+        assert mesh.volume == pytest.approx(values["size"] ** 3, rel=1e-6)  # float32 STL
     client.wait_for_workers(2, timeout=60)  # the nanny restarted the lost worker
 
 
