@@ -114,7 +114,8 @@ def build(
         hits = sum(r.cache_hit for r in results)
         failed = sum(not r.record.ok for r in results)
         sys.stderr.write(
-            f"{len(results)} sets in {time.perf_counter() - started:.1f} s: "
+            f"{len(results)} set{'s' if len(results) != 1 else ''} in "
+            f"{time.perf_counter() - started:.1f} s: "
             f"{len(results) - failed - hits} built, {hits} from the cache, {failed} failed\n"
         )
     return [r.record for r in results]

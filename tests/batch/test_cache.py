@@ -220,3 +220,12 @@ def _on_terminal(*args):
     status = process.wait(timeout=120)
     os.close(leader)
     return status, b"".join(chunks).decode("utf-8", "replace")
+
+
+def test_the_docs_manifest_example_fits_the_schema():
+    import re
+
+    text = (SCHEMA.parent / "batch.md").read_text()
+    (example,) = re.findall(r"```json\n(.*?)```", text, flags=re.S)
+    jsonschema.validate(json.loads(example), json.loads(SCHEMA.read_text()))
+    jsonschema.Draft202012Validator.check_schema(json.loads(SCHEMA.read_text()))
