@@ -51,6 +51,7 @@ def build_batch(
     parts: Sequence[str] | None = None,
     jobs: int = 1,
     client: Any = None,
+    connect: Callable[[], Any] | None = None,
     cache: BuildCache | None = None,
     retries: int = 2,
     with_traceback: bool = False,
@@ -74,6 +75,9 @@ def build_batch(
         Local worker processes when there is no ``client``.
     client : distributed.Client, optional
         Build the misses on this cluster (see :func:`~dqcad.batch.dask.open_client`).
+    connect : callable, optional
+        Called as ``connect()`` for a client only when some set missed the cache (so an
+        all-hits run starts no cluster); instead of ``client``.
     cache : BuildCache, optional
         Read hits from and store new builds in this cache (None: build everything).
     retries : int, optional
@@ -97,7 +101,7 @@ def build_batch(
         outputs without a cluster. Nothing was built.
     """
     urls = check_templates(outputs)
-    if urls and client is None:
+    if urls and client is None and connect is None:
         raise InputError(
             "output URLs are written by the workers of a Dask cluster; add --scheduler "
             "(e.g. --scheduler local) or give local file names"
@@ -157,6 +161,8 @@ def build_batch(
         notify(result)
 
     misses = {name: sets[name] for name in sets if name not in done}
+    if misses and client is None and connect is not None:
+        client = connect()
     if misses:
         if client is not None:
             from dqcad.batch.dask import build_on_cluster

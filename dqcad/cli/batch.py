@@ -93,11 +93,16 @@ def build(
         )
     finished: list[Any] = []
     started = time.perf_counter()
+    workers = min(args.jobs or os.cpu_count() or 1, len(sets))
+    on = f" on {workers} workers" if workers > 1 and not args.scheduler else ""
+    report = _Reporter(progress, len(sets), f"building {len(sets)} parameter sets{on}", finished)
     try:
-        with _route(args, len(sets), progress) as (client, label):
-            report = _Reporter(progress, len(sets), label, finished)
-            with progress.stage(label), _usage():
-                results = _run(args, model, sets, client, urls, report)
+        with contextlib.ExitStack() as stack:
+            connect = None
+            if args.scheduler:
+                connect = _connector(args, stack, report)
+            with progress.stage(report.label), _usage():
+                results = _run(args, model, sets, connect, urls, report)
     finally:
         if args.manifest and finished:
             from dqcad.batch.manifest import write_manifest
@@ -121,7 +126,7 @@ def build(
     return [r.record for r in results]
 
 
-def _run(args, model, sets, client, urls, report) -> list[Any]:
+def _run(args, model, sets, connect, urls, report) -> list[Any]:
     from dqcad.batch.cache import BuildCache
     from dqcad.batch.runner import build_batch
 
@@ -129,35 +134,30 @@ def _run(args, model, sets, client, urls, report) -> list[Any]:
     workers = min(args.jobs or os.cpu_count() or 1, len(sets))
     return build_batch(
         model, sets, args.outputs, assignments=args.assignments, tolerance=args.tolerance,
-        parts=args.parts or None, jobs=workers, client=client, cache=cache,
+        parts=args.parts or None, jobs=workers, connect=connect, cache=cache,
         retries=args.retries, with_traceback=args.debug, on_result=report,
     )  # fmt: skip
 
 
-@contextlib.contextmanager
-def _route(args: argparse.Namespace, count: int, progress: Progress) -> Iterator[tuple[Any, str]]:
-    """Yield (client or None, progress label); a cluster is closed on the way out."""
-    if not args.scheduler:
-        workers = min(args.jobs or os.cpu_count() or 1, count)
-        on = f" on {workers} workers" if workers > 1 else ""
-        yield None, f"building {count} parameter sets{on}"
-        return
+def _connector(args: argparse.Namespace, stack: contextlib.ExitStack, report: _Reporter) -> Any:
+    """A ``connect()`` that opens the cluster on first use; the stack closes it."""
     if args.retries < 0:
         raise UsageError(f"expected --retries >= 0, got {args.retries}")
     from dqcad.batch.dask import dashboard_link, open_client
 
-    where = "a local cluster" if args.scheduler == "local" else args.scheduler
-    with progress.stage(f"connecting to {where}"), _usage():
-        opened = open_client(args.scheduler, workers=args.jobs)
-        client = opened.__enter__()
-    try:
+    def connect() -> Any:
+        where = "a local cluster" if args.scheduler == "local" else args.scheduler
+        report.progress.update(f"connecting to {where}")
+        client = stack.enter_context(open_client(args.scheduler, workers=args.jobs))
         link = dashboard_link(client)
         if link and not args.quiet:
-            sys.stderr.write(f"Dask dashboard: {link}\n")
-        workers = len(client.scheduler_info().get("workers", {}))
-        yield client, f"building {count} parameter sets on {workers} Dask workers"
-    finally:
-        opened.__exit__(None, None, None)
+            report.progress.error(f"Dask dashboard: {link}")
+        count = len(client.scheduler_info().get("workers", {}))
+        report.label = f"{report.label} on {count} Dask workers"
+        report.progress.update(report.label)
+        return client
+
+    return connect
 
 
 class _Reporter:

@@ -144,6 +144,10 @@ def test_cli_rerun_is_cached_and_no_cache_rebuilds(tmp_path):
     assert [line["cache_hit"] for line in lines] == [True] * 4
     third = run_cli(*args, "--no-cache")
     assert third.returncode == 0 and "from the cache" not in third.stderr
+    # all hits: the cluster is never contacted (nothing listens on port 9)
+    fourth = run_cli(*args, "--scheduler", "tcp://127.0.0.1:9")
+    assert fourth.returncode == 0, fourth.stderr
+    assert "0 built, 4 from the cache" in fourth.stderr
 
 
 def test_plain_build_does_not_import_dask(tmp_path):
