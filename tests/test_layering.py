@@ -32,6 +32,7 @@ LAYERS = {
     "models": 10,
     "render": 10,
     "pipeline": 10,
+    "batch": 10,
     "cli": 11,
     "__main__": 12,
 }

@@ -91,12 +91,10 @@ class BuildCache:
         str
             64 hex digits.
         """
-        import dqcad
-
         text = json.dumps(
             {
                 "layout": _LAYOUT,
-                "dqcad": dqcad.__version__,
+                "dqcad": _version(),
                 "sources": sources.digest,
                 "parameters": parameters,
                 "outputs": [Path(name).name for name in outputs],
@@ -207,6 +205,16 @@ class BuildCache:
             for temporary, out in zip(temporaries, record.outputs, strict=False):
                 temporary.write_bytes(out.data or b"")
             temporaries[-1].write_bytes(text)
+
+
+def _version() -> str:
+    """dqcad's installed version (the package's metadata; this layer sits below ``dqcad``)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("dqcad")
+    except PackageNotFoundError:
+        return "unknown"
 
 
 _MEASURES = ("volume", "area", "bounding_box", "triangles", "valid", "watertight")

@@ -118,11 +118,11 @@ def build_batch(
     keys: dict[str, str] = {}
     use_cache = cache is not None and not urls
     if use_cache:
-        import dqcad
+        from dqcad.tolerances import get_tolerance
 
         assert cache is not None
         sources = ModelSources.of(model.path)
-        tol = dqcad.get_tolerance()
+        tol = get_tolerance()
         pair = (tolerance or tol.chordal, tol.angular)
         for name in sets:
             expanded = [n.replace("{set}", name) for n in names]
