@@ -132,10 +132,18 @@ def _run(args, model, sets, connect, urls, report) -> list[Any]:
 
     cache = None if args.no_cache or urls else BuildCache(args.cache_dir)
     workers = min(args.jobs or os.cpu_count() or 1, len(sets))
+    # a per-set time limit of the local route (`--timeout`, when this dqcad build has it)
+    timeout = getattr(args, "timeout", None)
+    if timeout is not None and args.scheduler:
+        raise UsageError(
+            "--timeout limits local builds (-j); on a cluster, a stuck set is the "
+            "deployment's to stop (dashboard, worker limits): drop --timeout or --scheduler"
+        )
     return build_batch(
         model, sets, args.outputs, assignments=args.assignments, tolerance=args.tolerance,
         parts=args.parts or None, jobs=workers, connect=connect, cache=cache,
         retries=args.retries, with_traceback=args.debug, on_result=report,
+        local_options={"timeout": timeout} if timeout is not None else None,
     )  # fmt: skip
 
 

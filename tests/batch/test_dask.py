@@ -117,6 +117,30 @@ def test_a_failing_set_is_recorded_and_the_others_finish(client, tmp_path):
     assert [r.cache_hit for r in again] == [name != "s0004" for name in sets]
 
 
+def test_a_second_cluster_run_is_all_cache_hits(client, tmp_path):
+    model = load_model(SPRING)
+    sets = spring_sets(12, seed=5)
+    cache = BuildCache(tmp_path / "cache")
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    first = build_batch(model, sets, [str(tmp_path / "a" / "{set}.stl")], client=client,
+                        cache=cache)  # fmt: skip
+    assert all(r.record.ok and not r.cache_hit for r in first)
+
+    def no_cluster():
+        raise AssertionError("a run of cache hits must not need the cluster")
+
+    second = build_batch(model, sets, [str(tmp_path / "b" / "{set}.stl")], connect=no_cluster,
+                         cache=cache)  # fmt: skip
+    assert all(r.cache_hit for r in second)
+    for name in sets:
+        a, b = (tmp_path / d / f"{name}.stl" for d in "ab")
+        assert a.read_bytes() == b.read_bytes()
+    assert [r.record.outputs[0].volume for r in first] == [
+        r.record.outputs[0].volume for r in second
+    ]
+
+
 def test_url_outputs_are_written_by_the_workers(client, tmp_path):
     model = load_model(SPRING)
     sets = spring_sets(6)
