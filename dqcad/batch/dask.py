@@ -17,6 +17,7 @@ This module imports ``distributed``; install it with ``pip install 'dqcad[dask]'
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import weakref
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -84,6 +85,7 @@ def open_client(
                 processes=True,
                 host="127.0.0.1",
                 dashboard_address="127.0.0.1:0",
+                silence_logs=logging.ERROR,  # a cancelled or rescheduled task is no news
             )
             client = distributed.Client(cluster)
             # the dashboard's pages need bokeh; without it the link would show nothing
