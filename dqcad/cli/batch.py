@@ -62,7 +62,11 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 def wanted(args: argparse.Namespace, sets: dict[str, Any] | None) -> bool:
     """Whether this build goes through the batch route (cache, cluster, manifest, sheet)."""
+    from dqcad.batch.outputs import is_url
+
     if args.scheduler or args.manifest or args.contact_sheet:
+        return True
+    if any(is_url(o) for o in args.outputs):  # explained there: URLs need a cluster
         return True
     return sets is not None and len(sets) > 1 and not args.no_cache
 

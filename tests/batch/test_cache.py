@@ -233,3 +233,10 @@ def test_the_docs_manifest_example_fits_the_schema():
     (example,) = re.findall(r"```json\n(.*?)```", text, flags=re.S)
     jsonschema.validate(json.loads(example), json.loads(SCHEMA.read_text()))
     jsonschema.Draft202012Validator.check_schema(json.loads(SCHEMA.read_text()))
+
+
+def test_a_url_output_without_a_cluster_says_to_add_one(tmp_path):
+    result = run_cli("build", SPRING, "-o", f"file://{tmp_path}/spring.stl")
+    assert result.returncode == 2
+    assert "output URLs are written by the workers of a Dask cluster" in result.stderr
+    assert "--scheduler" in result.stderr and not (tmp_path / "spring.stl").exists()
