@@ -85,7 +85,7 @@ def open_client(
                 processes=True,
                 host="127.0.0.1",
                 dashboard_address="127.0.0.1:0",
-                silence_logs=logging.ERROR,  # a cancelled or rescheduled task is no news
+                silence_logs=logging.CRITICAL,  # cancelled tasks, heartbeats at close: no news
             )
             client = distributed.Client(cluster)
             # the dashboard's pages need bokeh; without it the link would show nothing
