@@ -39,7 +39,7 @@ examples:
   dqcad build gearbox.py -o 'parts/{part}.stl'          # build() returns a dict of parts
   dqcad build gearbox.py --part housing -o housing.stl
   dqcad build spring.py -o spring.stl --summary -       # JSON measures on stdout
-  dqcad build spring.py --params sets.json -o 'out/{set}.stl' --scheduler tcp://HOST:8786 \
+  dqcad build spring.py --params sets.json -o 'out/{set}.stl' --scheduler tcp://HOST:8786 \\
       --manifest out/manifest.jsonl --contact-sheet out/sheet.png
 
 Outputs are written atomically: a failing build leaves existing files untouched.
