@@ -260,14 +260,15 @@ def test_ctrl_c_cancels_the_batch_and_leaves_no_process(slow_cube, tmp_path):
     out.mkdir()
     process = subprocess.Popen(
         [sys.executable, "-m", "dqcad", "build", str(slow_cube), "--params", str(params),
-         "-o", str(out / "{set}.stl"), "--scheduler", "local", "-j", "2"],
+         "-o", str(out / "{set}.stl"), "--scheduler", "local", "-j", "2",
+         "--manifest", str(tmp_path / "m.jsonl")],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
         deadline = time.monotonic() + 120
-        while not list(out.glob("*.stl")) and time.monotonic() < deadline:
+        while len(list(out.glob("*.stl"))) < 3 and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert list(out.glob("*.stl")), "no set finished"
+        assert len(list(out.glob("*.stl"))) >= 3, "no sets finished"
         children = psutil.Process(process.pid).children(recursive=True)
         assert len(children) >= 2  # the workers (and their nannies)
         process.send_signal(signal.SIGINT)
@@ -286,3 +287,11 @@ def test_ctrl_c_cancels_the_batch_and_leaves_no_process(slow_cube, tmp_path):
     for path in written:  # every file that is there is complete
         data = path.read_bytes()
         assert len(data) == 84 + 50 * int.from_bytes(data[80:84], "little")
+    # the manifest lists sets finished before the interrupt (a set whose file had just been
+    # written when the signal came may be missing: the client handles one at a time)
+    lines = [json.loads(line) for line in (tmp_path / "m.jsonl").read_text().splitlines()]
+    listed = {line["set"] for line in lines}
+    assert listed <= {p.stem for p in written} and len(listed) >= len(written) - 1
+    schema = json.loads(SCHEMA.read_text())
+    for line in lines:
+        jsonschema.validate(line, schema)
