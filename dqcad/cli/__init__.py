@@ -1,4 +1,4 @@
-"""The `dqcad` command line: build, params, info, render and sample."""
+"""The `dqcad` command line: build, params, info, render, sample and view."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from dqcad.cli import build, info, params, render, sample
+from dqcad.cli import build, info, params, render, sample, view
 from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
 
 __all__ = ["main", "make_parser"]
@@ -20,6 +20,7 @@ examples:
   dqcad info spring.stl                           # volume, bounds, watertight (exit 1 if not)
   dqcad render spring.py --frames -o spring.png   # shaded preview with the control frames
   dqcad sample spring.py --grid turns=2:8:4 -o sets.json   # parameter sets over the bounds
+  dqcad view spring.py                            # live view in the browser
 
 Run 'dqcad COMMAND --help' for the options of each command.
 Exit status: 0 success, 1 model, geometry or file error, 2 usage error.
@@ -43,6 +44,7 @@ def make_parser() -> argparse.ArgumentParser:
     info.add_parser(sub)
     render.add_parser(sub)
     sample.add_parser(sub)
+    view.add_parser(sub)
     return parser
 
 
