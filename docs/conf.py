@@ -59,10 +59,20 @@ myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence"]
 suppress_warnings = ["myst.header"]
 
-# The doctest builder runs every ``>>>`` example of the docstrings with these names bound.
+# The doctest builder runs every ``>>>`` example of the docstrings with these names bound,
+# in a temporary directory (examples that write files write them there, not in the checkout).
 doctest_global_setup = """
+import os as _os
+import tempfile as _tempfile
+_previous_dir = _os.getcwd()
+_example_dir = _tempfile.TemporaryDirectory()
+_os.chdir(_example_dir.name)
 import numpy as np
 import dqcad
+"""
+doctest_global_cleanup = """
+_os.chdir(_previous_dir)
+_example_dir.cleanup()
 """
 doctest_default_flags = 0
 import doctest as _doctest  # noqa: E402

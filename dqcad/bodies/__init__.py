@@ -22,17 +22,27 @@ from dqcad.bodies.nodes import (  # noqa: F401  (node classes, importable from h
     ThickenGrid,
     Union,
 )
+from dqcad.bodies.solids import cone, extrude, hole, polyhedron, revolve, torus
 from dqcad.bodies.sweep import loft, sweep
 from dqcad.bodies.thicken import thicken
 from dqcad.bodies.tree import Body, box, cylinder, pattern, sphere
 
 __all__ = [
+    "cone",
+    "extrude",
+    "hole",
+    "polyhedron",
+    "revolve",
+    "torus",
     "Body",
     "box",
     "cylinder",
     "loft",
     "pattern",
+    "polyhedron",
+    "revolve",
     "sphere",
     "sweep",
     "thicken",
+    "torus",
 ]

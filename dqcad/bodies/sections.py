@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.dsl.planar import signed_area
-from dqcad.dsl.profiles import Profile
+from dqcad.dsl.profiles import Profile, validate_polygon_loops
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
@@ -144,6 +144,7 @@ def _polygon_loops(profile: Any, where: str) -> list[np.ndarray]:
         if ccw != (i == 0):
             p = p[::-1].copy()
         out.append(p)
+    validate_polygon_loops(out, where)
     return out
 
 
