@@ -171,6 +171,7 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     Examples
     --------
     >>> import tempfile, pathlib
+    >>> from dqcad.files import atomic_path
     >>> folder = pathlib.Path(tempfile.mkdtemp())
     >>> with atomic_path(folder / "note.txt") as temporary:
     ...     _ = temporary.write_text("hello")

@@ -42,11 +42,12 @@ def test_docstring_examples(name, tmp_path, monkeypatch):
     module = importlib.import_module(name)
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=FLAGS)
-    tests = [t for t in finder.find(module, name) if t.examples]
+    # The names the docs' doctest builder binds, and nothing of the module's own: an example
+    # imports what it uses, as a reader copying it would.
+    globs = {"np": importlib.import_module("numpy"), "dqcad": dqcad}
+    tests = [t for t in finder.find(module, name, globs=globs) if t.examples]
     assert tests, f"{name} mentions '>>> ' but has no runnable examples"
     for test in tests:
-        test.globs.setdefault("np", importlib.import_module("numpy"))
-        test.globs.setdefault("dqcad", dqcad)
         runner.run(test)
     result = runner.summarize(verbose=False)
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed in {name}"

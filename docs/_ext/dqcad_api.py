@@ -43,7 +43,14 @@ def public_names(module: Any) -> list[str]:
             and not inspect.ismodule(value)
             and getattr(value, "__module__", module.__name__) == module.__name__
         ]
-    return [name for name in names if not (name.startswith("__") and name.endswith("__"))]
+    # Dunder names (``__version__``) and submodules (``dqcad.parts``: a page of its own in
+    # MODULES) are not listed as members.
+    return [
+        name
+        for name in names
+        if not (name.startswith("__") and name.endswith("__"))
+        and not inspect.ismodule(getattr(module, name, None))
+    ]
 
 
 def home(value: Any, fallback: str) -> str:
@@ -150,6 +157,18 @@ def write_pages(app: Any, config: Any) -> None:
     )
 
 
+def generate_from_pages(app: Any, config: Any) -> None:
+    """Point autosummary at the pages written here, by name.
+
+    With ``autosummary_generate = True`` autosummary reads the documents Sphinx knew at the
+    previous build, so a page new in this build (a module added to the package) would get no
+    stubs until the next one; listing the pages makes every build complete.
+    """
+    pages = sorted(str(p.relative_to(app.srcdir)) for p in (Path(app.srcdir) / "api").glob("*.rst"))
+    config.autosummary_generate = pages
+
+
 def setup(app: Any) -> dict[str, Any]:
     app.connect("config-inited", write_pages)
+    app.connect("config-inited", generate_from_pages, priority=600)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

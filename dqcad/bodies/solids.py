@@ -101,6 +101,7 @@ def end_stations(
 
     Examples
     --------
+    >>> from dqcad.bodies.solids import end_stations
     >>> end_stations(10.0, chamfer=(1.0, 0.0))
     [(0.0, 1.0), (1.0, 0.0), (10.0, 0.0)]
     """

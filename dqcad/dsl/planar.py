@@ -22,6 +22,8 @@ def signed_area(points: np.ndarray) -> float:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from dqcad.dsl.planar import signed_area
     >>> signed_area(np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]))
     2.0
     """

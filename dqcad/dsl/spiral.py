@@ -27,6 +27,7 @@ class SpiralEdge(Edge):
 
     Examples
     --------
+    >>> from dqcad.dsl.spiral import SpiralEdge
     >>> e = SpiralEdge((0, 0), ((1, 0), (0, 1)), 3.0, 4.0, 0.0, 1.0)
     >>> e.end.round(6).tolist()
     [2.161209, 3.365884]

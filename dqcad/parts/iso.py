@@ -119,6 +119,7 @@ def thread_spec(spec: str | ThreadSpec) -> ThreadSpec:
 
     Examples
     --------
+    >>> from dqcad.parts import thread_spec
     >>> round(thread_spec("M8x1.25").d1, 3)
     6.647
     """

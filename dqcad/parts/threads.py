@@ -38,6 +38,7 @@ def thread_section(spec: str | ThreadSpec, depth: float = 1.0, offset: float = 0
 
     Examples
     --------
+    >>> from dqcad.parts import thread_section
     >>> sec = thread_section("M8x1.25")
     >>> [e.kind for e in sec.outer.edges]
     ['arc', 'smooth', 'arc', 'smooth']
