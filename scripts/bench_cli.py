@@ -1,6 +1,6 @@
 """Whole-process start-up cost of `dqcad build` (small sweep to STL) against `import numpy`.
 
-Run: /work/venv/bin/python scripts/bench_cli.py [--repeat N]
+Run: python scripts/bench_cli.py [--repeat N]
 
 Prints the median and minimum wall time of each command over N runs (interleaved, so machine
 load affects all of them alike), and the difference and ratio of `dqcad build` to the floor

@@ -11,8 +11,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 GUIDE = sorted((ROOT / "docs" / "guide").glob("*.md"))
-#: Files outside the repository that its docs, code and comments must not point to.
-OUTSIDE = ("DESIGN.md", "MATH.md", "STYLE.md", "shared/")
+#: Files outside the repository that its docs, code and comments must not point to: the
+#: developers' design notes, by name or by their folder, and this machine's work tree.
+OUTSIDE = re.compile(r"DESIGN\.md|MATH\.md|STYLE\.md|(?<![\w/.])shared/|/work/")
 
 
 def python_blocks(text: str) -> list[str]:
@@ -62,7 +63,7 @@ def test_the_repository_points_nowhere_outside_itself():
         if path == Path(__file__).resolve() or not path.is_file():
             continue
         text = path.read_text(errors="replace")
-        offenders += [f"{path.relative_to(ROOT)}: {word}" for word in OUTSIDE if word in text]
+        offenders += [f"{path.relative_to(ROOT)}: {m.group()}" for m in OUTSIDE.finditer(text)]
     assert not offenders, offenders
 
 
