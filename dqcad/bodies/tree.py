@@ -732,28 +732,110 @@ class Body:
         return Moved(self, matrix)
 
     def translated(self, x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> Body:
-        """This body moved by ``(x, y, z)`` mm (or one (3,) vector as ``x``)."""
+        """This body moved by ``(x, y, z)`` mm (or one (3,) vector as ``x``).
+
+        Parameters
+        ----------
+        x : float or array_like, shape (3,), mm
+        y, z : float, mm
+
+        Returns
+        -------
+        Body
+
+        Raises
+        ------
+        InputError
+            Non-finite values, or a vector ``x`` together with ``y``/``z``.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> dqcad.box(2).translated(10, 0, 0).bounding_box[0].tolist()
+        [10.0, 0.0, 0.0]
+        """
         from dqcad.dsl.frames import translate
 
         return self.moved(translate(x, y, z))
 
     def rotated(self, rx: float = 0.0, ry: float = 0.0, rz: float = 0.0) -> Body:
-        """This body turned about the origin by ``rx, ry, rz`` degrees (xyz extrinsic, as
-        :func:`dqcad.frame`'s ``rotate``)."""
+        """This body turned about the origin by ``rx, ry, rz`` degrees.
+
+        The angles are about the fixed X, then Y, then Z axes (extrinsic ``"xyz"``, as
+        :func:`dqcad.frame`'s ``rotate``).
+
+        Parameters
+        ----------
+        rx, ry, rz : float, degrees
+
+        Returns
+        -------
+        Body
+
+        Raises
+        ------
+        InputError
+            Non-finite angles.
+        """
         from dqcad.dsl.frames import frame
 
         return self.moved(frame(rotate=(rx, ry, rz)))
 
     def mirrored(self, normal: Any) -> Body:
-        """This body reflected in the plane through the origin with ``normal`` (3,); kept
-        outward in both kernels. ``body.mirrored((1, 0, 0))`` maps x to -x."""
+        """This body reflected in the plane through the origin with ``normal`` (3,).
+
+        The result is kept outward-facing in both kernels: ``body.mirrored((1, 0, 0))`` maps x
+        to -x.
+
+        Parameters
+        ----------
+        normal : array_like, shape (3,)
+            Normal of the mirror plane, any non-zero length.
+
+        Returns
+        -------
+        Body
+
+        Raises
+        ------
+        InputError
+            A zero or non-finite normal.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> dqcad.box(2).mirrored((1, 0, 0)).bounding_box[0].tolist()
+        [-2.0, 0.0, 0.0]
+        """
         from dqcad.bodies.transforms import Mirrored
 
         return Mirrored(self, normal)
 
     def scaled(self, s: Any) -> Body:
-        """This body scaled about the origin by ``s`` (one factor) or ``(sx, sy, sz)``, all > 0
-        (exact in B-rep: ``gp_Trsf`` when uniform, ``gp_GTrsf`` otherwise)."""
+        """This body scaled about the origin by ``s`` (one factor) or ``(sx, sy, sz)``, all > 0.
+
+        Exact in B-rep: ``gp_Trsf`` when uniform, ``gp_GTrsf`` otherwise.
+
+        Parameters
+        ----------
+        s : float or array_like, shape (3,)
+            Positive factors.
+
+        Returns
+        -------
+        Body
+
+        Raises
+        ------
+        InputError
+            A factor that is not a positive finite number, or another shape.
+
+        Examples
+        --------
+        >>> import dqcad
+        >>> dqcad.box(1).scaled((2, 3, 4)).volume
+        24.0
+        """
         from dqcad.bodies.transforms import Scaled, scale_factors
 
         return Scaled(self, scale_factors(s))
