@@ -313,14 +313,57 @@ class FrameCurve(FrameBlend):
 
     @classmethod
     def through(cls, poses: Any, params: Any = None, kind: Kind = "bspline", **options: Any) -> Any:
-        """A curve through every pose at ``pose_params`` (:func:`dqcad.dsl.interpolate.through`)."""
+        """A curve through every pose at ``pose_params`` (:func:`dqcad.dsl.interpolate.through`).
+
+        Parameters
+        ----------
+        poses : sequence of frames or DualQuaternion (n,)
+            n >= 2 poses.
+        params : array_like, shape (n,), optional
+            Curve parameters of the poses, strictly increasing from 0 to 1 (default: chord
+            length of the origins).
+        kind : {"bspline", "bezier"}
+        **options
+            ``method``, ``degree``, ``closed``, ``tolerance``, as for
+            :func:`dqcad.dsl.interpolate.through`.
+
+        Returns
+        -------
+        FrameCurve
+            With ``pose_params`` and ``fit_error``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import dqcad
+        >>> poses = [dqcad.frame((10 * i, i % 2, 0), rotate=(0, 0, 20 * i)) for i in range(5)]
+        >>> curve = dqcad.FrameCurve.through(poses)
+        >>> bool(np.allclose(curve.evaluate(curve.pose_params).translation[2], [20, 0, 0]))
+        True
+        """
         from dqcad.dsl.interpolate import through
 
         return through(poses, params, kind, **options)
 
     @classmethod
     def fit(cls, poses: Any, n_control: int, **options: Any) -> Any:
-        """A least-squares curve near the poses: :func:`dqcad.dsl.interpolate.fit`."""
+        """A least-squares curve near the poses: :func:`dqcad.dsl.interpolate.fit`.
+
+        Parameters
+        ----------
+        poses : sequence of frames or DualQuaternion (n,)
+            ``n >= n_control`` poses.
+        n_control : int
+            Control frames of the fitted B-spline, ``degree < n_control <= n``.
+        **options
+            ``fairness``, ``params``, ``method``, ``degree``, as for
+            :func:`dqcad.dsl.interpolate.fit`.
+
+        Returns
+        -------
+        FrameCurve
+            With ``pose_params`` and ``fit_error`` (the largest residuals).
+        """
         from dqcad.dsl.interpolate import fit
 
         return fit(poses, n_control, **options)
@@ -659,8 +702,26 @@ class FrameNet(FrameBlend):
     def from_points(
         cls, grid: Any, closed: Any = (False, False), flip: bool = False, **options: Any
     ) -> FrameNet:
-        """A net whose control frames sit on ``grid`` (m, n, 3) with Z along the surface normal
-        (:func:`dqcad.dsl.moving_frames.frames_on_points`); ``options`` as for FrameNet."""
+        """A net whose control frames sit on ``grid`` (m, n, 3) with Z along the surface normal.
+
+        The frames come from :func:`dqcad.dsl.moving_frames.frames_on_points` (X along the u
+        rows).
+
+        Parameters
+        ----------
+        grid : array_like, shape (m, n, 3), mm
+            Surface points; rows run along u.
+        closed : bool or (bool, bool)
+            Periodic in u and/or v.
+        flip : bool
+            Turn every Z to the other side of the surface.
+        **options
+            As for :class:`FrameNet` (``method``, ``kind``, ``degree``, ``attributes``).
+
+        Returns
+        -------
+        FrameNet
+        """
         from dqcad.dsl.moving_frames import frames_on_points
 
         return cls(frames_on_points(grid, closed, flip), closed=closed, **options)

@@ -97,18 +97,22 @@ class ThreadSpec:
 
     @property
     def H(self) -> float:  # noqa: N802 - the standard's name
+        """Height in mm of the fundamental triangle, ``sqrt(3) / 2 * pitch`` (ISO 68-1)."""
         return math.sqrt(3.0) / 2.0 * self.pitch
 
     @property
     def d2(self) -> float:
+        """Basic pitch diameter in mm, ``d - 3/4 H`` (ISO 724)."""
         return self.d - 0.75 * self.H
 
     @property
     def d1(self) -> float:
+        """Basic minor diameter in mm, ``d - 5/4 H`` (ISO 724)."""
         return self.d - 1.25 * self.H
 
     @property
     def name(self) -> str:
+        """The designation, e.g. ``"M8x1.25"``."""
         return f"M{self.d:g}x{self.pitch:g}"
 
 
