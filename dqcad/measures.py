@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["measure_mesh"]
+__all__ = ["edge_defects", "measure_mesh", "signed_volume", "surface_area"]
 
 
 def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
@@ -45,25 +45,9 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
     out["area"] = float(doubled.sum() / 2.0)
     lo, hi = vertices[used].min(axis=0), vertices[used].max(axis=0)
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
-    out["degenerate_triangles"] = int(
-        (
-            (faces[:, 0] == faces[:, 1])
-            | (faces[:, 1] == faces[:, 2])
-            | (faces[:, 0] == faces[:, 2])
-        ).sum()
-    )
-
-    n = np.int64(len(vertices))
+    out.update(edge_defects(faces, len(vertices)))
     a = faces.ravel()
     b = np.roll(faces, -1, axis=1).ravel()
-    directed = a * n + b
-    undirected = np.minimum(a, b) * n + np.maximum(a, b)
-    _, counts = np.unique(undirected, return_counts=True)
-    out["boundary_edges"] = int((counts == 1).sum())
-    out["non_manifold_edges"] = int((counts > 2).sum())
-    # an edge used twice in one direction: its two faces disagree on orientation
-    _, directed_counts = np.unique(directed, return_counts=True)
-    out["misoriented_edges"] = int((directed_counts > 1).sum())
     out["shells"] = _count_shells(a, b, used, len(vertices))
     out["watertight"] = out["boundary_edges"] == 0 and out["non_manifold_edges"] == 0
     out["consistent_winding"] = out["watertight"] and out["misoriented_edges"] == 0
@@ -89,3 +73,66 @@ def _count_shells(a: np.ndarray, b: np.ndarray, used: np.ndarray, n: int) -> int
                 break
             label = jumped
     return int(len(np.unique(label[used])))
+
+
+def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
+    """Count the edges that keep a triangle mesh from being a closed, oriented 2-manifold.
+
+    This is dqcad's one edge predicate: a mesh is closed and consistently oriented exactly when
+    every undirected edge is used by two faces, once in each direction (all counts zero). The
+    mesh kernel runs it on every mesh it writes without manifold3d, and :func:`measure_mesh`
+    reports its counts. One sort of the ``3 m`` edge keys, no Python loop.
+
+    Parameters
+    ----------
+    faces : (m, 3) int array
+        Vertex indices of each triangle.
+    vertex_count : int
+        Number of vertices (indices are below it).
+
+    Returns
+    -------
+    dict
+        ``boundary_edges`` (used once), ``non_manifold_edges`` (used more than twice),
+        ``misoriented_edges`` (used twice in the same direction), ``degenerate_triangles``
+        (a repeated vertex index).
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    a = faces.ravel()
+    b = faces[:, [1, 2, 0]].ravel()
+    n = np.int64(max(int(vertex_count), 1))
+    # Undirected key and direction bit in one integer: the twins of an edge sort side by side.
+    keys = np.sort((np.minimum(a, b) * n + np.maximum(a, b)) * 2 + (a > b))
+    edge = keys >> 1
+    starts = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))
+    counts = np.diff(np.append(starts, len(keys)))
+    forward = np.add.reduceat(keys & 1, starts) if len(keys) else np.zeros(0, np.int64)
+    degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
+    degenerate |= faces[:, 0] == faces[:, 2]
+    return {
+        "boundary_edges": int((counts == 1).sum()),
+        "non_manifold_edges": int((counts > 2).sum()),
+        "misoriented_edges": int(((counts == 2) & (forward != 1)).sum()),
+        "degenerate_triangles": int(degenerate.sum()),
+    }
+
+
+def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Signed volume (mm^3) enclosed by a closed triangle mesh; negative when inside out.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float array
+        Vertex positions, mm.
+    faces : (m, 3) int array
+        Vertex indices, counter-clockwise seen from outside.
+    """
+    p0, p1, p2 = (vertices[faces[:, i]] for i in range(3))
+    return float(np.einsum("ij,ij->", p0, np.cross(p1 - p0, p2 - p0)) / 6.0)
+
+
+def surface_area(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Total area (mm^2) of the triangles ``faces`` of ``vertices`` ((n, 3) mm, (m, 3) int)."""
+    p0 = vertices[faces[:, 0]]
+    cross = np.cross(vertices[faces[:, 1]] - p0, vertices[faces[:, 2]] - p0)
+    return float(np.sqrt(np.einsum("ij,ij->i", cross, cross)).sum() / 2.0)

@@ -388,7 +388,7 @@ def _run(
                 began = time.perf_counter()
                 suffix = _suffix(name)
                 with reporter.stage(f"meshing {part}"), _failure(loaded, part, "meshed"):
-                    body.mesh()
+                    body._cached_triangles()
                 with (
                     reporter.stage(f"writing {name}"),
                     _failure(loaded, part, f"written as {suffix}"),

@@ -299,23 +299,23 @@ class Body:
     @property
     def volume(self) -> float:
         """Enclosed volume in mm^3 of the triangle mesh."""
-        return float(self.mesh().volume())
+        return float(kernel("mesh").measures_of(self)["volume"])
 
     @property
     def area(self) -> float:
         """Surface area in mm^2 of the triangle mesh."""
-        return float(self.mesh().surface_area())
+        return float(kernel("mesh").measures_of(self)["area"])
 
     @property
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned bounds ``(min (3,), max (3,))`` in mm."""
-        box = np.asarray(self.mesh().bounding_box(), dtype=np.float64)
+        box = kernel("mesh").measures_of(self)["bounds"]
         return box[:3].copy(), box[3:].copy()
 
     @property
     def triangle_count(self) -> int:
         """Number of triangles of the mesh."""
-        return int(self.mesh().num_tri())
+        return int(kernel("mesh").measures_of(self)["triangles"])
 
     def info(self) -> dict[str, Any]:
         """Return a JSON-friendly summary: node type, sampling counts, triangles, volume."""

@@ -15,11 +15,15 @@ import numpy as np
 import dqcad.bodies.nodes as n
 from dqcad.errors import GeometryError, InputError, KernelError
 from dqcad.kernels.mesh_nodes import swept_mesh, thickened_meshes, triangulate
+from dqcad.measures import edge_defects, signed_volume, surface_area
 
 __all__ = [
     "check_manifold",
     "check_status",
+    "closed_triangles",
+    "direct_handler",
     "manifold_from_triangles",
+    "measures_of",
     "mesh_handler",
     "shared_triangles",
     "solid_of",
@@ -183,7 +187,9 @@ def _shape_leaf(node: n.ShapeLeaf) -> manifold3d.Manifold:
 @mesh_handler.register(n.Sweep)
 @mesh_handler.register(n.Loft)
 def _swept(node: n.Sweep | n.Loft) -> manifold3d.Manifold:
-    vertices, faces = swept_mesh(node)
+    # The triangles already built and checked, when the node has them; they share every
+    # vertex (an indexed mesh), so manifold3d needs no merge of its own.
+    vertices, faces = closed_triangles(node) or swept_mesh(node)
     return manifold_from_triangles(vertices, faces, f"the {type(node).__name__} mesh")
 
 
@@ -207,7 +213,15 @@ def solid_of_unchecked(body: n.Body) -> manifold3d.Manifold:
 
 
 def shared_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray]:
-    """Return the body's mesh as read-only ``(vertices (n, 3), faces (m, 3))``, cached."""
+    """Return the body's mesh as read-only ``(vertices (n, 3), faces (m, 3))``, cached.
+
+    A body whose mesh is closed by construction (see :func:`direct_handler`) is not rebuilt by
+    manifold3d: its triangles are checked with :func:`dqcad.measures.edge_defects` and a
+    positive signed volume and returned as built. Any other body goes through its Manifold.
+    """
+    direct = closed_triangles(body)
+    if direct is not None:
+        return direct
 
     def compute() -> tuple[np.ndarray, np.ndarray]:
         vertices, faces = triangles_of(solid_of(body))
@@ -236,3 +250,114 @@ def solid_of(body: Any) -> manifold3d.Manifold:
             f"{type(body).__name__} node (check that the operands overlap as intended)"
         )
     return result
+
+
+# -- meshes closed by construction: written without a manifold3d rebuild -------------------------
+@functools.singledispatch
+def direct_handler(node: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """The triangles of a node whose mesh is closed by construction, or None; by node type.
+
+    A sweep, a loft and a thickened net without a bottom plate build one closed, outward-wound
+    triangle mesh from their section grids (their geometry is checked by the nodes' fold and
+    overlap checks), and so does such a node moved; these meshes are written and measured
+    without manifold3d. Every other node returns None and is evaluated through its Manifold.
+    """
+    return None
+
+
+@direct_handler.register(n.Sweep)
+@direct_handler.register(n.Loft)
+def _direct_swept(node: n.Sweep | n.Loft) -> tuple[np.ndarray, np.ndarray]:
+    return swept_mesh(node)
+
+
+@direct_handler.register(n.Thicken)
+def _direct_thickened(node: n.Thicken) -> tuple[np.ndarray, np.ndarray] | None:
+    parts = thickened_meshes(node)
+    return parts[0] if len(parts) == 1 else None  # a vase's plate needs a union
+
+
+@direct_handler.register(n.Moved)
+def _direct_moved(node: n.Moved) -> tuple[np.ndarray, np.ndarray] | None:
+    inner = closed_triangles(node.child)
+    if inner is None:
+        return None
+    vertices, faces = inner
+    matrix = node.matrix
+    moved = vertices @ matrix[:3, :3].T + matrix[:3, 3]
+    if np.linalg.det(matrix[:3, :3]) < 0.0:
+        faces = faces[:, ::-1]
+    return moved, np.ascontiguousarray(faces)
+
+
+def closed_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray] | None:
+    """Checked, read-only triangles of a body that is closed by construction, or None (cached).
+
+    Raises
+    ------
+    KernelError
+        When the triangles built are not a closed, consistently oriented 2-manifold (a bug in
+        the tessellation, never the user's input).
+    GeometryError
+        When they enclose no positive volume.
+    """
+
+    def compute() -> tuple[np.ndarray, np.ndarray] | None:
+        built = direct_handler(body)
+        if built is None:
+            return None
+        vertices = np.ascontiguousarray(built[0], dtype=np.float64)
+        faces = np.ascontiguousarray(built[1], dtype=np.int64)
+        where = f"the {type(body).__name__} mesh"
+        defects = {k: v for k, v in edge_defects(faces, len(vertices)).items() if v}
+        if defects or not np.isfinite(vertices).all():
+            found = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in defects.items())
+            raise KernelError(
+                f"expected a closed, consistently oriented 2-manifold for {where}, got "
+                f"{found or 'non-finite vertices'}"
+            )
+        p0 = vertices[faces[:, 0]]
+        cross = np.cross(vertices[faces[:, 1]] - p0, vertices[faces[:, 2]] - p0)
+        extent = float(np.ptp(vertices, axis=0).max())
+        if (np.einsum("ij,ij->i", cross, cross) <= (1e-14 * extent**2) ** 2).any():
+            # Collapsed triangles (profile points on a revolve's axis): manifold3d removes them
+            # and repairs the topology, so such a mesh takes the Manifold route.
+            return None
+        volume = float(np.einsum("ij,ij->", p0, cross) / 6.0)
+        if not volume > 0.0:
+            raise GeometryError(
+                f"expected a solid with positive volume for {where}, got an empty or "
+                f"inside-out mesh (volume {volume:.6g} mm^3)"
+            )
+        vertices.flags.writeable = False
+        faces.flags.writeable = False
+        return vertices, faces
+
+    return body.cached(("mesh", "closed"), compute)
+
+
+def measures_of(body: n.Body) -> dict[str, Any]:
+    """``volume`` (mm^3), ``area`` (mm^2), ``bounds`` ((6,) min then max, mm), ``triangles``.
+
+    From the triangles in numpy for a body closed by construction, else from its Manifold.
+    """
+
+    def compute() -> dict[str, Any]:
+        direct = closed_triangles(body)
+        if direct is None:
+            solid = solid_of(body)
+            return {
+                "volume": float(solid.volume()),
+                "area": float(solid.surface_area()),
+                "bounds": np.asarray(solid.bounding_box(), dtype=np.float64),
+                "triangles": int(solid.num_tri()),
+            }
+        vertices, faces = direct
+        return {
+            "volume": signed_volume(vertices, faces),
+            "area": surface_area(vertices, faces),
+            "bounds": np.concatenate([vertices.min(axis=0), vertices.max(axis=0)]),
+            "triangles": len(faces),
+        }
+
+    return body.cached(("mesh", "measures"), compute)
