@@ -75,6 +75,9 @@ def _count_shells(a: np.ndarray, b: np.ndarray, used: np.ndarray, n: int) -> int
     return int(len(np.unique(label[used])))
 
 
+_DEFECTS = ("boundary_edges", "non_manifold_edges", "misoriented_edges", "degenerate_triangles")
+
+
 def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
     """Count the edges that keep a triangle mesh from being a closed, oriented 2-manifold.
 
@@ -102,13 +105,23 @@ def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
     b = faces[:, [1, 2, 0]].ravel()
     n = np.int64(max(int(vertex_count), 1))
     # Undirected key and direction bit in one integer: the twins of an edge sort side by side.
-    keys = np.sort((np.minimum(a, b) * n + np.maximum(a, b)) * 2 + (a > b))
+    keys = np.minimum(a, b)
+    keys *= n
+    keys += np.maximum(a, b)
+    keys <<= 1
+    keys += a > b
+    keys.sort()
+    degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
+    degenerate |= faces[:, 0] == faces[:, 2]
+    # The common case first: keys come in twins (2e, 2e + 1), and the edges strictly increase.
+    if len(keys) % 2 == 0 and not degenerate.any():
+        low, high = keys[0::2], keys[1::2]
+        if ((low & 1) == 0).all() and (high - low == 1).all() and (low[1:] > high[:-1]).all():
+            return dict.fromkeys(_DEFECTS, 0)
     edge = keys >> 1
     starts = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))
     counts = np.diff(np.append(starts, len(keys)))
     forward = np.add.reduceat(keys & 1, starts) if len(keys) else np.zeros(0, np.int64)
-    degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
-    degenerate |= faces[:, 0] == faces[:, 2]
     return {
         "boundary_edges": int((counts == 1).sum()),
         "non_manifold_edges": int((counts > 2).sum()),

@@ -317,7 +317,12 @@ def closed_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray] | None:
                 f"{found or 'non-finite vertices'}"
             )
         p0 = vertices[faces[:, 0]]
-        cross = np.cross(vertices[faces[:, 1]] - p0, vertices[faces[:, 2]] - p0)
+        e1 = vertices[faces[:, 1]] - p0
+        e2 = vertices[faces[:, 2]] - p0
+        cross = np.empty_like(e1)
+        cross[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+        cross[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+        cross[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
         extent = float(np.ptp(vertices, axis=0).max())
         if (np.einsum("ij,ij->i", cross, cross) <= (1e-14 * extent**2) ** 2).any():
             # Collapsed triangles (profile points on a revolve's axis): manifold3d removes them
