@@ -442,6 +442,10 @@ class FrameCurve(FrameBlend):
         )
 
 
+#: Share of the chordal tolerance each direction of an adaptively sampled net gets.
+NET_LINE_SHARE = 0.5
+
+
 def _check_grid(grid: Any) -> np.ndarray:
     """A (m, n) net of frames as a normalised (m, n, 8) array."""
     if isinstance(grid, DualQuaternion | np.ndarray):
@@ -627,7 +631,10 @@ class FrameNet(FrameBlend):
     ) -> tuple[np.ndarray, np.ndarray]:
         m, n = self.shape
         cu, cv = self._closed
-        offsets = probe_offsets(ext, normal=True)
+        # A thickened net's walls lie along the normal (the frames' Z) at +-ext: probe there;
+        # the frames' spin about Z does not move them, so neither probes nor the angular
+        # tolerance see it.
+        offsets = probe_offsets(ext, normal=True)[[0, -2, -1]] if ext > 0 else probe_offsets(0.0)
         u = initial_grid(m, cu)
         v = initial_grid(n, cv)
 
@@ -644,9 +651,14 @@ class FrameNet(FrameBlend):
             return evaluate
 
         # u against the start v grid, v against the chosen u, then u again against the final v.
-        u = refine(along_u(v), u, chordal, angular, offsets, where="net (u)").t
-        v = refine(along_v(u), v, chordal, angular, offsets, where="net (v)").t
-        u = refine(along_u(v), u, chordal, angular, offsets, coarsen=False, where="net (u)").t
+        # A cell's centre leaves its triangles by about the sum of the two directions' chord
+        # errors, so each direction gets its share of the tolerance (the fewest cells for a
+        # sum bound split it evenly) instead of all of it and a doubling afterwards.
+        line = NET_LINE_SHARE * chordal
+        kw = {"frame_angle": False}
+        u = refine(along_u(v), u, line, angular, offsets, where="net (u)", **kw).t
+        v = refine(along_v(u), v, line, angular, offsets, where="net (v)", **kw).t
+        u = refine(along_u(v), u, line, angular, offsets, where="net (u)", **kw).t
         # Grid lines within tolerance still leave the twist inside each cell unchecked.
         u, v = refine_cells(lambda a, b: np.asarray(self._raw(a, b)), u, v, chordal, offsets)
         return (u[:-1] if cu else u), (v[:-1] if cv else v)

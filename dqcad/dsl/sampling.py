@@ -22,9 +22,10 @@ MAX_SAMPLES = 100_000
 #: underestimates the largest deviation across an interval when the speed varies along it.
 REFINE_MARGIN = 0.85
 
-#: Two intervals merge only when their union stays within this fraction of the chordal
-#: tolerance at every evaluated point (the union's error between those points is larger).
-COARSEN_MARGIN = 0.25
+#: Equidistribution aims at this fraction of the tolerances (the estimate from the fine
+#: samples is accurate to a few percent), and its check accepts up to :data:`VERIFY_MARGIN`.
+EQUI_MARGIN = 0.9
+VERIFY_MARGIN = 0.97
 
 #: Most parts one failing interval is split into in one pass.
 MAX_SPLIT = 16
@@ -123,6 +124,7 @@ def refine(
     offsets: np.ndarray,
     coarsen: bool = True,
     where: str = "curve",
+    frame_angle: bool = True,
 ) -> _Probe:
     """Adaptive samples of ``[t0[0], t0[-1]]`` meeting the tolerances.
 
@@ -137,9 +139,15 @@ def refine(
         Largest rotation of the frame across one interval.
     offsets : (p, 3) local probe points (see :func:`probe_offsets`).
     coarsen : bool
-        After refining, merge neighbouring intervals whose union stays within
-        :data:`COARSEN_MARGIN` of the chordal tolerance at every point evaluated inside it
-        (a straight translation ends with 2 samples).
+        After refining, redistribute the samples so each interval carries the same share of
+        the measured error (:func:`_equidistribute`): close to the fewest samples meeting the
+        tolerances (a straight translation ends with 2 samples).
+    where : str
+        What is sampled, for the warning.
+    frame_angle : bool
+        The angular tolerance bounds the turn of the whole frame (sweeps: the section turns
+        with it); False bounds the turn of its Z axis only (nets: Z is the surface normal, a
+        spin about it does not move the surface).
 
     Returns
     -------
@@ -152,21 +160,65 @@ def refine(
     predicts (at least 2, at most :data:`MAX_SPLIT`); passes are bounded by :data:`MAX_PASSES` and
     the count by :data:`MAX_SAMPLES`. Every step is deterministic.
     """
-    target = REFINE_MARGIN * chordal
-    cur = _evaluate(evaluate, np.asarray(t0, dtype=float), offsets)
+    start = _evaluate(evaluate, np.asarray(t0, dtype=float), offsets)
+    cur, pool, met = _bisect(
+        evaluate, start, REFINE_MARGIN * chordal, angular, offsets, frame_angle
+    )
+    if not met:
+        warnings.warn(
+            f"adaptive sampling of the {where} stopped at {len(cur.t)} samples before meeting "
+            f"the chordal tolerance {chordal} mm / angular tolerance {math.degrees(angular):.3g} "
+            "deg; the path may have a cusp or a near-singular frame",
+            SamplingWarning,
+            stacklevel=3,
+        )
+        return cur
+    if coarsen:
+        cur = _equidistribute(evaluate, cur, chordal, angular, offsets, frame_angle)
+    return cur
+
+
+def _angles(left: _Probe, right: _Probe, frame_angle: bool) -> np.ndarray:
+    """Turn (radians) across intervals: of the whole frame, or of its Z axis only."""
+    if frame_angle:
+        return rotation_angle(left.rotations, right.rotations).reshape(len(left.t), -1).max(1)
+    za, zb = left.rotations[..., :, 2], right.rotations[..., :, 2]
+    cos = np.clip(np.einsum("...i,...i->...", za, zb), -1.0, 1.0)
+    return np.arccos(cos).reshape(len(left.t), -1).max(axis=1)
+
+
+def _errors(
+    evaluate: Evaluator, cur: _Probe, offsets: np.ndarray, frame_angle: bool, pending: np.ndarray
+) -> tuple[_Probe, np.ndarray, np.ndarray]:
+    """Midpoint evaluations of intervals ``pending`` and their chordal and angular errors."""
+    mid = _evaluate(evaluate, 0.5 * (cur.t[pending] + cur.t[pending + 1]), offsets)
+    left, right = _take(cur, pending), _take(cur, pending + 1)
+    dev = segment_distance(left.points, right.points, mid.points).reshape(len(mid.t), -1)
+    return mid, dev.max(axis=1), _angles(left, right, frame_angle)
+
+
+def _bisect(
+    evaluate: Evaluator,
+    cur: _Probe,
+    target: float,
+    angular: float,
+    offsets: np.ndarray,
+    frame_angle: bool,
+) -> tuple[_Probe, _Probe, bool]:
+    """Split failing intervals until every midpoint meets ``target`` / ``angular``.
+
+    Returns the samples, every evaluation made (the pool) and whether the tolerance was met.
+    """
     pool = cur
     pending = np.arange(len(cur.t) - 1)
-    met = True
     for _ in range(MAX_PASSES):
         if len(pending) == 0:
-            break
-        mid = _evaluate(evaluate, 0.5 * (cur.t[pending] + cur.t[pending + 1]), offsets)
-        dev, ang = _interval_error(_take(cur, pending), _take(cur, pending + 1), mid)
+            return cur, pool, True
+        mid, dev, ang = _errors(evaluate, cur, offsets, frame_angle, pending)
         fail = (dev > target) | (ang > angular)
         pool = _merge(pool, mid)[0]
         if not fail.any():
-            pending = pending[:0]
-            break
+            return cur, pool, True
         # Split each failing interval into as many parts as its error predicts (the chord error
         # shrinks with the square of the step, the turn linearly), not just in two.
         parts = np.maximum(
@@ -174,8 +226,7 @@ def refine(
         )
         parts = np.clip(parts, 2, MAX_SPLIT).astype(np.int64)[fail]
         if len(cur.t) + int((parts - 1).sum()) > MAX_SAMPLES:
-            met = False
-            break
+            return cur, pool, False
         left = cur.t[pending[fail]]
         width = cur.t[pending[fail] + 1] - left
         owner = np.repeat(np.arange(len(parts)), parts - 1)
@@ -185,45 +236,40 @@ def refine(
         pool = _merge(pool, pieces)[0]
         cur, is_new = _merge(cur, pieces)
         pending = np.flatnonzero(is_new[:-1] | is_new[1:])
-    else:
-        met = len(pending) == 0
-    if not met:
-        warnings.warn(
-            f"adaptive sampling of the {where} stopped at {len(cur.t)} samples before meeting "
-            f"the chordal tolerance {chordal} mm / angular tolerance {math.degrees(angular):.3g} "
-            "deg; the path may have a cusp or a near-singular frame",
-            SamplingWarning,
-            stacklevel=3,
-        )
-    if coarsen:
-        cur = _coarsen(cur, pool, COARSEN_MARGIN * chordal, angular)
-    return cur
+    return cur, pool, len(pending) == 0
 
 
-def _coarsen(cur: _Probe, pool: _Probe, chordal: float, angular: float) -> _Probe:
-    """Drop every other interior sample where the merged interval still meets the tolerance."""
-    while len(cur.t) > 2:
-        cand = np.arange(1, len(cur.t) - 1, 2)
-        left, right = cand - 1, cand + 1
-        lt, rt = cur.t[left], cur.t[right]
-        slot = np.clip(np.searchsorted(lt, pool.t, side="right") - 1, 0, len(cand) - 1)
-        inside = (pool.t > lt[slot]) & (pool.t < rt[slot])
-        worst = np.zeros(len(cand))
-        if inside.any():
-            k = slot[inside]
-            dev = segment_distance(
-                cur.points[left[k]], cur.points[right[k]], pool.points[inside]
-            ).reshape(len(k), -1)
-            np.maximum.at(worst, k, dev.max(axis=1))
-        ang = rotation_angle(cur.rotations[left], cur.rotations[right])
-        ang = ang.reshape(len(cand), -1).max(axis=1)
-        drop = (worst <= chordal) & (ang <= angular)
-        if not drop.any():
-            break
-        keep = np.ones(len(cur.t), bool)
-        keep[cand[drop]] = False
-        cur = _take(cur, np.flatnonzero(keep))
-    return cur
+def _equidistribute(
+    evaluate: Evaluator,
+    fine: _Probe,
+    chordal: float,
+    angular: float,
+    offsets: np.ndarray,
+    frame_angle: bool,
+) -> _Probe:
+    """Near-minimal samples: place them so every interval carries one unit of measured error.
+
+    Each interval of the (refined, fine) samples needs ``max(sqrt(dev / e), turn / a)`` parts
+    for a chordal target ``e`` and angular ``a`` (the chord error grows with the square of the
+    step, the turn linearly); the cumulative need is cut into equal whole units, which is the
+    fewest intervals meeting the tolerances to the accuracy of the fine estimate. A final pass
+    splits any interval still over the tolerance; the result is never longer than ``fine``.
+    """
+    if len(fine.t) <= 2:
+        return fine
+    _, dev, ang = _errors(evaluate, fine, offsets, frame_angle, np.arange(len(fine.t) - 1))
+    need = np.maximum(np.sqrt(dev / (EQUI_MARGIN * chordal)), ang / (EQUI_MARGIN * angular))
+    total = np.concatenate([[0.0], np.cumsum(need)])
+    count = max(1, math.ceil(total[-1] - 1e-9))
+    if count >= len(fine.t) - 1:
+        return fine
+    t = np.interp(np.linspace(0.0, total[-1], count + 1), total, fine.t)
+    t[0], t[-1] = fine.t[0], fine.t[-1]
+    coarse = _evaluate(evaluate, t, offsets)
+    checked, _, met = _bisect(
+        evaluate, coarse, VERIFY_MARGIN * chordal, angular, offsets, frame_angle
+    )
+    return checked if met and len(checked.t) < len(fine.t) else fine
 
 
 def initial_grid(n_control: int, closed: bool) -> np.ndarray:
@@ -238,6 +284,62 @@ def _grid_points(dq: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     return np.einsum("uvij,pj->uvpi", m[..., :3, :3], offsets) + m[..., None, :3, 3]
 
 
+def _second_derivative(p: np.ndarray, t: np.ndarray, axis: int) -> np.ndarray:
+    """Divided second differences of grid points ``p`` along ``axis`` at the nodes (ends copied)."""
+    p = np.moveaxis(p, axis, 0)
+    if len(t) < 3:
+        return np.zeros_like(p).swapaxes(0, axis)
+    h = np.diff(t).reshape(-1, *([1] * (p.ndim - 1)))
+    slope = np.diff(p, axis=0) / h
+    inner = 2.0 * np.diff(slope, axis=0) / (h[1:] + h[:-1])
+    out = np.concatenate([inner[:1], inner, inner[-1:]])
+    return np.moveaxis(out, 0, axis)
+
+
+def first_diagonal(points: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Which diagonal splits each cell of a sampled surface: True for ``p00``-``p11``.
+
+    The one whose midpoint lies nearer the surface's centre as estimated from the grid alone
+    (the bilinear centre moved by the second differences, ``-(S_uu du^2 + S_vv dv^2) / 8``);
+    the adaptive sampler and the mesh kernel use the same choice.
+
+    Parameters
+    ----------
+    points : (ku, kv, 3) float
+        Grid points, mm, with a closed direction's first row or column repeated at its end.
+    u, v : (ku,), (kv,) float
+        Their parameters.
+
+    Returns
+    -------
+    (ku - 1, kv - 1) bool
+    """
+    suu = _second_derivative(points, u, 0)
+    svv = _second_derivative(points, v, 1)
+    corner = lambda a: 0.25 * (a[:-1, :-1] + a[1:, :-1] + a[:-1, 1:] + a[1:, 1:])  # noqa: E731
+    du = np.diff(u)[:, None, None]
+    dv = np.diff(v)[None, :, None]
+    centre = corner(points) - (corner(suu) * du**2 + corner(svv) * dv**2) / 8.0
+    one = 0.5 * (points[:-1, :-1] + points[1:, 1:])
+    two = 0.5 * (points[1:, :-1] + points[:-1, 1:])
+    return np.einsum("...i,...i->...", one - centre, one - centre) <= np.einsum(
+        "...i,...i->...", two - centre, two - centre
+    )
+
+
+def _spread(t: np.ndarray, need: np.ndarray) -> np.ndarray:
+    """Parameters over ``[t[0], t[-1]]`` carrying one unit of ``need`` (per interval of t) each.
+
+    Intervals needing 1 keep their width, the others are divided; at least one more parameter
+    than before, so the loop of :func:`refine_cells` always moves.
+    """
+    total = np.concatenate([[0.0], np.cumsum(need)])
+    count = max(len(t), math.ceil(total[-1] - 1e-9))
+    out = np.interp(np.linspace(0.0, total[-1], count + 1), total, t)
+    out[0], out[-1] = t[0], t[-1]
+    return out
+
+
 def refine_cells(
     evaluate: Callable[[np.ndarray, np.ndarray], np.ndarray],
     u: np.ndarray,
@@ -249,8 +351,10 @@ def refine_cells(
 
     ``evaluate(u (ku,), v (kv,))`` returns raw dual quaternions (ku, kv, 8). A cell's error is
     the distance, along the cell's normal, of the surface at its parameter centre from the
-    midpoint of either diagonal (a mesh may split the quad along either); rows and columns of
-    failing cells are bisected, a bounded number of passes.
+    midpoint of the diagonal :func:`first_diagonal` picks (the mesh kernel splits the quad
+    along the same one); the rows and columns
+    of failing cells are made denser by the need they measure (equidistributed), a bounded
+    number of passes.
     """
     target = REFINE_MARGIN * chordal
     for _ in range(MAX_PASSES):
@@ -265,16 +369,20 @@ def refine_cells(
         d1 = np.abs(np.einsum("...i,...i->...", c - 0.5 * (p00 + p11), normal))
         d2 = np.abs(np.einsum("...i,...i->...", c - 0.5 * (p01 + p10), normal))
         centre = np.linalg.norm(c - 0.25 * (p00 + p10 + p01 + p11), axis=-1)
-        err = np.where(flat, centre, np.maximum(d1, d2)).max(axis=-1)
+        first = first_diagonal(p[..., 0, :], u, v)[..., None]
+        err = np.where(flat, centre, np.where(first, d1, d2)).max(axis=-1)
         fail = err > target
         if not fail.any():
             return u, v
-        split_u = np.flatnonzero(fail.any(axis=1))
-        split_v = np.flatnonzero(fail.any(axis=0))
-        if len(u) + len(split_u) > MAX_SAMPLES or len(v) + len(split_v) > MAX_SAMPLES:
+        # Each grid line already meets its own share (one unit per interval); a failing cell
+        # needs its row and column denser by sqrt(err / target) (the centre error shrinks
+        # with the product of the steps). Equidistribute that need rather than bisect.
+        need = np.sqrt(np.maximum(err, 0.0) / target) * (1.0 + 1e-9)
+        new_u = _spread(u, np.maximum(1.0, need.max(axis=1)))
+        new_v = _spread(v, np.maximum(1.0, need.max(axis=0)))
+        if len(new_u) > MAX_SAMPLES or len(new_v) > MAX_SAMPLES:
             break
-        u = np.sort(np.concatenate([u, uc[split_u]]))
-        v = np.sort(np.concatenate([v, vc[split_v]]))
+        u, v = new_u, new_v
     warnings.warn(
         f"adaptive sampling of the net stopped at {len(u)} x {len(v)} samples before meeting "
         f"the chordal tolerance {chordal} mm inside its cells",

@@ -13,6 +13,7 @@ import numpy as np
 
 from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
 from dqcad.dsl.planar import signed_area
+from dqcad.dsl.sampling import first_diagonal
 from dqcad.errors import GeometryError
 
 __all__ = ["ring_mesh", "shell_mesh", "swept_mesh", "thickened_meshes", "triangulate"]
@@ -139,7 +140,10 @@ def ring_mesh(
     return vertices, np.ascontiguousarray(tri)
 
 
-def _grid_faces(ku: int, kv: int, closed: tuple[bool, bool], offset: int) -> np.ndarray:
+def _grid_faces(grid: ThickenGrid, offset: int) -> np.ndarray:
+    """Two triangles per cell of the grid, split along :func:`first_diagonal`'s choice."""
+    ku, kv = grid.points.shape[:2]
+    closed = grid.closed
     nu = ku if closed[0] else ku - 1
     nv = kv if closed[1] else kv - 1
     i = np.arange(nu)[:, None]
@@ -148,7 +152,18 @@ def _grid_faces(ku: int, kv: int, closed: tuple[bool, bool], offset: int) -> np.
     a, b = offset + i * kv + j, offset + i1 * kv + j
     c, d = offset + i1 * kv + j1, offset + i * kv + j1
     quads = np.stack(np.broadcast_arrays(a, b, c, d), axis=-1).reshape(-1, 4)
-    return np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    points, u, v = grid.points, np.asarray(grid.u, float), np.asarray(grid.v, float)
+    if closed[0]:
+        points, u = np.concatenate([points, points[:1]]), np.append(u, 1.0)
+    if closed[1]:
+        points, v = np.concatenate([points, points[:, :1]], axis=1), np.append(v, 1.0)
+    first = first_diagonal(points, u, v).reshape(-1, 1)
+    return np.concatenate(
+        [
+            np.where(first, quads[:, [0, 1, 2]], quads[:, [0, 1, 3]]),
+            np.where(first, quads[:, [0, 2, 3]], quads[:, [1, 2, 3]]),
+        ]
+    )
 
 
 def _strip(outer_idx: np.ndarray, inner_idx: np.ndarray, wrap: bool) -> np.ndarray:
@@ -169,7 +184,7 @@ def shell_mesh(grid: ThickenGrid) -> tuple[np.ndarray, np.ndarray]:
     ku, kv = grid.points.shape[:2]
     n = ku * kv
     vertices = np.concatenate([grid.outer.reshape(-1, 3), grid.inner.reshape(-1, 3)])
-    faces = [_grid_faces(ku, kv, grid.closed, 0), _grid_faces(ku, kv, grid.closed, n)[:, ::-1]]
+    faces = [_grid_faces(grid, 0), _grid_faces(grid, n)[:, ::-1]]
     idx = np.arange(n).reshape(ku, kv)
     if not grid.closed[0]:
         faces.append(_strip(idx[0], idx[0] + n, grid.closed[1]))
