@@ -60,8 +60,9 @@ def measured_deviation(body: dqcad.Body, net: dqcad.FrameNet, inside: int = 5) -
     exact = exact.reshape(len(u) - 1, inside, len(v) - 1, inside, 3).transpose(0, 2, 1, 3, 4)
     p00, p10 = points[:-1, :-1], points[1:, :-1]
     p01, p11 = points[:-1, 1:], points[1:, 1:]
-    a = np.where(first[..., None, None], np.stack([p00, p10, p11], -2), np.stack([p00, p10, p01], -2))
-    b = np.where(first[..., None, None], np.stack([p00, p11, p01], -2), np.stack([p10, p11, p01], -2))
+    pick = first[..., None, None]
+    a = np.where(pick, np.stack([p00, p10, p11], -2), np.stack([p00, p10, p01], -2))
+    b = np.where(pick, np.stack([p00, p11, p01], -2), np.stack([p10, p11, p01], -2))
     q = exact.reshape(*first.shape, -1, 3)
     worst = 0.0
     for tri in (a, b):
