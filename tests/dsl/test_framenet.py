@@ -9,6 +9,7 @@ import pytest
 
 import dqcad
 from dqcad import InputError
+from dqcad.dsl.sampling import first_diagonal
 
 
 def bump_grid(m=3, n=4):
@@ -194,14 +195,15 @@ def test_adaptive_net_meets_tolerance_inside_cells(seed):
     s = net.sample(tolerance=tol)
     p = s.positions
     p00, p10, p01, p11 = p[:-1, :-1], p[1:, :-1], p[:-1, 1:], p[1:, 1:]
+    # The diagonal the mesh kernel splits each cell along (picked from the grid alone).
+    first = first_diagonal(p, s.u, s.v)[..., None]
     for fu, fv in [(0.5, 0.5), (0.25, 0.75), (0.75, 0.25), (0.3, 0.3), (0.8, 0.6)]:
         exact = net.evaluate(s.u[:-1] + fu * np.diff(s.u), s.v[:-1] + fv * np.diff(s.v)).translation
-        # Either diagonal split: distance from the plane of the triangle holding (fu, fv).
-        for a, b, c in (
-            [p00, p10, p11] if fu >= fv else [p00, p11, p01],
-            [p00, p10, p01] if fu + fv <= 1 else [p10, p11, p01],
-        ):
-            normal = np.cross(b - a, c - a)
-            normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
-            err = np.abs(np.einsum("...i,...i->...", exact - a, normal)).max()
-            assert err <= tol.chordal
+        # Distance from the plane of the triangle holding (fu, fv).
+        one = [p00, p10, p11] if fu >= fv else [p00, p11, p01]
+        two = [p00, p10, p01] if fu + fv <= 1 else [p10, p11, p01]
+        a, b, c = (np.where(first, x, y) for x, y in zip(one, two, strict=True))
+        normal = np.cross(b - a, c - a)
+        normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+        err = np.abs(np.einsum("...i,...i->...", exact - a, normal)).max()
+        assert err <= tol.chordal
