@@ -1,15 +1,14 @@
-"""dqcad: parametric CAD scripting with dual-quaternion frames."""
+"""dqcad: parametric CAD scripting with dual-quaternion frames.
+
+``import dqcad`` does no work beyond loading the error classes and the exporter: every other
+public name is loaded from its module on first use (module ``__getattr__``), so a script pays
+only for what it touches and ``import dqcad`` costs little more than ``import numpy``.
+"""
 
 # `dqcad.export` is imported here, while `import dqcad` runs, so that the package attribute is
 # the function: a later `import dqcad.export` finds the module loaded and does not rebind it.
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from dqcad.algebra import DualQuaternion
-from dqcad.bodies import *  # noqa: F403
-from dqcad.bodies import __all__ as _bodies_all
-from dqcad.curves import bezier_curve, bspline_curve, curve_velocity
-from dqcad.dsl import *  # noqa: F403
-from dqcad.dsl import __all__ as _dsl_all
 from dqcad.errors import (
     DqcadError,
     ExportError,
@@ -20,49 +19,77 @@ from dqcad.errors import (
     ModelError,
 )
 from dqcad.export import export
-from dqcad.interpolation import dlb, lerp, sclerp
-from dqcad.models import Param
-from dqcad.surfaces import bezier_surface, bspline_surface
-from dqcad.tolerances import Tolerance, get_tolerance, tolerance
 
 if TYPE_CHECKING:
-    from dqcad.pipeline import build_model
+    from dqcad.algebra import DualQuaternion  # noqa: F401
+    from dqcad.bodies import *  # noqa: F401, F403
+    from dqcad.curves import bezier_curve, bspline_curve, curve_velocity  # noqa: F401
+    from dqcad.dsl import *  # noqa: F401, F403
+    from dqcad.interpolation import dlb, lerp, sclerp  # noqa: F401
+    from dqcad.models import Param  # noqa: F401
+    from dqcad.pipeline import build_model  # noqa: F401
+    from dqcad.surfaces import bezier_surface, bspline_surface  # noqa: F401
+    from dqcad.tolerances import Tolerance, get_tolerance, tolerance  # noqa: F401
+
 
 __version__ = "0.1.0"
 
+#: Where each lazily loaded public name lives (``tests/test_lazy_import.py`` checks that this
+#: covers ``dqcad.dsl.__all__`` and ``dqcad.bodies.__all__`` exactly).
+_LAZY: dict[str, str] = {
+    "DualQuaternion": "dqcad.algebra",
+    "bezier_curve": "dqcad.curves",
+    "bspline_curve": "dqcad.curves",
+    "curve_velocity": "dqcad.curves",
+    "bezier_surface": "dqcad.surfaces",
+    "bspline_surface": "dqcad.surfaces",
+    "dlb": "dqcad.interpolation",
+    "lerp": "dqcad.interpolation",
+    "sclerp": "dqcad.interpolation",
+    "Param": "dqcad.models",
+    "build_model": "dqcad.pipeline",
+    "Tolerance": "dqcad.tolerances",
+    "get_tolerance": "dqcad.tolerances",
+    "tolerance": "dqcad.tolerances",
+    **dict.fromkeys(
+        ["Body", "box", "cylinder", "loft", "pattern", "sphere", "sweep", "thicken"],
+        "dqcad.bodies",
+    ),
+    **dict.fromkeys(
+        [
+            "ArcEdge", "CurveSamples", "Edge", "FrameCurve", "FrameNet", "LineEdge", "Loop",
+            "NetSamples", "Profile", "ProfilePolygons", "SamplingWarning", "annulus", "circle",
+            "ellipse", "frame", "frames", "look_at", "polygon", "rect", "regular_polygon",
+            "rotate_about", "rotate_x", "rotate_y", "rotate_z", "screw", "translate",
+        ],
+        "dqcad.dsl",
+    ),
+}  # fmt: skip
+
 __all__ = [
     "DqcadError",
-    "DualQuaternion",
     "ExportError",
     "GeometryError",
     "InputError",
     "KernelError",
     "MissingDependencyError",
     "ModelError",
-    "Param",
-    "Tolerance",
     "__version__",
-    "bezier_curve",
-    "bezier_surface",
-    "bspline_curve",
-    "bspline_surface",
-    "build_model",
-    "curve_velocity",
-    "dlb",
     "export",
-    "get_tolerance",
-    "lerp",
-    "sclerp",
-    "tolerance",
-    *_dsl_all,
-    *_bodies_all,
+    *sorted(_LAZY),
 ]
 
 
-def __getattr__(name: str):  # type: ignore[no-untyped-def]
-    # The build pipeline loads on first use of `dqcad.build_model`: `import dqcad` stays light.
-    if name == "build_model":
-        from dqcad.pipeline import build_model
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'dqcad' has no attribute {name!r}")
+    import importlib
 
-        return build_model
-    raise AttributeError(f"module 'dqcad' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

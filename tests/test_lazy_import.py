@@ -1,0 +1,42 @@
+"""`import dqcad` is lazy: its public names load on first use, from the modules that own them."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import dqcad
+
+
+def test_the_lazy_map_covers_the_submodules_public_names():
+    import dqcad.bodies
+    import dqcad.dsl
+
+    for package in (dqcad.dsl, dqcad.bodies):
+        lazy = {n for n, m in dqcad._LAZY.items() if m == package.__name__}
+        assert lazy == set(package.__all__)
+
+
+def test_every_public_name_resolves_to_its_modules_object():
+    import importlib
+
+    for name in dqcad.__all__:
+        value = getattr(dqcad, name)
+        if name in dqcad._LAZY:
+            assert value is getattr(importlib.import_module(dqcad._LAZY[name]), name)
+    assert callable(dqcad.export) and dqcad.export.__module__ == "dqcad.export"
+    assert set(dqcad.__all__) <= set(dir(dqcad))
+
+
+def test_import_dqcad_loads_only_errors_and_the_exporter():
+    script = "import sys, dqcad; print(sorted(m for m in sys.modules if m.startswith('dqcad')))"
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert eval(done.stdout) == ["dqcad", "dqcad.errors", "dqcad.export", "dqcad.files"]
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    import pytest
+
+    with pytest.raises(AttributeError, match="no_such_name"):
+        dqcad.no_such_name  # noqa: B018
