@@ -135,7 +135,12 @@ def main() -> None:
             )
         bosl = BOSL2_RECORDED.get(frames)
         if bosl:
-            print(f"  vs OpenSCAD + BOSL2 sweep() as recorded ({bosl} s wall): {bosl / w:.1f}x")
+            # OpenSCAD runs on one core, so its recorded wall time on a quiet machine is about
+            # its CPU time; dqcad's CPU time is the figure that does not depend on the load.
+            print(
+                f"  vs OpenSCAD + BOSL2 sweep() as recorded ({bosl} s, quiet machine): "
+                f"{bosl / c:.1f}x by dqcad's cpu time"
+            )
 
 
 if __name__ == "__main__":

@@ -4,33 +4,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 import dqcad
-
-
-def circle_minimum(eps: float, radius: float) -> float:
-    """Segments a full circle of ``radius`` needs for the chordal error ``eps``."""
-    return math.pi / math.acos(1.0 - eps / radius)
-
-
-def torus(ring: float, tube: float) -> dqcad.Body:
-    control = [
-        dqcad.rotate_z(a) * dqcad.frame((ring, 0, 0), rotate=(-90, 0, 0))
-        for a in np.arange(0, 360, 45)
-    ]
-    return dqcad.sweep(dqcad.circle(tube), dqcad.FrameCurve(control, kind="bspline", closed=True))
-
-
-def helix(radius: float, rise_per_turn: float, turns: int, tube: float) -> dqcad.Body:
-    # Co-axial screw frames blend into an exact screw motion: the path is a helix.
-    control = [
-        dqcad.frame((0, 0, rise_per_turn * a / 360.0), rotate=(0, 0, a))
-        * dqcad.frame((radius, 0, 0), rotate=(-90, 0, 0))
-        for a in np.linspace(0.0, 360.0 * turns, 8 * turns + 1)
-    ]
-    return dqcad.sweep(dqcad.circle(tube), dqcad.FrameCurve(control, kind="bspline"))
+from scripts.bench_sampling import circle_minimum, helix, helix_minimum, torus
 
 
 @pytest.mark.parametrize("eps", [0.02, 0.005])
@@ -48,11 +25,7 @@ def test_helix_path_count_is_within_1_3_of_the_minimum():
     with dqcad.tolerance(chordal=eps, angular=90.0):
         body = helix(radius, rise, turns, tube)
     k = body.grid.loops[0].shape[0]
-    # The outermost line of the tube is a helix of radius a; its radius of curvature rho.
-    a, c = radius + tube, rise / (2 * math.pi)
-    rho = (a * a + c * c) / a
-    turn = 2 * math.pi * turns * math.hypot(a, c) / rho  # total turn of its tangent
-    minimum = turn / (2 * math.acos(1 - eps / rho))
+    minimum = helix_minimum(eps, radius, rise, turns, tube)
     assert minimum <= k - 1 <= 1.3 * minimum
 
 
@@ -68,7 +41,7 @@ def test_at_the_default_angular_tolerance_the_minimum_meeting_both():
 
 
 def test_vases_meet_the_tolerance_with_far_fewer_triangles():
-    from scripts.measure_deviation import cases, measured_deviation
+    from scripts.bench_sampling import cases, measured_deviation
 
     tol = dqcad.get_tolerance()
     counts = {}

@@ -1,4 +1,9 @@
-"""Measured chordal deviation and triangle counts of adaptively sampled vases, at the defaults.
+"""Samples per tolerance: counts against closed-form minima, and the vases' measured deviation.
+
+Torus and helix sweeps (chordal tolerance governing, angular 90 deg): samples along the path and
+around the section against the minimum a chordal error eps needs, ``pi / acos(1 - eps / r)``
+segments per full turn on radius ``r`` (for the helix, on the outermost line's radius of
+curvature, over its total turn).
 
 For a thickened FrameNet, exact points of the net's surface (``FrameNet.evaluate``) at a 5 x 5
 grid of parameters inside every sampled cell are compared with the two triangles the mesh
@@ -6,11 +11,15 @@ kernel makes of that cell (split along the same diagonal), by ``trimesh``'s clos
 triangle; the largest distance is the measured deviation. Cases: the gallery vase
 (``gallery/vase.py``) and a twisted hexagonal vase from a 14 x 24 frame net.
 
-Usage: python scripts/measure_deviation.py
+Before near-minimal sampling (commit 0275c47) the two vases had 134,204 and 280,896 triangles
+at the defaults, with measured deviations of 0.0117 and 0.0084 mm.
+
+Usage: python scripts/bench_sampling.py
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -22,6 +31,38 @@ sys.path.insert(0, str(ROOT / "gallery"))
 
 import dqcad  # noqa: E402
 from dqcad.dsl import sampling  # noqa: E402
+
+
+def circle_minimum(eps: float, radius: float) -> float:
+    """Segments a full circle of ``radius`` needs for the chordal error ``eps``."""
+    return math.pi / math.acos(1.0 - eps / radius)
+
+
+def torus(ring: float, tube: float) -> dqcad.Body:
+    """A circle of radius ``tube`` swept around a closed circle of radius ``ring``."""
+    control = [
+        dqcad.rotate_z(a) * dqcad.frame((ring, 0, 0), rotate=(-90, 0, 0))
+        for a in np.arange(0, 360, 45)
+    ]
+    return dqcad.sweep(dqcad.circle(tube), dqcad.FrameCurve(control, kind="bspline", closed=True))
+
+
+def helix(radius: float, rise_per_turn: float, turns: int, tube: float) -> dqcad.Body:
+    """A tube swept along a helix (co-axial screw frames blend into an exact screw motion)."""
+    control = [
+        dqcad.frame((0, 0, rise_per_turn * a / 360.0), rotate=(0, 0, a))
+        * dqcad.frame((radius, 0, 0), rotate=(-90, 0, 0))
+        for a in np.linspace(0.0, 360.0 * turns, 8 * turns + 1)
+    ]
+    return dqcad.sweep(dqcad.circle(tube), dqcad.FrameCurve(control, kind="bspline"))
+
+
+def helix_minimum(eps: float, radius: float, rise: float, turns: int, tube: float) -> float:
+    """Path intervals the helix tube needs: its outermost line's turn over its chord step."""
+    a, c = radius + tube, rise / (2 * math.pi)
+    rho = (a * a + c * c) / a
+    turn = 2 * math.pi * turns * math.hypot(a, c) / rho
+    return turn / (2 * math.acos(1 - eps / rho))
 
 
 def hex_vase_net(rows: int = 14, columns: int = 24, twist: float = 120.0) -> dqcad.FrameNet:
@@ -85,6 +126,21 @@ def cases() -> dict[str, tuple[dqcad.Body, dqcad.FrameNet]]:
 
 
 def main() -> None:
+    for eps in (0.02, 0.005):
+        with dqcad.tolerance(chordal=eps, angular=90.0):
+            k, n = torus(20.0, 3.0).grid.loops[0].shape[:2]
+            path, section = circle_minimum(eps, 23.0), circle_minimum(eps, 3.0)
+            print(
+                f"torus 20/3 mm at {eps} mm: path {k} = {k / path:.2f}x min {path:.1f}, "
+                f"section {n} = {n / section:.2f}x min {section:.1f}"
+            )
+            h = helix(10.0, 8.0, 3, 2.0).grid.loops[0].shape
+            least = helix_minimum(eps, 10.0, 8.0, 3, 2.0)
+            print(
+                f"helix r 10, pitch 8, 3 turns, tube 2 at {eps} mm: path {h[0] - 1} intervals "
+                f"= {(h[0] - 1) / least:.2f}x min {least:.1f}, section {h[1]} = "
+                f"{h[1] / circle_minimum(eps, 2.0):.2f}x min {circle_minimum(eps, 2.0):.1f}"
+            )
     tol = dqcad.get_tolerance()
     print(f"defaults: chordal {tol.chordal} mm, angular {tol.angular} deg")
     for name, (body, net) in cases().items():
