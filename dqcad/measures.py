@@ -145,7 +145,24 @@ def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
 
 
 def surface_area(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """Total area (mm^2) of the triangles ``faces`` of ``vertices`` ((n, 3) mm, (m, 3) int)."""
+    """Total area (mm^2) of the triangles ``faces`` of ``vertices`` ((n, 3) mm, (m, 3) int).
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3), mm
+    faces : ndarray, shape (m, 3), int
+
+    Returns
+    -------
+    float, mm^2
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.measures import surface_area
+    >>> surface_area(np.array([[0.0, 0, 0], [2, 0, 0], [0, 2, 0]]), np.array([[0, 1, 2]]))
+    2.0
+    """
     p0 = vertices[faces[:, 0]]
     cross = np.cross(vertices[faces[:, 1]] - p0, vertices[faces[:, 2]] - p0)
     return float(np.sqrt(np.einsum("ij,ij->i", cross, cross)).sum() / 2.0)

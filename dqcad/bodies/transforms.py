@@ -25,7 +25,22 @@ def _vector3(value: Any, name: str) -> np.ndarray:
 
 
 def mirror_matrix(normal: Any) -> np.ndarray:
-    """The (4, 4) reflection in the plane through the origin with ``normal``: I - 2 n n^T."""
+    """The (4, 4) reflection in the plane through the origin with ``normal``: I - 2 n n^T.
+
+    Parameters
+    ----------
+    normal : array_like, shape (3,)
+        Any non-zero length.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+
+    Raises
+    ------
+    InputError
+        A zero, non-finite or malformed normal.
+    """
     n = _vector3(normal, "the mirror normal")
     length = float(np.linalg.norm(n))
     if not length > 1e-12:
@@ -42,6 +57,17 @@ class Mirrored(Body):
 
     Both kernels keep the solid outward: the mesh kernel flips the triangles' winding, the
     B-rep kernel mirrors with ``gp_Trsf.SetMirror``.
+
+    Parameters
+    ----------
+    child : Body
+    normal : array_like, shape (3,)
+        Normalised and stored read-only.
+
+    Raises
+    ------
+    InputError
+        A child that is not a Body, or a zero or malformed normal.
     """
 
     child: Body
@@ -69,7 +95,19 @@ class Mirrored(Body):
 
 @dataclass(frozen=True, eq=False)
 class Scaled(Body):
-    """``child`` scaled about the origin by positive ``factors`` (sx, sy, sz)."""
+    """``child`` scaled about the origin by positive ``factors`` (sx, sy, sz).
+
+    Parameters
+    ----------
+    child : Body
+    factors : array_like, shape (3,)
+        Positive factors along x, y, z.
+
+    Raises
+    ------
+    InputError
+        A child that is not a Body, or a factor that is not positive and finite.
+    """
 
     child: Body
     factors: np.ndarray
@@ -97,7 +135,21 @@ class Scaled(Body):
 
 
 def scale_factors(s: Any) -> np.ndarray:
-    """``s`` (one factor or three) as (3,) factors, checked positive and finite."""
+    """``s`` (one factor or three) as (3,) factors, checked positive and finite.
+
+    Parameters
+    ----------
+    s : float or array_like, shape (3,)
+
+    Returns
+    -------
+    ndarray, shape (3,)
+
+    Raises
+    ------
+    InputError
+        A value that is not a finite number (or three of them).
+    """
     if np.ndim(s) == 0:
         try:
             v = float(s)

@@ -75,6 +75,21 @@ def pose_parameters(poses: Any, closed: bool = False) -> np.ndarray:
     Distances between consecutive origins, or rotation angles (radians) when every origin is
     the same; a closed curve counts the chord back to the first pose and leaves its parameter 1
     out. Raises GeometryError when two consecutive poses are equal.
+
+    Parameters
+    ----------
+    poses : sequence of frames or DualQuaternion (n,)
+    closed : bool
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        From 0, increasing; ending at 1 when open, below 1 when closed.
+
+    Raises
+    ------
+    GeometryError
+        When two consecutive poses are equal.
     """
     q = _check_poses(poses, 2)
     dq = DualQuaternion._trusted(q)

@@ -233,6 +233,19 @@ def validate_polygon_loops(loops: Sequence[np.ndarray], where: str) -> None:
     The one validation every path into a profile goes through: orientation, self-intersection
     of each loop, crossings between loops, holes inside the outer loop and outside each other,
     zero area. Raises GeometryError naming ``where``.
+
+    Parameters
+    ----------
+    loops : sequence of ndarray, each (n_i, 2), mm
+        Outer loop first, then the holes.
+    where : str
+        What the loops are, for the message.
+
+    Raises
+    ------
+    GeometryError
+        A self-intersecting or zero-area loop, crossing loops, or a hole outside the outer
+        loop or inside another hole.
     """
     try:
         Profile(loops[0], loops[1:])
