@@ -46,6 +46,17 @@ def probe_offsets(extent: float, normal: bool = False) -> np.ndarray:
     """Local probe points (p, 3): the origin and 16 points at ``extent`` in the XY plane.
 
     With ``normal`` also the two points at ``extent`` along +-Z (for thickened nets).
+
+    Parameters
+    ----------
+    extent : float, mm
+        The section's reach; 0 or less gives the origin alone.
+    normal : bool
+
+    Returns
+    -------
+    ndarray, shape (p, 3), mm
+        ``(1, 3)``, ``(17, 3)`` or, with ``normal``, ``(19, 3)``.
     """
     if extent <= 0.0:
         return np.zeros((1, 3))
@@ -96,7 +107,25 @@ def _merge(a: _Probe, b: _Probe) -> tuple[_Probe, np.ndarray]:
 
 
 def segment_distance(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Distance of points ``q`` from segments ``a``-``b`` (all (..., 3)): shape (...)."""
+    """Distance of points ``q`` from segments ``a``-``b`` (all (..., 3)): shape (...).
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (..., 3)
+        Segment ends (a zero-length segment is its point).
+    q : ndarray, shape (..., 3)
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.dsl.sampling import segment_distance
+    >>> float(segment_distance(np.zeros(3), np.array([2.0, 0, 0]), np.array([1.0, 1, 0])))
+    1.0
+    """
     ab = b - a
     d = q - a
     den = np.einsum("...i,...i->...", ab, ab)
@@ -105,7 +134,16 @@ def segment_distance(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def rotation_angle(ra: np.ndarray, rb: np.ndarray) -> np.ndarray:
-    """Angle in radians of the relative rotation between rotation matrices (..., 3, 3)."""
+    """Angle in radians of the relative rotation between rotation matrices (..., 3, 3).
+
+    Parameters
+    ----------
+    ra, rb : ndarray, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (...), radians in [0, pi]
+    """
     cos = 0.5 * (np.einsum("...ij,...ij->...", ra, rb) - 1.0)
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
@@ -273,7 +311,19 @@ def _equidistribute(
 
 
 def initial_grid(n_control: int, closed: bool) -> np.ndarray:
-    """Uniform start grid over [0, 1] with both ends: ``INITIAL_DENSITY`` per control span."""
+    """Uniform start grid over [0, 1] with both ends: ``INITIAL_DENSITY`` per control span.
+
+    Parameters
+    ----------
+    n_control : int
+        Control frames of the curve.
+    closed : bool
+        A closed curve has ``n_control`` spans, an open one ``n_control - 1``.
+
+    Returns
+    -------
+    ndarray, shape (INITIAL_DENSITY * spans + 1,)
+    """
     spans = n_control if closed else n_control - 1
     return np.linspace(0.0, 1.0, INITIAL_DENSITY * max(spans, 1) + 1)
 
@@ -355,6 +405,21 @@ def refine_cells(
     along the same one); the rows and columns
     of failing cells are made denser by the need they measure (equidistributed), a bounded
     number of passes.
+
+    Parameters
+    ----------
+    evaluate : callable (u (ku,), v (kv,)) -> ndarray (ku, kv, 8)
+    u : ndarray, shape (ku,)
+    v : ndarray, shape (kv,)
+        The starting grid lines.
+    chordal : float, mm
+    offsets : ndarray, shape (p, 3)
+        Probe points (see :func:`probe_offsets`).
+
+    Returns
+    -------
+    u, v : ndarray
+        The refined grid lines, increasing.
     """
     target = REFINE_MARGIN * chordal
     for _ in range(MAX_PASSES):

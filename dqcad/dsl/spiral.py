@@ -84,13 +84,28 @@ class SpiralEdge(Edge):
         )
 
     def reversed(self) -> SpiralEdge:
-        """The same spiral traversed the other way."""
+        """The same spiral traversed the other way.
+
+        Returns
+        -------
+        SpiralEdge
+        """
         return SpiralEdge(
             self.center, self.axes, self.r1, self.r0, self.start_angle + self.sweep, -self.sweep
         )
 
     def transformed(self, matrix: np.ndarray, offset: np.ndarray) -> SpiralEdge:
-        """The spiral mapped by ``p -> matrix @ p + offset``."""
+        """The spiral mapped by ``p -> matrix @ p + offset``.
+
+        Parameters
+        ----------
+        matrix : ndarray, shape (2, 2)
+        offset : ndarray, shape (2,), mm
+
+        Returns
+        -------
+        SpiralEdge
+        """
         return SpiralEdge(
             matrix @ np.array(self.center) + offset,
             matrix @ np.array(self.axes),
@@ -101,7 +116,12 @@ class SpiralEdge(Edge):
         )
 
     def signed_area_term(self) -> float:
-        """Exact share of the loop's signed area: (1/2) integral of x dy - y dx."""
+        """Exact share of the loop's signed area: (1/2) integral of x dy - y dx.
+
+        Returns
+        -------
+        float, mm^2
+        """
         a = np.array(self.axes)
         c = np.array(self.center)
         u0 = self._points(np.asarray(0.0)) - c
@@ -112,12 +132,22 @@ class SpiralEdge(Edge):
         return 0.5 * float(_cross(c, u1 - u0)) + float(np.linalg.det(a)) * local
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounding box from 4097 points (the spiral has no closed-form extremes)."""
+        """Bounding box from 4097 points (the spiral has no closed-form extremes).
+
+        Returns
+        -------
+        min, max : ndarray, shape (2,), mm
+        """
         pts = self._points(np.linspace(0.0, 1.0, 4097))
         return pts.min(axis=0), pts.max(axis=0)
 
     def extent(self) -> float:
-        """Largest distance of the spiral from the origin (4097 points)."""
+        """Largest distance of the spiral from the origin (4097 points).
+
+        Returns
+        -------
+        float, mm
+        """
         pts = self._points(np.linspace(0.0, 1.0, 4097))
         return float(np.linalg.norm(pts, axis=1).max())
 
