@@ -38,6 +38,22 @@ def check_status(manifold: manifold3d.Manifold, where: str) -> manifold3d.Manifo
 
     manifold3d reports failures as an empty result with a status, so every call is followed by
     this check.
+
+    Parameters
+    ----------
+    manifold : manifold3d.Manifold
+    where : str
+        What made it, for the message.
+
+    Returns
+    -------
+    manifold3d.Manifold
+        ``manifold`` itself.
+
+    Raises
+    ------
+    KernelError
+        Naming ``where`` and manifold3d's status.
     """
     status = manifold.status()
     if status != manifold3d.Error.NoError:
@@ -90,7 +106,17 @@ def manifold_from_triangles(
 
 
 def triangles_of(manifold: manifold3d.Manifold) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``(vertices (n, 3) float64, faces (m, 3) int64)`` of a Manifold."""
+    """Return ``(vertices (n, 3) float64, faces (m, 3) int64)`` of a Manifold.
+
+    Parameters
+    ----------
+    manifold : manifold3d.Manifold
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3), float64
+    faces : ndarray, shape (m, 3), int64
+    """
     mesh = manifold.to_mesh64()
     vertices = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
     faces = np.asarray(mesh.tri_verts, dtype=np.int64)
@@ -123,6 +149,19 @@ def mesh_handler(node: Any) -> manifold3d.Manifold:
     gets the node and returns a ``manifold3d.Manifold``, evaluating children through
     :func:`solid_of_unchecked` (which caches).  Lookup follows the MRO, so a subclass uses its
     base's handler unless it registers its own.
+
+    Parameters
+    ----------
+    node : Body
+
+    Returns
+    -------
+    manifold3d.Manifold
+
+    Raises
+    ------
+    InputError
+        For an object whose type has no handler.
     """
     raise InputError(f"expected a dqcad Body node, got {type(node).__name__}")
 
@@ -204,7 +243,21 @@ def _thickened(node: n.Thicken) -> manifold3d.Manifold:
 
 
 def solid_of_unchecked(body: n.Body) -> manifold3d.Manifold:
-    """Return the cached Manifold of ``body`` (status checked; may be empty, e.g. a - a)."""
+    """Return the cached Manifold of ``body`` (status checked; may be empty, e.g. a - a).
+
+    Parameters
+    ----------
+    body : Body
+
+    Returns
+    -------
+    manifold3d.Manifold
+
+    Raises
+    ------
+    KernelError
+        When manifold3d reports a failure for the node.
+    """
 
     def evaluate() -> manifold3d.Manifold:
         return check_status(mesh_handler(body), f"the {type(body).__name__} node")
@@ -218,6 +271,23 @@ def shared_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray]:
     A body whose mesh is closed by construction (see :func:`direct_handler`) is not rebuilt by
     manifold3d: its triangles are checked with :func:`dqcad.measures.edge_defects` and a
     positive signed volume and returned as built. Any other body goes through its Manifold.
+
+    Parameters
+    ----------
+    body : Body
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3), float64, read-only
+    faces : ndarray, shape (m, 3), int64, read-only
+
+    Raises
+    ------
+    KernelError
+        A manifold3d failure, or a mesh built by construction that is not a closed oriented
+        2-manifold (see :func:`closed_triangles`).
+    GeometryError
+        An empty solid, or one of no positive volume.
     """
     direct = closed_triangles(body)
     if direct is not None:
@@ -261,6 +331,14 @@ def direct_handler(node: Any) -> tuple[np.ndarray, np.ndarray] | None:
     triangle mesh from their section grids (their geometry is checked by the nodes' fold and
     overlap checks), and so does such a node moved; these meshes are written and measured
     without manifold3d. Every other node returns None and is evaluated through its Manifold.
+
+    Parameters
+    ----------
+    node : Body
+
+    Returns
+    -------
+    (vertices (n, 3) float64, faces (m, 3) int64) or None
     """
     return None
 
@@ -345,6 +423,15 @@ def measures_of(body: n.Body) -> dict[str, Any]:
     """``volume`` (mm^3), ``area`` (mm^2), ``bounds`` ((6,) min then max, mm), ``triangles``.
 
     From the triangles in numpy for a body closed by construction, else from its Manifold.
+
+    Parameters
+    ----------
+    body : Body
+
+    Returns
+    -------
+    dict
+        ``volume``, ``area``, ``bounds`` and ``triangles``, computed once per body.
     """
 
     def compute() -> dict[str, Any]:
