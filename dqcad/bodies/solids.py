@@ -163,7 +163,16 @@ def _scale_pair(scale: Any) -> np.ndarray:
 @dataclass(frozen=True, eq=False)
 class Extrusion(Sweep):
     """A straight extrusion (no twist, no scale): a Sweep whose B-rep is OCCT's exact prism of
-    the profile's face (lines, circles and ellipses exact) from z = ``z0`` by ``height``."""
+    the profile's face (lines, circles and ellipses exact) from z = ``z0`` by ``height``.
+
+    Parameters
+    ----------
+    *fields
+        Those of :class:`~dqcad.bodies.nodes.Sweep`.
+    height : float, mm
+    z0 : float, mm
+        Height of the bottom face.
+    """
 
     height: float = 0.0
     z0: float = 0.0
@@ -173,7 +182,17 @@ class Extrusion(Sweep):
 class EndTreatedExtrusion(Loft):
     """A chamfered or filleted straight extrusion: a Loft of inward-offset sections at heights
     ``z`` (one per profile). Without twist or scale (``straight``) its B-rep is OCCT's ruled
-    loft through the sections' exact wires; otherwise the fitted loft."""
+    loft through the sections' exact wires; otherwise the fitted loft.
+
+    Parameters
+    ----------
+    *fields
+        Those of :class:`~dqcad.bodies.nodes.Loft`.
+    z : tuple of float, mm
+        Height of each section.
+    straight : bool
+        No twist or scale: the B-rep is a ruled loft through the exact wires.
+    """
 
     z: tuple[float, ...] = ()
     straight: bool = False
@@ -183,7 +202,17 @@ class EndTreatedExtrusion(Loft):
 class Polyhedron(Body):
     """A closed polyhedron: ``vertices`` (n, 3) and planar convex ``faces`` (tuples of indices,
     wound outward). The mesh kernel triangulates the faces as fans (``triangles``); the B-rep
-    kernel sews one planar face per polygon."""
+    kernel sews one planar face per polygon.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3), mm
+        Stored read-only.
+    faces : sequence of sequence of int
+        Planar convex polygons, counter-clockwise seen from outside.
+    triangles : array_like, shape (m, 3), int
+        The faces as fans, for the mesh kernel.
+    """
 
     vertices: np.ndarray
     faces: tuple[tuple[int, ...], ...]
@@ -202,7 +231,15 @@ class Polyhedron(Body):
 @dataclass(frozen=True, eq=False)
 class Revolution(Sweep):
     """A profile revolved about Z (see :func:`revolve`): a Sweep whose B-rep is OCCT's exact
-    revolution of the profile's face in the XZ plane by ``angle`` degrees."""
+    revolution of the profile's face in the XZ plane by ``angle`` degrees.
+
+    Parameters
+    ----------
+    *fields
+        Those of :class:`~dqcad.bodies.nodes.Sweep`.
+    angle : float, degrees
+        How far the profile turns about Z.
+    """
 
     angle: float = 360.0
 
@@ -314,7 +351,23 @@ def extrude(
 def station_samples(n: int, span_degrees: float, extent: float, tol: Tolerance) -> int:
     """Uniform samples of a degree-1 FrameCurve through ``n`` stations that land on every
     station (its knots are uniform), with enough per span for a section ``extent`` mm from the
-    axis turning ``span_degrees`` per span to stay within the tolerance."""
+    axis turning ``span_degrees`` per span to stay within the tolerance.
+
+    Parameters
+    ----------
+    n : int
+        Stations (>= 2).
+    span_degrees : float, degrees
+        Turn of the section about the axis per span.
+    extent : float, mm
+        The section's largest distance from the axis.
+    tol : Tolerance
+
+    Returns
+    -------
+    int
+        ``(n - 1) * per_span + 1``.
+    """
     per_span = max(1, math.ceil(span_degrees / 360.0 * circle_segments(max(extent, 1e-9), tol)))
     return (n - 1) * per_span + 1
 
@@ -616,6 +669,26 @@ def end_treated_sweep(
     section at each frame is the profile offset inward by the station's inset. The frames
     become a degree-1 ScLERP FrameCurve (exactly the sampled motion) that the sections are
     lofted along.
+
+    Parameters
+    ----------
+    profile : Profile
+    path : FrameCurve or frames
+    chamfer, fillet : float or (start, end), mm
+    align : {"frame", "tangent"}
+    segments : int, optional
+    tolerance : float or Tolerance, optional
+
+    Returns
+    -------
+    Body
+        The lofted sweep.
+
+    Raises
+    ------
+    InputError, GeometryError
+        As :func:`dqcad.sweep` and :func:`end_stations` (end treatments longer than the path or
+        too big for the profile).
     """
     prof = _profile(profile, "sweep")
     tol = as_tolerance(tolerance)

@@ -46,7 +46,18 @@ def triangulate(polygons: list[np.ndarray]) -> np.ndarray:
 
 
 def swept_mesh(node: Sweep | Loft) -> Triangles:
-    """The closed triangle mesh ``(vertices (n, 3), faces (m, 3))`` of a sweep or loft."""
+    """The closed triangle mesh ``(vertices (n, 3), faces (m, 3))`` of a sweep or loft.
+
+    Parameters
+    ----------
+    node : Sweep or Loft
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3), mm
+    faces : ndarray, shape (m, 3), int
+        Wound outward; capped at both ends of an open path.
+    """
     g: SectionGrid = node.grid
     start = end = None
     if not g.closed_path:
@@ -56,7 +67,17 @@ def swept_mesh(node: Sweep | Loft) -> Triangles:
 
 
 def thickened_meshes(node: Thicken) -> list[Triangles]:
-    """Closed meshes whose union is a thickened net: the shell, plus a vase's bottom plate."""
+    """Closed meshes whose union is a thickened net: the shell, plus a vase's bottom plate.
+
+    Parameters
+    ----------
+    node : Thicken
+
+    Returns
+    -------
+    list of (vertices (n, 3), faces (m, 3))
+        One or two closed meshes.
+    """
     parts = [shell_mesh(node.grid)]
     if node.bottom:
         parts.append(_bottom_plate(node.grid, node.thickness))  # the rim's mean thickness
@@ -180,7 +201,18 @@ def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
 
 
 def shell_mesh(grid: ThickenGrid) -> tuple[np.ndarray, np.ndarray]:
-    """Closed triangle mesh ``(vertices, faces)`` of the two sheets joined along open edges."""
+    """Closed triangle mesh ``(vertices, faces)`` of the two sheets joined along open edges.
+
+    Parameters
+    ----------
+    grid : ThickenGrid
+
+    Returns
+    -------
+    vertices : ndarray, shape (2 ku kv, 3), mm
+    faces : ndarray, shape (m, 3), int
+        Wound outward.
+    """
     ku, kv = grid.points.shape[:2]
     n = ku * kv
     vertices = np.concatenate([grid.outer.reshape(-1, 3), grid.inner.reshape(-1, 3)])
