@@ -76,7 +76,6 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
 }
 
 
-
 def _section(files: list[str], tests: list[str]) -> str:
     def quoted(items: list[str]) -> str:
         return "[" + ", ".join(json.dumps(i) for i in items) + "]"

@@ -188,8 +188,12 @@ def test_glb_accessors_min_max_indices_and_lengths(which, request, tmp_path):
     matrix = np.array(document["nodes"][0]["matrix"]).reshape(4, 4).T  # column-major
     lo, hi = (np.asarray(b) for b in body.bounding_box)
     world = xyz.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
-    np.testing.assert_allclose(world.min(axis=0), [lo[0], lo[2], -hi[1]] / np.float64(1000), atol=1e-8)
-    np.testing.assert_allclose(world.max(axis=0), [hi[0], hi[2], -lo[1]] / np.float64(1000), atol=1e-8)
+    np.testing.assert_allclose(
+        world.min(axis=0), [lo[0], lo[2], -hi[1]] / np.float64(1000), atol=1e-8
+    )
+    np.testing.assert_allclose(
+        world.max(axis=0), [hi[0], hi[2], -lo[1]] / np.float64(1000), atol=1e-8
+    )
     assert np.linalg.det(matrix[:3, :3]) > 0  # a rotation and a scale: winding kept
 
 

@@ -222,8 +222,8 @@ def gauss_volume_of_side_faces(shape, order: int = 12) -> float:
     <= (2 order - 1) / 3 per direction, here cubic by cubic.
     """
     from OCP.BRep import BRep_Tool
-    from OCP.GeomAbs import GeomAbs_Plane
     from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Plane
     from OCP.gp import gp_Pnt, gp_Vec
     from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
     from OCP.TopExp import TopExp_Explorer

@@ -66,7 +66,9 @@ def test_scale_is_applied_in_the_frame_not_the_world():
 
 def test_callable_per_axis_scale_answers_x_then_y():
     curve = dqcad.FrameCurve([dqcad.translate(0, 0, 0), dqcad.translate(0, 0, L)])
-    body = dqcad.sweep(dqcad.rect(4, 2), curve, scale=lambda t: np.column_stack([2 + 0 * t, 1 + 0 * t]))
+    body = dqcad.sweep(
+        dqcad.rect(4, 2), curve, scale=lambda t: np.column_stack([2 + 0 * t, 1 + 0 * t])
+    )
     np.testing.assert_allclose(extents(body), [8.0, 2.0, L], atol=1e-9)
 
 
@@ -107,4 +109,6 @@ def test_brep_of_an_anisotropic_sweep_has_the_scaled_box():
     box.SetGap(0.0)
     BRepBndLib.AddOptimal_s(shape, box, False, False)
     lo, hi = box.CornerMin(), box.CornerMax()
-    np.testing.assert_allclose([hi.X() - lo.X(), hi.Y() - lo.Y(), hi.Z() - lo.Z()], [8.0, 2.0, L], atol=1e-6)
+    np.testing.assert_allclose(
+        [hi.X() - lo.X(), hi.Y() - lo.Y(), hi.Z() - lo.Z()], [8.0, 2.0, L], atol=1e-6
+    )
