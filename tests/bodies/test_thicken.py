@@ -90,7 +90,17 @@ def test_vase_from_a_frame_net(valid_solid):
     vase = dqcad.thicken(net, 1.2, bottom=True)
     valid_solid(tube)
     valid_solid(vase)
-    assert vase.volume > tube.volume
+    # The bottom is the mid-wall rim's disc extruded inward by the thickness; where it lies
+    # under the wall it overlaps the tube. So the added volume lies between the inner rim's
+    # disc times t (all overlap) and the mid rim's disc times t (no overlap).
+    grid = vase.section_grid()
+
+    def disc(ring):
+        x, y = ring[:, 0], ring[:, 1]
+        return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+    added = vase.volume - tube.volume
+    assert disc(np.asarray(grid.inner)[0]) * 1.2 < added < disc(np.asarray(grid.points)[0]) * 1.2
     assert vase.info()["closed"] == [False, True]
 
 

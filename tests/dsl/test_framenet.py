@@ -78,9 +78,10 @@ def test_closed_direction_is_a_tube():
     s = net.sample()
     assert s.closed == (True, False)
     assert s.u[0] == 0.0 and s.u[-1] < 1.0 and s.v[-1] == 1.0
-    # Every frame stays on the 5 mm cylinder (rotations about z keep the radius).
+    # Every frame stays on the 5 mm cylinder: the blends of frames turned about z are turns
+    # about z, which keep the radius exactly (to rounding).
     r = np.linalg.norm(s.positions[..., :2], axis=-1)
-    np.testing.assert_allclose(r, r[0, 0], rtol=1e-2)
+    np.testing.assert_allclose(r, 5.0, rtol=1e-12)
     assert s.frames.shape == (len(s.u), len(s.v))
     np.testing.assert_allclose(s.matrices, s.frames.as_matrix())
 

@@ -287,7 +287,9 @@ def test_offset_errors_when_region_vanishes_or_splits():
         dqcad.circle(1).offset(float("nan"))
     with pytest.raises(InputError, match="join"):
         dqcad.circle(1).offset(1, join="bevel")
-    assert dqcad.circle(1).offset(0) is not None
+    same = dqcad.circle(1).offset(0)  # a zero offset is the profile itself
+    assert same.area == pytest.approx(dqcad.circle(1).area, rel=1e-12)
+    assert same.area == pytest.approx(np.pi, rel=1e-12)
 
 
 # ---- errors ----------------------------------------------------------------------------------
