@@ -335,26 +335,23 @@ def vase_net():
 
 
 def test_a_sparsely_sampled_thick_net_is_refitted_to_the_exact_surface():
-    # With 5 x 9 samples, a fit through the body's own samples strays far more than the
-    # 0.02 mm tolerance between them (the B-rep kernel then refits on 9 x 18, 17 x 36). The
-    # exact offset points of a much denser grid must lie on the B-rep's sheets within the
-    # tolerance (plus 1e-6 mm for the distance computation).
+    # With 4 x 6 samples, a fit through the body's own samples strays about 0.04 mm from the
+    # exact sheets between them, twice the 0.02 mm tolerance (measured); the B-rep kernel then
+    # refits on denser exact samples. The exact offset points halfway between the samples
+    # of a twice-denser grid (where a fit strays most) must lie on the B-rep's sheets within
+    # the tolerance; the closest-point distance is exact to ~1e-7 mm.
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
     from OCP.BRepExtrema import BRepExtrema_DistShapeShape
     from OCP.gp import gp_Pnt
 
-    body = dqcad.thicken(vase_net(), 1.2, samples=(5, 9))
-    shape = body.to_build123d().wrapped
-    chordal = dqcad.get_tolerance().chordal
     from dqcad.kernels import brep_occ
 
-    shells = brep_occ.subshapes(shape, "shell")
-    dense = body.section_grid(samples=(13, 16))
-    points = np.concatenate([np.asarray(dense.outer)[1:-1], np.asarray(dense.inner)[1:-1]])
+    body = dqcad.thicken(vase_net(), 1.2, samples=(4, 6))
+    shell = brep_occ.subshapes(body.to_build123d().wrapped, "shell")[0]
+    dense = body.section_grid(samples=(9, 18))
+    between = [np.asarray(sheet)[1::2, 1::2] for sheet in (dense.outer, dense.inner)]
     worst = 0.0
-    for x, y, z in points.reshape(-1, 3)[::3]:
-        vertex = BRepExtrema_DistShapeShape(
-            BRepBuilderAPI_MakeVertex(gp_Pnt(float(x), float(y), float(z))).Vertex(), shells[0]
-        )
-        worst = max(worst, vertex.Value())
-    assert worst <= chordal + 1e-6
+    for x, y, z in np.concatenate(between).reshape(-1, 3):
+        vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(float(x), float(y), float(z))).Vertex()
+        worst = max(worst, BRepExtrema_DistShapeShape(vertex, shell).Value())
+    assert worst <= dqcad.get_tolerance().chordal
