@@ -27,3 +27,31 @@ def test_norm_defects_measure_both_unit_conditions():
     defects = DQ(np.stack([scaled, along])).norm_defects()
     np.testing.assert_allclose(defects[0], [1.0, 0.0], atol=1e-15)
     np.testing.assert_allclose(defects[1], [0.0, 0.5], atol=1e-15)
+
+
+# ---- interpolation: messages name the argument and the shapes that arrived --------------------
+
+
+def test_unknown_method_lists_every_choice():
+    from dqcad.interpolation import check_method
+
+    with pytest.raises(InputError) as e:
+        check_method("slerp")
+    assert str(e.value) == "expected method one of 'lerp', 'dlb', 'sclerp', got 'slerp'"
+
+
+@pytest.mark.parametrize("interpolate", [dqcad.lerp, dqcad.dlb, dqcad.sclerp])
+def test_interpolation_errors_name_the_argument_and_the_shapes(interpolate):
+    a = DQ.identity(2)
+    with pytest.raises(InputError) as e:
+        interpolate(a, a, np.zeros(3))
+    assert str(e.value) == (
+        "expected a, b and t with broadcastable batch shapes, got (2,), (2,) and (3,)"
+    )
+    with pytest.raises(InputError) as e:
+        interpolate(a, DQ.identity(3), 0.5)
+    assert str(e.value).endswith("got (2,), (3,) and ()")
+    with pytest.raises(InputError, match=r"^expected second dual quaternions \(b\) with shape"):
+        interpolate(a, np.zeros((2, 7)), 0.5)
+    with pytest.raises(InputError, match="^expected finite interpolation parameters t, got NaN"):
+        interpolate(a, a, [np.nan, 0.0])

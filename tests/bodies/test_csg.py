@@ -148,7 +148,10 @@ def test_from_mesh_rejects_bad_meshes():
     f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     with pytest.raises(GeometryError, match="2-manifold"):
         dqcad.Body.from_mesh(np.vstack([v, [[5, 5, 5]]]), np.vstack([f[:3], [[1, 2, 4]]]))
-    with pytest.raises(GeometryError, match=r"positive volume for Body.from_mesh, got an empty or inside-out mesh \(volume -0.166667"):
+    inside_out = (
+        r"positive volume for Body.from_mesh, got an empty or inside-out mesh \(volume -0.1667"
+    )
+    with pytest.raises(GeometryError, match=inside_out):
         dqcad.Body.from_mesh(v, f[:, ::-1])
     with pytest.raises(InputError, match="indices"):
         dqcad.Body.from_mesh(v, f + 10)

@@ -32,7 +32,8 @@ def test_open_mesh_is_rejected_with_the_culprit_named():
 
 
 def test_inside_out_mesh_is_rejected():
-    with pytest.raises(GeometryError, match="positive volume for an inverted tetrahedron, got an empty or inside-out"):
+    inside_out = "positive volume for an inverted tetrahedron, got an empty or inside-out mesh"
+    with pytest.raises(GeometryError, match=inside_out):
         kernel.manifold_from_triangles(TET_V, TET_F[:, ::-1], "an inverted tetrahedron")
 
 
