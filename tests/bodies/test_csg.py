@@ -149,7 +149,7 @@ def test_from_mesh_rejects_bad_meshes():
     with pytest.raises(GeometryError, match="2-manifold"):
         dqcad.Body.from_mesh(np.vstack([v, [[5, 5, 5]]]), np.vstack([f[:3], [[1, 2, 4]]]))
     inside_out = (
-        r"positive volume for Body.from_mesh, got an empty or inside-out mesh \(volume -0.1667"
+        r"positive volume for Body.from_mesh, got an empty or inside-out mesh \(volume -0.16666"
     )
     with pytest.raises(GeometryError, match=inside_out):
         dqcad.Body.from_mesh(v, f[:, ::-1])
