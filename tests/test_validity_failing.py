@@ -14,6 +14,7 @@ import math
 import struct
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,15 +26,16 @@ TET_V = np.array([[0, 0, 0], [10, 0, 0], [0, 10, 0], [0, 0, 10]], dtype=float)
 TET_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
 
 
-def info(path) -> tuple[int, dict, str]:
+def info(*paths) -> tuple[int, dict | list, str]:
+    """Run ``dqcad info`` (a real subprocess) as JSON and as text; (status, JSON, text)."""
     done = subprocess.run(
-        [sys.executable, "-m", "dqcad", "info", "--json", str(path)],
+        [sys.executable, "-m", "dqcad", "info", "--json", *map(str, paths)],
         capture_output=True,
         text=True,
         timeout=300,
     )
     text = subprocess.run(
-        [sys.executable, "-m", "dqcad", "info", str(path)],
+        [sys.executable, "-m", "dqcad", "info", *map(str, paths)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -187,26 +189,46 @@ def write_brep(shape, path):
     return path
 
 
-def test_info_does_not_call_an_open_brep_solid_watertight(tmp_path):
-    code, report, text = info(write_brep(open_box(), tmp_path / "open.brep"))
-    assert code == 1
+@pytest.fixture(scope="module")
+def brep_reports(tmp_path_factory):
+    """``dqcad info`` of an open box, a box with a reversed face and a good box (.brep files),
+    in one run: (exit status, {name: JSON report}, {name: text report})."""
+    folder = tmp_path_factory.mktemp("breps")
+    paths = [
+        write_brep(open_box(), folder / "open.brep"),
+        write_brep(box_with_a_reversed_face(), folder / "flipped.brep"),
+        write_brep(solid_of_faces(box_faces()), folder / "box.brep"),
+    ]
+    code, reports, text = info(*paths)
+    by_name = {Path(r["file"]).stem: r for r in reports}
+    # The text report is one block per file, each starting with the file's name.
+    starts = sorted((text.index(str(p)), p.stem) for p in paths)
+    ends = [s for s, _ in starts[1:]] + [len(text)]
+    chunks = {stem: text[a:b] for (a, stem), b in zip(starts, ends, strict=True)}
+    return code, by_name, chunks
+
+
+def test_info_does_not_call_an_open_brep_solid_watertight(brep_reports):
+    code, reports, texts = brep_reports
+    assert code == 1  # any invalid file of several
+    report = reports["open"]
     assert report["solids"] == 1 and report["faces"] == 5
     assert report["open_solids"] == 1
     assert report["watertight"] is False and report["valid"] is False
-    assert "1 solids open or failing the B-rep check" in text
+    assert "1 solids open or failing the B-rep check" in texts["open"]
 
 
-def test_info_refuses_a_brep_solid_that_fails_brepcheck_without_free_edges(tmp_path):
-    code, report, _ = info(write_brep(box_with_a_reversed_face(), tmp_path / "flipped.brep"))
-    assert code == 1
+def test_info_refuses_a_brep_solid_that_fails_brepcheck_without_free_edges(brep_reports):
+    report = brep_reports[1]["flipped"]
     assert report["faces"] == 6 and report["open_solids"] == 1
     assert report["watertight"] is False and report["valid"] is False
 
 
-def test_info_accepts_the_valid_box_brep(tmp_path):
-    code, report, _ = info(write_brep(solid_of_faces(box_faces()), tmp_path / "box.brep"))
-    assert code == 0 and report["valid"] is True
+def test_info_accepts_the_valid_box_brep(brep_reports):
+    report = brep_reports[1]["box"]
+    assert report["valid"] is True and report["watertight"] is True
     assert report["volume"] == pytest.approx(6000.0, rel=1e-9)
+    assert "valid closed solid" in brep_reports[2]["box"]
 
 
 # ---- B-rep volume: exact faces integrated here -------------------------------------------------
