@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import dqcad
+from dqcad.curves import SignWarning
 from dqcad.errors import InputError
 
 DQ = dqcad.DualQuaternion
@@ -55,3 +56,71 @@ def test_interpolation_errors_name_the_argument_and_the_shapes(interpolate):
         interpolate(a, np.zeros((2, 7)), 0.5)
     with pytest.raises(InputError, match="^expected finite interpolation parameters t, got NaN"):
         interpolate(a, a, [np.nan, 0.0])
+
+
+# ---- surfaces: closed directions and the LERP warning ------------------------------------------
+
+
+def ring_net(rows: int, columns: int, turn: float = 60.0) -> np.ndarray:
+    """Frames turned ``turn`` degrees per row about Z at radius 5, 10 mm apart per column."""
+    return np.array(
+        [
+            [
+                np.asarray(dqcad.rotate_z(turn * i) * dqcad.translate(5, 0, 10 * j))
+                for j in range(columns)
+            ]
+            for i in range(rows)
+        ]
+    )
+
+
+def positions(surface) -> np.ndarray:
+    return np.asarray(surface.as_matrix())[..., :3, 3]
+
+
+def test_a_net_closed_in_u_is_an_exact_tube():
+    # Six frames a sixth of a turn apart: every blend of turns about Z is a turn about Z, so the
+    # surface is the cylinder of radius 5, its angle linear in u (a uniform periodic B-spline
+    # reproduces linear functions) and its height the clamped cubic of 0, 10, 20, 30 in v.
+    net = ring_net(6, 4)
+    s = dqcad.bspline_surface(net, np.linspace(0, 1, 13), [0.0, 0.5, 1.0], closed=(True, False))
+    p = positions(s)
+    np.testing.assert_allclose(np.linalg.norm(p[..., :2], axis=-1), 5.0, rtol=1e-12)
+    steps = np.degrees(np.diff(np.unwrap(np.arctan2(p[:, 0, 1], p[:, 0, 0]))))
+    np.testing.assert_allclose(steps, 30.0, atol=1e-9)
+    np.testing.assert_allclose(p[:, :, 2], np.tile([0.0, 15.0, 30.0], (13, 1)), atol=1e-12)
+    # Parameters wrap in a closed direction.
+    wrapped = dqcad.bspline_surface(net, [0.25, 1.25], [0.5], closed=(True, False))
+    assert wrapped[0].allclose(wrapped[1], atol=1e-12)
+    # Closed in v instead: the transposed net gives the transposed surface.
+    t = dqcad.bspline_surface(
+        np.swapaxes(net, 0, 1), [0.0, 0.5, 1.0], np.linspace(0, 1, 13), closed=(False, True)
+    )
+    np.testing.assert_allclose(positions(t), np.swapaxes(p, 0, 1), atol=1e-12)
+    wrapped_v = dqcad.bspline_surface(
+        np.swapaxes(net, 0, 1), [0.5], [0.25, 1.25], closed=(False, True)
+    )
+    assert wrapped_v[0, 0].allclose(wrapped_v[0, 1], atol=1e-12)
+
+
+def test_closed_degree_limits_name_the_direction():
+    net = ring_net(3, 4)
+    with pytest.raises(InputError, match="u degree <= 2 for 3 control frames on a closed curve"):
+        dqcad.bspline_surface(net, [0.5], [0.5], closed=(True, False))
+    with pytest.raises(InputError, match="v degree <= 2 for 3 control frames on a closed curve"):
+        dqcad.bspline_surface(np.swapaxes(net, 0, 1), [0.5], [0.5], closed=(False, True))
+
+
+def test_lerp_warns_for_a_window_of_degree_plus_one_frames_only():
+    # Rows 70 degrees apart: 4 rows (a cubic's window) span 210 degrees, 3 rows only 140.
+    net = ring_net(4, 4, turn=70.0)
+    with pytest.warns(SignWarning, match=r"control net span .* \(frames \(0, 0\) and \(3, 0\)\)"):
+        dqcad.bspline_surface(net, [0.5], [0.5], degree=(3, 1), method="lerp")
+    with pytest.warns(SignWarning, match=r"frames \(2, 0\) and \(1, 0\)"):
+        dqcad.bspline_surface(net, [0.5], [0.5], degree=(3, 1), closed=(True, False), method="lerp")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dqcad.bspline_surface(net, [0.5], [0.5], degree=(2, 3), method="lerp")
+        dqcad.bspline_surface(net, [0.5], [0.5], method="sclerp")
