@@ -31,7 +31,11 @@ from dqcad.interpolation import check_method
 
 
 def _check_net(net: Any, method: str, warn: bool = True) -> np.ndarray:
-    q = check_control(net, method, "control net", warn=warn)
+    q = check_control(net, method, "control net", warn=False)
+    if warn and method == "lerp":
+        # Warned here, not in check_control, so the warning points at the caller of the
+        # public evaluator (one frame further out than for a curve).
+        warn_if_wide(q, "control net", stacklevel=4)
     if q.ndim != 3:
         raise InputError(f"expected a control net with shape (m, n, 8), got {q.shape}")
     if q.shape[1] < 2:

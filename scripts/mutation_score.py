@@ -180,6 +180,9 @@ def _report_one(args: argparse.Namespace, module: str) -> None:
 
 def report(args: argparse.Namespace) -> int:
     """Print the score of every module that has results."""
+    unknown = sorted(set(args.modules) - set(MODULES))
+    if unknown:
+        raise SystemExit(f"unknown modules {unknown}; known: {', '.join(sorted(MODULES))}")
     for module in args.modules or list(MODULES):
         if (_workdir(args, module) / "mutants").is_dir():
             _report_one(args, module)
@@ -198,7 +201,7 @@ def main() -> int:
     )
     p_run.set_defaults(func=run)
     p_report = sub.add_parser("report", help="print the score per module")
-    p_report.add_argument("modules", nargs="*", choices=sorted(MODULES))
+    p_report.add_argument("modules", nargs="*", help=f"among {', '.join(sorted(MODULES))}")
     p_report.set_defaults(func=report)
     for p in (p_run, p_report):
         p.add_argument("--survivors", action="store_true", help="list surviving mutants")

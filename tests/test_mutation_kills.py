@@ -124,3 +124,30 @@ def test_lerp_warns_for_a_window_of_degree_plus_one_frames_only():
         warnings.simplefilter("error")
         dqcad.bspline_surface(net, [0.5], [0.5], degree=(2, 3), method="lerp")
         dqcad.bspline_surface(net, [0.5], [0.5], method="sclerp")
+
+
+def test_two_column_nets_evaluate_and_one_column_is_refused_by_count():
+    net = ring_net(4, 2, turn=70.0)
+    p = positions(dqcad.bezier_surface(net, [0.0, 1.0], [0.0, 1.0]))
+    np.testing.assert_allclose(p[0, 1], [5.0, 0.0, 10.0], atol=1e-12)
+    with pytest.raises(InputError) as e:
+        dqcad.bspline_surface(net[:, :1], [0.5], [0.5])
+    assert str(e.value) == "expected at least 2 columns in the control net, got 1"
+    with pytest.raises(InputError) as e:
+        dqcad.bspline_surface(net, [0.5], [0.5], knots=(None, None, None))
+    assert str(e.value) == "expected knots as one value or a pair (u, v), got (None, None, None)"
+
+
+def test_bezier_lerp_warns_about_its_whole_control_net():
+    with pytest.warns(SignWarning, match=r"control net span .* \(frames 0 and 6\)") as record:
+        dqcad.bezier_surface(ring_net(4, 2, turn=70.0), [0.5], [0.5], method="lerp")
+    assert record[0].filename == __file__  # the warning points at the caller
+
+
+def test_broadcast_message_shows_whole_batch_shapes():
+    with pytest.raises(InputError) as e:
+        dqcad.sclerp(DQ.identity((2, 3)), DQ.identity(4), 0.5)
+    assert str(e.value).endswith("got (2, 3), (4,) and ()")
+    with pytest.raises(InputError) as e:
+        dqcad.sclerp(DQ.identity(4), DQ.identity((2, 3)), 0.5)
+    assert str(e.value).endswith("got (4,), (2, 3) and ()")
