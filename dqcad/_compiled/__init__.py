@@ -1,4 +1,4 @@
-"""Fast evaluation paths: fused, chunked numpy kernels, and numba kernels for large batches."""
+"""Fast evaluation paths: fused, chunked numpy kernels, and numba kernels loaded when they pay."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import importlib.util
 import math
 import os
 import threading
+import time
 import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -24,25 +25,47 @@ CHUNK = 8192
 #: series for ``sin(t h) / sin h`` and the moment coefficient, whose direct forms cancel.
 SERIES_HALF_ANGLE = 1e-2
 
-#: Interpolations per call from which the compiled kernel pays for its first use in a process:
-#: importing numba (~0.3 s) and loading the cached kernels (~0.4 s; compiling them without a
-#: cache takes ~4-10 s) cost about as much as 5 M numpy ScLERPs, so one call breaks even near
-#: 8 M (numpy ~7 M ScLERP/s, numba ~17 M/s on 2 threads).
-COLD_THRESHOLD = 8_000_000
+#: Seconds of numpy-path evaluation in one process after which the compiled kernels start
+#: loading in a background thread.  Importing numba and loading the cached kernels costs about
+#: 0.5-0.7 s of a second core (compiling them without a cache ~4-10 s, once per install), so
+#: a process that evaluates little never pays it, and one that evaluates much stops paying the
+#: numpy rate soon after (at most about twice the better choice, the ski-rental rule).
+LOAD_AFTER = 0.5
 
-#: Interpolations per call from which the compiled kernel is used once it is loaded.
-WARM_THRESHOLD = 4096
+#: Smallest call handed to the compiled kernels (below it their launch overhead dominates).
+MIN_COMPILED = 4096
 
-#: ``"auto"`` (default: numba above the thresholds when installed), ``"numpy"`` (never) or
-#: ``"numba"`` (always); the environment variable ``DQCAD_ACCEL`` sets the initial value.
+#: Seconds per interpolation assumed on the numpy path until a call has been timed.
+NUMPY_COST = 2e-7
+
+#: ``"auto"`` (default: numba once loaded and where measured faster, when installed),
+#: ``"numpy"`` (never) or ``"numba"`` (always, loaded at first use); the environment variable
+#: ``DQCAD_ACCEL`` sets the initial value.
 ACCEL_MODES = ("auto", "numpy", "numba")
 _accel = os.environ.get("DQCAD_ACCEL", "auto").strip().lower() or "auto"
 
-_kernels: Any = None  # the loaded numba kernel module, once used
+_kernels: Any = None  # the loaded numba kernel module, once ready
 # numba's workqueue threading layer (used when neither OpenMP nor TBB is available) aborts the
 # process on concurrent parallel launches from several Python threads
 _compiled_lock = threading.Lock()
 _numba_available: bool | None = None
+_spent = 0.0  # seconds spent on the numpy path in "auto" mode
+_numpy_cost = NUMPY_COST  # seconds per interpolation, last measured on a large numpy call
+_break_even = math.inf  # interpolations per call from which the loaded kernels are faster
+_loader: threading.Thread | None = None
+_load_error: BaseException | None = None
+
+
+_forked = False  # a forked child: "auto" stays on numpy (no loader thread, no numba pool)
+
+
+def _forget_loader() -> None:
+    global _loader, _kernels, _forked
+    _loader, _kernels, _forked = None, None, True
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_loader)
 
 METHOD_CODES = {"lerp": 0, "dlb": 1, "sclerp": 2}
 
@@ -76,40 +99,108 @@ def numba_available() -> bool:
 
 
 def compiled_for(work: int) -> Any:
-    """The compiled-kernel module when ``work`` interpolations justify it, else ``None``."""
-    global _kernels, _numba_available
+    """The compiled-kernel module when ``work`` interpolations should use it, else ``None``.
+
+    In ``"auto"`` mode the kernels are used once a background thread has loaded them and only
+    for calls of at least the measured break-even size; the thread starts when the numpy time
+    spent in this process (plus the estimate for this call) reaches :data:`LOAD_AFTER`.
+    """
+    global _kernels, _numba_available, _load_error
     if _accel == "numpy":
         return None
     if _accel not in ACCEL_MODES:
         raise InputError(
             f"expected the environment variable DQCAD_ACCEL in {ACCEL_MODES}, got {_accel!r}"
         )
-    if _accel == "numba":
-        if not numba_available():
-            raise MissingDependencyError(
-                "expected numba for DQCAD_ACCEL=numba, got no numba installed; "
-                "install the extra: pip install 'dqcad[fast]'"
+    if _accel == "auto":
+        if _forked:
+            return None
+        if _kernels is not None:
+            return _kernels if work >= _break_even else None
+        if _load_error is not None:
+            exc, _load_error, _numba_available = _load_error, None, False
+            warnings.warn(
+                f"numba is installed but failed to load ({exc}); using the numpy path",
+                RuntimeWarning,
+                stacklevel=3,
             )
-    elif work < (WARM_THRESHOLD if _kernels is not None else COLD_THRESHOLD):
+        elif _loader is None and _spent + work * _numpy_cost >= LOAD_AFTER and numba_available():
+            _start_loader()
         return None
-    elif not numba_available():
-        return None
+    if not numba_available():
+        raise MissingDependencyError(
+            "expected numba for DQCAD_ACCEL=numba, got no numba installed; "
+            "install the extra: pip install 'dqcad[fast]'"
+        )
     if _kernels is None:
-        try:
-            _kernels = importlib.import_module("dqcad._compiled._numba")
-        except ImportError as exc:  # e.g. a numba built for another numpy
-            if _accel == "numba":
+        if _loader is not None:
+            _loader.join()
+        if _kernels is None:
+            try:
+                module = importlib.import_module("dqcad._compiled._numba")
+            except ImportError as exc:  # e.g. a numba built for another numpy
                 raise MissingDependencyError(
                     f"expected a working numba for DQCAD_ACCEL=numba, got an import error: {exc}"
                 ) from exc
-            _numba_available = False
-            warnings.warn(
-                f"numba is installed but failed to import ({exc}); using the numpy path",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-            return None
+            _kernels = module
     return _kernels
+
+
+def _start_loader() -> None:
+    global _loader
+    _loader = threading.Thread(target=_load, name="dqcad-numba-loader", daemon=True)
+    _loader.start()
+
+
+def _load() -> None:
+    """Import, warm up and time the compiled kernels (the background thread's work)."""
+    global _kernels, _break_even, _load_error
+    try:
+        module = importlib.import_module("dqcad._compiled._numba")
+        with _compiled_lock:
+            module.warm_up()
+            _break_even = _measure_break_even(module)
+        _kernels = module
+    except Exception as exc:  # an import or compile failure: reported at the next call
+        _load_error = exc
+
+
+def _measure_break_even(module: Any) -> float:
+    """Interpolations per call from which the compiled ScLERP beats the measured numpy rate."""
+    n = 32768
+    a = np.zeros((n, 8))
+    a[:, 0] = 1.0
+    b = a.copy()
+    b[:, 3], b[:, 7] = 0.6, 1.0
+    t = np.full(n, 0.5)
+    out = np.empty((n, 8))
+
+    def timed(size: int) -> float:
+        best = math.inf
+        for _ in range(3):
+            start = time.perf_counter()
+            module.sclerp_flat(a[:size], b[:size], t[:size], out[:size], True)
+            best = min(best, time.perf_counter() - start)
+        return best
+
+    overhead = timed(1)
+    per_item = max(0.0, timed(n) - overhead) / n
+    if per_item >= _numpy_cost:
+        return math.inf
+    return max(float(MIN_COMPILED), overhead / (_numpy_cost - per_item))
+
+
+def _note_numpy(work: int, seconds: float, method: str) -> None:
+    """Account a numpy-path call of ``work`` interpolations that took ``seconds``.
+
+    Every call counts towards the load budget; ScLERP calls (what the break-even compares)
+    also update the measured cost per interpolation.
+    """
+    global _spent, _numpy_cost
+    if _accel == "auto":
+        _spent += seconds
+        if method == "sclerp" and work >= CHUNK:
+            _numpy_cost = seconds / work
 
 
 # ---- component kernels: q is a sequence of 8 broadcastable arrays (structure of arrays) --------
@@ -142,55 +233,28 @@ def _add4(p: Sequence[Any], q: Sequence[Any]) -> tuple[Any, ...]:
     return tuple(x + y for x, y in zip(p, q, strict=True))
 
 
-def _normalize(q: Sequence[Any]) -> tuple[Any, ...]:
-    """The full normalisation r = qr/|qr|, d = qd/|qr| - (r.d) r, on components."""
+def _normalize(q: Sequence[Any], out: np.ndarray | None = None) -> Any:
+    """The full normalisation r = qr/|qr|, d = qd/|qr| - (r.d) r, on components.
+
+    Returns the 8 components, or writes them into the rows of ``out`` (8, ...) and returns it.
+    """
     rw, rx, ry, rz, dw, dx, dy, dz = q
     inv = 1.0 / np.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
-    rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+    if out is None:
+        rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+    else:
+        rw, rx, ry, rz = (np.multiply(c, inv, out=out[i]) for i, c in enumerate(q[:4]))
     dw, dx, dy, dz = dw * inv, dx * inv, dy * inv, dz * inv
     dot = rw * dw + rx * dx + ry * dy + rz * dz
-    return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+    if out is None:
+        return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+    for i, (d, r) in enumerate(zip((dw, dx, dy, dz), (rw, rx, ry, rz), strict=True)):
+        np.subtract(d, dot * r, out=out[4 + i])
+    return out
 
 
-def screw_prepare(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, ...]:
-    """Relative screws ``a* b`` of unit pairs, turned the short way, with ``|v_r|`` and half-angle.
-
-    Returns ``(w, x, y, z, dw, dx, dy, dz, s, h)`` with ``w >= 0``, ``s = |(x, y, z)|`` and
-    ``h = atan2(s, w)`` (half the rotation angle, in ``[0, pi/2]``).
-    """
-    ar, ad, br, bd = a[:4], a[4:], b[:4], b[4:]
-    rr = _qcmul(ar, br)
-    rd = _add4(_qcmul(ar, bd), _qcmul(ad, br))
-    sign = np.where(rr[0] < 0.0, -1.0, 1.0)  # w = -0.0 does not flip: as the reference, numba
-    rel = tuple(c * sign for c in (*rr, *rd))
-    s = np.sqrt(rel[1] * rel[1] + rel[2] * rel[2] + rel[3] * rel[3])
-    return (*rel, s, np.arctan2(s, rel[0]))
-
-
-def screw_power(prep: Sequence[Any], t: Any) -> tuple[Any, ...]:
-    """``rel**t`` in closed form from :func:`screw_prepare`'s output, broadcasting ``t``.
-
-    With ``k = sin(t h) / s`` and ``c = (k w - t cos(t h)) / s**2`` the power is
-    ``(cos(t h), k v, t k dw, k dv + c dw v)``; both ratios switch to series at small ``h``.
-    """
-    w, x, y, z, dw, dx, dy, dz, s, h = prep
-    th = t * h
-    st, ct = np.sin(th), np.cos(th)
-    small = h * np.maximum(np.abs(t), 1.0) < SERIES_HALF_ANGLE
-    if small.all():
-        k, c = _series(t, h)
-    else:
-        # s < 1e-100 means h < 1e-100: a series element, replaced below (no overflow meanwhile)
-        safe = np.maximum(s, 1e-100)
-        k = st / safe
-        c = (k * w - t * ct) / (safe * safe)
-        if small.any():
-            ks, cs = _series(t, h)
-            k = np.where(small, ks, k)
-            c = np.where(small, cs, c)
-    tk = t * k
-    cdw = c * dw
-    return ct, k * x, k * y, k * z, tk * dw, k * dx + cdw * x, k * dy + cdw * y, k * dz + cdw * z
+def _dot4(p: Sequence[Any], q: Sequence[Any]) -> Any:
+    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]
 
 
 def _series(t: Any, h: Any) -> tuple[Any, Any]:
@@ -204,15 +268,59 @@ def _series(t: Any, h: Any) -> tuple[Any, Any]:
     return k, c
 
 
-def sclerp_apply(a: Sequence[Any], prep: Sequence[Any], t: Any) -> tuple[Any, ...]:
-    """``N(a rel**t)`` for prepared relative screws (see :func:`screw_prepare`)."""
-    p = screw_power(prep, t)
-    ar, ad, pr, pd = a[:4], a[4:], p[:4], p[4:]
-    return _normalize((*_qmul(ar, pr), *_add4(_qmul(ar, pd), _qmul(ad, pr))))
+def _coefficients(t: Any, h: Any, s: Any, w: Any, st: Any, ct: Any) -> tuple[Any, Any]:
+    """``k = sin(t h) / s`` and ``c = (k w - t cos(t h)) / s**2`` given ``sin``/``cos(t h)``.
+
+    ``s = sin h`` and ``w = cos h``; below :data:`SERIES_HALF_ANGLE` (scaled by ``1 + |t|``) both
+    switch to series, since their direct forms cancel.
+    """
+    small = h * (1.0 + np.abs(t)) < SERIES_HALF_ANGLE
+    if small.all():
+        return _series(t, h)
+    # s < 1e-100 means h < 1e-100: a series element, replaced below (no overflow meanwhile)
+    inv = 1.0 / np.maximum(s, 1e-100)
+    k = st * inv
+    c = (k * w - t * ct) * (inv * inv)
+    if small.any():
+        ks, cs = _series(t, h)
+        k = np.where(small, ks, k)
+        c = np.where(small, cs, c)
+    return k, c
 
 
-def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
-    return sclerp_apply(a, screw_prepare(a, b), t)
+def sclerp_c(a: Sequence[Any], b: Sequence[Any], t: Any, out: np.ndarray | None = None) -> Any:
+    """ScLERP of unit ``a``, ``b`` (8 component arrays) at ``t`` along the shortest screw.
+
+    The dual form of the slerp identity: with the dual half-angle ``h + eps d`` of ``a* b``
+    (``cos h = |a_r . b_r|``, ``d = -(a* b)_dw / sin h``), ``a (a* b)**t`` equals
+    ``(sin((1 - t) H) a + sin(t H) b) / sin H`` for ``H = h + eps d``.  Each dual coefficient
+    ``sin(t H) / sin H`` is ``k + eps c dw`` (see :func:`_coefficients`), so the result is a
+    blend of ``a`` and ``b`` with no quaternion product; it is renormalised so that the
+    orthogonality defect cannot grow from level to level inside De Casteljau.
+    """
+    ar, ad, br, bd = a[:4], a[4:], b[:4], b[4:]
+    w = _dot4(ar, br)
+    dw = _dot4(ar, bd) + _dot4(ad, br)
+    # the short way: b is negated where w < 0 (w = -0.0 does not flip: as the numba kernel)
+    sign = (w >= 0.0) * 2.0 - 1.0
+    wa = w * sign
+    e = [y - w * x for x, y in zip(ar, br, strict=True)]  # b_r without its a_r component
+    s = np.sqrt(_dot4(e, e))  # sin h
+    h = np.arctan2(s, wa)
+    u = 1.0 - t
+    th = t * h
+    st, ct = np.sin(th), np.cos(th)
+    su, cu = s * ct - wa * st, wa * ct + s * st  # sin and cos of (1 - t) h
+    kt, ckt = _coefficients(t, h, s, wa, st, ct)
+    ku, cku = _coefficients(u, h, s, wa, su, cu)
+    dws = dw * sign  # the dual part of cos H for the turned b
+    kb = kt * sign
+    ea, eb = cku * dws, ckt * dw
+    real = [ku * x + kb * y for x, y in zip(ar, br, strict=True)]
+    dual = [
+        ku * x + kb * y + ea * xr + eb * yr for x, y, xr, yr in zip(ad, bd, ar, br, strict=True)
+    ]
+    return _normalize((*real, *dual), out)
 
 
 def dlb_c(a: Sequence[Any], b: Sequence[Any], t: Any) -> tuple[Any, ...]:
@@ -237,13 +345,58 @@ def _pairs(level: Sequence[np.ndarray]) -> tuple[tuple[Any, ...], tuple[Any, ...
 # ---- drivers on (..., 8) arrays -----------------------------------------------------------------
 
 
+class ScreenFailed(ValueError):
+    """An input of :func:`interpolate` failed its screen: some frame may be invalid."""
+
+
+def _screen(x: np.ndarray, min_norm: float) -> None:
+    """Raise :class:`ScreenFailed` unless ``x`` (..., 8) is finite with real norms >= min_norm."""
+    if (
+        x.size
+        and not (
+            np.isfinite(np.sum(x))  # any NaN or infinity makes the sum non-finite
+            and np.einsum("...i,...i->...", x[..., :4], x[..., :4]).min() >= min_norm * min_norm
+        )
+    ):
+        raise ScreenFailed
+
+
+def _normalize_screened(q: Sequence[Any], min_norm: float | None) -> tuple[Any, ...]:
+    """:func:`_normalize` that, given ``min_norm``, also screens the components it reads.
+
+    Raises :class:`ScreenFailed` when a real part is shorter than ``min_norm`` or any
+    component is not finite (a NaN or infinity reaches the squared norm or ``r . d``).
+    """
+    if min_norm is None:
+        return _normalize(q)
+    rw, rx, ry, rz, dw, dx, dy, dz = q
+    with np.errstate(all="ignore"):  # an invalid frame fails the screen below
+        n2 = rw * rw + rx * rx + ry * ry + rz * rz
+        inv = 1.0 / np.sqrt(n2)
+        rw, rx, ry, rz = rw * inv, rx * inv, ry * inv, rz * inv
+        dw, dx, dy, dz = dw * inv, dx * inv, dy * inv, dz * inv
+        dot = rw * dw + rx * dx + ry * dy + rz * dz
+        if not (
+            n2.min() >= min_norm * min_norm and np.isfinite(n2.max()) and np.isfinite(np.sum(dot))
+        ):
+            raise ScreenFailed
+    return rw, rx, ry, rz, dw - dot * rw, dx - dot * rx, dy - dot * ry, dz - dot * rz
+
+
 def interpolate(
-    a: np.ndarray, b: np.ndarray, t: np.ndarray, method: str, normalize: bool = False
+    a: np.ndarray,
+    b: np.ndarray,
+    t: np.ndarray,
+    method: str,
+    normalize: bool = False,
+    screen: float | None = None,
 ) -> np.ndarray:
     """``method``-interpolation of ``a``, ``b`` (..., 8) at ``t``, broadcasting.
 
     ``a`` and ``b`` must be unit for DLB and ScLERP, or ``normalize`` asks for their full
-    normalisation chunk by chunk (no normalised copies of the inputs are made).
+    normalisation chunk by chunk (no normalised copies of the inputs are made).  With
+    ``screen`` (a smallest real-part norm; DLB and ScLERP with ``normalize`` only) unchecked
+    inputs are screened on the way, raising :class:`ScreenFailed` for the caller's full check.
     """
     shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
     size = math.prod(shape)
@@ -254,26 +407,54 @@ def interpolate(
     bf = np.broadcast_to(b, (*shape, 8)).reshape(size, 8)
     tf = np.broadcast_to(t, shape).reshape(size)
     of = out.reshape(size, 8)
+    unit = normalize and method != "lerp"
+    if screen is not None and not unit:
+        raise ValueError("screen= needs normalize=True and DLB or ScLERP")
     fast = compiled_for(size) if method == "sclerp" else None
     if fast is not None:
-        with _compiled_lock:
-            fast.sclerp_flat(
-                np.ascontiguousarray(af),
-                np.ascontiguousarray(bf),
-                np.ascontiguousarray(tf),
-                of,
-                normalize,
-            )
+        _sclerp_compiled(fast, af, bf, tf, of, normalize, screen)
         return out
     kernel = COMPONENT_KERNELS[method]
-    unit = normalize and method != "lerp"
+    start = time.perf_counter()
     for i in range(0, size, CHUNK):
+        if method == "sclerp" and _loader is not None and i:
+            # kernels loaded meanwhile in the background: hand them the rest of a large call
+            fast = compiled_for(size - i)
+            if fast is not None:
+                _sclerp_compiled(fast, af[i:], bf[i:], tf[i:], of[i:], normalize, screen)
+                return out
         j = min(size, i + CHUNK)
         ca, cb = af[i:j].T.copy(), bf[i:j].T.copy()
         if unit:
-            ca, cb = _normalize(ca), _normalize(cb)
-        np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
+            ca, cb = _normalize_screened(ca, screen), _normalize_screened(cb, screen)
+        if method == "sclerp":
+            sclerp_c(ca, cb, tf[i:j], of[i:j].T)
+        else:
+            np.stack(kernel(ca, cb, tf[i:j]), axis=-1, out=of[i:j])
+    _note_numpy(size, time.perf_counter() - start, method)
     return out
+
+
+def _sclerp_compiled(
+    fast: Any,
+    a: np.ndarray,
+    b: np.ndarray,
+    t: np.ndarray,
+    out: np.ndarray,
+    normalize: bool,
+    screen: float | None,
+) -> None:
+    if screen is not None:
+        _screen(a, screen)
+        _screen(b, screen)
+    with _compiled_lock:
+        fast.sclerp_flat(
+            np.ascontiguousarray(a),
+            np.ascontiguousarray(b),
+            np.ascontiguousarray(t),
+            out,
+            normalize,
+        )
 
 
 def _chunks(k: int, nb: int) -> Iterator[tuple[slice, slice]]:
@@ -292,7 +473,8 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
     out = np.empty((k, nb, 8))
     if k == 0 or nb == 0:
         return out.reshape(k, *batch, 8)
-    fast = compiled_for((n - 1) * n // 2 * k * nb)
+    work = (n - 1) * n // 2 * k * nb
+    fast = compiled_for(work)
     if fast is not None:
         with _compiled_lock:
             fast.de_casteljau_grid(
@@ -302,24 +484,18 @@ def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
                 out,
             )
         return out.reshape(k, *batch, 8)
+    start = time.perf_counter()
     soa = np.ascontiguousarray(np.moveaxis(p.reshape(n, nb, 8), -1, 0))  # (8, n, nb)
     kernel = COMPONENT_KERNELS[method]
-    # The first level blends control frames only: their relative screws do not depend on t.
-    prep = screw_prepare(*_pairs(soa)) if method == "sclerp" else None
     for rows, cols in _chunks(k, nb):
         tt = t[rows, None]  # (ck, 1) against (pairs, ck, cb)
-        ctrl = tuple(c[:, None, cols] for c in soa)
-        if prep is not None:
-            level = sclerp_apply(
-                tuple(c[:-1] for c in ctrl), tuple(c[:, None, cols] for c in prep), tt
-            )
-        else:
-            level = kernel(*_pairs(ctrl), tt)
+        level = kernel(*_pairs(tuple(c[:, None, cols] for c in soa)), tt)
         for _ in range(n - 2):
             level = kernel(*_pairs(level), tt)
         out[rows, cols] = np.stack(
             [np.broadcast_to(c[0], tt.shape[:1] + c.shape[2:]) for c in level], axis=-1
         )
+    _note_numpy(work, time.perf_counter() - start, method)
     return out.reshape(k, *batch, 8)
 
 
@@ -335,7 +511,8 @@ def de_boor(
     lo, hi = knots[degree], knots[n_ext]
     u = lo + t * (hi - lo)
     span = np.clip(np.searchsorted(knots, u, side="right") - 1, degree, n_ext - 1)
-    fast = compiled_for(degree * (degree + 1) // 2 * k * nb)
+    work = degree * (degree + 1) // 2 * k * nb
+    fast = compiled_for(work)
     if fast is not None:
         with _compiled_lock:
             fast.de_boor_grid(
@@ -348,9 +525,9 @@ def de_boor(
                 out,
             )
         return out.reshape(k, *batch, 8)
+    start = time.perf_counter()
     soa = np.ascontiguousarray(np.moveaxis(p.reshape(n_ext, nb, 8), -1, 0))  # (8, n_ext, nb)
     kernel = COMPONENT_KERNELS[method]
-    prep = np.stack(screw_prepare(*_pairs(soa))) if method == "sclerp" else None
     j = np.arange(degree + 1)
     for rows, cols in _chunks(k, nb):
         sp, uu = span[rows], u[rows]
@@ -362,15 +539,11 @@ def de_boor(
             right = knots[sp[None, :] + 1 + jj - r]
             alpha = ((uu[None, :] - left) / (right - left))[..., None]  # (pairs, ck, 1)
             if r == 1:
-                idx = first[:-1]
-                a = tuple(soa[c][:, cols][idx] for c in range(8))
-                if prep is not None:
-                    pr = tuple(prep[c][:, cols][idx] for c in range(10))
-                    level = sclerp_apply(a, pr, alpha)
-                else:
-                    b = tuple(soa[c][:, cols][first[1:]] for c in range(8))
-                    level = kernel(a, b, alpha)
+                a = tuple(soa[c][:, cols][first[:-1]] for c in range(8))
+                b = tuple(soa[c][:, cols][first[1:]] for c in range(8))
+                level = kernel(a, b, alpha)
             else:
                 level = kernel(*_pairs(level), alpha)
         out[rows, cols] = np.stack([c[0] for c in level], axis=-1)
+    _note_numpy(work, time.perf_counter() - start, method)
     return out.reshape(k, *batch, 8)
