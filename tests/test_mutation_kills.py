@@ -151,3 +151,52 @@ def test_broadcast_message_shows_whole_batch_shapes():
     with pytest.raises(InputError) as e:
         dqcad.sclerp(DQ.identity(4), DQ.identity((2, 3)), 0.5)
     assert str(e.value).endswith("got (4,), (2, 3) and ()")
+
+
+# ---- curves: break parameters and velocities against closed forms ------------------------------
+
+
+def test_check_breaks_sorts_filters_and_names_the_bad_value():
+    from dqcad.curves import check_breaks
+
+    assert check_breaks(None, False).shape == (0,)
+    np.testing.assert_array_equal(check_breaks([0.5, 0.0, 1.0, 0.25, 0.5], False), [0.25, 0.5])
+    np.testing.assert_array_equal(check_breaks([0.5, 0.0, 1.0, 0.25], True), [0.0, 0.25, 0.5])
+    np.testing.assert_array_equal(check_breaks([0.0, 1.0], False), [])
+    for bad, message in [
+        ([[0.5]], "expected break parameters as a 1-D array, got shape (1, 1)"),
+        ([0.2, -0.1], "expected break parameters in [0, 1], got -0.1 at index 1"),
+        ([0.2, 1.5, 2.0], "expected break parameters in [0, 1], got 1.5 at index 1"),
+        ([-0.5, 0.2, 1.5], "expected break parameters in [0, 1], got -0.5 at index 0"),
+    ]:
+        with pytest.raises(InputError) as e:
+            check_breaks(bad, False)
+        assert str(e.value) == message
+    with pytest.raises(InputError, match="^expected finite break parameters"):
+        check_breaks([0.5, np.nan], False)
+
+
+@pytest.mark.parametrize("breaks", [None, [0.5], [0.3, 0.6]])
+def test_curve_velocity_of_a_screw_arc_is_the_closed_form(breaks):
+    from dqcad.curves import curve_velocity
+
+    # ScLERP from the origin to (10, 0, 0) turned 90 degrees about Z is the turn about the
+    # axis through c = (5, 5, 0) (it maps 0 to (10, 0, 0)): angular velocity (0, 0, pi/2) and
+    # linear velocity (pi/2) z x (p - c). 4th-order differences with h = 1e-4: ~1e-10 relative.
+    curve = dqcad.FrameCurve(
+        [dqcad.frame((0, 0, 0)), dqcad.frame((10, 0, 0), rotate=(0, 0, 90))], method="sclerp"
+    )
+    t = np.linspace(0.0, 1.0, 9)
+    linear, angular = curve_velocity(curve.evaluate, t, breaks=breaks)
+    theta = 0.5 * np.pi * t
+    c = np.array([5.0, 5.0])
+    rel = np.stack(
+        [
+            np.cos(theta) * -c[0] + np.sin(theta) * c[1],
+            np.sin(theta) * -c[0] - np.cos(theta) * c[1],
+        ],
+        1,
+    )
+    expected = 0.5 * np.pi * np.column_stack([-rel[:, 1], rel[:, 0], 0 * t])
+    np.testing.assert_allclose(linear, expected, atol=1e-8)
+    np.testing.assert_allclose(angular, np.tile([0.0, 0.0, 0.5 * np.pi], (9, 1)), atol=1e-8)
