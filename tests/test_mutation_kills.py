@@ -200,3 +200,24 @@ def test_curve_velocity_of_a_screw_arc_is_the_closed_form(breaks):
     expected = 0.5 * np.pi * np.column_stack([-rel[:, 1], rel[:, 0], 0 * t])
     np.testing.assert_allclose(linear, expected, atol=1e-8)
     np.testing.assert_allclose(angular, np.tile([0.0, 0.0, 0.5 * np.pi], (9, 1)), atol=1e-8)
+
+
+# ---- algebra: the logarithm's small-angle series against the closed-form twist ----------------
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-13, 1e-7, 5e-4, 9.9e-4, 1.1e-3, 0.3, 2.5])
+def test_log_of_a_screw_is_its_twist_at_every_angle(angle):
+    # A turn by `angle` about the axis along z through p = (3, -4, 0), sliding d = 2 along it:
+    # twist omega = angle z, v = velocity of the origin = omega x (0 - p) + (d / 1) z, exactly
+    # (exponential coordinates of a unit-time screw). The series branch (angles < 1e-3) must
+    # agree with the closed form as well as the exact branch does.
+    p = np.array([3.0, -4.0, 0.0])
+    z = np.array([0.0, 0.0, 1.0])
+    dq = DQ.from_screw(z, np.cross(p, z), angle, 2.0)
+    twist = dq.log()
+    np.testing.assert_allclose(twist[:3], angle * z, atol=1e-15)
+    v = np.cross(angle * z, -p) + 2.0 * z
+    np.testing.assert_allclose(twist[3:], v, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(np.asarray(DQ.exp(twist)), np.asarray(dq), atol=1e-14)
+    # -q is the same motion: the same twist.
+    np.testing.assert_allclose(DQ(-np.asarray(dq)).log(), twist, atol=1e-14)
