@@ -221,3 +221,22 @@ def test_log_of_a_screw_is_its_twist_at_every_angle(angle):
     np.testing.assert_allclose(np.asarray(DQ.exp(twist)), np.asarray(dq), atol=1e-14)
     # -q is the same motion: the same twist.
     np.testing.assert_allclose(DQ(-np.asarray(dq)).log(), twist, atol=1e-14)
+
+
+def test_curve_velocity_of_a_closed_ring_wraps_around():
+    from dqcad.curves import curve_velocity
+
+    # Twelve frames a twelfth of a turn apart on a periodic B-spline: the circle of radius 10
+    # at constant angular speed 2 pi (a uniform periodic B-spline reproduces the linear angle).
+    ring = dqcad.FrameCurve(
+        [dqcad.rotate_z(30 * i) * dqcad.translate(10, 0, 0) for i in range(12)],
+        kind="bspline",
+        closed=True,
+    )
+    t = np.array([0.0, 0.3, 0.99999, 1.0])  # at and just before the seam too
+    for breaks in (None, [0.25, 0.5]):
+        linear, angular = curve_velocity(ring.evaluate, t, closed=True, breaks=breaks)
+        p = np.asarray(ring.evaluate(t).as_matrix())[:, :3, 3]
+        expected = 2 * np.pi * np.column_stack([-p[:, 1], p[:, 0], 0 * t])
+        np.testing.assert_allclose(linear, expected, atol=1e-7)
+        np.testing.assert_allclose(angular, np.tile([0.0, 0.0, 2 * np.pi], (4, 1)), atol=1e-7)
