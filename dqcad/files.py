@@ -5,6 +5,13 @@ its target, named ``.NAME.dqcad-tmp-XXXXXXXX``, and the temporary is renamed ont
 only when everything succeeded. A failure (an exception of any kind, including
 ``KeyboardInterrupt``) removes the temporaries and leaves existing targets untouched.
 
+The ``XXXXXXXX`` part is the writing process's id and a random number (``PID-RANDOM`` in hex),
+and ``NAME`` is shortened when the whole name would pass the 255-byte limit of file names, so
+any target name that fits the file system has a temporary that fits too. A run that was killed
+(SIGKILL, power loss) leaves its temporaries behind; the next write of the same target removes
+those whose process is gone. While a group is open in the main thread, SIGTERM removes its
+temporaries and ends the process with status 143 (see :class:`Terminated`).
+
 Temporaries are created with mode ``0o666`` less the umask, the permissions any newly written
 file gets (``tempfile.mkstemp`` would make them private, ``0o600``).
 
@@ -18,19 +25,112 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import threading
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from dqcad.errors import ExportError
 
-__all__ = ["TEMPORARY_MARK", "atomic_path", "atomic_paths", "is_temporary", "write_atomic"]
+__all__ = [
+    "TEMPORARY_MARK",
+    "Terminated",
+    "atomic_path",
+    "atomic_paths",
+    "is_temporary",
+    "remove_open_temporaries",
+    "remove_temporaries_of",
+    "terminate_on_sigterm",
+    "write_atomic",
+]
 
 #: The marker in every temporary file name: ``.NAME.dqcad-tmp-XXXXXXXX``.
 TEMPORARY_MARK = ".dqcad-tmp-"
 
 _live: set[str] = set()  # temporaries of open groups, by absolute path
 _lock = threading.Lock()
+_NAME_BYTES = 255  # the longest file name (in bytes) of common file systems
+
+
+class Terminated(BaseException):
+    """Raised in the main thread by SIGTERM while output files are being written.
+
+    A ``BaseException`` (like ``KeyboardInterrupt``) so that no ``except Exception`` swallows
+    it: every open group removes its temporaries on the way out, and the command line exits
+    with :attr:`status` (143 = 128 + SIGTERM).
+    """
+
+    status = 128 + int(signal.SIGTERM)
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(f"terminated by signal {signum}")
+
+
+@contextlib.contextmanager
+def terminate_on_sigterm() -> Iterator[None]:
+    """Turn SIGTERM into :class:`Terminated` while the block runs (main thread, default handler).
+
+    Outside the main thread, or when the program installed its own SIGTERM handler, this does
+    nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    try:
+        previous = signal.getsignal(signal.SIGTERM)
+    except ValueError:  # pragma: no cover - no signals on this platform
+        yield
+        return
+    if previous is not signal.SIG_DFL:
+        yield
+        return
+    signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _prefix(target: Path) -> str:
+    """``.NAME.dqcad-tmp-``, NAME shortened so that the whole temporary name fits 255 bytes."""
+    room = _NAME_BYTES - len(f".{TEMPORARY_MARK}") - 8 - 1 - 8  # pid (hex) - random (hex)
+    name = os.fsencode(target.name)[:room]
+    # cut on a character boundary (a name may be UTF-8 or any bytes)
+    text = os.fsdecode(name)
+    while len(os.fsencode(text)) > room:
+        text = text[:-1]
+    return f".{text}{TEMPORARY_MARK}"
+
+
+def _remove_stale(folder: Path, prefix: str) -> None:
+    """Remove temporaries for this target left by processes that no longer run."""
+    try:
+        entries = [e for e in os.scandir(folder) if e.name.startswith(prefix)]
+    except OSError:
+        return
+    for entry in entries:
+        pid_text = entry.name[len(prefix) :].partition("-")[0]
+        try:
+            pid = int(pid_text, 16)
+        except ValueError:
+            pid = -1
+        if pid == os.getpid():
+            with _lock:
+                alive = os.path.abspath(entry.path) in _live
+        elif pid > 0:
+            try:
+                os.kill(pid, 0)
+                alive = True
+            except ProcessLookupError:
+                alive = False
+            except OSError:  # exists, owned by someone else
+                alive = True
+        else:
+            alive = False
+        if not alive:
+            with contextlib.suppress(OSError):
+                os.unlink(entry.path)
 
 
 def is_temporary(path: str | os.PathLike[str]) -> bool:
@@ -49,6 +149,35 @@ def is_temporary(path: str | os.PathLike[str]) -> bool:
         return os.path.abspath(os.fspath(path)) in _live
 
 
+def remove_open_temporaries() -> None:
+    """Remove the temporaries of every open group of this process (before a hard exit)."""
+    with _lock:
+        paths = list(_live)
+    for path in paths:
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+
+
+def remove_temporaries_of(folder: str | os.PathLike[str], pid: int) -> None:
+    """Remove the temporaries that process ``pid`` left in ``folder`` (a killed worker's).
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        A folder outputs were written into.
+    pid : int
+        The process id of the writer that was killed.
+    """
+    tag = f"{TEMPORARY_MARK}{pid:x}-"
+    try:
+        entries = [e.path for e in os.scandir(folder) if e.name.startswith(".") and tag in e.name]
+    except OSError:
+        return
+    for path in entries:
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+
+
 def _create(target: Path) -> Path:
     """Create an empty temporary beside ``target`` with the umask's mode and register it."""
     folder = target.parent
@@ -56,7 +185,9 @@ def _create(target: Path) -> Path:
         raise ExportError(
             f"cannot write {target}: expected an existing directory, but {folder} does not exist"
         )
-    temporary = folder / f".{target.name}{TEMPORARY_MARK}{os.urandom(4).hex()}"
+    prefix = _prefix(target)
+    _remove_stale(folder, prefix)
+    temporary = folder / f"{prefix}{os.getpid():x}-{os.urandom(4).hex()}"
     try:
         os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
     except OSError as exc:
@@ -123,7 +254,9 @@ def atomic_paths(targets: Sequence[str | os.PathLike[str]]) -> Iterator[list[Pat
     paths = [Path(os.fspath(t)) for t in targets]
     owned: list[tuple[Path, Path]] = []  # (temporary, target) that this group renames
     yielded: list[Path] = []
+    guard = contextlib.ExitStack()
     try:
+        guard.enter_context(terminate_on_sigterm())
         for target in paths:
             if is_temporary(target):
                 yielded.append(target)
@@ -147,6 +280,7 @@ def atomic_paths(targets: Sequence[str | os.PathLike[str]]) -> Iterator[list[Pat
     finally:
         for temporary, _ in owned:
             _release(temporary, remove=True)
+        guard.close()
 
 
 @contextlib.contextmanager

@@ -227,9 +227,33 @@ def _suffix(name: str) -> str:
     return suffix
 
 
+def _component(value: str, what: str, template: str) -> str:
+    """``value`` when it is safe as one file-name component, else InputError naming it.
+
+    What ``{set}`` and ``{part}`` expand to stays inside the output folder: no ``/``, ``\\``,
+    NUL, ``.`` or ``..``, and short enough for a file name.
+    """
+    bad = (
+        not value
+        or value in (".", "..")
+        or any(c in value for c in "/\\\x00")
+        or len(os.fsencode(value)) > 200
+    )
+    if bad:
+        raise InputError(
+            f"{what} {value!r} cannot be used in the file name {template}: expected a name "
+            "without '/', '\\' or NUL, not '.' or '..', at most 200 bytes; rename it"
+        )
+    return value
+
+
 def _expand(template: str, set_name: str | None = None, part: str | None = None) -> str:
-    out = template if set_name is None else template.replace("{set}", set_name)
-    return out if part is None else out.replace("{part}", part)
+    out = template
+    if set_name is not None and "{set}" in out:
+        out = out.replace("{set}", _component(set_name, "parameter set name", template))
+    if part is not None and "{part}" in out:
+        out = out.replace("{part}", _component(part, "part name", template))
+    return out
 
 
 def _check_folder(name: str) -> None:
@@ -240,6 +264,16 @@ def _check_folder(name: str) -> None:
         )
     if path.is_dir():
         raise InputError(f"expected an output file name, got the directory {name}")
+    if not os.access(path.parent, os.W_OK | os.X_OK):
+        raise InputError(
+            f"output directory is not writable: {path.parent} (for {name}); choose another "
+            "folder or change its permissions"
+        )
+    if len(os.fsencode(path.name)) > 255:
+        raise InputError(
+            f"output file name is {len(os.fsencode(path.name))} bytes long, more than the 255 "
+            f"a file system allows: {path.name[:40]}...; shorten it"
+        )
 
 
 def check_outputs(
@@ -361,8 +395,34 @@ def _run(
     measure: bool,
     reporter: Reporter | None,
     scratch: Path | None,
+    timeout: float | None = None,
 ) -> BuildRecord:
     """The one code path: into the outputs' own folders, or into ``scratch`` to read back."""
+    from dqcad.workers import deadline
+
+    what = f"{model if not isinstance(model, Model) else model.path}" + (
+        f", parameter set {set_name!r}" if set_name is not None else ""
+    )
+    with deadline(timeout, what):
+        return _run_in_time(
+            model, params, outputs, assignments=assignments, tolerance=tolerance, parts=parts,
+            set_name=set_name, measure=measure, reporter=reporter, scratch=scratch,
+        )  # fmt: skip
+
+
+def _run_in_time(
+    model: ModelSource,
+    params: Mapping[str, Any] | None,
+    outputs: Sequence[str | os.PathLike[str]],
+    *,
+    assignments: Sequence[str],
+    tolerance: float | None,
+    parts: Sequence[str] | None,
+    set_name: str | None,
+    measure: bool,
+    reporter: Reporter | None,
+    scratch: Path | None,
+) -> BuildRecord:
     from dqcad.export import export
     from dqcad.tolerances import tolerance as tolerance_in_force
 
@@ -424,6 +484,7 @@ def build_model(
     set_name: str | None = None,
     measure: bool = True,
     reporter: Reporter | None = None,
+    timeout: float | None = None,
 ) -> BuildRecord:
     """Build a model with one set of parameters and write its outputs, all or none.
 
@@ -453,6 +514,9 @@ def build_model(
         Measure every output's mesh (volume, area, bounds, triangles, validity); default True.
     reporter : Reporter, optional
         Told each stage (building, meshing, writing) as it starts.
+    timeout : float, optional
+        Seconds the whole build (loading a model path, build(), meshing, writing) may take;
+        default none. Uses SIGALRM, so only from the main thread.
 
     Returns
     -------
@@ -465,7 +529,8 @@ def build_model(
         Unknown or invalid parameter, unknown part, bad output name or missing folder (all
         checked before any file is touched; output folders before build() runs).
     ModelError
-        build() raised or returned no bodies, or a part could not be meshed or written.
+        build() raised, exited or returned no bodies, a part could not be meshed or written,
+        or the build ran past ``timeout``.
     ExportError
         A file could not be written. No output is written and no temporary is left.
 
@@ -481,7 +546,7 @@ def build_model(
     """
     return _run(
         model, params, outputs, assignments=assignments, tolerance=tolerance, parts=parts,
-        set_name=set_name, measure=measure, reporter=reporter, scratch=None,
+        set_name=set_name, measure=measure, reporter=reporter, scratch=None, timeout=timeout,
     )  # fmt: skip
 
 
@@ -496,6 +561,7 @@ def build_model_bytes(
     set_name: str | None = None,
     measure: bool = True,
     reporter: Reporter | None = None,
+    timeout: float | None = None,
 ) -> BuildRecord:
     """Build like :func:`build_model`, but return each output's bytes instead of writing it.
 
@@ -505,7 +571,7 @@ def build_model_bytes(
 
     Parameters
     ----------
-    model, params, outputs, assignments, tolerance, parts, set_name, measure, reporter
+    model, params, outputs, assignments, tolerance, parts, set_name, measure, reporter, timeout
         As :func:`build_model`.
 
     Returns
@@ -524,6 +590,7 @@ def build_model_bytes(
         return _run(
             model, params, outputs, assignments=assignments, tolerance=tolerance, parts=parts,
             set_name=set_name, measure=measure, reporter=reporter, scratch=Path(scratch),
+            timeout=timeout,
         )  # fmt: skip
 
 
@@ -572,6 +639,7 @@ class _Task:
     parts: tuple[str, ...] | None
     measure: bool
     with_traceback: bool
+    timeout: float | None = None
 
 
 def _build_task(task: _Task, model: ModelSource | None = None) -> BuildRecord:
@@ -580,7 +648,7 @@ def _build_task(task: _Task, model: ModelSource | None = None) -> BuildRecord:
         record = build_model(
             model if model is not None else task.model, task.values, task.outputs,
             assignments=task.assignments, tolerance=task.tolerance, parts=task.parts,
-            set_name=task.set_name, measure=task.measure,
+            set_name=task.set_name, measure=task.measure, timeout=task.timeout,
         )  # fmt: skip
         return replace(record, bodies={})  # plain data: cheap to send back from a worker
     except Exception as exc:
@@ -599,6 +667,7 @@ def build_sets(
     jobs: int = 1,
     with_traceback: bool = False,
     on_record: Callable[[BuildRecord], None] | None = None,
+    timeout: float | None = None,
 ) -> list[BuildRecord]:
     """Build several parameter sets; a failing set is recorded and the others still build.
 
@@ -615,11 +684,15 @@ def build_sets(
     assignments, tolerance, parts, measure
         As :func:`build_model`, for every set (``assignments`` override the sets' values).
     jobs : int, optional
-        Worker processes (spawned; default 1 builds in this process).
+        Worker processes (spawned; default 1 builds in this process). A worker that dies
+        (killed, out of memory, a crash in a kernel) fails only the set it was building; an
+        interrupt (Ctrl-C) stops every worker and propagates.
     with_traceback : bool, optional
         Keep the traceback of a failed set in its record.
     on_record : callable, optional
         Called as ``on_record(record)`` when each set finishes (in completion order).
+    timeout : float, optional
+        Seconds each set may take (see :func:`build_model`); a set past it fails alone.
 
     Returns
     -------
@@ -643,7 +716,7 @@ def build_sets(
             raise InputError(f"parameter set {name!r}: {exc}") from None
     tasks = [
         _Task(str(loaded.path), name, dict(values), tuple(assignments), names, tolerance,
-              None if parts is None else tuple(parts), measure, with_traceback)
+              None if parts is None else tuple(parts), measure, with_traceback, timeout)
         for name, values in sets.items()
     ]  # fmt: skip
     notify = on_record or (lambda record: None)
@@ -659,24 +732,22 @@ def build_sets(
 def _build_in_workers(
     tasks: list[_Task], workers: int, notify: Callable[[BuildRecord], None]
 ) -> list[BuildRecord]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from dqcad.workers import run_isolated
 
-    done: dict[int, BuildRecord] = {}
-    # spawn, not fork: the kernels run thread pools that a fork would copy mid-flight
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures = {pool.submit(_build_task, task): i for i, task in enumerate(tasks)}
-        for future in as_completed(futures):
-            index = futures[future]
-            try:
-                record = future.result()
-            except Exception as exc:  # the worker died (killed, out of memory)
-                task = tasks[index]
-                record = replace(
-                    BuildRecord.failed(task.set_name, task.values, exc),
-                    error=f"worker failed: {exc}",
-                )
-            done[index] = record
-            notify(record)
-    return [done[i] for i in range(len(tasks))]
+    def died(index: int, how: str) -> BuildRecord:
+        task = tasks[index]
+        error = ModelError(
+            f"{task.model}: the worker process building parameter set {task.set_name!r} {how}; "
+            "the other sets were not affected. Build this set alone (--set "
+            f"{task.set_name}) to see what went wrong"
+        )
+        return BuildRecord.failed(task.set_name, task.values, error)
+
+    def folders(index: int) -> list[str]:
+        task = tasks[index]
+        names = [_expand(o, set_name=task.set_name or "default") for o in task.outputs]
+        return [str(Path(n).parent) for n in names if "{part}" not in str(Path(n).parent)]
+
+    return run_isolated(
+        _build_task, tasks, workers, lambda index, record: notify(record), died, folders
+    )

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 
 from dqcad.cli import build, info, params, render
 from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
+from dqcad.files import Terminated
 
 __all__ = ["main", "make_parser"]
 
@@ -51,6 +52,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    from dqcad.workers import hard_deadlines
+
+    hard_deadlines()  # a --timeout also stops a build stuck inside a kernel
     try:
         return args.run(args)
     except BrokenPipeError:
@@ -58,5 +62,5 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
-    except (Exception, KeyboardInterrupt) as exc:
+    except (Exception, KeyboardInterrupt, Terminated) as exc:
         return report_error(args.command, exc, args.debug)

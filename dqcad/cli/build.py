@@ -26,6 +26,7 @@ from dqcad.cli.common import (
     check_model_path,
     check_output_dir,
     format_number,
+    positive_float,
     positive_int,
 )
 from dqcad.errors import DqcadError, InputError
@@ -40,7 +41,9 @@ examples:
   dqcad build spring.py -o spring.stl --summary -       # JSON measures on stdout
 
 Outputs are written atomically: a failing build leaves existing files untouched.
-Exit status: 0 success, 1 model, geometry or write error, 2 usage error.
+--timeout stops a parameter set that runs longer (default: no limit).
+Exit status: 0 success, 1 model, geometry or write error or timeout, 2 usage error,
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM); no output file is left by a failure.
 """
 
 
@@ -73,6 +76,12 @@ def add_parser(sub: Any) -> None:
         help="worker processes for several parameter sets (default: one per core)",
     )
     parser.add_argument(
+        "--timeout",
+        type=positive_float,
+        metavar="SECONDS",
+        help="stop a parameter set (load, build, mesh, write) that takes longer; default: none",
+    )
+    parser.add_argument(
         "--summary",
         metavar="FILE.json|-",
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
@@ -85,17 +94,17 @@ def run(args: argparse.Namespace) -> int:
     """Run ``dqcad build``; returns the exit status."""
     from dqcad.models import load_model
     from dqcad.pipeline import check_outputs
+    from dqcad.workers import deadline
 
     model_path = check_model_path(args.model)
     with _usage():
         check_outputs(args.outputs, [None], files=False)
-    if args.summary and args.summary != "-":
-        check_output_dir(args.summary)
     sets = _chosen_sets(args)
+    _check_destinations(args, sets)
     progress = Progress.for_args(args)
     started = time.perf_counter()
     try:
-        with progress.stage(f"loading {model_path.name}"):
+        with progress.stage(f"loading {model_path.name}"), deadline(args.timeout, args.model):
             model = load_model(model_path)
         if sets is None or len(sets) == 1:
             records = [_build_one(args, model, sets, progress, started)]
@@ -113,6 +122,20 @@ def run(args: argparse.Namespace) -> int:
             f"{len(failed)} of {len(records)} parameter sets failed: {names}", worst
         )
     return EXIT_OK
+
+
+def _check_destinations(args: argparse.Namespace, sets: dict[str, Any] | None) -> None:
+    """Check every file this run would write (outputs of every set, the summary) up front."""
+    from dqcad.pipeline import check_outputs
+
+    with _usage():
+        check_outputs(args.outputs, list(sets) if sets else [None])
+    if args.summary and args.summary != "-":
+        check_output_dir(args.summary)
+        summary = os.path.abspath(args.summary)
+        for out in args.outputs:
+            if os.path.abspath(out) == summary:
+                raise UsageError(f"--summary {args.summary} is also an output (-o); pick another")
 
 
 @contextlib.contextmanager
@@ -165,6 +188,7 @@ def _build_one(args, model, sets, progress: Progress, started: float) -> Any:
             record = build_model(
                 model, params, args.outputs, tolerance=args.tolerance, parts=args.parts or None,
                 set_name=name, measure=bool(args.summary) or progress.enabled, reporter=progress,
+                timeout=args.timeout,
             )  # fmt: skip
     except DqcadError as exc:
         if args.summary:  # the summary records the failure too
@@ -200,7 +224,7 @@ def _build_many(args, model, sets, progress: Progress) -> list[Any]:
         return build_sets(
             model, sets, args.outputs, assignments=args.assignments, tolerance=args.tolerance,
             parts=args.parts or None, measure=bool(args.summary) or progress.enabled,
-            jobs=workers, with_traceback=args.debug, on_record=report,
+            jobs=workers, with_traceback=args.debug, on_record=report, timeout=args.timeout,
         )  # fmt: skip
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from dqcad.errors import DqcadError, ModelError
+from dqcad.files import Terminated
 from dqcad.tolerances import CHORDAL_TOLERANCE
 
 EXIT_OK = 0
@@ -143,8 +144,11 @@ def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO =
     elif isinstance(exc, DqcadError):
         stream.write(f"{prefix} {type(exc).__name__}: {exc}\n")
     elif isinstance(exc, KeyboardInterrupt):
-        stream.write(f"{prefix} interrupted\n")
+        stream.write(f"{prefix} interrupted (Ctrl-C); no partial file was left\n")
         return 130
+    elif isinstance(exc, Terminated):
+        stream.write(f"{prefix} terminated (SIGTERM); no partial file was left\n")
+        return Terminated.status
     else:
         stream.write(f"{prefix} internal error {type(exc).__name__}: {exc}\n")
         if not debug:
@@ -165,12 +169,18 @@ def check_model_path(path: str) -> Path:
 
 
 def check_output_dir(path: str) -> None:
-    """Raise UsageError when the directory an output goes to does not exist."""
+    """Raise UsageError when the directory an output goes to is missing or not writable."""
     folder = Path(path).parent
     if not folder.is_dir():
         raise UsageError(f"output directory does not exist: {folder} (for {path}); create it first")
     if Path(path).is_dir():
         raise UsageError(f"expected an output file name, got the directory {path}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UsageError(
+            f"output directory is not writable: {folder} (for {path}); choose another folder"
+        )
+    if len(os.fsencode(Path(path).name)) > 255:
+        raise UsageError(f"output file name longer than 255 bytes: {path}; shorten it")
 
 
 class Progress:

@@ -17,7 +17,7 @@ from typing import Any
 
 from dqcad.errors import InputError, ModelError
 from dqcad.models.schema import Parameter, parameters_of
-from dqcad.models.tracebacks import model_error
+from dqcad.models.tracebacks import exit_error, model_error
 from dqcad.models.values import parse_assignment
 
 _load_counter = itertools.count(1)
@@ -131,8 +131,15 @@ class Model:
         with _model_path(self.path):
             try:
                 result = self.module.build(**params)
+            except SystemExit as exc:
+                raise exit_error(exc, self.path, "build()") from None
             except Exception as exc:
                 raise model_error(exc, self.path) from exc
+        if result is None:
+            raise ModelError(
+                f"{self.path}: build() returned None; expected a dqcad Body (or a dict of part "
+                "names to Bodies): end build() with 'return BODY'"
+            )
         return self._normalise(result)
 
     def _normalise(self, result: Any) -> BuildResult:
@@ -141,10 +148,15 @@ class Model:
                 raise ModelError(f"{self.path}: build() returned an empty dict; expected bodies")
             parts = {}
             for key, value in result.items():
-                if not isinstance(key, str) or not re.fullmatch(r"[A-Za-z0-9_.\-]+", key):
+                if (
+                    not isinstance(key, str)
+                    or not re.fullmatch(r"[A-Za-z0-9_.\-]+", key)
+                    or key in (".", "..")
+                ):
                     raise ModelError(
                         f"{self.path}: build() returned a dict with key {key!r}; part names "
-                        "must be non-empty strings of letters, digits, '_', '-' or '.'"
+                        "must be non-empty strings of letters, digits, '_', '-' or '.' "
+                        "(not '.' or '..')"
                     )
                 parts[key] = _as_body(value, f"{self.path}: build()[{key!r}]")
             return BuildResult(parts, single=False)
@@ -227,6 +239,9 @@ def load_model(path: str | os.PathLike[str]) -> Model:
     with _model_path(resolved):
         try:
             spec.loader.exec_module(module)
+        except SystemExit as exc:
+            sys.modules.pop(module_name, None)
+            raise exit_error(exc, path, "its top level") from None
         except Exception as exc:
             sys.modules.pop(module_name, None)
             raise model_error(exc, path) from exc

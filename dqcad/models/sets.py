@@ -10,6 +10,31 @@ from typing import Any
 
 from dqcad.errors import InputError
 
+#: The deepest nesting of brackets a parameter-set file may have (it needs four or five).
+MAX_NESTING = 64
+
+
+def _nesting(text: str) -> int:
+    """The deepest nesting of JSON brackets outside strings (counted without recursion)."""
+    depth = deepest = 0
+    quoted = escaped = False
+    for char in text:
+        if quoted:
+            if escaped:
+                escaped = False
+            elif char == "\\":
+                escaped = True
+            elif char == '"':
+                quoted = False
+        elif char == '"':
+            quoted = True
+        elif char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in "]}":
+            depth -= 1
+    return deepest
+
 
 def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
     """Read an OpenSCAD-customizer style parameter-set file.
@@ -30,13 +55,29 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read parameter file {path}: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise InputError(
+            f"{path}:{line}: expected UTF-8 text, got the byte {raw[exc.start]:#04x} at offset "
+            f"{exc.start}; save the file as UTF-8"
+        ) from None
+    depth = _nesting(text)
+    if depth > MAX_NESTING:
+        raise InputError(
+            f"{path}: JSON nests {depth} levels deep; a parameter-set file needs at most "
+            f"{MAX_NESTING} (sets, values, lists)"
+        )
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}:{exc.lineno}: not valid JSON: {exc.msg}") from None
+    except RecursionError:  # pragma: no cover - _nesting bounds the depth first
+        raise InputError(f"{path}: JSON nests too deep") from None
     expected = '{"parameterSets": {"name": {...}}, "fileFormatVersion": "1"}'
     if not isinstance(data, dict) or not isinstance(data.get("parameterSets"), dict):
         raise InputError(f"{path}: expected a JSON object like {expected}")

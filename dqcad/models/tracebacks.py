@@ -35,11 +35,14 @@ def model_error(exc: BaseException, path: Path | str) -> ModelError:
     lines = [where]
     if source:
         lines.append(f"    {source.strip()}")
-    for outer in reversed(frames[:-1]):
-        lines.append(f"  called from line {outer.lineno} in {outer.name}()")
+    lines += _called_from(frames[:-1])
     text = exc.msg if isinstance(exc, SyntaxError) else str(exc)
     lines.append(f"{type(exc).__name__}: {text}" if text else type(exc).__name__)
-    inner = _internal_frame(exc)
+    if isinstance(exc, RecursionError):
+        lines.append(
+            "(a function calls itself without end: check the recursion's stopping condition)"
+        )
+    inner = None if isinstance(exc, RecursionError) and frames else _internal_frame(exc)
     if inner is not None:
         lines.append(
             f"(raised inside dqcad at {inner}: this is a bug in dqcad, not in the model; "
@@ -50,6 +53,50 @@ def model_error(exc: BaseException, path: Path | str) -> ModelError:
     error.lineno = lineno  # type: ignore[attr-defined]
     error.original = exc  # type: ignore[attr-defined]
     return error
+
+
+#: At most this many "called from" lines; deeper call chains keep their ends.
+_CALLERS_SHOWN = 12
+
+
+def _called_from(frames: list[traceback.FrameSummary]) -> list[str]:
+    """The "called from" lines, innermost first: repeats folded, long chains cut in the middle."""
+    runs: list[list] = []  # [line, name, count]
+    for outer in reversed(frames):
+        if runs and runs[-1][:2] == [outer.lineno, outer.name]:
+            runs[-1][2] += 1
+        else:
+            runs.append([outer.lineno, outer.name, 1])
+    lines = [
+        f"  called from line {lineno} in {name}()" + (f" ({count} times)" if count > 1 else "")
+        for lineno, name, count in runs
+    ]
+    if len(lines) > _CALLERS_SHOWN:
+        half = _CALLERS_SHOWN // 2
+        hidden = len(lines) - 2 * half
+        lines = [*lines[:half], f"  ... {hidden} more callers ...", *lines[-half:]]
+    return lines
+
+
+def exit_error(exc: SystemExit, path: Path | str, where: str) -> ModelError:
+    """The ModelError for a model that called ``sys.exit()`` (or raised SystemExit) in ``where``.
+
+    Leaving the process is never a model's result: a build that exits would otherwise report
+    success (status 0) without writing anything.
+    """
+    shown = _display_path(Path(path))
+    resolved = Path(path).resolve()
+    frames = [
+        f for f in traceback.extract_tb(exc.__traceback__) if _same_file(f.filename, resolved)
+    ]
+    if frames:
+        shown += f":{frames[-1].lineno}"
+    code = exc.code
+    detail = "" if code is None else f" with {code!r}"
+    return ModelError(
+        f"{shown}: the model called sys.exit(){detail} (SystemExit) in {where}; a model must "
+        "not exit: return a dqcad Body from build(), or raise an exception to report a failure"
+    )
 
 
 def _internal_frame(exc: BaseException) -> str | None:

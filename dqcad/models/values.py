@@ -27,6 +27,9 @@ def parse_scalar(kind: str, text: str, name: str) -> Any:
         if low in _FALSE:
             return False
         raise InputError(f"parameter '{name}': expected true or false, got {text!r}")
+    if kind == "int":
+        with contextlib.suppress(ValueError):
+            return int(stripped)  # exact: 9007199254740993 does not pass through a float
     try:
         number = float(stripped)
     except ValueError:
