@@ -52,15 +52,22 @@ _lock = threading.Lock()
 _NAME_BYTES = 255  # the longest file name (in bytes) of common file systems
 
 
-class Terminated(BaseException):
+class Terminated(SystemExit):
     """Raised in the main thread by SIGTERM while output files are being written.
 
-    A ``BaseException`` (like ``KeyboardInterrupt``) so that no ``except Exception`` swallows
-    it: every open group removes its temporaries on the way out, and the command line exits
-    with :attr:`status` (143 = 128 + SIGTERM).
+    A ``SystemExit`` (not an ``Exception``) so that no ``except Exception`` swallows it: every
+    open group removes its temporaries on the way out, and a program that does not catch it
+    exits with status :attr:`status` (143 = 128 + SIGTERM), as if SIGTERM had ended it.
     """
 
     status = 128 + int(signal.SIGTERM)
+
+    def __init__(self, message: str = "terminated by SIGTERM") -> None:
+        super().__init__(self.status)
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
 
 
 def _raise_terminated(signum: int, frame: object) -> None:

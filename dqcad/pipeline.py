@@ -403,7 +403,12 @@ def _run(
     what = f"{model if not isinstance(model, Model) else model.path}" + (
         f", parameter set {set_name!r}" if set_name is not None else ""
     )
-    with deadline(timeout, what):
+    folders = [
+        str(Path(_expand(os.fspath(o), set_name=set_name or "default")).parent)
+        for o in outputs
+        if scratch is None
+    ]
+    with deadline(timeout, what, [f for f in folders if "{part}" not in f]):
         return _run_in_time(
             model, params, outputs, assignments=assignments, tolerance=tolerance, parts=parts,
             set_name=set_name, measure=measure, reporter=reporter, scratch=scratch,

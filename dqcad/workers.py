@@ -2,10 +2,10 @@
 
 :func:`deadline` stops the block it guards after a number of seconds: SIGALRM raises inside the
 main thread, so every ``finally`` (the atomic writer's clean-up included) runs, and the block
-ends with a :class:`~dqcad.errors.ModelError` that says so. Code stuck inside a C extension
-does not see the signal until it returns; when the process is a dqcad command or worker
-(:func:`hard_deadlines`), a watchdog thread then removes the open temporaries and ends the
-process with status :data:`TIMEOUT_STATUS` a few seconds later.
+ends with a :class:`~dqcad.errors.ModelError` that says so. Code stuck inside a compiled kernel
+holds the GIL and does not see the signal until it returns; when the process is a dqcad
+command or worker (:func:`hard_deadlines`), a small watchdog process then kills it (SIGKILL) a
+few seconds past the deadline, removes its temporaries and prints why.
 
 :func:`run_isolated` runs tasks in spawned worker processes, one task per worker at a time. A
 worker that dies (``os._exit``, a segfault, SIGKILL, out of memory) fails only the task it was
@@ -28,10 +28,8 @@ from typing import Any
 
 from dqcad.errors import InputError, ModelError
 
-__all__ = ["GRACE", "TIMEOUT_STATUS", "deadline", "hard_deadlines", "run_isolated"]
+__all__ = ["GRACE", "deadline", "hard_deadlines", "run_isolated"]
 
-#: Exit status of a process ended by its deadline's watchdog (as coreutils ``timeout``).
-TIMEOUT_STATUS = 124
 #: Seconds a worker gets to end after SIGTERM, and the watchdog's wait past a deadline.
 GRACE = 0.5
 _WATCHDOG_GRACE = 5.0
@@ -40,7 +38,7 @@ _hard = False
 
 
 def hard_deadlines(enabled: bool = True) -> None:
-    """Let :func:`deadline` end the whole process when the guarded code cannot be interrupted.
+    """Let :func:`deadline` kill the process when the guarded code cannot be interrupted.
 
     Parameters
     ----------
@@ -64,7 +62,7 @@ def _describe(seconds: float, what: str) -> str:
 
 
 @contextlib.contextmanager
-def deadline(seconds: float | None, what: str) -> Iterator[None]:
+def deadline(seconds: float | None, what: str, folders: Iterable[str] = ()) -> Iterator[None]:
     """Stop the block after ``seconds`` with a ModelError naming ``what``.
 
     Parameters
@@ -73,6 +71,9 @@ def deadline(seconds: float | None, what: str) -> Iterator[None]:
         The time allowed, in seconds (> 0); None guards nothing.
     what : str
         What runs, for the message (``"model.py, parameter set 'a'"``).
+    folders : iterable of str, optional
+        Where the block writes: the watchdog of :func:`hard_deadlines` removes this process's
+        temporaries there when it has to kill it.
 
     Raises
     ------
@@ -95,7 +96,7 @@ def deadline(seconds: float | None, what: str) -> Iterator[None]:
         raise token
 
     previous = signal.signal(signal.SIGALRM, expire)
-    watchdog = _watchdog(seconds, what) if _hard else None
+    watchdog = _Watchdog(seconds, what, folders) if _hard else None
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
         yield
@@ -110,19 +111,52 @@ def deadline(seconds: float | None, what: str) -> Iterator[None]:
             watchdog.cancel()
 
 
-def _watchdog(seconds: float, what: str) -> threading.Timer:
-    def fire() -> None:
-        from dqcad.files import remove_open_temporaries
+#: The watchdog: a tiny separate process, since code stuck in a kernel holds the GIL and no
+#: thread of ours would run. It waits for its stdin to close (the block ended in time); past
+#: the wait it kills the process, removes that process's temporaries and says why.
+_WATCHER = """
+import os, select, signal, sys
+pid, wait, message, tag = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
+ready, _, _ = select.select([sys.stdin], [], [], wait)
+if not ready:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except OSError:
+        sys.exit(0)
+    for folder in sys.argv[5:]:
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            continue
+        for name in names:
+            if name.startswith(".") and tag in name:
+                try:
+                    os.unlink(os.path.join(folder, name))
+                except OSError:
+                    pass
+    sys.stderr.write(message + chr(10))
+"""
 
-        remove_open_temporaries()
-        sys.stderr.write(f"dqcad: error: {_describe(seconds, what)}\n")
-        sys.stderr.flush()
-        os._exit(TIMEOUT_STATUS)
 
-    timer = threading.Timer(seconds + _WATCHDOG_GRACE, fire)
-    timer.daemon = True
-    timer.start()
-    return timer
+class _Watchdog:
+    def __init__(self, seconds: float, what: str, folders: Iterable[str]) -> None:
+        import subprocess
+
+        from dqcad.files import TEMPORARY_MARK
+
+        message = f"dqcad: error: {_describe(seconds, what)} (stuck in compiled code: killed)"
+        self.process = subprocess.Popen(
+            [sys.executable, "-I", "-S", "-c", _WATCHER, str(os.getpid()),
+             str(seconds + _WATCHDOG_GRACE), message, f"{TEMPORARY_MARK}{os.getpid():x}-",
+             *sorted(set(folders))],
+            stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+        )  # fmt: skip
+
+    def cancel(self) -> None:
+        assert self.process.stdin is not None
+        with contextlib.suppress(OSError):
+            self.process.stdin.close()
+        self.process.wait()
 
 
 # -- isolated workers ---------------------------------------------------------------------------
@@ -143,7 +177,7 @@ def _worker_main(connection: Any, function: Callable[[Any], Any]) -> None:
                 return
             connection.send(function(task))
     except Terminated:
-        os._exit(128 + int(signal.SIGTERM))  # every open group removed its temporaries
+        os._exit(Terminated.status)  # every open group removed its temporaries
 
 
 @dataclass
@@ -156,8 +190,6 @@ class _Worker:
 def _ending(exitcode: int | None) -> str:
     if exitcode is None:
         return "stopped"
-    if exitcode == TIMEOUT_STATUS:
-        return "was stopped by its --timeout"
     if exitcode < 0:
         try:
             name = signal.Signals(-exitcode).name

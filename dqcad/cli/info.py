@@ -98,15 +98,11 @@ def measure_file(path: Path) -> dict[str, Any]:
 
 def measure_step(path: Path) -> dict[str, Any]:
     """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP)."""
-    from dqcad.errors import MissingDependencyError
+    from dqcad.optional import require
 
-    try:
-        from dqcad.kernels import brep, brep_occ
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"reading {path.suffix.lower()[1:].upper()} needs build123d: "
-            f"pip install dqcad[step] ({exc})"
-        ) from None
+    require("OCP", "pip install dqcad[step]", f"reading {path.suffix.lower()[1:].upper()}")
+    from dqcad.kernels import brep, brep_occ
+
     reader = brep_occ.read_brep_file if path.suffix.lower() == ".brep" else brep_occ.read_step_file
     shape = reader(path)
     solids = brep_occ.subshapes(shape, "solid")

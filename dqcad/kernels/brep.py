@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import os
 from typing import Any
 
@@ -13,7 +12,6 @@ from dqcad.errors import (
     GeometryError,
     InputError,
     KernelError,
-    MissingDependencyError,
 )
 from dqcad.tolerances import Tolerance, check_positive, get_tolerance
 
@@ -36,10 +34,9 @@ CADQUERY_EXTRA = "pip install dqcad[cadquery]"
 
 def _require(module: str, extra: str, what: str) -> Any:
     """Import an optional dependency or raise :class:`MissingDependencyError` naming the extra."""
-    try:
-        return importlib.import_module(module)
-    except ImportError as error:
-        raise MissingDependencyError(f"{what} needs {module}: {extra} ({error})") from error
+    from dqcad.optional import require
+
+    return require(module, extra, what)
 
 
 def _ocp() -> None:

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from dqcad.errors import InputError, ModelError
+from dqcad.files import Terminated
 from dqcad.models.schema import Parameter, parameters_of
 from dqcad.models.tracebacks import exit_error, model_error
 from dqcad.models.values import parse_assignment
@@ -131,6 +132,8 @@ class Model:
         with _model_path(self.path):
             try:
                 result = self.module.build(**params)
+            except Terminated:
+                raise
             except SystemExit as exc:
                 raise exit_error(exc, self.path, "build()") from None
             except Exception as exc:
