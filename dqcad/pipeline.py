@@ -258,6 +258,11 @@ def _expand(template: str, set_name: str | None = None, part: str | None = None)
 
 def _check_folder(name: str) -> None:
     path = Path(name)
+    if len(os.fsencode(path.name)) > 255:
+        raise InputError(
+            f"output file name is {len(os.fsencode(path.name))} bytes long, more than the 255 "
+            f"a file system allows: {path.name[:40]}...; shorten it"
+        )
     if not path.parent.is_dir():
         raise InputError(
             f"output directory does not exist: {path.parent} (for {name}); create it first"
@@ -268,11 +273,6 @@ def _check_folder(name: str) -> None:
         raise InputError(
             f"output directory is not writable: {path.parent} (for {name}); choose another "
             "folder or change its permissions"
-        )
-    if len(os.fsencode(path.name)) > 255:
-        raise InputError(
-            f"output file name is {len(os.fsencode(path.name))} bytes long, more than the 255 "
-            f"a file system allows: {path.name[:40]}...; shorten it"
         )
 
 

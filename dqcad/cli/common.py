@@ -170,6 +170,8 @@ def check_model_path(path: str) -> Path:
 
 def check_output_dir(path: str) -> None:
     """Raise UsageError when the directory an output goes to is missing or not writable."""
+    if len(os.fsencode(Path(path).name)) > 255:
+        raise UsageError(f"output file name longer than 255 bytes: {path}; shorten it")
     folder = Path(path).parent
     if not folder.is_dir():
         raise UsageError(f"output directory does not exist: {folder} (for {path}); create it first")
@@ -179,8 +181,6 @@ def check_output_dir(path: str) -> None:
         raise UsageError(
             f"output directory is not writable: {folder} (for {path}); choose another folder"
         )
-    if len(os.fsencode(Path(path).name)) > 255:
-        raise UsageError(f"output file name longer than 255 bytes: {path}; shorten it")
 
 
 class Progress:
