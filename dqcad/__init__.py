@@ -21,6 +21,7 @@ from dqcad.errors import (
 )
 from dqcad.export import export
 from dqcad.interpolation import dlb, lerp, sclerp
+from dqcad.limits import Limits, get_limits, limits, set_limits
 from dqcad.models import Param
 from dqcad.surfaces import bezier_surface, bspline_surface
 from dqcad.tolerances import Tolerance, get_tolerance, tolerance
@@ -54,6 +55,10 @@ __all__ = [
     "lerp",
     "sclerp",
     "tolerance",
+    "Limits",
+    "get_limits",
+    "limits",
+    "set_limits",
     *_dsl_all,
     *_bodies_all,
 ]

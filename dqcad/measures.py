@@ -1,4 +1,11 @@
-"""Measures of a triangle mesh (volume, area, bounds, closedness, orientation), numpy only."""
+"""Measures of a triangle mesh (volume, area, bounds, closedness, orientation, overlaps).
+
+:func:`measure_mesh` is dqcad's one validity predicate for meshes: ``dqcad info`` judges files
+with it and the build pipeline judges every mesh it exports with it. Edges and orientation are
+counted with numpy; a mesh of several closed shells is also checked for shells that overlap or
+nest with the wrong orientation (a cube inside a cube, two cubes crossing), which no edge count
+can see, with manifold3d's exact booleans on the shells.
+"""
 
 from __future__ import annotations
 
@@ -25,7 +32,10 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         ``volume`` (mm^3, signed: negative when inside out), ``area`` (mm^2), ``bounding_box``
         ({"min", "max"}), ``triangles``, ``vertices``, ``boundary_edges``,
         ``non_manifold_edges``, ``misoriented_edges``, ``degenerate_triangles``, ``shells``,
-        ``watertight``, ``consistent_winding`` and ``valid`` (closed, oriented, positive volume).
+        ``watertight``, ``consistent_winding``, ``nonfinite_vertices`` (NaN or infinite
+        coordinates), ``overlapping_shells`` (pairs of shells whose insides cross, or nest with
+        the same orientation) and ``valid`` (finite, closed, oriented, positive volume, no
+        overlapping shells).
     """
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
@@ -34,10 +44,11 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         out.update(
             volume=0.0, area=0.0, bounding_box=None, boundary_edges=0, non_manifold_edges=0,
             misoriented_edges=0, degenerate_triangles=0, shells=0, watertight=False,
-            consistent_winding=False, valid=False,
+            consistent_winding=False, nonfinite_vertices=0, overlapping_shells=0, valid=False,
         )  # fmt: skip
         return out
     used = np.unique(faces)
+    out["nonfinite_vertices"] = int((~np.isfinite(vertices[used]).all(axis=1)).sum())
     tri = vertices[faces]
     cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     doubled = np.linalg.norm(cross, axis=1)
@@ -64,16 +75,24 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
     # an edge used twice in one direction: its two faces disagree on orientation
     _, directed_counts = np.unique(directed, return_counts=True)
     out["misoriented_edges"] = int((directed_counts > 1).sum())
-    out["shells"] = _count_shells(a, b, used, len(vertices))
+    label = _shell_labels(a, b, len(vertices))
+    out["shells"] = int(len(np.unique(label[used])))
     out["watertight"] = out["boundary_edges"] == 0 and out["non_manifold_edges"] == 0
     out["consistent_winding"] = out["watertight"] and out["misoriented_edges"] == 0
+    out["overlapping_shells"] = 0
+    if out["consistent_winding"] and out["shells"] > 1 and not out["nonfinite_vertices"]:
+        out["overlapping_shells"] = _overlapping_shells(vertices, faces, label[faces[:, 0]])
     out["valid"] = bool(
-        out["consistent_winding"] and out["volume"] > 0 and out["degenerate_triangles"] == 0
+        out["consistent_winding"]
+        and out["volume"] > 0
+        and out["degenerate_triangles"] == 0
+        and out["nonfinite_vertices"] == 0
+        and out["overlapping_shells"] == 0
     )
     return out
 
 
-def _count_shells(a: np.ndarray, b: np.ndarray, used: np.ndarray, n: int) -> int:
+def _shell_labels(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     """Connected components of the edge graph (hook roots + pointer jumping, numpy only)."""
     label = np.arange(n, dtype=np.int64)
     for _ in range(200):
@@ -88,4 +107,67 @@ def _count_shells(a: np.ndarray, b: np.ndarray, used: np.ndarray, n: int) -> int
             if np.array_equal(jumped, label):
                 break
             label = jumped
-    return int(len(np.unique(label[used])))
+    return label
+
+
+#: Pairs of shells (with overlapping bounding boxes) checked at most, to bound the cost.
+_MAX_PAIRS = 2000
+
+
+def _overlapping_shells(vertices: np.ndarray, faces: np.ndarray, shell_of: np.ndarray) -> int:
+    """Count pairs of closed shells whose insides overlap, and shells nested wrongly.
+
+    Two shells of a valid solid are either apart, or one lies inside the other with the
+    opposite orientation (a cavity). Each shell becomes a positive manifold3d solid; a pair
+    whose intersection volume is neither 0 nor the smaller shell's volume crosses, and a shell
+    whose orientation does not alternate with its nesting depth (a cube in a cube, both
+    outward) counts as overlapping too.
+    """
+    import manifold3d
+
+    centre = (vertices.min(axis=0) + vertices.max(axis=0)) / 2  # float32 near the origin
+    solids, signs, boxes = [], [], []
+    for shell in np.unique(shell_of):
+        tri = faces[shell_of == shell]
+        index, local = np.unique(tri, return_inverse=True)
+        points = vertices[index] - centre
+        local = local.reshape(-1, 3)
+        signed = np.einsum(
+            "ij,ij->i", points[local[:, 0]], np.cross(points[local[:, 1]], points[local[:, 2]])
+        ).sum()
+        if signed < 0:
+            local = local[:, ::-1]
+        mesh = manifold3d.Mesh(
+            vert_properties=np.ascontiguousarray(points, dtype=np.float32),
+            tri_verts=np.ascontiguousarray(local, dtype=np.uint32),
+        )
+        solid = manifold3d.Manifold(mesh)
+        if solid.status() != manifold3d.Error.NoError:
+            return 0  # not judged: a shell manifold3d cannot take (edges already counted)
+        solids.append(solid)
+        signs.append(1 if signed >= 0 else -1)
+        boxes.append((points.min(axis=0), points.max(axis=0)))
+    count = len(solids)
+    volumes = [s.volume() for s in solids]
+    depth = [0] * count
+    bad, pairs = 0, 0
+    for i in range(count):
+        for j in range(i + 1, count):
+            if np.any(boxes[i][1] < boxes[j][0]) or np.any(boxes[j][1] < boxes[i][0]):
+                continue
+            pairs += 1
+            if pairs > _MAX_PAIRS:
+                return bad
+            common = (solids[i] ^ solids[j]).volume()
+            small, big = (i, j) if volumes[i] <= volumes[j] else (j, i)
+            slack = 1e-6 * volumes[big] + 1e-9
+            if common <= slack:
+                continue
+            if abs(common - volumes[small]) <= slack:
+                depth[small] += 1
+                continue
+            bad += 1
+    for i in range(count):
+        if signs[i] != (1 if depth[i] % 2 == 0 else -1):
+            bad += 1
+    return bad

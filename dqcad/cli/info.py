@@ -17,7 +17,7 @@ from dqcad.cli.common import (
     add_common_options,
     format_number,
 )
-from dqcad.errors import InputError
+from dqcad.errors import DqcadError
 
 EXAMPLES = """\
 examples:
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     for name in args.files:
         try:
             reports.append(measure_file(Path(name)))
-        except InputError as exc:
+        except DqcadError as exc:
             if len(args.files) == 1:
                 raise
             # one unreadable file of several: say so and still measure the others
@@ -155,8 +155,10 @@ def format_report(r: dict[str, Any]) -> str:
                 ("non_manifold_edges", "non-manifold edges"),
                 ("misoriented_edges", "edges with inconsistent winding"),
                 ("degenerate_triangles", "degenerate triangles"),
+                ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
+                ("overlapping_shells", "overlapping or wrongly nested shells (self-intersecting)"),
             )
-            if r[key]
+            if r.get(key)
         ]
     else:
         lines.append(

@@ -25,21 +25,27 @@ def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a mesh file into ``(vertices (n, 3) float64 mm, faces (m, 3) int64)``.
 
     STL vertices are welded where their coordinates are identical (STL stores each triangle
-    on its own). 3MF units are converted to mm; GLB (metres, Y up) to mm, Z up.
+    on its own). 3MF units are converted to mm; GLB (metres, Y up) to mm, Z up. Every reader
+    streams its file and stops at the limits of :mod:`dqcad.limits` (file size, triangles,
+    vertices, zip member size and compression ratio) before allocating past them.
 
     Raises
     ------
     InputError
-        When the file cannot be parsed as its suffix says.
+        When the file cannot be parsed as its suffix says, passes a limit, or has vertices
+        with NaN or infinite coordinates.
     """
+    import zipfile
+
+    from dqcad.limits import check_limit
+
     path = Path(path)
     suffix = path.suffix.lower()
     readers = {".stl": _read_stl, ".3mf": _read_3mf, ".obj": _read_obj, ".glb": _read_glb}
     if suffix not in readers:
         raise InputError(f"expected a mesh file ({', '.join(MESH_SUFFIXES)}), got {path}")
-    import zipfile
-
     try:
+        check_limit("file_bytes", path.stat().st_size, f"reading {path}")
         vertices, faces = readers[suffix](path)
     except InputError:
         raise
@@ -47,28 +53,68 @@ def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"cannot read {path} as {suffix[1:].upper()}: {exc}") from None
     if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
         raise InputError(f"{path}: a face refers to a vertex that does not exist")
+    _check_finite(path, vertices, faces)
     return vertices, faces
 
 
-def _read_stl(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    data = path.read_bytes()
-    if len(data) >= 84:
-        (count,) = struct.unpack_from("<I", data, 80)
-        if len(data) == 84 + 50 * count:
-            record = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
-            tri = np.frombuffer(data, dtype=record, count=count, offset=84)["v"]
-            return _weld(tri.reshape(-1, 3))
-    text = data.decode("ascii", errors="replace")
-    if not text.lstrip().lower().startswith("solid"):
+def _check_finite(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
+    used = vertices[np.unique(faces)] if faces.size else vertices[:0]
+    bad = ~np.isfinite(used).all(axis=1)
+    if bad.any():
+        first = used[np.argmax(bad)]
         raise InputError(
-            f"{path}: neither binary STL (size {len(data)} does not match its triangle count) "
-            "nor ASCII STL (no 'solid' header)"
+            f"{path}: {int(bad.sum())} of {len(used)} vertices have NaN or infinite "
+            f"coordinates (first: ({', '.join(str(float(c)) for c in first)})); the file is "
+            "corrupt: export it again from its source"
         )
-    numbers = re.findall(r"vertex\s+(\S+)\s+(\S+)\s+(\S+)", text)
-    if len(numbers) % 3:
-        raise InputError(f"{path}: ASCII STL has {len(numbers)} vertices, not a multiple of 3")
-    tri = np.array(numbers, dtype=np.float32).reshape(-1, 3)
-    return _weld(tri)
+
+
+def _limit_triangles(path: Path, count: int) -> None:
+    from dqcad.limits import check_limit
+
+    check_limit("triangles", count, f"reading {path}")
+
+
+_STL_RECORD = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
+_STL_VERTEX = re.compile(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)")
+_CHUNK = 1 << 24  # bytes read at a time by the streaming readers
+
+
+def _read_stl(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    size = path.stat().st_size
+    with path.open("rb") as stream:
+        head = stream.read(84)
+        if len(head) == 84:
+            (count,) = struct.unpack_from("<I", head, 80)
+            if size == 84 + 50 * count:
+                _limit_triangles(path, count)
+                tri = np.fromfile(stream, dtype=_STL_RECORD, count=count)["v"]
+                return _weld(tri.reshape(-1, 3))
+        if not head.lstrip().lower().startswith(b"solid"):
+            raise InputError(
+                f"{path}: neither binary STL (size {size} does not match its triangle count) "
+                "nor ASCII STL (no 'solid' header)"
+            )
+        stream.seek(0)
+        chunks: list[np.ndarray] = []
+        total, rest = 0, b""
+        while True:
+            data = stream.read(_CHUNK)
+            block = rest + data
+            if data:  # keep the last (maybe cut) line for the next block
+                cut = block.rfind(b"\n")
+                block, rest = (block[: cut + 1], block[cut + 1 :]) if cut >= 0 else (b"", block)
+            numbers = _STL_VERTEX.findall(block)
+            if numbers:
+                chunks.append(np.array(numbers, dtype=np.float32))
+                total += len(numbers)
+                _limit_triangles(path, total // 3)
+            if not data:
+                break
+    if total % 3:
+        raise InputError(f"{path}: ASCII STL has {total} vertices, not a multiple of 3")
+    tri = np.concatenate(chunks) if chunks else np.zeros((0, 3), np.float32)
+    return _weld(tri.reshape(-1, 3))
 
 
 def _weld(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -79,6 +125,8 @@ def _weld(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    from dqcad.limits import check_limit
+
     vertices: list[list[float]] = []
     faces: list[list[int]] = []
     with path.open("r", encoding="utf-8", errors="replace") as handle:
@@ -86,33 +134,98 @@ def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
             parts = line.split()
             if not parts:
                 continue
+            where = f"{path}:{number}"
             if parts[0] == "v":
-                vertices.append([float(p) for p in parts[1:4]])
+                try:
+                    vertex = [float(p) for p in parts[1:4]]
+                except ValueError:
+                    raise InputError(
+                        f"{where}: expected a vertex 'v X Y Z', got {line.strip()[:80]!r}"
+                    ) from None
+                if len(vertex) != 3:
+                    raise InputError(
+                        f"{where}: expected 3 coordinates after 'v', got {len(vertex)}"
+                    )
+                vertices.append(vertex)
+                if len(vertices) % 65536 == 0:
+                    check_limit("vertices", len(vertices), f"reading {path}")
             elif parts[0] == "f":
                 try:
                     index = [int(p.split("/")[0]) for p in parts[1:]]
                 except ValueError:
-                    raise InputError(f"{path}:{number}: bad face line {line.strip()!r}") from None
+                    raise InputError(f"{where}: bad face line {line.strip()[:80]!r}") from None
+                if len(index) < 3 or 0 in index:
+                    raise InputError(
+                        f"{where}: expected a face of 3 or more 1-based vertex indices, got "
+                        f"{line.strip()[:80]!r}"
+                    )
                 index = [i - 1 if i > 0 else len(vertices) + i for i in index]
                 faces.extend([index[0], index[k], index[k + 1]] for k in range(1, len(index) - 1))
+                if len(faces) % 65536 < len(index):
+                    _limit_triangles(path, len(faces))
     return np.array(vertices, dtype=np.float64).reshape(-1, 3), np.array(
         faces, dtype=np.int64
     ).reshape(-1, 3)
+
+
+def _zip_member(path: Path, archive, name: str):
+    """Open a zip member for streaming after checking its size and compression ratio."""
+    from dqcad.limits import check_limit, get_limits
+
+    info = archive.getinfo(name)
+    what = f"reading {path} (member {name})"
+    check_limit("zip_member_bytes", info.file_size, what)
+    ratio = info.file_size / max(info.compress_size, 1)
+    if info.file_size > 1 << 20 and ratio > get_limits().zip_ratio:
+        raise InputError(
+            f"{what}: {info.file_size:,} bytes compressed {ratio:.0f}:1, past the limit of "
+            f"{get_limits().zip_ratio:g}:1 (a zip bomb, not a model); if the file is genuine, "
+            "raise it with DQCAD_LIMITS=zip_ratio=..."
+        )
+    limit = min(get_limits().zip_member_bytes, max(info.compress_size, 1) * get_limits().zip_ratio)
+    return _Bounded(archive.open(name), int(max(limit, 1 << 20)), what)
+
+
+class _Bounded:
+    """A read-only stream that raises once more than ``limit`` bytes came out."""
+
+    def __init__(self, stream, limit: int, what: str) -> None:
+        self.stream, self.limit, self.what, self.count = stream, limit, what, 0
+
+    def read(self, size: int = -1) -> bytes:
+        data = self.stream.read(_CHUNK if size is None or size < 0 else min(size, _CHUNK))
+        self.count += len(data)
+        if self.count > self.limit:
+            raise InputError(
+                f"{self.what}: more than {self.limit:,} bytes uncompressed, past the size its "
+                "header declares or the zip limits: the archive is corrupt or a zip bomb"
+            )
+        return data
+
+    def close(self) -> None:
+        self.stream.close()
 
 
 def _read_3mf(path: Path) -> tuple[np.ndarray, np.ndarray]:
     import zipfile
     from xml.etree import ElementTree
 
+    from dqcad.limits import check_limit
+
     with zipfile.ZipFile(path) as archive:
         names = archive.namelist()
+        check_limit("zip_members", len(names), f"reading {path}")
         model_name = next(
             (n for n in names if n.lower() == "3d/3dmodel.model"),
             next((n for n in names if n.lower().endswith(".model")), None),
         )
         if model_name is None:
             raise InputError(f"{path}: no 3D model part (3D/3dmodel.model) in the archive")
-        root = ElementTree.fromstring(archive.read(model_name))
+        stream = _zip_member(path, archive, model_name)
+        try:
+            root = _parse_3mf_xml(path, model_name, stream, ElementTree)
+        finally:
+            stream.close()
     ns = root.tag[: root.tag.index("}") + 1] if root.tag.startswith("{") else ""
     unit = _3MF_UNITS.get(root.get("unit", "millimeter"), 1.0)
     meshes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -121,18 +234,7 @@ def _read_3mf(path: Path) -> tuple[np.ndarray, np.ndarray]:
         oid = obj.get("id", "")
         mesh = obj.find(f"{ns}mesh")
         if mesh is not None:
-            v = [
-                (float(e.get("x")), float(e.get("y")), float(e.get("z")))  # type: ignore[arg-type]
-                for e in mesh.iter(f"{ns}vertex")
-            ]
-            f = [
-                (int(e.get("v1")), int(e.get("v2")), int(e.get("v3")))  # type: ignore[arg-type]
-                for e in mesh.iter(f"{ns}triangle")
-            ]
-            meshes[oid] = (
-                np.array(v, dtype=np.float64).reshape(-1, 3),
-                np.array(f, dtype=np.int64).reshape(-1, 3),
-            )
+            meshes[oid] = _3mf_mesh(path, oid, mesh, ns)
         comps = obj.find(f"{ns}components")
         if comps is not None:
             components[oid] = [
@@ -147,6 +249,7 @@ def _read_3mf(path: Path) -> tuple[np.ndarray, np.ndarray]:
         if oid in meshes:
             v, f = meshes[oid]
             parts.append((v @ matrix[:3, :3].T + matrix[:3, 3], f))
+            _limit_triangles(path, sum(len(p[1]) for p in parts))
         for child, m in components.get(oid, []):
             place(child, matrix @ m, depth + 1)
 
@@ -157,6 +260,56 @@ def _read_3mf(path: Path) -> tuple[np.ndarray, np.ndarray]:
     for item in items:
         place(item.get("objectid", ""), _3mf_transform(item.get("transform")))
     return _stack(parts, unit)
+
+
+def _parse_3mf_xml(path: Path, member: str, stream, ElementTree):
+    """Parse the model XML incrementally (bounded input), counting the mesh elements."""
+    parser = ElementTree.XMLPullParser(events=("end",))
+    elements, last = 0, None
+    try:
+        while True:
+            data = stream.read(_CHUNK)
+            if not data:
+                break
+            parser.feed(data)
+            for _, element in parser.read_events():
+                elements += 1
+                last = element
+            _limit_triangles(path, elements // 2)  # a triangle or a vertex per element
+        parser.close()
+        for _, element in parser.read_events():
+            last = element
+    except ElementTree.ParseError as exc:
+        line, column = exc.position
+        raise InputError(
+            f"{path}: malformed XML in {member} at line {line}, column {column + 1} "
+            f"({exc}); the file is damaged: export it again"
+        ) from None
+    if last is None:
+        raise InputError(f"{path}: {member} is empty; expected a 3MF <model> document")
+    return last
+
+
+def _3mf_mesh(path: Path, oid: str, mesh, ns: str) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        v = [
+            (float(e.attrib["x"]), float(e.attrib["y"]), float(e.attrib["z"]))
+            for e in mesh.iter(f"{ns}vertex")
+        ]
+        f = [
+            (int(e.attrib["v1"]), int(e.attrib["v2"]), int(e.attrib["v3"]))
+            for e in mesh.iter(f"{ns}triangle")
+        ]
+    except KeyError as exc:
+        raise InputError(
+            f"{path}: object {oid!r} has a vertex or triangle without its {exc} attribute"
+        ) from None
+    except ValueError as exc:
+        raise InputError(f"{path}: object {oid!r} has a bad number ({exc})") from None
+    return (
+        np.array(v, dtype=np.float64).reshape(-1, 3),
+        np.array(f, dtype=np.int64).reshape(-1, 3),
+    )
 
 
 def _3mf_transform(text: str | None) -> np.ndarray:
@@ -188,7 +341,7 @@ def _read_glb(path: Path) -> tuple[np.ndarray, np.ndarray]:
     # imported only here, so every other command stays free of it.
     import json
 
-    data = path.read_bytes()
+    data = path.read_bytes()  # bounded by the file_bytes limit
     magic, version, _ = struct.unpack_from("<4sII", data, 0)
     if magic != b"glTF":
         raise InputError(f"{path}: not a binary glTF file (no glTF magic)")
