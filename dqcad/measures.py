@@ -47,6 +47,11 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
             consistent_winding=False, nonfinite_vertices=0, overlapping_shells=0, valid=False,
         )  # fmt: skip
         return out
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf are counted, not warned
+        return _measure(vertices, faces, out)
+
+
+def _measure(vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any]) -> dict[str, Any]:
     used = np.unique(faces)
     out["nonfinite_vertices"] = int((~np.isfinite(vertices[used]).all(axis=1)).sum())
     tri = vertices[faces]

@@ -163,6 +163,8 @@ def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
                 faces.extend([index[0], index[k], index[k + 1]] for k in range(1, len(index) - 1))
                 if len(faces) % 65536 < len(index):
                     _limit_triangles(path, len(faces))
+    check_limit("vertices", len(vertices), f"reading {path}")
+    _limit_triangles(path, len(faces))
     return np.array(vertices, dtype=np.float64).reshape(-1, 3), np.array(
         faces, dtype=np.int64
     ).reshape(-1, 3)
