@@ -8,11 +8,14 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.dsl.planar import signed_area
+from dqcad.dsl.profiles import Profile
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import Tolerance
 
 __all__ = [
     "Section",
+    "is_profile",
     "matched_sections",
     "section_of",
     "seam_permutation",
@@ -77,14 +80,9 @@ class Section:
         return float(max(np.linalg.norm(p, axis=1).max() for p in self.points))
 
 
-def signed_area(points: np.ndarray) -> float:
-    """Shoelace signed area of a closed polygon ``(n, 2)``: positive when counter-clockwise."""
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def _is_profile(profile: Any) -> bool:
-    return hasattr(profile, "loops") and all(hasattr(lp, "discretize") for lp in profile.loops)
+def is_profile(profile: Any) -> bool:
+    """True for a dqcad :class:`~dqcad.Profile` (loops of edges), False for raw polygons."""
+    return isinstance(profile, Profile)
 
 
 def _check_polygon(points: Any, where: str, index: int) -> np.ndarray:
@@ -145,15 +143,9 @@ def section_of(profile: Any, tol: Tolerance, segments: int | None, where: str) -
     segments : int or None
         Segments per full turn of curved edges (overrides the tolerance).
     """
-    if _is_profile(profile):
-        if hasattr(profile, "polygons"):
-            polys = profile.polygons(tol, segments)
-            raw = zip(polys, polys.edge_index, polys.edge_parameter, strict=True)
-        else:
-            raw = (
-                lp.discretize(tol.chordal, math.radians(tol.angular), segments)
-                for lp in profile.loops
-            )
+    if is_profile(profile):
+        polys = profile.polygons(tol, segments)
+        raw = zip(polys, polys.edge_index, polys.edge_parameter, strict=True)
         pts, idx, par = [], [], []
         for p, i, s in raw:
             pts.append(np.asarray(p, dtype=np.float64))
@@ -452,7 +444,7 @@ def matched_sections(
             for li in range(len(sections[0].points))
         )
         return [Section(s.points, s.edge_index, s.edge_parameter, line) for s in sections]
-    structured = all(_is_profile(p) for p in profiles)
+    structured = all(is_profile(p) for p in profiles)
     if structured:
         edge_counts = [[len(lp.edges) for lp in p.loops] for p in profiles]
         structured = all(c == edge_counts[0] for c in edge_counts)
