@@ -205,6 +205,9 @@ def export(
         Unknown suffix, missing directory or a failed write.
     MissingDependencyError
         A STEP/BREP export without build123d installed.
+    GeometryError
+        A mesh format whose mesh, as stored, would not be a valid closed solid (the same
+        judgement as ``dqcad info``; see :func:`dqcad.measures.check_exportable`).
     """
     from dqcad.bodies import Body
 
@@ -226,7 +229,10 @@ def export(
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
 
     if suffix in mesh_formats:
+        from dqcad.measures import check_exportable
+
         vertices, faces = body._cached_triangles()
+        check_exportable(vertices, faces, suffix in (".stl", ".glb", ".3mf"), str(target))
         writer = mesh_formats[suffix]
         try:
             with atomic_path(target) as temp, open(temp, "wb") as stream:

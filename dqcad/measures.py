@@ -13,7 +13,105 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["measure_mesh"]
+__all__ = ["check_exportable", "measure_mesh", "weld_float32"]
+
+
+def weld_float32(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Round triangle corners to float32 and weld identical ones, as STL/GLB readers see them.
+
+    Parameters
+    ----------
+    points : array_like, shape (3m, 3)
+        The corners of m triangles, three rows each, mm.
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3), float64
+        The distinct float32 positions.
+    faces : ndarray, shape (m, 3), int64
+        Indices into ``vertices``.
+    """
+    points = np.ascontiguousarray(points, dtype=np.float32) + np.float32(0.0)  # -0.0 -> 0.0
+    rows = points.view(np.dtype((np.void, 12))).ravel()
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    return points[first].astype(np.float64), inverse.reshape(-1, 3).astype(np.int64)
+
+
+def _problems(m: dict[str, Any]) -> list[str]:
+    """The reasons a measured mesh is not a valid solid, in words."""
+    texts = (
+        ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
+        ("boundary_edges", "open (boundary) edges"),
+        ("non_manifold_edges", "non-manifold edges (shared by more than two triangles)"),
+        ("misoriented_edges", "edges with inconsistent winding"),
+        ("degenerate_triangles", "degenerate triangles"),
+        ("overlapping_shells", "overlapping or wrongly nested shells"),
+    )
+    out = [f"{m[key]} {text}" for key, text in texts if m.get(key)]
+    if m["triangles"] == 0:
+        out.append("no triangles")
+    elif not out and m["volume"] <= 0:
+        out.append(f"volume {m['volume']:.6g} mm^3 (inside out or empty)")
+    return out
+
+
+def check_exportable(
+    vertices: np.ndarray, faces: np.ndarray, float32: bool, where: str
+) -> dict[str, Any]:
+    """Judge a mesh as a file will store it, with :func:`measure_mesh`; raise when not a solid.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Vertex positions, mm.
+    faces : array_like of int, shape (m, 3)
+        Triangles.
+    float32 : bool
+        The format is read as float32 (STL, GLB, and 3MF by slicers): judge the mesh after
+        rounding and welding as a reader does, and refuse when rounding merges vertices.
+        Otherwise vertices at one position are joined before judging (as slicers do), so
+        two solids touching along an edge are refused in every format.
+    where : str
+        The file, for messages.
+
+    Returns
+    -------
+    dict
+        The measures of the stored mesh (see :func:`measure_mesh`).
+
+    Raises
+    ------
+    GeometryError
+        When the stored mesh would not be a valid closed solid; the message says why and,
+        for coordinates too far from the origin for float32, the range and the fix.
+    """
+    from dqcad.errors import GeometryError
+
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if float32 and len(faces):
+        stored, stored_faces = weld_float32(vertices[faces].reshape(-1, 3))
+        distinct = len(np.unique(vertices[np.unique(faces)], axis=0))
+        if len(stored) < distinct:
+            reach = float(np.abs(vertices).max())
+            step = float(np.spacing(np.float32(reach)))
+            raise GeometryError(
+                f"cannot write {where}: coordinates reach {reach:.6g} mm from the origin, where "
+                f"float32 (the format's precision) resolves only {step:.3g} mm, so "
+                f"{distinct - len(stored)} of {distinct} vertices would merge; move the part "
+                "nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) or write STEP"
+            )
+        vertices, faces = stored, stored_faces
+    elif len(faces):  # a reader (and a slicer) joins vertices by position: so do we
+        vertices, inverse = np.unique(vertices, axis=0, return_inverse=True)
+        faces = inverse.reshape(-1)[faces]
+    m = measure_mesh(vertices, faces)
+    if not m["valid"]:
+        raise GeometryError(
+            f"cannot write {where}: the mesh is not a valid closed solid "
+            f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
+        )
+    return m
 
 
 def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:

@@ -17,7 +17,9 @@ PACKAGE = Path(dqcad.__file__).parent
 LAYERS = {
     "errors": 0,
     "files": 1,
+    "limits": 1,
     "measures": 1,
+    "optional": 1,
     "tolerances": 1,
     "algebra": 2,
     "interpolation": 3,
@@ -32,6 +34,7 @@ LAYERS = {
     "models": 10,
     "render": 10,
     "pipeline": 10,
+    "workers": 10,
     "cli": 11,
     "__main__": 12,
 }
@@ -47,7 +50,7 @@ SEAM = "bodies/_seam.py"
 #: Modules that may call ``importlib.import_module`` with a computed name, and why.
 COMPUTED_IMPORTS = {
     SEAM: "the lazy seam: a module of KERNELS",
-    "kernels/brep.py": "optional extras (OCP, build123d, cadquery) named by the caller",
+    "optional.py": "optional extras (OCP, build123d, cadquery) named by the caller",
 }
 
 

@@ -118,10 +118,9 @@ def _read_stl(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _weld(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    points = np.ascontiguousarray(points, dtype=np.float32) + np.float32(0.0)  # -0.0 -> 0.0
-    rows = points.view(np.dtype((np.void, 12))).ravel()
-    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    return points[first].astype(np.float64), inverse.reshape(-1, 3).astype(np.int64)
+    from dqcad.measures import weld_float32
+
+    return weld_float32(points)
 
 
 def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
