@@ -196,6 +196,22 @@ def _align_signs(q: np.ndarray, axis: int = 0) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 
 
+def _finite_result(a: np.ndarray, what: str = "dual quaternion") -> np.ndarray:
+    """``a`` when every component is finite; else InputError: the arithmetic overflowed.
+
+    Every result of the algebra passes here, so huge inputs (translations of 1e200 mm,
+    exponents of 1e300) never come back as inf or NaN.
+    """
+    if np.isfinite(a).all():
+        return a
+    flat = int(np.argmax(~np.isfinite(a).reshape(-1)))
+    raise InputError(
+        f"the {what} result overflowed to inf or NaN (component {flat} of a {a.shape} array): "
+        "the inputs are too large for float64 arithmetic (translations, exponents or twists "
+        "beyond about 1e150); keep translations well below 1e12 mm and exponents moderate"
+    )
+
+
 def _index_text(flat_index: int, shape: tuple[int, ...]) -> str:
     if not shape:
         return ""
@@ -312,7 +328,7 @@ class DualQuaternion:
     @classmethod
     def _trusted(cls, a: np.ndarray) -> DualQuaternion:
         obj = cls.__new__(cls)
-        a = np.ascontiguousarray(a, dtype=float)
+        a = _finite_result(np.ascontiguousarray(a, dtype=float))
         if a.flags.writeable:
             a.flags.writeable = False
         obj._data = a
@@ -684,7 +700,7 @@ class DualQuaternion:
         sense of the axis is shortest; one is returned.
         """
         self._checked_rotation_part()
-        return _log(_normalize(self._data))
+        return _finite_result(_log(_normalize(self._data)), "log")
 
     def pow(self, exponent: Any) -> DualQuaternion:
         """Screw-motion powers ``q**s`` along the shortest screw.
@@ -734,7 +750,7 @@ class DualQuaternion:
     def translation(self) -> np.ndarray:
         """Translations ``(..., 3)``: ``t = 2 vec(q_d q_r*) / |q_r|^2`` (raw values too)."""
         self._checked_rotation_part()
-        return _translation(self._data)
+        return _finite_result(_translation(self._data), "translation")
 
     def as_rotation_matrix(self) -> np.ndarray:
         """Rotation matrices ``(..., 3, 3)``, proper orthogonal (raw values normalised)."""
@@ -804,7 +820,8 @@ class DualQuaternion:
         _broadcast_batch(("transforms", self.shape), ("points", p.shape[:-1]))
         self._checked_rotation_part()
         r = _rotation_matrix(self._data[..., :4])
-        return np.einsum("...ij,...j->...i", r, p) + _translation(self._data)
+        moved = np.einsum("...ij,...j->...i", r, p) + _translation(self._data)
+        return _finite_result(moved, "transformed points")
 
     def transform_vectors(self, vectors: Any) -> np.ndarray:
         """``R v`` for directions or normals ``(..., 3)`` (no translation): ``(..., 3)``."""

@@ -113,7 +113,8 @@ def check_segments(segments: object, where: str, minimum: int = 3) -> int | None
     Raises
     ------
     InputError
-        For a non-integer (a bool counts as one) or a count below ``minimum``.
+        For a non-integer (a bool counts as one), a count below ``minimum``, or above the
+        ``segments`` limit of :mod:`dqcad.limits`.
     """
     if segments is None:
         return None
@@ -121,6 +122,9 @@ def check_segments(segments: object, where: str, minimum: int = 3) -> int | None
         raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
     if segments < minimum:
         raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
+    from dqcad.limits import check_limit
+
+    check_limit("segments", int(segments), f"{where} (segments={segments})", "give fewer segments")
     return int(segments)
 
 

@@ -176,9 +176,18 @@ def circle_segments(radius: float, tol: Tolerance) -> int:
     The sagitta of one chord is ``r (1 - cos(pi / n))``; the chordal tolerance bounds it, the
     angular tolerance bounds ``360 / n``; at least 8 segments.
     """
+    from dqcad.limits import check_limit
+
     chordal = min(tol.chordal, radius)
-    by_chord = math.pi / math.acos(1.0 - chordal / radius)
+    cosine = 1.0 - chordal / radius
+    by_chord = math.pi / math.acos(cosine) if cosine < 1.0 else math.inf
     by_angle = 360.0 / tol.angular
+    check_limit(
+        "segments",
+        by_chord,
+        f"a circle of radius {radius:g} mm at chordal tolerance {tol.chordal:g} mm",
+        "give segments= or a coarser tolerance (dqcad.tolerance(chordal=...))",
+    )
     return max(8, math.ceil(by_chord - 1e-9), math.ceil(by_angle - 1e-9))
 
 
@@ -661,7 +670,11 @@ def sphere(
     n = check_segments(segments, "sphere", minimum=4)
     if n is None:
         n = circle_segments(r, as_tolerance(tolerance))
-    return Sphere(r, 4 * math.ceil(n / 4))
+    from dqcad.limits import check_limit
+
+    n = 4 * math.ceil(n / 4)
+    check_limit("triangles", n * n, f"sphere(r={r:g}) with {n} segments", "give fewer segments")
+    return Sphere(r, n)
 
 
 def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
@@ -685,6 +698,9 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
             raise InputError(f"expected an integer count= to pattern along a curve, got {count!r}")
         if count < 1:
             raise InputError(f"expected count >= 1 to pattern along a curve, got {count}")
+        from dqcad.limits import check_limit
+
+        check_limit("count", int(count), f"pattern(count={count})", "place fewer copies")
         closed = bool(frames.closed)
         t = np.linspace(0.0, 1.0, int(count), endpoint=not closed)
         matrices = np.asarray(frames.evaluate(t).as_matrix(), dtype=np.float64)
@@ -703,6 +719,9 @@ def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
     else:
         matrices = frames
     matrices = check_rigid_matrices(matrices, "pattern frames")
+    from dqcad.limits import check_limit
+
+    check_limit("count", len(matrices), f"pattern of {len(matrices)} frames", "use fewer frames")
     if matrices.ndim == 2:
         matrices = matrices[None]
     if matrices.ndim != 3 or len(matrices) == 0:

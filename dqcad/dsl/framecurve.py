@@ -49,6 +49,9 @@ def _check_samples(samples: Any, minimum: int, name: str = "samples") -> int:
         raise InputError(f"expected an integer {name} >= {minimum}, got {samples!r}")
     if samples < minimum:
         raise InputError(f"expected {name} >= {minimum}, got {samples}")
+    from dqcad.limits import check_limit
+
+    check_limit("samples", int(samples), f"{name}={samples}", "ask for fewer samples")
     return int(samples)
 
 
