@@ -217,6 +217,8 @@ def export(
         target = Path(os.fspath(path))
     except TypeError:
         raise InputError(f"expected a file path to export to, got {path!r}") from None
+    if "\0" in str(target):
+        raise ExportError(f"cannot write {str(target)!r}: a file name cannot contain NUL")
     given = target.suffix if format is None else "." + str(format).lower().lstrip(".")
     suffix = given.lower()
     if suffix not in mesh_formats and suffix not in brep_formats:

@@ -136,7 +136,7 @@ class Model:
                 raise
             except SystemExit as exc:
                 raise exit_error(exc, self.path, "build()") from None
-            except Exception as exc:
+            except (Exception, GeneratorExit) as exc:  # not interrupts, timeouts, SIGTERM
                 raise model_error(exc, self.path) from exc
         if result is None:
             raise ModelError(
@@ -245,7 +245,7 @@ def load_model(path: str | os.PathLike[str]) -> Model:
         except SystemExit as exc:
             sys.modules.pop(module_name, None)
             raise exit_error(exc, path, "its top level") from None
-        except Exception as exc:
+        except (Exception, GeneratorExit) as exc:
             sys.modules.pop(module_name, None)
             raise model_error(exc, path) from exc
         finally:
