@@ -95,11 +95,19 @@ def check_exportable(
         if len(stored) < distinct:
             reach = float(np.abs(vertices).max())
             step = float(np.spacing(np.float32(reach)))
+            merged = f"{distinct - len(stored)} of {distinct} vertices would merge"
+            centred = vertices - (vertices.min(axis=0) + vertices.max(axis=0)) / 2
+            if len(weld_float32(centred[faces].reshape(-1, 3))[0]) < distinct:
+                raise GeometryError(
+                    f"cannot write {where}: the part has features thinner than float32 (the "
+                    f"format's precision) resolves, so {merged}, wherever the part sits; make "
+                    "thin walls thicker (more than about 1e-6 of the part's size) or write STEP"
+                )
             raise GeometryError(
                 f"cannot write {where}: coordinates reach {reach:.6g} mm from the origin, where "
-                f"float32 (the format's precision) resolves only {step:.3g} mm, so "
-                f"{distinct - len(stored)} of {distinct} vertices would merge; move the part "
-                "nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) or write STEP"
+                f"float32 (the format's precision) resolves only {step:.3g} mm, so {merged}; "
+                "move the part nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) "
+                "or write STEP"
             )
         vertices, faces = stored, stored_faces
     elif len(faces):  # a reader (and a slicer) joins vertices by position: so do we

@@ -16,6 +16,7 @@ from dqcad.errors import GeometryError, InputError
 from dqcad.measures import check_exportable
 
 D = dqcad.DualQuaternion
+T = dqcad.translate
 LINE = dqcad.FrameCurve([dqcad.translate(0, 0, 0), dqcad.translate(10, 0, 0)], kind="bspline")
 
 
@@ -140,3 +141,23 @@ def test_check_exportable_refuses_overlapping_and_coincident_shells():
         check_exportable(crossing.vertices, crossing.faces, False, "x.3mf")
     m = check_exportable(a.vertices, a.faces, True, "x.stl")
     assert m["valid"] and m["volume"] == pytest.approx(1000.0)
+
+
+def test_a_sliver_wall_is_refused_as_too_thin_for_float32(tmp_path):
+    sliver = dqcad.sweep(dqcad.annulus(5, 5 - 1e-9), [T(0, 0, 0), T(0, 0, 10)])
+    with pytest.raises(GeometryError, match="thinner than float32.*thicker"):
+        sliver.export(tmp_path / "sliver.stl")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_folds_of_near_half_turns_are_named_and_rolls_are_not_folds(tmp_path):
+    turned = dqcad.FrameCurve([T(0, 0, 0), T(0, 0, 10) * dqcad.rotate_y(179)])
+    with pytest.raises(GeometryError, match=r"folds over itself for path parameter t in \["):
+        dqcad.sweep(dqcad.circle(5), turned).mesh()
+    # a half roll about the path: the circle maps onto itself, a cylinder (closed form)
+    rolled = dqcad.FrameCurve([T(0, 0, 0), T(0, 0, 10) * dqcad.rotate_z(180)])
+    body = dqcad.sweep(dqcad.circle(5), rolled)
+    body.export(tmp_path / "rolled.stl")
+    reread = trimesh.load(tmp_path / "rolled.stl")  # an independent judge
+    assert reread.is_volume
+    assert reread.volume == pytest.approx(np.pi * 25 * 10, rel=5e-3)
