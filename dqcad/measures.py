@@ -91,7 +91,11 @@ def check_exportable(
     faces = np.asarray(faces, dtype=np.int64)
     if float32 and len(faces):
         stored, stored_faces = weld_float32(vertices[faces].reshape(-1, 3))
-        distinct = len(np.unique(vertices[np.unique(faces)], axis=0))
+        used = np.unique(faces)
+        distinct = len(used)
+        if len(stored) < distinct:  # some merged: were they distinct positions before?
+            rows = np.ascontiguousarray(vertices[used]) + 0.0  # -0.0 -> 0.0
+            distinct = len(np.unique(rows.view(np.dtype((np.void, 24))).ravel()))
         if len(stored) < distinct:
             reach = float(np.abs(vertices).max())
             step = float(np.spacing(np.float32(reach)))
