@@ -28,9 +28,10 @@ def main() -> None:
     for segments in (256, 1024):
         vertices, faces = dqcad.sphere(10, segments=segments).triangles()
         for suffix in (".stl", ".3mf"):
-            write = best(lambda s=suffix: mesh_formats[s](vertices, faces, io.BytesIO()))
+            writer = mesh_formats[suffix]
+            write = best(lambda w=writer, v=vertices, f=faces: w(v, f, io.BytesIO()))
             judge = best(
-                lambda s=suffix: check_exportable(vertices, faces, True, f"sphere{s}")
+                lambda v=vertices, f=faces, s=suffix: check_exportable(v, f, True, f"sphere{s}")
             )
             print(
                 f"{suffix} {len(faces):>9,} triangles: write {write:.3f} s, "
