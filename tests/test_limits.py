@@ -63,6 +63,19 @@ def test_sizes_past_a_limit_are_refused_with_the_fix(make, limit):
         make()
 
 
+def test_a_sweep_is_estimated_before_its_rings_are_allocated():
+    done = capped_python(
+        "import dqcad\n"
+        "path = dqcad.FrameCurve([dqcad.translate(0, 0, 0), dqcad.translate(0, 0, 100)], "
+        "kind='bspline')\n"
+        "try:\n    dqcad.sweep(dqcad.circle(5, segments=100_000), path, samples=900_000)\n"
+        "except dqcad.InputError as e:\n    print('refused:', e)\n",
+        memory=1 << 30,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "refused: the sweep (900,000 sections of 100,000 points)" in done.stdout
+
+
 def test_limits_can_be_raised_for_a_block_and_are_restored():
     curve = LINE
     with dqcad.limits(samples=10):

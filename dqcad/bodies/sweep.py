@@ -213,6 +213,8 @@ def _sweep_grid(
     def seam_ok(angle: float) -> bool:
         return seam_permutation(section.points, angle, tol.chordal) is not None
 
+    if isinstance(samples, int) and samples > 0:  # known before the path is sampled
+        _limit_rings(where, samples, section.points)
     frames = _frames(path, align, closed, samples, tol, reach, seam_ok, scale, section.extent)
     s = _scale_values(scale, frames, where)
     local, loops, seam = _placed(section.points, s, frames, tol, where)
@@ -319,6 +321,19 @@ def _frames(
     return frames
 
 
+def _limit_rings(where: str, sections: int, points: tuple[np.ndarray, ...]) -> None:
+    """Refuse a grid of rings too large for memory before it is allocated (dqcad.limits)."""
+    from dqcad.limits import check_limit
+
+    around = sum(len(p) for p in points)
+    check_limit(
+        "triangles",
+        2 * sections * around,
+        f"{where} ({sections:,} sections of {around:,} points)",
+        "use fewer samples, fewer segments or a coarser tolerance",
+    )
+
+
 def _placed(
     points: tuple[np.ndarray, ...],
     scale: np.ndarray,
@@ -327,6 +342,7 @@ def _placed(
     where: str,
 ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], np.ndarray | None]:
     """The scaled local loops, their world rings and the seam permutation (None: no seam)."""
+    _limit_rings(where, len(frames.matrices), points)
     local = tuple(p[None] * scale[:, None, :] for p in points)
     loops = tuple(place_rings(frames.matrices, p, np.ones_like(scale)) for p in local)
     if frames.seam_turn == 0.0:
