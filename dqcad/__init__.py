@@ -4,6 +4,7 @@
 # the function: a later `import dqcad.export` finds the module loaded and does not rebind it.
 from typing import TYPE_CHECKING
 
+from dqcad import parts
 from dqcad.algebra import DualQuaternion
 from dqcad.bodies import *  # noqa: F403
 from dqcad.bodies import __all__ as _bodies_all
@@ -53,6 +54,7 @@ __all__ = [
     "export",
     "get_tolerance",
     "lerp",
+    "parts",
     "sclerp",
     "tolerance",
     "Limits",

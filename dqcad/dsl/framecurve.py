@@ -314,6 +314,30 @@ class FrameCurve(FrameBlend):
 
     # ---- properties ---------------------------------------------------------------------------
 
+    @classmethod
+    def through(cls, poses: Any, params: Any = None, kind: Kind = "bspline", **options: Any) -> Any:
+        """A curve through every pose at ``pose_params`` (:func:`dqcad.dsl.interpolate.through`)."""
+        from dqcad.dsl.interpolate import through
+
+        return through(poses, params, kind, **options)
+
+    @classmethod
+    def fit(cls, poses: Any, n_control: int, **options: Any) -> Any:
+        """A least-squares curve near the poses: :func:`dqcad.dsl.interpolate.fit`."""
+        from dqcad.dsl.interpolate import fit
+
+        return fit(poses, n_control, **options)
+
+    @property
+    def pose_params(self) -> np.ndarray | None:
+        """Parameters (n,) of the poses a ``through``/``fit`` curve was made for, else None."""
+        return getattr(self, "_pose_params", None)
+
+    @property
+    def fit_error(self) -> Any:
+        """How far a ``through``/``fit`` curve is from its poses (a ``PoseError``), else None."""
+        return getattr(self, "_fit_error", None)
+
     def __len__(self) -> int:
         return len(self._control)
 
@@ -542,6 +566,16 @@ class FrameNet(FrameBlend):
             )
         self._control = DualQuaternion._trusted(q)
         self._attributes = _check_attributes(attributes, (m, n), "control frame")
+
+    @classmethod
+    def from_points(
+        cls, grid: Any, closed: Any = (False, False), flip: bool = False, **options: Any
+    ) -> FrameNet:
+        """A net whose control frames sit on ``grid`` (m, n, 3) with Z along the surface normal
+        (:func:`dqcad.dsl.moving_frames.frames_on_points`); ``options`` as for FrameNet."""
+        from dqcad.dsl.moving_frames import frames_on_points
+
+        return cls(frames_on_points(grid, closed, flip), closed=closed, **options)
 
     @property
     def shape(self) -> tuple[int, int]:
