@@ -131,17 +131,27 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_destinations(args: argparse.Namespace, sets: dict[str, Any] | None) -> None:
-    """Check every file this run would write (outputs of every set, the summary) up front."""
+    """Check every local file this run would write (outputs of every set, the summary, the
+    manifest and contact sheet) up front; URL outputs are checked by the batch route."""
+    from dqcad.batch.outputs import is_url
     from dqcad.pipeline import check_outputs
 
+    local = [o for o in args.outputs if not is_url(o)]
     with _usage():
-        check_outputs(args.outputs, list(sets) if sets else [None])
-    if args.summary and args.summary != "-":
-        check_output_dir(args.summary)
-        summary = os.path.abspath(args.summary)
-        for out in args.outputs:
-            if os.path.abspath(out) == summary:
-                raise UsageError(f"--summary {args.summary} is also an output (-o); pick another")
+        check_outputs(local, list(sets) if sets else [None])
+    seen = {os.path.abspath(o): "an output (-o)" for o in local}
+    for option, path in (
+        ("--summary", args.summary),
+        ("--manifest", getattr(args, "manifest", None)),
+        ("--contact-sheet", getattr(args, "contact_sheet", None)),
+    ):
+        if not path or path == "-" or is_url(path):
+            continue
+        check_output_dir(path)
+        key = os.path.abspath(path)
+        if key in seen:
+            raise UsageError(f"{option} {path} is also {seen[key]}; pick another")
+        seen[key] = option
 
 
 @contextlib.contextmanager

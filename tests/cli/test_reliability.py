@@ -329,6 +329,8 @@ SIDE_EFFECT = (
         (["--summary", "missing/summary.json"], "output directory does not exist"),
         (["--summary", "."], "got the directory"),
         (["--summary", "out.stl"], "is also an output"),
+        (["--manifest", "missing/m.json"], "output directory does not exist"),
+        (["--manifest", "out.stl"], "is also an output"),
         (["-o", "missing/second.stl"], "output directory does not exist"),
     ],
 )
