@@ -17,7 +17,7 @@ from dqcad.cli.common import (
     add_common_options,
     format_number,
 )
-from dqcad.errors import InputError
+from dqcad.errors import DqcadError
 
 EXAMPLES = """\
 examples:
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     for name in args.files:
         try:
             reports.append(measure_file(Path(name)))
-        except InputError as exc:
+        except DqcadError as exc:
             if len(args.files) == 1:
                 raise
             # one unreadable file of several: say so and still measure the others
@@ -98,15 +98,11 @@ def measure_file(path: Path) -> dict[str, Any]:
 
 def measure_step(path: Path) -> dict[str, Any]:
     """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP)."""
-    from dqcad.errors import MissingDependencyError
+    from dqcad.optional import require
 
-    try:
-        from dqcad.kernels import brep, brep_occ
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"reading {path.suffix.lower()[1:].upper()} needs build123d: "
-            f"pip install dqcad[step] ({exc})"
-        ) from None
+    require("OCP", "pip install dqcad[step]", f"reading {path.suffix.lower()[1:].upper()}")
+    from dqcad.kernels import brep, brep_occ
+
     reader = brep_occ.read_brep_file if path.suffix.lower() == ".brep" else brep_occ.read_step_file
     shape = reader(path)
     solids = brep_occ.subshapes(shape, "solid")
@@ -159,8 +155,10 @@ def format_report(r: dict[str, Any]) -> str:
                 ("non_manifold_edges", "non-manifold edges"),
                 ("misoriented_edges", "edges with inconsistent winding"),
                 ("degenerate_triangles", "degenerate triangles"),
+                ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
+                ("overlapping_shells", "overlapping or wrongly nested shells (self-intersecting)"),
             )
-            if r[key]
+            if r.get(key)
         ]
     else:
         lines.append(

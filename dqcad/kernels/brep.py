@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import importlib
 import math
 import os
 from typing import Any
@@ -16,7 +15,6 @@ from dqcad.errors import (
     GeometryError,
     InputError,
     KernelError,
-    MissingDependencyError,
 )
 from dqcad.kernels.brep_nodes import sweep_shape, thicken_shape
 from dqcad.tolerances import as_tolerance
@@ -40,10 +38,9 @@ CADQUERY_EXTRA = "pip install dqcad[cadquery]"
 
 def _require(module: str, extra: str, what: str) -> Any:
     """Import an optional dependency or raise :class:`MissingDependencyError` naming the extra."""
-    try:
-        return importlib.import_module(module)
-    except ImportError as error:
-        raise MissingDependencyError(f"{what} needs {module}: {extra} ({error})") from error
+    from dqcad.optional import require
+
+    return require(module, extra, what)
 
 
 def _ocp() -> None:
