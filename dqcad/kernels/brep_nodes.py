@@ -131,8 +131,14 @@ def sweep_shape(body: Any, chordal: float) -> Any:
     a sweep through one is ruled only when its frames are too sparse for a smooth fit to stay
     near those straight joins.
     """
-    grid = _grid_for(body, chordal)
+    from dqcad.kernels.brep_exact import exact_sweep
+
     kinds = {c.__name__ for c in type(body).__mro__}
+    if "Sweep" in kinds:
+        exact = exact_sweep(body, "the sweep")
+        if exact is not None:
+            return exact.shape
+    grid = _grid_for(body, chordal)
     path = getattr(body, "frames", None) if "Loft" in kinds else getattr(body, "path", None)
     if not hasattr(path, "sample"):
         return _fit(body, grid, chordal, True if "Loft" in kinds else None).shape

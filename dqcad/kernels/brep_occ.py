@@ -24,19 +24,27 @@ def collections() -> SimpleNamespace:
     ``Array2_gp_Pnt``); OCP 7.9 has them as ``TColStd_Array1OfReal``, ``TColgp_Array2OfPnt``.
     """
     try:
-        from OCP.collections import Array1_double, Array1_gp_Pnt, Array1_int, Array2_gp_Pnt
+        from OCP.collections import (
+            Array1_double,
+            Array1_gp_Pnt,
+            Array1_int,
+            Array2_double,
+            Array2_gp_Pnt,
+        )
         from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
     except ImportError:
         from OCP.TColgp import TColgp_Array1OfPnt as Array1_gp_Pnt
         from OCP.TColgp import TColgp_Array2OfPnt as Array2_gp_Pnt
         from OCP.TColStd import TColStd_Array1OfInteger as Array1_int
         from OCP.TColStd import TColStd_Array1OfReal as Array1_double
+        from OCP.TColStd import TColStd_Array2OfReal as Array2_double
         from OCP.TopTools import TopTools_IndexedMapOfShape as ShapeMap
     return SimpleNamespace(
         Array1_double=Array1_double,
         Array1_int=Array1_int,
         Array1_gp_Pnt=Array1_gp_Pnt,
         Array2_gp_Pnt=Array2_gp_Pnt,
+        Array2_double=Array2_double,
         ShapeMap=ShapeMap,
     )
 
@@ -92,6 +100,48 @@ def bspline_surface(spline: SplineSurface):
     except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
         raise KernelError(
             f"OCCT refused a B-spline surface with {mu} x {mv} poles: {error}"
+        ) from error
+
+
+def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
+    """Return a clamped rational ``Geom_BSplineSurface``.
+
+    Parameters
+    ----------
+    poles : ndarray, shape (mu, mv, 3)
+        Euclidean poles, mm.
+    weights : ndarray, shape (mu, mv)
+        Positive weights.
+    u, v : KnotAxis
+        Degrees, distinct knots and multiplicities of the two directions (clamped).
+    """
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt
+
+    mu, mv, _ = poles.shape
+    array = collections().Array2_gp_Pnt(1, mu, 1, mv)
+    wts = collections().Array2_double(1, mu, 1, mv)
+    for i in range(mu):
+        for j in range(mv):
+            x, y, z = poles[i, j]
+            array.SetValue(i + 1, j + 1, gp_Pnt(float(x), float(y), float(z)))
+            wts.SetValue(i + 1, j + 1, float(weights[i, j]))
+    try:
+        return Geom_BSplineSurface(
+            array,
+            wts,
+            _real_array(u.knots),
+            _real_array(v.knots),
+            _int_array(u.multiplicities),
+            _int_array(v.multiplicities),
+            u.degree,
+            v.degree,
+            False,
+            False,
+        )
+    except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
+        raise KernelError(
+            f"OCCT refused a rational B-spline surface with {mu} x {mv} poles: {error}"
         ) from error
 
 
