@@ -21,7 +21,7 @@ from dqcad.export import export
 from dqcad.interpolation import dlb, lerp, sclerp
 from dqcad.models import Param
 from dqcad.surfaces import bezier_surface, bspline_surface
-from dqcad.tolerances import Tolerance, get_tolerance, tolerance
+from dqcad.tolerances import Tolerance, get_brep_tolerance, get_tolerance, tolerance
 
 __version__ = "0.1.0"
 
@@ -44,6 +44,7 @@ __all__ = [
     "curve_velocity",
     "dlb",
     "export",
+    "get_brep_tolerance",
     "get_tolerance",
     "lerp",
     "sclerp",

@@ -18,6 +18,14 @@ CHORDAL_TOLERANCE: float = 0.02
 #: two consecutive samples.
 ANGULAR_TOLERANCE: float = 5.0
 
+#: Default B-rep tolerance in millimetres: the largest distance allowed between a STEP/BREP face
+#: and the exact surface where the face is an approximation (faces of LERP motions are exact and
+#: need none).  0.01 mm is a tenth of the fine general tolerance of machined parts (ISO 2768-f,
+#: +-0.05 mm and up), a thousand times OCCT's and FreeCAD's modelling precision (1e-7 mm) so
+#: neighbouring faces still sew, and half the mesh default: independent of the mesh, fine
+#: enough for CAD interchange, coarse enough to keep pole counts small.
+BREP_TOLERANCE: float = 0.01
+
 
 @dataclass(frozen=True)
 class Tolerance:
@@ -43,11 +51,17 @@ def check_positive(name: str, value: float) -> float:
 
 
 _current = Tolerance()
+_brep_current = BREP_TOLERANCE
 
 
 def get_tolerance() -> Tolerance:
     """Return the tolerance in force (the defaults unless inside :func:`tolerance`)."""
     return _current
+
+
+def get_brep_tolerance() -> float:
+    """Return the B-rep tolerance in force, mm (:data:`BREP_TOLERANCE` unless changed)."""
+    return _brep_current
 
 
 def resolve(chordal: float | None = None, angular: float | None = None) -> Tolerance:
@@ -60,8 +74,14 @@ def resolve(chordal: float | None = None, angular: float | None = None) -> Toler
 
 
 @contextlib.contextmanager
-def tolerance(chordal: float | None = None, angular: float | None = None) -> Iterator[Tolerance]:
+def tolerance(
+    chordal: float | None = None, angular: float | None = None, brep: float | None = None
+) -> Iterator[Tolerance]:
     """Temporarily change the tolerance in force; restored on exit even after an error.
+
+    ``chordal`` (mm) and ``angular`` (degrees) govern the sampling and the meshes; ``brep``
+    (mm) is the largest deviation of approximated STEP/BREP faces from the exact surfaces
+    (see :func:`get_brep_tolerance`), independent of the mesh's.
 
     Examples
     --------
@@ -70,10 +90,12 @@ def tolerance(chordal: float | None = None, angular: float | None = None) -> Ite
     ...     dqcad.get_tolerance().chordal
     0.1
     """
-    global _current
-    previous = _current
+    global _current, _brep_current
+    previous, previous_brep = _current, _brep_current
     _current = resolve(chordal, angular)
+    if brep is not None:
+        _brep_current = check_positive("B-rep tolerance", brep)
     try:
         yield _current
     finally:
-        _current = previous
+        _current, _brep_current = previous, previous_brep

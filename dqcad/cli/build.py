@@ -28,6 +28,7 @@ from dqcad.cli.common import (
     check_output_dir,
     expand,
     format_number,
+    positive_float,
     positive_int,
     report_error,
 )
@@ -81,6 +82,13 @@ def add_parser(sub: Any) -> None:
         type=positive_int,
         metavar="N",
         help="worker processes for several parameter sets (default: one per core)",
+    )
+    parser.add_argument(
+        "--brep-tolerance",
+        metavar="MM",
+        type=positive_float,
+        help="largest deviation in mm of approximated STEP/BREP faces from the exact surfaces, "
+        "independent of --tolerance (default 0.01; LERP motions give exact faces)",
     )
     parser.add_argument(
         "--summary",
@@ -221,15 +229,18 @@ def build_one(
     from dqcad.models import parameters_to_json
 
     started = time.perf_counter()
+    brep_tolerance = getattr(args, "brep_tolerance", None)
     tolerance = (
-        dqcad.tolerance(chordal=args.tolerance) if args.tolerance else contextlib.nullcontext()
+        dqcad.tolerance(chordal=args.tolerance, brep=brep_tolerance)
+        if args.tolerance or brep_tolerance
+        else contextlib.nullcontext()
     )
     with tolerance:
         with progress.stage(f"{label}building {model.path.name}"):
             result = model.build(params)
         build_time = time.perf_counter() - started
         targets = plan_outputs(args.outputs, set_name, result, args.parts)
-        outputs = write_outputs(targets, args.tolerance, progress, label, measure, model.path)
+        outputs = write_outputs(targets, None, progress, label, measure, model.path)
     return {
         "set": set_name,
         "parameters": parameters_to_json(params),
@@ -398,6 +409,7 @@ def _run_parallel(args, model_path, jobs, workers, progress) -> list[dict[str, A
             "outputs": list(args.outputs),
             "parts": list(args.parts),
             "tolerance": args.tolerance,
+            "brep_tolerance": getattr(args, "brep_tolerance", None),
             "debug": args.debug,
         }
         for name, values, _ in jobs
@@ -436,7 +448,10 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
     from dqcad.models import load_model
 
     args = argparse.Namespace(
-        outputs=task["outputs"], parts=task["parts"], tolerance=task["tolerance"]
+        outputs=task["outputs"],
+        parts=task["parts"],
+        tolerance=task["tolerance"],
+        brep_tolerance=task.get("brep_tolerance"),
     )
     params: dict[str, Any] = {}
     try:

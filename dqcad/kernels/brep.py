@@ -15,7 +15,7 @@ from dqcad.errors import (
     KernelError,
     MissingDependencyError,
 )
-from dqcad.tolerances import Tolerance, check_positive, get_tolerance
+from dqcad.tolerances import Tolerance, check_positive, get_brep_tolerance, get_tolerance
 
 __all__ = [
     "from_build123d",
@@ -47,9 +47,9 @@ def _ocp() -> None:
 
 
 def _chordal(tolerance: Any) -> float:
-    """Return the chordal tolerance in mm from None, a number or a :class:`Tolerance`."""
+    """Return the B-rep tolerance in mm from None (the one in force), a number or a Tolerance."""
     if tolerance is None:
-        return get_tolerance().chordal
+        return get_brep_tolerance()
     if isinstance(tolerance, Tolerance):
         return tolerance.chordal
     return check_positive("B-rep tolerance", tolerance)
@@ -427,7 +427,8 @@ def mesh_of_shape(shape: Any, tolerance: Any = None) -> tuple[np.ndarray, np.nda
 
     inner = occ_shape(shape, "the mesh of a build123d leaf")
     try:
-        return occ.triangulate(inner, _chordal(tolerance), _angular(tolerance))
+        chordal = get_tolerance().chordal if tolerance is None else _chordal(tolerance)
+        return occ.triangulate(inner, chordal, _angular(tolerance))
     except DqcadError:
         raise
     except Exception as error:  # OCCT raises its own Standard_Failure types

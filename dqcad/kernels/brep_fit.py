@@ -187,6 +187,27 @@ def make_axis(params: np.ndarray, poles: int, degree: int, periodic: bool) -> Sp
     return SplineAxis(degree, knots, mults, False)
 
 
+def _least_squares(basis: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Least-squares solution of ``basis @ x = rhs`` by the normal equations (Cholesky).
+
+    A B-spline basis with data in every span is well conditioned, so squaring its condition
+    number costs little accuracy, and ``basis.T @ basis`` is small and banded: this is many
+    times faster than an SVD of the tall basis for the wide right-hand sides of a surface fit.
+    A rank-deficient basis falls back to the SVD.
+    """
+    if basis.shape[1] == 0:
+        return np.zeros((0, rhs.shape[1]))
+    normal = basis.T @ basis
+    try:
+        factor = np.linalg.cholesky(normal)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(basis, rhs, rcond=None)[0]
+    if np.diag(factor).min() <= 1e-7 * np.diag(factor).max():
+        return np.linalg.lstsq(basis, rhs, rcond=None)[0]
+    y = np.linalg.solve(factor, basis.T @ rhs)
+    return np.linalg.solve(factor.T, y)
+
+
 def fit_rows(
     rows: np.ndarray, params: np.ndarray, axis: SplineAxis
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -208,13 +229,13 @@ def fit_rows(
     r, n, c = rows.shape
     rhs = np.moveaxis(rows, 1, 0).reshape(n, r * c)
     if axis.periodic:
-        solution = np.linalg.lstsq(basis, rhs, rcond=None)[0]
+        solution = _least_squares(basis, rhs)
     else:
         # Fixing the end poles to the end points keeps boundary curves exact: the corner
         # columns that neighbouring faces share, and the end sections that bound the caps.
         ends = np.stack([rhs[0], rhs[-1]])
         inner_rhs = rhs - basis[:, [0, -1]] @ ends
-        inner = np.linalg.lstsq(basis[:, 1:-1], inner_rhs, rcond=None)[0]
+        inner = _least_squares(basis[:, 1:-1], inner_rhs)
         solution = np.concatenate([ends[:1], inner, ends[1:]])
     poles = np.moveaxis(solution.reshape(-1, r, c), 0, 1)
     fitted = np.einsum("nm,rmc->rnc", basis, poles)

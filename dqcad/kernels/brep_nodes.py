@@ -13,6 +13,11 @@ from dqcad.tolerances import Tolerance
 def _grid_for(body: Any, chordal: float) -> Any:
     """The body's own samples, or denser ones when the B-rep tolerance is finer."""
     own = getattr(body, "tolerance", None)
+    sources = [getattr(body, name, None) for name in ("net", "path", "frames")]
+    if any(hasattr(source, "sample") for source in sources):
+        # Sampled from a FrameCurve/FrameNet: the fit is checked against exact samples between
+        # these and refined where it strays, so the mesh's own samples are a start, not a limit.
+        return body.section_grid()
     if isinstance(own, Tolerance) and chordal < own.chordal:
         return body.section_grid(Tolerance(chordal, own.angular))
     return body.section_grid()
@@ -157,21 +162,43 @@ def thicken_shape(body: Any, chordal: float) -> Any:
     """Return the OCP solid of a thickened net: two fitted sheets joined by ruled walls.
 
     A net closed in one direction has walls only along its open ends (a tube); closed in both,
-    the inner sheet bounds a void.  ``bottom=True`` adds the plate of a vase, fused on.
+    the inner sheet bounds a void.  ``bottom=True`` closes the open start with a floor of the
+    thickness, sewn from planar faces bounded by the sheets' own start curves (no Boolean).
+    A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`).
     """
     from dqcad.kernels import brep_occ as occ
 
-    grid = _grid_for(body, chordal)
-    surfaces = _fit_sheets(grid, chordal)
-    if hasattr(body.net, "sample"):
+    bottom = bool(getattr(body, "bottom", False))
+    # A vase's sheets are trimmed to its floor and re-fitted: each fit gets half the tolerance.
+    # The fit aims at 80 % of its share at the samples, so that between them, where the stray
+    # is checked against exact points, it keeps to its share without doubling the samples.
+    share = chordal / 2.0 if bottom else chordal
+    fit_tolerance = 0.8 * share
+
+    def oriented(raw: Any) -> Any:
+        return _transposed(raw) if bottom and raw.closed[0] else raw
+
+    raw = _grid_for(body, chordal)
+    grid = oriented(raw)
+    if hasattr(body.net, "evaluate"):
+        from dqcad.kernels.brep_sheets import fit_net_sheets
+
+        surfaces, _ = fit_net_sheets(body, share, bottom and bool(raw.closed[0]))
+    else:
+        surfaces = _fit_sheets(grid, fit_tolerance)
+    if hasattr(body.net, "sample") and not hasattr(body.net, "evaluate"):
         # A FrameNet: check the sheets against twice as many exact samples in each direction
         # and refit on those while the fit strays between the body's own samples.
         for _ in range(REFINEMENTS):
-            dense = _resampled_net(body, grid)
-            if dense is None or _sheet_stray(surfaces, dense) <= chordal:
+            dense = _resampled_net(body, raw)
+            if dense is None or _sheet_stray(surfaces, oriented(dense)) <= share:
                 break
-            grid = dense
-            surfaces = _fit_sheets(grid, chordal)
+            raw, grid = dense, oriented(dense)
+            surfaces = _fit_sheets(grid, fit_tolerance)
+    if bottom:
+        from dqcad.kernels.brep_floor import floor_solid
+
+        return floor_solid(surfaces, float(body.thickness), chordal).shape
     closed_u, closed_v = (bool(c) for c in grid.closed)
     outer = np.asarray(grid.outer, dtype=float)
     inner = np.asarray(grid.inner, dtype=float)
@@ -186,9 +213,21 @@ def thicken_shape(body: Any, chordal: float) -> Any:
     tolerance = 1e-7 * size
     groups = [sheets + walls] if walls else [[sheets[0]], [sheets[1]]]
     solid = occ.sew_solid(groups, tolerance, "the thickened net")
-    if getattr(body, "bottom", False):
-        solid = _with_bottom(solid, grid, float(body.thickness), chordal, closed_u)
     return solid
+
+
+def _transposed(grid: Any) -> Any:
+    """The same thickened grid with its two net directions swapped (the closed one second)."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(
+        u=grid.v,
+        v=grid.u,
+        outer=np.swapaxes(np.asarray(grid.outer), 0, 1),
+        inner=np.swapaxes(np.asarray(grid.inner), 0, 1),
+        points=np.swapaxes(np.asarray(grid.points), 0, 1),
+        closed=(grid.closed[1], grid.closed[0]),
+    )
 
 
 def _fit_sheets(grid: Any, chordal: float) -> list:
@@ -248,31 +287,3 @@ def _unit_interval(values: Any, periodic: bool) -> np.ndarray:
     if periodic:
         return values - values[0]
     return (values - values[0]) / (values[-1] - values[0])
-
-
-def _with_bottom(solid: Any, grid: Any, thickness: float, chordal: float, closed_u: bool) -> Any:
-    """Fuse the vase's bottom plate: the mid-wall ring at the open start, extruded inward."""
-    from dqcad.errors import GeometryError
-    from dqcad.kernels import brep_occ as occ
-    from dqcad.kernels.brep import _boolean
-    from dqcad.kernels.brep_fit import fit_direction
-
-    mid = 0.5 * (np.asarray(grid.outer) + np.asarray(grid.inner))
-    ring, following = (mid[:, 0], mid[:, 1]) if closed_u else (mid[0], mid[1])
-    centre = ring.mean(axis=0)
-    axis = np.linalg.svd(ring - centre)[2][2]
-    if float(np.dot(following.mean(axis=0) - centre, axis)) < 0.0:
-        axis = -axis
-    flatness = float(np.abs((ring - centre) @ axis).max())
-    if flatness > chordal:
-        raise GeometryError(
-            f"expected a planar rim at the start of the vase for its B-rep bottom, got one "
-            f"{flatness:.3g} mm out of plane (tolerance {chordal:g} mm)"
-        )
-    flat_ring = ring - np.outer((ring - centre) @ axis, axis)
-    params = np.linspace(0.0, 1.0, len(ring), endpoint=False)
-    poles, spline_axis, _ = fit_direction(flat_ring[None], params, True, chordal / 2.0, 3)
-    curve = occ.bspline_curve(poles[0], spline_axis)
-    face = occ.planar_face(centre, axis, occ.wire_of_edges([occ.edge_of_curve(curve)]))
-    plate = occ.prism(face, axis * thickness)
-    return _boolean("Union", [solid, plate])
