@@ -292,12 +292,18 @@ def test_mobius_triangle_band_turns_a_third():
     assert judged(body).is_watertight
 
 
-def test_mobius_band_has_no_step_and_says_so(tmp_path):
+def test_mobius_band_step_is_one_valid_solid(tmp_path):
     pytest.importorskip("build123d")
+    from dqcad.kernels import brep_occ
+
     path = tmp_path / "mobius.step"
-    with pytest.raises(dqcad.KernelError, match="Möbius"):
-        built("mobius").export(path)
-    assert not path.exists()
+    built("mobius").export(path)
+    shape = brep_occ.read_step_file(path)
+    assert len(brep_occ.subshapes(shape, "solid")) == 1
+    brep_occ.check_solid(shape, "the Möbius band")
+    # The band's faces join across the seam: 4 faces of a rect, no caps.
+    assert len(brep_occ.subshapes(shape, "face")) == 4
+    assert brep_occ.volume_of(shape) == pytest.approx(10.0 * 2.0 * 2 * np.pi * 30.0, rel=1e-3)
 
 
 def test_mobius_rejects_a_section_wider_than_its_radius():

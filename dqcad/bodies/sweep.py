@@ -560,7 +560,8 @@ def sweep(
         that is the start frame turned about its own Z axis by an angle mapping the section
         onto itself (180 degrees for a rect, 120 for an equilateral triangle) is dropped too,
         and the last section joins the first with the matching shift of points: a Möbius band
-        (``closed=None`` closes such a path as well). Such a seam has a mesh but no B-rep.
+        (``closed=None`` closes such a path as well). Its B-rep joins each edge's face to the
+        face the turn carries it onto.
     scale : float, (2,), (k,), (k, 2) array_like or callable t -> values, optional
         Scale of the profile: one factor, ``(sx, sy)`` for every frame, or per frame (``(k,)``
         uniform, ``(k, 2)`` per axis; a callable gets the (k,) path parameters and answers per

@@ -278,6 +278,11 @@ def _moved(shape: Any, matrix: np.ndarray) -> Any:
     return shape.Moved(TopLoc_Location(_trsf(matrix)))
 
 
+#: OCCT's fuzzy value for Booleans, relative to the operands' size: touching faces that the
+#: kernels placed within rounding of each other (a sweep's cap on a plate) are one face.
+FUZZY_RELATIVE: float = 1e-7
+
+
 def _boolean(kind: str, parts: list) -> Any:
     """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
@@ -286,9 +291,21 @@ def _boolean(kind: str, parts: list) -> Any:
 
     operation = {"Union": BRepAlgoAPI_Fuse, "Difference": BRepAlgoAPI_Cut}
     operation["Intersection"] = BRepAlgoAPI_Common
+    for index, part in enumerate(parts):
+        fault = occ.argument_fault(part)
+        if fault:
+            raise GeometryError(
+                f"expected valid operands for the {kind} node, got operand {index} with {fault} "
+                "(OCCT's argument analyzer); export .stl or .3mf, or change that operand"
+            )
+    fuzzy = FUZZY_RELATIVE * max(occ.size_of(part) for part in parts)
     result = parts[0]
     for index, tool in enumerate(parts[1:], start=1):
-        algorithm = operation[kind](result, tool)
+        algorithm = operation[kind]()
+        algorithm.SetArguments(occ.shape_list([result]))
+        algorithm.SetTools(occ.shape_list([tool]))
+        algorithm.SetFuzzyValue(fuzzy)
+        algorithm.Build()
         if not algorithm.IsDone():
             raise KernelError(
                 f"OCCT's Boolean {kind.lower()} failed at operand {index} of {len(parts)}"

@@ -15,6 +15,10 @@ from dqcad.kernels.brep_fit import SplineSurface, fit_faces
 #: from identical poles, so they coincide to rounding; this only absorbs float noise.
 SEWING_RELATIVE: float = 1e-7
 
+#: Above this many sections a batch of frames is fitted smoothly, never ruled: a ruled face is
+#: one flat strip per pair of sections, and CAD systems call more than a few of them faceted.
+SMOOTH_ABOVE: int = 8
+
 
 @dataclass(frozen=True)
 class LoopGrid:
@@ -189,20 +193,47 @@ def sweep_solid(
         )
 
     surfaces = fit(bool(ruled))
-    if ruled is None and _strays_from_chords(surfaces, grids, tolerance):
+    sections = grids[0].shape[0]
+    if (
+        ruled is None
+        and sections <= SMOOTH_ABOVE
+        and _strays_from_chords(surfaces, grids, tolerance)
+    ):
         surfaces = fit(True)
     geoms = [occ.bspline_surface(s) for s in surfaces]
-    faces = [occ.face_of_surface(g) for g in geoms]
+    faces = [_strips(s, g) for s, g in zip(surfaces, geoms, strict=True)]
     if closed_path:
         groups, start = [], 0
         for loop in pieces:
-            groups.append(faces[start : start + len(loop)])
+            groups.append([f for face in faces[start : start + len(loop)] for f in face])
             start += len(loop)
     else:
-        groups = [faces + _caps(pieces, geoms, end_frames)]
+        groups = [[f for face in faces for f in face] + _caps(pieces, geoms, end_frames)]
     size = max(1.0, float(np.abs(np.concatenate([g.reshape(-1, 3) for g in grids])).max()))
     shape = occ.sew_solid(groups, SEWING_RELATIVE * size, where)
     return SweepSolid(shape, tuple(surfaces))
+
+
+def _strips(surface: SplineSurface, geom) -> list:
+    """The faces of a fitted surface: one, or one per strip when it is ruled between sections.
+
+    A degree-1 direction with interior knots is only C0 there, and CAD checks refuse C0 faces
+    (and call many flat strips in one face faceted): each strip becomes its own face, its
+    poles the surface's, so neighbouring strips share their section curves exactly.
+    """
+    from dqcad.kernels.brep_fit import SplineAxis
+
+    count = surface.v.pole_count
+    if surface.v.degree != 1 or count <= 2:
+        return [occ.face_of_surface(geom)]
+    line = SplineAxis(1, np.array([0.0, 1.0]), np.array([2, 2]), False)
+    steps = count if surface.v.periodic else count - 1
+    faces = []
+    for k in range(steps):
+        poles = surface.poles[:, [k, (k + 1) % count]]
+        strip = SplineSurface(poles, surface.u, line, surface.max_error)
+        faces.append(occ.face_of_surface(occ.bspline_surface(strip)))
+    return faces
 
 
 def _strays_from_chords(surfaces, grids, tolerance: float) -> bool:
@@ -254,3 +285,52 @@ def check_end_frames(end_frames: object, where: str) -> np.ndarray | None:
     if np.any(np.linalg.norm(frames[:, :3, 2], axis=1) <= 1e-12):
         raise GeometryError(f"expected end frames with a non-zero Z axis for {where}")
     return frames
+
+
+def seam_solid(
+    loops: Sequence[LoopGrid], seam: np.ndarray, tolerance: float, where: str = "the sweep"
+) -> SweepSolid:
+    """The B-rep of a closed sweep whose last section joins the first turned onto itself.
+
+    A Möbius-like band: point ``p`` of the last section joins point ``seam[p]`` of the first
+    (over the stacked loops).  The first section, renumbered by ``seam``, is appended as the
+    closing section, so each edge's face runs once round and ends on the start of the face
+    the turn carries it to; sewing joins them there (no caps).
+
+    Parameters
+    ----------
+    loops : sequence of LoopGrid
+        Outer loop first, then holes, as for :func:`sweep_solid`.
+    seam : ndarray of int, shape (sum n_i,)
+    tolerance : float
+        Largest distance, mm, from every fitted face to its exact points.
+    where : str
+        What to name in errors.
+    """
+    sizes = [np.asarray(lp.points).shape[1] for lp in loops]
+    first = np.concatenate([np.asarray(lp.points, dtype=float)[0] for lp in loops])
+    closing = first[np.asarray(seam)]
+    bounds = np.cumsum([0, *sizes])
+    closed_loops = [
+        LoopGrid(
+            np.concatenate([np.asarray(lp.points, dtype=float), closing[None, a:b]]),
+            lp.edge_index,
+            lp.edge_parameter,
+        )
+        for lp, a, b in zip(loops, bounds[:-1], bounds[1:], strict=True)
+    ]
+    pieces = [_split_loop(lp, f"{where}, loop {i}") for i, lp in enumerate(closed_loops)]
+    grids = [grid for loop in pieces for grid, _, _ in loop]
+    periodic = [p for loop in pieces for _, p, _ in loop]
+    u_params = [u for loop in pieces for _, _, u in loop]
+    surfaces = fit_faces(grids, periodic, tolerance, False, u_params=u_params)
+    faces = [occ.face_of_surface(occ.bspline_surface(s)) for s in surfaces]
+    size = max(1.0, float(np.abs(first).max()))
+    groups = [faces] if len(loops) == 1 else None
+    if groups is None:
+        groups, start = [], 0
+        for loop in pieces:
+            groups.append(faces[start : start + len(loop)])
+            start += len(loop)
+    shape = occ.sew_solid(groups, SEWING_RELATIVE * size, where)
+    return SweepSolid(shape, tuple(surfaces))

@@ -64,12 +64,14 @@ def _corner_angle(body: Any) -> float | None:
 
 def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
     ends = None if grid.closed_path else np.stack([grid.matrices[0], grid.matrices[-1]])
+    # A batch of frames has no parameter of its own (its t is the index): chord length then.
+    sampled = any(hasattr(getattr(body, n, None), "sample") for n in ("path", "frames"))
     return sweep_solid(
         _loop_grids(grid),
         chordal,
         closed_path=bool(grid.closed_path),
         end_frames=ends,
-        v_params=np.asarray(grid.t, dtype=float),
+        v_params=np.asarray(grid.t, dtype=float) if sampled else None,
         where=f"the {type(body).__name__.lower()}",
         ruled=ruled,
         corner_angle=_corner_angle(body),
@@ -143,6 +145,10 @@ def sweep_shape(body: Any, chordal: float) -> Any:
         exact = exact_sweep(body, "the sweep")
         if exact is not None:
             return exact.shape
+        if getattr(body.grid, "seam", None) is not None:
+            from dqcad.kernels.brep_build import seam_solid
+
+            return seam_solid(_loop_grids(body.grid), body.grid.seam, chordal).shape
     grid = _grid_for(body, chordal)
     path = getattr(body, "frames", None) if "Loft" in kinds else getattr(body, "path", None)
     if not hasattr(path, "sample"):

@@ -306,6 +306,62 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
     return solid
 
 
+def shape_list(shapes: Sequence):
+    """An OCCT list of shapes (for the Boolean algorithms' arguments and tools)."""
+    try:
+        from OCP.collections import List_TopoDS_Shape as ShapeList
+    except ImportError:
+        from OCP.TopTools import TopTools_ListOfShape as ShapeList
+    out = ShapeList()
+    for shape in shapes:
+        out.Append(shape)
+    return out
+
+
+def size_of(shape) -> float:
+    """The diagonal of a shape's bounding box, mm (at least 1)."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    if box.IsVoid():
+        return 1.0
+    return max(1.0, box.CornerMin().Distance(box.CornerMax()))
+
+
+#: The argument analyzer's checks run on Boolean operands, with the names they report under.
+ARGUMENT_CHECKS = {
+    "ArgumentTypeMode": "a wrong shape type",
+    "SelfInterMode": "self-intersections",
+    "SmallEdgeMode": "too small edges",
+    "CurveOnSurfaceMode": "edges off their faces",
+    "ContinuityMode": "C0 (kinked) faces or edges",
+}
+
+
+def argument_fault(shape, checks: Sequence[str] = tuple(ARGUMENT_CHECKS)) -> str | None:
+    """What OCCT's ``BOPAlgo_ArgumentAnalyzer`` finds wrong with a shape, or None.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    checks : sequence of str
+        Mode names of the analyzer (keys of :data:`ARGUMENT_CHECKS`) to run.
+    """
+    from OCP.BOPAlgo import BOPAlgo_ArgumentAnalyzer
+
+    found = []
+    for mode in checks:
+        analyzer = BOPAlgo_ArgumentAnalyzer()
+        analyzer.SetShape1(shape)
+        setattr(analyzer, mode, True)
+        analyzer.Perform()
+        if analyzer.HasFaulty():
+            found.append(ARGUMENT_CHECKS.get(mode, mode))
+    return ", ".join(found) if found else None
+
+
 def check_solid(shape, where: str) -> None:
     """Raise unless the shape passes ``BRepCheck_Analyzer`` and has a positive volume."""
     from OCP.BRepCheck import BRepCheck_Analyzer

@@ -10,7 +10,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 import dqcad
-from dqcad.errors import GeometryError, KernelError
+from dqcad.errors import GeometryError
 
 W, H, CORNER = 22.0, 9.0, 3.0
 LENGTH = 90.0
@@ -301,13 +301,16 @@ def test_an_open_curve_ending_on_its_start_turned_is_closed_with_the_seam():
     assert mesh.is_watertight and mesh.is_winding_consistent and body.mesh().genus() == 1
 
 
-def test_a_mobius_band_has_no_step_and_says_so(tmp_path):
+def test_a_mobius_band_has_a_step_and_an_stl(tmp_path):
     pytest.importorskip("build123d")
+    from dqcad.kernels import brep_occ
+
     body = dqcad.sweep(dqcad.rect(10.0, 2.0), loop_frames(180.0, 48), closed=True)
     path = tmp_path / "band.step"
-    with pytest.raises(KernelError, match=r"Möbius.*\.stl"):
-        body.export(path)
-    assert not path.exists()
+    body.export(path)
+    shape = brep_occ.read_step_file(path)
+    assert len(brep_occ.subshapes(shape, "solid")) == 1
+    assert brep_occ.volume_of(shape) == pytest.approx(body.volume, rel=3e-3)
     stl = tmp_path / "band.stl"
     body.export(stl)
     assert trimesh.load(stl, force="mesh").is_watertight

@@ -152,7 +152,8 @@ def test_loft_between_different_profiles(solid_checks):
     frames = straight_frames(12.0, 3)
     body = dqcad.loft([dqcad.circle(3.0), dqcad.circle(2.0), dqcad.circle(3.0)], frames)
     shape = brep.shape_of(body)
-    measured = solid_checks.check_solid(shape, expect_faces=3)
+    # Ruled between the frames: one face per strip (a ruled face across a section is C0).
+    measured = solid_checks.check_solid(shape, expect_faces=4)
     assert measured["volume"] == pytest.approx(body.volume, rel=5e-3)
 
 
@@ -480,9 +481,10 @@ def test_sweep_through_sparse_frames_is_ruled_like_its_mesh(solid_checks):
     frames = solid_checks.helix_frames(np.linspace(0.0, 1.0, 3), HELIX_R, math.radians(80), 0.0)
     body = dqcad.sweep(dqcad.circle(RADIUS), frames)
     shape = brep.shape_of(body)
-    solid_checks.check_solid(shape, expect_faces=3)
+    # One flat strip per pair of frames, each its own face (a ruled face across a frame is C0).
+    solid_checks.check_solid(shape, expect_faces=4)
     surface = _side_surface(shape)
-    assert surface.VDegree() == 1 and surface.NbVKnots() == 3
+    assert surface.VDegree() == 1 and surface.NbVKnots() == 2
     area = brep_occ.area_of(shape)
     assert abs(brep_occ.volume_of(shape) - body.volume) <= area * body.tolerance.chordal
 
