@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
-from dqcad.errors import GeometryError, InputError, KernelError
-from dqcad.tolerances import Tolerance
+from dqcad.dsl.framecurve import CurveSamples
+from dqcad.errors import GeometryError, InputError
+from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 from .paths import (
-    PathSamples,
     align_to_tangent,
     check_folds,
     check_overlaps,
@@ -26,6 +25,7 @@ from .paths import (
 )
 from .sections import (
     Section,
+    is_profile,
     matched_sections,
     seam_permutation,
     section_of,
@@ -33,9 +33,9 @@ from .sections import (
     symmetry_turns,
     twist_pieces,
 )
-from .tree import Body, tolerance_of
+from .tree import Body, NodeFrames, control_matrices, frozen_array, read_only
 
-__all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "ring_mesh", "sweep"]
+__all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "sweep"]
 
 Align = Literal["frame", "tangent"]
 
@@ -68,6 +68,10 @@ class SectionGrid:
         joins point ``seam[p]`` of the first. None when point ``p`` joins point ``p``.
     seam_turn : float
         That turn in radians (0 without a seam).
+    pieces : tuple of (n_i,) int or None
+        How many pieces each straight profile segment is cut into at the tolerance's own
+        sampling (None when not known); a denser resampling of the same node reuses it
+        instead of sampling the path a second time.
     """
 
     t: np.ndarray
@@ -80,6 +84,15 @@ class SectionGrid:
     orientation: int
     seam: np.ndarray | None = None
     seam_turn: float = 0.0
+    pieces: tuple[np.ndarray, ...] | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        # The grid is what kernels evaluate: its arrays are read-only views (not copies: the
+        # factories sample from frozen copies of what they were given).
+        for name in ("t", "matrices", "seam"):
+            object.__setattr__(self, name, read_only(getattr(self, name)))
+        for name in ("loops", "local", "edge_index", "edge_parameter"):
+            object.__setattr__(self, name, tuple(read_only(a) for a in getattr(self, name)))
 
     @property
     def frames(self) -> Any:
@@ -104,89 +117,7 @@ class SectionGrid:
         return len(self.t)
 
 
-def _cap(local: tuple[np.ndarray, ...], index: int) -> np.ndarray:
-    kernel = importlib.import_module("dqcad.kernels.mesh")
-    return kernel.triangulate([loop[index] for loop in local])
-
-
-def ring_mesh(
-    loops: tuple[np.ndarray, ...],
-    closed: bool,
-    start_cap: np.ndarray | None,
-    end_cap: np.ndarray | None,
-    orientation: int,
-    seam: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles joining stacked rings: side quads split in two, plus planar end caps.
-
-    Quad ``(j, i)`` is split along the diagonal from ring ``j`` point ``i`` when ``i + j`` is
-    even, along the other one when it is odd.
-
-    Parameters
-    ----------
-    loops : tuple of (k, n_i, 3) float
-        Rings of each loop; ring ``j`` point ``i`` joins ring ``j + 1`` point ``i``.
-    closed : bool
-        Join the last ring to the first (no caps).
-    start_cap, end_cap : (m, 3) int or None
-        Triangles of the section polygons in the stacked point numbering of one ring
-        (counter-clockwise seen from the frame's +Z).
-    orientation : int
-        +1 when the rings advance along their frames' +Z.
-    seam : (sum n_i,) int, optional
-        For a closed path, the point of the first ring each point of the last ring joins
-        (stacked loop numbering, as :attr:`SectionGrid.seam`); default: the same point.
-
-    Returns
-    -------
-    vertices : (k * sum n_i, 3) float
-    faces : (f, 3) int64, wound outward
-    """
-    k = loops[0].shape[0]
-    counts = [loop.shape[1] for loop in loops]
-    offsets = np.concatenate([[0], np.cumsum([k * n for n in counts])])
-    vertices = np.concatenate([loop.reshape(-1, 3) for loop in loops])
-    steps = k if closed else k - 1
-    j = np.arange(steps)[:, None]
-    j1 = (j + 1) % k
-    faces = []
-    ring_start, ring_end = [], []
-    stacked = np.concatenate([[0], np.cumsum(counts)])
-    # The first ring's vertex for each point of the stacked numbering of one ring.
-    first_ring = np.concatenate(
-        [offset + np.arange(n) for offset, n in zip(offsets, counts, strict=False)]
-    )
-    for loop, (offset, n) in enumerate(zip(offsets[:-1], counts, strict=True)):
-        i = np.arange(n)[None, :]
-        i1 = (i + 1) % n
-        a = offset + j * n + i
-        b = offset + j * n + i1
-        c = offset + j1 * n + i1
-        d = offset + j1 * n + i
-        if closed and seam is not None:
-            joined = first_ring[seam[stacked[loop] : stacked[loop + 1]]]
-            c[-1], d[-1] = np.roll(joined, -1), joined
-        quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
-        # Diagonals alternate like a checkerboard: a twisted (saddle) quad's two triangles lie
-        # on one side of it, the side set by the diagonal, so a fixed diagonal biases the
-        # volume; alternating it keeps each quad's deviation and lets neighbours' cancel.
-        odd = ((j + i) % 2 == 1).reshape(-1, 1)
-        faces.append(np.where(odd, quads[:, [0, 1, 3]], quads[:, [0, 1, 2]]))
-        faces.append(np.where(odd, quads[:, [1, 2, 3]], quads[:, [0, 2, 3]]))
-        ring_start.append(offset + np.arange(n))
-        ring_end.append(offset + (k - 1) * n + np.arange(n))
-    if not closed:
-        first = np.concatenate(ring_start)
-        last = np.concatenate(ring_end)
-        faces.append(first[start_cap][:, ::-1])
-        faces.append(last[end_cap])
-    tri = np.concatenate(faces).astype(np.int64)
-    if orientation < 0:
-        tri = tri[:, ::-1]
-    return vertices, np.ascontiguousarray(tri)
-
-
-def _scale_values(scale: Any, path: PathSamples, where: str) -> np.ndarray:
+def _scale_values(scale: Any, path: CurveSamples, where: str) -> np.ndarray:
     k = len(path.t)
     if scale is None:
         attrs = path.attributes
@@ -266,6 +197,7 @@ def _sweep_grid(
     samples: int | None,
     segments: int | None,
     tol: Tolerance,
+    own_pieces: tuple[np.ndarray, ...] | None = None,
 ) -> SectionGrid:
     where = "the sweep"
     section = section_of(profile, tol, segments, f"{where} profile")
@@ -287,19 +219,15 @@ def _sweep_grid(
     index, parameter = section.edge_index, section.edge_parameter
     pieces = _line_pieces(loops, frames, seam, section.straight_segments(), tol)
     straight = section.straight_segments()
-    if samples is not None and is_frame_curve(path) and any(f.any() for f in straight):
+    if samples is None:
+        own_pieces = pieces
+    elif is_frame_curve(path) and any(f.any() for f in straight):
         # The cuts are a property of the tolerance, not of the sample count: at least as many
         # as the tolerance's own sampling needs, so a sweep resampled more densely (as the
         # B-rep kernel does to check its fit) keeps the same points around the section.
-        own = _frames(path, align, closed, None, tol, reach, seam_ok, scale, section.extent)
-        try:
-            own_scale = _scale_values(scale, own, where)
-        except InputError:
-            # Per-frame scale values fit the given samples only.
-            own_scale = None
-        if own_scale is not None:
-            _, own_loops, own_seam = _placed(section.points, own_scale, own, tol, where)
-            own_pieces = _line_pieces(own_loops, own, own_seam, section.straight_segments(), tol)
+        if own_pieces is None:
+            own_pieces = _own_sweep_pieces(section, path, align, closed, scale, tol, reach, seam_ok)
+        if own_pieces is not None:
             pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         base, index, parameter = split_segments(section.points, index, parameter, pieces)
@@ -318,7 +246,30 @@ def _sweep_grid(
         sign,
         seam,
         frames.seam_turn,
+        own_pieces,
     )
+
+
+def _own_sweep_pieces(
+    section: Section,
+    path: Any,
+    align: str,
+    closed: bool | None,
+    scale: Any,
+    tol: Tolerance,
+    reach: float,
+    seam_ok: Any,
+) -> tuple[np.ndarray, ...] | None:
+    """The straight-segment cuts of the tolerance's own sampling of a sweep, or None."""
+    where = "the sweep"
+    own = _frames(path, align, closed, None, tol, reach, seam_ok, scale, section.extent)
+    try:
+        own_scale = _scale_values(scale, own, where)
+    except InputError:
+        # Per-frame scale values fit the given samples only.
+        return None
+    _, own_loops, own_seam = _placed(section.points, own_scale, own, tol, where)
+    return _line_pieces(own_loops, own, own_seam, section.straight_segments(), tol)
 
 
 def _frames(
@@ -331,7 +282,7 @@ def _frames(
     seam_ok: Any,
     scale: Any = None,
     extent: float = 0.0,
-) -> PathSamples:
+) -> CurveSamples:
     """Sampled frames of ``path``; a FrameCurve is refined where a varying ``scale`` bulges.
 
     ``reach`` is the section's reach at its largest scale (for the curve's sampling),
@@ -345,7 +296,7 @@ def _frames(
         )
         if varying:
 
-            def scale_of(p: PathSamples, t: np.ndarray) -> np.ndarray:
+            def scale_of(p: CurveSamples, t: np.ndarray) -> np.ndarray:
                 if callable(scale):
                     s = np.asarray(scale(t), dtype=np.float64)
                     return np.broadcast_to(s.reshape(s.shape + (1,) * (2 - s.ndim)), (len(t), 2))
@@ -371,7 +322,7 @@ def _frames(
 def _placed(
     points: tuple[np.ndarray, ...],
     scale: np.ndarray,
-    frames: PathSamples,
+    frames: CurveSamples,
     tol: Tolerance,
     where: str,
 ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], np.ndarray | None]:
@@ -403,7 +354,7 @@ def _placed(
 
 def _line_pieces(
     loops: tuple[np.ndarray, ...],
-    frames: PathSamples,
+    frames: CurveSamples,
     seam: np.ndarray | None,
     straight: tuple[np.ndarray, ...],
     tol: Tolerance,
@@ -430,32 +381,74 @@ def _check_closed(closed: Any, where: str) -> bool | None:
     raise InputError(f"expected closed=True, False or None for {where}, got {closed!r}")
 
 
-def _check_segments(segments: Any, where: str) -> int | None:
-    if segments is None:
-        return None
-    if isinstance(segments, bool) or not isinstance(segments, int | np.integer) or segments < 3:
-        raise InputError(f"expected an integer segments >= 3 for {where}, got {segments!r}")
-    return int(segments)
+def _check_node(node: Any, where: str) -> None:
+    """Check the fields a sweep and a loft share (their ``__post_init__``)."""
+    object.__setattr__(node, "closed", _check_closed(node.closed, where))
+    object.__setattr__(node, "segments", check_segments(node.segments, where))
+    if node.samples is not None and (
+        isinstance(node.samples, bool) or not isinstance(node.samples, int | np.integer)
+    ):
+        raise InputError(f"expected an integer samples= for {where}, got {node.samples!r}")
+    object.__setattr__(node, "tolerance", as_tolerance(node.tolerance))
+    if not isinstance(node.grid, SectionGrid):
+        raise InputError(
+            f"expected a SectionGrid as the grid of {where}, got {type(node.grid).__name__}"
+        )
+
+
+def _frozen_batch(frames: Any) -> Any:
+    """A frame batch given as an array is stored as a read-only copy; other values as they are."""
+    if isinstance(frames, np.ndarray) and frames.flags.writeable:
+        return frozen_array(frames)
+    return frames
 
 
 class _Swept(Body):
     """Shared behaviour of bodies built from a :class:`SectionGrid`."""
 
     grid: SectionGrid
+    tolerance: Tolerance
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points (resampled when ``tolerance`` differs)."""
+    def section_grid(
+        self, tolerance: float | Tolerance | None = None, samples: int | None = None
+    ) -> SectionGrid:
+        """The sampled frames and section points of this node, or of it resampled.
+
+        Parameters
+        ----------
+        tolerance : float or Tolerance, optional
+            Sample for this tolerance instead of the node's own.
+        samples : int, optional
+            Sample the FrameCurve at this many frames instead (the B-rep kernel asks for
+            denser grids of the same node to check its fit).
+
+        Returns
+        -------
+        SectionGrid
+            The node's own :attr:`grid` when neither argument changes anything.
+
+        Raises
+        ------
+        DqcadError
+            When the node cannot be sampled so (a per-frame scale array fixes the count).
+        """
+        tol = self.tolerance if tolerance is None else as_tolerance(tolerance)
+        if tol == self.tolerance and samples is None:
+            return self.grid
+        return self._resample(tol, self.samples if samples is None else samples)
+
+    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
         raise NotImplementedError
 
-    def tessellate(self) -> tuple[np.ndarray, np.ndarray]:
-        """The closed triangle mesh ``(vertices (n, 3), faces (m, 3))``, wound outward."""
-        g = self.grid
-        start = end = None
-        if not g.closed_path:
-            start = _cap(g.local, 0)
-            # A sweep's end section is its start section scaled: one triangulation serves both.
-            end = start if isinstance(self, Sweep) else _cap(g.local, -1)
-        return ring_mesh(g.loops, g.closed_path, start, end, g.orientation, g.seam)
+    @property
+    def frame_curve(self) -> Any:
+        """The FrameCurve the node samples (its exact path), or None for a given frame batch."""
+        raise NotImplementedError
+
+    @property
+    def end_cap_shared(self) -> bool:
+        """True when the end section is the start section scaled (one cap triangulation)."""
+        return False
 
     @property
     def samples_used(self) -> int:
@@ -468,14 +461,14 @@ class _Swept(Body):
         return tuple(loop.shape[1] for loop in self.grid.loops)
 
     def _sampling_info(self) -> dict[str, Any]:
-        tol = getattr(self, "tolerance", None)
+        tol = self.tolerance
         return {
             "samples": self.samples_used,
             "segments": list(self.segments_used),
             "closed_path": self.grid.closed_path,
-            "seam_turn": round(math.degrees(getattr(self.grid, "seam_turn", 0.0)), 9),
-            "chordal_tolerance": None if tol is None else tol.chordal,
-            "angular_tolerance": None if tol is None else tol.angular,
+            "seam_turn": round(math.degrees(self.grid.seam_turn), 9),
+            "chordal_tolerance": tol.chordal,
+            "angular_tolerance": tol.angular,
         }
 
 
@@ -493,38 +486,34 @@ class Sweep(_Swept):
     tolerance: Tolerance
     grid: SectionGrid = field(repr=False)
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points; resampled when ``tolerance`` is given.
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "align", _check_align(self.align))
+        object.__setattr__(self, "path", _frozen_batch(self.path))
+        object.__setattr__(self, "scale", _frozen_batch(self.scale))
+        _check_node(self, "sweep")
 
-        Raises
-        ------
-        KernelError
-            For a Möbius-like seam (:attr:`SectionGrid.seam`): the grid is for a B-rep fit of
-            one face per profile edge, and at such a seam each edge's face would have to join
-            another edge's. The mesh kernel (``.stl``, ``.3mf``, ...) uses :attr:`grid`.
-        """
-        if tolerance is None or tolerance_of(tolerance) == self.tolerance:
-            grid = self.grid
-        else:
-            grid = _sweep_grid(
-                self.profile,
-                self.path,
-                self.align,
-                self.closed,
-                self.scale,
-                self.samples,
-                self.segments,
-                tolerance_of(tolerance),
-            )
-        if grid.seam is not None:
-            raise KernelError(
-                f"expected a sweep whose path closes exactly for B-rep (STEP/BREP) output, got "
-                f"one whose last section joins the first turned "
-                f"{math.degrees(grid.seam_turn):.4g} degrees about its frame's Z axis (a "
-                f"Möbius-like seam), which one B-spline face per profile edge cannot follow; "
-                f"export it as .stl, .3mf, .obj or .glb (mesh kernel) instead"
-            )
-        return grid
+    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
+        own = self.grid.pieces if tol == self.tolerance else None
+        return _sweep_grid(
+            self.profile, self.path, self.align, self.closed, self.scale, samples,
+            self.segments, tol, own,
+        )  # fmt: skip
+
+    @property
+    def frame_curve(self) -> Any:
+        """The FrameCurve the sweep follows, or None when it was given a frame batch."""
+        return self.path if is_frame_curve(self.path) else None
+
+    @property
+    def end_cap_shared(self) -> bool:
+        """A sweep's end section is its start section scaled: one triangulation serves both."""
+        return True
+
+    def node_frames(self) -> NodeFrames:
+        """The FrameCurve's control frames (none for a frame batch) and the sampled frames."""
+        curve = self.frame_curve
+        control, shape = control_matrices(curve) if curve is not None else control_matrices(None)
+        return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
 
 
 def sweep(
@@ -600,8 +589,9 @@ def sweep(
     """
     align = _check_align(align)
     closed = _check_closed(closed, "sweep")
-    segments = _check_segments(segments, "sweep")
-    tol = tolerance_of(tolerance)
+    segments = check_segments(segments, "sweep")
+    tol = as_tolerance(tolerance)
+    path, scale = _frozen_batch(path), _frozen_batch(scale)
     grid = _sweep_grid(profile, path, align, closed, scale, samples, segments, tol)
     return Sweep(profile, path, align, closed, scale, samples, segments, tol, grid)
 
@@ -658,7 +648,7 @@ def _loft_rings(
     segments: int | None,
     tol: Tolerance,
     where: str,
-) -> tuple[list[Section], PathSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+) -> tuple[list[Section], CurveSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """The matched sections, the sampled path, and the blended local and world loops."""
     sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
     n = len(sections)
@@ -677,7 +667,7 @@ def _loft_rings(
         t, matrices, weights = _refine_loft(
             frames, t, path.matrices, weights, per_loop, tol, path.closed
         )
-        path = PathSamples(t, matrices, None, path.closed, {}, path.kind)
+        path = CurveSamples(t, matrices, None, path.closed, {}, path.kind)
         local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)
     else:
         if len(path.matrices) != n:
@@ -697,6 +687,7 @@ def _loft_grid(
     samples: int | None,
     segments: int | None,
     tol: Tolerance,
+    own_pieces: tuple[np.ndarray, ...] | None = None,
 ) -> SectionGrid:
     where = "the loft"
     sections, path, local, loops = _loft_rings(
@@ -707,10 +698,13 @@ def _loft_grid(
     # the segment commutes with blending, so the cuts are exact.
     straight = sections[0].straight_segments()
     pieces = _line_pieces(loops, path, None, straight, tol)
-    if samples is not None and is_frame_curve(frames) and any(f.any() for f in straight):
+    if samples is None:
+        own_pieces = pieces
+    elif is_frame_curve(frames) and any(f.any() for f in straight):
         # As for sweeps: the cuts follow the tolerance's own sampling, at the least.
-        _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
-        own_pieces = _line_pieces(own_loops, own, None, straight, tol)
+        if own_pieces is None:
+            _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
+            own_pieces = _line_pieces(own_loops, own, None, straight, tol)
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         local, index, parameter = split_segments(local, index, parameter, pieces)
@@ -718,7 +712,10 @@ def _loft_grid(
     extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
-    return SectionGrid(path.t, path.matrices, loops, local, index, parameter, path.closed, sign)
+    return SectionGrid(
+        path.t, path.matrices, loops, local, index, parameter, path.closed, sign,
+        pieces=own_pieces,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -733,18 +730,36 @@ class Loft(_Swept):
     tolerance: Tolerance
     grid: SectionGrid = field(repr=False)
 
-    def section_grid(self, tolerance: float | Tolerance | None = None) -> SectionGrid:
-        """The sampled frames and section points; resampled when ``tolerance`` is given."""
-        if tolerance is None or tolerance_of(tolerance) == self.tolerance:
-            return self.grid
-        return _loft_grid(
-            self.profiles,
-            self.frames,
-            self.closed,
-            self.samples,
-            self.segments,
-            tolerance_of(tolerance),
-        )
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "profiles", tuple(self.profiles))
+        object.__setattr__(self, "frames", _frozen_batch(self.frames))
+        _check_node(self, "loft")
+
+    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
+        own = self.grid.pieces if tol == self.tolerance else None
+        return _loft_grid(self.profiles, self.frames, self.closed, samples, self.segments, tol, own)
+
+    @property
+    def frame_curve(self) -> Any:
+        """The FrameCurve the loft blends along, or None when it was given a frame batch."""
+        return self.frames if is_frame_curve(self.frames) else None
+
+    @property
+    def matched_by_resampling(self) -> bool:
+        """True when the profiles differ in their edges, so each loop was resampled as one.
+
+        Such loops are matched point to point by arc length, not edge by edge; the B-rep
+        cuts them at their corners instead of giving each profile edge its own face.
+        """
+        layouts = {
+            tuple(len(lp.edges) for lp in p.loops) if is_profile(p) else None for p in self.profiles
+        }
+        return len(layouts) != 1 or None in layouts
+
+    def node_frames(self) -> NodeFrames:
+        """The loft's frames (a FrameCurve's control frames, or the batch) and sampled frames."""
+        control, shape = control_matrices(self.frames)
+        return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
 
 
 def loft(
@@ -781,7 +796,8 @@ def loft(
     if len(profiles) < 2:
         raise GeometryError(f"expected at least 2 profiles for loft, got {len(profiles)}")
     closed = _check_closed(closed, "loft")
-    segments = _check_segments(segments, "loft")
-    tol = tolerance_of(tolerance)
+    segments = check_segments(segments, "loft")
+    tol = as_tolerance(tolerance)
+    frames = _frozen_batch(frames)
     grid = _loft_grid(profiles, frames, closed, samples, segments, tol)
     return Loft(profiles, frames, closed, samples, segments, tol, grid)

@@ -6,19 +6,28 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.kernels.brep_build import LoopGrid, sweep_solid
+from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
+from dqcad.errors import DqcadError
+from dqcad.kernels import brep_occ as occ
+from dqcad.kernels.brep_build import LoopGrid, split_loop, sweep_solid
+from dqcad.kernels.brep_fit import fit_faces
 from dqcad.tolerances import Tolerance
 
+__all__ = ["LOFT_CORNER_DEGREES", "REFINEMENTS", "sweep_shape", "thicken_shape"]
 
-def _grid_for(body: Any, chordal: float) -> Any:
-    """The body's own samples, or denser ones when the B-rep tolerance is finer."""
-    own = getattr(body, "tolerance", None)
-    sources = [getattr(body, name, None) for name in ("net", "path", "frames")]
-    if any(hasattr(source, "sample") for source in sources):
-        # Sampled from a FrameCurve/FrameNet: the fit is checked against exact samples between
-        # these and refined where it strays, so the mesh's own samples are a start, not a limit.
+
+def _grid_for(body: Sweep | Loft | Thicken, chordal: float) -> Any:
+    """The body's own samples, or denser ones when the B-rep tolerance is finer.
+
+    A node sampled from a FrameCurve or FrameNet keeps its own samples: its fit is checked
+    against exact points between them and refined where it strays, so the mesh's samples are
+    a start, not a limit.
+    """
+    own = body.tolerance
+    exact = body.frame_net if isinstance(body, Thicken) else body.frame_curve
+    if exact is not None:
         return body.section_grid()
-    if isinstance(own, Tolerance) and chordal < own.chordal:
+    if chordal < own.chordal:
         return body.section_grid(Tolerance(chordal, own.angular))
     return body.section_grid()
 
@@ -44,28 +53,22 @@ def _loop_grids(grid: Any) -> list[LoopGrid]:
 LOFT_CORNER_DEGREES: float = 30.0
 
 
-def _corner_angle(body: Any) -> float | None:
+def _corner_angle(body: Sweep | Loft) -> float | None:
     """The turn, in degrees, above which the B-rep cuts a loop at a corner, or None.
 
     Only a loft whose profiles differ in their edges has its loops resampled as one matched
     loop each (one smooth B-spline through a square's corners would overshoot them); other
     sweeps and lofts have one face per profile edge.
     """
-    if "Loft" not in {c.__name__ for c in type(body).__mro__}:
-        return None
-    try:
-        layouts = {tuple(len(lp.edges) for lp in p.loops) for p in body.profiles}
-    except (AttributeError, TypeError):
-        layouts = {None}  # raw point loops: matched by resampling
-    if len(layouts) == 1 and None not in layouts:
-        return None
-    return LOFT_CORNER_DEGREES
+    if isinstance(body, Loft) and body.matched_by_resampling:
+        return LOFT_CORNER_DEGREES
+    return None
 
 
-def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
+def _fit(body: Sweep | Loft, grid: SectionGrid, chordal: float, ruled: bool | None) -> Any:
     ends = None if grid.closed_path else np.stack([grid.matrices[0], grid.matrices[-1]])
     # A batch of frames has no parameter of its own (its t is the index): chord length then.
-    sampled = any(hasattr(getattr(body, n, None), "sample") for n in ("path", "frames"))
+    sampled = body.frame_curve is not None
     return sweep_solid(
         _loop_grids(grid),
         chordal,
@@ -78,46 +81,24 @@ def _fit(body: Any, grid: Any, chordal: float, ruled: bool | None) -> Any:
     )
 
 
-def _resampled(body: Any, samples: int) -> Any:
+def _resampled(body: Sweep | Loft, samples: int) -> SectionGrid | None:
     """The section grid of the same sweep or loft with ``samples`` exact sections, or None."""
-    import dqcad
-    from dqcad.errors import DqcadError
-
-    kinds = {c.__name__ for c in type(body).__mro__}
-    chordal = body.tolerance.chordal
     try:
-        if "Loft" in kinds:
-            again = dqcad.loft(
-                body.profiles, body.frames, body.closed, samples, body.segments, chordal
-            )
-        else:
-            again = dqcad.sweep(
-                body.profile,
-                body.path,
-                align=body.align,
-                closed=body.closed,
-                scale=body.scale,
-                samples=samples,
-                segments=body.segments,
-                tolerance=chordal,
-            )
-    except (DqcadError, AttributeError, TypeError):
+        grid = body.section_grid(samples=samples)
+    except DqcadError:
         # A per-frame scale array fixes the sample count: nothing denser can be asked for.
         return None
-    grid = again.section_grid()
-    if [lp.shape[1] for lp in grid.loops] != [lp.shape[1] for lp in body.section_grid().loops]:
+    if [lp.shape[1] for lp in grid.loops] != [lp.shape[1] for lp in body.grid.loops]:
         return None
     return grid
 
 
-def _stray(result: Any, dense: Any, corner_angle: float | None = None) -> float:
+def _stray(result: Any, dense: SectionGrid, corner_angle: float | None = None) -> float:
     """Largest distance from the fitted faces to the exact points of a denser grid."""
-    from dqcad.kernels.brep_build import _split_loop
-
     faces = [
         piece
         for i, lp in enumerate(_loop_grids(dense))
-        for piece in _split_loop(lp, str(i), corner_angle)
+        for piece in split_loop(lp, str(i), corner_angle)
     ]
     t = np.asarray(dense.t, dtype=float)
     worst = 0.0
@@ -128,7 +109,7 @@ def _stray(result: Any, dense: Any, corner_angle: float | None = None) -> float:
     return worst
 
 
-def sweep_shape(body: Any, chordal: float) -> Any:
+def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     """Return the OCP solid of a Sweep or Loft: one B-spline face per profile edge + caps.
 
     Sections sampled from a FrameCurve are exact samples of a smooth motion and get one smooth
@@ -137,22 +118,23 @@ def sweep_shape(body: Any, chordal: float) -> Any:
     frames is used as given and the mesh joins it straight: a loft through a batch is ruled,
     a sweep through one is ruled only when its frames are too sparse for a smooth fit to stay
     near those straight joins.
-    """
-    from dqcad.kernels.brep_exact import exact_sweep
 
-    kinds = {c.__name__ for c in type(body).__mro__}
-    if "Sweep" in kinds:
+    A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
+    Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).
+    """
+    if isinstance(body, Sweep):
+        from dqcad.kernels.brep_exact import exact_sweep
+
         exact = exact_sweep(body, "the sweep")
         if exact is not None:
             return exact.shape
-        if getattr(body.grid, "seam", None) is not None:
+        if body.grid.seam is not None:
             from dqcad.kernels.brep_build import seam_solid
 
             return seam_solid(_loop_grids(body.grid), body.grid.seam, chordal).shape
     grid = _grid_for(body, chordal)
-    path = getattr(body, "frames", None) if "Loft" in kinds else getattr(body, "path", None)
-    if not hasattr(path, "sample"):
-        return _fit(body, grid, chordal, True if "Loft" in kinds else None).shape
+    if body.frame_curve is None:
+        return _fit(body, grid, chordal, True if isinstance(body, Loft) else None).shape
     result = _fit(body, grid, chordal, False)
     for _ in range(REFINEMENTS):
         count = len(grid.t)
@@ -164,7 +146,7 @@ def sweep_shape(body: Any, chordal: float) -> Any:
     return result.shape
 
 
-def thicken_shape(body: Any, chordal: float) -> Any:
+def thicken_shape(body: Thicken, chordal: float) -> Any:
     """Return the OCP solid of a thickened net: two fitted sheets joined by ruled walls.
 
     A net closed in one direction has walls only along its open ends (a tube); closed in both,
@@ -172,35 +154,20 @@ def thicken_shape(body: Any, chordal: float) -> Any:
     thickness, sewn from planar faces bounded by the sheets' own start curves (no Boolean).
     A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`).
     """
-    from dqcad.kernels import brep_occ as occ
-
-    bottom = bool(getattr(body, "bottom", False))
+    bottom = bool(body.bottom)
     # A vase's sheets are trimmed to its floor and re-fitted: each fit gets half the tolerance.
     # The fit aims at 80 % of its share at the samples, so that between them, where the stray
-    # is checked against exact points, it keeps to its share without doubling the samples.
+    # is checked against exact points, it keeps to its share.
     share = chordal / 2.0 if bottom else chordal
-    fit_tolerance = 0.8 * share
-
-    def oriented(raw: Any) -> Any:
-        return _transposed(raw) if bottom and raw.closed[0] else raw
-
     raw = _grid_for(body, chordal)
-    grid = oriented(raw)
-    if hasattr(body.net, "evaluate"):
+    transpose = bottom and bool(raw.closed[0])
+    grid = _transposed(raw) if transpose else raw
+    if body.frame_net is not None:
         from dqcad.kernels.brep_sheets import fit_net_sheets
 
-        surfaces, _ = fit_net_sheets(body, share, bottom and bool(raw.closed[0]))
+        surfaces, _ = fit_net_sheets(body, share, transpose)
     else:
-        surfaces = _fit_sheets(grid, fit_tolerance)
-    if hasattr(body.net, "sample") and not hasattr(body.net, "evaluate"):
-        # A FrameNet: check the sheets against twice as many exact samples in each direction
-        # and refit on those while the fit strays between the body's own samples.
-        for _ in range(REFINEMENTS):
-            dense = _resampled_net(body, raw)
-            if dense is None or _sheet_stray(surfaces, oriented(dense)) <= share:
-                break
-            raw, grid = dense, oriented(dense)
-            surfaces = _fit_sheets(grid, fit_tolerance)
+        surfaces = _fit_sheets(grid, 0.8 * share)
     if bottom:
         from dqcad.kernels.brep_floor import floor_solid
 
@@ -218,8 +185,7 @@ def thicken_shape(body: Any, chordal: float) -> Any:
     size = max(1.0, float(np.abs(outer).max()), float(np.abs(inner).max()))
     tolerance = 1e-7 * size
     groups = [sheets + walls] if walls else [[sheets[0]], [sheets[1]]]
-    solid = occ.sew_solid(groups, tolerance, "the thickened net")
-    return solid
+    return occ.sew_solid(groups, tolerance, "the thickened net")
 
 
 def _transposed(grid: Any) -> Any:
@@ -236,10 +202,8 @@ def _transposed(grid: Any) -> Any:
     )
 
 
-def _fit_sheets(grid: Any, chordal: float) -> list:
+def _fit_sheets(grid: ThickenGrid, chordal: float) -> list:
     """Fit the outer and inner sheets, sharing one layout along the net's u."""
-    from dqcad.kernels.brep_fit import fit_faces
-
     closed_u, closed_v = (bool(c) for c in grid.closed)
     # The net's u index runs along the fit's sections (v), its v index across them (u).
     return fit_faces(
@@ -250,29 +214,6 @@ def _fit_sheets(grid: Any, chordal: float) -> list:
         v_params=np.asarray(grid.u, dtype=float),
         u_params=[_unit_interval(grid.v, closed_v)] * 2,
     )
-
-
-def _resampled_net(body: Any, grid: Any) -> Any:
-    """The thickened net's grid with about twice the samples in each direction, or None."""
-    import dqcad
-    from dqcad.errors import DqcadError
-
-    ku, kv = np.asarray(grid.points).shape[:2]
-    closed_u, closed_v = (bool(c) for c in grid.closed)
-    samples = (2 * ku if closed_u else 2 * ku - 1, 2 * kv if closed_v else 2 * kv - 1)
-    try:
-        again = dqcad.thicken(
-            body.net,
-            None if getattr(body, "varying", False) else body.thickness,
-            side=body.side,
-            bottom=body.bottom,
-            samples=samples,
-            closed=getattr(body, "closed", None),
-            tolerance=body.tolerance,
-        )
-    except (DqcadError, AttributeError, TypeError):
-        return None
-    return again.section_grid()
 
 
 def _sheet_stray(surfaces: list, dense: Any) -> float:
