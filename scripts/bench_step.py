@@ -5,7 +5,13 @@ curve.  dqcad writes it as one fitted B-spline side face plus two planar caps; b
 lofts the same 128 circles with ``Solid.make_loft``.  Each side runs as a whole process
 (interpreter start and imports included), one after the other, in this run.
 
-    python scripts/bench_step.py [--repeat N] [--keep DIR]
+    python scripts/bench_step.py [--repeat N] [--keep DIR] [--warm-only]
+
+Then, warm (one process, imports done, best of N): the same tube as an exact LERP sweep and as
+the ScLERP fit against ``Solid.make_loft`` + ``export_step``; a twisted thickened hexagonal vase
+from a 14 x 24 FrameNet with a 1.2 mm wall and a floor against build123d's loft of the same 14
+sections, ``offset`` inwards with the top open, + STEP (time and peak memory in a child
+process each); and the whole gallery to STEP at its defaults.
 """
 
 from __future__ import annotations
@@ -105,9 +111,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per side (best is kept)")
     parser.add_argument("--keep", help="directory to keep the STEP files in")
+    parser.add_argument("--warm-only", action="store_true", help="only the warm measurements")
     args = parser.parse_args()
     directory = args.keep or tempfile.mkdtemp(prefix="bench-step-")
     os.makedirs(directory, exist_ok=True)
+    if args.warm_only:
+        warm_report(args.repeat, directory)
+        return
     ours_path = os.path.join(directory, "tube_dqcad.step")
     loft_path = os.path.join(directory, "tube_loft.step")
     baseline = min(run_baseline() for _ in range(args.repeat))
@@ -146,7 +156,137 @@ def main() -> None:
         f"size {ours['bytes'] / loft['bytes']:.2f}x; target <= 2 s: "
         f"{'met' if ours['process_s'] <= 2.0 else 'missed'}"
     )
+    warm_report(args.repeat, directory)
     print(f"files in {directory}")
+
+
+WARM_CODE = (
+    FRAMES_CODE
+    + f"""
+import json, math, sys, time, resource, glob, runpy, os
+import build123d as bd
+from dqcad.kernels import brep
+repeat, folder, what = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+
+def best(fn):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+out = {{}}
+if what == "tube":
+    lerp = dqcad.FrameCurve(control, method="lerp")
+    def ours_exact():
+        body = dqcad.sweep(dqcad.circle({RADIUS}), lerp, samples={FRAMES})
+        body.export(os.path.join(folder, "tube_lerp.step"))
+    def ours_fit():
+        body = dqcad.sweep(dqcad.circle({RADIUS}, segments={SEGMENTS}), path, samples={FRAMES})
+        body.export(os.path.join(folder, "tube_sclerp.step"))
+    lerp_matrices = lerp.sample(samples={FRAMES}).matrices
+    def loft(ms, name):
+        wires = []
+        for m in ms:
+            plane = bd.Plane(origin=tuple(m[:3, 3]), x_dir=tuple(m[:3, 0]), z_dir=tuple(m[:3, 2]))
+            wires.append(bd.Wire([bd.Edge.make_circle({RADIUS}, plane)]))
+        bd.export_step(bd.Solid.make_loft(wires), os.path.join(folder, name))
+    out["exact_s"] = best(ours_exact)
+    out["fit_s"] = best(ours_fit)
+    out["loft_lerp_s"] = best(lambda: loft(lerp_matrices, "tube_loft_lerp.step"))
+    out["loft_s"] = best(lambda: loft(matrices, "tube_loft.step"))
+    for name in ("tube_lerp", "tube_sclerp", "tube_loft_lerp", "tube_loft"):
+        out[name + "_bytes"] = os.path.getsize(os.path.join(folder, name + ".step"))
+elif what in ("vase", "vase_b123d"):
+    rows, columns, wall = 14, 24, 1.2
+    def frame(i, j):
+        h = 100.0 * i / (rows - 1)
+        theta = 360.0 * j / columns
+        lobes = 1.0 + 0.08 * math.cos(math.radians(6 * theta))
+        rho = 30.0 * lobes * (0.8 + 0.3 * math.sin(h / 40.0))
+        base = dqcad.frame((rho, 0.0, h), rotate=(90.0, 0.0, 90.0))
+        return dqcad.rotate_z(theta + 0.6 * h) * base
+    grid = [[frame(i, j) for j in range(columns)] for i in range(rows)]
+    if what == "vase":
+        net = dqcad.FrameNet(grid, kind="bspline", closed=(False, True))
+        def ours():
+            body = dqcad.thicken(net, wall, side="in", bottom=True)
+            body.export(os.path.join(folder, "vase_dqcad.step"))
+        out["s"] = best(ours)
+        out["bytes"] = os.path.getsize(os.path.join(folder, "vase_dqcad.step"))
+    else:
+        def theirs():
+            wires = []
+            for row in grid:
+                points = [tuple(np.asarray(f.translation)) for f in row]
+                wires.append(bd.Wire([bd.Edge.make_spline(points, periodic=True)]))
+            solid = bd.Solid.make_loft(wires)
+            top = solid.faces().sort_by(bd.Axis.Z)[-1]
+            shell = bd.offset(solid, amount=-wall, openings=[top])
+            bd.export_step(shell, os.path.join(folder, "vase_b123d.step"))
+        out["s"] = best(theirs)
+        out["bytes"] = os.path.getsize(os.path.join(folder, "vase_b123d.step"))
+elif what == "gallery":
+    scripts = [p for p in sorted(glob.glob(os.path.join(sys.argv[4], "*.py")))
+               if "\\ndef build(" in open(p).read()]
+    start = time.perf_counter()
+    each = {{}}
+    for p in scripts:
+        t0 = time.perf_counter()
+        name = os.path.splitext(os.path.basename(p))[0]
+        runpy.run_path(p)["build"]().export(os.path.join(folder, name + ".step"))
+        each[name] = round(time.perf_counter() - t0, 2)
+    out["s"] = time.perf_counter() - start
+    out["each"] = each
+out["peak_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps(out))
+"""
+)
+
+
+def warm(what: str, repeat: int, folder: str) -> dict:
+    """Run one warm measurement in its own process (so peak memory is its own)."""
+    gallery = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "gallery")
+    done = subprocess.run(
+        [sys.executable, "-c", WARM_CODE, str(repeat), folder, what, gallery],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if done.returncode != 0:
+        raise SystemExit(f"warm benchmark {what} failed:\n{done.stderr}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def warm_report(repeat: int, folder: str) -> None:
+    tube = warm("tube", repeat, folder)
+    print(f"warm, best of {repeat} (imports done):")
+    print(
+        f"tube, exact LERP sweep -> STEP: {tube['exact_s']:.3f} s, "
+        f"{tube['tube_lerp_bytes'] / 1024:.0f} KiB; build123d make_loft+export_step of the "
+        f"same 128 circles: {tube['loft_lerp_s']:.3f} s, {tube['tube_loft_lerp_bytes'] / 1024:.0f} "
+        f"KiB; ratio time {tube['exact_s'] / tube['loft_lerp_s']:.2f}x, size "
+        f"{tube['tube_lerp_bytes'] / tube['tube_loft_lerp_bytes']:.2f}x"
+    )
+    print(
+        f"tube, ScLERP fit -> STEP: {tube['fit_s']:.3f} s, {tube['tube_sclerp_bytes'] / 1024:.0f}"
+        f" KiB; build123d: {tube['loft_s']:.3f} s, {tube['tube_loft_bytes'] / 1024:.0f} KiB; "
+        f"ratio time {tube['fit_s'] / tube['loft_s']:.2f}x, size "
+        f"{tube['tube_sclerp_bytes'] / tube['tube_loft_bytes']:.2f}x"
+    )
+    ours, theirs = warm("vase", repeat, folder), warm("vase_b123d", repeat, folder)
+    print(
+        f"twisted vase 14x24 net, 1.2 mm wall + floor -> STEP: dqcad {ours['s']:.2f} s "
+        f"(peak {ours['peak_mib']:.0f} MiB, {ours['bytes'] / 1024:.0f} KiB); build123d loft + "
+        f"offset + STEP {theirs['s']:.2f} s (peak {theirs['peak_mib']:.0f} MiB, "
+        f"{theirs['bytes'] / 1024:.0f} KiB); ratio time {ours['s'] / theirs['s']:.2f}x"
+    )
+    gallery = warm("gallery", 1, folder)
+    print(
+        f"whole gallery to STEP at defaults: {gallery['s']:.1f} s (target <= 30 s): "
+        f"{gallery['each']}"
+    )
 
 
 def run_baseline() -> float:

@@ -132,6 +132,11 @@ def measure_step(path: Path) -> dict[str, Any]:
         "watertight": bool(solids) and all(closed),
     }
     report["valid"] = bool(report["watertight"] and volume > 0)
+    if path.suffix.lower() in STEP_SUFFIXES:
+        # Written by dqcad: which faces are exact, how far the fitted ones are from the math.
+        faces_report = brep.read_face_report(path)
+        if faces_report is not None:
+            report["brep"] = faces_report
     return report
 
 
@@ -149,6 +154,13 @@ def format_report(r: dict[str, Any]) -> str:
         lines.append(f"                size {' x '.join(format_number(v) for v in size)} mm")
     lines.append(f"  volume        {format_number(r['volume'])} mm^3")
     lines.append(f"  area          {format_number(r['area'])} mm^2")
+    if "brep" in r:
+        b = r["brep"]
+        lines.append(
+            f"  faces exact   {b['exact_faces']}, fitted {b['fitted_faces']} (max deviation "
+            f"{format_number(b['max_deviation_mm'])} mm, B-rep tolerance "
+            f"{format_number(b['brep_tolerance_mm'])} mm)"
+        )
     if "triangles" in r:
         lines.append(f"  triangles     {r['triangles']:,}  (vertices {r['vertices']:,})")
         lines.append(f"  shells        {r['shells']}")

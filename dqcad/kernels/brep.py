@@ -172,6 +172,73 @@ def shape_of(body: Any, tolerance: Any = None) -> Any:
     return evaluate(body, tol.chordal, tol.angular)
 
 
+#: How the face report starts in the FILE_DESCRIPTION of the STEP files dqcad writes.
+STEP_REPORT_PREFIX = "dqcad B-rep: "
+
+
+def read_face_report(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The face report dqcad wrote into a STEP file's header, or None (another writer).
+
+    Returns
+    -------
+    dict or None
+        As :func:`face_report` returns it.
+    """
+    with open(path, "rb") as stream:
+        head = stream.read(8192).decode("latin-1")
+    start = head.find(STEP_REPORT_PREFIX)
+    if start < 0:
+        return None
+    end = head.find("'", start)
+    out: dict[str, Any] = {}
+    for item in head[start + len(STEP_REPORT_PREFIX) : end].split():
+        key, _, value = item.partition("=")
+        out[key] = float(value) if "." in value or "e" in value else int(value)
+    return out
+
+
+def face_report(body: Any, tolerance: Any = None) -> dict[str, Any]:
+    """Which faces of a Body's B-rep are exact and how far the fitted ones are from the math.
+
+    Evaluates the B-rep (cached) and sums the reports of its sweep-like nodes; primitives and
+    build123d leaves count as exact.  Booleans may split faces, so the counts are per node.
+
+    Parameters
+    ----------
+    body : dqcad.Body
+    tolerance : float or Tolerance, optional
+        As for :func:`shape_of`.
+
+    Returns
+    -------
+    dict
+        ``exact_faces`` and ``fitted_faces`` (int), ``max_deviation_mm`` (float, 0 when all
+        faces are exact) and ``brep_tolerance_mm`` (float).
+    """
+    from dqcad.kernels import brep_occ as occ
+    from dqcad.kernels.brep_nodes import FaceReport
+
+    shape_of(body, tolerance)
+    tol = _brep_tolerance(tolerance)
+    exact = fitted = 0
+    deviation = 0.0
+    for node in body.walk():
+        if isinstance(node, n.Box | n.Cylinder | n.Sphere | n.ShapeLeaf):
+            exact += len(occ.subshapes(evaluate(node, tol.chordal, tol.angular), "face"))
+            continue
+        report = node.cached(("brep-report", tol.chordal), lambda: None)
+        if isinstance(report, FaceReport):
+            exact += report.exact
+            fitted += report.fitted
+            deviation = max(deviation, report.deviation)
+    return {
+        "exact_faces": exact,
+        "fitted_faces": fitted,
+        "max_deviation_mm": float(f"{deviation:.3g}"),
+        "brep_tolerance_mm": tol.chordal,
+    }
+
+
 def _refuse_mesh_leaves(body: n.Body) -> None:
     # Checked over the whole tree first, so a refusal comes before any face is fitted.
     for node in body.walk():
@@ -386,7 +453,9 @@ def write_step(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
     from dqcad.kernels import brep_occ as occ
 
     shape = shape_of(body, tolerance)
-    occ.write_step_file(shape, path, name=occ.product_name(path))
+    report = face_report(body, tolerance)
+    description = STEP_REPORT_PREFIX + " ".join(f"{k}={v}" for k, v in report.items())
+    occ.write_step_file(shape, path, name=occ.product_name(path), description=description)
 
 
 def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -13,7 +14,31 @@ from dqcad.kernels.brep_build import LoopGrid, split_loop, sweep_solid
 from dqcad.kernels.brep_fit import fit_faces
 from dqcad.tolerances import Tolerance
 
-__all__ = ["LOFT_CORNER_DEGREES", "REFINEMENTS", "sweep_shape", "thicken_shape"]
+__all__ = ["LOFT_CORNER_DEGREES", "REFINEMENTS", "FaceReport", "sweep_shape", "thicken_shape"]
+
+
+@dataclass(frozen=True)
+class FaceReport:
+    """What a node's B-rep faces are: how many exact, how many fitted, and how far off.
+
+    Attributes
+    ----------
+    exact : int
+        Faces that are the exact surfaces (rational faces of LERP motions, planes, primitives).
+    fitted : int
+        Faces fitted to the exact evaluation within the B-rep tolerance.
+    deviation : float
+        Largest distance (mm) measured between the faces and the exact evaluation.
+    """
+
+    exact: int
+    fitted: int
+    deviation: float
+
+
+def record(body: Any, chordal: float, exact: int, fitted: int, deviation: float) -> None:
+    """Keep a node's :class:`FaceReport` with the node, under the B-rep tolerance used."""
+    body.cached(("brep-report", chordal), lambda: FaceReport(exact, fitted, float(deviation)))
 
 
 def _grid_for(body: Sweep | Loft | Thicken, chordal: float) -> Any:
@@ -127,22 +152,32 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
 
         exact = exact_sweep(body, "the sweep")
         if exact is not None:
+            record(body, chordal, exact.faces + 2 * (not body.grid.closed_path), 0, exact.deviation)
             return exact.shape
         if body.grid.seam is not None:
             from dqcad.kernels.brep_build import seam_solid
 
-            return seam_solid(_loop_grids(body.grid), body.grid.seam, chordal).shape
+            result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
+            record(body, chordal, 0, len(result.surfaces), result.max_error)
+            return result.shape
     grid = _grid_for(body, chordal)
     if body.frame_curve is None:
-        return _fit(body, grid, chordal, True if isinstance(body, Loft) else None).shape
+        result = _fit(body, grid, chordal, True if isinstance(body, Loft) else None)
+        record(body, chordal, 2 * (not grid.closed_path), len(result.surfaces), result.max_error)
+        return result.shape
     result = _fit(body, grid, chordal, False)
+    deviation = result.max_error
     for _ in range(REFINEMENTS):
         count = len(grid.t)
         dense = _resampled(body, 2 * count if grid.closed_path else 2 * count - 1)
-        if dense is None or _stray(result, dense, _corner_angle(body)) <= chordal:
+        stray = None if dense is None else _stray(result, dense, _corner_angle(body))
+        deviation = max(result.max_error, stray or 0.0)
+        if stray is None or stray <= chordal:
             break
         grid = dense
         result = _fit(body, grid, chordal, False)
+        deviation = result.max_error
+    record(body, chordal, 2 * (not grid.closed_path), len(result.surfaces), deviation)
     return result.shape
 
 
@@ -165,13 +200,17 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     if body.frame_net is not None:
         from dqcad.kernels.brep_sheets import fit_net_sheets
 
-        surfaces, _ = fit_net_sheets(body, share, transpose)
+        surfaces, deviation = fit_net_sheets(body, share, transpose)
     else:
         surfaces = _fit_sheets(grid, 0.8 * share)
+        deviation = max(s.max_error for s in surfaces)
     if bottom:
         from dqcad.kernels.brep_floor import floor_solid
 
-        return floor_solid(surfaces, float(body.thickness), chordal).shape
+        floor = floor_solid(surfaces, float(body.thickness), chordal)
+        # Outside and inside sheets fitted; the rim is ruled between them; two planar floors.
+        record(body, chordal, 2, 3, max(floor.deviation, deviation))
+        return floor.shape
     closed_u, closed_v = (bool(c) for c in grid.closed)
     outer = np.asarray(grid.outer, dtype=float)
     inner = np.asarray(grid.inner, dtype=float)
@@ -185,6 +224,7 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     size = max(1.0, float(np.abs(outer).max()), float(np.abs(inner).max()))
     tolerance = 1e-7 * size
     groups = [sheets + walls] if walls else [[sheets[0]], [sheets[1]]]
+    record(body, chordal, 0, len(sheets) + len(walls), deviation)
     return occ.sew_solid(groups, tolerance, "the thickened net")
 
 

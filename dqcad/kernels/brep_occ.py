@@ -448,8 +448,13 @@ def product_name(path: os.PathLike | str) -> str:
     return name or "dqcad"
 
 
-def write_step_file(shape, path: os.PathLike | str, name: str = "dqcad") -> None:
-    """Write a shape as AP214 STEP in millimetres, atomically."""
+def write_step_file(
+    shape, path: os.PathLike | str, name: str = "dqcad", description: str | None = None
+) -> None:
+    """Write a shape as AP214 STEP in millimetres, atomically.
+
+    ``description`` (plain ASCII, no quotes) goes into the header's FILE_DESCRIPTION.
+    """
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.Interface import Interface_Static
     from OCP.STEPControl import STEPControl_StepModelType, STEPControl_Writer
@@ -463,6 +468,12 @@ def write_step_file(shape, path: os.PathLike | str, name: str = "dqcad") -> None
         status = writer.Transfer(shape, STEPControl_StepModelType.STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelError(f"OCCT could not translate the shape to STEP (status {status})")
+        if description:
+            from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
+            from OCP.TCollection import TCollection_HAsciiString
+
+            header = APIHeaderSection_MakeHeader(writer.Model())
+            header.SetDescriptionValue(1, TCollection_HAsciiString(description))
         status = writer.Write(temporary)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise ExportError(f"OCCT could not write the STEP file {path!s} (status {status})")

@@ -230,3 +230,41 @@ def test_closed_lerp_sweep_is_a_valid_ring(solid_checks):
     assert not argument_faults(exact.shape)
     measured = solid_checks.check_solid(exact.shape)
     assert measured["volume"] == pytest.approx(body.volume, rel=2e-3)
+
+
+def test_step_header_and_info_say_which_faces_are_exact(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    exact = dqcad.sweep(dqcad.rect(8.0, 5.0), CURVES["bezier3"]())
+    fitted = dqcad.sweep(dqcad.circle(3.0), dqcad.FrameCurve(frames(4)))  # ScLERP: fitted
+    for name, body, expect in (("exact", exact, (6, 0)), ("fitted", fitted, (2, 1))):
+        path = tmp_path / f"{name}.step"
+        body.export(path)
+        done = subprocess.run(
+            [sys.executable, "-m", "dqcad", "info", "--json", str(path)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        report = json.loads(done.stdout)
+        report = report[0] if isinstance(report, list) else report
+        faces = report["brep"]
+        assert (faces["exact_faces"], faces["fitted_faces"]) == expect
+        assert faces["brep_tolerance_mm"] == dqcad.get_brep_tolerance()
+        if name == "exact":
+            assert faces["max_deviation_mm"] < 1e-9
+        else:
+            assert 0.0 < faces["max_deviation_mm"] <= faces["brep_tolerance_mm"]
+
+
+def test_brep_tolerance_is_its_own_and_scoped():
+    assert dqcad.get_brep_tolerance() == 0.01
+    with dqcad.tolerance(chordal=0.2, brep=0.05):
+        assert dqcad.get_brep_tolerance() == 0.05
+        assert dqcad.get_tolerance().chordal == 0.2
+    assert dqcad.get_brep_tolerance() == 0.01
+    with pytest.raises(dqcad.InputError, match="B-rep tolerance"):
+        with dqcad.tolerance(brep=-1.0):
+            pass

@@ -1,0 +1,108 @@
+"""Every gallery model's STEP, at its defaults, read and checked by FreeCAD itself.
+
+FreeCAD's Python modules are built for the system's ``python3``: the check runs there, in a
+subprocess, on files this test writes with dqcad.  ``shape.check(True)`` is FreeCAD's BOP check
+(curve on surface, C0 geometry, self-interference); a STEP passes when it reads as one closed,
+valid solid that passes it and has no faceted face (a degree-1 direction with many poles).
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import runpy
+import shutil
+import subprocess
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+GALLERY = sorted(
+    p for p in (ROOT / "gallery").glob("*.py") if "\ndef build(" in p.read_text(encoding="utf-8")
+)
+
+
+def freecad_library() -> str | None:
+    """The folder holding FreeCAD's ``Part.so`` for the system python3, or None."""
+    for pattern in ("/usr/lib/freecad-python3/lib/Part.so", "/usr/lib/freecad*/lib/Part.so"):
+        found = sorted(glob.glob(pattern))
+        if found:
+            return os.path.dirname(found[0])
+    return None
+
+
+SYSTEM_PYTHON = "/usr/bin/python3"
+
+JUDGE = textwrap.dedent(
+    """
+    import json, sys
+    sys.path.append(sys.argv[1])
+    import FreeCAD, Part  # FreeCAD first: Part alone does not load
+    for path in sys.argv[2:]:
+        r = {"file": path}
+        try:
+            s = Part.read(path)
+            r["solids"] = len(s.Solids)
+            r["closed"] = bool(s.Shells) and all(sh.isClosed() for sh in s.Shells)
+            r["valid"] = s.isValid()
+            try:
+                s.check(True)
+                r["bop"] = "ok"
+            except Exception as error:
+                r["bop"] = " ".join(str(error).split())[:300]
+            r["volume"] = s.Volume
+            r["faceted"] = sum(
+                1 for f in s.Faces
+                if type(f.Surface).__name__ == "BSplineSurface"
+                and ((f.Surface.UDegree == 1 and f.Surface.NbUPoles > 8)
+                     or (f.Surface.VDegree == 1 and f.Surface.NbVPoles > 8))
+            )
+        except Exception as error:
+            r["error"] = str(error)[:300]
+        print(json.dumps(r), flush=True)
+    """
+)
+
+
+@pytest.fixture(scope="module")
+def judged(tmp_path_factory):
+    library = freecad_library()
+    if library is None or not Path(SYSTEM_PYTHON).exists():
+        pytest.skip("FreeCAD is not installed (apt-get install freecad)")
+    pytest.importorskip("OCP")
+    folder = tmp_path_factory.mktemp("gallery_step")
+    files, volumes = [], {}
+    for script in GALLERY:
+        body = runpy.run_path(str(script))["build"]()
+        path = folder / f"{script.stem}.step"
+        body.export(path)
+        files.append(str(path))
+        volumes[str(path)] = body.volume
+    done = subprocess.run(
+        [SYSTEM_PYTHON, "-c", JUDGE, library, *files],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={"PATH": "/usr/bin:/bin", "HOME": str(folder)},
+    )
+    results = {}
+    for line in done.stdout.splitlines():
+        if line.startswith("{"):
+            record = json.loads(line)
+            results[Path(record["file"]).stem] = (record, volumes[record["file"]])
+    shutil.rmtree(folder, ignore_errors=True)
+    return results
+
+
+@pytest.mark.parametrize("script", GALLERY, ids=lambda p: p.stem)
+def test_freecad_accepts_the_gallery_step(judged, script):
+    record, mesh_volume = judged[script.stem]
+    assert "error" not in record, record
+    assert record["solids"] == 1 and record["closed"] and record["valid"], record
+    assert record["bop"] == "ok", record
+    assert record["faceted"] == 0, record
+    # FreeCAD's volume of our STEP against dqcad's mesh of the same model.
+    assert record["volume"] == pytest.approx(mesh_volume, rel=0.01)
