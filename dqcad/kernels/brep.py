@@ -358,6 +358,9 @@ def _csg(body: n.Union | n.Difference | n.Intersection, chordal: float, angular:
 #: kernels placed within rounding of each other (a sweep's cap on a plate) are one face.
 FUZZY_RELATIVE: float = 1e-7
 
+#: The argument analyzer's checks run on every Boolean operand.
+BOOLEAN_CHECKS = ("ArgumentTypeMode", "SmallEdgeMode", "CurveOnSurfaceMode", "ContinuityMode")
+
 
 def boolean(kind: str, parts: list) -> Any:
     """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked."""
@@ -368,7 +371,9 @@ def boolean(kind: str, parts: list) -> Any:
     operation = {"Union": BRepAlgoAPI_Fuse, "Difference": BRepAlgoAPI_Cut}
     operation["Intersection"] = BRepAlgoAPI_Common
     for index, part in enumerate(parts):
-        fault = occ.argument_fault(part)
+        # Self-intersection is left out: it costs minutes on a long helical face, and the
+        # sweeps check their own folds and overlaps when they are built.
+        fault = occ.argument_fault(part, BOOLEAN_CHECKS)
         if fault:
             raise GeometryError(
                 f"expected valid operands for the {kind} node, got operand {index} with {fault} "

@@ -76,9 +76,9 @@ def motion_of(curve: Any, scale: str | None, reach: float) -> rational.RationalM
 
 def _loop_spans(profile: Any, factor: np.ndarray) -> list[list[rational.EdgeSpan]] | None:
     """Rational spans of every loop of a profile (outer first), or None if one is not exact."""
-    from dqcad.bodies.sections import _is_profile, _polygon_loops
+    from dqcad.bodies.sections import _polygon_loops, is_profile
 
-    if _is_profile(profile):
+    if is_profile(profile):
         loops = []
         for loop in profile.loops:
             spans: list[rational.EdgeSpan] = []
