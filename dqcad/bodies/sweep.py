@@ -525,6 +525,8 @@ def sweep(
     samples: int | None = None,
     segments: int | None = None,
     tolerance: float | Tolerance | None = None,
+    chamfer: Any = 0.0,
+    fillet: Any = 0.0,
 ) -> Sweep:
     """Sweep a profile through frames into a closed solid.
 
@@ -564,6 +566,10 @@ def sweep(
     tolerance : float, optional
         Chordal tolerance in mm (default :data:`dqcad.tolerances.CHORDAL_TOLERANCE`), or a
         :class:`~dqcad.Tolerance` (chordal and angular).
+    chamfer, fillet : float or (start, end), mm
+        Bevel (45 degrees) or round the edges of the end faces: the sections near the ends are
+        the profile offset inward (see :func:`dqcad.bodies.solids.end_treated_sweep`); the
+        result is then a Loft along the sampled frames.
 
     Returns
     -------
@@ -587,6 +593,14 @@ def sweep(
     InputError
         Malformed arguments, NaN/inf, non-rigid matrices, non-positive scale.
     """
+    if np.any(np.asarray(chamfer, dtype=object) != 0) or np.any(
+        np.asarray(fillet, dtype=object) != 0
+    ):
+        if scale is not None or samples is not None or closed:
+            raise InputError("chamfer= and fillet= apply to open sweeps without scale= or samples=")
+        from dqcad.bodies.solids import end_treated_sweep
+
+        return end_treated_sweep(profile, path, chamfer, fillet, align, segments, tolerance)
     align = _check_align(align)
     closed = _check_closed(closed, "sweep")
     segments = check_segments(segments, "sweep")
@@ -648,6 +662,7 @@ def _loft_rings(
     segments: int | None,
     tol: Tolerance,
     where: str,
+    align: str = "frame",
 ) -> tuple[list[Section], CurveSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """The matched sections, the sampled path, and the blended local and world loops."""
     sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
@@ -667,7 +682,8 @@ def _loft_rings(
         t, matrices, weights = _refine_loft(
             frames, t, path.matrices, weights, per_loop, tol, path.closed
         )
-        path = CurveSamples(t, matrices, None, path.closed, {}, path.kind)
+        linear = np.asarray(frames.velocity(t)[0]) if align == "tangent" else None
+        path = CurveSamples(t, matrices, linear, path.closed, {}, path.kind)
         local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)
     else:
         if len(path.matrices) != n:
@@ -676,6 +692,8 @@ def _loft_rings(
                 f"{len(path.matrices)} frames"
             )
         local = tuple(per_loop)
+    if align == "tangent":
+        path = align_to_tangent(path, where)
     loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
     return sections, path, local, loops
 
@@ -688,10 +706,11 @@ def _loft_grid(
     segments: int | None,
     tol: Tolerance,
     own_pieces: tuple[np.ndarray, ...] | None = None,
+    align: str = "frame",
 ) -> SectionGrid:
     where = "the loft"
     sections, path, local, loops = _loft_rings(
-        profiles, frames, closed, samples, segments, tol, where
+        profiles, frames, closed, samples, segments, tol, where, align
     )
     index, parameter = sections[0].edge_index, sections[0].edge_parameter
     # Straight in every profile: the blend of the profiles is straight there too, and cutting
@@ -703,7 +722,9 @@ def _loft_grid(
     elif is_frame_curve(frames) and any(f.any() for f in straight):
         # As for sweeps: the cuts follow the tolerance's own sampling, at the least.
         if own_pieces is None:
-            _, own, _, own_loops = _loft_rings(profiles, frames, closed, None, segments, tol, where)
+            _, own, _, own_loops = _loft_rings(
+                profiles, frames, closed, None, segments, tol, where, align
+            )
             own_pieces = _line_pieces(own_loops, own, None, straight, tol)
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
@@ -729,15 +750,19 @@ class Loft(_Swept):
     segments: int | None
     tolerance: Tolerance
     grid: SectionGrid = field(repr=False)
+    align: str = "frame"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "align", _check_align(self.align))
         object.__setattr__(self, "profiles", tuple(self.profiles))
         object.__setattr__(self, "frames", _frozen_batch(self.frames))
         _check_node(self, "loft")
 
     def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
         own = self.grid.pieces if tol == self.tolerance else None
-        return _loft_grid(self.profiles, self.frames, self.closed, samples, self.segments, tol, own)
+        return _loft_grid(
+            self.profiles, self.frames, self.closed, samples, self.segments, tol, own, self.align
+        )
 
     @property
     def frame_curve(self) -> Any:
@@ -769,6 +794,7 @@ def loft(
     samples: int | None = None,
     segments: int | None = None,
     tolerance: float | Tolerance | None = None,
+    align: Align = "frame",
 ) -> Loft:
     """Loft different profiles placed at frames into one closed solid.
 
@@ -789,6 +815,9 @@ def loft(
         Bernstein weights (Bézier) or piecewise linearly (other kinds).
     closed, samples, segments, tolerance
         As for :func:`sweep`.
+    align : {"frame", "tangent"}
+        As for :func:`sweep`: ``"tangent"`` turns each sampled frame minimally so its Z follows
+        the path's tangent, keeping its roll.
     """
     if isinstance(profiles, str | bytes) or not hasattr(profiles, "__len__"):
         raise InputError(f"expected a sequence of profiles for loft, got {type(profiles).__name__}")
@@ -799,5 +828,6 @@ def loft(
     segments = check_segments(segments, "loft")
     tol = as_tolerance(tolerance)
     frames = _frozen_batch(frames)
-    grid = _loft_grid(profiles, frames, closed, samples, segments, tol)
-    return Loft(profiles, frames, closed, samples, segments, tol, grid)
+    align = _check_align(align)
+    grid = _loft_grid(profiles, frames, closed, samples, segments, tol, None, align)
+    return Loft(profiles, frames, closed, samples, segments, tol, grid, align)

@@ -299,23 +299,23 @@ class Body:
     @property
     def volume(self) -> float:
         """Enclosed volume in mm^3 of the triangle mesh."""
-        return float(self.mesh().volume())
+        return float(kernel("mesh").measures_of(self)["volume"])
 
     @property
     def area(self) -> float:
         """Surface area in mm^2 of the triangle mesh."""
-        return float(self.mesh().surface_area())
+        return float(kernel("mesh").measures_of(self)["area"])
 
     @property
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned bounds ``(min (3,), max (3,))`` in mm."""
-        box = np.asarray(self.mesh().bounding_box(), dtype=np.float64)
+        box = kernel("mesh").measures_of(self)["bounds"]
         return box[:3].copy(), box[3:].copy()
 
     @property
     def triangle_count(self) -> int:
         """Number of triangles of the mesh."""
-        return int(self.mesh().num_tri())
+        return int(kernel("mesh").measures_of(self)["triangles"])
 
     def info(self) -> dict[str, Any]:
         """Return a JSON-friendly summary: node type, sampling counts, triangles, volume."""
@@ -331,6 +331,10 @@ class Body:
         return summary
 
     # -- output and interop --------------------------------------------------------------------
+    def _repr_html_(self) -> str:
+        """The body in a notebook cell: the dqcad viewer, self-contained (see dqcad.viewer)."""
+        return kernel("viewer").body_html(self)
+
     def export(self, path: str | os.PathLike[str], **options: Any) -> None:
         """Write this body to ``path``; the suffix picks the format (see :func:`dqcad.export`)."""
         kernel("export").export(self, path, **options)
@@ -415,6 +419,33 @@ class Body:
         if isinstance(self, Moved):
             return Moved(self.child, matrix @ self.matrix)
         return Moved(self, matrix)
+
+    def translated(self, x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> Body:
+        """This body moved by ``(x, y, z)`` mm (or one (3,) vector as ``x``)."""
+        from dqcad.dsl.frames import translate
+
+        return self.moved(translate(x, y, z))
+
+    def rotated(self, rx: float = 0.0, ry: float = 0.0, rz: float = 0.0) -> Body:
+        """This body turned about the origin by ``rx, ry, rz`` degrees (xyz extrinsic, as
+        :func:`dqcad.frame`'s ``rotate``)."""
+        from dqcad.dsl.frames import frame
+
+        return self.moved(frame(rotate=(rx, ry, rz)))
+
+    def mirrored(self, normal: Any) -> Body:
+        """This body reflected in the plane through the origin with ``normal`` (3,); kept
+        outward in both kernels. ``body.mirrored((1, 0, 0))`` maps x to -x."""
+        from dqcad.bodies.transforms import Mirrored
+
+        return Mirrored(self, normal)
+
+    def scaled(self, s: Any) -> Body:
+        """This body scaled about the origin by ``s`` (one factor) or ``(sx, sy, sz)``, all > 0
+        (exact in B-rep: ``gp_Trsf`` when uniform, ``gp_GTrsf`` otherwise)."""
+        from dqcad.bodies.transforms import Scaled, scale_factors
+
+        return Scaled(self, scale_factors(s))
 
 
 def _flatten(kind: type, items: Iterable[Body]) -> tuple[Body, ...]:

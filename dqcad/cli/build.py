@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from dqcad.cli import batch
 from dqcad.cli.common import (
     EXIT_FAILURE,
     EXIT_OK,
@@ -39,6 +40,8 @@ examples:
   dqcad build gearbox.py -o 'parts/{part}.stl'          # build() returns a dict of parts
   dqcad build gearbox.py --part housing -o housing.stl
   dqcad build spring.py -o spring.stl --summary -       # JSON measures on stdout
+  dqcad build spring.py --params sets.json -o 'out/{set}.stl' --scheduler tcp://HOST:8786 \\
+      --manifest out/manifest.jsonl --contact-sheet out/sheet.png
 
 Outputs are written atomically: a failing build leaves existing files untouched.
 Exit status: 0 success, 1 model, geometry or write error, 2 usage error.
@@ -85,6 +88,7 @@ def add_parser(sub: Any) -> None:
         metavar="FILE.json|-",
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
     )
+    batch.add_options(parser)
     add_common_options(parser)
     parser.set_defaults(run=run)
 
@@ -110,7 +114,10 @@ def run(args: argparse.Namespace) -> int:
         with progress.stage(f"loading {model_path.name}"), scope:
             model = load_model(model_path)
         with scope:
-            records = _build_all(args, model, sets, progress, started)
+            if batch.wanted(args, sets):  # the cache, --scheduler, --manifest, --contact-sheet
+                records = batch.build(args, model, sets, progress)
+            else:
+                records = _build_all(args, model, sets, progress, started)
         if args.summary:
             _write_summary(args, model, records, time.perf_counter() - started)
     finally:
