@@ -666,17 +666,17 @@ def test_loft_from_a_square_keeps_its_corners_sharp(tmp_path, solid_checks):
 
 
 def test_a_boolean_the_mesh_kernel_contradicts_is_refused(tmp_path):
-    # OCCT misses the intersection of the gallery thread's ridge with its core and returns both
-    # solids unmerged (7 % too much volume); the cross-check against the mesh kernel refuses it
-    # instead of writing a wrong STEP file that claims to be valid.
+    # OCCT's difference for the gallery cable clip comes back 6 % light (692 against the mesh
+    # kernel's 740 mm^3); the cross-check against the mesh kernel refuses it instead of writing
+    # a wrong STEP file that claims to be valid.  (The thread, once the case here, now fuses.)
     from pathlib import Path
 
     from dqcad.models import load_model
 
     gallery = Path(__file__).resolve().parents[2] / "gallery"
-    parts = load_model(gallery / "thread.py").build().parts
+    parts = load_model(gallery / "cable_clip.py").build().parts
     body = next(iter(parts.values())) if isinstance(parts, dict) else parts
-    out = tmp_path / "thread.step"
+    out = tmp_path / "cable_clip.step"
     with pytest.raises(KernelError, match="mesh kernel finds"):
         body.export(out)
     assert not out.exists()
