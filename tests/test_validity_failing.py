@@ -298,7 +298,9 @@ def test_a_plain_tube_step_volume_is_the_exact_faces_volume(tmp_path):
     shape = brep_occ.read_step_file(path)
     assert report["volume"] == pytest.approx(gauss_volume_of_side_faces(shape), rel=1e-8)
     assert report["volume"] == pytest.approx(math.pi * r * r * length, rel=1e-5)
-    assert occt_default_volume(shape) != pytest.approx(report["volume"], rel=1e-3)
+    # (With the B-rep tolerance of 0.01 mm the circle has more poles and the default is 0.05 %
+    # low instead of 0.27 %: still fifty times the error allowed above.)
+    assert occt_default_volume(shape) != pytest.approx(report["volume"], rel=1e-4)
 
 
 # ---- self-overlap, domain, re-fit ---------------------------------------------------------------
