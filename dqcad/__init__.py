@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from dqcad.models import Param  # noqa: F401
     from dqcad.pipeline import build_model  # noqa: F401
     from dqcad.surfaces import bezier_surface, bspline_surface  # noqa: F401
-    from dqcad.tolerances import Tolerance, get_tolerance, tolerance  # noqa: F401
+    from dqcad.tolerances import Tolerance, get_brep_tolerance, get_tolerance, tolerance  # noqa: F401
 
 
 __version__ = "0.1.0"
@@ -54,6 +54,7 @@ _LAZY: dict[str, str] = {
     "build_model": "dqcad.pipeline",
     "parts": "dqcad.parts",  # a submodule: dqcad.parts.thread, bolt, nut, spring
     "Tolerance": "dqcad.tolerances",
+    "get_brep_tolerance": "dqcad.tolerances",
     "get_tolerance": "dqcad.tolerances",
     "tolerance": "dqcad.tolerances",
     **dict.fromkeys(

@@ -458,7 +458,8 @@ def _run_in_time(
                     reporter.stage(f"writing {name}"),
                     _failure(loaded, part, f"written as {suffix}"),
                 ):
-                    export(body, temporary, tolerance=tolerance, format=suffix)
+                    # The B-rep keeps its own tolerance in force (not the mesh's chordal one).
+                    export(body, temporary, format=suffix)
                 figures = _measure(body) if measure else {}
                 records.append(
                     OutputRecord(name, part, suffix[1:], time.perf_counter() - began, **figures)
@@ -645,16 +646,20 @@ class _Task:
     measure: bool
     with_traceback: bool
     timeout: float | None = None
+    brep_tolerance: float | None = None
 
 
 def _build_task(task: _Task, model: ModelSource | None = None) -> BuildRecord:
     """Build one set; never raises: a failure becomes a record with ``ok=False``."""
+    from dqcad.tolerances import tolerance as tolerance_in_force
+
     try:
-        record = build_model(
-            model if model is not None else task.model, task.values, task.outputs,
-            assignments=task.assignments, tolerance=task.tolerance, parts=task.parts,
-            set_name=task.set_name, measure=task.measure, timeout=task.timeout,
-        )  # fmt: skip
+        with tolerance_in_force(brep=task.brep_tolerance):
+            record = build_model(
+                model if model is not None else task.model, task.values, task.outputs,
+                assignments=task.assignments, tolerance=task.tolerance, parts=task.parts,
+                set_name=task.set_name, measure=task.measure, timeout=task.timeout,
+            )  # fmt: skip
         return replace(record, bodies={})  # plain data: cheap to send back from a worker
     except Exception as exc:
         return BuildRecord.failed(task.set_name, task.values, exc, task.with_traceback)
@@ -719,9 +724,12 @@ def build_sets(
             loaded.resolve(values, list(assignments))
         except InputError as exc:
             raise InputError(f"parameter set {name!r}: {exc}") from None
+    from dqcad.tolerances import get_brep_tolerance
+
     tasks = [
         _Task(str(loaded.path), name, dict(values), tuple(assignments), names, tolerance,
-              None if parts is None else tuple(parts), measure, with_traceback, timeout)
+              None if parts is None else tuple(parts), measure, with_traceback, timeout,
+              get_brep_tolerance())
         for name, values in sets.items()
     ]  # fmt: skip
     notify = on_record or (lambda record: None)

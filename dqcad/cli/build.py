@@ -85,6 +85,13 @@ def add_parser(sub: Any) -> None:
         help="stop a parameter set (load, build, mesh, write) that takes longer; default: none",
     )
     parser.add_argument(
+        "--brep-tolerance",
+        metavar="MM",
+        type=positive_float,
+        help="largest deviation in mm of approximated STEP/BREP faces from the exact surfaces, "
+        "independent of --tolerance (default 0.01; LERP motions give exact faces)",
+    )
+    parser.add_argument(
         "--summary",
         metavar="FILE.json|-",
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
@@ -107,15 +114,18 @@ def run(args: argparse.Namespace) -> int:
     _check_destinations(args, sets)
     progress = Progress.for_args(args)
     started = time.perf_counter()
+    import dqcad
+
+    brep = getattr(args, "brep_tolerance", None)
     try:
-        with progress.stage(f"loading {model_path.name}"), deadline(args.timeout, args.model):
-            model = load_model(model_path)
-        if batch.wanted(args, sets):  # the cache, --scheduler, --manifest, --contact-sheet
-            records = batch.build(args, model, sets, progress)
-        elif sets is None or len(sets) == 1:
-            records = [_build_one(args, model, sets, progress, started)]
-        else:
-            records = _build_many(args, model, sets, progress)
+        # One scope around loading and building: a tolerance() context is entered once.
+        with dqcad.tolerance(brep=brep) if brep else contextlib.nullcontext():
+            with progress.stage(f"loading {model_path.name}"), deadline(args.timeout, args.model):
+                model = load_model(model_path)
+            if batch.wanted(args, sets):  # the cache, --scheduler, --manifest, --contact-sheet
+                records = batch.build(args, model, sets, progress)
+            else:
+                records = _build_all(args, model, sets, progress, started)
         if args.summary:
             _write_summary(args, model, records, time.perf_counter() - started)
     finally:
@@ -189,6 +199,12 @@ def _chosen_sets(args: argparse.Namespace) -> dict[str, dict[str, Any]] | None:
                     f"output name (e.g. -o 'out/{{set}}{Path(out).suffix}') or pick one with --set"
                 )
     return {name: sets[name] for name in chosen}
+
+
+def _build_all(args, model, sets, progress: Progress, started: float) -> list[Any]:
+    if sets is None or len(sets) == 1:
+        return [_build_one(args, model, sets, progress, started)]
+    return _build_many(args, model, sets, progress)
 
 
 def _build_one(args, model, sets, progress: Progress, started: float) -> Any:
