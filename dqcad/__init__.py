@@ -20,6 +20,10 @@ from dqcad.errors import (
 )
 from dqcad.export import export
 
+# Loaded eagerly (standard library only) for the same reason as export: the function
+# `dqcad.limits` shares its name with its module, so a lazy load would bind the module.
+from dqcad.limits import Limits, get_limits, limits, set_limits
+
 if TYPE_CHECKING:
     from dqcad.algebra import DualQuaternion  # noqa: F401
     from dqcad.bodies import *  # noqa: F401, F403
@@ -29,7 +33,7 @@ if TYPE_CHECKING:
     from dqcad.models import Param  # noqa: F401
     from dqcad.pipeline import build_model  # noqa: F401
     from dqcad.surfaces import bezier_surface, bspline_surface  # noqa: F401
-    from dqcad.tolerances import Tolerance, get_tolerance, tolerance  # noqa: F401
+    from dqcad.tolerances import Tolerance, get_brep_tolerance, get_tolerance, tolerance  # noqa: F401
 
 
 __version__ = "0.1.0"
@@ -50,6 +54,7 @@ _LAZY: dict[str, str] = {
     "build_model": "dqcad.pipeline",
     "parts": "dqcad.parts",  # a submodule: dqcad.parts.thread, bolt, nut, spring
     "Tolerance": "dqcad.tolerances",
+    "get_brep_tolerance": "dqcad.tolerances",
     "get_tolerance": "dqcad.tolerances",
     "tolerance": "dqcad.tolerances",
     **dict.fromkeys(
@@ -80,7 +85,11 @@ __all__ = [
     "MissingDependencyError",
     "ModelError",
     "__version__",
+    "Limits",
     "export",
+    "get_limits",
+    "limits",
+    "set_limits",
     *sorted(_LAZY),
 ]
 

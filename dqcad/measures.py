@@ -1,4 +1,11 @@
-"""Measures of a triangle mesh (volume, area, bounds, closedness, orientation), numpy only."""
+"""Measures of a triangle mesh (volume, area, bounds, closedness, orientation, overlaps).
+
+:func:`measure_mesh` is dqcad's one validity predicate for meshes: ``dqcad info`` judges files
+with it and the build pipeline judges every mesh it exports with it. Edges and orientation are
+counted with numpy; a mesh of several closed shells is also checked for shells that overlap or
+nest with the wrong orientation (a cube inside a cube, two cubes crossing), which no edge count
+can see, with manifold3d's exact booleans on the shells.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +13,124 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["edge_defects", "measure_mesh", "signed_volume", "surface_area"]
+__all__ = [
+    "check_exportable",
+    "edge_defects",
+    "measure_mesh",
+    "signed_volume",
+    "surface_area",
+    "weld_float32",
+]
+
+
+def weld_float32(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Round triangle corners to float32 and weld identical ones, as STL/GLB readers see them.
+
+    Parameters
+    ----------
+    points : array_like, shape (3m, 3)
+        The corners of m triangles, three rows each, mm.
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3), float64
+        The distinct float32 positions.
+    faces : ndarray, shape (m, 3), int64
+        Indices into ``vertices``.
+    """
+    points = np.ascontiguousarray(points, dtype=np.float32) + np.float32(0.0)  # -0.0 -> 0.0
+    rows = points.view(np.dtype((np.void, 12))).ravel()
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    return points[first].astype(np.float64), inverse.reshape(-1, 3).astype(np.int64)
+
+
+def _problems(m: dict[str, Any]) -> list[str]:
+    """The reasons a measured mesh is not a valid solid, in words."""
+    texts = (
+        ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
+        ("boundary_edges", "open (boundary) edges"),
+        ("non_manifold_edges", "non-manifold edges (shared by more than two triangles)"),
+        ("misoriented_edges", "edges with inconsistent winding"),
+        ("degenerate_triangles", "degenerate triangles"),
+        ("overlapping_shells", "overlapping or wrongly nested shells"),
+    )
+    out = [f"{m[key]} {text}" for key, text in texts if m.get(key)]
+    if m["triangles"] == 0:
+        out.append("no triangles")
+    elif not out and m["volume"] <= 0:
+        out.append(f"volume {m['volume']:.6g} mm^3 (inside out or empty)")
+    return out
+
+
+def check_exportable(
+    vertices: np.ndarray, faces: np.ndarray, float32: bool, where: str
+) -> dict[str, Any]:
+    """Judge a mesh as a file will store it, with :func:`measure_mesh`; raise when not a solid.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Vertex positions, mm.
+    faces : array_like of int, shape (m, 3)
+        Triangles.
+    float32 : bool
+        The format is read as float32 (STL, GLB, and 3MF by slicers): judge the mesh after
+        rounding and welding as a reader does, and refuse when rounding merges vertices.
+        Otherwise vertices at one position are joined before judging (as slicers do), so
+        two solids touching along an edge are refused in every format.
+    where : str
+        The file, for messages.
+
+    Returns
+    -------
+    dict
+        The measures of the stored mesh (see :func:`measure_mesh`).
+
+    Raises
+    ------
+    GeometryError
+        When the stored mesh would not be a valid closed solid; the message says why and,
+        for coordinates too far from the origin for float32, the range and the fix.
+    """
+    from dqcad.errors import GeometryError
+
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if float32 and len(faces):
+        stored, stored_faces = weld_float32(vertices[faces].reshape(-1, 3))
+        used = np.unique(faces)
+        distinct = len(used)
+        if len(stored) < distinct:  # some merged: were they distinct positions before?
+            rows = np.ascontiguousarray(vertices[used]) + 0.0  # -0.0 -> 0.0
+            distinct = len(np.unique(rows.view(np.dtype((np.void, 24))).ravel()))
+        if len(stored) < distinct:
+            reach = float(np.abs(vertices).max())
+            step = float(np.spacing(np.float32(reach)))
+            merged = f"{distinct - len(stored)} of {distinct} vertices would merge"
+            centred = vertices - (vertices.min(axis=0) + vertices.max(axis=0)) / 2
+            if len(weld_float32(centred[faces].reshape(-1, 3))[0]) < distinct:
+                raise GeometryError(
+                    f"cannot write {where}: the part has features thinner than float32 (the "
+                    f"format's precision) resolves, so {merged}, wherever the part sits; make "
+                    "thin walls thicker (more than about 1e-6 of the part's size) or write STEP"
+                )
+            raise GeometryError(
+                f"cannot write {where}: coordinates reach {reach:.6g} mm from the origin, where "
+                f"float32 (the format's precision) resolves only {step:.3g} mm, so {merged}; "
+                "move the part nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) "
+                "or write STEP"
+            )
+        vertices, faces = stored, stored_faces
+    elif len(faces):  # a reader (and a slicer) joins vertices by position: so do we
+        vertices, inverse = np.unique(vertices, axis=0, return_inverse=True)
+        faces = inverse.reshape(-1)[faces]
+    m = measure_mesh(vertices, faces)
+    if not m["valid"]:
+        raise GeometryError(
+            f"cannot write {where}: the mesh is not a valid closed solid "
+            f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
+        )
+    return m
 
 
 def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
@@ -25,7 +149,10 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         ``volume`` (mm^3, signed: negative when inside out), ``area`` (mm^2), ``bounding_box``
         ({"min", "max"}), ``triangles``, ``vertices``, ``boundary_edges``,
         ``non_manifold_edges``, ``misoriented_edges``, ``degenerate_triangles``, ``shells``,
-        ``watertight``, ``consistent_winding`` and ``valid`` (closed, oriented, positive volume).
+        ``watertight``, ``consistent_winding``, ``nonfinite_vertices`` (NaN or infinite
+        coordinates), ``overlapping_shells`` (pairs of shells whose insides cross, or nest with
+        the same orientation) and ``valid`` (finite, closed, oriented, positive volume, no
+        overlapping shells).
     """
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
@@ -34,10 +161,16 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         out.update(
             volume=0.0, area=0.0, bounding_box=None, boundary_edges=0, non_manifold_edges=0,
             misoriented_edges=0, degenerate_triangles=0, shells=0, watertight=False,
-            consistent_winding=False, valid=False,
+            consistent_winding=False, nonfinite_vertices=0, overlapping_shells=0, valid=False,
         )  # fmt: skip
         return out
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf are counted, not warned
+        return _measure(vertices, faces, out)
+
+
+def _measure(vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any]) -> dict[str, Any]:
     used = np.unique(faces)
+    out["nonfinite_vertices"] = int((~np.isfinite(vertices[used]).all(axis=1)).sum())
     tri = vertices[faces]
     cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     doubled = np.linalg.norm(cross, axis=1)
@@ -48,16 +181,24 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
     out.update(edge_defects(faces, len(vertices)))
     a = faces.ravel()
     b = np.roll(faces, -1, axis=1).ravel()
-    out["shells"] = _count_shells(a, b, used, len(vertices))
+    label = _shell_labels(a, b, len(vertices))
+    out["shells"] = int(len(np.unique(label[used])))
     out["watertight"] = out["boundary_edges"] == 0 and out["non_manifold_edges"] == 0
     out["consistent_winding"] = out["watertight"] and out["misoriented_edges"] == 0
+    out["overlapping_shells"] = 0
+    if out["consistent_winding"] and out["shells"] > 1 and not out["nonfinite_vertices"]:
+        out["overlapping_shells"] = _overlapping_shells(vertices, faces, label[faces[:, 0]])
     out["valid"] = bool(
-        out["consistent_winding"] and out["volume"] > 0 and out["degenerate_triangles"] == 0
+        out["consistent_winding"]
+        and out["volume"] > 0
+        and out["degenerate_triangles"] == 0
+        and out["nonfinite_vertices"] == 0
+        and out["overlapping_shells"] == 0
     )
     return out
 
 
-def _count_shells(a: np.ndarray, b: np.ndarray, used: np.ndarray, n: int) -> int:
+def _shell_labels(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     """Connected components of the edge graph (hook roots + pointer jumping, numpy only)."""
     label = np.arange(n, dtype=np.int64)
     for _ in range(200):
@@ -72,7 +213,70 @@ def _count_shells(a: np.ndarray, b: np.ndarray, used: np.ndarray, n: int) -> int
             if np.array_equal(jumped, label):
                 break
             label = jumped
-    return int(len(np.unique(label[used])))
+    return label
+
+
+#: Pairs of shells (with overlapping bounding boxes) checked at most, to bound the cost.
+_MAX_PAIRS = 2000
+
+
+def _overlapping_shells(vertices: np.ndarray, faces: np.ndarray, shell_of: np.ndarray) -> int:
+    """Count pairs of closed shells whose insides overlap, and shells nested wrongly.
+
+    Two shells of a valid solid are either apart, or one lies inside the other with the
+    opposite orientation (a cavity). Each shell becomes a positive manifold3d solid; a pair
+    whose intersection volume is neither 0 nor the smaller shell's volume crosses, and a shell
+    whose orientation does not alternate with its nesting depth (a cube in a cube, both
+    outward) counts as overlapping too.
+    """
+    import manifold3d
+
+    centre = (vertices.min(axis=0) + vertices.max(axis=0)) / 2  # float32 near the origin
+    solids, signs, boxes = [], [], []
+    for shell in np.unique(shell_of):
+        tri = faces[shell_of == shell]
+        index, local = np.unique(tri, return_inverse=True)
+        points = vertices[index] - centre
+        local = local.reshape(-1, 3)
+        signed = np.einsum(
+            "ij,ij->i", points[local[:, 0]], np.cross(points[local[:, 1]], points[local[:, 2]])
+        ).sum()
+        if signed < 0:
+            local = local[:, ::-1]
+        mesh = manifold3d.Mesh(
+            vert_properties=np.ascontiguousarray(points, dtype=np.float32),
+            tri_verts=np.ascontiguousarray(local, dtype=np.uint32),
+        )
+        solid = manifold3d.Manifold(mesh)
+        if solid.status() != manifold3d.Error.NoError:
+            return 0  # not judged: a shell manifold3d cannot take (edges already counted)
+        solids.append(solid)
+        signs.append(1 if signed >= 0 else -1)
+        boxes.append((points.min(axis=0), points.max(axis=0)))
+    count = len(solids)
+    volumes = [s.volume() for s in solids]
+    depth = [0] * count
+    bad, pairs = 0, 0
+    for i in range(count):
+        for j in range(i + 1, count):
+            if np.any(boxes[i][1] < boxes[j][0]) or np.any(boxes[j][1] < boxes[i][0]):
+                continue
+            pairs += 1
+            if pairs > _MAX_PAIRS:
+                return bad
+            common = (solids[i] ^ solids[j]).volume()
+            small, big = (i, j) if volumes[i] <= volumes[j] else (j, i)
+            slack = 1e-6 * volumes[big] + 1e-9
+            if common <= slack:
+                continue
+            if abs(common - volumes[small]) <= slack:
+                depth[small] += 1
+                continue
+            bad += 1
+    for i in range(count):
+        if signs[i] != (1 if depth[i] % 2 == 0 else -1):
+            bad += 1
+    return bad
 
 
 _DEFECTS = ("boundary_edges", "non_manifold_edges", "misoriented_edges", "degenerate_triangles")

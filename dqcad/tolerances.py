@@ -19,6 +19,14 @@ CHORDAL_TOLERANCE: float = 0.02
 #: two consecutive samples.
 ANGULAR_TOLERANCE: float = 5.0
 
+#: Default B-rep tolerance in millimetres: the largest distance allowed between a STEP/BREP face
+#: and the exact surface where the face is an approximation (faces of LERP motions are exact and
+#: need none).  0.01 mm is a tenth of the fine general tolerance of machined parts (ISO 2768-f,
+#: +-0.05 mm and up), a thousand times OCCT's and FreeCAD's modelling precision (1e-7 mm) so
+#: neighbouring faces still sew, and half the mesh default: independent of the mesh, fine
+#: enough for CAD interchange, coarse enough to keep pole counts small.
+BREP_TOLERANCE: float = 0.01
+
 
 @dataclass(frozen=True)
 class Tolerance:
@@ -74,6 +82,7 @@ def check_positive(value: object, name: str) -> float:
 
 
 _current = Tolerance()
+_brep_current = BREP_TOLERANCE
 
 
 def get_tolerance() -> Tolerance:
@@ -90,6 +99,11 @@ def get_tolerance() -> Tolerance:
     Tolerance(chordal=0.02, angular=5.0)
     """
     return _current
+
+
+def get_brep_tolerance() -> float:
+    """Return the B-rep tolerance in force, mm (:data:`BREP_TOLERANCE` unless changed)."""
+    return _brep_current
 
 
 def resolve(chordal: float | None = None, angular: float | None = None) -> Tolerance:
@@ -162,7 +176,8 @@ def check_segments(segments: object, where: str, minimum: int = 3) -> int | None
     Raises
     ------
     InputError
-        For a non-integer (a bool counts as one) or a count below ``minimum``.
+        For a non-integer (a bool counts as one), a count below ``minimum``, or above the
+        ``segments`` limit of :mod:`dqcad.limits`.
     """
     if segments is None:
         return None
@@ -170,12 +185,21 @@ def check_segments(segments: object, where: str, minimum: int = 3) -> int | None
         raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
     if segments < minimum:
         raise InputError(f"expected an integer segments >= {minimum} for {where}, got {segments!r}")
+    from dqcad.limits import check_limit
+
+    check_limit("segments", int(segments), f"{where} (segments={segments})", "give fewer segments")
     return int(segments)
 
 
 @contextlib.contextmanager
-def tolerance(chordal: float | None = None, angular: float | None = None) -> Iterator[Tolerance]:
+def tolerance(
+    chordal: float | None = None, angular: float | None = None, brep: float | None = None
+) -> Iterator[Tolerance]:
     """Temporarily change the tolerance in force; restored on exit even after an error.
+
+    ``chordal`` (mm) and ``angular`` (degrees) govern the sampling and the meshes; ``brep``
+    (mm) is the largest deviation of approximated STEP/BREP faces from the exact surfaces
+    (see :func:`get_brep_tolerance`), independent of the mesh's.
 
     Parameters
     ----------
@@ -183,6 +207,8 @@ def tolerance(chordal: float | None = None, angular: float | None = None) -> Ite
         The chordal tolerance inside the block (default: unchanged).
     angular : float, degrees, optional
         The angular tolerance inside the block (default: unchanged).
+    brep : float, mm, optional
+        The B-rep tolerance inside the block (default: unchanged).
 
     Yields
     ------
@@ -201,10 +227,12 @@ def tolerance(chordal: float | None = None, angular: float | None = None) -> Ite
     ...     dqcad.get_tolerance().chordal
     0.1
     """
-    global _current
-    previous = _current
+    global _current, _brep_current
+    previous, previous_brep = _current, _brep_current
     _current = resolve(chordal, angular)
+    if brep is not None:
+        _brep_current = check_positive(brep, "B-rep tolerance")
     try:
         yield _current
     finally:
-        _current = previous
+        _current, _brep_current = previous, previous_brep

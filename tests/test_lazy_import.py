@@ -31,11 +31,17 @@ def test_every_public_name_resolves_to_its_modules_object():
     assert set(dqcad.__all__) <= set(dir(dqcad))
 
 
-def test_import_dqcad_loads_only_errors_and_the_exporter():
+def test_import_dqcad_loads_only_errors_the_exporter_and_the_limits():
     script = "import sys, dqcad; print(sorted(m for m in sys.modules if m.startswith('dqcad')))"
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    assert eval(done.stdout) == ["dqcad", "dqcad.errors", "dqcad.export", "dqcad.files"]
+    assert eval(done.stdout) == [
+        "dqcad",
+        "dqcad.errors",
+        "dqcad.export",
+        "dqcad.files",
+        "dqcad.limits",
+    ]
 
 
 def test_an_unknown_name_is_an_attribute_error():

@@ -213,6 +213,8 @@ def _sweep_grid(
     def seam_ok(angle: float) -> bool:
         return seam_permutation(section.points, angle, tol.chordal) is not None
 
+    if isinstance(samples, int) and samples > 0:  # known before the path is sampled
+        _limit_rings(where, samples, section.points)
     frames = _frames(path, align, closed, samples, tol, reach, seam_ok, scale, section.extent)
     s = _scale_values(scale, frames, where)
     local, loops, seam = _placed(section.points, s, frames, tol, where)
@@ -319,6 +321,19 @@ def _frames(
     return frames
 
 
+def _limit_rings(where: str, sections: int, points: tuple[np.ndarray, ...]) -> None:
+    """Refuse a grid of rings too large for memory before it is allocated (dqcad.limits)."""
+    from dqcad.limits import check_limit
+
+    around = sum(len(p) for p in points)
+    check_limit(
+        "triangles",
+        2 * sections * around,
+        f"{where} ({sections:,} sections of {around:,} points)",
+        "use fewer samples, fewer segments or a coarser tolerance",
+    )
+
+
 def _placed(
     points: tuple[np.ndarray, ...],
     scale: np.ndarray,
@@ -327,6 +342,7 @@ def _placed(
     where: str,
 ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], np.ndarray | None]:
     """The scaled local loops, their world rings and the seam permutation (None: no seam)."""
+    _limit_rings(where, len(frames.matrices), points)
     local = tuple(p[None] * scale[:, None, :] for p in points)
     loops = tuple(place_rings(frames.matrices, p, np.ones_like(scale)) for p in local)
     if frames.seam_turn == 0.0:
@@ -578,7 +594,8 @@ def sweep(
         that is the start frame turned about its own Z axis by an angle mapping the section
         onto itself (180 degrees for a rect, 120 for an equilateral triangle) is dropped too,
         and the last section joins the first with the matching shift of points: a Möbius band
-        (``closed=None`` closes such a path as well). Such a seam has a mesh but no B-rep.
+        (``closed=None`` closes such a path as well). Its B-rep joins each edge's face to the
+        face the turn carries it onto.
     scale : float, (2,), (k,), (k, 2) array_like or callable t -> values, optional
         Scale of the profile: one factor, ``(sx, sy)`` for every frame, or per frame (``(k,)``
         uniform, ``(k, 2)`` per axis; a callable gets the (k,) path parameters and answers per

@@ -27,6 +27,7 @@ from dqcad.cli.common import (
     check_model_path,
     check_output_dir,
     format_number,
+    positive_float,
     positive_int,
 )
 from dqcad.errors import DqcadError, InputError
@@ -43,7 +44,9 @@ examples:
       --manifest out/manifest.jsonl --contact-sheet out/sheet.png
 
 Outputs are written atomically: a failing build leaves existing files untouched.
-Exit status: 0 success, 1 model, geometry or write error, 2 usage error.
+--timeout stops a parameter set that runs longer (default: no limit).
+Exit status: 0 success, 1 model, geometry or write error or timeout, 2 usage error,
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM); no output file is left by a failure.
 """
 
 
@@ -76,6 +79,19 @@ def add_parser(sub: Any) -> None:
         help="worker processes for several parameter sets (default: one per core)",
     )
     parser.add_argument(
+        "--timeout",
+        type=positive_float,
+        metavar="SECONDS",
+        help="stop a parameter set (load, build, mesh, write) that takes longer; default: none",
+    )
+    parser.add_argument(
+        "--brep-tolerance",
+        metavar="MM",
+        type=positive_float,
+        help="largest deviation in mm of approximated STEP/BREP faces from the exact surfaces, "
+        "independent of --tolerance (default 0.01; LERP motions give exact faces)",
+    )
+    parser.add_argument(
         "--summary",
         metavar="FILE.json|-",
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
@@ -89,24 +105,27 @@ def run(args: argparse.Namespace) -> int:
     """Run ``dqcad build``; returns the exit status."""
     from dqcad.models import load_model
     from dqcad.pipeline import check_outputs
+    from dqcad.workers import deadline
 
     model_path = check_model_path(args.model)
     with _usage():
         check_outputs(args.outputs, [None], files=False)
-    if args.summary and args.summary != "-":
-        check_output_dir(args.summary)
     sets = _chosen_sets(args)
+    _check_destinations(args, sets)
     progress = Progress.for_args(args)
     started = time.perf_counter()
+    import dqcad
+
+    brep = getattr(args, "brep_tolerance", None)
     try:
-        with progress.stage(f"loading {model_path.name}"):
-            model = load_model(model_path)
-        if batch.wanted(args, sets):  # the cache, --scheduler, --manifest, --contact-sheet
-            records = batch.build(args, model, sets, progress)
-        elif sets is None or len(sets) == 1:
-            records = [_build_one(args, model, sets, progress, started)]
-        else:
-            records = _build_many(args, model, sets, progress)
+        # One scope around loading and building: a tolerance() context is entered once.
+        with dqcad.tolerance(brep=brep) if brep else contextlib.nullcontext():
+            with progress.stage(f"loading {model_path.name}"), deadline(args.timeout, args.model):
+                model = load_model(model_path)
+            if batch.wanted(args, sets):  # the cache, --scheduler, --manifest, --contact-sheet
+                records = batch.build(args, model, sets, progress)
+            else:
+                records = _build_all(args, model, sets, progress, started)
         if args.summary:
             _write_summary(args, model, records, time.perf_counter() - started)
     finally:
@@ -119,6 +138,30 @@ def run(args: argparse.Namespace) -> int:
             f"{len(failed)} of {len(records)} parameter sets failed: {names}", worst
         )
     return EXIT_OK
+
+
+def _check_destinations(args: argparse.Namespace, sets: dict[str, Any] | None) -> None:
+    """Check every local file this run would write (outputs of every set, the summary, the
+    manifest and contact sheet) up front; URL outputs are checked by the batch route."""
+    from dqcad.batch.outputs import is_url
+    from dqcad.pipeline import check_outputs
+
+    local = [o for o in args.outputs if not is_url(o)]
+    with _usage():
+        check_outputs(local, list(sets) if sets else [None])
+    seen = {os.path.abspath(o): "an output (-o)" for o in local}
+    for option, path in (
+        ("--summary", args.summary),
+        ("--manifest", getattr(args, "manifest", None)),
+        ("--contact-sheet", getattr(args, "contact_sheet", None)),
+    ):
+        if not path or path == "-" or is_url(path):
+            continue
+        check_output_dir(path)
+        key = os.path.abspath(path)
+        if key in seen:
+            raise UsageError(f"{option} {path} is also {seen[key]}; pick another")
+        seen[key] = option
 
 
 @contextlib.contextmanager
@@ -158,6 +201,12 @@ def _chosen_sets(args: argparse.Namespace) -> dict[str, dict[str, Any]] | None:
     return {name: sets[name] for name in chosen}
 
 
+def _build_all(args, model, sets, progress: Progress, started: float) -> list[Any]:
+    if sets is None or len(sets) == 1:
+        return [_build_one(args, model, sets, progress, started)]
+    return _build_many(args, model, sets, progress)
+
+
 def _build_one(args, model, sets, progress: Progress, started: float) -> Any:
     """Build without sets, or one set: errors are raised (after the summary records them)."""
     from dqcad.pipeline import BuildRecord, build_model
@@ -171,6 +220,7 @@ def _build_one(args, model, sets, progress: Progress, started: float) -> Any:
             record = build_model(
                 model, params, args.outputs, tolerance=args.tolerance, parts=args.parts or None,
                 set_name=name, measure=bool(args.summary) or progress.enabled, reporter=progress,
+                timeout=args.timeout,
             )  # fmt: skip
     except DqcadError as exc:
         if args.summary:  # the summary records the failure too
@@ -206,7 +256,7 @@ def _build_many(args, model, sets, progress: Progress) -> list[Any]:
         return build_sets(
             model, sets, args.outputs, assignments=args.assignments, tolerance=args.tolerance,
             parts=args.parts or None, measure=bool(args.summary) or progress.enabled,
-            jobs=workers, with_traceback=args.debug, on_record=report,
+            jobs=workers, with_traceback=args.debug, on_record=report, timeout=args.timeout,
         )  # fmt: skip
 
 

@@ -17,7 +17,7 @@ from dqcad.cli.common import (
     add_common_options,
     format_number,
 )
-from dqcad.errors import InputError
+from dqcad.errors import DqcadError
 
 EXAMPLES = """\
 examples:
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     for name in args.files:
         try:
             reports.append(measure_file(Path(name)))
-        except InputError as exc:
+        except DqcadError as exc:
             if len(args.files) == 1:
                 raise
             # one unreadable file of several: say so and still measure the others
@@ -98,15 +98,11 @@ def measure_file(path: Path) -> dict[str, Any]:
 
 def measure_step(path: Path) -> dict[str, Any]:
     """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP)."""
-    from dqcad.errors import MissingDependencyError
+    from dqcad.optional import require
 
-    try:
-        from dqcad.kernels import brep, brep_occ
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"reading {path.suffix.lower()[1:].upper()} needs build123d: "
-            f"pip install dqcad[step] ({exc})"
-        ) from None
+    require("OCP", "pip install dqcad[step]", f"reading {path.suffix.lower()[1:].upper()}")
+    from dqcad.kernels import brep, brep_occ
+
     reader = brep_occ.read_brep_file if path.suffix.lower() == ".brep" else brep_occ.read_step_file
     shape = reader(path)
     solids = brep_occ.subshapes(shape, "solid")
@@ -132,6 +128,11 @@ def measure_step(path: Path) -> dict[str, Any]:
         "watertight": bool(solids) and all(closed),
     }
     report["valid"] = bool(report["watertight"] and volume > 0)
+    if path.suffix.lower() in STEP_SUFFIXES:
+        # Written by dqcad: which faces are exact, how far the fitted ones are from the math.
+        faces_report = brep.read_face_report(path)
+        if faces_report is not None:
+            report["brep"] = faces_report
     return report
 
 
@@ -149,6 +150,13 @@ def format_report(r: dict[str, Any]) -> str:
         lines.append(f"                size {' x '.join(format_number(v) for v in size)} mm")
     lines.append(f"  volume        {format_number(r['volume'])} mm^3")
     lines.append(f"  area          {format_number(r['area'])} mm^2")
+    if "brep" in r:
+        b = r["brep"]
+        lines.append(
+            f"  faces exact   {b['exact_faces']}, fitted {b['fitted_faces']} (max deviation "
+            f"{format_number(b['max_deviation_mm'])} mm, B-rep tolerance "
+            f"{format_number(b['brep_tolerance_mm'])} mm)"
+        )
     if "triangles" in r:
         lines.append(f"  triangles     {r['triangles']:,}  (vertices {r['vertices']:,})")
         lines.append(f"  shells        {r['shells']}")
@@ -159,8 +167,10 @@ def format_report(r: dict[str, Any]) -> str:
                 ("non_manifold_edges", "non-manifold edges"),
                 ("misoriented_edges", "edges with inconsistent winding"),
                 ("degenerate_triangles", "degenerate triangles"),
+                ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
+                ("overlapping_shells", "overlapping or wrongly nested shells (self-intersecting)"),
             )
-            if r[key]
+            if r.get(key)
         ]
     else:
         lines.append(

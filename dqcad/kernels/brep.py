@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import functools
-import importlib
-import math
 import os
 from typing import Any
 
@@ -16,10 +14,9 @@ from dqcad.errors import (
     GeometryError,
     InputError,
     KernelError,
-    MissingDependencyError,
 )
 from dqcad.kernels.brep_nodes import sweep_shape, thicken_shape
-from dqcad.tolerances import as_tolerance
+from dqcad.tolerances import Tolerance, as_tolerance, get_brep_tolerance, get_tolerance
 
 __all__ = [
     "from_build123d",
@@ -40,10 +37,9 @@ CADQUERY_EXTRA = "pip install dqcad[cadquery]"
 
 def _require(module: str, extra: str, what: str) -> Any:
     """Import an optional dependency or raise :class:`MissingDependencyError` naming the extra."""
-    try:
-        return importlib.import_module(module)
-    except ImportError as error:
-        raise MissingDependencyError(f"{what} needs {module}: {extra} ({error})") from error
+    from dqcad.optional import require
+
+    return require(module, extra, what)
 
 
 def _ocp() -> None:
@@ -139,6 +135,16 @@ def _check_leaf_solid(shape: Any, where: str) -> None:
 
 
 # -- evaluation of a Body tree ------------------------------------------------------------------
+def _brep_tolerance(tolerance: Any) -> Tolerance:
+    """The tolerance of the B-rep's approximated faces: the B-rep tolerance in force by default.
+
+    A number or a :class:`Tolerance` given explicitly is used as it is (its chordal value, mm).
+    """
+    if tolerance is None:
+        return Tolerance(get_brep_tolerance(), get_tolerance().angular)
+    return as_tolerance(tolerance, "B-rep tolerance")
+
+
 def shape_of(body: Any, tolerance: Any = None) -> Any:
     """Return the OCP shape (a ``TopoDS_Solid`` or compound of solids) of a Body, cached.
 
@@ -158,9 +164,76 @@ def shape_of(body: Any, tolerance: Any = None) -> Any:
     if not isinstance(body, n.Body):
         raise InputError(f"expected a dqcad Body for the B-rep kernel, got {type(body).__name__}")
     _ocp()
-    tol = as_tolerance(tolerance, "B-rep tolerance")
+    tol = _brep_tolerance(tolerance)
     _refuse_mesh_leaves(body)
     return evaluate(body, tol.chordal, tol.angular)
+
+
+#: How the face report starts in the FILE_DESCRIPTION of the STEP files dqcad writes.
+STEP_REPORT_PREFIX = "dqcad B-rep: "
+
+
+def read_face_report(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The face report dqcad wrote into a STEP file's header, or None (another writer).
+
+    Returns
+    -------
+    dict or None
+        As :func:`face_report` returns it.
+    """
+    with open(path, "rb") as stream:
+        head = stream.read(8192).decode("latin-1")
+    start = head.find(STEP_REPORT_PREFIX)
+    if start < 0:
+        return None
+    end = head.find("'", start)
+    out: dict[str, Any] = {}
+    for item in head[start + len(STEP_REPORT_PREFIX) : end].split():
+        key, _, value = item.partition("=")
+        out[key] = float(value) if "." in value or "e" in value else int(value)
+    return out
+
+
+def face_report(body: Any, tolerance: Any = None) -> dict[str, Any]:
+    """Which faces of a Body's B-rep are exact and how far the fitted ones are from the math.
+
+    Evaluates the B-rep (cached) and sums the reports of its sweep-like nodes; primitives and
+    build123d leaves count as exact.  Booleans may split faces, so the counts are per node.
+
+    Parameters
+    ----------
+    body : dqcad.Body
+    tolerance : float or Tolerance, optional
+        As for :func:`shape_of`.
+
+    Returns
+    -------
+    dict
+        ``exact_faces`` and ``fitted_faces`` (int), ``max_deviation_mm`` (float, 0 when all
+        faces are exact) and ``brep_tolerance_mm`` (float).
+    """
+    from dqcad.kernels import brep_occ as occ
+    from dqcad.kernels.brep_nodes import FaceReport
+
+    shape_of(body, tolerance)
+    tol = _brep_tolerance(tolerance)
+    exact = fitted = 0
+    deviation = 0.0
+    for node in body.walk():
+        if isinstance(node, n.Box | n.Cylinder | n.Sphere | n.ShapeLeaf):
+            exact += len(occ.subshapes(evaluate(node, tol.chordal, tol.angular), "face"))
+            continue
+        report = node.cached(("brep-report", tol.chordal), lambda: None)
+        if isinstance(report, FaceReport):
+            exact += report.exact
+            fitted += report.fitted
+            deviation = max(deviation, report.deviation)
+    return {
+        "exact_faces": exact,
+        "fitted_faces": fitted,
+        "max_deviation_mm": float(f"{deviation:.3g}"),
+        "brep_tolerance_mm": tol.chordal,
+    }
 
 
 def _refuse_mesh_leaves(body: n.Body) -> None:
@@ -256,20 +329,12 @@ def _mesh_leaf(body: n.MeshLeaf, chordal: float, angular: float) -> Any:
 @brep_handler.register(n.Sweep)
 @brep_handler.register(n.Loft)
 def _swept(body: n.Sweep | n.Loft, chordal: float, angular: float) -> Any:
-    if body.grid.seam is not None:
-        raise KernelError(
-            f"expected a sweep whose path closes exactly for B-rep (STEP/BREP) output, got "
-            f"one whose last section joins the first turned "
-            f"{math.degrees(body.grid.seam_turn):.4g} degrees about its frame's Z axis (a "
-            f"Möbius-like seam), which one B-spline face per profile edge cannot follow; "
-            f"export it as .stl, .3mf, .obj or .glb (mesh kernel) instead"
-        )
     return sweep_shape(body, chordal)
 
 
 @brep_handler.register(n.Thicken)
 def _thickened(body: n.Thicken, chordal: float, angular: float) -> Any:
-    return thicken_shape(body, chordal, lambda parts: boolean("Union", parts))
+    return thicken_shape(body, chordal)
 
 
 _BOOLEAN_NAMES = {n.Union: "Union", n.Difference: "Difference", n.Intersection: "Intersection"}
@@ -286,6 +351,14 @@ def _csg(body: n.Union | n.Difference | n.Intersection, chordal: float, angular:
     return result
 
 
+#: OCCT's fuzzy value for Booleans, relative to the operands' size: touching faces that the
+#: kernels placed within rounding of each other (a sweep's cap on a plate) are one face.
+FUZZY_RELATIVE: float = 1e-7
+
+#: The argument analyzer's checks run on every Boolean operand.
+BOOLEAN_CHECKS = ("ArgumentTypeMode", "SmallEdgeMode", "CurveOnSurfaceMode", "ContinuityMode")
+
+
 def boolean(kind: str, parts: list) -> Any:
     """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
@@ -294,9 +367,23 @@ def boolean(kind: str, parts: list) -> Any:
 
     operation = {"Union": BRepAlgoAPI_Fuse, "Difference": BRepAlgoAPI_Cut}
     operation["Intersection"] = BRepAlgoAPI_Common
+    for index, part in enumerate(parts):
+        # Self-intersection is left out: it costs minutes on a long helical face, and the
+        # sweeps check their own folds and overlaps when they are built.
+        fault = occ.argument_fault(part, BOOLEAN_CHECKS)
+        if fault:
+            raise GeometryError(
+                f"expected valid operands for the {kind} node, got operand {index} with {fault} "
+                "(OCCT's argument analyzer); export .stl or .3mf, or change that operand"
+            )
+    fuzzy = FUZZY_RELATIVE * max(occ.size_of(part) for part in parts)
     result = parts[0]
     for index, tool in enumerate(parts[1:], start=1):
-        algorithm = operation[kind](result, tool)
+        algorithm = operation[kind]()
+        algorithm.SetArguments(occ.shape_list([result]))
+        algorithm.SetTools(occ.shape_list([tool]))
+        algorithm.SetFuzzyValue(fuzzy)
+        algorithm.Build()
         if not algorithm.IsDone():
             raise KernelError(
                 f"OCCT's Boolean {kind.lower()} failed at operand {index} of {len(parts)}"
@@ -368,7 +455,9 @@ def write_step(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
     from dqcad.kernels import brep_occ as occ
 
     shape = shape_of(body, tolerance)
-    occ.write_step_file(shape, path, name=occ.product_name(path))
+    report = face_report(body, tolerance)
+    description = STEP_REPORT_PREFIX + " ".join(f"{k}={v}" for k, v in report.items())
+    occ.write_step_file(shape, path, name=occ.product_name(path), description=description)
 
 
 def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -> None:

@@ -2,24 +2,56 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
-from dqcad.errors import DqcadError, GeometryError
+from dqcad.errors import DqcadError
 from dqcad.kernels import brep_occ as occ
 from dqcad.kernels.brep_build import LoopGrid, split_loop, sweep_solid
-from dqcad.kernels.brep_fit import fit_direction, fit_faces
+from dqcad.kernels.brep_fit import fit_faces
 from dqcad.tolerances import Tolerance
 
-__all__ = ["LOFT_CORNER_DEGREES", "REFINEMENTS", "sweep_shape", "thicken_shape"]
+__all__ = ["LOFT_CORNER_DEGREES", "REFINEMENTS", "FaceReport", "sweep_shape", "thicken_shape"]
+
+
+@dataclass(frozen=True)
+class FaceReport:
+    """What a node's B-rep faces are: how many exact, how many fitted, and how far off.
+
+    Attributes
+    ----------
+    exact : int
+        Faces that are the exact surfaces (rational faces of LERP motions, planes, primitives).
+    fitted : int
+        Faces fitted to the exact evaluation within the B-rep tolerance.
+    deviation : float
+        Largest distance (mm) measured between the faces and the exact evaluation.
+    """
+
+    exact: int
+    fitted: int
+    deviation: float
+
+
+def record(body: Any, chordal: float, exact: int, fitted: int, deviation: float) -> None:
+    """Keep a node's :class:`FaceReport` with the node, under the B-rep tolerance used."""
+    body.cached(("brep-report", chordal), lambda: FaceReport(exact, fitted, float(deviation)))
 
 
 def _grid_for(body: Sweep | Loft | Thicken, chordal: float) -> Any:
-    """The body's own samples, or denser ones when the B-rep tolerance is finer."""
+    """The body's own samples, or denser ones when the B-rep tolerance is finer.
+
+    A node sampled from a FrameCurve or FrameNet keeps its own samples: its fit is checked
+    against exact points between them and refined where it strays, so the mesh's samples are
+    a start, not a limit.
+    """
     own = body.tolerance
+    exact = body.frame_net if isinstance(body, Thicken) else body.frame_curve
+    if exact is not None:
+        return body.section_grid()
     if chordal < own.chordal:
         return body.section_grid(Tolerance(chordal, own.angular))
     return body.section_grid()
@@ -60,12 +92,14 @@ def _corner_angle(body: Sweep | Loft) -> float | None:
 
 def _fit(body: Sweep | Loft, grid: SectionGrid, chordal: float, ruled: bool | None) -> Any:
     ends = None if grid.closed_path else np.stack([grid.matrices[0], grid.matrices[-1]])
+    # A batch of frames has no parameter of its own (its t is the index): chord length then.
+    sampled = body.frame_curve is not None
     return sweep_solid(
         _loop_grids(grid),
         chordal,
         closed_path=bool(grid.closed_path),
         end_frames=ends,
-        v_params=np.asarray(grid.t, dtype=float),
+        v_params=np.asarray(grid.t, dtype=float) if sampled else None,
         where=f"the {type(body).__name__.lower()}",
         ruled=ruled,
         corner_angle=_corner_angle(body),
@@ -109,39 +143,74 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     frames is used as given and the mesh joins it straight: a loft through a batch is ruled,
     a sweep through one is ruled only when its frames are too sparse for a smooth fit to stay
     near those straight joins.
+
+    A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
+    Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).
     """
+    if isinstance(body, Sweep):
+        from dqcad.kernels.brep_exact import exact_sweep
+
+        exact = exact_sweep(body, "the sweep")
+        if exact is not None:
+            record(body, chordal, exact.faces + 2 * (not body.grid.closed_path), 0, exact.deviation)
+            return exact.shape
+        if body.grid.seam is not None:
+            from dqcad.kernels.brep_build import seam_solid
+
+            result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
+            record(body, chordal, 0, len(result.surfaces), result.max_error)
+            return result.shape
     grid = _grid_for(body, chordal)
     if body.frame_curve is None:
-        return _fit(body, grid, chordal, True if isinstance(body, Loft) else None).shape
+        result = _fit(body, grid, chordal, True if isinstance(body, Loft) else None)
+        record(body, chordal, 2 * (not grid.closed_path), len(result.surfaces), result.max_error)
+        return result.shape
     result = _fit(body, grid, chordal, False)
+    deviation = result.max_error
     for _ in range(REFINEMENTS):
         count = len(grid.t)
         dense = _resampled(body, 2 * count if grid.closed_path else 2 * count - 1)
-        if dense is None or _stray(result, dense, _corner_angle(body)) <= chordal:
+        stray = None if dense is None else _stray(result, dense, _corner_angle(body))
+        deviation = max(result.max_error, stray or 0.0)
+        if stray is None or stray <= chordal:
             break
         grid = dense
         result = _fit(body, grid, chordal, False)
+        deviation = result.max_error
+    record(body, chordal, 2 * (not grid.closed_path), len(result.surfaces), deviation)
     return result.shape
 
 
-def thicken_shape(body: Thicken, chordal: float, union: Callable[[list], Any]) -> Any:
+def thicken_shape(body: Thicken, chordal: float) -> Any:
     """Return the OCP solid of a thickened net: two fitted sheets joined by ruled walls.
 
     A net closed in one direction has walls only along its open ends (a tube); closed in both,
-    the inner sheet bounds a void.  ``bottom=True`` adds the plate of a vase, fused on with
-    ``union`` (the B-rep kernel's checked Boolean union of a list of shapes).
+    the inner sheet bounds a void.  ``bottom=True`` closes the open start with a floor of the
+    thickness, sewn from planar faces bounded by the sheets' own start curves (no Boolean).
+    A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`).
     """
-    grid = _grid_for(body, chordal)
-    surfaces = _fit_sheets(grid, chordal)
+    bottom = bool(body.bottom)
+    # A vase's sheets are trimmed to its floor and re-fitted: each fit gets half the tolerance.
+    # The fit aims at 80 % of its share at the samples, so that between them, where the stray
+    # is checked against exact points, it keeps to its share.
+    share = chordal / 2.0 if bottom else chordal
+    raw = _grid_for(body, chordal)
+    transpose = bottom and bool(raw.closed[0])
+    grid = _transposed(raw) if transpose else raw
     if body.frame_net is not None:
-        # A FrameNet: check the sheets against twice as many exact samples in each direction
-        # and refit on those while the fit strays between the body's own samples.
-        for _ in range(REFINEMENTS):
-            dense = _resampled_net(body, grid)
-            if dense is None or _sheet_stray(surfaces, dense) <= chordal:
-                break
-            grid = dense
-            surfaces = _fit_sheets(grid, chordal)
+        from dqcad.kernels.brep_sheets import fit_net_sheets
+
+        surfaces, deviation = fit_net_sheets(body, share, transpose)
+    else:
+        surfaces = _fit_sheets(grid, 0.8 * share)
+        deviation = max(s.max_error for s in surfaces)
+    if bottom:
+        from dqcad.kernels.brep_floor import floor_solid
+
+        floor = floor_solid(surfaces, float(body.thickness), chordal)
+        # Outside and inside sheets fitted; the rim is ruled between them; two planar floors.
+        record(body, chordal, 2, 3, max(floor.deviation, deviation))
+        return floor.shape
     closed_u, closed_v = (bool(c) for c in grid.closed)
     outer = np.asarray(grid.outer, dtype=float)
     inner = np.asarray(grid.inner, dtype=float)
@@ -155,10 +224,22 @@ def thicken_shape(body: Thicken, chordal: float, union: Callable[[list], Any]) -
     size = max(1.0, float(np.abs(outer).max()), float(np.abs(inner).max()))
     tolerance = 1e-7 * size
     groups = [sheets + walls] if walls else [[sheets[0]], [sheets[1]]]
-    solid = occ.sew_solid(groups, tolerance, "the thickened net")
-    if body.bottom:
-        solid = union([solid, _bottom_plate(grid, body.thickness, chordal)])
-    return solid
+    record(body, chordal, 0, len(sheets) + len(walls), deviation)
+    return occ.sew_solid(groups, tolerance, "the thickened net")
+
+
+def _transposed(grid: Any) -> Any:
+    """The same thickened grid with its two net directions swapped (the closed one second)."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(
+        u=grid.v,
+        v=grid.u,
+        outer=np.swapaxes(np.asarray(grid.outer), 0, 1),
+        inner=np.swapaxes(np.asarray(grid.inner), 0, 1),
+        points=np.swapaxes(np.asarray(grid.points), 0, 1),
+        closed=(grid.closed[1], grid.closed[0]),
+    )
 
 
 def _fit_sheets(grid: ThickenGrid, chordal: float) -> list:
@@ -173,17 +254,6 @@ def _fit_sheets(grid: ThickenGrid, chordal: float) -> list:
         v_params=np.asarray(grid.u, dtype=float),
         u_params=[_unit_interval(grid.v, closed_v)] * 2,
     )
-
-
-def _resampled_net(body: Thicken, grid: ThickenGrid) -> ThickenGrid | None:
-    """The thickened net's grid with about twice the samples in each direction, or None."""
-    ku, kv = grid.points.shape[:2]
-    closed_u, closed_v = (bool(c) for c in grid.closed)
-    samples = (2 * ku if closed_u else 2 * ku - 1, 2 * kv if closed_v else 2 * kv - 1)
-    try:
-        return body.section_grid(samples=samples)
-    except DqcadError:
-        return None
 
 
 def _sheet_stray(surfaces: list, dense: Any) -> float:
@@ -204,20 +274,3 @@ def _unit_interval(values: Any, periodic: bool) -> np.ndarray:
     if periodic:
         return values - values[0]
     return (values - values[0]) / (values[-1] - values[0])
-
-
-def _bottom_plate(grid: ThickenGrid, thickness: float, chordal: float) -> Any:
-    """The vase's bottom plate: the planar mid-wall rim at the open start, extruded inward."""
-    rim = grid.bottom_rim()
-    flatness = rim.flatness()
-    if flatness > chordal:
-        raise GeometryError(
-            f"expected a planar rim at the start of the vase for its B-rep bottom, got one "
-            f"{flatness:.3g} mm out of plane (tolerance {chordal:g} mm)"
-        )
-    flat_ring = rim.ring - np.outer((rim.ring - rim.centre) @ rim.axis, rim.axis)
-    params = np.linspace(0.0, 1.0, len(flat_ring), endpoint=False)
-    poles, spline_axis, _ = fit_direction(flat_ring[None], params, True, chordal / 2.0, 3)
-    curve = occ.bspline_curve(poles[0], spline_axis)
-    face = occ.planar_face(rim.centre, rim.axis, occ.wire_of_edges([occ.edge_of_curve(curve)]))
-    return occ.prism(face, rim.axis * thickness)

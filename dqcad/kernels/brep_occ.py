@@ -24,19 +24,27 @@ def collections() -> SimpleNamespace:
     ``Array2_gp_Pnt``); OCP 7.9 has them as ``TColStd_Array1OfReal``, ``TColgp_Array2OfPnt``.
     """
     try:
-        from OCP.collections import Array1_double, Array1_gp_Pnt, Array1_int, Array2_gp_Pnt
+        from OCP.collections import (
+            Array1_double,
+            Array1_gp_Pnt,
+            Array1_int,
+            Array2_double,
+            Array2_gp_Pnt,
+        )
         from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
     except ImportError:
         from OCP.TColgp import TColgp_Array1OfPnt as Array1_gp_Pnt
         from OCP.TColgp import TColgp_Array2OfPnt as Array2_gp_Pnt
         from OCP.TColStd import TColStd_Array1OfInteger as Array1_int
         from OCP.TColStd import TColStd_Array1OfReal as Array1_double
+        from OCP.TColStd import TColStd_Array2OfReal as Array2_double
         from OCP.TopTools import TopTools_IndexedMapOfShape as ShapeMap
     return SimpleNamespace(
         Array1_double=Array1_double,
         Array1_int=Array1_int,
         Array1_gp_Pnt=Array1_gp_Pnt,
         Array2_gp_Pnt=Array2_gp_Pnt,
+        Array2_double=Array2_double,
         ShapeMap=ShapeMap,
     )
 
@@ -92,6 +100,48 @@ def bspline_surface(spline: SplineSurface):
     except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
         raise KernelError(
             f"OCCT refused a B-spline surface with {mu} x {mv} poles: {error}"
+        ) from error
+
+
+def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
+    """Return a clamped rational ``Geom_BSplineSurface``.
+
+    Parameters
+    ----------
+    poles : ndarray, shape (mu, mv, 3)
+        Euclidean poles, mm.
+    weights : ndarray, shape (mu, mv)
+        Positive weights.
+    u, v : KnotAxis
+        Degrees, distinct knots and multiplicities of the two directions (clamped).
+    """
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt
+
+    mu, mv, _ = poles.shape
+    array = collections().Array2_gp_Pnt(1, mu, 1, mv)
+    wts = collections().Array2_double(1, mu, 1, mv)
+    for i in range(mu):
+        for j in range(mv):
+            x, y, z = poles[i, j]
+            array.SetValue(i + 1, j + 1, gp_Pnt(float(x), float(y), float(z)))
+            wts.SetValue(i + 1, j + 1, float(weights[i, j]))
+    try:
+        return Geom_BSplineSurface(
+            array,
+            wts,
+            _real_array(u.knots),
+            _real_array(v.knots),
+            _int_array(u.multiplicities),
+            _int_array(v.multiplicities),
+            u.degree,
+            v.degree,
+            False,
+            False,
+        )
+    except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
+        raise KernelError(
+            f"OCCT refused a rational B-spline surface with {mu} x {mv} poles: {error}"
         ) from error
 
 
@@ -256,6 +306,62 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
     return solid
 
 
+def shape_list(shapes: Sequence):
+    """An OCCT list of shapes (for the Boolean algorithms' arguments and tools)."""
+    try:
+        from OCP.collections import List_TopoDS_Shape as ShapeList
+    except ImportError:
+        from OCP.TopTools import TopTools_ListOfShape as ShapeList
+    out = ShapeList()
+    for shape in shapes:
+        out.Append(shape)
+    return out
+
+
+def size_of(shape) -> float:
+    """The diagonal of a shape's bounding box, mm (at least 1)."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    if box.IsVoid():
+        return 1.0
+    return max(1.0, box.CornerMin().Distance(box.CornerMax()))
+
+
+#: The argument analyzer's checks run on Boolean operands, with the names they report under.
+ARGUMENT_CHECKS = {
+    "ArgumentTypeMode": "a wrong shape type",
+    "SelfInterMode": "self-intersections",
+    "SmallEdgeMode": "too small edges",
+    "CurveOnSurfaceMode": "edges off their faces",
+    "ContinuityMode": "C0 (kinked) faces or edges",
+}
+
+
+def argument_fault(shape, checks: Sequence[str] = tuple(ARGUMENT_CHECKS)) -> str | None:
+    """What OCCT's ``BOPAlgo_ArgumentAnalyzer`` finds wrong with a shape, or None.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    checks : sequence of str
+        Mode names of the analyzer (keys of :data:`ARGUMENT_CHECKS`) to run.
+    """
+    from OCP.BOPAlgo import BOPAlgo_ArgumentAnalyzer
+
+    found = []
+    for mode in checks:
+        analyzer = BOPAlgo_ArgumentAnalyzer()
+        analyzer.SetShape1(shape)
+        setattr(analyzer, mode, True)
+        analyzer.Perform()
+        if analyzer.HasFaulty():
+            found.append(ARGUMENT_CHECKS.get(mode, mode))
+    return ", ".join(found) if found else None
+
+
 def check_solid(shape, where: str) -> None:
     """Raise unless the shape passes ``BRepCheck_Analyzer`` and has a positive volume."""
     from OCP.BRepCheck import BRepCheck_Analyzer
@@ -342,8 +448,13 @@ def product_name(path: os.PathLike | str) -> str:
     return name or "dqcad"
 
 
-def write_step_file(shape, path: os.PathLike | str, name: str = "dqcad") -> None:
-    """Write a shape as AP214 STEP in millimetres, atomically."""
+def write_step_file(
+    shape, path: os.PathLike | str, name: str = "dqcad", description: str | None = None
+) -> None:
+    """Write a shape as AP214 STEP in millimetres, atomically.
+
+    ``description`` (plain ASCII, no quotes) goes into the header's FILE_DESCRIPTION.
+    """
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.Interface import Interface_Static
     from OCP.STEPControl import STEPControl_StepModelType, STEPControl_Writer
@@ -357,6 +468,12 @@ def write_step_file(shape, path: os.PathLike | str, name: str = "dqcad") -> None
         status = writer.Transfer(shape, STEPControl_StepModelType.STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelError(f"OCCT could not translate the shape to STEP (status {status})")
+        if description:
+            from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
+            from OCP.TCollection import TCollection_HAsciiString
+
+            header = APIHeaderSection_MakeHeader(writer.Model())
+            header.SetDescriptionValue(1, TCollection_HAsciiString(description))
         status = writer.Write(temporary)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise ExportError(f"OCCT could not write the STEP file {path!s} (status {status})")

@@ -152,7 +152,8 @@ def test_loft_between_different_profiles(solid_checks):
     frames = straight_frames(12.0, 3)
     body = dqcad.loft([dqcad.circle(3.0), dqcad.circle(2.0), dqcad.circle(3.0)], frames)
     shape = brep.shape_of(body)
-    measured = solid_checks.check_solid(shape, expect_faces=3)
+    # Ruled between the frames: one face per strip (a ruled face across a section is C0).
+    measured = solid_checks.check_solid(shape, expect_faces=4)
     assert measured["volume"] == pytest.approx(body.volume, rel=5e-3)
 
 
@@ -480,9 +481,10 @@ def test_sweep_through_sparse_frames_is_ruled_like_its_mesh(solid_checks):
     frames = solid_checks.helix_frames(np.linspace(0.0, 1.0, 3), HELIX_R, math.radians(80), 0.0)
     body = dqcad.sweep(dqcad.circle(RADIUS), frames)
     shape = brep.shape_of(body)
-    solid_checks.check_solid(shape, expect_faces=3)
+    # One flat strip per pair of frames, each its own face (a ruled face across a frame is C0).
+    solid_checks.check_solid(shape, expect_faces=4)
     surface = _side_surface(shape)
-    assert surface.VDegree() == 1 and surface.NbVKnots() == 3
+    assert surface.VDegree() == 1 and surface.NbVKnots() == 2
     area = brep_occ.area_of(shape)
     assert abs(brep_occ.volume_of(shape) - body.volume) <= area * body.tolerance.chordal
 
@@ -664,17 +666,17 @@ def test_loft_from_a_square_keeps_its_corners_sharp(tmp_path, solid_checks):
 
 
 def test_a_boolean_the_mesh_kernel_contradicts_is_refused(tmp_path):
-    # OCCT misses the intersection of the gallery thread's ridge with its core and returns both
-    # solids unmerged (7 % too much volume); the cross-check against the mesh kernel refuses it
-    # instead of writing a wrong STEP file that claims to be valid.
+    # OCCT's difference for the gallery cable clip comes back 6 % light (692 against the mesh
+    # kernel's 740 mm^3); the cross-check against the mesh kernel refuses it instead of writing
+    # a wrong STEP file that claims to be valid.  (The thread, once the case here, now fuses.)
     from pathlib import Path
 
     from dqcad.models import load_model
 
     gallery = Path(__file__).resolve().parents[2] / "gallery"
-    parts = load_model(gallery / "thread.py").build().parts
+    parts = load_model(gallery / "cable_clip.py").build().parts
     body = next(iter(parts.values())) if isinstance(parts, dict) else parts
-    out = tmp_path / "thread.step"
+    out = tmp_path / "cable_clip.step"
     with pytest.raises(KernelError, match="mesh kernel finds"):
         body.export(out)
     assert not out.exists()
