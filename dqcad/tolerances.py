@@ -102,7 +102,19 @@ def get_tolerance() -> Tolerance:
 
 
 def get_brep_tolerance() -> float:
-    """Return the B-rep tolerance in force, mm (:data:`BREP_TOLERANCE` unless changed)."""
+    """Return the B-rep tolerance in force, mm (:data:`BREP_TOLERANCE` unless changed).
+
+    Returns
+    -------
+    float, mm
+        Largest deviation of approximated STEP/BREP faces from the exact surfaces.
+
+    Examples
+    --------
+    >>> from dqcad.tolerances import get_brep_tolerance
+    >>> get_brep_tolerance()
+    0.01
+    """
     return _brep_current
 
 
