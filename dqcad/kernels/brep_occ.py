@@ -282,7 +282,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
     from OCP.BRep import BRep_Builder
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
     from OCP.BRepLib import BRepLib
-    from OCP.TopoDS import TopoDS_Solid
+    from OCP.TopoDS import TopoDS, TopoDS_Solid
 
     oriented = []
     for faces in groups:
@@ -291,7 +291,14 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
             raise KernelError(f"OCCT could not make a solid of {where}")
         solid = maker.Solid()
         BRepLib.OrientClosedSolid_s(solid)
-        oriented.append((volume_of(solid), solid))
+        volume = volume_of(solid)
+        if volume < 0.0:
+            # OCCT's classifier could not orient the shell (it can fail on a shell whose
+            # faces meet at a tangent seam, e.g. a fillet's last section); the sewn shell is
+            # closed and consistently oriented, only inward, so turn it as a whole.
+            solid = TopoDS.Solid(solid.Reversed())
+            volume = -volume
+        oriented.append((volume, solid))
     oriented.sort(key=lambda item: -item[0])
     if len(oriented) == 1:
         solid = oriented[0][1]

@@ -26,7 +26,6 @@ ROOT = Path(__file__).resolve().parents[2]
 NOT_YET = {
     "cable_clip": "OCCT's Boolean difference is 6 % off; the mesh cross-check refuses it",
     "fastener": "the Booleans of its thread take minutes",
-    "morph_handle": "its loft's sewn shell comes out inside out (negative volume)",
     "thread": "written and cross-checked, but FreeCAD's check takes minutes on the helix",
 }
 GALLERY = sorted(
