@@ -13,6 +13,7 @@ import numpy as np
 from dqcad.algebra import DualQuaternion
 from dqcad.dsl.framecurve import FrameBlend, FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
+from dqcad.dsl.frames import points_hint
 from dqcad.errors import DqcadError, InputError
 from dqcad.tolerances import Tolerance, as_tolerance, check_positive, check_segments
 
@@ -144,7 +145,7 @@ def frame_matrices(value: Any, where: str, expected: str = FRAMES_EXPECTED) -> n
         return np.asarray(DualQuaternion(a).as_matrix(), dtype=np.float64)
     if a.ndim >= 2 and a.shape[-2:] == (4, 4):
         return a
-    raise InputError(f"expected {expected} for {where}, got shape {a.shape}")
+    raise InputError(f"expected {expected} for {where}, got shape {a.shape}{points_hint(a.shape)}")
 
 
 def _rows_of_frames(rows: list | tuple, where: str, expected: str) -> np.ndarray:

@@ -19,6 +19,7 @@ from dqcad.curves import (
 )
 from dqcad.dsl.basis import bernstein_matrix, bspline_matrix
 from dqcad.dsl.frames import frames as stack_frames
+from dqcad.dsl.frames import points_hint
 from dqcad.dsl.profiles import ToleranceLike, resolve_tolerance
 from dqcad.dsl.sampling import initial_grid, probe_offsets, refine, refine_cells
 from dqcad.errors import DqcadError, InputError
@@ -88,7 +89,10 @@ def _check_attributes(attributes: Any, shape: tuple[int, ...], what: str) -> dic
 def _check_frames_array(frames: Any) -> np.ndarray:
     """Control frames (n,) as a normalised (n, 8) array; errors name the control frame."""
     if isinstance(frames, DualQuaternion | np.ndarray):
-        a = as_dual_quaternion_array(frames, "control frames")
+        try:
+            a = as_dual_quaternion_array(frames, "control frames")
+        except InputError as exc:
+            raise InputError(f"{exc}{points_hint(np.shape(frames))}") from None
         if a.ndim != 2:
             raise InputError(
                 f"expected control frames with shape (n,), got batch shape {a.shape[:-1]}"

@@ -218,7 +218,7 @@ def frames(items: Iterable[Any] | Any) -> DualQuaternion:
         try:
             a = as_dual_quaternion_array(item, "dual quaternion values")
         except DqcadError as exc:
-            raise type(exc)(f"control frame {i}: {exc}") from None
+            raise type(exc)(f"control frame {i}: {exc}{points_hint(np.shape(item))}") from None
         except (TypeError, ValueError) as exc:
             raise InputError(f"control frame {i}: expected a frame, got {item!r} ({exc})") from None
         if a.shape != (8,):
@@ -230,9 +230,32 @@ def frames(items: Iterable[Any] | Any) -> DualQuaternion:
     return DualQuaternion(np.stack(rows)).normalized()
 
 
+def points_hint(shape: tuple[int, ...]) -> str:
+    """The advice to append to a frames error when ``shape`` looks like points (..., 3).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The shape that arrived where frames were expected.
+
+    Returns
+    -------
+    str
+        ``""`` unless the last axis has 3 entries (x, y, z): then how to make frames of points.
+    """
+    if not shape or shape[-1] != 3:
+        return ""
+    return (
+        " (these look like points (x, y, z), not frames: use dqcad.frame(point) for one frame, "
+        "or dqcad.frames_along(points) for frames along a polyline)"
+    )
+
+
 def _stack_array(a: np.ndarray) -> DualQuaternion:
     if a.ndim == 3 and a.shape[1:] != (4, 4):
         raise InputError(f"expected frames with shape (n, 8) or (n, 4, 4), got {a.shape}")
     if a.ndim == 2 and a.shape[1] != 8:
-        raise InputError(f"expected frames with shape (n, 8) or (n, 4, 4), got {a.shape}")
+        raise InputError(
+            f"expected frames with shape (n, 8) or (n, 4, 4), got {a.shape}{points_hint(a.shape)}"
+        )
     return DualQuaternion._trusted(as_dual_quaternion_array(a, "control frames")).normalized()

@@ -186,3 +186,25 @@ def test_constructors_return_dual_quaternions():
         dqcad.screw(10, 1),
     ):
         assert isinstance(f, DualQuaternion) and f.shape == ()
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: dqcad.sweep(dqcad.circle(1), [(0, 0, 0), (0, 0, 10)]),
+        lambda: dqcad.sweep(dqcad.circle(1), np.array([[0, 0, 0], [0, 0, 10.0]])),
+        lambda: dqcad.FrameCurve([(0, 0, 0), (0, 0, 10)]),
+        lambda: dqcad.FrameCurve([dqcad.frame(), (0, 0, 10)]),
+        lambda: dqcad.FrameCurve(np.array([[0, 0, 0], [0, 0, 10.0]])),
+    ],
+)
+def test_points_given_as_frames_get_told_how_to_make_frames(make):
+    with pytest.raises(dqcad.InputError, match=r"look like points.*dqcad\.frames_along") as err:
+        make()
+    assert "(3,)" in str(err.value) or "(2, 3)" in str(err.value)
+
+
+def test_a_wrong_frame_shape_that_is_not_points_gets_no_points_advice():
+    with pytest.raises(dqcad.InputError) as err:
+        dqcad.sweep(dqcad.circle(1), np.zeros((3, 5)))
+    assert "points" not in str(err.value)
