@@ -79,3 +79,19 @@ def test_readme_everyday_example_runs(tmp_path):
     assert run.returncode == 0, run.stderr
     tab, knob, bolt = (float(x) for x in run.stdout.split())
     assert tab > 0 and knob > 0 and bolt > 0
+
+
+def test_readme_batch_commands_run_as_written(tmp_path):
+    """The "Many variants" block, minus the cluster line, runs in a folder holding spring.py."""
+    block = re.search(r"## Many variants.*?```console\n(.*?)```", README, flags=re.S).group(1)
+    commands = [c for c in block.replace("\\\n", " ").splitlines() if "--scheduler" not in c]
+    (tmp_path / "spring.py").write_text((ROOT / "gallery" / "spring.py").read_text())
+    for command in commands:
+        command = command.split("  #")[0].replace("-j 4", "-j 2")
+        if command.startswith("dqcad "):
+            command = f"{sys.executable} -m {command}"
+        run = subprocess.run(command, shell=True, cwd=tmp_path, capture_output=True, text=True)
+        assert run.returncode == 0, command + "\n" + run.stderr
+    assert len(list((tmp_path / "out").glob("set*.stl"))) == 8
+    assert (tmp_path / "out" / "sheet.png").stat().st_size > 0
+    assert len((tmp_path / "out" / "manifest.jsonl").read_text().splitlines()) == 8
