@@ -28,15 +28,12 @@ from dqcad.bodies.thicken import thicken
 from dqcad.bodies.tree import Body, box, cylinder, pattern, sphere
 
 __all__ = [
-    "cone",
-    "extrude",
-    "hole",
-    "polyhedron",
-    "revolve",
-    "torus",
     "Body",
     "box",
+    "cone",
     "cylinder",
+    "extrude",
+    "hole",
     "loft",
     "pattern",
     "polyhedron",
