@@ -33,8 +33,19 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read parameter file {path}: {exc.strerror or exc}") from None
+
+    def unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        keys = [key for key, _ in pairs]
+        for key in keys:
+            if keys.count(key) > 1:  # json.loads would keep the last one silently
+                raise InputError(
+                    f"{path}: key {key!r} appears {keys.count(key)} times in one object; "
+                    "expected each parameter set and each parameter once"
+                )
+        return dict(pairs)
+
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=unique)
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}:{exc.lineno}: not valid JSON: {exc.msg}") from None
     expected = '{"parameterSets": {"name": {...}}, "fileFormatVersion": "1"}'
@@ -52,6 +63,10 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
                 f"{path}: parameter set {name!r} must be an object of values, "
                 f"got {type(values).__name__}"
             )
-        if not name or not re.fullmatch(r"[^/\\\x00]+", name):
-            raise InputError(f"{path}: parameter set name {name!r} cannot be used in a file name")
+        unsafe = name in (".", "..") or len(name.encode("utf-8")) > 200
+        if not name or unsafe or not re.fullmatch(r"[^/\\\x00-\x1f]+", name):
+            raise InputError(
+                f"{path}: parameter set name {name!r} cannot be used in a file name; expected "
+                "1 to 200 bytes without '/', '\\' or control characters, and not '.' or '..'"
+            )
     return {str(k): dict(v) for k, v in sets.items()}

@@ -19,6 +19,9 @@ from dqcad.viewer.worker import EXIT_MARK
 
 __all__ = ["WorkerPool", "crash_location"]
 
+#: Bytes of a worker's stderr the server keeps (the end, where tracebacks are).
+STDERR_KEPT = 1 << 20
+
 #: Seconds the server waits beyond the build timeout before it kills a worker itself.
 GRACE = 5.0
 
@@ -98,6 +101,7 @@ class WorkerPool:
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             env=env,
+            start_new_session=True,  # its own process group: processes a model forks die with it
         )
 
     def warm(self) -> None:
@@ -147,7 +151,12 @@ class WorkerPool:
 
         def read_stderr() -> None:
             assert proc.stderr is not None
-            errors.append(proc.stderr.read())
+            tail = bytearray()  # only the end: a model flooding stderr must not fill our memory
+            while chunk := proc.stderr.read1(1 << 16):
+                tail += chunk
+                if len(tail) > 2 * STDERR_KEPT:
+                    del tail[:-STDERR_KEPT]
+            errors.append(bytes(tail[-STDERR_KEPT:]))
 
         readers = [threading.Thread(target=t, daemon=True) for t in (read_stdout, read_stderr)]
         for reader in readers:
@@ -162,13 +171,14 @@ class WorkerPool:
                 reply = replies.get(timeout=self.timeout + GRACE)
             except queue.Empty:
                 reply, timed_out = None, True
-                proc.kill()
+                _kill_group(proc)
             if reply is None:  # the worker died (or was stopped): wait for its last words
                 proc.wait()
+                _kill_group(proc)  # what it forked holds the pipes open
                 for reader in readers:
                     reader.join(timeout=5)
             else:
-                threading.Thread(target=proc.wait, daemon=True).start()  # reap it when it exits
+                threading.Thread(target=_reap, args=(proc,), daemon=True).start()
         finally:
             with self._lock:
                 self._running.discard(proc)
@@ -218,10 +228,23 @@ class WorkerPool:
             procs = [p for p in (self._spare, *self._running) if p is not None]
             self._spare = None
         for proc in procs:
-            with contextlib.suppress(OSError):
-                proc.kill()
+            _kill_group(proc)
             with contextlib.suppress(Exception):
                 proc.communicate(timeout=5)
+
+
+def _kill_group(proc: subprocess.Popen[bytes]) -> None:
+    """Kill a worker and every process it started (its process group)."""
+    with contextlib.suppress(OSError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    with contextlib.suppress(OSError):
+        proc.kill()
+
+
+def _reap(proc: subprocess.Popen[bytes]) -> None:
+    """Wait for a worker that has replied to exit, then end what it left running."""
+    proc.wait()
+    _kill_group(proc)
 
 
 def _shown(file: str) -> str:

@@ -463,6 +463,7 @@ class _Handler(BaseHTTPRequestHandler):
     viewer: ViewerServer
     server_version = "dqcad-view"
     protocol_version = "HTTP/1.1"
+    timeout = 30.0  # a client that stops sending (a short body, an idle socket) frees its thread
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
         pass  # the terminal shows build results, not every request
@@ -536,9 +537,16 @@ class _Handler(BaseHTTPRequestHandler):
         if not 0 <= length <= 1_000_000:
             return self._error(HTTPStatus.BAD_REQUEST, "expected a JSON body under 1 MB")
         try:
-            data = json.loads(self.rfile.read(length) or b"{}")
+            body = self.rfile.read(length)
+        except TimeoutError:
+            self.close_connection = True
+            return self._error(HTTPStatus.REQUEST_TIMEOUT, "the request body did not arrive")
+        try:
+            data = json.loads(body or b"{}")
         except json.JSONDecodeError as exc:
             return self._error(HTTPStatus.BAD_REQUEST, f"expected JSON: {exc}")
+        except RecursionError:
+            return self._error(HTTPStatus.BAD_REQUEST, "expected JSON nested less deeply")
         values = data.get("values") if isinstance(data, dict) else None
         if not isinstance(values, dict):
             return self._error(HTTPStatus.BAD_REQUEST, 'expected {"values": {name: value}}')

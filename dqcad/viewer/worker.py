@@ -173,7 +173,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             np.save(out / "vertices.npy", vertices)
             np.save(out / "faces.npy", faces)
             reply.update(ok=True, triangles=int(len(faces)), parts=list(parts))
-    except Exception as exc:
+    except (Exception, SystemExit) as exc:  # sys.exit() in a model: its line, not a dead worker
         reply.update(_error_reply(exc, model_path))
     reply["watch"] = _local_modules(model_path)
     reply["time"] = time.perf_counter() - started
@@ -205,8 +205,12 @@ def main() -> int:
     import dqcad.render
     import dqcad.viewer.scene  # noqa: F401
 
-    stdout = sys.stdout
-    sys.stdout = sys.stderr  # a model's print() must not garble the reply line
+    # the reply goes to a private copy of fd 1; fd 1 itself becomes stderr, so neither a model's
+    # print() nor what C code or os.write(1, ...) puts there can garble the reply line
+    sys.stdout.flush()
+    stdout = os.fdopen(os.dup(1), "w", encoding="utf-8")
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
     stdout.write(json.dumps({"ready": os.getpid()}) + "\n")
     stdout.flush()
     line = sys.stdin.readline()

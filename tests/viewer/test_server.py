@@ -134,6 +134,30 @@ def test_post_refusals(viewer, http):
     assert viewer.state.version == 1  # nothing was rebuilt
 
 
+def _raw(viewer, request: bytes) -> bytes:
+    with socket.create_connection(("127.0.0.1", viewer.port), timeout=20) as conn:
+        conn.sendall(request)
+        out = b""
+        while chunk := conn.recv(65536):
+            out += chunk
+    return out
+
+
+def test_post_deep_json_and_a_short_body_get_an_answer(viewer):
+    # JSON nested past Python's recursion limit: a 400, not a dropped connection
+    body = b"[" * 200_000 + b"]" * 200_000
+    head = f"POST /api/params HTTP/1.1\r\nHost: 127.0.0.1:{viewer.port}\r\n"
+    head += "Content-Type: application/json\r\nConnection: close\r\n"
+    reply = _raw(viewer, (head + f"Content-Length: {len(body)}\r\n\r\n").encode() + body)
+    assert reply.startswith(b"HTTP/1.1 400"), reply[:200]
+    assert b"nested" in reply
+    # a body shorter than its Content-Length: the thread gives up instead of waiting forever
+    viewer.httpd.RequestHandlerClass.timeout = 1.0
+    reply = _raw(viewer, (head + "Content-Length: 500\r\n\r\n").encode() + b'{"values": {}}')
+    assert reply.startswith(b"HTTP/1.1 408"), reply[:200]
+    assert viewer.state.version == 1  # nothing was rebuilt
+
+
 def test_host_header_must_be_the_loopback(viewer, http):
     # a page on another name resolving to 127.0.0.1 (DNS rebinding) gets nothing
     status, _, _ = http(viewer, "GET", "/api/state", headers={"Host": "evil.example"})
@@ -263,3 +287,63 @@ def test_failures_show_file_and_line_and_keep_the_last_model(model_dir):
         model.write_text(good.replace("center=True)", "center=True"))
         error = server.wait_for(lambda s: s["status"] == "error", 60)["error"]
         assert "SyntaxError" in error["error"] and error["line"] == line
+
+
+HOSTILE = """import os, sys, time
+import dqcad
+
+
+def build(size: float = 10.0):
+    sys.stderr.write("x" * 30_000_000)  # floods stderr: the server keeps only the end
+    os.write(1, b"not a reply, and no newline")  # C-level writes to fd 1
+    if os.fork() == 0:  # a child that would outlive the worker
+        with open(os.environ["PIDFILE"], "w") as f:
+            f.write(str(os.getpid()))
+        time.sleep(300)
+        os._exit(0)
+    if os.environ.get("EXIT"):
+        sys.exit(3)
+    return dqcad.box((size, size, size))
+"""
+
+
+@pytest.mark.parametrize("exits", [False, True])
+def test_hostile_model_output_forks_and_exit(tmp_path, monkeypatch, exits):
+    from dqcad.viewer.builds import WorkerPool
+
+    model = tmp_path / "hostile.py"
+    model.write_text(HOSTILE)
+    pidfile = tmp_path / "child.pid"
+    monkeypatch.setenv("PIDFILE", str(pidfile))
+    monkeypatch.setenv("EXIT", "1" if exits else "")
+    pool = WorkerPool(30.0)
+    try:
+        out = tmp_path / "out"
+        out.mkdir()
+        job = {
+            "job": "build",
+            "model": str(model),
+            "values": {},
+            "assignments": [],
+            "out": str(out),
+        }
+        reply = pool.run(job, [str(model)])
+        if exits:  # sys.exit() is the model's error, with its line
+            assert not reply["ok"] and "SystemExit: 3" in reply["error"]
+            assert reply["line"] == HOSTILE.splitlines().index("        sys.exit(3)") + 1
+        else:
+            assert reply["ok"], reply
+            assert np.load(out / "faces.npy").shape[0] == 12
+        child = int(pidfile.read_text())
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:  # the worker's process group goes when it exits
+            try:
+                os.kill(child, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.1)
+        else:
+            os.kill(child, 9)
+            pytest.fail("a process the model forked outlived its worker")
+    finally:
+        pool.close()
