@@ -42,7 +42,9 @@ __all__ = [
 ]
 
 
-def _number(value: Any, name: str, minimum: float = 0.0, strict: bool = True) -> float:
+def _number(
+    value: Any, name: str, minimum: float = 0.0, strict: bool = True, unit: str = "mm"
+) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -50,7 +52,7 @@ def _number(value: Any, name: str, minimum: float = 0.0, strict: bool = True) ->
     ok = v > minimum if strict else v >= minimum
     if not math.isfinite(v) or not ok:
         sign = ">" if strict else ">="
-        raise InputError(f"expected a finite {name} {sign} {minimum:g} (mm), got {value!r}")
+        raise InputError(f"expected a finite {name} {sign} {minimum:g} ({unit}), got {value!r}")
     return v
 
 
@@ -358,7 +360,7 @@ def revolve(
     1.0
     """
     prof = _profile(profile, "revolve")
-    a = _number(angle, "revolve angle (degrees)")
+    a = _number(angle, "revolve angle", unit="degrees")
     if a > 360.0 * (1.0 + 1e-12):
         raise InputError(f"expected a revolve angle in (0, 360] degrees, got {angle!r}")
     lo, hi = prof.bounds
@@ -492,7 +494,7 @@ def hole(
     top = r
     if countersink is not None:
         rk = 0.5 * _number(countersink, "countersink diameter")
-        a = _number(angle, "countersink angle (degrees)")
+        a = _number(angle, "countersink angle", unit="degrees")
         if not a < 180.0:
             raise InputError(f"expected a countersink angle below 180 degrees, got {angle!r}")
         if not rk > r:

@@ -181,6 +181,17 @@ def test_polyhedron_in_either_winding(tmp_path):
             dqcad.InputError,
             "360",
         ),
+        # an angle's unit is degrees, not mm
+        (
+            lambda: dqcad.revolve(dqcad.rect(1, 1).transformed(np.eye(2), (3, 0)), angle=-90),
+            dqcad.InputError,
+            r"revolve angle > 0 \(degrees\)",
+        ),
+        (
+            lambda: dqcad.hole(3, 5, countersink=6, angle=0),
+            dqcad.InputError,
+            r"countersink angle > 0 \(degrees\)",
+        ),
         (lambda: dqcad.cone(0, 0, 3), dqcad.InputError, "non-zero"),
         (lambda: dqcad.cone(-1, 2, 3), dqcad.InputError, "r1"),
         (lambda: dqcad.torus(5, 5), dqcad.GeometryError, "r < R"),
