@@ -181,6 +181,7 @@ class ViewerServer:
         self._builds = 0
         self._stop = threading.Event()
         self._step_lock = threading.Lock()
+        self._shown_stamps: dict[str, tuple[int, int] | None] = {}
         self._watch_enabled = watch
         self._polling = polling
         self._watch_restart = threading.Event()
@@ -288,6 +289,7 @@ class ViewerServer:
             self.request_build()
         schema = reply.get("schema") or self.state.schema
         if reply.get("ok"):
+            self._shown_stamps = before  # the sources of what is shown, for the STEP export
             previous = self.state.build_dir
             self._publish(
                 status="ready",
@@ -348,10 +350,21 @@ class ViewerServer:
                 "assignments": [],
                 "out": str(folder),
             }
+            self._check_shown_sources(target)
             reply = self.pool.run(job, self.watch_files)
             if not reply.get("ok") or not target.is_file():
                 raise InputError(f"STEP export failed: {reply.get('error')}")
+            self._check_shown_sources(target)  # a save while the worker ran
             return target
+
+    def _check_shown_sources(self, target: Path) -> None:
+        """Refuse a STEP export when the model's files changed since the shown build."""
+        if _stamps(list(self._shown_stamps)) != self._shown_stamps:
+            target.unlink(missing_ok=True)
+            raise InputError(
+                "the model's files changed since the shown build, so its STEP file would not "
+                "be what is shown; wait for the rebuild and download again"
+            )
 
     def mesh_file(self, kind: str) -> bytes:
         """STL or 3MF bytes of what is shown, written from the build's mesh.

@@ -347,3 +347,21 @@ def test_hostile_model_output_forks_and_exit(tmp_path, monkeypatch, exits):
             pytest.fail("a process the model forked outlived its worker")
     finally:
         pool.close()
+
+
+def test_step_download_refused_when_the_model_changed_since_it_was_shown(model_dir, http):
+    # the STEP file is built from the model's source on demand: once the source moved on it
+    # would be another solid than the one shown (and than the STL download)
+    model = model_dir / "box.py"
+    server = ViewerServer(model, timeout=30.0, watch=False).start()
+    try:
+        server.wait_for(lambda s: s["status"] != "building", 120)
+        model.write_text(model.read_text().replace("box_helper.HEIGHT)", "3 * box_helper.HEIGHT)"))
+        status, _, body = http(server, "GET", "/api/download/box.step")
+        assert status == 409, body[:200]
+        assert b"changed since the shown build" in body
+        server.request_build()
+        server.wait_for(lambda s: s["version"] >= 2, 120)
+        assert http(server, "GET", "/api/download/box.step")[0] == 200
+    finally:
+        server.close()
