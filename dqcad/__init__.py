@@ -20,6 +20,10 @@ from dqcad.errors import (
 )
 from dqcad.export import export
 
+# Loaded eagerly (standard library only) for the same reason as export: the function
+# `dqcad.limits` shares its name with its module, so a lazy load would bind the module.
+from dqcad.limits import Limits, get_limits, limits, set_limits
+
 if TYPE_CHECKING:
     from dqcad.algebra import DualQuaternion  # noqa: F401
     from dqcad.bodies import *  # noqa: F401, F403
@@ -80,7 +84,11 @@ __all__ = [
     "MissingDependencyError",
     "ModelError",
     "__version__",
+    "Limits",
     "export",
+    "get_limits",
+    "limits",
+    "set_limits",
     *sorted(_LAZY),
 ]
 
