@@ -373,9 +373,6 @@ def test_parameter_set_files(tmp_path):
         ('{"parameterSets": {"a": {}}, "fileFormatVersion": "2"}', 'fileFormatVersion "1"'),
         ('{"parameterSets": {"a": [1]}}', "must be an object"),
         ('{"parameterSets": {"a/b": {}}}', "cannot be used in a file name"),
-        # '..' in 'out/{set}/part.stl' would write outside out/; '.' collides with its folder
-        ('{"parameterSets": {"..": {}}}', "cannot be used in a file name"),
-        ('{"parameterSets": {".": {}}}', "cannot be used in a file name"),
         ('{"parameterSets": {"a\\nb": {}}}', "cannot be used in a file name"),
         ('{"parameterSets": {"' + "L" * 201 + '": {}}}', "cannot be used in a file name"),
         ('{"parameterSets": {"x": {"s": 1}, "x": {"s": 2}}}', "'x' appears 2 times"),

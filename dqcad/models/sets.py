@@ -104,10 +104,11 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
                 f"{path}: parameter set {name!r} must be an object of values, "
                 f"got {type(values).__name__}"
             )
-        unsafe = name in (".", "..") or len(name.encode("utf-8")) > 200
+        # '.' and '..' are refused where a name becomes a file name (sets and parts alike)
+        unsafe = len(name.encode("utf-8")) > 200
         if not name or unsafe or not re.fullmatch(r"[^/\\\x00-\x1f]+", name):
             raise InputError(
                 f"{path}: parameter set name {name!r} cannot be used in a file name; expected "
-                "1 to 200 bytes without '/', '\\' or control characters, and not '.' or '..'"
+                "1 to 200 bytes without '/', '\\' or control characters"
             )
     return {str(k): dict(v) for k, v in sets.items()}
