@@ -329,7 +329,7 @@ def test_hostile_model_output_forks_and_exit(tmp_path, monkeypatch, exits):
         }
         reply = pool.run(job, [str(model)])
         if exits:  # sys.exit() is the model's error, with its line
-            assert not reply["ok"] and "SystemExit: 3" in reply["error"]
+            assert not reply["ok"] and "sys.exit() with 3" in reply["error"]
             assert reply["line"] == HOSTILE.splitlines().index("        sys.exit(3)") + 1
         else:
             assert reply["ok"], reply
