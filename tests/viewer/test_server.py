@@ -330,7 +330,8 @@ def test_hostile_model_output_forks_and_exit(tmp_path, monkeypatch, exits):
         reply = pool.run(job, [str(model)])
         if exits:  # sys.exit() is the model's error, with its line
             assert not reply["ok"] and "sys.exit() with 3" in reply["error"]
-            assert reply["line"] == HOSTILE.splitlines().index("        sys.exit(3)") + 1
+            line = HOSTILE.splitlines().index("        sys.exit(3)") + 1
+            assert f"hostile.py:{line}" in reply["error"]
         else:
             assert reply["ok"], reply
             assert np.load(out / "faces.npy").shape[0] == 12
