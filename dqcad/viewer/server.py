@@ -181,6 +181,7 @@ class ViewerServer:
         self._builds = 0
         self._stop = threading.Event()
         self._step_lock = threading.Lock()
+        self._shown_stamps: dict[str, tuple[int, int] | None] = {}
         self._watch_enabled = watch
         self._polling = polling
         self._watch_restart = threading.Event()
@@ -288,6 +289,7 @@ class ViewerServer:
             self.request_build()
         schema = reply.get("schema") or self.state.schema
         if reply.get("ok"):
+            self._shown_stamps = before  # the sources of what is shown, for the STEP export
             previous = self.state.build_dir
             self._publish(
                 status="ready",
@@ -348,10 +350,21 @@ class ViewerServer:
                 "assignments": [],
                 "out": str(folder),
             }
+            self._check_shown_sources(target)
             reply = self.pool.run(job, self.watch_files)
             if not reply.get("ok") or not target.is_file():
                 raise InputError(f"STEP export failed: {reply.get('error')}")
+            self._check_shown_sources(target)  # a save while the worker ran
             return target
+
+    def _check_shown_sources(self, target: Path) -> None:
+        """Refuse a STEP export when the model's files changed since the shown build."""
+        if _stamps(list(self._shown_stamps)) != self._shown_stamps:
+            target.unlink(missing_ok=True)
+            raise InputError(
+                "the model's files changed since the shown build, so its STEP file would not "
+                "be what is shown; wait for the rebuild and download again"
+            )
 
     def mesh_file(self, kind: str) -> bytes:
         """STL or 3MF bytes of what is shown, written from the build's mesh.
@@ -463,6 +476,7 @@ class _Handler(BaseHTTPRequestHandler):
     viewer: ViewerServer
     server_version = "dqcad-view"
     protocol_version = "HTTP/1.1"
+    timeout = 30.0  # a client that stops sending (a short body, an idle socket) frees its thread
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
         pass  # the terminal shows build results, not every request
@@ -536,9 +550,16 @@ class _Handler(BaseHTTPRequestHandler):
         if not 0 <= length <= 1_000_000:
             return self._error(HTTPStatus.BAD_REQUEST, "expected a JSON body under 1 MB")
         try:
-            data = json.loads(self.rfile.read(length) or b"{}")
+            body = self.rfile.read(length)
+        except TimeoutError:
+            self.close_connection = True
+            return self._error(HTTPStatus.REQUEST_TIMEOUT, "the request body did not arrive")
+        try:
+            data = json.loads(body or b"{}")
         except json.JSONDecodeError as exc:
             return self._error(HTTPStatus.BAD_REQUEST, f"expected JSON: {exc}")
+        except RecursionError:
+            return self._error(HTTPStatus.BAD_REQUEST, "expected JSON nested less deeply")
         values = data.get("values") if isinstance(data, dict) else None
         if not isinstance(values, dict):
             return self._error(HTTPStatus.BAD_REQUEST, 'expected {"values": {name: value}}')
