@@ -23,6 +23,7 @@ from dqcad.dsl.frames import frame
 from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
 from dqcad.interpolation import sclerp
+from dqcad.measures import measure_mesh
 from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
@@ -598,6 +599,13 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
         polygons = [p[::-1] for p in polygons]
     body = Polyhedron(v, tuple(polygons), f)
     body.mesh()  # closed and manifold, or a clear error now
+    crossing = measure_mesh(v, f)["overlapping_shells"]
+    if crossing:
+        raise GeometryError(
+            f"expected a polyhedron whose closed shells do not overlap, got {crossing} "
+            "overlapping or wrongly nested shell(s); give each solid as its own polyhedron and "
+            "join them with +"
+        )
     return body
 
 

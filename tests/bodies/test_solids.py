@@ -273,3 +273,16 @@ def test_chamfered_extrusion_is_a_ruled_loft_in_the_brep(tmp_path):
     exact = 2 * chamfer_zone + 3 * a
     body = dqcad.extrude(rounded, 5, chamfer=1)
     assert valid_step(body, tmp_path / "r.step") == pytest.approx(exact, rel=1e-9)
+
+
+def test_polyhedron_of_two_overlapping_cubes_is_refused_not_miscounted():
+    # One mesh holding two unit cubes, the second shifted by half an edge on every axis: the
+    # union is 1.875, the signed volume 2; the one mesh predicate sees the crossing shells.
+    corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    vertices = np.vstack([corners, corners + 0.5])
+    faces = quads + [tuple(i + 8 for i in q) for q in quads]
+    with pytest.raises(dqcad.GeometryError, match="overlapping or wrongly nested shell"):
+        dqcad.polyhedron(vertices, faces)
+    apart = np.vstack([corners, corners + 2.0])
+    assert dqcad.polyhedron(apart, faces).volume == pytest.approx(2.0, abs=1e-12)
