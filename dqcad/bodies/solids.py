@@ -23,6 +23,7 @@ from dqcad.dsl.frames import frame
 from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
 from dqcad.interpolation import sclerp
+from dqcad.measures import measure_mesh
 from dqcad.tolerances import Tolerance, as_tolerance
 
 __all__ = [
@@ -42,7 +43,9 @@ __all__ = [
 ]
 
 
-def _number(value: Any, name: str, minimum: float = 0.0, strict: bool = True) -> float:
+def _number(
+    value: Any, name: str, minimum: float = 0.0, strict: bool = True, unit: str = "mm"
+) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -50,7 +53,7 @@ def _number(value: Any, name: str, minimum: float = 0.0, strict: bool = True) ->
     ok = v > minimum if strict else v >= minimum
     if not math.isfinite(v) or not ok:
         sign = ">" if strict else ">="
-        raise InputError(f"expected a finite {name} {sign} {minimum:g} (mm), got {value!r}")
+        raise InputError(f"expected a finite {name} {sign} {minimum:g} ({unit}), got {value!r}")
     return v
 
 
@@ -412,7 +415,7 @@ def revolve(
     1.0
     """
     prof = _profile(profile, "revolve")
-    a = _number(angle, "revolve angle (degrees)")
+    a = _number(angle, "revolve angle", unit="degrees")
     if a > 360.0 * (1.0 + 1e-12):
         raise InputError(f"expected a revolve angle in (0, 360] degrees, got {angle!r}")
     lo, hi = prof.bounds
@@ -546,7 +549,7 @@ def hole(
     top = r
     if countersink is not None:
         rk = 0.5 * _number(countersink, "countersink diameter")
-        a = _number(angle, "countersink angle (degrees)")
+        a = _number(angle, "countersink angle", unit="degrees")
         if not a < 180.0:
             raise InputError(f"expected a countersink angle below 180 degrees, got {angle!r}")
         if not rk > r:
@@ -650,6 +653,13 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
         polygons = [p[::-1] for p in polygons]
     body = Polyhedron(v, tuple(polygons), f)
     body.mesh()  # closed and manifold, or a clear error now
+    crossing = measure_mesh(v, f)["overlapping_shells"]
+    if crossing:
+        raise GeometryError(
+            f"expected a polyhedron whose closed shells do not overlap, got {crossing} "
+            "overlapping or wrongly nested shell(s); give each solid as its own polyhedron and "
+            "join them with +"
+        )
     return body
 
 

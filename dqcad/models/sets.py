@@ -58,6 +58,17 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
         raw = path.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read parameter file {path}: {exc.strerror or exc}") from None
+
+    def unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        keys = [key for key, _ in pairs]
+        for key in keys:
+            if keys.count(key) > 1:  # json.loads would keep the last one silently
+                raise InputError(
+                    f"{path}: key {key!r} appears {keys.count(key)} times in one object; "
+                    "expected each parameter set and each parameter once"
+                )
+        return dict(pairs)
+
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -73,7 +84,7 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
             f"{MAX_NESTING} (sets, values, lists)"
         )
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=unique)
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}:{exc.lineno}: not valid JSON: {exc.msg}") from None
     except RecursionError:  # pragma: no cover - _nesting bounds the depth first
@@ -93,6 +104,11 @@ def load_parameter_sets(path: str | os.PathLike[str]) -> dict[str, dict[str, Any
                 f"{path}: parameter set {name!r} must be an object of values, "
                 f"got {type(values).__name__}"
             )
-        if not name or not re.fullmatch(r"[^/\\\x00]+", name):
-            raise InputError(f"{path}: parameter set name {name!r} cannot be used in a file name")
+        # '.' and '..' are refused where a name becomes a file name (sets and parts alike)
+        unsafe = len(name.encode("utf-8")) > 200
+        if not name or unsafe or not re.fullmatch(r"[^/\\\x00-\x1f]+", name):
+            raise InputError(
+                f"{path}: parameter set name {name!r} cannot be used in a file name; expected "
+                "1 to 200 bytes without '/', '\\' or control characters"
+            )
     return {str(k): dict(v) for k, v in sets.items()}
