@@ -95,10 +95,15 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
+    import importlib
+    import importlib.util
+
     module = _LAZY.get(name)
     if module is None:
+        # A submodule (dqcad.tolerances, dqcad.kernels, ...) loads on first use too.
+        if not name.startswith("_") and importlib.util.find_spec(f"dqcad.{name}") is not None:
+            return importlib.import_module(f"dqcad.{name}")
         raise AttributeError(f"module 'dqcad' has no attribute {name!r}")
-    import importlib
 
     loaded = importlib.import_module(module)
     value = loaded if module == f"dqcad.{name}" else getattr(loaded, name)

@@ -49,3 +49,9 @@ def test_an_unknown_name_is_an_attribute_error():
 
     with pytest.raises(AttributeError, match="no_such_name"):
         dqcad.no_such_name  # noqa: B018
+
+
+def test_a_submodule_is_an_attribute_once_asked_for():
+    script = "import dqcad; print(dqcad.tolerances.get_tolerance().chordal > 0)"
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.strip() == "True", done.stderr

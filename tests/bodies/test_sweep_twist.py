@@ -310,7 +310,15 @@ def test_a_mobius_band_has_a_step_and_an_stl(tmp_path):
     body.export(path)
     shape = brep_occ.read_step_file(path)
     assert len(brep_occ.subshapes(shape, "solid")) == 1
-    assert brep_occ.volume_of(shape) == pytest.approx(body.volume, rel=3e-3)
+    # The section turns about its own centre, which stays on the circle of radius R, so by
+    # Pappus the band holds area * 2 pi R. The B-rep runs smoothly through the 48 frames on
+    # that circle: it may stray by the B-rep tolerance over the band's surface. The mesh joins
+    # the frames by straight chords, so it is a little smaller (a 48-gon's perimeter and the
+    # twisted ruling between frames).
+    exact = 10.0 * 2.0 * 2.0 * math.pi * R
+    slack = body.area * dqcad.get_brep_tolerance()
+    assert brep_occ.volume_of(shape) == pytest.approx(exact, abs=slack)
+    assert 0.99 * exact < body.volume < exact
     stl = tmp_path / "band.stl"
     body.export(stl)
     assert trimesh.load(stl, force="mesh").is_watertight

@@ -398,4 +398,6 @@ def test_ctrl_c_while_the_brep_kernel_loads_is_an_interrupt(tmp_path, delay):
         assert files_in(tmp_path) == ["tube.step"]
     else:
         assert process.returncode in (130, -signal.SIGINT), stderr
-        assert no_temporaries(tmp_path) and "tube.step" not in files_in(tmp_path)
+        assert no_temporaries(tmp_path)
+        if "tube.step" in files_in(tmp_path):  # interrupted after the rename: a whole file
+            assert (tmp_path / "tube.step").read_text().rstrip().endswith("END-ISO-10303-21;")
