@@ -24,7 +24,7 @@ from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
 from dqcad.interpolation import sclerp
 from dqcad.measures import measure_mesh
-from dqcad.tolerances import Tolerance, as_tolerance
+from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 __all__ = [
     "EndTreatedExtrusion",
@@ -426,11 +426,8 @@ def revolve(
             f"reaching x = {lo[0]:.6g}; move it with profile.transformed(..., offset) or cut it"
         )
     tol = as_tolerance(tolerance)
-    if segments is not None:
-        if isinstance(segments, bool) or not isinstance(segments, int) or segments < 3:
-            raise InputError(f"expected segments to be an integer >= 3, got {segments!r}")
-        per_turn = segments
-    else:
+    per_turn = check_segments(segments, "revolve")  # the one segment check, with its limit
+    if per_turn is None:
         per_turn = circle_segments(float(hi[0]), tol)
     full = a >= 360.0 * (1.0 - 1e-12)
     k = max(3 if full else 1, math.ceil(per_turn * a / 360.0))

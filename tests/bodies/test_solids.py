@@ -286,3 +286,17 @@ def test_polyhedron_of_two_overlapping_cubes_is_refused_not_miscounted():
         dqcad.polyhedron(vertices, faces)
     apart = np.vstack([corners, corners + 2.0])
     assert dqcad.polyhedron(apart, faces).volume == pytest.approx(2.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: dqcad.cone(5, 5, 5, segments=10**9),
+        lambda: dqcad.revolve(
+            dqcad.rect(1, 1).transformed([[1, 0], [0, 1]], (5, 0)), segments=10**9
+        ),
+    ],
+)
+def test_a_revolve_past_the_segment_limit_is_refused_before_allocating(make):
+    with pytest.raises(dqcad.InputError, match=r"segments=1000000000"):
+        make()
