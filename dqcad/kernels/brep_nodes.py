@@ -154,6 +154,12 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
         if exact is not None:
             record(body, chordal, exact.faces + 2 * (not body.grid.closed_path), 0, exact.deviation)
             return exact.shape
+        from dqcad.kernels.brep_bounded import bounded_sweep
+
+        bounded = bounded_sweep(body, chordal, "the sweep")
+        if bounded is not None:
+            record(body, chordal, bounded.caps, bounded.faces, bounded.deviation)
+            return bounded.shape
         if body.grid.seam is not None:
             from dqcad.kernels.brep_build import seam_solid
 

@@ -112,8 +112,9 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
         Euclidean poles, mm.
     weights : ndarray, shape (mu, mv)
         Positive weights.
-    u, v : KnotAxis
-        Degrees, distinct knots and multiplicities of the two directions (clamped).
+    u, v : KnotAxis or SplineAxis
+        Degrees, distinct knots and multiplicities of the two directions: clamped, or periodic
+        when the axis says so (a ``SplineAxis`` with ``periodic``; its poles are not repeated).
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt
@@ -136,8 +137,8 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
             _int_array(v.multiplicities),
             u.degree,
             v.degree,
-            False,
-            False,
+            bool(getattr(u, "periodic", False)),
+            bool(getattr(v, "periodic", False)),
         )
     except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
         raise KernelError(
@@ -291,7 +292,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
             raise KernelError(f"OCCT could not make a solid of {where}")
         solid = maker.Solid()
         BRepLib.OrientClosedSolid_s(solid)
-        volume = volume_of(solid)
+        volume = volume_sign_of(solid)
         if volume < 0.0:
             # OCCT's classifier could not orient the shell (it can fail on a shell whose
             # faces meet at a tangent seam, e.g. a fillet's last section); the sewn shell is
@@ -375,7 +376,7 @@ def check_solid(shape, where: str) -> None:
 
     if not BRepCheck_Analyzer(shape).IsValid():
         raise GeometryError(f"expected a valid B-rep solid for {where}, BRepCheck_Analyzer failed")
-    if volume_of(shape) <= 0.0:
+    if volume_sign_of(shape) <= 0.0:
         raise GeometryError(f"expected a positive volume for {where}, got {volume_of(shape):g}")
 
 
@@ -391,6 +392,30 @@ def volume_of(shape) -> float:
 
     props = GProp_GProps()
     BRepGProp.VolumeProperties_s(shape, props, INTEGRATION_EPS)
+    return float(props.Mass())
+
+
+def volume_sign_of(shape) -> float:
+    """Return the volume of a shape by OCCT's fixed Gauss rule, mm^3: fast, for its sign.
+
+    The fixed rule is off by a few tenths of a percent on high-degree faces (see
+    :data:`INTEGRATION_EPS`), far too little to change the sign of a solid's volume, and many
+    times faster than the adaptive integration on fitted faces.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+
+    Returns
+    -------
+    float
+        Signed volume, mm^3 (negative for an inside-out solid).
+    """
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
     return float(props.Mass())
 
 
