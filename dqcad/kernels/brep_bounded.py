@@ -411,11 +411,11 @@ def bounded_solid(
 
 # -- sweeps -----------------------------------------------------------------------------------
 def _frame_function(body: Any, where: str) -> Callable[[np.ndarray], np.ndarray]:
-    """The sweep's exact frames ``t (k,) -> (k, 4, 4)``, aligned as the sweep aligns them."""
+    """The node's exact frames ``t (k,) -> (k, 4, 4)``, aligned as the sweep or loft does."""
     from dqcad.bodies.paths import align_to_tangent
     from dqcad.dsl.framecurve import CurveSamples
 
-    path = body.path
+    path = body.frame_curve
 
     def frames(t: np.ndarray) -> np.ndarray:
         matrices = np.asarray(path.evaluate(t).as_matrix(), dtype=float)
@@ -464,10 +464,9 @@ def sweep_motion(body: Any, where: str = "the sweep") -> BoundedMotion | None:
     -------
     BoundedMotion or None
     """
-    from dqcad.kernels.brep_exact import _loop_spans, curve_knots
+    from dqcad.kernels.brep_exact import _loop_spans
 
-    path = body.frame_curve
-    if path is None or body.grid.seam is not None:
+    if body.frame_curve is None or body.grid.seam is not None:
         return None
     scale = _scale_function(body, where)
     if scale is None:
@@ -475,20 +474,38 @@ def sweep_motion(body: Any, where: str = "the sweep") -> BoundedMotion | None:
     loops = _loop_spans(body.profile, np.ones(2))
     if loops is None:
         return None
-    spans, local, first = [], [], 0
+    spans, control = _stacked(loops)
+
+    def local(t: np.ndarray) -> np.ndarray:
+        return control[None] * scale(t)[:, None, :]  # (k, P, 2)
+
+    return _motion(body, spans, local, where)
+
+
+def _stacked(loops: list) -> tuple[tuple[SpanFace, ...], np.ndarray]:
+    """The span layout of a profile's rational loops and their control points (P, 2)."""
+    spans, points, first = [], [], 0
     for index, loop in enumerate(loops):
         for span in loop:
             spans.append(SpanFace(index, first, np.asarray(span.weights, dtype=float)))
-            local.append(np.asarray(span.points, dtype=float))
+            points.append(np.asarray(span.points, dtype=float))
             first += len(span.weights)
-    control = np.concatenate(local)  # (P, 2)
+    return tuple(spans), np.concatenate(points)
+
+
+def _motion(
+    body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str
+) -> BoundedMotion:
+    """The bounded motion of section control points ``local(t) (k, P, 2)`` in the node's frames."""
+    from dqcad.kernels.brep_exact import curve_knots
+
+    path = body.frame_curve
     frames = _frame_function(body, where)
 
     def trajectories(t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)
         m = frames(t)
-        scaled = control[None] * scale(t)[:, None, :]  # (k, P, 2)
-        return np.einsum("kij,kpj->kpi", m[:, :3, :2], scaled) + m[:, None, :3, 3]
+        return np.einsum("kij,kpj->kpi", m[:, :3, :2], local(t)) + m[:, None, :3, 3]
 
     breaks, mults = curve_knots(path)
     continuity = int(path.degree) - np.asarray(mults, dtype=np.int64)
@@ -496,15 +513,61 @@ def sweep_motion(body: Any, where: str = "the sweep") -> BoundedMotion | None:
         continuity = continuity - 1  # the turn follows the velocity: one order less
     closed = bool(body.grid.closed_path)
     periodic = closed and bool(path.closed) and not np.any(continuity[1:-1] <= 0)
-    return BoundedMotion(tuple(spans), trajectories, breaks, continuity, closed, periodic)
+    return BoundedMotion(spans, trajectories, breaks, continuity, closed, periodic)
 
 
-def bounded_sweep(body: Any, tolerance: float, where: str = "the sweep") -> BoundedSolid | None:
-    """The B-rep of a sweep through a FrameCurve with faces bounded by ``tolerance``, or None.
+def loft_motion(body: Any, where: str = "the loft") -> BoundedMotion | None:
+    """The bounded motion of a loft through a FrameCurve, or None when it has none.
+
+    The loft blends its profiles with the curve's own basis, point by point at the same edge
+    parameter.  Blending rational spans of equal weights blends their control points, so the
+    blended section is the rational span of the blended control points: this holds when every
+    profile has the same spans with the same weights (lines, and arcs of equal turn).  None
+    for a frame batch, profiles resampled into matched loops, or unequal spans.
 
     Parameters
     ----------
-    body : Sweep
+    body : Loft
+    where : str
+        What to name in errors.
+
+    Returns
+    -------
+    BoundedMotion or None
+    """
+    from dqcad.kernels.brep_exact import _loop_spans
+
+    curve = body.frame_curve
+    if curve is None or body.matched_by_resampling:
+        return None
+    layouts = []
+    for profile in body.profiles:
+        loops = _loop_spans(profile, np.ones(2))
+        if loops is None:
+            return None
+        layouts.append(_stacked(loops))
+    spans = layouts[0][0]
+    for other, _ in layouts[1:]:
+        same = len(other) == len(spans) and all(
+            a.loop == b.loop and a.first == b.first and np.allclose(a.weights, b.weights, 0, 1e-12)
+            for a, b in zip(spans, other, strict=True)
+        )
+        if not same:
+            return None
+    control = np.stack([points for _, points in layouts])  # (n profiles, P, 2)
+
+    def local(t: np.ndarray) -> np.ndarray:
+        return np.einsum("kn,npj->kpj", np.asarray(curve.basis(t), dtype=float), control)
+
+    return _motion(body, spans, local, where)
+
+
+def bounded_sweep(body: Any, tolerance: float, where: str = "the sweep") -> BoundedSolid | None:
+    """The B-rep of a sweep or loft through a FrameCurve, faces bounded by ``tolerance``, or None.
+
+    Parameters
+    ----------
+    body : Sweep or Loft
     tolerance : float
         The B-rep tolerance, mm.
     where : str
@@ -513,9 +576,9 @@ def bounded_sweep(body: Any, tolerance: float, where: str = "the sweep") -> Boun
     Returns
     -------
     BoundedSolid or None
-        None when :func:`sweep_motion` has no motion for the sweep.
+        None when :func:`sweep_motion` (:func:`loft_motion`) has no motion for the node.
     """
-    motion = sweep_motion(body, where)
+    motion = (sweep_motion if hasattr(body, "profile") else loft_motion)(body, where)
     if motion is None:
         return None
     ends = motion.trajectories(np.array([0.0, 1.0]))

@@ -154,18 +154,18 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
         if exact is not None:
             record(body, chordal, exact.faces + 2 * (not body.grid.closed_path), 0, exact.deviation)
             return exact.shape
-        from dqcad.kernels.brep_bounded import bounded_sweep
-
-        bounded = bounded_sweep(body, chordal, "the sweep")
-        if bounded is not None:
-            record(body, chordal, bounded.caps, bounded.faces, bounded.deviation)
-            return bounded.shape
         if body.grid.seam is not None:
             from dqcad.kernels.brep_build import seam_solid
 
             result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
             record(body, chordal, 0, len(result.surfaces), result.max_error)
             return result.shape
+    from dqcad.kernels.brep_bounded import bounded_sweep
+
+    bounded = bounded_sweep(body, chordal, f"the {type(body).__name__.lower()}")
+    if bounded is not None:
+        record(body, chordal, bounded.caps, bounded.faces, bounded.deviation)
+        return bounded.shape
     grid = _grid_for(body, chordal)
     if body.frame_curve is None:
         result = _fit(body, grid, chordal, True if isinstance(body, Loft) else None)

@@ -319,6 +319,8 @@ def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
     rational quadratic spans of at most :data:`ARC_SPAN`.  ``scale`` (2,) scales x and y.
     """
     factor = np.ones(2) if scale is None else np.asarray(scale, dtype=float)
+    if getattr(edge, "kind", None) not in ("line", "arc"):
+        return None  # a spiral has a centre, axes and a sweep too, but is not a conic
     if hasattr(edge, "p0") and hasattr(edge, "p1"):
         points = np.array([edge.p0, edge.p1], dtype=float) * factor
         return [EdgeSpan(points, np.ones(2))]
