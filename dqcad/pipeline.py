@@ -90,6 +90,10 @@ class OutputRecord:
         Triangle count of the part's mesh; None when not measured.
     valid, watertight : bool or None
         Closed, consistently oriented, positive volume / closed; None when not measured.
+    brep : dict or None
+        For a STEP or BREP output: which faces are exact and the largest deviation measured
+        between the fitted faces and dqcad's exact evaluation
+        (:func:`dqcad.kernels.brep.face_report`); None for mesh formats.
     data : bytes or None
         The file's content (only from :func:`build_model_bytes`).
     """
@@ -104,6 +108,7 @@ class OutputRecord:
     triangles: int | None = None
     valid: bool | None = None
     watertight: bool | None = None
+    brep: dict[str, Any] | None = None
     data: bytes | None = field(default=None, repr=False)
 
     @property
@@ -118,12 +123,15 @@ class OutputRecord:
         -------
         dict
             ``path``, ``part``, ``format``, then ``volume``, ``area``, ``bounding_box``,
-            ``triangles``, ``valid`` and ``watertight`` when measured, and ``time``.
+            ``triangles``, ``valid`` and ``watertight`` when measured, ``brep`` for a B-rep
+            output, and ``time``.
         """
         out: dict[str, Any] = {"path": self.path, "part": self.part, "format": self.format}
         if self.measured:
             for key in ("volume", "area", "bounding_box", "triangles", "valid", "watertight"):
                 out[key] = getattr(self, key)
+        if self.brep is not None:
+            out["brep"] = self.brep
         out["time"] = self.time
         return out
 
@@ -400,6 +408,14 @@ def _measure(body: Any) -> dict[str, Any]:
     return {key: m[key] for key in keys}
 
 
+def _face_report(body: Any) -> dict[str, Any]:
+    """Which faces of the body's B-rep (already built for its export) are exact, and how far
+    the fitted ones are from the exact evaluation."""
+    from dqcad.kernels.brep import face_report
+
+    return face_report(body)
+
+
 def _scratch_place(scratch: Path, index: int, name: str) -> Path:
     """A private place for output ``index`` that keeps its file name (STEP product names)."""
     folder = scratch / str(index)
@@ -485,6 +501,8 @@ def _run_in_time(
                     # The B-rep keeps its own tolerance in force (not the mesh's chordal one).
                     export(body, temporary, format=suffix)
                 figures = _measure(body) if measure else {}
+                if suffix in (".step", ".stp", ".brep"):
+                    figures["brep"] = _face_report(body)
                 records.append(
                     OutputRecord(name, part, suffix[1:], time.perf_counter() - began, **figures)
                 )

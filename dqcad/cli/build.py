@@ -265,6 +265,13 @@ def _print_outputs(progress: Progress, record: Any, prefix: str = "") -> None:
         detail = ""
         if out.triangles:
             detail = f": {out.triangles:,} triangles, volume {format_number(out.volume)} mm^3"
+        if out.brep is not None:
+            b = out.brep
+            detail += (
+                f"; B-rep faces exact {b['exact_faces']}, fitted {b['fitted_faces']} (max "
+                f"deviation {format_number(b['max_deviation_mm'])} mm of "
+                f"{format_number(b['brep_tolerance_mm'])})"
+            )
         progress.line(f"{prefix}wrote {out.path}{detail} ({out.time:.2f} s)")
 
 

@@ -157,6 +157,11 @@ def format_report(r: dict[str, Any]) -> str:
             f"{format_number(b['max_deviation_mm'])} mm, B-rep tolerance "
             f"{format_number(b['brep_tolerance_mm'])} mm)"
         )
+        for name, v in b.get("nodes", {}).items():
+            lines.append(
+                f"    {name:<11} exact {v['exact_faces']}, fitted {v['fitted_faces']}"
+                + (f", max {format_number(v['max_deviation_mm'])} mm" if v["fitted_faces"] else "")
+            )
     if "triangles" in r:
         lines.append(f"  triangles     {r['triangles']:,}  (vertices {r['vertices']:,})")
         lines.append(f"  shells        {r['shells']}")

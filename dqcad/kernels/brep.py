@@ -190,8 +190,39 @@ def read_face_report(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     out: dict[str, Any] = {}
     for item in head[start + len(STEP_REPORT_PREFIX) : end].split():
         key, _, value = item.partition("=")
-        out[key] = float(value) if "." in value or "e" in value else int(value)
+        if key == "nodes":
+            out[key] = _read_nodes(value)
+        else:
+            out[key] = _number(value)
     return out
+
+
+def _number(value: str) -> int | float:
+    return float(value) if "." in value or "e" in value else int(value)
+
+
+def _read_nodes(value: str) -> dict[str, dict[str, Any]]:
+    """The per-node-type counts of the header (``Sweep:2:3:0.003,Box:6:0:0``) as a dict."""
+    out = {}
+    for entry in filter(None, value.split(",")):
+        name, exact, fitted, deviation = entry.split(":")
+        out[name] = {
+            "exact_faces": int(exact),
+            "fitted_faces": int(fitted),
+            "max_deviation_mm": float(deviation),
+        }
+    return out
+
+
+def _header_item(key: str, value: Any) -> str:
+    """One ``key=value`` item of the header's face report (nodes as ``Type:e:f:d,...``)."""
+    if key != "nodes":
+        return f"{key}={value}"
+    entries = (
+        f"{name}:{v['exact_faces']}:{v['fitted_faces']}:{v['max_deviation_mm']!r}"
+        for name, v in value.items()
+    )
+    return "nodes=" + ",".join(entries)
 
 
 def face_report(body: Any, tolerance: Any = None) -> dict[str, Any]:
@@ -209,30 +240,41 @@ def face_report(body: Any, tolerance: Any = None) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``exact_faces`` and ``fitted_faces`` (int), ``max_deviation_mm`` (float, 0 when all
-        faces are exact) and ``brep_tolerance_mm`` (float).
+        ``exact_faces`` and ``fitted_faces`` (int), ``max_deviation_mm`` (float, the largest
+        distance measured between a fitted face and dqcad's exact evaluation; 0 when all faces
+        are exact), ``brep_tolerance_mm`` (float), and ``nodes``: per node type (``"Sweep"``,
+        ``"Loft"``, ``"Box"``, ...) the same three figures, which says which faces are exact.
     """
     from dqcad.kernels import brep_occ as occ
     from dqcad.kernels.brep_nodes import FaceReport
 
     shape_of(body, tolerance)
     tol = _brep_tolerance(tolerance)
-    exact = fitted = 0
-    deviation = 0.0
+    nodes: dict[str, dict[str, Any]] = {}
+
+    def add(node: Any, exact: int, fitted: int, deviation: float) -> None:
+        entry = nodes.setdefault(
+            type(node).__name__, {"exact_faces": 0, "fitted_faces": 0, "max_deviation_mm": 0.0}
+        )
+        entry["exact_faces"] += exact
+        entry["fitted_faces"] += fitted
+        worst = max(entry["max_deviation_mm"], deviation)
+        entry["max_deviation_mm"] = float(f"{worst:.3g}")
+
     for node in body.walk():
         if isinstance(node, n.Box | n.Cylinder | n.Sphere | n.ShapeLeaf):
-            exact += len(occ.subshapes(evaluate(node, tol.chordal, tol.angular), "face"))
+            add(node, len(occ.subshapes(evaluate(node, tol.chordal, tol.angular), "face")), 0, 0)
             continue
         report = node.cached(("brep-report", tol.chordal), lambda: None)
         if isinstance(report, FaceReport):
-            exact += report.exact
-            fitted += report.fitted
-            deviation = max(deviation, report.deviation)
+            add(node, report.exact, report.fitted, report.deviation)
+    values = nodes.values()
     return {
-        "exact_faces": exact,
-        "fitted_faces": fitted,
-        "max_deviation_mm": float(f"{deviation:.3g}"),
+        "exact_faces": sum(v["exact_faces"] for v in values),
+        "fitted_faces": sum(v["fitted_faces"] for v in values),
+        "max_deviation_mm": max((v["max_deviation_mm"] for v in values), default=0.0),
         "brep_tolerance_mm": tol.chordal,
+        "nodes": nodes,
     }
 
 
@@ -456,7 +498,7 @@ def write_step(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
 
     shape = shape_of(body, tolerance)
     report = face_report(body, tolerance)
-    description = STEP_REPORT_PREFIX + " ".join(f"{k}={v}" for k, v in report.items())
+    description = STEP_REPORT_PREFIX + " ".join(_header_item(k, v) for k, v in report.items())
     occ.write_step_file(shape, path, name=occ.product_name(path), description=description)
 
 

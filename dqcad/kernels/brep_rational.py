@@ -318,8 +318,10 @@ def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
     Lines are one degree-1 span; arcs (circular or elliptic, any turn) are split into equal
     rational quadratic spans of at most :data:`ARC_SPAN`.  ``scale`` (2,) scales x and y.
     """
+    from dqcad.dsl.edges import ArcEdge, LineEdge
+
     factor = np.ones(2) if scale is None else np.asarray(scale, dtype=float)
-    if getattr(edge, "kind", None) not in ("line", "arc"):
+    if not isinstance(edge, LineEdge | ArcEdge):
         return None  # a spiral has a centre, axes and a sweep too, but is not a conic
     if hasattr(edge, "p0") and hasattr(edge, "p1"):
         points = np.array([edge.p0, edge.p1], dtype=float) * factor
