@@ -493,9 +493,7 @@ def _stacked(loops: list) -> tuple[tuple[SpanFace, ...], np.ndarray]:
     return tuple(spans), np.concatenate(points)
 
 
-def _motion(
-    body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str
-) -> BoundedMotion:
+def _motion(body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str) -> BoundedMotion:
     """The bounded motion of section control points ``local(t) (k, P, 2)`` in the node's frames."""
     from dqcad.kernels.brep_exact import curve_knots
 
