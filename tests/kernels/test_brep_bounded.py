@@ -161,7 +161,9 @@ def test_the_brep_never_samples_the_mesh(monkeypatch):
     fine = dqcad.sweep(dqcad.rect(6, 4, radius=1), path, tolerance=0.0005)
     assert fine.samples_used > 5 * coarse.samples_used
 
-    import dqcad.bodies.sweep as sweeps
+    import importlib
+
+    sweeps = importlib.import_module("dqcad.bodies.sweep")
 
     def refuse(*args, **kwargs):
         raise AssertionError("the B-rep sampled the mesh")
