@@ -116,3 +116,61 @@ def test_freecad_accepts_the_gallery_step(judged, script):
     assert record["faceted"] == 0, record
     # FreeCAD's volume of our STEP against dqcad's mesh of the same model.
     assert record["volume"] == pytest.approx(mesh_volume, rel=0.01)
+
+
+def bounded_bodies() -> dict:
+    """A ScLERP sweep, a DLB sweep, a screw with pitch and a callable scale: fitted faces."""
+    import numpy as np
+
+    import dqcad
+
+    start, middle = dqcad.frame(), dqcad.frame((10, 0, 25), rotate=(0, 35, 60))
+    end = dqcad.frame((30, 10, 40), rotate=(20, 80, 100))
+    helix = dqcad.frame((8, 0, 0), rotate=(-90, 0, 0))
+
+    def grow(t):
+        return 1.0 + 0.5 * np.asarray(t, dtype=float)
+
+    return {
+        "sclerp": dqcad.sweep(
+            dqcad.rect(6, 4, radius=1), dqcad.FrameCurve([start, middle, end], method="sclerp")
+        ),
+        "dlb": dqcad.sweep(dqcad.circle(3), dqcad.FrameCurve([start, middle, end], method="dlb")),
+        "screw": dqcad.sweep(
+            dqcad.rect(3, 2), dqcad.FrameCurve([helix, dqcad.screw(540, 12) * helix])
+        ),
+        "scale": dqcad.sweep(
+            dqcad.annulus(3, 1.5), dqcad.FrameCurve([start, middle, end]), scale=grow
+        ),
+    }
+
+
+def test_freecad_accepts_bounded_sweeps(tmp_path):
+    library = freecad_library()
+    if library is None or not Path(SYSTEM_PYTHON).exists():
+        pytest.skip("FreeCAD is not installed (apt-get install freecad)")
+    pytest.importorskip("OCP")
+    from dqcad.kernels import brep
+
+    files, volumes = [], {}
+    for name, body in bounded_bodies().items():
+        path = tmp_path / f"{name}.step"
+        body.export(path)
+        assert brep.face_report(body)["fitted_faces"] > 0  # these are the approximated faces
+        files.append(str(path))
+        volumes[name] = body.volume
+    done = subprocess.run(
+        [SYSTEM_PYTHON, "-c", JUDGE, library, *files],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)},
+    )
+    records = [json.loads(x) for x in done.stdout.splitlines() if x.startswith("{")]
+    assert len(records) == len(files), done.stderr[-2000:]
+    for record in records:
+        assert "error" not in record, record
+        assert record["solids"] == 1 and record["closed"] and record["valid"], record
+        assert record["bop"] == "ok", record
+        assert record["faceted"] == 0, record
+        assert record["volume"] == pytest.approx(volumes[Path(record["file"]).stem], rel=0.01)
