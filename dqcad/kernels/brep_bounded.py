@@ -198,10 +198,10 @@ def _axis(
 
 
 def _span_error(
-    axis: SplineAxis, poles: np.ndarray, motion: BoundedMotion, t: np.ndarray, lo: float, hi: float
+    axis: SplineAxis, poles: np.ndarray, exact: np.ndarray, t: np.ndarray, lo: float, hi: float
 ) -> np.ndarray:
-    """Largest trajectory error (mm) at parameters ``t`` (k,), per point: shape (k,)."""
-    exact = motion.trajectories(t)
+    """Largest trajectory error (mm) at parameters ``t`` (k,) against the ``exact`` (k, P, 3)
+    trajectory points there: shape (k,)."""
     fitted = np.einsum("km,pmc->kpc", axis.basis((t - lo) / (hi - lo)), poles)
     return np.linalg.norm(fitted - exact, axis=2).max(axis=1)
 
@@ -255,18 +255,23 @@ def fit_piece(
         params = _chebyshev(a, b, FIT_PER_SPAN)
         if not periodic:  # clamped ends interpolate the exact end sections
             params = np.concatenate([[lo], params, [hi]])
-        rows = np.moveaxis(motion.trajectories(params), 0, 1)
-        poles, _ = fit_rows(rows, (params - lo) / (hi - lo), axis)
         test = _tests(a, b, TEST_PER_SPAN, 0.5 + 0.5 / math.pi)
-        worst = _worst_per_span(knots, test, _span_error(axis, poles, motion, test, lo, hi))
+        final = _tests(a, b, FINAL_PER_SPAN, 1.0 / math.e)
+        # One evaluation of the exact motion per round: the fit's points, then two sets of
+        # test points it never sees (the second only judges a fit that passed the first).
+        exact = motion.trajectories(np.concatenate([params, test, final]))
+        fit_exact, test_exact, final_exact = np.split(exact, [len(params), len(params) + len(test)])
+        poles, _ = fit_rows(np.moveaxis(fit_exact, 0, 1), (params - lo) / (hi - lo), axis)
+        error = _span_error(axis, poles, test_exact, test, lo, hi)
+        worst = _worst_per_span(knots, test, error)
         bad = worst > FIT_SHARE * tolerance
         if not bad.any():
-            final = _tests(a, b, FINAL_PER_SPAN, 1.0 / math.e)
-            error = _span_error(axis, poles, motion, final, lo, hi)
+            error = _span_error(axis, poles, final_exact, final, lo, hi)
             worst = _worst_per_span(knots, final, error)
             bad = worst > tolerance
             if not bad.any():
-                return BoundedFace(axis, poles, _face_deviation(motion, axis, poles, final, lo, hi))
+                deviation = _face_deviation(motion, axis, poles, final_exact, final, lo, hi)
+                return BoundedFace(axis, poles, deviation)
         knots = np.sort(np.concatenate([knots, 0.5 * (a[bad] + b[bad])]))
     raise GeometryError(
         f"expected the B-rep faces of {where} within {tolerance:g} mm of the exact motion, got "
@@ -280,6 +285,7 @@ def _face_deviation(
     motion: BoundedMotion,
     axis: SplineAxis,
     poles: np.ndarray,
+    exact: np.ndarray,
     t: np.ndarray,
     lo: float,
     hi: float,
@@ -287,9 +293,9 @@ def _face_deviation(
     """Largest distance (mm) from each span's fitted face to the exact face at (u, t) points.
 
     The exact face at ``(u, t)`` is the rational combination of the exact trajectories (the
-    frame and scale map the edge span affinely), measured at five ``u`` per span.
+    frame and scale map the edge span affinely), measured at five ``u`` per span; ``exact``
+    (k, P, 3) holds the trajectories at ``t`` (k,).
     """
-    exact = motion.trajectories(t)
     fitted = np.einsum("km,pmc->kpc", axis.basis((t - lo) / (hi - lo)), poles)
     u = np.linspace(0.0, 1.0, 5)
     out = np.zeros(len(motion.spans))

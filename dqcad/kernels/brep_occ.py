@@ -301,8 +301,9 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
             volume = -volume
         oriented.append((volume, solid))
     oriented.sort(key=lambda item: -item[0])
+    known = None
     if len(oriented) == 1:
-        solid = oriented[0][1]
+        known, solid = oriented[0]
     else:
         solid = TopoDS_Solid()
         builder = BRep_Builder()
@@ -310,7 +311,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
         builder.Add(solid, subshapes(oriented[0][1], "shell")[0])
         for _, void in oriented[1:]:
             builder.Add(solid, subshapes(void, "shell")[0].Reversed())
-    check_solid(solid, where)
+    check_solid(solid, where, known)
     return solid
 
 
@@ -370,14 +371,29 @@ def argument_fault(shape, checks: Sequence[str] = tuple(ARGUMENT_CHECKS)) -> str
     return ", ".join(found) if found else None
 
 
-def check_solid(shape, where: str) -> None:
-    """Raise unless the shape passes ``BRepCheck_Analyzer`` and has a positive volume."""
+def check_solid(shape, where: str, volume: float | None = None) -> None:
+    """Raise unless the shape passes ``BRepCheck_Analyzer`` and has a positive volume.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    where : str
+        What to name in the error.
+    volume : float, optional
+        The shape's volume (mm^3) when the caller has just measured it.
+
+    Raises
+    ------
+    GeometryError
+        An invalid shape, or a volume that is not positive.
+    """
     from OCP.BRepCheck import BRepCheck_Analyzer
 
     if not BRepCheck_Analyzer(shape).IsValid():
         raise GeometryError(f"expected a valid B-rep solid for {where}, BRepCheck_Analyzer failed")
-    if volume_sign_of(shape) <= 0.0:
-        raise GeometryError(f"expected a positive volume for {where}, got {volume_of(shape):g}")
+    volume = volume_sign_of(shape) if volume is None else volume
+    if volume <= 0.0:
+        raise GeometryError(f"expected a positive volume for {where}, got {volume:g}")
 
 
 #: Relative accuracy of OCCT's adaptive integration of volumes and areas.  OCCT's default
