@@ -58,18 +58,34 @@ class SpanFace:
         The profile loop (0 outer, then holes).
     first : int
         Index of its first control point among all spans' control points.
-    weights : ndarray, shape (d + 1,)
-        The span's rational weights (all 1 for a line).
+    weights : ndarray, shape (c,)
+        The span's rational weights (all 1 for a line or a fitted edge).
+    axis : SplineAxis, optional
+        For an edge that is not a conic (a spiral, or arcs that differ between lofted
+        profiles): the cubic B-spline fitted to it in the profile's plane.  None for a
+        rational Bézier span (a line or an arc span), which is exact.
+    error : float
+        Largest distance (mm, in the profile's plane) measured between the fitted edge and
+        the edge's own evaluation; 0 for an exact span.
     """
 
     loop: int
     first: int
     weights: np.ndarray
+    axis: SplineAxis | None = None
+    error: float = 0.0
 
     @property
-    def degree(self) -> int:
-        """1 for a line span, 2 for an arc span."""
-        return len(self.weights) - 1
+    def count(self) -> int:
+        """Number of control points of the span."""
+        return len(self.weights)
+
+    def u_axis(self) -> SplineAxis:
+        """The span's parameter direction: one Bézier span, or the fitted edge's own axis."""
+        if self.axis is not None:
+            return self.axis
+        d = self.count - 1
+        return SplineAxis(d, np.array([0.0, 1.0]), np.array([d + 1, d + 1]), False)
 
 
 @dataclass(frozen=True)
@@ -92,6 +108,9 @@ class BoundedMotion:
     periodic : bool
         Whether it is smooth across its start as well (a closed curve): the faces are then
         periodic along the path, with no seam.
+    gain : float
+        Largest factor by which the motion scales the section (1 without a scale): a fitted
+        edge's error in the profile's plane grows by it on the face.
     """
 
     spans: tuple[SpanFace, ...]
@@ -100,6 +119,7 @@ class BoundedMotion:
     continuity: np.ndarray
     closed: bool
     periodic: bool = False
+    gain: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -297,16 +317,16 @@ def _face_deviation(
     (k, P, 3) holds the trajectories at ``t`` (k,).
     """
     fitted = np.einsum("km,pmc->kpc", axis.basis((t - lo) / (hi - lo)), poles)
-    u = np.linspace(0.0, 1.0, 5)
     out = np.zeros(len(motion.spans))
     for i, span in enumerate(motion.spans):
-        d = span.degree
-        basis = np.stack([math.comb(d, j) * u**j * (1.0 - u) ** (d - j) for j in range(d + 1)], 1)
-        weighted = basis * span.weights
+        u_axis = span.u_axis()
+        u = np.linspace(0.0, 1.0, 4 * (u_axis.pole_count - u_axis.degree) + 1)
+        weighted = u_axis.basis(u) * span.weights
         weighted /= weighted.sum(axis=1, keepdims=True)
-        rows = slice(span.first, span.first + d + 1)
+        rows = slice(span.first, span.first + span.count)
         gap = np.einsum("uj,kjc->kuc", weighted, fitted[:, rows] - exact[:, rows])
-        out[i] = float(np.linalg.norm(gap, axis=2).max())
+        # A fitted edge adds its own measured error in the plane, scaled with the section.
+        out[i] = float(np.linalg.norm(gap, axis=2).max()) + span.error * motion.gain
     return out
 
 
@@ -377,9 +397,11 @@ def bounded_solid(
     """
     from dqcad.kernels import brep_occ as occ
     from dqcad.kernels.brep_build import SEWING_RELATIVE
-    from dqcad.kernels.brep_rational import KnotAxis
 
     multiplicity = break_multiplicities(motion)
+    # The fitted edges' own error (in the plane, scaled with the section) comes off the
+    # tolerance left for the path direction.
+    tolerance = tolerance - max(s.error for s in motion.spans) * motion.gain
     loops = 1 + max(s.loop for s in motion.spans)
     groups: list[list] = [[] for _ in range(loops)]
     ends: list[list[list]] = [[[] for _ in range(loops)] for _ in range(2)]
@@ -387,11 +409,10 @@ def bounded_solid(
     pieces = pieces_of(motion)
     fitted = [fit_piece(motion, lo, hi, tolerance, multiplicity, where) for lo, hi in pieces]
     for i, span in enumerate(motion.spans):
-        d = span.degree
-        u = KnotAxis(d, np.array([0.0, 1.0]), np.array([d + 1, d + 1]))
+        u = span.u_axis()
         for index, piece in enumerate(fitted):
             v = piece.axis
-            face_poles = piece.poles[span.first : span.first + d + 1]
+            face_poles = piece.poles[span.first : span.first + span.count]
             weights = np.broadcast_to(span.weights[:, None], face_poles.shape[:2])
             surface = occ.rational_surface(face_poles, weights, u, v)
             groups[span.loop].append(occ.face_of_surface(surface))
@@ -454,15 +475,25 @@ def _scale_function(body: Any, where: str) -> Callable[[np.ndarray], np.ndarray]
     return values
 
 
-def sweep_motion(body: Any, where: str = "the sweep") -> BoundedMotion | None:
+#: Share of the B-rep tolerance given to an edge that is not a conic, fitted in its plane.
+EDGE_SHARE: float = 0.25
+
+#: Points per edge at which a non-conic edge is fitted (its own evaluation), and then judged
+#: half-way between them.
+EDGE_SAMPLES: int = 257
+
+
+def sweep_motion(body: Any, tolerance: float, where: str = "the sweep") -> BoundedMotion | None:
     """The bounded motion of a sweep through a FrameCurve, or None when it has none.
 
-    None for a frame batch (no evaluation between its frames), a per-frame scale array, a
-    Möbius-like seam, or a profile edge that is not a line or an arc.
+    None for a frame batch (no evaluation between its frames), a per-frame scale array or a
+    Möbius-like seam.
 
     Parameters
     ----------
     body : Sweep
+    tolerance : float
+        The B-rep tolerance, mm (a non-conic edge gets :data:`EDGE_SHARE` of it).
     where : str
         What to name in errors.
 
@@ -470,36 +501,129 @@ def sweep_motion(body: Any, where: str = "the sweep") -> BoundedMotion | None:
     -------
     BoundedMotion or None
     """
-    from dqcad.kernels.brep_exact import _loop_spans
-
     if body.frame_curve is None or body.grid.seam is not None:
         return None
     scale = _scale_function(body, where)
     if scale is None:
         return None
-    loops = _loop_spans(body.profile, np.ones(2))
-    if loops is None:
+    gain = max(1.0, float(np.max(scale(np.linspace(0.0, 1.0, 65)))))
+    section = section_spans([body.profile], EDGE_SHARE * tolerance / gain)
+    if section is None:
         return None
-    spans, control = _stacked(loops)
+    spans, control = section
 
     def local(t: np.ndarray) -> np.ndarray:
-        return control[None] * scale(t)[:, None, :]  # (k, P, 2)
+        return control[0][None] * scale(t)[:, None, :]  # (k, P, 2)
 
-    return _motion(body, spans, local, where)
-
-
-def _stacked(loops: list) -> tuple[tuple[SpanFace, ...], np.ndarray]:
-    """The span layout of a profile's rational loops and their control points (P, 2)."""
-    spans, points, first = [], [], 0
-    for index, loop in enumerate(loops):
-        for span in loop:
-            spans.append(SpanFace(index, first, np.asarray(span.weights, dtype=float)))
-            points.append(np.asarray(span.points, dtype=float))
-            first += len(span.weights)
-    return tuple(spans), np.concatenate(points)
+    return _motion(body, spans, local, where, gain)
 
 
-def _motion(body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str) -> BoundedMotion:
+def section_spans(
+    profiles: list, tolerance: float
+) -> tuple[tuple[SpanFace, ...], np.ndarray] | None:
+    """The spans of matching profiles and their control points, or None when they differ.
+
+    Corresponding edges that are conics with the same weights in every profile (lines; arcs
+    of equal turn) give rational Bézier spans, exact; other edges (spirals, arcs of unequal
+    turns) are fitted together, at the same edge parameter, by one cubic B-spline axis
+    within ``tolerance`` of their own evaluation.  Blending the profiles' control points then
+    blends the edges point by point at the same parameter, as a loft does.
+
+    Parameters
+    ----------
+    profiles : list of Profile or polygons
+        One for a sweep; a loft's profiles.
+    tolerance : float
+        Largest distance (mm, in the plane) of a fitted edge from the edge.
+
+    Returns
+    -------
+    (spans, control) or None
+        ``control`` has shape (len(profiles), P, 2).
+    """
+    from dqcad.bodies.sections import _polygon_loops, is_profile
+    from dqcad.kernels.brep_rational import EdgeSpan, edge_spans
+
+    layouts = []
+    for profile in profiles:
+        if is_profile(profile):
+            layouts.append([[(e, edge_spans(e)) for e in lp.edges] for lp in profile.loops])
+            continue
+        layouts.append(
+            [
+                [
+                    (None, [EdgeSpan(np.array([a, b]), np.ones(2))])
+                    for a, b in zip(p, np.roll(p, -1, 0), strict=True)
+                ]
+                for p in _polygon_loops(profile, "the section")
+            ]
+        )
+    shape = [len(lp) for lp in layouts[0]]
+    if any([len(lp) for lp in layout] != shape for layout in layouts):
+        return None
+    spans: list[SpanFace] = []
+    control: list[np.ndarray] = []
+    first = 0
+    for li, count in enumerate(shape):
+        for ei in range(count):
+            items = [layout[li][ei] for layout in layouts]
+            if _same_conics([pieces for _, pieces in items]):
+                for k, span in enumerate(items[0][1]):
+                    spans.append(SpanFace(li, first, np.asarray(span.weights, dtype=float)))
+                    control.append(np.stack([pieces[k].points for _, pieces in items]))
+                    first += len(span.weights)
+                continue
+            if any(edge is None for edge, _ in items):
+                return None
+            fitted = _fit_edges([edge for edge, _ in items], tolerance)
+            if fitted is None:
+                return None
+            axis, poles, error = fitted
+            spans.append(SpanFace(li, first, np.ones(poles.shape[1]), axis, error))
+            control.append(poles)
+            first += poles.shape[1]
+    return tuple(spans), np.concatenate(control, axis=1)
+
+
+def _same_conics(pieces: list) -> bool:
+    """Whether every profile's edge is made of conic spans with the same weights."""
+    if any(p is None for p in pieces):
+        return False
+    head = pieces[0]
+    return all(
+        len(p) == len(head)
+        and all(
+            np.allclose(a.weights, b.weights, rtol=0.0, atol=1e-12)
+            for a, b in zip(p, head, strict=True)
+        )
+        for p in pieces[1:]
+    )
+
+
+def _fit_edges(edges: list, tolerance: float) -> tuple[SplineAxis, np.ndarray, float] | None:
+    """One cubic axis and the poles (n, m, 2) of corresponding edges, and the measured error.
+
+    Fitted at :data:`EDGE_SAMPLES` edge parameters (clamped ends on the edges' ends, so
+    neighbouring edges still meet), judged half-way between them; None when that judgement
+    is off by more than ``tolerance``.
+    """
+    from dqcad.kernels.brep_fit import fit_direction
+
+    s = np.linspace(0.0, 1.0, EDGE_SAMPLES)
+    rows = np.stack([np.asarray(e.evaluate(s), dtype=float) for e in edges])
+    poles, axis, _ = fit_direction(rows, s, False, 0.8 * tolerance, FIT_DEGREE)
+    middle = 0.5 * (s[1:] + s[:-1])
+    exact = np.stack([np.asarray(e.evaluate(middle), dtype=float) for e in edges])
+    fitted = np.einsum("km,nmc->nkc", axis.basis(middle), poles)
+    error = float(np.linalg.norm(fitted - exact, axis=2).max())
+    if error > tolerance:
+        return None
+    return axis, poles, error
+
+
+def _motion(
+    body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str, gain: float = 1.0
+) -> BoundedMotion:
     """The bounded motion of section control points ``local(t) (k, P, 2)`` in the node's frames."""
     from dqcad.kernels.brep_exact import curve_knots
 
@@ -515,23 +639,80 @@ def _motion(body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str)
     continuity = int(path.degree) - np.asarray(mults, dtype=np.int64)
     if body.align == "tangent":
         continuity = continuity - 1  # the turn follows the velocity: one order less
+    continuity = measured_continuity(trajectories, breaks, continuity)
     closed = bool(body.grid.closed_path)
     periodic = closed and bool(path.closed) and not np.any(continuity[1:-1] <= 0)
-    return BoundedMotion(spans, trajectories, breaks, continuity, closed, periodic)
+    return BoundedMotion(spans, trajectories, breaks, continuity, closed, periodic, gain)
 
 
-def loft_motion(body: Any, where: str = "the loft") -> BoundedMotion | None:
+#: Relative jumps of the first and second derivatives across a break below which the motion
+#: counts as C1 and C2 there (one-sided differences of second order; a real kink is many
+#: orders of magnitude larger).
+C1_JUMP: float = 1e-6
+C2_JUMP: float = 1e-3
+
+
+def measured_continuity(
+    trajectories: Callable[[np.ndarray], np.ndarray], breaks: np.ndarray, continuity: np.ndarray
+) -> np.ndarray:
+    """Raise the continuity of C0 breaks where the motion is in fact smooth across them.
+
+    A degree-1 ScLERP B-spline through frames of one screw motion is that screw, smooth at
+    every knot although its knots say C0: the one-sided first and second derivatives of the
+    trajectories are compared across each such break, and the faces are cut only at a real
+    kink.
+
+    Parameters
+    ----------
+    trajectories : callable
+        As :attr:`BoundedMotion.trajectories`.
+    breaks : ndarray, shape (r,)
+    continuity : ndarray of int, shape (r,)
+        From the knots.
+
+    Returns
+    -------
+    ndarray of int, shape (r,)
+        0 where a kink is measured, 1 or 2 where the derivatives agree, else unchanged.
+    """
+    out = np.asarray(continuity).copy()
+    for i in range(1, len(breaks) - 1):
+        if out[i] > 0:
+            continue
+        t = float(breaks[i])
+        width = min(t - breaks[i - 1], breaks[i + 1] - t)
+        h1, h2 = 1e-5 * width, 1e-3 * width
+        steps = np.arange(4)
+        points = trajectories(np.concatenate([t - h1 * steps, t + h1 * steps]))
+        left, right = points[:4], points[4:]
+        d_left = (3 * left[0] - 4 * left[1] + left[2]) / (2 * h1)
+        d_right = -(3 * right[0] - 4 * right[1] + right[2]) / (2 * h1)
+        speed = max(float(np.abs(d_left).max()), float(np.abs(d_right).max()), 1e-300)
+        if float(np.abs(d_left - d_right).max()) > C1_JUMP * speed:
+            out[i] = 0
+            continue
+        points = trajectories(np.concatenate([t - h2 * steps, t + h2 * steps]))
+        left, right = points[:4], points[4:]
+        a_left = (2 * left[0] - 5 * left[1] + 4 * left[2] - left[3]) / h2**2
+        a_right = (2 * right[0] - 5 * right[1] + 4 * right[2] - right[3]) / h2**2
+        bend = max(float(np.abs(a_left).max()), float(np.abs(a_right).max()), 1e-300)
+        out[i] = 2 if float(np.abs(a_left - a_right).max()) <= C2_JUMP * bend else 1
+    return out
+
+
+def loft_motion(body: Any, tolerance: float, where: str = "the loft") -> BoundedMotion | None:
     """The bounded motion of a loft through a FrameCurve, or None when it has none.
 
     The loft blends its profiles with the curve's own basis, point by point at the same edge
-    parameter.  Blending rational spans of equal weights blends their control points, so the
-    blended section is the rational span of the blended control points: this holds when every
-    profile has the same spans with the same weights (lines, and arcs of equal turn).  None
-    for a frame batch, profiles resampled into matched loops, or unequal spans.
+    parameter; :func:`section_spans` gives spans whose control points blend the same way.
+    None for a frame batch, or profiles resampled into matched loops (their correspondence
+    is by arc length, not by edge).
 
     Parameters
     ----------
     body : Loft
+    tolerance : float
+        The B-rep tolerance, mm.
     where : str
         What to name in errors.
 
@@ -539,26 +720,13 @@ def loft_motion(body: Any, where: str = "the loft") -> BoundedMotion | None:
     -------
     BoundedMotion or None
     """
-    from dqcad.kernels.brep_exact import _loop_spans
-
     curve = body.frame_curve
     if curve is None or body.matched_by_resampling:
         return None
-    layouts = []
-    for profile in body.profiles:
-        loops = _loop_spans(profile, np.ones(2))
-        if loops is None:
-            return None
-        layouts.append(_stacked(loops))
-    spans = layouts[0][0]
-    for other, _ in layouts[1:]:
-        same = len(other) == len(spans) and all(
-            a.loop == b.loop and a.first == b.first and np.allclose(a.weights, b.weights, 0, 1e-12)
-            for a, b in zip(spans, other, strict=True)
-        )
-        if not same:
-            return None
-    control = np.stack([points for _, points in layouts])  # (n profiles, P, 2)
+    section = section_spans(list(body.profiles), EDGE_SHARE * tolerance)
+    if section is None:
+        return None
+    spans, control = section  # (n profiles, P, 2)
 
     def local(t: np.ndarray) -> np.ndarray:
         return np.einsum("kn,npj->kpj", np.asarray(curve.basis(t), dtype=float), control)
@@ -582,7 +750,7 @@ def bounded_sweep(body: Any, tolerance: float, where: str = "the sweep") -> Boun
     BoundedSolid or None
         None when :func:`sweep_motion` (:func:`loft_motion`) has no motion for the node.
     """
-    motion = (sweep_motion if hasattr(body, "profile") else loft_motion)(body, where)
+    motion = (sweep_motion if hasattr(body, "profile") else loft_motion)(body, tolerance, where)
     if motion is None:
         return None
     ends = motion.trajectories(np.array([0.0, 1.0]))
