@@ -101,12 +101,15 @@ def pole_count(shape) -> int:
     return total
 
 
-def analyzer_faults(shape) -> list[str]:
+ALL_CHECKS = ("SelfInterMode", "SmallEdgeMode", "ContinuityMode", "CurveOnSurfaceMode")
+
+
+def analyzer_faults(shape, modes=ALL_CHECKS) -> list[str]:
     """The checks of OCCT's argument analyzer (FreeCAD's ``check(True)``) that fail."""
     from OCP.BOPAlgo import BOPAlgo_ArgumentAnalyzer
 
     faults = []
-    for mode in ("SelfInterMode", "SmallEdgeMode", "ContinuityMode", "CurveOnSurfaceMode"):
+    for mode in modes:
         analyzer = BOPAlgo_ArgumentAnalyzer()
         analyzer.SetShape1(shape)
         setattr(analyzer, mode, True)
@@ -208,3 +211,48 @@ def test_sclerp_loft_of_equal_spans_is_bounded(rng):
     m = np.asarray(frames.evaluate(t).as_matrix())
     points = np.einsum("kij,kj->ki", m[:, :3, :2], local) + m[:, :3, 3]
     assert projection_gap(shape, points) <= tolerance
+
+
+def test_a_spiral_edge_is_no_conic():
+    from dqcad.kernels.brep_rational import edge_spans
+
+    section = dqcad.parts.thread_section("M4")
+    spans = [edge_spans(e) for e in section.outer.edges]
+    assert [s is None for s in spans] == [False, True, False, True]
+
+
+def test_a_piecewise_screw_is_one_face_per_edge(solid_checks):
+    # ScLERP of degree 1 through frames of one screw motion is that screw: smooth at its knots
+    # though they say C0, so the faces are not cut there (measured, not assumed).
+    frames = [dqcad.screw(90.0 * i, 0.75 * i) * HELIX_START for i in range(9)]
+    path = dqcad.FrameCurve(frames, method="sclerp", kind="bspline", degree=1)
+    body = dqcad.sweep(dqcad.rect(3, 2), path)
+    shape = brep.shape_of(body, 0.01)
+    solid_checks.check_solid(shape, expect_faces=4 + 2)
+    assert analyzer_faults(shape) == []
+
+
+def test_thread_faces_lie_within_the_tolerance(rng):
+    # The ISO thread: a loft of sections with spiral flanks along a piecewise ScLERP screw.
+    tap = dqcad.parts.thread("M4", length=6)
+    tolerance = 0.01
+    shape = brep.shape_of(tap, tolerance)
+    # Without the self-intersection check: it takes most of a minute on the helical faces.
+    assert analyzer_faults(shape, ALL_CHECKS[1:]) == []
+    report = brep.face_report(tap, tolerance)["nodes"]["Loft"]
+    assert 0.0 < report["max_deviation_mm"] <= tolerance
+    curve = tap.frames
+    t = rng.uniform(0.0, 1.0, 50)
+    weights = np.asarray(curve.basis(t))
+    m = np.asarray(curve.evaluate(t).as_matrix())
+    points = []
+    for k in range(len(t)):
+        edge = rng.integers(4)
+        s = rng.uniform(0.0, 1.0)
+        local = sum(
+            w * np.asarray(p.outer.edges[edge].evaluate(s))
+            for w, p in zip(weights[k], tap.profiles, strict=True)
+            if w != 0.0
+        )
+        points.append(m[k, :3, :2] @ local + m[k, :3, 3])
+    assert projection_gap(shape, np.array(points)) <= tolerance
