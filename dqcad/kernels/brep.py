@@ -433,7 +433,7 @@ def boolean(kind: str, parts: list) -> Any:
         result = algorithm.Shape()
     result = _unify(result)
     solids = occ.subshapes(result, "solid")
-    if not solids or occ.volume_of(result) <= 0.0:
+    if not solids or occ.volume_sign_of(result) <= 0.0:
         raise GeometryError(
             f"expected a solid with positive volume, got an empty result from the {kind} node "
             f"(check that the operands overlap as intended)"
@@ -442,6 +442,10 @@ def boolean(kind: str, parts: list) -> Any:
         result = solids[0]
     occ.check_solid(result, f"the {kind} node")
     return result
+
+
+#: Relative accuracy of the B-rep volume in the mesh cross-check of a Boolean result.
+CROSS_CHECK_EPS: float = 1e-5
 
 
 def _check_against_mesh(body: Any, shape: Any, kind: str, chordal: float) -> None:
@@ -455,7 +459,8 @@ def _check_against_mesh(body: Any, shape: Any, kind: str, chordal: float) -> Non
     """
     from dqcad.kernels import brep_occ as occ
 
-    brep_volume = occ.volume_of(shape)
+    # A 0.5 % comparison: the integration needs a few digits, not nine.
+    brep_volume = occ.volume_of(shape, CROSS_CHECK_EPS)
     mesh_volume = body.volume
     bound = max(3.0 * body.area * chordal, 0.005 * abs(mesh_volume))
     if abs(brep_volume - mesh_volume) > bound:

@@ -401,13 +401,25 @@ def check_solid(shape, where: str, volume: float | None = None) -> None:
 INTEGRATION_EPS: float = 1e-9
 
 
-def volume_of(shape) -> float:
-    """Return the volume enclosed by a shape, in mm^3 (adaptive integration)."""
+def volume_of(shape, eps: float = INTEGRATION_EPS) -> float:
+    """Return the volume enclosed by a shape, in mm^3 (adaptive integration).
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    eps : float
+        Relative accuracy asked of the integration (:data:`INTEGRATION_EPS` by default; a
+        comparison at a coarser level can ask for less and be many times faster).
+
+    Returns
+    -------
+    float
+    """
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
     props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props, INTEGRATION_EPS)
+    BRepGProp.VolumeProperties_s(shape, props, eps)
     return float(props.Mass())
 
 
