@@ -169,11 +169,12 @@ from dqcad.kernels import brep
 repeat, folder, what = int(sys.argv[1]), sys.argv[2], sys.argv[3]
 
 def best(fn):
+    # CPU time of this process (all its threads): the machine is shared, wall time is not ours.
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return min(times)
 
 out = {{}}
@@ -230,15 +231,20 @@ elif what in ("vase", "vase_b123d"):
 elif what == "gallery":
     scripts = [p for p in sorted(glob.glob(os.path.join(sys.argv[4], "*.py")))
                if "\\ndef build(" in open(p).read()]
-    start = time.perf_counter()
-    each = {{}}
+    start, cpu = time.perf_counter(), time.process_time()
+    each, failed = {{}}, {{}}
     for p in scripts:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         name = os.path.splitext(os.path.basename(p))[0]
-        runpy.run_path(p)["build"]().export(os.path.join(folder, name + ".step"))
-        each[name] = round(time.perf_counter() - t0, 2)
+        try:
+            runpy.run_path(p)["build"]().export(os.path.join(folder, name + ".step"))
+        except Exception as error:
+            failed[name] = type(error).__name__
+        each[name] = round(time.process_time() - t0, 2)
     out["s"] = time.perf_counter() - start
+    out["cpu_s"] = time.process_time() - cpu
     out["each"] = each
+    out["failed"] = failed
 out["peak_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(json.dumps(out))
 """
@@ -261,7 +267,7 @@ def warm(what: str, repeat: int, folder: str) -> dict:
 
 def warm_report(repeat: int, folder: str) -> None:
     tube = warm("tube", repeat, folder)
-    print(f"warm, best of {repeat} (imports done):")
+    print(f"warm, best of {repeat} (imports done), CPU time of the process:")
     print(
         f"tube, exact LERP sweep -> STEP: {tube['exact_s']:.3f} s, "
         f"{tube['tube_lerp_bytes'] / 1024:.0f} KiB; build123d make_loft+export_step of the "
@@ -284,8 +290,9 @@ def warm_report(repeat: int, folder: str) -> None:
     )
     gallery = warm("gallery", 1, folder)
     print(
-        f"whole gallery to STEP at defaults: {gallery['s']:.1f} s (target <= 30 s): "
-        f"{gallery['each']}"
+        f"whole gallery to STEP at defaults: {gallery['cpu_s']:.1f} s CPU, {gallery['s']:.1f} s "
+        f"wall (target <= 30 s); CPU s per model (imports in the first): {gallery['each']}; "
+        f"failed: {gallery['failed'] or 'none'}"
     )
 
 
