@@ -145,7 +145,20 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     near those straight joins.
 
     A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
-    Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).
+    Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).  Any other sweep or loft
+    through a FrameCurve gets bounded faces from the curve's structure and dqcad's exact
+    evaluation, never from these samples (:func:`brep_bounded.bounded_sweep`); the sampled
+    fit below is left for frame batches, per-frame scale arrays and loops a loft resampled.
+
+    Parameters
+    ----------
+    body : Sweep or Loft
+    chordal : float
+        The B-rep tolerance, mm.
+
+    Returns
+    -------
+    TopoDS_Solid
     """
     if isinstance(body, Sweep):
         from dqcad.kernels.brep_exact import exact_sweep
