@@ -1,17 +1,19 @@
 """Bounded B-rep faces of motions that are not rational, fitted to the exact evaluation.
 
-A profile edge is a rational curve in its frame's plane (a line: degree 1; an arc: rational
-quadratic spans), and every frame of a sweep maps that plane affinely (a rotation, a
-translation and the section's scale).  An affine map sends a rational curve to the rational
-curve with the mapped control points and the *same* weights, so the face swept by one edge
-span is, exactly,
+Every frame of a sweep maps its profile's plane affinely (a rotation, a translation and the
+section's scale), and an affine map sends a B-spline curve to the B-spline with the mapped
+control points.  So once a profile edge is a B-spline ``c(u) = sum_j b_j(u) c_j`` in its plane
+(a line exactly; an arc, a spiral or any other edge fitted once, in the plane, within a share
+of the tolerance), the face it sweeps is
 
-    S(u, t) = sum_j w_j b_j(u) X_j(t) / sum_j w_j b_j(u),    X_j(t) = F(t) (s(t) * c_j)
+    S(u, t) = sum_j b_j(u) X_j(t),    X_j(t) = F(t) (s(t) * c_j)
 
-with ``c_j`` the span's control points, ``w_j`` its weights, ``F(t)`` the frame and ``s(t)``
-the scale at path parameter ``t``.  Only the control-point trajectories ``X_j(t)`` need
-approximating, and since the rational basis in ``u`` is a convex combination, the face is off
-the exact one by at most the largest trajectory error at the same ``t``.
+with ``F(t)`` the frame and ``s(t)`` the scale at path parameter ``t``.  Only the
+control-point trajectories ``X_j(t)`` need approximating, and since the basis in ``u`` is a
+convex combination, the face is off by at most the largest trajectory error at the same ``t``
+(plus the edge's own error in the plane).  Arcs are fitted rather than kept rational: a
+Boolean cut through a rational face writes section edges that OCCT's STEP reader (so FreeCAD)
+finds off their faces.
 
 The trajectories are fitted by cubic B-splines in ``t`` (:mod:`brep_fit`): knots start from the
 structure of the curve (its knots, its twist and the turning of its trajectories, the section's
@@ -59,11 +61,11 @@ class SpanFace:
     first : int
         Index of its first control point among all spans' control points.
     weights : ndarray, shape (c,)
-        The span's rational weights (all 1 for a line or a fitted edge).
+        The span's weights (all 1: lines and fitted edges are polynomial).
     axis : SplineAxis, optional
-        For an edge that is not a conic (a spiral, or arcs that differ between lofted
-        profiles): the cubic B-spline fitted to it in the profile's plane.  None for a
-        rational Bézier span (a line or an arc span), which is exact.
+        For an edge that is not a line (an arc, a spiral): the cubic B-spline fitted to it in
+        the profile's plane (periodic for a full circle).  None for a line, a Bézier span of
+        degree 1, which is exact.
     error : float
         Largest distance (mm, in the profile's plane) measured between the fitted edge and
         the edge's own evaluation; 0 for an exact span.
@@ -320,7 +322,7 @@ def _face_deviation(
     out = np.zeros(len(motion.spans))
     for i, span in enumerate(motion.spans):
         u_axis = span.u_axis()
-        u = np.linspace(0.0, 1.0, 4 * (u_axis.pole_count - u_axis.degree) + 1)
+        u = np.linspace(0.0, 1.0, 4 * u_axis.pole_count + 1, endpoint=not u_axis.periodic)
         weighted = u_axis.basis(u) * span.weights
         weighted /= weighted.sum(axis=1, keepdims=True)
         rows = slice(span.first, span.first + span.count)
@@ -523,11 +525,11 @@ def section_spans(
 ) -> tuple[tuple[SpanFace, ...], np.ndarray] | None:
     """The spans of matching profiles and their control points, or None when they differ.
 
-    Corresponding edges that are conics with the same weights in every profile (lines; arcs
-    of equal turn) give rational Bézier spans, exact; other edges (spirals, arcs of unequal
-    turns) are fitted together, at the same edge parameter, by one cubic B-spline axis
-    within ``tolerance`` of their own evaluation.  Blending the profiles' control points then
-    blends the edges point by point at the same parameter, as a loft does.
+    Corresponding edges that are lines in every profile give exact spans of degree 1; other
+    edges (arcs, spirals) are fitted together, at the same edge parameter, by one cubic
+    B-spline axis within ``tolerance`` of their own evaluation.  Blending the profiles'
+    control points then blends the edges point by point at the same parameter, as a loft
+    does.
 
     Parameters
     ----------
@@ -586,8 +588,15 @@ def section_spans(
 
 
 def _same_conics(pieces: list) -> bool:
-    """Whether every profile's edge is made of conic spans with the same weights."""
+    """Whether every profile's edge is made of lines (exact, polynomial spans of weight 1).
+
+    Arcs are fitted like any other edge: a rational face (an arc's weights) that a Boolean
+    cuts writes section edges that OCCT's STEP reader, and so FreeCAD, finds off their faces
+    (InvalidCurveOnSurface), while the same cut through a polynomial face reads back clean.
+    """
     if any(p is None for p in pieces):
+        return False
+    if any(np.any(span.weights != 1.0) for p in pieces for span in p):
         return False
     head = pieces[0]
     return all(
@@ -604,15 +613,17 @@ def _fit_edges(edges: list, tolerance: float) -> tuple[SplineAxis, np.ndarray, f
     """One cubic axis and the poles (n, m, 2) of corresponding edges, and the measured error.
 
     Fitted at :data:`EDGE_SAMPLES` edge parameters (clamped ends on the edges' ends, so
-    neighbouring edges still meet), judged half-way between them; None when that judgement
-    is off by more than ``tolerance``.
+    neighbouring edges still meet; periodic for a closed edge, a full circle), judged half-way
+    between them; None when that judgement is off by more than ``tolerance``.
     """
     from dqcad.kernels.brep_fit import fit_direction
 
-    s = np.linspace(0.0, 1.0, EDGE_SAMPLES)
+    periodic = all(bool(getattr(e, "closed", False)) for e in edges)
+    s = np.linspace(0.0, 1.0, EDGE_SAMPLES, endpoint=not periodic)
     rows = np.stack([np.asarray(e.evaluate(s), dtype=float) for e in edges])
-    poles, axis, _ = fit_direction(rows, s, False, 0.8 * tolerance, FIT_DEGREE)
-    middle = 0.5 * (s[1:] + s[:-1])
+    poles, axis, _ = fit_direction(rows, s, periodic, 0.8 * tolerance, FIT_DEGREE)
+    ends = np.append(s, 1.0) if periodic else s
+    middle = 0.5 * (ends[1:] + ends[:-1])
     exact = np.stack([np.asarray(e.evaluate(middle), dtype=float) for e in edges])
     fitted = np.einsum("km,nmc->nkc", axis.basis(middle), poles)
     error = float(np.linalg.norm(fitted - exact, axis=2).max())

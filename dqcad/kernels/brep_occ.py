@@ -525,6 +525,10 @@ def write_step_file(
         writer = STEPControl_Writer()
         Interface_Static.SetCVal_s("write.step.unit", "MM")
         Interface_Static.SetCVal_s("write.step.product.name", name)
+        # The file's one uncertainty is what a reader gives every edge: the greatest edge
+        # tolerance of the shape, not their average, or the section edges of a Boolean read
+        # back as off their faces (FreeCAD's check: InvalidCurveOnSurface).
+        Interface_Static.SetIVal_s("write.precision.mode", 1)
         status = writer.Transfer(shape, STEPControl_StepModelType.STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelError(f"OCCT could not translate the shape to STEP (status {status})")

@@ -41,14 +41,12 @@ def straight_frames(length: float, count: int = 2) -> np.ndarray:
 
 
 # -- the geometric core ----------------------------------------------------------------------------
-def test_circle_sweep_is_one_face_per_arc_span_and_two_caps(solid_checks):
-    # A circle is three rational quadratic spans of 120 degrees; each sweeps one face that is
-    # exact across the profile and fitted along the path.
+def test_circle_sweep_is_three_faces_of_the_right_kinds(solid_checks):
     body = helix_sweep(dqcad.circle(RADIUS), solid_checks)
     shape = brep.shape_of(body)
-    solid_checks.check_solid(shape, expect_faces=5)
+    solid_checks.check_solid(shape, expect_faces=3)
     kinds = solid_checks.surface_kinds(shape)
-    assert kinds.count("GeomAbs_BSplineSurface") == 3
+    assert kinds.count("GeomAbs_BSplineSurface") == 1
     assert kinds.count("GeomAbs_Plane") == 2
 
 
@@ -57,7 +55,7 @@ def test_circle_sweep_is_one_face_per_arc_span_and_two_caps(solid_checks):
     [
         (dqcad.rect(4.0, 2.0), 6),
         (dqcad.rect(4.0, 3.0, radius=0.5), 10),
-        (dqcad.annulus(RADIUS, 1.5), 8),
+        (dqcad.annulus(RADIUS, 1.5), 4),
         (dqcad.regular_polygon(5, RADIUS), 7),
     ],
 )
@@ -83,8 +81,8 @@ def test_helix_tube_lies_within_tolerance_of_the_exact_sweep(solid_checks, rng, 
         for f in brep_occ.subshapes(shape, "face")
         if solid_checks.surface_kinds(f) == ["GeomAbs_BSplineSurface"]
     ]
-    assert len(side) == 3
-    points = np.concatenate([solid_checks.face_points(f, 150, rng) for f in side])
+    assert len(side) == 1
+    points = solid_checks.face_points(side[0], 400, rng)
     distance = solid_checks.distance_to_circle_sweep(points, dense, RADIUS)
     assert distance.max() <= tolerance
     # The fit is not trivially exact either: it is a real approximation of the sweep.
@@ -98,7 +96,7 @@ def test_straight_sweep_volume_and_ruled_faces(solid_checks):
     assert measured["volume"] == pytest.approx(80.0, rel=1e-9)
 
 
-@pytest.mark.parametrize(("profile", "faces"), [(dqcad.circle(RADIUS), 3), (dqcad.rect(4, 2), 4)])
+@pytest.mark.parametrize(("profile", "faces"), [(dqcad.circle(RADIUS), 1), (dqcad.rect(4, 2), 4)])
 def test_closed_path_torus_has_no_seam_gap(solid_checks, profile, faces):
     big = 20.0
     count = 8
@@ -118,7 +116,7 @@ def test_closed_path_torus_has_no_seam_gap(solid_checks, profile, faces):
     for face in brep_occ.subshapes(shape, "face"):
         surface = BRep_Tool.Surface_s(face)
         assert surface.IsVPeriodic()  # along the path: no seam gap
-        assert not surface.IsUPeriodic()  # around: one face per line or arc span
+        assert surface.IsUPeriodic() == (faces == 1)  # around: only a one-edge loop
     # The B-spline frames of a periodic curve through 8 frames on a circle are close to, but
     # not exactly, a circle: compare with the mesh of the same body rather than 2 pi^2 R r^2.
     area = brep_occ.area_of(shape)
@@ -137,7 +135,7 @@ def test_closed_path_with_a_hole_bounds_a_void(solid_checks):
     path = dqcad.FrameCurve(frames, kind="bspline", closed=True)
     body = dqcad.sweep(dqcad.annulus(RADIUS, 1.5), path)
     shape = brep.shape_of(body)
-    measured = solid_checks.check_solid(shape, expect_faces=6)
+    measured = solid_checks.check_solid(shape, expect_faces=2)
     assert len(brep_occ.subshapes(shape, "shell")) == 2
     assert measured["volume"] == pytest.approx(body.volume, rel=5e-3)
 
@@ -242,11 +240,11 @@ def test_step_round_trip_keeps_volume_and_exact_surfaces(tmp_path, solid_checks)
     body.export(path)
     text = path.read_text()
     assert "B_SPLINE_SURFACE_WITH_KNOTS" in text
-    assert text.count("ADVANCED_FACE") == 8  # 3 + 3 arc spans, 2 caps
+    assert text.count("ADVANCED_FACE") == 4
     assert "TRIANGULATED" not in text and "FACETED_BREP" not in text
     shape = brep.shape_of(body)
     again = brep_occ.read_step_file(path)
-    solid_checks.check_solid(again, expect_faces=8)
+    solid_checks.check_solid(again, expect_faces=4)
     assert brep_occ.volume_of(again) == pytest.approx(brep_occ.volume_of(shape), rel=1e-6)
     leaf = brep.read_step(path)
     assert leaf.volume == pytest.approx(brep_occ.volume_of(shape), rel=5e-3)

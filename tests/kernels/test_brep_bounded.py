@@ -198,7 +198,7 @@ def test_sclerp_loft_of_equal_spans_is_bounded(rng):
     shape = brep.shape_of(body, tolerance)
     assert analyzer_faults(shape) == []
     report = brep.face_report(body, tolerance)["nodes"]["Loft"]
-    assert report["fitted_faces"] == 3 and 0.0 < report["max_deviation_mm"] <= tolerance
+    assert report["fitted_faces"] == 1 and 0.0 < report["max_deviation_mm"] <= tolerance
     # Independent points: the profiles blended with the curve's basis at the same edge
     # parameter, placed in the curve's frames.
     t = rng.uniform(0.0, 1.0, 60)

@@ -239,7 +239,7 @@ def test_step_header_and_info_say_which_faces_are_exact(tmp_path):
 
     exact = dqcad.sweep(dqcad.rect(8.0, 5.0), CURVES["bezier3"]())
     fitted = dqcad.sweep(dqcad.circle(3.0), dqcad.FrameCurve(frames(4)))  # ScLERP: fitted
-    for name, body, expect in (("exact", exact, (6, 0)), ("fitted", fitted, (2, 3))):
+    for name, body, expect in (("exact", exact, (6, 0)), ("fitted", fitted, (2, 1))):
         path = tmp_path / f"{name}.step"
         body.export(path)
         done = subprocess.run(
