@@ -31,7 +31,10 @@ ROOT = Path(__file__).resolve().parent.parent
 #: module -> (files to mutate, fast tests that judge them). Each subset is the module's own
 #: tests plus the tests that pin its results against independent references.
 MODULES: dict[str, tuple[list[str], list[str]]] = {
-    "algebra": (["dqcad/algebra.py"], ["tests/test_algebra.py", "tests/test_mutation_kills.py"]),
+    "algebra": (
+        ["dqcad/algebra/__init__.py", "dqcad/algebra/_kernels.py"],
+        ["tests/test_algebra.py", "tests/test_mutation_kills.py"],
+    ),
     "interpolation": (
         ["dqcad/interpolation.py"],
         [
