@@ -24,16 +24,8 @@ from typing import Any
 import numpy as np
 
 from dqcad._compiled import de_boor, de_casteljau
-from dqcad.algebra import (
-    DualQuaternion,
-    _align_signs,
-    _normalize,
-    _qconj,
-    _qmul,
-    _translation,
-    as_dual_quaternion_array,
-    check_array,
-)
+from dqcad.algebra import DualQuaternion, as_dual_quaternion_array, check_array
+from dqcad.algebra._kernels import _align_signs, _normalize, _qconj, _qmul, _translation
 from dqcad.errors import InputError
 from dqcad.interpolation import check_method
 

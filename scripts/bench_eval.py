@@ -30,7 +30,7 @@ import numpy as np
 
 import dqcad
 from dqcad import _compiled as fp
-from dqcad.algebra import _dqconj, _dqmul, _exp, _log, _normalize
+from dqcad.algebra._kernels import _dqconj, _dqmul, _exp, _log, _normalize
 
 
 def best_of(repeat, fn):

@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 #: tests plus the tests that pin its results against independent references.
 MODULES: dict[str, tuple[list[str], list[str]]] = {
     "algebra": (
-        ["dqcad/algebra/__init__.py", "dqcad/algebra/_kernels.py"],
+        ["dqcad/algebra/__init__.py", "dqcad/algebra/_convert.py", "dqcad/algebra/_kernels.py"],
         ["tests/test_algebra.py", "tests/test_mutation_kills.py"],
     ),
     "interpolation": (

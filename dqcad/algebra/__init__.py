@@ -1,4 +1,9 @@
-"""The batch-aware, immutable DualQuaternion value type and its array-level kernels."""
+"""The batch-aware, immutable DualQuaternion value type.
+
+Its array-level kernels live in ``dqcad.algebra._kernels`` and the checks and conversions of
+what users pass in ``dqcad.algebra._convert``; ``check_array``, ``check_dual_quaternions`` and
+the constants are importable from here.
+"""
 
 from __future__ import annotations
 
@@ -7,129 +12,35 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.algebra._kernels import (  # noqa: F401  (constants and kernels, importable from here)
+from dqcad.algebra import _convert
+from dqcad.algebra._convert import (
+    _broadcast_batch,
+    _finite_result,
+    _refuse_zero,
+    check_array,
+    check_dual_quaternions,
+)
+from dqcad.algebra._kernels import (
     MATRIX_TOLERANCE,
     SERIES_ANGLE,
     SMALL_ANGLE,
     ZERO_NORM,
-    _align_signs,
     _dqconj,
     _dqmul,
     _exp,
     _from_rotation_translation,
+    _homogeneous,
     _log,
     _normalize,
-    _qconj,
-    _qmul,
-    _quaternion_from_rotation_matrix,
     _real_norm,
     _rotation_matrix,
+    _same_transforms,
     _translation,
 )
 from dqcad.errors import InputError
 
-# ----------------------------------------------------------------------------------------------
-# validation at the public boundary
-# ----------------------------------------------------------------------------------------------
-
-
-def _finite_result(a: np.ndarray, what: str = "dual quaternion") -> np.ndarray:
-    """``a`` when every component is finite; else InputError: the arithmetic overflowed.
-
-    Every result of the algebra passes here, so huge inputs (translations of 1e200 mm,
-    exponents of 1e300) never come back as inf or NaN.
-    """
-    if np.isfinite(a).all():
-        return a
-    flat = int(np.argmax(~np.isfinite(a).reshape(-1)))
-    raise InputError(
-        f"the {what} result overflowed to inf or NaN (component {flat} of a {a.shape} array): "
-        "the inputs are too large for float64 arithmetic (translations, exponents or twists "
-        "beyond about 1e150); keep translations well below 1e12 mm and exponents moderate"
-    )
-
-
-def _index_text(flat_index: int, shape: tuple[int, ...]) -> str:
-    if not shape:
-        return ""
-    idx = np.unravel_index(flat_index, shape)
-    return " at index " + (str(int(idx[0])) if len(idx) == 1 else str(tuple(int(i) for i in idx)))
-
-
-def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
-    """Return ``x`` as a float64 array whose trailing dimensions are ``last``, all finite.
-
-    Parameters
-    ----------
-    x : DualQuaternion or array_like, shape (..., *last)
-        The values to check (a DualQuaternion gives its ``(..., 8)`` components).
-    last : tuple of int
-        The required trailing shape, e.g. ``(3,)`` for points or ``(4, 4)`` for matrices.
-    name : str
-        What the values are, for the error message.
-
-    Returns
-    -------
-    ndarray, shape (..., *last)
-        A float64 array (not copied when ``x`` already is one).
-
-    Raises
-    ------
-    InputError
-        When ``x`` is not numeric, its trailing shape is not ``last``, or it holds NaN or
-        infinity (the message names the first bad index).
-    """
-    if isinstance(x, DualQuaternion):
-        x = x._data
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(
-            f"expected {name} as numbers with shape (..., "
-            f"{', '.join(map(str, last))}), got {type(x).__name__}: {exc}"
-        ) from None
-    if a.ndim < len(last) or a.shape[a.ndim - len(last) :] != last:
-        raise InputError(
-            f"expected {name} with shape (..., {', '.join(map(str, last))}), got {a.shape}"
-        )
-    finite = np.isfinite(a).all(axis=tuple(range(a.ndim - len(last), a.ndim)))
-    if not finite.all():
-        bad = int(np.flatnonzero(~finite.reshape(-1))[0])
-        raise InputError(
-            f"expected finite {name}, got NaN or infinity{_index_text(bad, finite.shape)}"
-        )
-    return a
-
-
-def check_dual_quaternions(x: Any, name: str = "dual quaternions") -> np.ndarray:
-    """Return ``x`` as a finite float64 array of shape ``(..., 8)`` with non-zero real parts.
-
-    Parameters
-    ----------
-    x : array_like, shape (..., 8)
-        Dual-quaternion components ``(w, x, y, z, dw, dx, dy, dz)``.
-    name : str
-        What the values are, for the error message.
-
-    Returns
-    -------
-    ndarray, shape (..., 8)
-
-    Raises
-    ------
-    InputError
-        As :func:`check_array`, or when a rotation part ``(w, x, y, z)`` is zero (the message
-        names its index and norm).
-    """
-    a = check_array(x, (8,), name)
-    n = _real_norm(a)
-    if (n < ZERO_NORM).any():
-        bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-        raise InputError(
-            f"expected {name} with a non-zero rotation part, got a zero quaternion"
-            f"{_index_text(bad, n.shape)} (|q_r| = {n.reshape(-1)[bad]:.3g})"
-        )
-    return a
+__all__ = ["DualQuaternion", "as_dual_quaternion_array", "check_array", "check_dual_quaternions"]
+__all__ += ["MATRIX_TOLERANCE", "SERIES_ANGLE", "SMALL_ANGLE", "ZERO_NORM"]
 
 
 def as_dual_quaternion_array(x: Any, name: str = "dual quaternions") -> np.ndarray:
@@ -152,32 +63,7 @@ def as_dual_quaternion_array(x: Any, name: str = "dual quaternions") -> np.ndarr
     InputError
         Non-numeric input, a wrong shape, NaN/inf, a zero rotation part or a non-rigid matrix.
     """
-    if isinstance(x, DualQuaternion):
-        return x._data
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(
-            f"expected {name} as numbers with shape (..., 8) or (..., 4, 4), "
-            f"got {type(x).__name__}: {exc}"
-        ) from None
-    if a.ndim >= 2 and a.shape[-2:] == (4, 4):
-        return DualQuaternion.from_matrix(a)._data
-    return check_dual_quaternions(a, name)
-
-
-def _broadcast_batch(*named: tuple[str, tuple[int, ...]]) -> tuple[int, ...]:
-    """The broadcast of several batch shapes, or an error naming each input's shape."""
-    try:
-        return np.broadcast_shapes(*(shape for _, shape in named))
-    except ValueError:
-        listing = ", ".join(f"{name} {shape}" for name, shape in named)
-        raise InputError(f"expected broadcastable batch shapes, got {listing}") from None
-
-
-# ----------------------------------------------------------------------------------------------
-# the value type
-# ----------------------------------------------------------------------------------------------
+    return x._data if isinstance(x, DualQuaternion) else _convert.transform_array(x, name)
 
 
 class DualQuaternion:
@@ -222,10 +108,7 @@ class DualQuaternion:
     @classmethod
     def _trusted(cls, a: np.ndarray) -> DualQuaternion:
         obj = cls.__new__(cls)
-        a = _finite_result(np.ascontiguousarray(a, dtype=float))
-        if a.flags.writeable:
-            a.flags.writeable = False
-        obj._data = a
+        obj._data = _convert.frozen_result(a)
         return obj
 
     # ---- constructors ------------------------------------------------------------------------
@@ -254,16 +137,7 @@ class DualQuaternion:
         >>> DualQuaternion.identity(3).as_matrix().shape
         (3, 4, 4)
         """
-        dims = (shape,) if isinstance(shape, int | np.integer) else shape
-        try:
-            dims = tuple(dims)
-        except TypeError:
-            dims = (shape,)
-        if any(isinstance(d, bool) or not isinstance(d, int | np.integer) or d < 0 for d in dims):
-            raise InputError(f"expected a batch shape of non-negative ints, got {shape!r}")
-        a = np.zeros((*dims, 8))
-        a[..., 0] = 1.0
-        return cls._trusted(a)
+        return cls._trusted(_convert.identity_array(shape))
 
     @classmethod
     def from_translation(cls, translation: Any) -> DualQuaternion:
@@ -315,17 +189,7 @@ class DualQuaternion:
             A zero quaternion (the message names its index), wrong shapes, non-finite values or
             batch shapes that do not broadcast.
         """
-        q = check_array(quaternion, (4,), "quaternions (w, x, y, z)")
-        n = np.linalg.norm(q, axis=-1)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                f"expected non-zero quaternions, got a zero quaternion{_index_text(bad, n.shape)}"
-            )
-        q = q / n[..., None]
-        t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
-        _broadcast_batch(("quaternions", q.shape[:-1]), ("translations", t.shape[:-1]))
-        return cls._trusted(_from_rotation_translation(q, t))
+        return cls._trusted(_convert.quaternion_array(quaternion, translation))
 
     @classmethod
     def from_axis_angle(
@@ -361,26 +225,7 @@ class DualQuaternion:
         >>> q.transform_points([1, 0, 0]).round(12).tolist()
         [0.0, 1.0, 0.0]
         """
-        ax = check_array(axis, (3,), "rotation axes")
-        n = np.linalg.norm(ax, axis=-1)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                f"expected a non-zero rotation axis, got a zero vector{_index_text(bad, n.shape)}"
-            )
-        ang = check_array(angle, (), "rotation angles")
-        t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
-        shape = _broadcast_batch(
-            ("rotation axes", n.shape),
-            ("rotation angles", ang.shape),
-            ("translations", t.shape[:-1]),
-        )
-        if degrees:
-            ang = np.deg2rad(ang)
-        half = 0.5 * np.broadcast_to(ang, shape)
-        unit = np.broadcast_to(ax / n[..., None], (*shape, 3))
-        q = np.concatenate((np.cos(half)[..., None], np.sin(half)[..., None] * unit), axis=-1)
-        return cls._trusted(_from_rotation_translation(q, t))
+        return cls._trusted(_convert.axis_angle_array(axis, angle, degrees, translation))
 
     @classmethod
     def from_euler(cls, seq: str, angles: Any, degrees: bool = False) -> DualQuaternion:
@@ -400,35 +245,7 @@ class DualQuaternion:
         -------
         DualQuaternion, shape (...)
         """
-        if (
-            not isinstance(seq, str)
-            or not 1 <= len(seq) <= 3
-            or not (seq.islower() or seq.isupper())
-            or set(seq.lower()) - set("xyz")
-        ):
-            raise InputError(
-                f"expected an Euler sequence of up to 3 axes from 'xyz' (extrinsic) or 'XYZ' "
-                f"(intrinsic), got {seq!r}"
-            )
-        if len(seq) == 1 and not isinstance(angles, str):
-            # As in scipy, one axis takes angles (...) as well as (..., 1).
-            shape = np.shape(angles)
-            if not shape or shape[-1] != 1:
-                angles = np.expand_dims(angles, -1)
-        a = check_array(angles, (len(seq),), f"Euler angles for {seq!r}")
-        if degrees:
-            a = np.deg2rad(a)
-        unit = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-        q = np.zeros((*a.shape[:-1], 4))
-        q[..., 0] = 1.0
-        for i, axis_name in enumerate(seq.lower()):
-            half = 0.5 * a[..., i]
-            qi = np.concatenate(
-                (np.cos(half)[..., None], np.sin(half)[..., None] * np.array(unit[axis_name])),
-                axis=-1,
-            )
-            q = _qmul(qi, q) if seq.islower() else _qmul(q, qi)
-        return cls._trusted(_from_rotation_translation(q, np.zeros(3)))
+        return cls._trusted(_convert.euler_array(seq, angles, degrees))
 
     @classmethod
     def from_matrix(cls, matrix: Any) -> DualQuaternion:
@@ -461,29 +278,7 @@ class DualQuaternion:
         >>> DualQuaternion.from_matrix(m).translation.tolist()
         [1.0, 2.0, 3.0]
         """
-        m = check_array(matrix, (4, 4), "homogeneous matrices")
-        rot = m[..., :3, :3]
-        flat_r = rot.reshape(-1, 3, 3)
-        gram = np.einsum("kji,kjl->kil", flat_r, flat_r) - np.eye(3)
-        err = np.abs(gram).max(axis=(-2, -1), initial=0.0)
-        det = np.linalg.det(flat_r) if len(flat_r) else np.ones(0)
-        last = np.abs(m[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).reshape(len(flat_r), 4)
-        bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last.max(axis=-1) > MATRIX_TOLERANCE)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            why = (
-                "its last row is not (0, 0, 0, 1)"
-                if last[i].max() > MATRIX_TOLERANCE
-                else "its rotation is a reflection (det < 0)"
-                if det[i] < 0.0
-                else f"its rotation is not orthonormal (|R^T R - I| = {err[i]:.3g})"
-            )
-            raise InputError(
-                f"expected rigid homogeneous matrices, got one that is not rigid"
-                f"{_index_text(i, rot.shape[:-2])}: {why}"
-            )
-        q = _quaternion_from_rotation_matrix(rot)
-        return cls._trusted(_from_rotation_translation(q, m[..., :3, 3]))
+        return cls._trusted(_convert.matrix_array(matrix))
 
     @classmethod
     def from_scipy(cls, rotation: Any, translation: Any = None) -> DualQuaternion:
@@ -505,12 +300,9 @@ class DualQuaternion:
         InputError
             When ``rotation`` has no ``as_quat`` method (is not a scipy Rotation).
         """
-        if not callable(getattr(rotation, "as_quat", None)):
-            raise InputError(
-                f"expected a scipy.spatial.transform.Rotation, got {type(rotation).__name__}"
-            )
-        xyzw = np.asarray(rotation.as_quat(), dtype=float)
-        return cls.from_quaternion(xyzw[..., [3, 0, 1, 2]], translation)
+        return cls._trusted(
+            _convert.quaternion_array(_convert.scipy_quaternions(rotation), translation)
+        )
 
     @classmethod
     def from_screw(
@@ -548,29 +340,7 @@ class DualQuaternion:
         >>> np.round(dq.transform_points([1.0, 0.0, 0.0]), 12) + 0.0
         array([1., 0., 2.])
         """
-        ldir = check_array(direction, (3,), "screw directions")
-        m = check_array(moment, (3,), "screw moments")
-        th = check_array(angle, (), "screw angles")
-        d = check_array(displacement, (), "screw displacements")
-        shape = _broadcast_batch(
-            ("screw directions", ldir.shape[:-1]),
-            ("screw moments", m.shape[:-1]),
-            ("screw angles", th.shape),
-            ("screw displacements", d.shape),
-        )
-        n = np.linalg.norm(ldir, axis=-1)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                f"expected a non-zero screw direction, got a zero vector{_index_text(bad, n.shape)}"
-            )
-        ldir = np.broadcast_to(ldir / n[..., None], (*shape, 3))
-        m = np.broadcast_to(m, (*shape, 3))
-        m = m - np.einsum("...i,...i->...", m, ldir)[..., None] * ldir
-        xi = np.concatenate(
-            (th[..., None] * ldir, d[..., None] * ldir + th[..., None] * m), axis=-1
-        )
-        return cls._trusted(_exp(xi))
+        return cls._trusted(_convert.screw_array(direction, moment, angle, displacement))
 
     @classmethod
     def exp(cls, twist: Any) -> DualQuaternion:
@@ -633,18 +403,9 @@ class DualQuaternion:
         (3,)
         """
         arrays = [
-            np.atleast_2d(as_dual_quaternion_array(x, f"item {i} to concatenate"))
-            for i, x in enumerate(items)
+            as_dual_quaternion_array(x, f"item {i} to concatenate") for i, x in enumerate(items)
         ]
-        if not arrays:
-            raise InputError("expected at least one dual quaternion to concatenate, got none")
-        for i, a in enumerate(arrays[1:], start=1):
-            if a.shape[1:] != arrays[0].shape[1:]:
-                raise InputError(
-                    f"expected items to concatenate with one trailing batch shape, got "
-                    f"{arrays[0].shape[1:-1]} for item 0 and {a.shape[1:-1]} for item {i}"
-                )
-        return cls._trusted(np.concatenate(arrays, axis=0))
+        return cls._trusted(_convert.concatenated(arrays))
 
     # ---- array protocol, indexing -----------------------------------------------------------
 
@@ -878,24 +639,18 @@ class DualQuaternion:
         -------
         bool
         """
-        a = _normalize(self._data)
-        b = _normalize(as_dual_quaternion_array(other))
-        a, b = np.broadcast_arrays(a, b)
-        same = np.abs(a - b).max(axis=-1) <= atol
-        flipped = np.abs(a + b).max(axis=-1) <= atol
-        return bool(np.all(same | flipped))
+        return _same_transforms(self._data, as_dual_quaternion_array(other), atol)
 
     # ---- geometric accessors (normalising) ---------------------------------------------------
 
     def _checked_rotation_part(self) -> np.ndarray:
         n = _real_norm(self._data)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                "cannot read a rigid transform from a dual quaternion whose rotation part "
-                f"vanishes{_index_text(bad, n.shape)} (|q_r| = {n.reshape(-1)[bad]:.3g}); "
-                "a LERP blend of opposite control frames does this"
-            )
+        _refuse_zero(
+            n,
+            "cannot read a rigid transform from a dual quaternion whose rotation part vanishes",
+            show_norm=True,
+            then="; a LERP blend of opposite control frames does this",
+        )
         return n
 
     @property
@@ -946,11 +701,7 @@ class DualQuaternion:
         [1.0, 2.0, 3.0]
         """
         self._checked_rotation_part()
-        m = np.zeros((*self.shape, 4, 4))
-        m[..., :3, :3] = _rotation_matrix(self._data[..., :4])
-        m[..., :3, 3] = _translation(self._data)
-        m[..., 3, 3] = 1.0
-        return m
+        return _homogeneous(self._data)
 
     def as_scipy(self) -> tuple[Any, np.ndarray]:
         """The rotations as a scipy ``Rotation`` and the translations; needs scipy.
@@ -987,25 +738,7 @@ class DualQuaternion:
         identity has direction ``(0, 0, 1)``, zero moment and zero displacement.  At exactly 180
         degrees the direction may come out either way (with the displacement's sign to match).
         """
-        xi = self.log()
-        omega, v = xi[..., :3], xi[..., 3:]
-        theta = np.linalg.norm(omega, axis=-1)
-        vnorm = np.linalg.norm(v, axis=-1)
-        rotating = theta > SMALL_ANGLE
-        moving = vnorm > SMALL_ANGLE
-        zdir = np.broadcast_to(np.array([0.0, 0.0, 1.0]), omega.shape)
-        ldir = np.where(
-            rotating[..., None],
-            omega / np.where(rotating, theta, 1.0)[..., None],
-            np.where(moving[..., None], v / np.where(moving, vnorm, 1.0)[..., None], zdir),
-        )
-        d = np.einsum("...i,...i->...", ldir, v)
-        moment = np.where(
-            rotating[..., None],
-            (v - d[..., None] * ldir) / np.where(rotating, theta, 1.0)[..., None],
-            0.0,
-        )
-        return ldir, moment, theta, d
+        return _convert.screw_parameters(self.log())
 
     def transform_points(self, points: Any) -> np.ndarray:
         """``R p + t`` for points ``(..., 3)``, broadcasting against the batch.
@@ -1030,12 +763,8 @@ class DualQuaternion:
         >>> f.transform_points([1, 0, 0]).round(12).tolist()
         [10.0, 1.0, 0.0]
         """
-        p = check_array(points, (3,), "points")
-        _broadcast_batch(("transforms", self.shape), ("points", p.shape[:-1]))
-        self._checked_rotation_part()
-        r = _rotation_matrix(self._data[..., :4])
-        moved = np.einsum("...ij,...j->...i", r, p) + _translation(self._data)
-        return _finite_result(moved, "transformed points")
+        rotated = self._rotate(points, "points")
+        return _finite_result(rotated + _translation(self._data), "transformed points")
 
     def transform_vectors(self, vectors: Any) -> np.ndarray:
         """``R v`` for directions or normals ``(..., 3)`` (no translation).
@@ -1060,7 +789,11 @@ class DualQuaternion:
         >>> f.transform_vectors([1, 0, 0]).round(12).tolist()
         [0.0, 1.0, 0.0]
         """
-        v = check_array(vectors, (3,), "vectors")
-        _broadcast_batch(("transforms", self.shape), ("vectors", v.shape[:-1]))
+        return self._rotate(vectors, "vectors")
+
+    def _rotate(self, vectors: Any, name: str) -> np.ndarray:
+        """``R v`` for checked ``(..., 3)`` values called ``name``, broadcast with the batch."""
+        v = check_array(vectors, (3,), name)
+        _broadcast_batch(("transforms", self.shape), (name, v.shape[:-1]))
         self._checked_rotation_part()
         return np.einsum("...ij,...j->...i", _rotation_matrix(self._data[..., :4]), v)

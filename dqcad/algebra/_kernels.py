@@ -183,3 +183,20 @@ def _align_signs(q: np.ndarray, axis: int = 0) -> np.ndarray:
     flips = np.cumprod(np.where(dots < 0.0, -1.0, 1.0), axis=0)
     q[1:] *= flips[..., None]
     return np.moveaxis(q, 0, axis)
+
+
+def _homogeneous(q: np.ndarray) -> np.ndarray:
+    """Homogeneous matrices ``(..., 4, 4)`` of dual quaternions ``(..., 8)`` (normalising)."""
+    m = np.zeros((*q.shape[:-1], 4, 4))
+    m[..., :3, :3] = _rotation_matrix(q[..., :4])
+    m[..., :3, 3] = _translation(q)
+    m[..., 3, 3] = 1.0
+    return m
+
+
+def _same_transforms(a: np.ndarray, b: np.ndarray, atol: float) -> bool:
+    """True when ``a`` and ``b`` (broadcast) are the same transforms up to sign, within ``atol``."""
+    a, b = np.broadcast_arrays(_normalize(a), _normalize(b))
+    same = np.abs(a - b).max(axis=-1) <= atol
+    flipped = np.abs(a + b).max(axis=-1) <= atol
+    return bool(np.all(same | flipped))

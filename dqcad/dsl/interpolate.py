@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.algebra import DualQuaternion, _align_signs, _qconj, _qmul
+from dqcad.algebra import DualQuaternion
+from dqcad.algebra._kernels import _align_signs, _qconj, _qmul
 from dqcad.curves import SignWarning, bspline_knots
 from dqcad.dsl.basis import bspline_matrix
 from dqcad.dsl.framecurve import FrameCurve
