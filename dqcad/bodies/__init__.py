@@ -22,10 +22,11 @@ from dqcad.bodies.nodes import (  # noqa: F401  (node classes, importable from h
     ThickenGrid,
     Union,
 )
+from dqcad.bodies.primitives import box, cylinder, pattern, sphere
 from dqcad.bodies.solids import cone, extrude, hole, polyhedron, revolve, torus
 from dqcad.bodies.sweep import loft, sweep
 from dqcad.bodies.thicken import thicken
-from dqcad.bodies.tree import Body, box, cylinder, pattern, sphere
+from dqcad.bodies.tree import Body
 
 __all__ = [
     "Body",

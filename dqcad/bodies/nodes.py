@@ -10,21 +10,19 @@ Every node checks and freezes its fields at construction and offers the node pro
 ``node_frames``); the sweep-like nodes also offer ``section_grid(tolerance, samples)``.
 """
 
+from dqcad.bodies.primitives import Box, Cylinder, Sphere
 from dqcad.bodies.sections import Section
 from dqcad.bodies.sweep import Loft, SectionGrid, Sweep
 from dqcad.bodies.thicken import Thicken, ThickenGrid
 from dqcad.bodies.tree import (
     Body,
     Boolean,
-    Box,
-    Cylinder,
     Difference,
     Intersection,
     MeshLeaf,
     Moved,
     NodeFrames,
     ShapeLeaf,
-    Sphere,
     Union,
 )
 

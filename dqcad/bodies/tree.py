@@ -1,8 +1,12 @@
-"""The immutable Body tree: primitives, CSG nodes, moved copies, patterns and interop leaves."""
+"""The immutable Body tree: the Body protocol, CSG nodes, moved copies and interop leaves.
+
+The primitives (:func:`box`, :func:`cylinder`, :func:`sphere`) and :func:`pattern` live in
+:mod:`dqcad.bodies.primitives`; the field coercions re-exported here in
+:mod:`dqcad.bodies.fields`.
+"""
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Callable, Hashable, Iterable, Iterator
 from dataclasses import dataclass
@@ -10,264 +14,43 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from dqcad.algebra import DualQuaternion
-from dqcad.dsl.framecurve import FrameBlend, FrameCurve
-from dqcad.dsl.frames import frames as stack_frames
-from dqcad.dsl.frames import points_hint
-from dqcad.errors import DqcadError, InputError
-from dqcad.tolerances import Tolerance, as_tolerance, check_positive, check_segments
+from dqcad.bodies.fields import (
+    check_rigid_matrices,
+    circle_segments,
+    control_matrices,
+    frame_matrices,
+    frozen_array,
+    is_frame_curve,
+    matrix_of_frame,
+    read_only,
+)
+from dqcad.errors import InputError
+from dqcad.tolerances import Tolerance, as_tolerance
 
 from ._seam import kernel
 
 __all__ = [
     "Body",
     "Boolean",
-    "Box",
-    "Cylinder",
     "Difference",
     "Intersection",
     "MeshLeaf",
     "Moved",
     "ShapeLeaf",
-    "Sphere",
     "Union",
-    "box",
     "NodeFrames",
     "check_rigid_matrices",
     "circle_segments",
+    "control_matrices",
     "frame_matrices",
     "frozen_array",
     "is_frame_curve",
     "matrix_of_frame",
     "read_only",
-    "cylinder",
-    "pattern",
-    "sphere",
 ]
 
 
 T = TypeVar("T")
-
-
-def frozen_array(value: Any, dtype: Any = np.float64) -> np.ndarray:
-    """Return a read-only copy of ``value`` as an array of ``dtype`` (node fields are frozen).
-
-    Parameters
-    ----------
-    value : array_like
-    dtype : numpy dtype
-
-    Returns
-    -------
-    ndarray
-        A copy with ``flags.writeable`` False.
-    """
-    a = np.array(value, dtype=dtype)
-    a.flags.writeable = False
-    return a
-
-
-def read_only(value: Any) -> Any:
-    """A read-only view of an array (its base, maybe the caller's, stays writable); else value.
-
-    Parameters
-    ----------
-    value : object
-
-    Returns
-    -------
-    object
-        A read-only view when ``value`` is an ndarray, else ``value`` itself.
-    """
-    if not isinstance(value, np.ndarray):
-        return value
-    view = value.view()
-    view.flags.writeable = False
-    return view
-
-
-def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
-    """Return ``matrices`` as a float64 ``(..., 4, 4)`` array of rigid motions or raise.
-
-    A rigid motion has a rotation block with ``R^T R = I`` and ``det R = +1`` (within 1e-6)
-    and the last row ``(0, 0, 0, 1)``.
-
-    Parameters
-    ----------
-    matrices : array_like, shape (..., 4, 4)
-    name : str
-        What the matrices are, for the message.
-
-    Returns
-    -------
-    ndarray, shape (..., 4, 4)
-
-    Raises
-    ------
-    InputError
-        Another shape, NaN/inf, or a non-rigid matrix (the message names the first index and
-        says to put scaling in the profile or the sweep's ``scale=``).
-    """
-    try:
-        m = np.asarray(matrices, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"expected (..., 4, 4) matrices for {name}, got {matrices!r}") from None
-    if m.ndim < 2 or m.shape[-2:] != (4, 4):
-        raise InputError(f"expected (..., 4, 4) matrices for {name}, got shape {m.shape}")
-    flat = m.reshape(-1, 4, 4)
-    bad = ~np.isfinite(flat).all(axis=(1, 2))
-    if bad.any():
-        raise InputError(f"expected finite matrices for {name}, got NaN/inf at index {_at(bad)}")
-    rot = flat[:, :3, :3]
-    defect = np.abs(np.einsum("kji,kjl->kil", rot, rot) - np.eye(3)).max(axis=(1, 2))
-    bottom = np.abs(flat[:, 3, :] - (0.0, 0.0, 0.0, 1.0)).max(axis=1)
-    bad = (defect > 1e-6) | (bottom > 1e-12) | (np.linalg.det(rot) <= 0.0)
-    if bad.any():
-        raise InputError(
-            f"expected rigid motions (orthonormal rotation with det +1, last row 0 0 0 1) for "
-            f"{name}, got a non-rigid matrix at index {_at(bad)}; put scaling in the profile "
-            f"or the sweep's scale= instead"
-        )
-    return m
-
-
-def _at(mask: np.ndarray) -> int:
-    return int(np.flatnonzero(mask)[0])
-
-
-FRAMES_EXPECTED = "frames (DualQuaternions, 8 numbers or (4, 4) matrices each)"
-
-
-def is_frame_curve(value: Any) -> bool:
-    """True for a :class:`~dqcad.FrameCurve` (a path that samples itself).
-
-    Parameters
-    ----------
-    value : object
-
-    Returns
-    -------
-    bool
-    """
-    return isinstance(value, FrameCurve)
-
-
-def frame_matrices(value: Any, where: str, expected: str = FRAMES_EXPECTED) -> np.ndarray:
-    """Return frames as ``(..., 4, 4)`` float64 matrices: the one frame coercion of bodies.
-
-    Parameters
-    ----------
-    value : DualQuaternion, array_like (..., 8) or (..., 4, 4), or a list
-        A DualQuaternion of any batch shape; dual-quaternion numbers; homogeneous matrices;
-        a list of single frames (mixing those kinds, as FrameCurve takes) or a list of rows
-        of them (a frame grid).
-    where : str
-        What the frames are for, for error messages.
-    expected : str
-        What was expected, for error messages.
-
-    Returns
-    -------
-    ndarray of float64, shape (..., 4, 4)
-        Not checked to be rigid (see :func:`check_rigid_matrices`).
-
-    Raises
-    ------
-    InputError
-        For anything else; list entries are named by their index.
-    """
-    if isinstance(value, DualQuaternion):
-        return np.asarray(value.as_matrix(), dtype=np.float64)
-    try:
-        a = np.asarray(value, dtype=np.float64) if value is not None else np.zeros(0)
-    except (TypeError, ValueError):
-        if not isinstance(value, list | tuple) or not value:
-            raise InputError(f"expected {expected} for {where}, got {value!r}") from None
-        if all(isinstance(item, list | tuple) for item in value):
-            return _rows_of_frames(value, where, expected)
-        # Messages name the control frame at fault.
-        return np.asarray(stack_frames(value).as_matrix(), dtype=np.float64)
-    if a.shape[-1:] == (8,):
-        return np.asarray(DualQuaternion(a).as_matrix(), dtype=np.float64)
-    if a.ndim >= 2 and a.shape[-2:] == (4, 4):
-        return a
-    raise InputError(f"expected {expected} for {where}, got shape {a.shape}{points_hint(a.shape)}")
-
-
-def _rows_of_frames(rows: list | tuple, where: str, expected: str) -> np.ndarray:
-    out = []
-    for i, row in enumerate(rows):
-        try:
-            out.append(frame_matrices(row, where, expected))
-        except DqcadError as exc:
-            raise type(exc)(f"row {i} of {where}: {exc}") from None
-    shapes = [m.shape for m in out]
-    if len(set(shapes)) != 1:
-        lengths = [len(m) for m in out]
-        raise InputError(f"expected rows of equal length in {where}, got lengths {lengths}")
-    return np.stack(out)
-
-
-def matrix_of_frame(frame: Any, name: str = "frame") -> np.ndarray:
-    """Return one rigid frame (a DualQuaternion, a (4, 4) matrix or an (8,) array) as (4, 4).
-
-    Parameters
-    ----------
-    frame : DualQuaternion, array_like (4, 4) or array_like (8,)
-    name : str
-        What the frame is, for the message.
-
-    Returns
-    -------
-    ndarray, shape (4, 4)
-
-    Raises
-    ------
-    InputError
-        A batch of frames, or a frame that is not rigid.
-    """
-    one = "one frame (a DualQuaternion, a (4, 4) matrix or 8 numbers)"
-    m = frame_matrices(frame, name, one)
-    if m.shape != (4, 4):
-        raise InputError(f"expected {one} for {name}, got shape {m.shape}")
-    return check_rigid_matrices(m, name)
-
-
-def circle_segments(radius: float, tol: Tolerance) -> int:
-    """Segments for a circle of ``radius`` so sagitta <= chordal and turn <= angular tolerance.
-
-    The sagitta of one chord is ``r (1 - cos(pi / n))``; the chordal tolerance bounds it, the
-    angular tolerance bounds ``360 / n``; at least 8 segments.
-
-    Parameters
-    ----------
-    radius : float, mm
-    tol : Tolerance
-
-    Returns
-    -------
-    int
-
-    Examples
-    --------
-    >>> import dqcad
-    >>> from dqcad.bodies.tree import circle_segments
-    >>> circle_segments(5.0, dqcad.Tolerance(chordal=0.02, angular=5.0))
-    72
-    """
-    from dqcad.limits import check_limit
-
-    chordal = min(tol.chordal, radius)
-    cosine = 1.0 - chordal / radius
-    by_chord = math.pi / math.acos(cosine) if cosine < 1.0 else math.inf
-    by_angle = 360.0 / tol.angular
-    check_limit(
-        "segments",
-        by_chord,
-        f"a circle of radius {radius:g} mm at chordal tolerance {tol.chordal:g} mm",
-        "give segments= or a coarser tolerance (dqcad.tolerance(chordal=...))",
-    )
-    return max(8, math.ceil(by_chord - 1e-9), math.ceil(by_angle - 1e-9))
 
 
 @dataclass(frozen=True)
@@ -290,33 +73,6 @@ class NodeFrames:
     samples: np.ndarray
     closed: bool | tuple[bool, bool]
     shape: tuple[int, ...] | None = None
-
-
-def control_matrices(frames: Any) -> tuple[np.ndarray, tuple[int, ...] | None]:
-    """Control frames of a FrameCurve, FrameNet or frame batch as ``(n, 4, 4)`` and net shape.
-
-    A batch of DualQuaternions, ``(k, 8)`` numbers or ``(k, 4, 4)`` matrices (or a ``(ku, kv)``
-    grid of them) is its own control; anything else gives no frames.
-
-    Parameters
-    ----------
-    frames : FrameCurve, FrameNet, frame batch or anything
-
-    Returns
-    -------
-    control : ndarray, shape (n, 4, 4)
-        Empty ``(0, 4, 4)`` when there are none.
-    shape : tuple of int or None
-        ``(ku, kv)`` for a net or grid, else None.
-    """
-    if isinstance(frames, FrameBlend):  # a FrameCurve or FrameNet
-        frames = frames.control
-    try:
-        m = frame_matrices(frames, "the control frames")
-    except DqcadError:
-        return np.zeros((0, 4, 4)), None
-    shape = tuple(m.shape[:-2]) if m.ndim == 4 else None
-    return m.reshape(-1, 4, 4), shape
 
 
 @dataclass(frozen=True, eq=False)
@@ -866,99 +622,6 @@ def _set(node: Body, name: str, value: Any) -> None:
     object.__setattr__(node, name, value)
 
 
-@dataclass(frozen=True, eq=False)
-class Box(Body):
-    """An axis-aligned box of ``size`` (3,) mm; corner at the origin unless ``center``.
-
-    Parameters
-    ----------
-    size : (float, float, float) or float, mm
-        Positive edge lengths along x, y, z (one number for a cube).
-    center : bool
-        Centre the box on the origin.
-
-    Raises
-    ------
-    InputError
-        A size of another shape, or edges that are not positive finite numbers.
-    """
-
-    size: tuple[float, float, float]
-    center: bool = False
-
-    def __post_init__(self) -> None:
-        _set(self, "size", _size3(self.size))
-        _set(self, "center", bool(self.center))
-
-
-@dataclass(frozen=True, eq=False)
-class Cylinder(Body):
-    """A cylinder along Z of radius ``r`` and height ``h`` with ``segments`` around.
-
-    Parameters
-    ----------
-    r, h : float, mm
-        Positive radius and height.
-    center : bool
-        Centre the cylinder on the origin (else it stands on z = 0).
-    segments : int >= 3
-        Sides of the polygon around.
-
-    Raises
-    ------
-    InputError
-        Non-positive sizes or too few segments.
-    """
-
-    r: float
-    h: float
-    center: bool = False
-    segments: int = 32
-
-    def __post_init__(self) -> None:
-        _set(self, "r", check_positive(self.r, "cylinder radius r"))
-        _set(self, "h", check_positive(self.h, "cylinder height h"))
-        _set(self, "center", bool(self.center))
-        _set(self, "segments", _segments(self.segments, "cylinder segments", 3))
-
-    def _sampling_info(self) -> dict[str, Any]:
-        return {"segments": self.segments}
-
-
-@dataclass(frozen=True, eq=False)
-class Sphere(Body):
-    """A sphere of radius ``r`` about the origin, ``segments`` around a great circle.
-
-    Parameters
-    ----------
-    r : float, mm
-        Positive radius.
-    segments : int >= 4
-        Segments around a great circle.
-
-    Raises
-    ------
-    InputError
-        A non-positive radius or too few segments.
-    """
-
-    r: float
-    segments: int = 32
-
-    def __post_init__(self) -> None:
-        _set(self, "r", check_positive(self.r, "sphere radius r"))
-        _set(self, "segments", _segments(self.segments, "sphere segments", 4))
-
-    def _sampling_info(self) -> dict[str, Any]:
-        return {"segments": self.segments}
-
-
-def _segments(segments: Any, where: str, minimum: int) -> int:
-    if segments is None:
-        raise InputError(f"expected an integer for {where}, got None")
-    return int(check_segments(segments, where, minimum))  # type: ignore[arg-type]
-
-
 def _children(node: Body, children: Any) -> tuple[Body, ...]:
     name = type(node).__name__
     if isinstance(children, Body) or not isinstance(children, tuple | list):
@@ -1118,176 +781,3 @@ class ShapeLeaf(Body):
         if self.shape is None:
             raise InputError("expected a build123d shape for ShapeLeaf, got None")
         _set(self, "tolerance", as_tolerance(self.tolerance, "ShapeLeaf tolerance"))
-
-
-def _size3(size: Any) -> tuple[float, float, float]:
-    try:
-        a = np.asarray(size, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"expected a size (x, y, z) or one number for box, got {size!r}") from None
-    if a.ndim == 0:
-        a = np.repeat(a, 3)
-    if a.shape != (3,):
-        raise InputError(f"expected a size (x, y, z) or one number for box, got shape {a.shape}")
-    if not np.isfinite(a).all() or (a <= 0).any():
-        raise InputError(f"expected three positive finite sizes for box, got {a.tolist()}")
-    return (float(a[0]), float(a[1]), float(a[2]))
-
-
-def box(size: Any, center: bool = False) -> Box:
-    """An axis-aligned box.
-
-    Parameters
-    ----------
-    size : float or (3,) array_like
-        Edge lengths in mm (one number makes a cube).
-    center : bool
-        Center the box on the origin instead of putting its minimum corner there.
-
-    Examples
-    --------
-    >>> import dqcad
-    >>> cube = dqcad.box(10)
-    >>> cube.volume, cube.bounding_box[1].tolist()
-    (1000.0, [10.0, 10.0, 10.0])
-    >>> dqcad.box((4, 2, 1), center=True).bounding_box[0].tolist()
-    [-2.0, -1.0, -0.5]
-    """
-    return Box(_size3(size), bool(center))
-
-
-def cylinder(
-    r: float,
-    h: float,
-    center: bool = False,
-    segments: int | None = None,
-    tolerance: float | Tolerance | None = None,
-) -> Cylinder:
-    """A cylinder along +Z (from z = 0, or centered on the origin).
-
-    Parameters
-    ----------
-    r, h : float
-        Radius and height in mm.
-    center : bool
-        Center the cylinder on the origin.
-    segments : int, optional
-        Number of sides; by default the chordal and angular tolerance decide.
-    tolerance : float, optional
-        Chordal tolerance override in mm.
-
-    Examples
-    --------
-    >>> import dqcad
-    >>> rod = dqcad.cylinder(5, 20, segments=64)
-    >>> float(rod.bounding_box[0][2]), float(rod.bounding_box[1][2])
-    (0.0, 20.0)
-    """
-    r = check_positive(r, "cylinder radius r")
-    h = check_positive(h, "cylinder height h")
-    n = check_segments(segments, "cylinder")
-    if n is None:
-        n = circle_segments(r, as_tolerance(tolerance))
-    return Cylinder(r, h, bool(center), n)
-
-
-def sphere(
-    r: float, segments: int | None = None, tolerance: float | Tolerance | None = None
-) -> Sphere:
-    """A sphere of radius ``r`` mm centered on the origin.
-
-    Parameters
-    ----------
-    r : float, mm
-        Positive radius.
-    segments : int >= 4, optional
-        Segments around a great circle, rounded up to a multiple of 4; from the tolerance when
-        not given.
-    tolerance : float (chordal, mm) or Tolerance, optional
-        The tolerance that chooses ``segments``; the one in force by default.
-
-    Returns
-    -------
-    Sphere
-
-    Raises
-    ------
-    InputError
-        A non-positive radius, too few segments or a bad tolerance.
-
-    Examples
-    --------
-    >>> import dqcad
-    >>> ball = dqcad.sphere(10, segments=64)
-    >>> abs(ball.volume - 4 / 3 * 3.141592653589793 * 1000) < 0.01 * 4189
-    True
-    """
-    r = check_positive(r, "sphere radius r")
-    n = check_segments(segments, "sphere", minimum=4)
-    if n is None:
-        n = circle_segments(r, as_tolerance(tolerance))
-    from dqcad.limits import check_limit
-
-    n = 4 * math.ceil(n / 4)
-    check_limit("triangles", n * n, f"sphere(r={r:g}) with {n} segments", "give fewer segments")
-    return Sphere(r, n)
-
-
-def pattern(body: Body, frames: Any, count: int | None = None) -> Body:
-    """Place copies of ``body`` at ``frames`` and return their union.
-
-    Parameters
-    ----------
-    body : Body
-        The body to copy; it is placed as if its origin frame were each frame.
-    frames : DualQuaternion (k,), (k, 4, 4) array_like, list of frames or FrameCurve
-        Where to put the copies (a list may mix DualQuaternions and (4, 4) matrices). A
-        FrameCurve needs ``count``: the copies are spread evenly in its parameter (a closed
-        curve does not repeat its first frame).
-    count : int, optional
-        Number of copies along a FrameCurve (an error with any other ``frames``).
-
-    Examples
-    --------
-    >>> import dqcad
-    >>> row = dqcad.pattern(dqcad.box(2), [dqcad.frame((5 * i, 0, 0)) for i in range(3)])
-    >>> row.volume
-    24.0
-    """
-    if not isinstance(body, Body):
-        raise InputError(f"expected a Body to pattern, got {type(body).__name__}")
-    if is_frame_curve(frames):
-        if count is None or isinstance(count, bool) or not isinstance(count, int | np.integer):
-            raise InputError(f"expected an integer count= to pattern along a curve, got {count!r}")
-        if count < 1:
-            raise InputError(f"expected count >= 1 to pattern along a curve, got {count}")
-        from dqcad.limits import check_limit
-
-        check_limit("count", int(count), f"pattern(count={count})", "place fewer copies")
-        closed = bool(frames.closed)
-        t = np.linspace(0.0, 1.0, int(count), endpoint=not closed)
-        matrices = np.asarray(frames.evaluate(t).as_matrix(), dtype=np.float64)
-    elif count is not None:
-        raise InputError(
-            f"count= applies to patterns along a FrameCurve, got count={count!r} with "
-            f"{type(frames).__name__} frames; give one frame per copy instead"
-        )
-    elif isinstance(frames, DualQuaternion):
-        matrices = np.asarray(frames.as_matrix(), dtype=np.float64)
-    elif isinstance(frames, list | tuple) and len(frames) > 0:
-        # A list like FrameCurve takes: DualQuaternions, (4, 4) matrices or 8 numbers each.
-        matrices = np.stack(
-            [matrix_of_frame(f, f"pattern frame {i}") for i, f in enumerate(frames)]
-        )
-    else:
-        matrices = frames
-    matrices = check_rigid_matrices(matrices, "pattern frames")
-    from dqcad.limits import check_limit
-
-    check_limit("count", len(matrices), f"pattern of {len(matrices)} frames", "use fewer frames")
-    if matrices.ndim == 2:
-        matrices = matrices[None]
-    if matrices.ndim != 3 or len(matrices) == 0:
-        raise InputError(f"expected (k >= 1, 4, 4) frames for pattern, got {matrices.shape}")
-    copies = tuple(body.moved(m) for m in matrices)
-    return copies[0] if len(copies) == 1 else Union(copies)

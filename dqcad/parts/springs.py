@@ -8,8 +8,9 @@ from typing import Any
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
+from dqcad.bodies.primitives import box
 from dqcad.bodies.sweep import sweep
-from dqcad.bodies.tree import Body, box, circle_segments
+from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.frames import translate
 from dqcad.dsl.profiles import circle
 from dqcad.errors import GeometryError, InputError
