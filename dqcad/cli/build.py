@@ -19,13 +19,13 @@ from dqcad.cli.common import (
     EXIT_USAGE,
     PROG,
     CommandFailed,
-    HelpFormatter,
     Progress,
     UsageError,
     add_common_options,
     add_parameter_options,
     check_model_path,
     check_output_dir,
+    command_parser,
     format_number,
     positive_float,
     positive_int,
@@ -52,15 +52,14 @@ Exit status: 0 success, 1 model, geometry or write error or timeout, 2 usage err
 
 def add_parser(sub: Any) -> None:
     """Register the ``build`` sub-command."""
-    parser = sub.add_parser(
+    parser = command_parser(
+        sub,
         "build",
         help="build a model and export it (STL, 3MF, OBJ, GLB, STEP, BREP by suffix)",
         description="Build MODEL.py with its parameters and export the result; the output's "
         "suffix picks the format. Several -o outputs share one evaluation.",
         epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
     )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
     parser.add_argument(
         "-o",
         "--output",

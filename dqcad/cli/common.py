@@ -48,6 +48,55 @@ class HelpFormatter(argparse.HelpFormatter):
         return super()._fill_text(text, width, indent)
 
 
+def command_parser(
+    sub: Any, name: str, *, help: str, description: str, epilog: str, model: bool = True
+) -> argparse.ArgumentParser:
+    """Register the sub-command ``name`` with dqcad's help layout.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        What ``ArgumentParser.add_subparsers`` returned.
+    name : str
+        The sub-command.
+    help, description, epilog : str
+        Its one-line help, the description and the examples block of its ``--help``.
+    model : bool
+        Add the positional ``MODEL.py`` argument (``args.model``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The sub-command's parser, for its own options.
+    """
+    parser = sub.add_parser(
+        name, help=help, description=description, epilog=epilog, formatter_class=HelpFormatter
+    )
+    if model:
+        parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
+    return parser
+
+
+def add_assignments(parser: argparse.ArgumentParser, help: str) -> None:
+    """Add ``-P``/``-D NAME=VALUE`` (repeatable, into ``args.assignments``).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+    help : str
+        What an assignment does in this sub-command.
+    """
+    parser.add_argument(
+        "-P",
+        "-D",
+        dest="assignments",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help=help,
+    )
+
+
 def add_common_options(parser: argparse.ArgumentParser) -> None:
     """Add ``-q`` and ``--debug`` to a sub-command."""
     parser.add_argument(
@@ -60,14 +109,9 @@ def add_common_options(parser: argparse.ArgumentParser) -> None:
 
 def add_parameter_options(parser: argparse.ArgumentParser) -> None:
     """Add ``-P``, ``--params``, ``--set``, ``--part`` and ``--tolerance``."""
-    parser.add_argument(
-        "-P",
-        "-D",
-        dest="assignments",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="set a model parameter (repeatable; -D as in OpenSCAD); the value is parsed by "
+    add_assignments(
+        parser,
+        "set a model parameter (repeatable; -D as in OpenSCAD); the value is parsed by "
         "the parameter's type",
     )
     parser.add_argument(

@@ -12,9 +12,9 @@ from dqcad.cli.common import (
     EXIT_FAILURE,
     EXIT_OK,
     PROG,
-    HelpFormatter,
     UsageError,
     add_common_options,
+    command_parser,
     format_number,
 )
 from dqcad.errors import DqcadError
@@ -39,12 +39,13 @@ BREP_SUFFIXES = (*STEP_SUFFIXES, ".brep")
 
 def add_parser(sub: Any) -> None:
     """Register the ``info`` sub-command."""
-    parser = sub.add_parser(
+    parser = command_parser(
+        sub,
         "info",
         help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP/BREP file",
         description="Measure FILE and check that it is a closed, consistently oriented solid.",
         epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
+        model=False,
     )
     parser.add_argument(
         "files", metavar="FILE", nargs="+", help="a .stl, .3mf, .obj, .glb, .step or .brep file"

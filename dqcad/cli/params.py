@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from dqcad.cli.common import EXIT_OK, HelpFormatter, add_common_options, check_model_path
+from dqcad.cli.common import EXIT_OK, add_common_options, check_model_path, command_parser
 
 EXAMPLES = """\
 examples:
@@ -19,14 +19,13 @@ examples:
 
 def add_parser(sub: Any) -> None:
     """Register the ``params`` sub-command."""
-    parser = sub.add_parser(
+    parser = command_parser(
+        sub,
         "params",
         help="print a model's parameters (name, type, default, bounds, help) as JSON",
         description="Load MODEL.py (without building it) and print its parameter schema.",
         epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
     )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
     form = parser.add_mutually_exclusive_group()
     form.add_argument("--text", action="store_true", help="human-readable list instead of JSON")
     form.add_argument(

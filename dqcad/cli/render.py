@@ -8,13 +8,13 @@ from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
-    HelpFormatter,
     Progress,
     UsageError,
     add_common_options,
     add_parameter_options,
     check_model_path,
     check_output_dir,
+    command_parser,
 )
 from dqcad.errors import InputError
 
@@ -35,13 +35,14 @@ Views: iso, iso-back, iso-left, iso-right, front, back, left, right, top, bottom
 
 def add_parser(sub: Any) -> None:
     """Register the ``render`` sub-command."""
-    parser = sub.add_parser(
+    parser = command_parser(
+        sub,
         "render",
         help="render a model or mesh file to a shaded PNG (headless), optionally with frames",
         description="Render MODEL.py (built with its parameters) or a mesh/STEP file to PNG "
         "with a numpy z-buffer: no display, no GPU.",
         epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
+        model=False,
     )
     parser.add_argument(
         "source",

@@ -8,11 +8,12 @@ from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
-    HelpFormatter,
     UsageError,
+    add_assignments,
     add_common_options,
     check_model_path,
     check_output_dir,
+    command_parser,
 )
 from dqcad.errors import InputError
 
@@ -32,15 +33,14 @@ number needs both bounds: Param(min=..., max=...) in the model, or --range NAME=
 
 def add_parser(sub: Any) -> None:
     """Register the ``sample`` sub-command."""
-    parser = sub.add_parser(
+    parser = command_parser(
+        sub,
         "sample",
         help="write parameter sets over a model's bounds (grid, random, Latin hypercube)",
         description="Make parameter sets for MODEL.py from its Param bounds and write them in "
         "the OpenSCAD customizer format that 'dqcad build --params' reads.",
         epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
     )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
     parser.add_argument(
         "--grid",
         metavar="NAME=LO:HI:N",
@@ -60,15 +60,7 @@ def add_parser(sub: Any) -> None:
         default=[],
         help="sample NAME within LO..HI (for parameters without bounds, or to narrow them)",
     )
-    parser.add_argument(
-        "-P",
-        "-D",
-        dest="assignments",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="fix a parameter in every set (not varied)",
-    )
+    add_assignments(parser, "fix a parameter in every set (not varied)")
     parser.add_argument(
         "--prefix", default="set", help="set names are PREFIX0001, PREFIX0002, ... (default set)"
     )

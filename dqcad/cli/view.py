@@ -9,11 +9,12 @@ from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
-    HelpFormatter,
     UsageError,
+    add_assignments,
     add_common_options,
     check_model_path,
     check_output_dir,
+    command_parser,
     positive_float,
 )
 
@@ -31,24 +32,15 @@ Stop it with Ctrl-C.
 
 def add_parser(sub: Any) -> None:
     """Register the ``view`` sub-command."""
-    parser = sub.add_parser(
+    parser = command_parser(
+        sub,
         "view",
         help="show a model in the browser: frames, twist and fold maps, live reload",
         description="Serve a page showing MODEL.py on 127.0.0.1, rebuilt whenever the file (or "
         "a local module it imports) changes; inputs on the page set the parameters.",
         epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
     )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
-    parser.add_argument(
-        "-P",
-        "-D",
-        dest="assignments",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="set a model parameter (repeatable); the page starts from these values",
-    )
+    add_assignments(parser, "set a model parameter (repeatable); the page starts from these values")
     parser.add_argument(
         "--port", type=int, default=0, metavar="N", help="port to listen on (default: a free one)"
     )
