@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
@@ -14,21 +13,11 @@ from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.frames import translate
 from dqcad.dsl.profiles import circle
 from dqcad.errors import GeometryError, InputError
-from dqcad.tolerances import Tolerance, as_tolerance
+from dqcad.tolerances import Tolerance, as_tolerance, check_positive
 
 #: Pitch of a closed end coil as a multiple of the wire diameter: the coils nearly touch; the
 #: 5 % gap keeps the solid one valid manifold instead of coils fused along a line.
 CLOSED_PITCH = 1.05
-
-
-def _positive(value: Any, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"expected a number for {name}, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise InputError(f"expected a finite {name} > 0, got {value!r}")
-    return v
 
 
 def spring(
@@ -77,12 +66,12 @@ def spring(
     >>> round(float(hi[0] - lo[0]), 2) <= 5.0
     True
     """
-    w = _positive(wire, "wire diameter")
-    od = _positive(outer_diameter, "outer diameter")
-    turns = _positive(active_turns, "active turns")
+    w = check_positive(wire, "wire diameter")
+    od = check_positive(outer_diameter, "outer diameter")
+    turns = check_positive(active_turns, "active turns")
     if ends not in ("closed", "ground", "open"):
         raise InputError(f"expected ends 'closed', 'ground' or 'open', got {ends!r}")
-    p = 2.5 * w if pitch is None else _positive(pitch, "pitch")
+    p = 2.5 * w if pitch is None else check_positive(pitch, "pitch")
     rm = 0.5 * (od - w)
     if not rm > w:
         raise GeometryError(
