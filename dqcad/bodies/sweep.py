@@ -397,8 +397,11 @@ def _check_closed(closed: Any, where: str) -> bool | None:
     raise InputError(f"expected closed=True, False or None for {where}, got {closed!r}")
 
 
-def _check_node(node: Any, where: str) -> None:
-    """Check the fields a sweep and a loft share (their ``__post_init__``)."""
+def _check_node(node: Any, where: str, **frozen: Any) -> None:
+    """Check the fields a sweep and a loft share (their ``__post_init__``); store ``frozen``."""
+    object.__setattr__(node, "align", _check_align(node.align))
+    for name, value in frozen.items():
+        object.__setattr__(node, name, value)
     object.__setattr__(node, "closed", _check_closed(node.closed, where))
     object.__setattr__(node, "segments", check_segments(node.segments, where))
     if node.samples is not None and (
@@ -454,12 +457,21 @@ class _Swept(Body):
         return self._resample(tol, self.samples if samples is None else samples)
 
     def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
+        own = self.grid.pieces if tol == self.tolerance else None
+        return self._sampled(tol, samples, own)
+
+    def _sampled(self, tol: Tolerance, samples: int | None, own: Any) -> SectionGrid:
+        raise NotImplementedError
+
+    @property
+    def _given_frames(self) -> Any:
+        """The FrameCurve or frame batch the node was given."""
         raise NotImplementedError
 
     @property
     def frame_curve(self) -> Any:
         """The FrameCurve the node samples (its exact path), or None for a given frame batch."""
-        raise NotImplementedError
+        return self._given_frames if is_frame_curve(self._given_frames) else None
 
     @property
     def end_cap_shared(self) -> bool:
@@ -525,22 +537,17 @@ class Sweep(_Swept):
     grid: SectionGrid = field(repr=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "align", _check_align(self.align))
-        object.__setattr__(self, "path", _frozen_batch(self.path))
-        object.__setattr__(self, "scale", _frozen_batch(self.scale))
-        _check_node(self, "sweep")
+        _check_node(self, "sweep", path=_frozen_batch(self.path), scale=_frozen_batch(self.scale))
 
-    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
-        own = self.grid.pieces if tol == self.tolerance else None
+    def _sampled(self, tol: Tolerance, samples: int | None, own: Any) -> SectionGrid:
         return _sweep_grid(
             self.profile, self.path, self.align, self.closed, self.scale, samples,
             self.segments, tol, own,
         )  # fmt: skip
 
     @property
-    def frame_curve(self) -> Any:
-        """The FrameCurve the sweep follows, or None when it was given a frame batch."""
-        return self.path if is_frame_curve(self.path) else None
+    def _given_frames(self) -> Any:
+        return self.path
 
     @property
     def end_cap_shared(self) -> bool:
@@ -825,21 +832,17 @@ class Loft(_Swept):
     align: str = "frame"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "align", _check_align(self.align))
-        object.__setattr__(self, "profiles", tuple(self.profiles))
-        object.__setattr__(self, "frames", _frozen_batch(self.frames))
-        _check_node(self, "loft")
+        profiles = tuple(self.profiles)
+        _check_node(self, "loft", profiles=profiles, frames=_frozen_batch(self.frames))
 
-    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
-        own = self.grid.pieces if tol == self.tolerance else None
+    def _sampled(self, tol: Tolerance, samples: int | None, own: Any) -> SectionGrid:
         return _loft_grid(
             self.profiles, self.frames, self.closed, samples, self.segments, tol, own, self.align
         )
 
     @property
-    def frame_curve(self) -> Any:
-        """The FrameCurve the loft blends along, or None when it was given a frame batch."""
-        return self.frames if is_frame_curve(self.frames) else None
+    def _given_frames(self) -> Any:
+        return self.frames
 
     @property
     def matched_by_resampling(self) -> bool:
