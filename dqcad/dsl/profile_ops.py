@@ -12,6 +12,7 @@ straight, within the chordal tolerance of the true curve.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -85,6 +86,40 @@ def _piece(edge: Edge, s0: float, s1: float, p0: np.ndarray, p1: np.ndarray) -> 
     return ArcEdge(arc.center, arc.axes, a0, (s1 - s0) * arc.sweep)
 
 
+def _loop_of_runs(seg: list, points: Any, loops: list, joins: Callable[[int], bool]) -> Loop:
+    """One result contour as edges: each run of segments along one original edge becomes that
+    edge's piece, every other segment a line from ``points[k]`` to ``points[k + 1]``.
+
+    ``seg[k]`` is ``(loop, edge, s0, s1)`` for a segment on an original edge, else None;
+    ``joins(k)`` tells whether segment k continues the run of segment k - 1. A contour whose
+    segments all join is one whole closed original edge (a circle or an ellipse).
+    """
+    m = len(seg)
+    start = next((k for k in range(m) if not joins(k)), None)
+    if start is None:
+        la, e, s0, s1 = seg[0]
+        edge = loops[la][0].edges[e]
+        return Loop((edge if s1 > s0 else edge.reversed(),))
+    order = [(start + k) % m for k in range(m)]
+    edges: list[Edge] = []
+    k = 0
+    while k < m:
+        i = order[k]
+        if seg[i] is None:
+            edges.append(LineEdge(tuple(points[i]), tuple(points[(i + 1) % m])))
+            k += 1
+            continue
+        j = k
+        while j + 1 < m and joins(order[j + 1]):
+            j += 1
+        last = order[j]
+        la, e, s0, _ = seg[i]
+        s1 = seg[last][3]
+        edges.append(_piece(loops[la][0].edges[e], s0, s1, points[i], points[(last + 1) % m]))
+        k = j + 1
+    return Loop(tuple(edges))
+
+
 def _rebuild(contour: np.ndarray, match: np.ndarray, owner: np.ndarray, loops: list) -> Loop:
     """Edges of one result contour: original (sub-)edges where it follows them, lines elsewhere."""
     m = len(contour)
@@ -97,31 +132,7 @@ def _rebuild(contour: np.ndarray, match: np.ndarray, owner: np.ndarray, loops: l
         a, b = seg[k - 1], seg[k]
         return a is not None and b is not None and a[:2] == b[:2] and a[3] == b[2]
 
-    if all(s is not None for s in seg) and all(joins(k) for k in range(m)):
-        # The contour is one closed original edge (a circle or an ellipse), whole.
-        la, e, s0, s1 = seg[0]
-        edge = loops[la][0].edges[e]
-        return Loop((edge if s1 > s0 else edge.reversed(),))
-    start = next((k for k in range(m) if not joins(k)), 0)
-    order = [(start + k) % m for k in range(m)]
-    edges: list[Edge] = []
-    k = 0
-    while k < m:
-        i = order[k]
-        s = seg[i]
-        if s is None:
-            edges.append(LineEdge(tuple(pts[i]), tuple(pts[(i + 1) % m])))
-            k += 1
-            continue
-        j = k
-        while j + 1 < m and joins(order[j + 1]):
-            j += 1
-        last = order[j]
-        la, e, s0, _ = s
-        s1 = seg[last][3]
-        edges.append(_piece(loops[la][0].edges[e], s0, s1, pts[i], pts[(last + 1) % m]))
-        k = j + 1
-    return Loop(tuple(edges))
+    return _loop_of_runs(seg, pts, loops, joins)
 
 
 def _sources(contour: np.ndarray, loops: list, eps: float) -> list[tuple[int, int] | None]:
@@ -273,29 +284,7 @@ def _rebuild_exact(
         a, b = seg[k - 1], seg[k]
         return a is not None and b is not None and a[:2] == b[:2] and abs(a[3] - b[2]) < 1e-12
 
-    start = next((k for k in range(m) if not joins(k)), None)
-    if start is None:
-        la, e, s0, s1 = seg[0]
-        edge = loops[la][0].edges[e]
-        return Loop((edge if s1 > s0 else edge.reversed(),))
-    order = [(start + k) % m for k in range(m)]
-    edges: list[Edge] = []
-    k = 0
-    while k < m:
-        i = order[k]
-        if seg[i] is None:
-            edges.append(LineEdge(tuple(point[i]), tuple(point[(i + 1) % m])))
-            k += 1
-            continue
-        j = k
-        while j + 1 < m and joins(order[j + 1]):
-            j += 1
-        last = order[j]
-        la, e, s0, _ = seg[i]
-        s1 = seg[last][3]
-        edges.append(_piece(loops[la][0].edges[e], s0, s1, point[i], point[(last + 1) % m]))
-        k = j + 1
-    return Loop(tuple(edges))
+    return _loop_of_runs(seg, point, loops, joins)
 
 
 def _check_operand(other: Any, op: str) -> Any:
