@@ -48,6 +48,16 @@ def _index_text(flat_index: int, shape: tuple[int, ...]) -> str:
     return " at index " + (str(int(idx[0])) if len(idx) == 1 else str(tuple(int(i) for i in idx)))
 
 
+def _numbers(x: Any, name: str, shape: str) -> np.ndarray:
+    """``x`` as a float64 array, or InputError: ``name`` expected as numbers of ``shape``."""
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(
+            f"expected {name} as numbers with shape {shape}, got {type(x).__name__}: {exc}"
+        ) from None
+
+
 def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
     """Return ``x`` as a float64 array whose trailing dimensions are ``last``, all finite.
 
@@ -71,14 +81,8 @@ def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
         When ``x`` is not numeric, its trailing shape is not ``last``, or it holds NaN or
         infinity (the message names the first bad index).
     """
-    try:
-        # A DualQuaternion gives its stored (..., 8) array through ``__array__``.
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(
-            f"expected {name} as numbers with shape (..., "
-            f"{', '.join(map(str, last))}), got {type(x).__name__}: {exc}"
-        ) from None
+    # A DualQuaternion gives its stored (..., 8) array through ``__array__``.
+    a = _numbers(x, name, f"(..., {', '.join(map(str, last))})")
     if a.ndim < len(last) or a.shape[a.ndim - len(last) :] != last:
         raise InputError(
             f"expected {name} with shape (..., {', '.join(map(str, last))}), got {a.shape}"
@@ -336,13 +340,7 @@ def frozen_result(a: Any) -> np.ndarray:
 
 def transform_array(x: Any, name: str) -> np.ndarray:
     """Checked ``(..., 8)`` array of ``(..., 8)`` components or rigid ``(..., 4, 4)`` matrices."""
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(
-            f"expected {name} as numbers with shape (..., 8) or (..., 4, 4), "
-            f"got {type(x).__name__}: {exc}"
-        ) from None
+    a = _numbers(x, name, "(..., 8) or (..., 4, 4)")
     if a.ndim >= 2 and a.shape[-2:] == (4, 4):
         return frozen_result(matrix_array(a))
     return check_dual_quaternions(a, name)

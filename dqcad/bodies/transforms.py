@@ -9,19 +9,10 @@ from typing import Any
 import numpy as np
 
 from dqcad.bodies.tree import Body, _set, frozen_array
+from dqcad.dsl.frames import check_vector
 from dqcad.errors import InputError
 
 __all__ = ["Mirrored", "Scaled", "mirror_matrix"]
-
-
-def _vector3(value: Any, name: str) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"expected three numbers for {name}, got {value!r}") from None
-    if v.shape != (3,) or not np.isfinite(v).all():
-        raise InputError(f"expected a finite 3D vector for {name}, got {value!r}")
-    return v
 
 
 def mirror_matrix(normal: Any) -> np.ndarray:
@@ -41,7 +32,7 @@ def mirror_matrix(normal: Any) -> np.ndarray:
     InputError
         A zero, non-finite or malformed normal.
     """
-    n = _vector3(normal, "the mirror normal")
+    n = check_vector("the mirror normal", normal)
     length = float(np.linalg.norm(n))
     if not length > 1e-12:
         raise InputError(f"expected a non-zero mirror normal, got {normal!r}")
@@ -76,7 +67,7 @@ class Mirrored(Body):
     def __post_init__(self) -> None:
         if not isinstance(self.child, Body):
             raise InputError(f"expected a Body to mirror, got {type(self.child).__name__}")
-        n = _vector3(self.normal, "the mirror normal")
+        n = check_vector("the mirror normal", self.normal)
         length = float(np.linalg.norm(n))
         if not length > 1e-12:
             raise InputError(f"expected a non-zero mirror normal, got {self.normal!r}")
@@ -115,7 +106,7 @@ class Scaled(Body):
     def __post_init__(self) -> None:
         if not isinstance(self.child, Body):
             raise InputError(f"expected a Body to scale, got {type(self.child).__name__}")
-        f = _vector3(self.factors, "the scale factors")
+        f = check_vector("the scale factors", self.factors)
         if not (f > 0).all():
             raise InputError(
                 f"expected positive scale factors, got {f.tolist()}; use Body.mirrored(normal) "
@@ -158,4 +149,4 @@ def scale_factors(s: Any) -> np.ndarray:
         if not math.isfinite(v):
             raise InputError(f"expected a finite scale factor, got {s!r}")
         return np.full(3, v)
-    return _vector3(s, "the scale factors")
+    return check_vector("the scale factors", s)
