@@ -14,7 +14,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from dqcad.bodies.fields import (
+from dqcad.bodies.fields import (  # noqa: F401  (re-exported: they were defined here)
     check_rigid_matrices,
     circle_segments,
     control_matrices,
@@ -39,14 +39,6 @@ __all__ = [
     "ShapeLeaf",
     "Union",
     "NodeFrames",
-    "check_rigid_matrices",
-    "circle_segments",
-    "control_matrices",
-    "frame_matrices",
-    "frozen_array",
-    "is_frame_curve",
-    "matrix_of_frame",
-    "read_only",
 ]
 
 
