@@ -97,6 +97,18 @@ def _arc_step(radius: float, chordal: float, angular_rad: float) -> float:
     return min(chord_step, angular_rad)
 
 
+def mapped_frame(
+    edge: Edge, matrix: np.ndarray, offset: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The centre and axes of an arc-like edge mapped by ``p -> matrix @ p + offset``."""
+    return matrix @ np.array(edge.center) + offset, matrix @ np.array(edge.axes)
+
+
+def dense_points(edge: Edge) -> np.ndarray:
+    """4097 points along ``edge`` (for bounds of curves without closed-form extremes), mm."""
+    return edge._points(np.linspace(0.0, 1.0, 4097))
+
+
 class Edge:
     """One edge of a profile loop, parametrised by ``s`` in [0, 1] in loop direction.
 
@@ -442,12 +454,7 @@ class ArcEdge(Edge):
         -------
         ArcEdge
         """
-        return ArcEdge(
-            matrix @ np.array(self.center) + offset,
-            matrix @ np.array(self.axes),
-            self.start_angle,
-            self.sweep,
-        )
+        return ArcEdge(*mapped_frame(self, matrix, offset), self.start_angle, self.sweep)
 
     def signed_area_term(self) -> float:
         """Exact share of the loop's signed area, (1/2) integral of x dy - y dx.
@@ -505,8 +512,7 @@ class ArcEdge(Edge):
             if self._contains_angle(cand)[0]:
                 best.append(float(np.linalg.norm(c)) + r)
             return max(best)
-        pts = self._points(np.linspace(0.0, 1.0, 4097))
-        return float(np.linalg.norm(pts, axis=1).max())
+        return float(np.linalg.norm(dense_points(self), axis=1).max())
 
     def sample_parameters(
         self, chordal: float, angular_rad: float, segments: int | None

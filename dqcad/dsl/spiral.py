@@ -7,7 +7,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dqcad.dsl.edges import TAU, Edge, _arc_step, _cross, check_finite_point
+from dqcad.dsl.edges import (
+    TAU,
+    Edge,
+    _arc_step,
+    _cross,
+    check_finite_point,
+    dense_points,
+    mapped_frame,
+)
 from dqcad.errors import InputError
 
 
@@ -106,14 +114,8 @@ class SpiralEdge(Edge):
         -------
         SpiralEdge
         """
-        return SpiralEdge(
-            matrix @ np.array(self.center) + offset,
-            matrix @ np.array(self.axes),
-            self.r0,
-            self.r1,
-            self.start_angle,
-            self.sweep,
-        )
+        center, axes = mapped_frame(self, matrix, offset)
+        return SpiralEdge(center, axes, self.r0, self.r1, self.start_angle, self.sweep)
 
     def signed_area_term(self) -> float:
         """Exact share of the loop's signed area: (1/2) integral of x dy - y dx.
@@ -138,7 +140,7 @@ class SpiralEdge(Edge):
         -------
         min, max : ndarray, shape (2,), mm
         """
-        pts = self._points(np.linspace(0.0, 1.0, 4097))
+        pts = dense_points(self)
         return pts.min(axis=0), pts.max(axis=0)
 
     def extent(self) -> float:
@@ -148,8 +150,7 @@ class SpiralEdge(Edge):
         -------
         float, mm
         """
-        pts = self._points(np.linspace(0.0, 1.0, 4097))
-        return float(np.linalg.norm(pts, axis=1).max())
+        return float(np.linalg.norm(dense_points(self), axis=1).max())
 
     def sample_parameters(
         self, chordal: float, angular_rad: float, segments: int | None
