@@ -58,6 +58,11 @@ class Terminated(SystemExit):
     A ``SystemExit`` (not an ``Exception``) so that no ``except Exception`` swallows it: every
     open group removes its temporaries on the way out, and a program that does not catch it
     exits with status :attr:`status` (143 = 128 + SIGTERM), as if SIGTERM had ended it.
+
+    Parameters
+    ----------
+    message : str
+        Why the program stops (default ``"terminated by SIGTERM"``).
     """
 
     status = 128 + int(signal.SIGTERM)
@@ -80,6 +85,12 @@ def terminate_on_sigterm() -> Iterator[None]:
 
     Outside the main thread, or when the program installed its own SIGTERM handler, this does
     nothing.
+
+    Yields
+    ------
+    None
+        While the block runs, SIGTERM raises :class:`Terminated` in the main thread; the
+        previous handler is restored afterwards.
     """
     if threading.current_thread() is not threading.main_thread():
         yield

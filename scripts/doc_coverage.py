@@ -1,6 +1,7 @@
 """Count the public names of dqcad whose docstrings lack numpydoc sections.
 
-Run: ``python scripts/doc_coverage.py [--list] [--reference]``.
+Run: ``python scripts/doc_coverage.py [--list] [--reference | --non-reference]
+[--only GLOB] [--exclude GLOB]``.
 
 A public definition is a module-level function or class whose name has no leading ``_``, in a
 module whose path has no component with a leading ``_`` (``__init__.py`` aside), and every
@@ -12,13 +13,18 @@ sections. A docstring has sections when it has at least one of the underlined he
 Parameters, Returns, Yields, Raises, Attributes or Examples.
 
 ``--reference`` keeps only the names the API reference documents (the public modules'
-``__all__`` lists, as in ``docs/_ext/dqcad_api.py``) and the methods of its classes.
+``__all__`` lists, as in ``docs/_ext/dqcad_api.py``) and the methods of its classes;
+``--non-reference`` keeps the others. ``--only GLOB`` and ``--exclude GLOB`` (repeatable) keep or
+drop module files by their path from the repository root, e.g.
+``--only 'dqcad/kernels/brep*.py'``. ``tests/test_doc_coverage.py`` holds every name to the
+rule through :func:`lacking_sections`.
 """
 
 from __future__ import annotations
 
 import argparse
 import ast
+import fnmatch
 import re
 import sys
 from dataclasses import dataclass
@@ -36,6 +42,7 @@ class Definition:
     """One public definition: where it is, what it is, and the state of its docstring."""
 
     module: str
+    path: str  # from the repository root, e.g. "dqcad/cli/common.py"
     qualname: str
     kind: str  # "function", "class", "method" or "property"
     has_doc: bool
@@ -89,12 +96,18 @@ def definitions(path: Path) -> list[Definition]:
     name = module_name(path)
     if name is None:
         return []
-    tree = ast.parse(path.read_text())
+    return definitions_in(path.read_text(), name, path.relative_to(ROOT).as_posix())
+
+
+def definitions_in(source: str, name: str, path: str) -> list[Definition]:
+    """The public definitions in the ``source`` of the module ``name`` at ``path``."""
+    tree = ast.parse(source)
     found = []
 
     def add(node: ast.AST, qualname: str, kind: str, needs: bool) -> None:
         doc = ast.get_docstring(node) or ""
-        found.append(Definition(name, qualname, kind, bool(doc), bool(SECTION.search(doc)), needs))
+        has = bool(SECTION.search(doc))
+        found.append(Definition(name, path, qualname, kind, bool(doc), has, needs))
 
     for node in tree.body:
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and not node.name.startswith(
@@ -146,26 +159,53 @@ def reference_names() -> set[tuple[str, str]]:
     return names
 
 
+def all_definitions(only: list[str] = (), exclude: list[str] = ()) -> list[Definition]:
+    """Every public definition of the package, in files matching an ``only`` glob (all when
+    none is given) and no ``exclude`` glob (paths from the repository root)."""
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if only and not any(fnmatch.fnmatch(rel, g) for g in only):
+            continue
+        if any(fnmatch.fnmatch(rel, g) for g in exclude):
+            continue
+        found += definitions(path)
+    return found
+
+
+def lacking_sections(found: list[Definition]) -> list[Definition]:
+    """The definitions without a docstring, or needing numpydoc sections and having none."""
+    return [d for d in found if not d.has_doc or (d.needs_sections and not d.has_sections)]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--list", action="store_true", help="list the names lacking sections")
-    parser.add_argument("--reference", action="store_true", help="only the API reference names")
+    scope = parser.add_mutually_exclusive_group()
+    scope.add_argument("--reference", action="store_true", help="only the API reference names")
+    scope.add_argument("--non-reference", action="store_true", help="only the other names")
+    parser.add_argument("--only", action="append", default=[], metavar="GLOB", help="files kept")
+    parser.add_argument(
+        "--exclude", action="append", default=[], metavar="GLOB", help="files left out"
+    )
     args = parser.parse_args(argv)
-    found = [d for path in sorted(PACKAGE.rglob("*.py")) for d in definitions(path)]
-    if args.reference:
+    found = all_definitions(args.only, args.exclude)
+    if args.reference or args.non_reference:
         keep = reference_names()
-        found = [d for d in found if (d.module, d.qualname) in keep]
+        found = [d for d in found if ((d.module, d.qualname) in keep) == args.reference]
     no_doc = [d for d in found if not d.has_doc]
     needing = [d for d in found if d.needs_sections]
     lacking = [d for d in needing if not d.has_sections]
-    scope = "API reference" if args.reference else "all public"
+    scope = "API reference" if args.reference else "other" if args.non_reference else "all public"
+    if args.only or args.exclude:
+        scope += f" (files: only {args.only or 'all'}, excluding {args.exclude or 'none'})"
     print(f"{scope} definitions: {len(found)}")
     print(f"  without a docstring: {len(no_doc)}")
     print(f"  with numpydoc sections: {sum(d.has_sections for d in found)}")
     print(f"  needing sections (arguments or a return value): {len(needing)}")
     print(f"  needing sections but without any: {len(lacking)}")
     if args.list:
-        for d in sorted(set(no_doc) | set(lacking), key=lambda d: (d.module, d.qualname)):
+        for d in sorted(lacking_sections(found), key=lambda d: (d.module, d.qualname)):
             state = "no docstring" if not d.has_doc else "no sections"
             print(f"{d.module}.{d.qualname}  [{d.kind}, {state}]")
     return 0

@@ -29,7 +29,14 @@ Exit status: 0 success, 1 model, geometry or file error, 2 usage error.
 
 
 def make_parser() -> argparse.ArgumentParser:
-    """Return the argument parser of the ``dqcad`` command."""
+    """Return the argument parser of the ``dqcad`` command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        With ``--version`` and one sub-parser per command (build, params, info, render, sample,
+        view); each sets ``args.run`` to its command's ``run``.
+    """
     from dqcad import __version__
 
     parser = argparse.ArgumentParser(
@@ -50,7 +57,19 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name.
+
+    Returns
+    -------
+    int
+        0 on success, 1 for a model, geometry or file error, 2 for a usage error (no command
+        included), 130 after Ctrl-C, 143 after SIGTERM; errors are reported on stderr, not raised.
+    """
     parser = make_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):

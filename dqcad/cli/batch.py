@@ -22,7 +22,13 @@ MESH_SUFFIXES = (".stl", ".3mf", ".obj", ".glb")
 
 def add_options(parser: argparse.ArgumentParser) -> None:
     """Add ``--scheduler``, ``--retries``, ``--no-cache``, ``--cache-dir``, ``--manifest`` and
-    ``--contact-sheet`` to ``dqcad build``."""
+    ``--contact-sheet`` to ``dqcad build``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The ``build`` sub-command's parser; the options go into one argument group.
+    """
     group = parser.add_argument_group("batches of parameter sets")
     group.add_argument(
         "--scheduler",
@@ -61,7 +67,21 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 
 def wanted(args: argparse.Namespace, sets: dict[str, Any] | None) -> bool:
-    """Whether this build goes through the batch route (cache, cluster, manifest, sheet)."""
+    """Whether this build goes through the batch route (cache, cluster, manifest, sheet).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``dqcad build`` options.
+    sets : dict of str to dict, or None
+        The parameter sets chosen from ``--params`` (None without a file).
+
+    Returns
+    -------
+    bool
+        True for ``--scheduler``, ``--manifest``, ``--contact-sheet``, URL outputs, or several
+        sets with the cache on.
+    """
     from dqcad.batch.outputs import is_url
 
     if args.scheduler or args.manifest or args.contact_sheet:
@@ -74,7 +94,32 @@ def wanted(args: argparse.Namespace, sets: dict[str, Any] | None) -> bool:
 def build(
     args: argparse.Namespace, model: Any, sets: dict[str, Any] | None, progress: Progress
 ) -> list[Any]:
-    """Build the sets through :func:`~dqcad.batch.runner.build_batch`; return their records."""
+    """Build the sets through :func:`~dqcad.batch.runner.build_batch`; return their records.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``dqcad build`` options.
+    model : Model
+        The loaded model script.
+    sets : dict of str to dict, or None
+        Parameter sets by name; None builds the defaults as the set ``default``.
+    progress : Progress
+        Where stage and result lines go.
+
+    Returns
+    -------
+    list of BuildRecord
+        One per set, in the order they finished.
+
+    Raises
+    ------
+    UsageError
+        Bad output templates, an unwritable manifest or sheet folder, a contact sheet without
+        Pillow or without a mesh output.
+    CommandFailed
+        When some sets failed (each already reported).
+    """
     from dqcad.batch.outputs import check_templates
 
     sets = sets if sets is not None else {"default": {}}

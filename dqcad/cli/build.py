@@ -51,7 +51,13 @@ Exit status: 0 success, 1 model, geometry or write error or timeout, 2 usage err
 
 
 def add_parser(sub: Any) -> None:
-    """Register the ``build`` sub-command."""
+    """Register the ``build`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where ``dqcad``'s sub-commands are registered.
+    """
     parser = command_parser(
         sub,
         "build",
@@ -101,7 +107,27 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad build``; returns the exit status."""
+    """Run ``dqcad build``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (model, outputs, parameters, tolerances, jobs, batch options).
+
+    Returns
+    -------
+    int
+        0 when every output of every set was written.
+
+    Raises
+    ------
+    UsageError
+        A bad command line: missing model, bad outputs or destinations, unknown sets or parts.
+    DqcadError
+        A model, geometry or write failure (reported by :func:`~dqcad.cli.main`).
+    CommandFailed
+        Some parameter sets failed; each was reported as it happened.
+    """
     from dqcad.models import load_model
     from dqcad.pipeline import check_outputs
     from dqcad.workers import deadline

@@ -29,7 +29,15 @@ class UsageError(Exception):
 
 
 class CommandFailed(Exception):
-    """A failure already reported in full (e.g. by a worker); carries the exit status."""
+    """A failure already reported in full (e.g. by a worker); carries the exit status.
+
+    Parameters
+    ----------
+    message : str
+        What failed (already shown in full; this is the summary).
+    status : int
+        The exit status to return (default 1).
+    """
 
     def __init__(self, message: str, status: int = EXIT_FAILURE):
         super().__init__(message)
@@ -37,7 +45,13 @@ class CommandFailed(Exception):
 
 
 class HelpFormatter(argparse.HelpFormatter):
-    """Wraps one-paragraph descriptions; keeps multi-line example blocks as written."""
+    """Wraps one-paragraph descriptions; keeps multi-line example blocks as written.
+
+    Parameters
+    ----------
+    prog : str
+        The program name argparse shows in the usage line.
+    """
 
     def __init__(self, prog: str) -> None:
         super().__init__(prog, max_help_position=30)
@@ -98,7 +112,13 @@ def add_assignments(parser: argparse.ArgumentParser, help: str) -> None:
 
 
 def add_common_options(parser: argparse.ArgumentParser) -> None:
-    """Add ``-q`` and ``--debug`` to a sub-command."""
+    """Add ``-q`` and ``--debug`` to a sub-command.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        A sub-command's parser; adds ``args.quiet`` and ``args.debug``.
+    """
     parser.add_argument(
         "-q", "--quiet", action="store_true", help="no progress or result lines on stderr"
     )
@@ -108,7 +128,14 @@ def add_common_options(parser: argparse.ArgumentParser) -> None:
 
 
 def add_parameter_options(parser: argparse.ArgumentParser) -> None:
-    """Add ``-P``, ``--params``, ``--set``, ``--part`` and ``--tolerance``."""
+    """Add ``-P``, ``--params``, ``--set``, ``--part`` and ``--tolerance``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        A sub-command's parser; adds ``args.assignments``, ``args.params``, ``args.sets``,
+        ``args.parts`` and ``args.tolerance`` (mm).
+    """
     add_assignments(
         parser,
         "set a model parameter (repeatable; -D as in OpenSCAD); the value is parsed by "
@@ -146,7 +173,22 @@ def add_parameter_options(parser: argparse.ArgumentParser) -> None:
 
 
 def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
+    """argparse type: a finite number > 0.
+
+    Parameters
+    ----------
+    text : str
+        The option's value as typed.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For text that is not a number, or a number that is not finite and > 0.
+    """
     try:
         value = float(text)
     except ValueError:
@@ -157,7 +199,22 @@ def positive_float(text: str) -> float:
 
 
 def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
+    """argparse type: an integer >= 1.
+
+    Parameters
+    ----------
+    text : str
+        The option's value as typed.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For text that is not a whole number, or one below 1.
+    """
     try:
         value = int(text)
     except ValueError:
@@ -172,6 +229,23 @@ def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO =
 
     Model errors show the model's own file, line and message; ``--debug`` adds the full
     traceback. Unexpected exceptions are reported as internal errors.
+
+    Parameters
+    ----------
+    command : str
+        The sub-command, for the ``dqcad COMMAND: error:`` prefix.
+    exc : BaseException
+        What ended the command.
+    debug : bool
+        Print the full traceback first.
+    stream : text stream
+        Where the report goes (default ``sys.stderr``).
+
+    Returns
+    -------
+    int
+        2 for a usage error, the carried status of a :class:`CommandFailed`, 130 for Ctrl-C,
+        143 for SIGTERM, else 1.
     """
     prefix = f"{PROG} {command}: error:"
     if isinstance(exc, UsageError):
@@ -201,7 +275,22 @@ def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO =
 
 
 def check_model_path(path: str) -> Path:
-    """Return the model path or raise UsageError when it is missing or not a .py file."""
+    """Return the model path or raise UsageError when it is missing or not a .py file.
+
+    Parameters
+    ----------
+    path : str
+        The ``MODEL.py`` argument.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    UsageError
+        A missing file, a directory, or a suffix other than ``.py``.
+    """
     model = Path(path)
     if not model.exists():
         raise UsageError(f"model file not found: {path}")
@@ -213,7 +302,18 @@ def check_model_path(path: str) -> Path:
 
 
 def check_output_dir(path: str) -> None:
-    """Raise UsageError when the directory an output goes to is missing or not writable."""
+    """Raise UsageError when the directory an output goes to is missing or not writable.
+
+    Parameters
+    ----------
+    path : str
+        An output file name (the file need not exist).
+
+    Raises
+    ------
+    UsageError
+        A name over 255 bytes, a missing or unwritable folder, or a path that is a directory.
+    """
     if len(os.fsencode(Path(path).name)) > 255:
         raise UsageError(f"output file name longer than 255 bytes: {path}; shorten it")
     folder = Path(path).parent
@@ -232,6 +332,13 @@ class Progress:
 
     Silent unless ``enabled`` (stderr is a terminal and ``-q`` was not given); result lines are
     shown whenever the stream is a terminal and not quiet.
+
+    Parameters
+    ----------
+    enabled : bool
+        Draw the live status line (and the result lines).
+    stream : text stream
+        Where the lines go (default ``sys.stderr``).
     """
 
     def __init__(self, enabled: bool, stream: TextIO = sys.stderr):
@@ -246,12 +353,33 @@ class Progress:
 
     @classmethod
     def for_args(cls, args: argparse.Namespace) -> Progress:
-        """A Progress that is on when stderr is a terminal and ``-q`` is not given."""
+        """A Progress that is on when stderr is a terminal and ``-q`` is not given.
+
+        Parameters
+        ----------
+        args : argparse.Namespace
+            Parsed options with ``quiet``.
+
+        Returns
+        -------
+        Progress
+        """
         return cls(enabled=(not args.quiet) and _is_terminal(sys.stderr))
 
     @contextmanager
     def stage(self, text: str) -> Iterator[None]:
-        """Show ``text`` with a running clock while the block runs."""
+        """Show ``text`` with a running clock while the block runs.
+
+        Parameters
+        ----------
+        text : str
+            The stage's description (e.g. ``loading spring.py``).
+
+        Yields
+        ------
+        None
+            While the block runs the line shows ``text ... 1.2s``; it is cleared afterwards.
+        """
         if not self.enabled:
             yield
             return
@@ -270,7 +398,13 @@ class Progress:
                 self._clear()
 
     def update(self, text: str) -> None:
-        """Change the text of the running stage (e.g. a count of finished jobs)."""
+        """Change the text of the running stage (e.g. a count of finished jobs).
+
+        Parameters
+        ----------
+        text : str
+            The new description; ignored when no stage is running.
+        """
         if not self.enabled:
             return
         with self._lock:
@@ -279,7 +413,13 @@ class Progress:
                 self._draw()
 
     def error(self, text: str) -> None:
-        """Print an error line on stderr, terminal or not, without tearing the status line."""
+        """Print an error line on stderr, terminal or not, without tearing the status line.
+
+        Parameters
+        ----------
+        text : str
+            The error line (a newline is added when missing).
+        """
         with self._lock:
             if self.enabled:
                 self._clear()
@@ -289,7 +429,13 @@ class Progress:
             self.stream.flush()
 
     def line(self, text: str) -> None:
-        """Print a permanent line (e.g. ``wrote out.stl ...``)."""
+        """Print a permanent line (e.g. ``wrote out.stl ...``).
+
+        Parameters
+        ----------
+        text : str
+            The line, without its newline; not shown when the progress is off.
+        """
         if not self.enabled:
             return
         with self._lock:
@@ -334,7 +480,18 @@ def _is_terminal(stream: Any) -> bool:
 
 
 def format_number(value: float) -> str:
-    """Format a measure compactly: 6 significant digits, an exponent only when far from 1."""
+    """Format a measure compactly: 6 significant digits, an exponent only when far from 1.
+
+    Parameters
+    ----------
+    value : float
+        A volume (mm^3), area (mm^2), length (mm) or time (s).
+
+    Returns
+    -------
+    str
+        ``"0"``, ``f"{value:.6g}"`` for 1e-3 <= abs(value) < 1e7, else ``f"{value:.4e}"``.
+    """
     if value == 0:
         return "0"
     if 1e-3 <= abs(value) < 1e7:

@@ -38,7 +38,13 @@ BREP_SUFFIXES = (*STEP_SUFFIXES, ".brep")
 
 
 def add_parser(sub: Any) -> None:
-    """Register the ``info`` sub-command."""
+    """Register the ``info`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where ``dqcad``'s sub-commands are registered.
+    """
     parser = command_parser(
         sub,
         "info",
@@ -56,7 +62,23 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad info``; returns 0 when every file is a valid closed solid, 1 otherwise."""
+    """Run ``dqcad info``; returns 0 when every file is a valid closed solid, 1 otherwise.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``files`` and ``json``.
+
+    Returns
+    -------
+    int
+        0 when every file is readable and a valid closed solid, else 1.
+
+    Raises
+    ------
+    UsageError
+        A missing file or an unknown suffix.
+    """
     from dqcad.cli.meshfiles import MESH_SUFFIXES
 
     known = (*MESH_SUFFIXES, *BREP_SUFFIXES)
@@ -85,7 +107,24 @@ def run(args: argparse.Namespace) -> int:
 
 
 def measure_file(path: Path) -> dict[str, Any]:
-    """The info report of one mesh, STEP or BREP file."""
+    """The info report of one mesh, STEP or BREP file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A .stl, .3mf, .obj, .glb, .step, .stp or .brep file.
+
+    Returns
+    -------
+    dict
+        ``file``, ``format``, volume (mm^3), area (mm^2), bounds (mm), validity and its defects;
+        for STEP and BREP also solids, shells, faces and dqcad's header notes.
+
+    Raises
+    ------
+    DqcadError
+        An unreadable or malformed file; OCP missing for STEP/BREP.
+    """
     from dqcad.cli.meshfiles import read_mesh
     from dqcad.measures import measure_mesh as measure
 
@@ -98,7 +137,25 @@ def measure_file(path: Path) -> dict[str, Any]:
 
 
 def measure_step(path: Path) -> dict[str, Any]:
-    """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP)."""
+    """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A .step, .stp or .brep file.
+
+    Returns
+    -------
+    dict
+        volume (mm^3), area (mm^2), bounds (mm), counts of solids, shells and faces, validity.
+
+    Raises
+    ------
+    MissingDependencyError
+        Without OCP (``pip install dqcad[step]``).
+    InputError
+        When OCCT cannot read the file.
+    """
     from dqcad.optional import require
 
     require("OCP", "pip install dqcad[step]", f"reading {path.suffix.lower()[1:].upper()}")
@@ -138,7 +195,18 @@ def measure_step(path: Path) -> dict[str, Any]:
 
 
 def format_report(r: dict[str, Any]) -> str:
-    """Human-readable lines for an info report."""
+    """Human-readable lines for an info report.
+
+    Parameters
+    ----------
+    r : dict
+        A report of :func:`measure_file` (or one with an ``error``).
+
+    Returns
+    -------
+    str
+        The lines, newline-terminated.
+    """
     lines = [f"{r['file']} ({r['format'].upper()})"]
     if "error" in r:
         return "\n".join([*lines, f"  NOT readable: {r['error']}"]) + "\n"

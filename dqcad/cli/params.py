@@ -18,7 +18,13 @@ examples:
 
 
 def add_parser(sub: Any) -> None:
-    """Register the ``params`` sub-command."""
+    """Register the ``params`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where ``dqcad``'s sub-commands are registered.
+    """
     parser = command_parser(
         sub,
         "params",
@@ -38,7 +44,25 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad params``."""
+    """Run ``dqcad params``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``model``, ``text``, ``template``.
+
+    Returns
+    -------
+    int
+        0; the schema, list or template goes to stdout.
+
+    Raises
+    ------
+    UsageError
+        A missing or non-.py model.
+    ModelError
+        A model that fails to load.
+    """
     from dqcad.models import load_model, parameters_to_json
 
     model = load_model(check_model_path(args.model))

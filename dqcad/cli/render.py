@@ -34,7 +34,13 @@ Views: iso, iso-back, iso-left, iso-right, front, back, left, right, top, bottom
 
 
 def add_parser(sub: Any) -> None:
-    """Register the ``render`` sub-command."""
+    """Register the ``render`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where ``dqcad``'s sub-commands are registered.
+    """
     parser = command_parser(
         sub,
         "render",
@@ -70,7 +76,25 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad render``."""
+    """Run ``dqcad render``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: source, output, views, size, frames, parameters.
+
+    Returns
+    -------
+    int
+        0 when every PNG was written.
+
+    Raises
+    ------
+    UsageError
+        A non-.png output, several views without ``{view}``, a bad view or size.
+    DqcadError
+        A model, geometry, read or write failure.
+    """
     from dqcad.render import check_size, render, save_png, view_basis
 
     views = list(dict.fromkeys(args.views or ["iso"]))

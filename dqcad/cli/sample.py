@@ -32,7 +32,13 @@ number needs both bounds: Param(min=..., max=...) in the model, or --range NAME=
 
 
 def add_parser(sub: Any) -> None:
-    """Register the ``sample`` sub-command."""
+    """Register the ``sample`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where ``dqcad``'s sub-commands are registered.
+    """
     parser = command_parser(
         sub,
         "sample",
@@ -72,7 +78,24 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad sample``; returns the exit status."""
+    """Run ``dqcad sample``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: model, grid, random, lhs, seed, ranges, fixed assignments, prefix,
+        output.
+
+    Returns
+    -------
+    int
+        0 once the sets are written (or printed for ``-o -``).
+
+    Raises
+    ------
+    UsageError
+        A bad model path or output folder, or a grid, range or count the model refuses.
+    """
     from dqcad.batch.sample import format_sets, sample_sets, write_sets
     from dqcad.models import load_model
 

@@ -31,7 +31,13 @@ Stop it with Ctrl-C.
 
 
 def add_parser(sub: Any) -> None:
-    """Register the ``view`` sub-command."""
+    """Register the ``view`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where ``dqcad``'s sub-commands are registered.
+    """
     parser = command_parser(
         sub,
         "view",
@@ -72,7 +78,23 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad view``; returns the exit status (the server runs until interrupted)."""
+    """Run ``dqcad view``; returns the exit status (the server runs until interrupted).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: model, assignments, host, port, browser, timeout, poll, html.
+
+    Returns
+    -------
+    int
+        0 after Ctrl-C stops the server, or once the ``--html`` page is written.
+
+    Raises
+    ------
+    UsageError
+        A bad model path, port, host (only loopback addresses) or HTML destination.
+    """
     model_path = check_model_path(args.model)
     if args.html:
         return _write_html(args, model_path)

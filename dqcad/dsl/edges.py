@@ -100,12 +100,35 @@ def _arc_step(radius: float, chordal: float, angular_rad: float) -> float:
 def mapped_frame(
     edge: Edge, matrix: np.ndarray, offset: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The centre and axes of an arc-like edge mapped by ``p -> matrix @ p + offset``."""
+    """The centre and axes of an arc-like edge mapped by ``p -> matrix @ p + offset``.
+
+    Parameters
+    ----------
+    edge : ArcEdge or SpiralEdge
+        An edge with ``center`` (2,) and ``axes`` (2, 2).
+    matrix : ndarray, shape (2, 2)
+    offset : ndarray, shape (2,), mm
+
+    Returns
+    -------
+    center : ndarray, shape (2,), mm
+    axes : ndarray, shape (2, 2)
+    """
     return matrix @ np.array(edge.center) + offset, matrix @ np.array(edge.axes)
 
 
 def dense_points(edge: Edge) -> np.ndarray:
-    """4097 points along ``edge`` (for bounds of curves without closed-form extremes), mm."""
+    """4097 points along ``edge`` (for bounds of curves without closed-form extremes), mm.
+
+    Parameters
+    ----------
+    edge : Edge
+
+    Returns
+    -------
+    ndarray, shape (4097, 2), mm
+        Points at parameters evenly spaced over [0, 1], both ends included.
+    """
     return edge._points(np.linspace(0.0, 1.0, 4097))
 
 

@@ -159,7 +159,22 @@ class SpiralEdge(Edge):
 
         The tangent of an Archimedean spiral turns ``1 + r'^2 / (r^2 + r'^2)`` times as fast
         as its angle (``r' = dr/da``); the step is shortened by that factor at the smaller
-        radius, where it is largest."""
+        radius, where it is largest.
+
+        Parameters
+        ----------
+        chordal : float, mm
+            Largest distance between the spiral and its chords.
+        angular_rad : float, radians
+            Largest tangent turn per segment.
+        segments : int or None
+            Segments per full turn (overrides the tolerances).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Increasing, starting at 0.
+        """
         turns = abs(self.sweep) / TAU
         if segments is not None:
             n = max(1, math.ceil(segments * turns - 1e-9))

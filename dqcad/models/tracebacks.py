@@ -96,6 +96,20 @@ def exit_error(exc: SystemExit, path: Path | str, where: str) -> ModelError:
 
     Leaving the process is never a model's result: a build that exits would otherwise report
     success (status 0) without writing anything.
+
+    Parameters
+    ----------
+    exc : SystemExit
+        What the model raised.
+    path : pathlib.Path or str
+        The model script, shown with the line that exited when the traceback has it.
+    where : str
+        What was running (``"build()"``, ``"loading the module"``).
+
+    Returns
+    -------
+    ModelError
+        To raise in place of the SystemExit.
     """
     shown = _display_path(Path(path))
     resolved = Path(path).resolve()
