@@ -8,7 +8,14 @@ import sys
 from collections.abc import Sequence
 
 from dqcad.cli import build, info, params, render, sample, view
-from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
+from dqcad.cli.common import (
+    EXIT_USAGE,
+    PROG,
+    HelpFormatter,
+    add_common_options,
+    command_parser,
+    report_error,
+)
 from dqcad.files import Terminated
 
 __all__ = ["main", "make_parser"]
@@ -47,12 +54,11 @@ def make_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    build.add_parser(sub)
-    params.add_parser(sub)
-    info.add_parser(sub)
-    render.add_parser(sub)
-    sample.add_parser(sub)
-    view.add_parser(sub)
+    for command in (build, params, info, render, sample, view):
+        sub_parser = command_parser(sub, **command.COMMAND)
+        command.add_arguments(sub_parser)
+        add_common_options(sub_parser)
+        sub_parser.set_defaults(run=command.run)
     return parser
 
 

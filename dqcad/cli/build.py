@@ -21,11 +21,9 @@ from dqcad.cli.common import (
     CommandFailed,
     Progress,
     UsageError,
-    add_common_options,
     add_parameter_options,
     check_model_path,
     check_output_dir,
-    command_parser,
     format_number,
     positive_float,
     positive_int,
@@ -50,22 +48,25 @@ Exit status: 0 success, 1 model, geometry or write error or timeout, 2 usage err
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``build`` sub-command.
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="build",
+    help="build a model and export it (STL, 3MF, OBJ, GLB, STEP, BREP by suffix)",
+    description="Build MODEL.py with its parameters and export the result; the output's "
+    "suffix picks the format. Several -o outputs share one evaluation.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad build``:the outputs, ``-j``, ``--timeout``, ``--brep-tolerance``,
+    ``--summary`` and the batch group.
 
     Parameters
     ----------
-    sub : argparse subparsers action
-        Where ``dqcad``'s sub-commands are registered.
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
     """
-    parser = command_parser(
-        sub,
-        "build",
-        help="build a model and export it (STL, 3MF, OBJ, GLB, STEP, BREP by suffix)",
-        description="Build MODEL.py with its parameters and export the result; the output's "
-        "suffix picks the format. Several -o outputs share one evaluation.",
-        epilog=EXAMPLES,
-    )
     parser.add_argument(
         "-o",
         "--output",
@@ -102,8 +103,6 @@ def add_parser(sub: Any) -> None:
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
     )
     batch.add_options(parser)
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

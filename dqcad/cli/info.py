@@ -13,8 +13,6 @@ from dqcad.cli.common import (
     EXIT_OK,
     PROG,
     UsageError,
-    add_common_options,
-    command_parser,
     format_number,
 )
 from dqcad.errors import DqcadError
@@ -37,28 +35,28 @@ STEP_SUFFIXES = (".step", ".stp")
 BREP_SUFFIXES = (*STEP_SUFFIXES, ".brep")
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``info`` sub-command.
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="info",
+    help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP/BREP file",
+    description="Measure FILE and check that it is a closed, consistently oriented solid.",
+    epilog=EXAMPLES,
+    model=False,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad info``:the files to measure and ``--json``.
 
     Parameters
     ----------
-    sub : argparse subparsers action
-        Where ``dqcad``'s sub-commands are registered.
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
     """
-    parser = command_parser(
-        sub,
-        "info",
-        help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP/BREP file",
-        description="Measure FILE and check that it is a closed, consistently oriented solid.",
-        epilog=EXAMPLES,
-        model=False,
-    )
     parser.add_argument(
         "files", metavar="FILE", nargs="+", help="a .stl, .3mf, .obj, .glb, .step or .brep file"
     )
     parser.add_argument("--json", action="store_true", help="print the measures as JSON")
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

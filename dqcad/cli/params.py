@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Any
 
-from dqcad.cli.common import EXIT_OK, add_common_options, check_model_path, command_parser
+from dqcad.cli.common import EXIT_OK, check_model_path
 
 EXAMPLES = """\
 examples:
@@ -17,21 +16,23 @@ examples:
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``params`` sub-command.
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="params",
+    help="print a model's parameters (name, type, default, bounds, help) as JSON",
+    description="Load MODEL.py (without building it) and print its parameter schema.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad params``:``--text`` or ``--template``.
 
     Parameters
     ----------
-    sub : argparse subparsers action
-        Where ``dqcad``'s sub-commands are registered.
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
     """
-    parser = command_parser(
-        sub,
-        "params",
-        help="print a model's parameters (name, type, default, bounds, help) as JSON",
-        description="Load MODEL.py (without building it) and print its parameter schema.",
-        epilog=EXAMPLES,
-    )
     form = parser.add_mutually_exclusive_group()
     form.add_argument("--text", action="store_true", help="human-readable list instead of JSON")
     form.add_argument(
@@ -39,8 +40,6 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="print a parameter-set file with the defaults as set 'default'",
     )
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -10,11 +10,9 @@ from dqcad.cli.common import (
     EXIT_OK,
     Progress,
     UsageError,
-    add_common_options,
     add_parameter_options,
     check_model_path,
     check_output_dir,
-    command_parser,
 )
 from dqcad.errors import InputError
 
@@ -33,23 +31,26 @@ Views: iso, iso-back, iso-left, iso-right, front, back, left, right, top, bottom
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``render`` sub-command.
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="render",
+    help="render a model or mesh file to a shaded PNG (headless), optionally with frames",
+    description="Render MODEL.py (built with its parameters) or a mesh/STEP file to PNG "
+    "with a numpy z-buffer: no display, no GPU.",
+    epilog=EXAMPLES,
+    model=False,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad render``:the source, the PNG output, ``--frames``, ``--view`` and
+    ``--size``.
 
     Parameters
     ----------
-    sub : argparse subparsers action
-        Where ``dqcad``'s sub-commands are registered.
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
     """
-    parser = command_parser(
-        sub,
-        "render",
-        help="render a model or mesh file to a shaded PNG (headless), optionally with frames",
-        description="Render MODEL.py (built with its parameters) or a mesh/STEP file to PNG "
-        "with a numpy z-buffer: no display, no GPU.",
-        epilog=EXAMPLES,
-        model=False,
-    )
     parser.add_argument(
         "source",
         metavar="MODEL.py|FILE",
@@ -71,8 +72,6 @@ def add_parser(sub: Any) -> None:
     )
     parser.add_argument("--no-edges", action="store_true", help="no silhouette/crease lines")
     add_parameter_options(parser)
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -4,16 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
     UsageError,
     add_assignments,
-    add_common_options,
     check_model_path,
     check_output_dir,
-    command_parser,
 )
 from dqcad.errors import InputError
 
@@ -31,22 +28,25 @@ number needs both bounds: Param(min=..., max=...) in the model, or --range NAME=
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``sample`` sub-command.
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="sample",
+    help="write parameter sets over a model's bounds (grid, random, Latin hypercube)",
+    description="Make parameter sets for MODEL.py from its Param bounds and write them in "
+    "the OpenSCAD customizer format that 'dqcad build --params' reads.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad sample``:``--grid``, ``--random`` or ``--lhs``, ``--seed``,
+    ``--range``, ``-P``, ``--prefix`` and ``-o``.
 
     Parameters
     ----------
-    sub : argparse subparsers action
-        Where ``dqcad``'s sub-commands are registered.
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
     """
-    parser = command_parser(
-        sub,
-        "sample",
-        help="write parameter sets over a model's bounds (grid, random, Latin hypercube)",
-        description="Make parameter sets for MODEL.py from its Param bounds and write them in "
-        "the OpenSCAD customizer format that 'dqcad build --params' reads.",
-        epilog=EXAMPLES,
-    )
     parser.add_argument(
         "--grid",
         metavar="NAME=LO:HI:N",
@@ -73,8 +73,6 @@ def add_parser(sub: Any) -> None:
     parser.add_argument(
         "-o", "--output", required=True, metavar="SETS.json|-", help="the parameter-set file"
     )
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -5,16 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
     UsageError,
     add_assignments,
-    add_common_options,
     check_model_path,
     check_output_dir,
-    command_parser,
     positive_float,
 )
 
@@ -30,22 +27,25 @@ Stop it with Ctrl-C.
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``view`` sub-command.
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="view",
+    help="show a model in the browser: frames, twist and fold maps, live reload",
+    description="Serve a page showing MODEL.py on 127.0.0.1, rebuilt whenever the file (or "
+    "a local module it imports) changes; inputs on the page set the parameters.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad view``:``-P``, ``--port``, ``--host``, ``--no-browser``,
+    ``--timeout``, ``--poll`` and ``--html``.
 
     Parameters
     ----------
-    sub : argparse subparsers action
-        Where ``dqcad``'s sub-commands are registered.
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
     """
-    parser = command_parser(
-        sub,
-        "view",
-        help="show a model in the browser: frames, twist and fold maps, live reload",
-        description="Serve a page showing MODEL.py on 127.0.0.1, rebuilt whenever the file (or "
-        "a local module it imports) changes; inputs on the page set the parameters.",
-        epilog=EXAMPLES,
-    )
     add_assignments(parser, "set a model parameter (repeatable); the page starts from these values")
     parser.add_argument(
         "--port", type=int, default=0, metavar="N", help="port to listen on (default: a free one)"
@@ -73,8 +73,6 @@ def add_parser(sub: Any) -> None:
         metavar="OUT.html",
         help="write one self-contained HTML page of the model instead of serving",
     )
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
