@@ -19,13 +19,16 @@ _REPEAT = 1e-12
 _STRAIGHT = 1e-9
 
 
-def _check_points(points: Any) -> np.ndarray:
+def _numbers(value: Any, expected: str) -> np.ndarray:
+    """``value`` as a float array, or InputError naming what was ``expected``."""
     try:
-        p = np.asarray(points, dtype=float)
+        return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(
-            f"expected (n, 3) points or a FrameCurve for frames_along, got {type(points).__name__}"
-        ) from None
+        raise InputError(f"expected {expected}, got {type(value).__name__}") from None
+
+
+def _check_points(points: Any) -> np.ndarray:
+    p = _numbers(points, "(n, 3) points or a FrameCurve for frames_along")
     if p.ndim != 2 or p.shape[1] != 3:
         raise InputError(f"expected (n, 3) points for frames_along, got shape {p.shape}")
     if len(p) < 2:
@@ -280,12 +283,7 @@ def frames_on_points(grid: Any, closed: Any = (False, False), flip: bool = False
     >>> f.as_matrix()[0, 0, :3, 2].round(9).tolist()
     [0.0, 0.0, 1.0]
     """
-    try:
-        p = np.asarray(grid, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"expected an (m, n, 3) grid of points, got {type(grid).__name__}"
-        ) from None
+    p = _numbers(grid, "an (m, n, 3) grid of points")
     if p.ndim != 3 or p.shape[2] != 3 or p.shape[0] < 2 or p.shape[1] < 2:
         raise InputError(f"expected an (m >= 2, n >= 2, 3) grid of points, got shape {p.shape}")
     if not np.isfinite(p).all():
