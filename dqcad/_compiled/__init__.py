@@ -10,7 +10,7 @@ import os
 import threading
 import time
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -466,70 +466,83 @@ def _chunks(k: int, nb: int) -> Iterator[tuple[slice, slice]]:
             yield slice(i, min(k, i + ck)), slice(j, min(nb, j + cb))
 
 
-def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
-    """Reduce control axis 0 of ``p`` (n, *B, 8) at ``t`` (k,): result (k, *B, 8)."""
+def _grid_evaluation(
+    p: np.ndarray,
+    k: int,
+    method: str,
+    work: int,
+    compiled: Callable[[Any, np.ndarray, np.ndarray], None],
+    tile: Callable[[tuple[np.ndarray, ...], Any, slice, slice], np.ndarray],
+) -> np.ndarray:
+    """The one evaluation policy of the two curve evaluators: compiled or chunked numpy.
+
+    ``p`` is (n, *B, 8); the result is (k, *B, 8). Above the compiled break-even,
+    ``compiled(module, p3, out)`` fills ``out`` (k, nb, 8) from ``p3`` (n, nb, 8); otherwise each
+    tile of the (k, nb) grid is ``tile(soa, kernel, rows, cols)`` with the controls as eight
+    component arrays ``soa`` (n, nb) and the method's component kernel, and the numpy time is
+    noted for the policy.
+    """
     n, batch = p.shape[0], p.shape[1:-1]
-    nb, k = math.prod(batch), len(t)
+    nb = math.prod(batch)
     out = np.empty((k, nb, 8))
     if k == 0 or nb == 0:
         return out.reshape(k, *batch, 8)
-    work = (n - 1) * n // 2 * k * nb
+    p3 = p.reshape(n, nb, 8)
     fast = compiled_for(work)
     if fast is not None:
         with _compiled_lock:
-            fast.de_casteljau_grid(
-                np.ascontiguousarray(p.reshape(n, nb, 8)),
-                np.ascontiguousarray(t, dtype=float),
-                METHOD_CODES[method],
-                out,
-            )
+            compiled(fast, np.ascontiguousarray(p3), out)
         return out.reshape(k, *batch, 8)
     start = time.perf_counter()
-    soa = np.ascontiguousarray(np.moveaxis(p.reshape(n, nb, 8), -1, 0))  # (8, n, nb)
+    soa = tuple(np.ascontiguousarray(np.moveaxis(p3, -1, 0)))  # 8 x (n, nb)
     kernel = COMPONENT_KERNELS[method]
     for rows, cols in _chunks(k, nb):
+        out[rows, cols] = tile(soa, kernel, rows, cols)
+    _note_numpy(work, time.perf_counter() - start, method)
+    return out.reshape(k, *batch, 8)
+
+
+def de_casteljau(p: np.ndarray, t: np.ndarray, method: str) -> np.ndarray:
+    """Reduce control axis 0 of ``p`` (n, *B, 8) at ``t`` (k,): result (k, *B, 8)."""
+    n, k = p.shape[0], len(t)
+    work = (n - 1) * n // 2 * k * math.prod(p.shape[1:-1])
+
+    def compiled(fast: Any, p3: np.ndarray, out: np.ndarray) -> None:
+        fast.de_casteljau_grid(p3, np.ascontiguousarray(t, dtype=float), METHOD_CODES[method], out)
+
+    def tile(soa: tuple[np.ndarray, ...], kernel: Any, rows: slice, cols: slice) -> np.ndarray:
         tt = t[rows, None]  # (ck, 1) against (pairs, ck, cb)
         level = kernel(*_pairs(tuple(c[:, None, cols] for c in soa)), tt)
         for _ in range(n - 2):
             level = kernel(*_pairs(level), tt)
-        out[rows, cols] = np.stack(
-            [np.broadcast_to(c[0], tt.shape[:1] + c.shape[2:]) for c in level], axis=-1
-        )
-    _note_numpy(work, time.perf_counter() - start, method)
-    return out.reshape(k, *batch, 8)
+        return np.stack([np.broadcast_to(c[0], tt.shape[:1] + c.shape[2:]) for c in level], axis=-1)
+
+    return _grid_evaluation(p, k, method, work, compiled, tile)
 
 
 def de_boor(
     p: np.ndarray, knots: np.ndarray, degree: int, t: np.ndarray, method: str
 ) -> np.ndarray:
     """Reduce control axis 0 of ``p`` (n_ext, *B, 8) at ``t`` (k,) in [0, 1]: (k, *B, 8)."""
-    n_ext, batch = p.shape[0], p.shape[1:-1]
-    nb, k = math.prod(batch), len(t)
-    out = np.empty((k, nb, 8))
-    if k == 0 or nb == 0:
-        return out.reshape(k, *batch, 8)
+    n_ext, k = p.shape[0], len(t)
     lo, hi = knots[degree], knots[n_ext]
     u = lo + t * (hi - lo)
     span = np.clip(np.searchsorted(knots, u, side="right") - 1, degree, n_ext - 1)
-    work = degree * (degree + 1) // 2 * k * nb
-    fast = compiled_for(work)
-    if fast is not None:
-        with _compiled_lock:
-            fast.de_boor_grid(
-                np.ascontiguousarray(p.reshape(n_ext, nb, 8)),
-                np.ascontiguousarray(knots, dtype=float),
-                degree,
-                np.ascontiguousarray(u, dtype=float),
-                span.astype(np.int64),
-                METHOD_CODES[method],
-                out,
-            )
-        return out.reshape(k, *batch, 8)
-    start = time.perf_counter()
-    soa = np.ascontiguousarray(np.moveaxis(p.reshape(n_ext, nb, 8), -1, 0))  # (8, n_ext, nb)
-    kernel = COMPONENT_KERNELS[method]
+    work = degree * (degree + 1) // 2 * k * math.prod(p.shape[1:-1])
     j = np.arange(degree + 1)
-    for rows, cols in _chunks(k, nb):
+
+    def compiled(fast: Any, p3: np.ndarray, out: np.ndarray) -> None:
+        fast.de_boor_grid(
+            p3,
+            np.ascontiguousarray(knots, dtype=float),
+            degree,
+            np.ascontiguousarray(u, dtype=float),
+            span.astype(np.int64),
+            METHOD_CODES[method],
+            out,
+        )
+
+    def tile(soa: tuple[np.ndarray, ...], kernel: Any, rows: slice, cols: slice) -> np.ndarray:
         sp, uu = span[rows], u[rows]
         first = sp[None, :] - degree + j[:, None]  # (degree+1, ck): control indices
         level = None
@@ -544,6 +557,6 @@ def de_boor(
                 level = kernel(a, b, alpha)
             else:
                 level = kernel(*_pairs(level), alpha)
-        out[rows, cols] = np.stack([c[0] for c in level], axis=-1)
-    _note_numpy(work, time.perf_counter() - start, method)
-    return out.reshape(k, *batch, 8)
+        return np.stack([c[0] for c in level], axis=-1)
+
+    return _grid_evaluation(p, k, method, work, compiled, tile)
