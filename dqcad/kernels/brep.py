@@ -198,11 +198,30 @@ def read_face_report(path: str | os.PathLike[str]) -> dict[str, Any] | None:
 
 
 def _number(value: str) -> int | float:
+    """One number of the header's face report.
+
+    Parameters
+    ----------
+    value : str
+
+    Returns
+    -------
+    int or float
+    """
     return float(value) if "." in value or "e" in value else int(value)
 
 
 def _read_nodes(value: str) -> dict[str, dict[str, Any]]:
-    """The per-node-type counts of the header (``Sweep:2:3:0.003,Box:6:0:0``) as a dict."""
+    """The per-node-type counts of the header (``Sweep:2:3:0.003,Box:6:0:0``) as a dict.
+
+    Parameters
+    ----------
+    value : str
+
+    Returns
+    -------
+    dict of str to dict
+    """
     out = {}
     for entry in filter(None, value.split(",")):
         name, exact, fitted, deviation = entry.split(":")
@@ -215,7 +234,17 @@ def _read_nodes(value: str) -> dict[str, dict[str, Any]]:
 
 
 def _header_item(key: str, value: Any) -> str:
-    """One ``key=value`` item of the header's face report (nodes as ``Type:e:f:d,...``)."""
+    """One ``key=value`` item of the header's face report (nodes as ``Type:e:f:d,...``).
+
+    Parameters
+    ----------
+    key : str
+    value : object
+
+    Returns
+    -------
+    str
+    """
     if key != "nodes":
         return f"{key}={value}"
     entries = (
@@ -402,7 +431,24 @@ BOOLEAN_CHECKS = ("ArgumentTypeMode", "SmallEdgeMode", "CurveOnSurfaceMode", "Co
 
 
 def boolean(kind: str, parts: list) -> Any:
-    """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked."""
+    """Fuse, cut or intersect solids with OCCT's Boolean operations; the result is checked.
+
+    Parameters
+    ----------
+    kind : {"Union", "Difference", "Intersection"}
+    parts : list of TopoDS_Shape
+
+    Returns
+    -------
+    TopoDS_Shape
+
+    Raises
+    ------
+    GeometryError
+        Invalid operands or an empty result.
+    KernelError
+        When OCCT's Boolean fails.
+    """
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
 
     from dqcad.kernels import brep_occ as occ
@@ -456,6 +502,21 @@ def _check_against_mesh(body: Any, shape: Any, kind: str, chordal: float) -> Non
     the same node independently; both approximate the exact surfaces within the chordal
     tolerance, so their volumes may differ by about ``area * chordal`` — three times that (or
     0.5 %) is a disagreement, not rounding.
+
+    Parameters
+    ----------
+    body : Body
+        The Boolean node.
+    shape : TopoDS_Shape
+        Its B-rep result.
+    kind : str
+    chordal : float
+        The B-rep tolerance, mm.
+
+    Raises
+    ------
+    KernelError
+        When the volumes disagree.
     """
     from dqcad.kernels import brep_occ as occ
 

@@ -145,19 +145,55 @@ class BoundedFace:
 
 
 def _chebyshev(a: np.ndarray, b: np.ndarray, count: int) -> np.ndarray:
-    """``count`` Chebyshev points in each interval (a_i, b_i), flattened in order."""
+    """``count`` Chebyshev points in each interval (a_i, b_i), flattened in order.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (s,)
+        Interval ends.
+    count : int
+
+    Returns
+    -------
+    ndarray, shape (s * count,)
+    """
     nodes = 0.5 * (1.0 - np.cos(np.pi * (np.arange(count) + 0.5) / count))
     return (a[:, None] + nodes[None, :] * (b - a)[:, None]).ravel()
 
 
 def _tests(a: np.ndarray, b: np.ndarray, count: int, shift: float) -> np.ndarray:
-    """``count`` evenly spread points in each interval, shifted off the fit's own points."""
+    """``count`` evenly spread points in each interval, shifted off the fit's own points.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (s,)
+        Interval ends.
+    count : int
+    shift : float
+        Offset of the points within their slots, in (0, 1).
+
+    Returns
+    -------
+    ndarray, shape (s * count,)
+    """
     nodes = (np.arange(count) + shift) / count
     return (a[:, None] + nodes[None, :] * (b - a)[:, None]).ravel()
 
 
 def _turning(points: np.ndarray) -> tuple[float, float]:
-    """Total turning angle (rad) and the longest length of sampled trajectories (k, P, 3)."""
+    """Total turning angle (rad) and the longest length of sampled trajectories (k, P, 3).
+
+    Parameters
+    ----------
+    points : ndarray, shape (k, P, 3)
+
+    Returns
+    -------
+    angle : float
+        Radians, the largest over the trajectories.
+    length : float
+        mm.
+    """
     steps = np.diff(points, axis=0)
     lengths = np.linalg.norm(steps, axis=2)
     longest = float(lengths.sum(axis=0).max())
@@ -210,7 +246,20 @@ def _axis(
     knots: np.ndarray, lo: float, hi: float, multiplicity: dict[float, int], periodic: bool
 ) -> SplineAxis:
     """A cubic axis on [0, 1] for knots on [lo, hi]: clamped, breaks keeping their multiplicity,
-    or periodic (all knots simple)."""
+    or periodic (all knots simple).
+
+    Parameters
+    ----------
+    knots : ndarray, shape (r,)
+        Distinct knots on [lo, hi].
+    lo, hi : float
+    multiplicity : dict of float to int
+    periodic : bool
+
+    Returns
+    -------
+    SplineAxis
+    """
     unit = (knots - lo) / (hi - lo)
     if periodic:
         return SplineAxis(FIT_DEGREE, unit, np.ones(len(unit), dtype=np.int64), True)
@@ -223,13 +272,38 @@ def _span_error(
     axis: SplineAxis, poles: np.ndarray, exact: np.ndarray, t: np.ndarray, lo: float, hi: float
 ) -> np.ndarray:
     """Largest trajectory error (mm) at parameters ``t`` (k,) against the ``exact`` (k, P, 3)
-    trajectory points there: shape (k,)."""
+    trajectory points there: shape (k,).
+
+    Parameters
+    ----------
+    axis : SplineAxis
+    poles : ndarray, shape (P, m, 3)
+    exact : ndarray, shape (k, P, 3)
+    t : ndarray, shape (k,)
+    lo, hi : float
+        The piece's range of t.
+
+    Returns
+    -------
+    ndarray, shape (k,)
+    """
     fitted = np.einsum("km,pmc->kpc", axis.basis((t - lo) / (hi - lo)), poles)
     return np.linalg.norm(fitted - exact, axis=2).max(axis=1)
 
 
 def _worst_per_span(knots: np.ndarray, t: np.ndarray, error: np.ndarray) -> np.ndarray:
-    """Largest error in each knot span, shape (len(knots) - 1,)."""
+    """Largest error in each knot span, shape (len(knots) - 1,).
+
+    Parameters
+    ----------
+    knots : ndarray, shape (r,)
+    t : ndarray, shape (k,)
+    error : ndarray, shape (k,)
+
+    Returns
+    -------
+    ndarray, shape (r - 1,)
+    """
     span = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
     out = np.zeros(len(knots) - 1)
     np.maximum.at(out, span, error)
@@ -317,6 +391,20 @@ def _face_deviation(
     The exact face at ``(u, t)`` is the rational combination of the exact trajectories (the
     frame and scale map the edge span affinely), measured at five ``u`` per span; ``exact``
     (k, P, 3) holds the trajectories at ``t`` (k,).
+
+    Parameters
+    ----------
+    motion : BoundedMotion
+    axis : SplineAxis
+    poles : ndarray, shape (P, m, 3)
+    exact : ndarray, shape (k, P, 3)
+    t : ndarray, shape (k,)
+    lo, hi : float
+
+    Returns
+    -------
+    ndarray, shape (S,)
+        mm, per span.
     """
     fitted = np.einsum("km,pmc->kpc", axis.basis((t - lo) / (hi - lo)), poles)
     out = np.zeros(len(motion.spans))
@@ -333,14 +421,32 @@ def _face_deviation(
 
 
 def pieces_of(motion: BoundedMotion) -> list[tuple[float, float]]:
-    """The parameter ranges between the motion's C0 breaks (where faces must be cut)."""
+    """The parameter ranges between the motion's C0 breaks (where faces must be cut).
+
+    Parameters
+    ----------
+    motion : BoundedMotion
+
+    Returns
+    -------
+    list of (float, float)
+    """
     inner = motion.breaks[1:-1][motion.continuity[1:-1] <= 0]
     bounds = np.concatenate([[0.0], inner, [1.0]])
     return list(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True))
 
 
 def break_multiplicities(motion: BoundedMotion) -> dict[float, int]:
-    """Knot multiplicity of the cubic fit at each interior break: C^k there needs 3 - k."""
+    """Knot multiplicity of the cubic fit at each interior break: C^k there needs 3 - k.
+
+    Parameters
+    ----------
+    motion : BoundedMotion
+
+    Returns
+    -------
+    dict of float to int
+    """
     out = {}
     for knot, order in zip(motion.breaks[1:-1], motion.continuity[1:-1], strict=True):
         if order > 0:
@@ -440,7 +546,17 @@ def bounded_solid(
 
 # -- sweeps -----------------------------------------------------------------------------------
 def _frame_function(body: Any, where: str) -> Callable[[np.ndarray], np.ndarray]:
-    """The node's exact frames ``t (k,) -> (k, 4, 4)``, aligned as the sweep or loft does."""
+    """The node's exact frames ``t (k,) -> (k, 4, 4)``, aligned as the sweep or loft does.
+
+    Parameters
+    ----------
+    body : Sweep or Loft
+    where : str
+
+    Returns
+    -------
+    callable
+    """
     from dqcad.bodies.paths import align_to_tangent
     from dqcad.dsl.framecurve import CurveSamples
 
@@ -458,7 +574,17 @@ def _frame_function(body: Any, where: str) -> Callable[[np.ndarray], np.ndarray]
 
 
 def _scale_function(body: Any, where: str) -> Callable[[np.ndarray], np.ndarray] | None:
-    """The sweep's scale ``t (k,) -> (k, 2)`` at any parameter, or None (per-frame arrays)."""
+    """The sweep's scale ``t (k,) -> (k, 2)`` at any parameter, or None (per-frame arrays).
+
+    Parameters
+    ----------
+    body : Sweep
+    where : str
+
+    Returns
+    -------
+    callable or None
+    """
     from dqcad.bodies.sweep import _scale_values
     from dqcad.dsl.framecurve import CurveSamples
 
@@ -593,6 +719,15 @@ def _same_conics(pieces: list) -> bool:
     Arcs are fitted like any other edge: a rational face (an arc's weights) that a Boolean
     cuts writes section edges that OCCT's STEP reader, and so FreeCAD, finds off their faces
     (InvalidCurveOnSurface), while the same cut through a polynomial face reads back clean.
+
+    Parameters
+    ----------
+    pieces : list of (list of EdgeSpan or None)
+        One edge's spans per profile.
+
+    Returns
+    -------
+    bool
     """
     if any(p is None for p in pieces):
         return False
@@ -615,6 +750,17 @@ def _fit_edges(edges: list, tolerance: float) -> tuple[SplineAxis, np.ndarray, f
     Fitted at :data:`EDGE_SAMPLES` edge parameters (clamped ends on the edges' ends, so
     neighbouring edges still meet; periodic for a closed edge, a full circle), judged half-way
     between them; None when that judgement is off by more than ``tolerance``.
+
+    Parameters
+    ----------
+    edges : list of Edge
+        Corresponding edges, one per profile.
+    tolerance : float
+        mm.
+
+    Returns
+    -------
+    (SplineAxis, ndarray of shape (n, m, 2), float) or None
     """
     from dqcad.kernels.brep_fit import fit_direction
 
@@ -635,7 +781,20 @@ def _fit_edges(edges: list, tolerance: float) -> tuple[SplineAxis, np.ndarray, f
 def _motion(
     body: Any, spans: tuple[SpanFace, ...], local: Callable, where: str, gain: float = 1.0
 ) -> BoundedMotion:
-    """The bounded motion of section control points ``local(t) (k, P, 2)`` in the node's frames."""
+    """The bounded motion of section control points ``local(t) (k, P, 2)`` in the node's frames.
+
+    Parameters
+    ----------
+    body : Sweep or Loft
+    spans : tuple of SpanFace
+    local : callable
+    where : str
+    gain : float
+
+    Returns
+    -------
+    BoundedMotion
+    """
     from dqcad.kernels.brep_exact import curve_knots
 
     path = body.frame_curve

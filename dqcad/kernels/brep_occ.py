@@ -514,6 +514,19 @@ def write_step_file(
     """Write a shape as AP214 STEP in millimetres, atomically.
 
     ``description`` (plain ASCII, no quotes) goes into the header's FILE_DESCRIPTION.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    path : str or os.PathLike
+    name : str
+        The product name.
+    description : str, optional
+
+    Raises
+    ------
+    KernelError, ExportError
+        When OCCT cannot translate or write the file.
     """
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.Interface import Interface_Static

@@ -317,6 +317,15 @@ def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
 
     Lines are one degree-1 span; arcs (circular or elliptic, any turn) are split into equal
     rational quadratic spans of at most :data:`ARC_SPAN`.  ``scale`` (2,) scales x and y.
+
+    Parameters
+    ----------
+    edge : Edge
+    scale : ndarray, shape (2,), optional
+
+    Returns
+    -------
+    list of EdgeSpan or None
     """
     from dqcad.dsl.edges import ArcEdge, LineEdge
 
