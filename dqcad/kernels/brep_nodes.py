@@ -147,7 +147,7 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
     Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).  Any other sweep or loft
     through a FrameCurve gets bounded faces from the curve's structure and dqcad's exact
-    evaluation, never from these samples (:func:`brep_bounded.bounded_sweep`); the sampled
+    evaluation, never from these samples (:func:`brep_bounded_nodes.bounded_sweep`); the sampled
     fit below is left for frame batches, per-frame scale arrays and loops a loft resampled.
 
     Parameters
@@ -173,7 +173,7 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
             result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
             record(body, chordal, 0, len(result.surfaces), result.max_error)
             return result.shape
-    from dqcad.kernels.brep_bounded import bounded_sweep
+    from dqcad.kernels.brep_bounded_nodes import bounded_sweep
 
     bounded = bounded_sweep(body, chordal, f"the {type(body).__name__.lower()}")
     if bounded is not None:
