@@ -78,17 +78,31 @@ def build_model(
     return model, record.parameters, record.bodies
 
 
+#: Module file -> its resolved path (None when it cannot be resolved), filled while the worker
+#: waits for its job: resolving ~800 imported modules costs tenths of a second under load, which
+#: the reply after a save must not wait for.
+_RESOLVED: dict[str, Path | None] = {}
+
+
+def _resolve_modules() -> dict[str, Path | None]:
+    """Resolve the file of every module in ``sys.modules`` not yet in :data:`_RESOLVED`."""
+    for module in list(sys.modules.values()):
+        name = getattr(module, "__file__", None)
+        if not isinstance(name, str) or name in _RESOLVED:
+            continue
+        try:
+            _RESOLVED[name] = Path(name).resolve()
+        except (OSError, RuntimeError):
+            _RESOLVED[name] = None
+    return _RESOLVED
+
+
 def _local_modules(model_path: Path) -> list[str]:
     """The model file and every imported module file under the model's folder."""
     folder = model_path.resolve().parent
     files = {str(model_path.resolve())}
-    for module in list(sys.modules.values()):
-        name = getattr(module, "__file__", None)
-        if not name:
-            continue
-        try:
-            file = Path(name).resolve()
-        except OSError:
+    for file in _resolve_modules().values():
+        if file is None:
             continue
         local = file.is_relative_to(folder) and "site-packages" not in file.parts
         if file.suffix == ".py" and local:
@@ -215,6 +229,7 @@ def main() -> int:
     import dqcad.render
     import dqcad.viewer.scene  # noqa: F401
 
+    _resolve_modules()  # what is imported by now, before the job: only the model's are left
     # the reply goes to a private copy of fd 1; fd 1 itself becomes stderr, so neither a model's
     # print() nor what C code or os.write(1, ...) puts there can garble the reply line
     sys.stdout.flush()
