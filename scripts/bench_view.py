@@ -9,7 +9,10 @@ page in headless chromium (WebGL on SwiftShader) and saves the model file ``--ro
 * ``build``: the worker's time to load the model, run build() and mesh it (what
   ``dqcad build`` must do too);
 * ``overhead = latency - build``: noticing the save, handing the job to the waiting worker,
-  writing the GLB and the fields, the push to the page, fetching, parsing and drawing.
+  writing the GLB and the fields, the push to the page, fetching, parsing and drawing;
+* two parts of it that do not depend on the load as wall time does: ``w-cpu``, the worker's
+  CPU seconds after the build (normals, fields, GLB, files), and ``page``, the wall time from
+  the worker's reply to the new frame (the push, fetch, parse, colours, SwiftShader's frame).
 
 The baseline, measured in the same run, is ``dqcad build MODEL -o out.glb`` as a subprocess:
 what a user without the viewer waits for before they can even open the file. The ratio
@@ -99,7 +102,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
         with ViewerServer(model, timeout=600.0) as server:
             driver.get(server.url)
             wait(driver, "window.dqcadViewer && window.dqcadViewer.info().renderedVersion >= 1")
-            latencies, builds = [], []
+            latencies, builds, after_cpu, page = [], [], [], []
             for i in range(rounds):
                 version = server.state.version
                 time.sleep(2.0)  # between saves, as when editing: the spare worker has imported
@@ -112,9 +115,11 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
                 )
                 latencies.append(rendered / 1000.0 - saved)
                 builds.append(server.state.build_time or 0.0)
+                t = server.state.timing
+                after_cpu.append(t["worker_cpu"] - t["build_cpu"])
+                page.append(rendered / 1000.0 - t["replied"])
                 if verbose:
                     page = driver.execute_script("return window.dqcadViewer.info().timing;")
-                    t = server.state.timing
                     marks = {"changed": t["changed"], "started": t["started"],
                              "replied": t["replied"]}  # fmt: skip
                     marks.update({k: v / 1000.0 for k, v in page.items()})
@@ -132,6 +137,8 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
         "build": statistics.median(builds),
         "overhead": statistics.median(overheads),
         "overhead_max": max(overheads),
+        "after_cpu": statistics.median(after_cpu),
+        "page": statistics.median(page),
     }
 
 
@@ -165,7 +172,7 @@ def main() -> int:
     try:
         print(
             f"{'model':<20}{'triangles':>10}{'cli build':>11}{'build':>8}{'save->pic':>11}"
-            f"{'overhead':>10}{'max':>7}{'ratio':>7}"
+            f"{'overhead':>10}{'max':>7}{'ratio':>7}{'w-cpu':>7}{'page':>7}"
         )
         worst = 0.0
         for source in models:
@@ -174,7 +181,7 @@ def main() -> int:
             print(
                 f"{source.name:<20}{r['triangles']:>10,}{r['baseline']:>10.2f}s{r['build']:>7.2f}s"
                 f"{r['latency']:>10.2f}s{r['overhead']:>9.2f}s{r['overhead_max']:>6.2f}s"
-                f"{r['latency'] / r['baseline']:>7.2f}"
+                f"{r['latency'] / r['baseline']:>7.2f}{r['after_cpu']:>6.2f}s{r['page']:>6.2f}s"
             )
         triads = bench_triads(driver, 10_000)
     finally:

@@ -17,6 +17,8 @@ import numpy as np
 __all__ = [
     "combined_mesh",
     "fold_margin",
+    "net_twist_rate",
+    "offset_fold_margin",
     "scene_data",
     "section_twist_rate",
     "shading_mesh",
@@ -370,6 +372,99 @@ def fold_margin(
     return out
 
 
+def _index_derivative(p: np.ndarray, axis: int, closed: bool) -> np.ndarray:
+    """Central differences of a sampled grid along ``axis`` per sample step (one-sided at open
+    ends)."""
+    if closed:
+        return 0.5 * (np.roll(p, -1, axis=axis) - np.roll(p, 1, axis=axis))
+    return np.gradient(p, axis=axis)
+
+
+def net_twist_rate(matrices: np.ndarray, closed: tuple[bool, bool]) -> np.ndarray:
+    """Twist rate of a sampled frame net along u: turn about each frame's own Z per mm.
+
+    Each column of the net (the frames at one v, in u order) is read as a sweep's frames and
+    given :func:`section_twist_rate`: the turn of the frame about its Z (the surface normal of a
+    thickened net) per millimetre moved along u. Frames that keep their in-plane axes parallel
+    from row to row have a twist rate of zero.
+
+    Parameters
+    ----------
+    matrices : (ku, kv, 4, 4) float
+        The sampled frames.
+    closed : (bool, bool)
+        Whether the net wraps in u and in v.
+
+    Returns
+    -------
+    (ku, kv) float
+        Degrees per millimetre, signed (right-handed about the frame's +Z).
+    """
+    m = np.asarray(matrices, dtype=float)
+    return np.stack(
+        [section_twist_rate(m[:, j], bool(closed[0])) for j in range(m.shape[1])], axis=1
+    )
+
+
+def offset_fold_margin(
+    points: np.ndarray,
+    normals: np.ndarray,
+    closed: tuple[bool, bool],
+    distance: np.ndarray | float,
+    outwards: bool,
+) -> np.ndarray:
+    """How much further a sheet offset from a surface could move before it folds, in mm.
+
+    A sheet ``q = p + s n`` has ``dq = (I + s W) dp`` with ``W = dn/dp`` the surface's shape
+    operator (estimated from central differences of the sampled points and normals); it folds
+    where ``1 + s k = 0`` for a principal curvature ``k`` of ``W``, i.e. at ``s = -1/k``: a
+    distance ``R = 1/|k|`` away on the side the normal converges to. A sheet ``distance`` away
+    on its side (outwards along ``n``, or inwards) has the margin ``R - distance`` for the
+    nearest such ``R`` on that side: for a tube of radius ``R`` thickened inwards by ``t`` the
+    inner sheet's margin is ``R - t``. Where the surface does not curve towards that side the
+    margin is ``inf``.
+
+    Parameters
+    ----------
+    points : (ku, kv, 3) float
+        Surface points.
+    normals : (ku, kv, 3) float
+        Unit surface normals.
+    closed : (bool, bool)
+    distance : (ku, kv) float or float
+        How far the sheet lies from the surface, mm (0 for a sheet on the surface itself).
+    outwards : bool
+        The sheet's side: along ``n`` (the outer sheet) or against it (the inner sheet).
+
+    Returns
+    -------
+    (ku, kv) float
+        Millimetres; negative where the sheet has folded, NaN where the net has no tangent
+        plane (a pole).
+    """
+    p = np.asarray(points, dtype=float)
+    n = np.asarray(normals, dtype=float)
+    pu, pv = (_index_derivative(p, k, bool(closed[k])) for k in (0, 1))
+    nu, nv = (_index_derivative(n, k, bool(closed[k])) for k in (0, 1))
+    dot = lambda a, b: np.einsum("...i,...i->...", a, b)  # noqa: E731
+    g11, g12, g22 = dot(pu, pu), dot(pu, pv), dot(pv, pv)
+    b11, b22 = dot(nu, pu), dot(nv, pv)
+    b12 = 0.5 * (dot(nu, pv) + dot(nv, pu))
+    # the principal curvatures: det(B - k G) = 0, B = (n_i . p_j), G = (p_i . p_j)
+    det_g = g11 * g22 - g12 * g12
+    half_trace = 0.5 * (b11 * g22 + b22 * g11 - 2.0 * b12 * g12)
+    det_b = b11 * b22 - b12 * b12
+    live = det_g > 1e-12 * np.maximum(g11 * g22, 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = np.where(live, half_trace / det_g, np.nan)
+        gauss = np.where(live, det_b / det_g, np.nan)
+        root = np.sqrt(np.maximum(mean * mean - gauss, 0.0))
+        curvatures = np.stack([mean - root, mean + root])
+        towards = -curvatures if outwards else curvatures  # > 0 where that side converges
+        radius = np.where(towards > 0.0, 1.0 / towards, np.inf).min(axis=0)
+    return np.where(live, radius - np.asarray(distance, dtype=float), np.nan)
+
+
 class _VertexMatch:
     """Find mesh vertices by position: coordinates that agree to ``scale`` are one vertex."""
 
@@ -391,33 +486,73 @@ class _VertexMatch:
         return self.order[at[hit]], np.flatnonzero(hit)
 
 
+def _field_samples(body: Any) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """(placement, points (n, 3), twist (n,), fold margin (n,)) of every framed node's samples.
+
+    Sweeps and lofts give their section points (:func:`section_twist_rate`,
+    :func:`fold_margin`); thickened nets the points of both offset sheets
+    (:func:`net_twist_rate`, :func:`offset_fold_margin`). Points are in the node's own
+    coordinates.
+    """
+    from dqcad.bodies.nodes import ThickenGrid
+
+    for node, placement in body.placements():
+        grid = getattr(node, "grid", None)
+        if isinstance(grid, ThickenGrid):
+            twist = net_twist_rate(grid.matrices, grid.closed).reshape(-1)
+            a, b = {"both": (0.5, 0.5), "out": (1.0, 0.0), "in": (0.0, 1.0)}[node.side]
+            for sheet, share, outwards in ((grid.outer, a, True), (grid.inner, b, False)):
+                distance = share * grid.thickness
+                margin = offset_fold_margin(
+                    grid.points, grid.normals, grid.closed, distance, outwards
+                )
+                yield placement, sheet.reshape(-1, 3), twist, margin.reshape(-1)
+        elif grid is not None and hasattr(grid, "loops") and hasattr(grid, "matrices"):
+            rings = [np.asarray(loop, dtype=float) for loop in grid.loops]
+            closed = bool(grid.closed_path)
+            seam = getattr(grid, "seam", None)
+            rate = section_twist_rate(grid.matrices, closed, seam is not None)
+            margins = fold_margin(rings, grid.matrices, closed, seam)
+            for ring, margin in zip(rings, margins, strict=True):
+                twist = np.repeat(rate, ring.shape[1])
+                yield placement, ring.reshape(-1, 3), twist, margin.reshape(-1)
+
+
+def _reach(body: Any) -> float:
+    """The scale of "near folding": a section's largest reach, or a wall's largest thickness."""
+    from dqcad.bodies.nodes import ThickenGrid
+
+    reach = 0.0
+    for node, _ in body.placements():
+        grid = getattr(node, "grid", None)
+        if isinstance(grid, ThickenGrid):
+            reach = max(reach, float(np.max(grid.thickness)))
+        elif grid is not None and hasattr(grid, "local"):
+            reach = max(reach, *(float(np.abs(loc).max()) for loc in grid.local))
+    return reach
+
+
 def _fields(body: Any, vertices: np.ndarray) -> dict[str, Any]:
-    """Twist rate and fold margin per mesh vertex, NaN where no sweep or loft put the vertex."""
+    """Twist rate and fold margin per mesh vertex, NaN where no framed node put the vertex."""
     twist = np.full(len(vertices), np.nan)
-    least = np.full(len(vertices), np.inf)  # fold margin; inf also where the path is straight
+    least = np.full(len(vertices), np.inf)  # fold margin; inf also where nothing curves
     seen = np.zeros(len(vertices), dtype=bool)
-    extent = 0.0
+    known = np.zeros(len(vertices), dtype=bool)  # a margin was measured (not at a pole)
     size = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
     scale = max(size, 1e-9) * 1e-7  # coordinates that agree to 1e-7 of the part are one vertex
     match: _VertexMatch | None = None
-    for placement, node in _swept_nodes(body):
-        if match is None:  # only a body with sweeps or lofts pays for it
+    for placement, points, rate, margin in _field_samples(body):
+        if match is None:  # only a body with framed nodes pays for it
             match = _VertexMatch(vertices, scale)
-        grid = node.grid
-        rings = [np.asarray(loop, dtype=float) for loop in grid.loops]
-        closed = bool(grid.closed_path)
-        seam = getattr(grid, "seam", None)
-        rate = section_twist_rate(grid.matrices, closed, seam is not None)
-        margins = fold_margin(rings, grid.matrices, closed, seam)
-        extent = max(extent, *(float(np.abs(loc).max()) for loc in grid.local))
-        for ring, margin in zip(rings, margins, strict=True):
-            world = ring.reshape(-1, 3) @ placement[:3, :3].T + placement[:3, 3]
-            mesh_index, point = match(world)
-            twist[mesh_index] = np.repeat(rate, ring.shape[1])[point]
-            # a vertex two sections share (a seam, a joint) keeps the smaller margin
-            np.minimum.at(least, mesh_index, margin.reshape(-1)[point])
-            seen[mesh_index] = True
-    fold = np.where(seen, least, np.nan)
+        world = points @ placement[:3, :3].T + placement[:3, 3]
+        mesh_index, point = match(world)
+        twist[mesh_index] = rate[point]
+        # a vertex two sections share (a seam, a joint) keeps the smaller margin
+        np.fmin.at(least, mesh_index, margin[point])
+        seen[mesh_index] = True
+        known[mesh_index[~np.isnan(margin[point])]] = True
+    extent = _reach(body) if match is not None else 0.0
+    fold = np.where(seen & known, least, np.nan)
     fields: dict[str, Any] = {}
     if np.isfinite(twist).any():
         peak = float(np.nanmax(np.abs(twist)))

@@ -114,7 +114,7 @@ class _State:
         self.triangles: int | None = None
         self.build_dir: Path | None = None
         self.changed_at: float | None = None  # when the watcher saw the file change
-        self.timing: dict[str, float] = {}  # stages of the last build, seconds since the epoch
+        self.timing: dict[str, float] = {}  # the last build: stage times (epoch s), durations (s)
 
     def snapshot(self) -> dict[str, Any]:
         return {
@@ -292,7 +292,8 @@ class ViewerServer:
         timing = {"changed": self.state.changed_at or 0.0, "started": time.time()}
         reply = self.pool.run(job, self.watch_files)
         timing["replied"] = time.time()
-        timing["worker"] = reply.get("time") or 0.0
+        for key, name in (("worker", "time"), ("worker_cpu", "cpu"), ("build_cpu", "build_cpu")):
+            timing[key] = reply.get(name) or 0.0  # durations in seconds
         if reply.get("watch"):
             folders = _folders(self.watch_files)
             self.watch_files = list(reply["watch"])

@@ -148,16 +148,17 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``ok``, and on success ``build_time``, ``triangles``; on failure ``error``, ``file`` and
-        ``line``. Always ``watch`` (the files to watch) and, once the model loaded, ``schema``
-        and ``values``.
+        ``ok``, and on success ``build_time`` (and ``build_cpu``, its CPU seconds),
+        ``triangles``; on failure ``error``, ``file`` and ``line``; always ``time`` and ``cpu``
+        (the whole job's wall and CPU seconds), ``watch`` (the files to watch) and, once the
+        model loaded, ``schema`` and ``values``.
     """
     import numpy as np
 
     model_path = Path(job["model"])
     out = Path(job["out"])
     reply: dict[str, Any] = {"ok": False}
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
 
     def loaded(model: Any) -> None:
         reply["schema"] = model.schema()
@@ -179,6 +180,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
 
             vertices, faces = combined_mesh(parts)  # the meshing: part of the build's time
             reply["build_time"] = time.perf_counter() - started
+            reply["build_cpu"] = time.process_time() - cpu_started
             if len(faces) == 0:
                 raise ValueError("build() returned an empty body: no triangles to show")
             glb, scene, vertices, faces = view_payload(parts)
@@ -191,6 +193,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         reply.update(_error_reply(exc, model_path))
     reply["watch"] = _local_modules(model_path)
     reply["time"] = time.perf_counter() - started
+    reply["cpu"] = time.process_time() - cpu_started
     return reply
 
 

@@ -12,6 +12,8 @@ import dqcad
 from dqcad.viewer.scene import (
     combined_mesh,
     fold_margin,
+    net_twist_rate,
+    offset_fold_margin,
     scene_data,
     section_twist_rate,
     shading_mesh,
@@ -154,3 +156,100 @@ def test_shading_mesh_keeps_edges_sharp_and_surfaces_smooth():
     # the GLB re-reads with trimesh as the same solid (the node scales mm to m)
     mesh = trimesh.load(io.BytesIO(write_glb(p, shaded_tube, nrm)), file_type="glb", force="mesh")
     assert mesh.volume * 1e9 == pytest.approx(tube.volume, rel=1e-6)
+
+
+def twisted_plate(rate: float, ku: int = 21, kv: int = 6) -> np.ndarray:
+    """A 40 x 10 mm plate net in XY whose frames turn about their Z by ``rate`` deg per mm of x."""
+    m = np.zeros((ku, kv, 4, 4))
+    for i, x in enumerate(np.linspace(0.0, 40.0, ku)):
+        a = math.radians(rate * x)
+        for j, y in enumerate(np.linspace(0.0, 10.0, kv)):
+            m[i, j] = np.eye(4)
+            m[i, j, :2, :2] = [[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]
+            m[i, j, :3, 3] = (x, y, 0.0)
+    return m
+
+
+def tube_net(radius: float, rows: int = 8, columns: int = 48) -> np.ndarray:
+    """A cylinder net of ``radius`` about Z, 30 mm tall: Z outwards, X along the circle."""
+    m = np.zeros((rows, columns, 4, 4))
+    for i, z in enumerate(np.linspace(0.0, 30.0, rows)):
+        for j in range(columns):
+            theta = 2 * math.pi * j / columns
+            out = np.array([math.cos(theta), math.sin(theta), 0.0])
+            along = np.array([-math.sin(theta), math.cos(theta), 0.0])
+            m[i, j] = np.eye(4)
+            m[i, j, :3, 0], m[i, j, :3, 1], m[i, j, :3, 2] = along, np.cross(out, along), out
+            m[i, j, :3, 3] = radius * out + [0.0, 0.0, z]
+    return m
+
+
+def test_twist_rate_of_a_net_with_a_constant_twist():
+    # frames turning 1.5 deg per mm about their normal as x (u) grows: 1.5 deg/mm on every
+    # vertex of both sheets and the rim, whatever the thickness
+    body = dqcad.thicken(twisted_plate(1.5), 2.0, side="both")
+    assert net_twist_rate(body.grid.matrices, body.grid.closed) == pytest.approx(1.5, abs=1e-9)
+    vertices, faces = combined_mesh({"plate": body})
+    fields = scene_data({"plate": body}, vertices, faces)["fields"]
+    assert fields["twist"]["unit"] == "deg/mm"
+    assert _values(fields["twist"]) == pytest.approx(1.5, rel=1e-6)
+    assert fields["twist"]["range"] == pytest.approx([-1.5, 1.5])
+    # a flat plate never folds: the fold margin is the top of its scale everywhere
+    fold = fields["fold"]
+    assert fold["min"] is None and (_values(fold) == pytest.approx(fold["range"][1]))
+
+
+@pytest.mark.parametrize(("side", "inner_distance"), [("in", 3.0), ("both", 1.5), ("out", 0.0)])
+def test_fold_margin_of_a_thickened_tube_is_its_radius_less_the_wall(side, inner_distance):
+    # a tube's normals converge inwards at its axis, R away: the inner sheet, d inside the
+    # surface, could move R - d further before it folds; the outer sheet never folds
+    R, t = 20.0, 3.0
+    body = dqcad.thicken(tube_net(R), t, side=side, closed=(False, True))
+    grid = body.grid
+    inner = offset_fold_margin(grid.points, grid.normals, grid.closed, inner_distance, False)
+    outer = offset_fold_margin(grid.points, grid.normals, grid.closed, t - inner_distance, True)
+    assert inner == pytest.approx(R - inner_distance, rel=1e-9)
+    assert np.isinf(outer).all()
+    vertices, faces = combined_mesh({"tube": body})
+    fold = scene_data({"tube": body}, vertices, faces)["fields"]["fold"]
+    values = _values(fold)
+    radii = np.hypot(vertices[:, 0], vertices[:, 1])
+    on_inner = np.isclose(radii, R - inner_distance)
+    assert fold["unit"] == "mm" and fold["min"] == pytest.approx(R - inner_distance)
+    assert values[on_inner] == pytest.approx(R - inner_distance, rel=1e-6)
+    assert values[~on_inner] == pytest.approx(fold["range"][1])  # inf, shown at the scale's top
+
+
+def test_fold_margin_of_a_sphere_net_and_of_a_folded_wall():
+    # both principal radii of a sphere are R: a wall thickened inwards by t keeps R - t, and a
+    # wall thicker than R has folded (negative margin) where the fold check refuses it
+    R = 10.0
+    u, v = np.meshgrid(np.linspace(0.3, 2.8, 40), np.linspace(0, 2 * np.pi, 64, endpoint=False),
+                       indexing="ij")  # fmt: skip
+    normals = np.stack([np.sin(u) * np.cos(v), np.sin(u) * np.sin(v), np.cos(u)], axis=-1)
+    points = R * normals
+    margin = offset_fold_margin(points, normals, (False, True), 4.0, False)
+    assert margin[1:-1] == pytest.approx(R - 4.0, rel=5e-3)  # inside: central differences
+    assert (offset_fold_margin(points, normals, (False, True), 12.0, False)[1:-1] < 0).all()
+    assert np.isinf(offset_fold_margin(points, normals, (False, True), 4.0, True)).all()
+
+
+def test_the_vase_has_both_colour_maps_and_a_grey_bottom():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "gallery" / "vase.py"
+    spec = importlib.util.spec_from_file_location("vase_for_fields", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    body = module.build()
+    vertices, faces = combined_mesh({"vase": body})
+    fields = scene_data({"vase": body}, vertices, faces)["fields"]
+    fold, twist = _values(fields["fold"]), _values(fields["twist"])
+    walls = np.isfinite(fold)
+    assert walls.mean() > 0.8  # both sheets of the wall; the bottom plate is grey (NaN)
+    bottom = vertices[~walls][:, 2]
+    assert bottom.max() < 3 * 1.6  # the grey vertices are the plate's, one wall thick at the foot
+    assert (fold[walls] > 0).all() and fields["fold"]["min"] < 40.0  # the radius, less the wall
+    # its frames turn about world Z, which lies in their planes: no twist about their normal
+    assert np.abs(twist[np.isfinite(twist)]).max() < 1e-6

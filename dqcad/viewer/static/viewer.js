@@ -157,12 +157,14 @@ function showLegend(mode) {
     span.textContent = (i === 4 && field.capped ? '≥ ' : '') + fmt(v);
     ticks.appendChild(span);
   }
-  let note = field.diverging ? 'signed: right-handed about the frame Z' : '';
+  let note = field.diverging
+    ? 'turn about the frame Z per mm along a sweep\'s path or a net\'s u; signed, right-handed' : '';
   if (mode === 'fold') {
-    note = 'distance to where the section would fold over itself';
+    note = 'distance to folding over itself: a section to its bend\'s centre, a thickened ' +
+      'wall to its centre of curvature';
     if (field.min !== null && field.min !== undefined) note += `; smallest ${fmt(field.min)} mm`;
   }
-  note += '. Grey: not part of a sweep or loft.';
+  note += '. Grey: no frames there (not a sweep, loft or thickened net).';
   $('legend-note').textContent = note;
 }
 
