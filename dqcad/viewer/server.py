@@ -185,6 +185,9 @@ class ViewerServer:
         self._watch_enabled = watch
         self._polling = polling
         self._watch_restart = threading.Event()
+        #: the watched files' stamps as the latest build saw them: a watcher that starts (or
+        #: restarts) compares against these, so a save before it was watching is not lost
+        self._build_stamps: dict[str, tuple[int, int] | None] = {}
         self.httpd = ThreadingHTTPServer((self.host, port), _handler(self))
         self.httpd.daemon_threads = True
         self.port = self.httpd.server_address[1]
@@ -297,6 +300,8 @@ class ViewerServer:
         if reply.get("watch"):
             folders = _folders(self.watch_files)
             self.watch_files = list(reply["watch"])
+            # what this build saw: the stamps from before it ran, and the files it found now
+            self._build_stamps = {**_stamps(self.watch_files), **before}
             if _folders(self.watch_files) != folders:
                 self._watch_restart.set()
         # a save while the worker ran (or while the watcher restarted) must not be lost
@@ -423,14 +428,31 @@ class ViewerServer:
     def _changed(self) -> None:
         self.request_build(changed_at=time.time())
 
+    def _catch_up(self) -> None:
+        """Rebuild when a watched file differs from what the latest build saw.
+
+        A watcher sees changes from the moment it watches; this covers the time before (its
+        start, a restart on new folders, a thread the machine's load kept waiting).
+        """
+        seen = dict(self._build_stamps)
+        if seen and _stamps(seen) != seen:
+            self._changed()
+
+    def _as_built(self, now: dict[str, Any]) -> dict[str, Any]:
+        """``now``'s files with the stamps the latest build saw (``now``'s own for the rest)."""
+        recorded = self._build_stamps
+        return {name: recorded.get(name, stamp) for name, stamp in now.items()}
+
     def _poll(self) -> None:
-        seen = _stamps(self.watch_files)
+        seen = self._as_built(_stamps(self.watch_files))
         while not self._stop.is_set() and not self._watch_restart.is_set():
             time.sleep(0.1)
             now = _stamps(self.watch_files)  # the list of the latest build
             if set(now) != set(seen):
-                seen = now  # new files: a save during that build was caught by _build_once
-            elif now != seen:
+                # new files: compare them with what the build that found them saw, so a save
+                # between that build and this look is not taken as the starting point
+                seen = self._as_built(now)
+            if now != seen:
                 seen = now
                 self._changed()
 
@@ -451,6 +473,7 @@ class ViewerServer:
         def wanted(_change: Any, path: str) -> bool:
             return str(Path(path).resolve()) in self.watch_files  # the list of the latest build
 
+        caught_up = False
         for changes in watchfiles.watch(
             *sorted(folders),
             watch_filter=wanted,
@@ -458,10 +481,13 @@ class ViewerServer:
             step=20,
             stop_event=stop,
             rust_timeout=500,
-            yield_on_timeout=False,
+            yield_on_timeout=True,  # the first yield says the watch is up: then catch up
         ):
             if changes:
                 self._changed()
+            if not caught_up:
+                caught_up = True
+                self._catch_up()
         stop.set()
 
 

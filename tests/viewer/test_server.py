@@ -8,6 +8,7 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.request
 import zipfile
@@ -235,24 +236,60 @@ def test_events_stream_the_state(viewer):
     assert state["status"] == "ready" and state["version"] == 1
 
 
+def _shows(server: ViewerServer, extent: list[float]):  # type: ignore[no-untyped-def]
+    """A wait_for predicate: the shown build is ready and its mesh spans ``extent`` (mm)."""
+
+    def predicate(state: dict) -> bool:
+        folder = server.state.build_dir
+        if state["status"] != "ready" or folder is None:
+            return False
+        try:
+            vertices = np.load(folder / "vertices.npy")
+        except OSError:  # replaced by a newer build meanwhile: the next change wakes us
+            return False
+        return bool(np.allclose(np.ptp(vertices, axis=0), extent))
+
+    return predicate
+
+
+# Under load a save can reach the watcher as two changes (the truncation, then the text), so
+# these tests wait for what the page must end up showing, not for a count of versions; the
+# deadlines are generous because a loaded machine may take a minute to build.
+
+
 def test_live_reload_of_model_and_helper(viewer, model_dir):
     model = model_dir / "box.py"
     assert str((model_dir / "box_helper.py").resolve()) in viewer.watch_files
     model.write_text(model.read_text().replace("= 10.0):", "= 12.0):"))
-    state = viewer.wait_for(lambda s: s["version"] >= 2, 60)
-    assert state["values"] == {"size": 12.0}
+    state = viewer.wait_for(_shows(viewer, [12, 12, 10]), 180)
+    assert state["values"] == {"size": 12.0} and state["version"] >= 2
     (model_dir / "box_helper.py").write_text("HEIGHT = 30.0\n")
-    viewer.wait_for(lambda s: s["version"] >= 3, 60)
-    vertices = np.load(viewer.state.build_dir / "vertices.npy")
-    assert np.ptp(vertices, axis=0) == pytest.approx([12, 12, 30])
+    viewer.wait_for(_shows(viewer, [12, 12, 30]), 180)
 
 
 def test_polling_fallback(model_dir):
-    with ViewerServer(model_dir / "box.py", timeout=5.0, polling=True) as server:
-        server.wait_for(lambda s: s["version"] == 1, 120)
-        time.sleep(0.2)
+    with ViewerServer(model_dir / "box.py", timeout=60.0, polling=True) as server:
+        server.wait_for(_shows(server, [10, 10, 10]), 180)
+        # no pause: a save straight after the build is caught (the poll compares with what
+        # the build saw, also for the helper it found)
         (model_dir / "box_helper.py").write_text("HEIGHT = 25.0\n")
-        server.wait_for(lambda s: s["version"] == 2, 60)
+        server.wait_for(_shows(server, [10, 10, 25]), 180)
+        (model_dir / "box.py").write_text(
+            (model_dir / "box.py").read_text().replace("= 10.0)", "= 4.0)")
+        )
+        server.wait_for(_shows(server, [4, 4, 25]), 180)
+
+
+def test_a_save_before_the_watcher_watches_is_not_lost(model_dir):
+    # the helper changes after the first build saw it but before a (re)started watcher
+    # watches: the watcher's first look compares with what the build saw
+    with ViewerServer(model_dir / "box.py", timeout=60.0, watch=False) as server:
+        server.wait_for(_shows(server, [10, 10, 10]), 180)
+        (model_dir / "box_helper.py").write_text("HEIGHT = 20.0\n")
+        thread = threading.Thread(target=server._watch_loop, daemon=True)
+        server._threads.append(thread)
+        thread.start()
+        server.wait_for(_shows(server, [10, 10, 20]), 180)
 
 
 BREAKS = {
