@@ -102,7 +102,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
         with ViewerServer(model, timeout=600.0) as server:
             driver.get(server.url)
             wait(driver, "window.dqcadViewer && window.dqcadViewer.info().renderedVersion >= 1")
-            latencies, builds, after_cpu, page = [], [], [], []
+            latencies, builds, after_cpu, pages = [], [], [], []
             for i in range(rounds):
                 version = server.state.version
                 time.sleep(2.0)  # between saves, as when editing: the spare worker has imported
@@ -117,7 +117,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
                 builds.append(server.state.build_time or 0.0)
                 t = server.state.timing
                 after_cpu.append(t["worker_cpu"] - t["build_cpu"])
-                page.append(rendered / 1000.0 - t["replied"])
+                pages.append(rendered / 1000.0 - t["replied"])
                 if verbose:
                     page = driver.execute_script("return window.dqcadViewer.info().timing;")
                     marks = {"changed": t["changed"], "started": t["started"],
@@ -138,7 +138,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
         "overhead": statistics.median(overheads),
         "overhead_max": max(overheads),
         "after_cpu": statistics.median(after_cpu),
-        "page": statistics.median(page),
+        "page": statistics.median(pages),
     }
 
 

@@ -68,6 +68,13 @@ def add_parser(sub: Any) -> None:
         help="seconds a build may take before it is stopped (default 60)",
     )
     parser.add_argument(
+        "--memory-limit",
+        type=positive_float,
+        default=None,
+        metavar="MB",
+        help="memory a build may use before it fails with MemoryError (default: half of RAM)",
+    )
+    parser.add_argument(
         "--poll", action="store_true", help="poll file times instead of using watchfiles"
     )
     parser.add_argument(
@@ -101,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
             port=args.port,
             timeout=args.timeout,
             polling=True if args.poll else None,
+            memory_limit="default" if args.memory_limit is None else int(args.memory_limit * 2**20),
         )
     except OSError as exc:
         reason = exc.strerror or exc

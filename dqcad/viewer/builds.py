@@ -15,7 +15,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
-from dqcad.viewer.worker import EXIT_MARK
+from dqcad.viewer.worker import EXIT_MARK, MEMORY_ENV
 
 __all__ = ["WorkerPool", "crash_location"]
 
@@ -83,10 +83,14 @@ class WorkerPool:
     ----------
     timeout : float
         Seconds a build may run; then the worker is stopped and the build reported as failed.
+    memory_limit : int or None
+        Bytes of address space a worker may use (``RLIMIT_AS``); a model that needs more fails
+        with a MemoryError in the page. None: no limit.
     """
 
-    def __init__(self, timeout: float) -> None:
+    def __init__(self, timeout: float, memory_limit: int | None = None) -> None:
         self.timeout = timeout
+        self.memory_limit = memory_limit
         self._lock = threading.Lock()
         self._spare: subprocess.Popen[bytes] | None = None
         self._running: set[subprocess.Popen[bytes]] = set()
@@ -95,6 +99,7 @@ class WorkerPool:
     def _spawn(self) -> subprocess.Popen[bytes]:
         env = dict(os.environ)
         env.setdefault("PYTHONUNBUFFERED", "1")
+        env[MEMORY_ENV] = str(self.memory_limit or 0)
         return subprocess.Popen(
             [sys.executable, "-m", "dqcad.viewer.worker"],
             stdin=subprocess.PIPE,
@@ -203,6 +208,11 @@ class WorkerPool:
             what = f"the model called os._exit({shown}); the build process ended without a result"
         elif code is not None and code < 0:
             what = f"the build process crashed ({_signal_name(code)})"
+            if self.memory_limit is not None and code == -signal.SIGABRT:
+                what += (  # C code that cannot allocate often aborts instead of raising
+                    f"; if it ran out of memory: the limit is {self.memory_limit / 2**20:,.0f} MB, "
+                    "raise it with --memory-limit MB"
+                )
         else:
             what = f"the build process ended with exit status {code} without a result"
         where = ""

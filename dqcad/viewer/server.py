@@ -14,7 +14,9 @@ import io
 import ipaddress
 import json
 import os
+import select
 import shutil
+import socket
 import tempfile
 import threading
 import time
@@ -27,7 +29,14 @@ from typing import Any
 from dqcad.errors import InputError
 from dqcad.viewer.builds import WorkerPool
 
-__all__ = ["STATIC", "ViewerServer", "check_loopback", "static_files"]
+__all__ = [
+    "MAX_STREAMS",
+    "STATIC",
+    "ViewerServer",
+    "check_loopback",
+    "default_memory_limit",
+    "static_files",
+]
 
 #: The viewer's own assets (the page, its script and the vendored three.js).
 STATIC = Path(__file__).resolve().parent / "static"
@@ -46,6 +55,28 @@ DOWNLOADS = {
     "3mf": "model/3mf",
     "step": "model/step",
 }
+
+
+#: Event streams (open pages) served at once; each holds a thread. More get a 503.
+MAX_STREAMS = 32
+
+
+def default_memory_limit() -> int:
+    """Half of this machine's physical memory, in bytes: the default limit of a build worker.
+
+    A model that would need more is stopped with a MemoryError instead of making the machine
+    swap; ``dqcad view --memory-limit`` sets another.
+
+    Returns
+    -------
+    int
+        Bytes (4 GiB when the machine does not say how much memory it has).
+    """
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 4 * 2**30
+    return max(total // 2, 2**30)
 
 
 def check_loopback(host: str) -> str:
@@ -150,11 +181,16 @@ class ViewerServer:
         Rebuild when the model or a local module it imports changes.
     polling : bool or None
         Poll file times instead of using ``watchfiles``; None uses watchfiles when installed.
+    memory_limit : int, None or "default"
+        Bytes of address space a build worker may use; "default" is
+        :func:`default_memory_limit`, None no limit.
+    max_streams : int
+        Pages that may listen for updates at once (:data:`MAX_STREAMS`); more get a 503.
 
     Raises
     ------
     InputError
-        For a non-loopback host.
+        For a non-loopback host, or a memory limit or stream count that is not positive.
     """
 
     def __init__(
@@ -166,11 +202,24 @@ class ViewerServer:
         timeout: float = 60.0,
         watch: bool = True,
         polling: bool | None = None,
+        memory_limit: int | str | None = "default",
+        max_streams: int = MAX_STREAMS,
     ) -> None:
         self.host = check_loopback(host)
         self.model = Path(model)
         self.assignments = list(assignments)
-        self.pool = WorkerPool(timeout)
+        if memory_limit == "default":
+            memory_limit = default_memory_limit()
+        if memory_limit is not None and not (isinstance(memory_limit, int) and memory_limit > 0):
+            raise InputError(
+                f"expected a memory limit in bytes (a positive int) or None, got {memory_limit!r}"
+            )
+        if not (isinstance(max_streams, int) and max_streams > 0):
+            raise InputError(f"expected a positive number of event streams, got {max_streams!r}")
+        self.memory_limit = memory_limit
+        self.max_streams = max_streams
+        self._streams = threading.BoundedSemaphore(max_streams)
+        self.pool = WorkerPool(timeout, memory_limit)
         self.state = _State()
         self.static = static_files()
         self.outputs = Path(tempfile.mkdtemp(prefix="dqcad-view-"))
@@ -641,6 +690,28 @@ class _Handler(BaseHTTPRequestHandler):
         self._send(HTTPStatus.OK, body, DOWNLOADS[kind], {"Content-Disposition": disposition})
 
     def _events(self) -> None:
+        streams = self.viewer._streams
+        if not streams.acquire(blocking=False):  # each stream holds a thread: bound them
+            self.close_connection = True
+            return self._error(
+                HTTPStatus.SERVICE_UNAVAILABLE,
+                f"too many pages are listening to this dqcad view (the limit is "
+                f"{self.viewer.max_streams} event streams); close some of its tabs and reload",
+            )
+        try:
+            self._stream_events()
+        finally:
+            streams.release()
+
+    def _peer_closed(self) -> bool:
+        """Whether the page hung up: its socket reads as closed (a page sends nothing here)."""
+        try:
+            readable, _, _ = select.select([self.connection], [], [], 0)
+            return bool(readable) and self.connection.recv(1, socket.MSG_PEEK) == b""
+        except (OSError, ValueError):
+            return True
+
+    def _stream_events(self) -> None:
         self.send_response(HTTPStatus.OK)
         self.send_header("Content-Type", "text/event-stream")
         self.send_header("Cache-Control", "no-store")
@@ -648,17 +719,21 @@ class _Handler(BaseHTTPRequestHandler):
         self.end_headers()
         state = self.viewer.state
         last = -1
+        quiet_since = time.monotonic()
         try:
-            while not self.viewer._stop.is_set():
+            while not self.viewer._stop.is_set() and not self._peer_closed():
                 with state.changed:
                     if state.seq == last:
-                        state.changed.wait(15.0)
+                        state.changed.wait(0.5)  # short waits: a closed page frees its slot soon
                     snap = state.snapshot()
                 if snap["seq"] != last:
                     last = snap["seq"]
                     self.wfile.write(f"event: state\ndata: {json.dumps(snap)}\n\n".encode())
-                else:
+                elif time.monotonic() - quiet_since > 15.0:
                     self.wfile.write(b": keep-alive\n\n")
+                else:
+                    continue
+                quiet_since = time.monotonic()
                 self.wfile.flush()
         except (BrokenPipeError, ConnectionResetError, OSError):
             pass

@@ -31,6 +31,46 @@ from typing import Any
 #: Marks the stack printed on stderr when the model calls ``os._exit``.
 EXIT_MARK = "dqcad-view: the model called os._exit"
 
+#: The environment variable that gives a worker its memory limit in bytes (``RLIMIT_AS``).
+MEMORY_ENV = "DQCAD_VIEW_MEMORY_LIMIT"
+
+
+def memory_limit() -> int | None:
+    """The worker's address-space limit in bytes from :data:`MEMORY_ENV` (None: no limit).
+
+    Returns
+    -------
+    int or None
+    """
+    text = os.environ.get(MEMORY_ENV, "").strip()
+    return int(text) if text and int(text) > 0 else None
+
+
+def _limit_memory() -> None:
+    """Cap this process's address space (soft and hard, so a model cannot lift it)."""
+    limit = memory_limit()
+    if limit is None:
+        return
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def _memory_advice(exc: BaseException) -> str:
+    """The line a MemoryError's report ends with: the limit and how to raise it."""
+    limit = memory_limit()
+    chain: list[BaseException] = []
+    cause: BaseException | None = exc
+    while isinstance(cause, BaseException) and cause not in chain:  # the pipeline wraps it
+        chain.append(cause)
+        cause = cause.__cause__ or getattr(cause, "original", None)
+    if limit is None or not any(isinstance(e, MemoryError) for e in chain):
+        return ""
+    return (
+        f"\nthe build went over the viewer's memory limit of {limit / 2**20:,.0f} MB; raise it "
+        "with dqcad view --memory-limit MB, or make the model smaller"
+    )
+
 
 def build_model(
     path: str,
@@ -191,6 +231,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             reply.update(ok=True, triangles=int(len(faces)), parts=list(parts))
     except (Exception, SystemExit) as exc:  # sys.exit() in a model: its line, not a dead worker
         reply.update(_error_reply(exc, model_path))
+        reply["error"] += _memory_advice(exc)
     reply["watch"] = _local_modules(model_path)
     reply["time"] = time.perf_counter() - started
     reply["cpu"] = time.process_time() - cpu_started
@@ -233,6 +274,7 @@ def main() -> int:
     import dqcad.viewer.scene  # noqa: F401
 
     _resolve_modules()  # what is imported by now, before the job: only the model's are left
+    _limit_memory()  # after dqcad's imports, before the model's code runs
     # the reply goes to a private copy of fd 1; fd 1 itself becomes stderr, so neither a model's
     # print() nor what C code or os.write(1, ...) puts there can garble the reply line
     sys.stdout.flush()

@@ -10,6 +10,7 @@ import subprocess
 import sys
 import threading
 import time
+import urllib.error
 import urllib.request
 import zipfile
 from xml.etree import ElementTree
@@ -403,3 +404,77 @@ def test_step_download_refused_when_the_model_changed_since_it_was_shown(model_d
         assert http(server, "GET", "/api/download/box.step")[0] == 200
     finally:
         server.close()
+
+
+def _open_stream(server: ViewerServer):  # type: ignore[no-untyped-def]
+    """An event stream of ``server`` with its first event read, or the HTTPError refusing it."""
+    try:
+        stream = urllib.request.urlopen(server.url + "api/events", timeout=60)
+    except urllib.error.HTTPError as exc:
+        return exc
+    assert stream.readline() == b"event: state\n"
+    return stream
+
+
+def test_event_streams_are_capped_with_a_reason(model_dir):
+    with ViewerServer(model_dir / "box.py", timeout=60.0, watch=False, max_streams=2) as server:
+        server.wait_for(lambda s: s["status"] != "building", 180)
+        first, second = _open_stream(server), _open_stream(server)
+        refused = _open_stream(server)
+        assert isinstance(refused, urllib.error.HTTPError) and refused.code == 503
+        reason = refused.read().decode()
+        assert "too many pages" in reason and "limit is 2 event streams" in reason
+        # the state and the model are still served to everyone
+        assert urllib.request.urlopen(server.url + "api/state", timeout=60).status == 200
+        first.close()  # a closed page frees its slot: within a bounded time a new one gets in
+        deadline = time.monotonic() + 120
+        while isinstance(again := _open_stream(server), urllib.error.HTTPError):
+            assert time.monotonic() < deadline, "the closed stream's slot was never freed"
+            time.sleep(0.2)
+        again.close()
+        second.close()
+
+
+def test_stream_and_memory_limits_are_checked():
+    with pytest.raises(InputError, match="positive number of event streams"):
+        ViewerServer("box.py", max_streams=0)
+    with pytest.raises(InputError, match="memory limit in bytes"):
+        ViewerServer("box.py", memory_limit=-5)
+    from dqcad.viewer.server import default_memory_limit
+
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert default_memory_limit() == max(total // 2, 2**30)
+
+
+HUNGRY = """import numpy as np
+import dqcad
+
+
+def build(size: float = 10.0):
+    if size > 10.0:
+        block = np.ones(int(3 * 2**30 / 8))  # 3 GiB
+        size += float(block[0])
+    return dqcad.box((size, size, size))
+"""
+
+
+def test_a_model_over_the_memory_limit_fails_and_the_last_model_stays(tmp_path, http):
+    model = tmp_path / "hungry.py"
+    model.write_text(HUNGRY)
+    line = HUNGRY.splitlines().index("        block = np.ones(int(3 * 2**30 / 8))  # 3 GiB") + 1
+    with ViewerServer(model, timeout=60.0, watch=False, memory_limit=2**30) as server:
+        server.wait_for(lambda s: s["status"] != "building", 180)
+        assert server.state.version == 1
+        glb = http(server, "GET", "/api/model.glb")[2]
+        server.request_build({"size": 20.0})
+        state = server.wait_for(lambda s: s["status"] == "error", 180)
+        error = state["error"]
+        assert "MemoryError" in error["error"], error
+        assert "memory limit of 1,024 MB" in error["error"] and "--memory-limit" in error["error"]
+        assert error["file"] == str(model.resolve()) and error["line"] == line
+        # the last good model is still what is served
+        assert state["version"] == 1
+        status, _, body = http(server, "GET", "/api/model.glb")
+        assert status == 200 and body == glb
+        server.request_build({"size": 8.0})
+        server.wait_for(lambda s: s["status"] == "ready" and s["version"] == 2, 180)

@@ -651,7 +651,23 @@ function connect() {
     const snap = JSON.parse(e.data);
     queue = queue.then(() => onState(snap)).catch((err) => console.error(err));
   });
-  events.onerror = () => setStatus('error', 'connection to dqcad view lost; retrying…');
+  events.onerror = () => {
+    if (events.readyState !== EventSource.CLOSED) {
+      setStatus('error', 'connection to dqcad view lost; retrying…');
+      return;
+    }
+    // refused (not a lost connection, which EventSource retries itself): say why, try later
+    const controller = new AbortController();
+    fetch('/api/events', { signal: controller.signal }).then(async (r) => {
+      const reason = r.ok ? '' : (await r.text()).trim();
+      controller.abort();
+      setStatus('error', reason || 'dqcad view closed the update stream; reconnecting…');
+      setTimeout(connect, r.ok ? 0 : 5000);
+    }).catch(() => {
+      setStatus('error', 'dqcad view is not running; reload the page once it is');
+      setTimeout(connect, 5000);
+    });
+  };
 }
 
 function hideBackLabels() {
