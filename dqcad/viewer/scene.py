@@ -245,17 +245,21 @@ def _swept_nodes(body: Any) -> Iterator[tuple[np.ndarray, Any]]:
 
 
 def _rotation_vectors(rel: np.ndarray) -> np.ndarray:
-    """Rotation vectors (k, 3), axis times angle in radians, of rotation matrices (k, 3, 3)."""
-    cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+    """Rotation vectors (..., 3), axis times angle in radians, of rotation matrices (..., 3, 3)."""
+    cos = np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     angle = np.arccos(cos)
     axis = np.stack(
-        [rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0], rel[:, 1, 0] - rel[:, 0, 1]],
-        axis=1,
+        [
+            rel[..., 2, 1] - rel[..., 1, 2],
+            rel[..., 0, 2] - rel[..., 2, 0],
+            rel[..., 1, 0] - rel[..., 0, 1],
+        ],
+        axis=-1,
     )
     sin = np.sin(angle)
     with np.errstate(divide="ignore", invalid="ignore"):
         factor = np.where(sin > 1e-12, angle / (2.0 * sin), 0.5)
-    return axis * factor[:, None]
+    return axis * factor[..., None]
 
 
 def section_twist_rate(matrices: np.ndarray, closed: bool, seam: bool = False) -> np.ndarray:
@@ -268,8 +272,8 @@ def section_twist_rate(matrices: np.ndarray, closed: bool, seam: bool = False) -
 
     Parameters
     ----------
-    matrices : (k, 4, 4) float
-        Section frames, in path order.
+    matrices : (k, ..., 4, 4) float
+        Section frames, in path order (more axes: that many sequences side by side).
     closed : bool
         The last frame joins the first.
     seam : bool
@@ -278,32 +282,30 @@ def section_twist_rate(matrices: np.ndarray, closed: bool, seam: bool = False) -
 
     Returns
     -------
-    (k,) float
+    (k, ...) float
         Degrees per millimetre, signed (right-handed about the frame's +Z); 0 where the origins
         do not move.
     """
     m = np.asarray(matrices, dtype=float)
     k = len(m)
     if k < 2:
-        return np.zeros(k)
+        return np.zeros(m.shape[:-2])
     nxt = np.roll(np.arange(k), -1)
     steps = k if closed else k - 1
-    r0, r1 = m[:steps, :3, :3], m[nxt[:steps], :3, :3]
-    rel = np.einsum("kji,kjl->kil", r0, r1)  # R0^T R1: the step seen in the first frame's axes
-    twist = _rotation_vectors(rel)[:, 2]
-    ds = np.linalg.norm(m[nxt[:steps], :3, 3] - m[:steps, :3, 3], axis=1)
+    r0, r1 = m[:steps, ..., :3, :3], m[nxt[:steps], ..., :3, :3]
+    rel = np.einsum("...ji,...jl->...il", r0, r1)  # R0^T R1: the step in the first frame's axes
+    twist = _rotation_vectors(rel)[..., 2]
+    ds = np.linalg.norm(m[nxt[:steps], ..., :3, 3] - m[:steps, ..., :3, 3], axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         rate = np.where(ds > 1e-12, np.degrees(twist) / ds, 0.0)
-    used = np.ones(steps, dtype=bool)
-    if closed and seam:
-        used[-1] = False
-    out = np.zeros(k)
+    used = np.arange(steps - 1 if closed and seam else steps)
+    out = np.zeros(m.shape[:-2])
     count = np.zeros(k)
-    np.add.at(out, np.arange(steps)[used], rate[used])
-    np.add.at(count, np.arange(steps)[used], 1)
-    np.add.at(out, nxt[:steps][used], rate[used])
-    np.add.at(count, nxt[:steps][used], 1)
-    return out / np.maximum(count, 1)
+    np.add.at(out, used, rate[used])
+    np.add.at(count, used, 1)
+    np.add.at(out, nxt[used], rate[used])
+    np.add.at(count, nxt[used], 1)
+    return out / np.maximum(count, 1).reshape((k,) + (1,) * (out.ndim - 1))
 
 
 def fold_margin(
@@ -400,10 +402,7 @@ def net_twist_rate(matrices: np.ndarray, closed: tuple[bool, bool]) -> np.ndarra
     (ku, kv) float
         Degrees per millimetre, signed (right-handed about the frame's +Z).
     """
-    m = np.asarray(matrices, dtype=float)
-    return np.stack(
-        [section_twist_rate(m[:, j], bool(closed[0])) for j in range(m.shape[1])], axis=1
-    )
+    return section_twist_rate(matrices, bool(closed[0]))  # the columns side by side
 
 
 def offset_fold_margin(

@@ -124,14 +124,28 @@ def build_model(
 _RESOLVED: dict[str, Path | None] = {}
 
 
+#: Folder -> its resolved path: modules share few folders, so one resolve serves many files.
+_FOLDERS: dict[str, Path] = {}
+
+
 def _resolve_modules() -> dict[str, Path | None]:
-    """Resolve the file of every module in ``sys.modules`` not yet in :data:`_RESOLVED`."""
+    """Resolve the file of every module in ``sys.modules`` not yet in :data:`_RESOLVED`.
+
+    A file's folder is resolved once for all its modules; only a file that is itself a
+    symbolic link is resolved on its own.
+    """
     for module in list(sys.modules.values()):
         name = getattr(module, "__file__", None)
         if not isinstance(name, str) or name in _RESOLVED:
             continue
         try:
-            _RESOLVED[name] = Path(name).resolve()
+            if os.path.islink(name):
+                _RESOLVED[name] = Path(name).resolve()
+                continue
+            folder, base = os.path.split(os.path.abspath(name))
+            if folder not in _FOLDERS:
+                _FOLDERS[folder] = Path(folder).resolve()
+            _RESOLVED[name] = _FOLDERS[folder] / base
         except (OSError, RuntimeError):
             _RESOLVED[name] = None
     return _RESOLVED
@@ -267,11 +281,18 @@ def main() -> int:
     # the slow imports happen while the worker waits for its job, not after the save
     import numpy.ma  # noqa: F401  (numpy loads it on first use of some functions)
 
+    import dqcad.algebra
+    import dqcad.bodies
+    import dqcad.curves
+    import dqcad.dsl
     import dqcad.export
+    import dqcad.interpolation
     import dqcad.kernels.mesh
+    import dqcad.models
     import dqcad.pipeline
     import dqcad.render
-    import dqcad.viewer.scene  # noqa: F401
+    import dqcad.surfaces
+    import dqcad.viewer.scene  # noqa: F401  (what import dqcad loads lazily: not after a save)
 
     _resolve_modules()  # what is imported by now, before the job: only the model's are left
     _limit_memory()  # after dqcad's imports, before the model's code runs
