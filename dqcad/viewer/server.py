@@ -144,6 +144,7 @@ class _State:
         self.build_time: float | None = None
         self.triangles: int | None = None
         self.build_dir: Path | None = None
+        self.sources: dict[str, tuple[int, int] | None] = {}  # stamps of the shown build's files
         self.changed_at: float | None = None  # when the watcher saw the file change
         self.timing: dict[str, float] = {}  # the last build: stage times (epoch s), durations (s)
 
@@ -230,7 +231,6 @@ class ViewerServer:
         self._builds = 0
         self._stop = threading.Event()
         self._step_lock = threading.Lock()
-        self._shown_stamps: dict[str, tuple[int, int] | None] = {}
         self._watch_enabled = watch
         self._polling = polling
         self._watch_restart = threading.Event()
@@ -359,7 +359,6 @@ class ViewerServer:
             self.request_build()
         schema = reply.get("schema") or self.state.schema
         if reply.get("ok"):
-            self._shown_stamps = before  # the sources of what is shown, for the STEP export
             previous = self.state.build_dir
             self._publish(
                 status="ready",
@@ -369,6 +368,7 @@ class ViewerServer:
                 build_time=reply.get("build_time"),
                 triangles=reply.get("triangles"),
                 build_dir=folder,
+                sources=before,  # the stamps of what is shown's sources, for the STEP export
                 version=self.state.version + 1,
                 timing=timing,
             )
@@ -398,43 +398,55 @@ class ViewerServer:
                     raise TimeoutError(f"viewer state did not settle: {snap}")
                 self.state.changed.wait(left)
 
-    def step_file(self) -> Path:
-        """Build the STEP file of what is shown, in a worker, once per build; return its path.
+    def step_bytes(self) -> bytes:
+        """The STEP file of what is shown, built in a worker once per build.
+
+        The file is written to a folder of its own, so a rebuild that replaces the shown model
+        meanwhile does not take it away: the answer is the STEP of what was shown when asked.
+
+        Returns
+        -------
+        bytes
 
         Raises
         ------
         InputError
-            When there is no model to export, or the export fails (the message says why).
+            When there is no model to export, the model's files changed since the shown build,
+            or the export fails (the message says why).
         """
         with self._step_lock:
-            folder = self.state.build_dir
+            with self.state.changed:  # one build's folder, values and sources
+                folder, values = self.state.build_dir, self.state.values
+                shown = dict(self.state.sources)
             if folder is None:
                 raise InputError("no model has been built yet")
-            target = folder / "model.step"
-            if target.is_file():
-                return target
-            job = {
-                "job": "step",
-                "model": str(self.model),
-                "values": self.state.values,
-                "assignments": [],
-                "out": str(folder),
-            }
-            self._check_shown_sources(target)
-            reply = self.pool.run(job, self.watch_files)
-            if not reply.get("ok") or not target.is_file():
-                raise InputError(f"STEP export failed: {reply.get('error')}")
-            self._check_shown_sources(target)  # a save while the worker ran
-            return target
-
-    def _check_shown_sources(self, target: Path) -> None:
-        """Refuse a STEP export when the model's files changed since the shown build."""
-        if _stamps(list(self._shown_stamps)) != self._shown_stamps:
-            target.unlink(missing_ok=True)
-            raise InputError(
-                "the model's files changed since the shown build, so its STEP file would not "
-                "be what is shown; wait for the rebuild and download again"
-            )
+            cached = folder / "model.step"
+            with contextlib.suppress(OSError):
+                return cached.read_bytes()
+            _check_sources(shown)
+            self._builds += 1
+            out = self.outputs / f"step{self._builds}"
+            out.mkdir()
+            try:
+                job = {
+                    "job": "step",
+                    "model": str(self.model),
+                    "values": values,
+                    "assignments": [],
+                    "out": str(out),
+                }
+                reply = self.pool.run(job, self.watch_files)
+                target = out / "model.step"
+                if not reply.get("ok") or not target.is_file():
+                    raise InputError(f"STEP export failed: {reply.get('error')}")
+                _check_sources(shown)  # a save while the worker ran
+                data = target.read_bytes()
+                with contextlib.suppress(OSError):  # kept for the next download of this build
+                    if folder.is_dir():
+                        os.replace(target, cached)
+                return data
+            finally:
+                shutil.rmtree(out, ignore_errors=True)
 
     def mesh_file(self, kind: str) -> bytes:
         """STL or 3MF bytes of what is shown, written from the build's mesh.
@@ -538,6 +550,15 @@ class ViewerServer:
                 caught_up = True
                 self._catch_up()
         stop.set()
+
+
+def _check_sources(shown: dict[str, tuple[int, int] | None]) -> None:
+    """Refuse a STEP export when the model's files changed since the shown build."""
+    if _stamps(list(shown)) != shown:
+        raise InputError(
+            "the model's files changed since the shown build, so its STEP file would not "
+            "be what is shown; wait for the rebuild and download again"
+        )
 
 
 def _folders(files: list[str] | set[str]) -> set[str]:
@@ -681,7 +702,7 @@ class _Handler(BaseHTTPRequestHandler):
             return self._error(HTTPStatus.NOT_FOUND, "not found")
         try:
             if kind == "step":
-                body = self.viewer.step_file().read_bytes()
+                body = self.viewer.step_bytes()
             else:
                 body = self.viewer.mesh_file(kind)
         except InputError as exc:

@@ -478,3 +478,52 @@ def test_a_model_over_the_memory_limit_fails_and_the_last_model_stays(tmp_path, 
         assert status == 200 and body == glb
         server.request_build({"size": 8.0})
         server.wait_for(lambda s: s["status"] == "ready" and s["version"] == 2, 180)
+
+
+HELD = """from pathlib import Path
+import time
+
+import dqcad
+
+
+def build(size: float = 10.0):
+    here = Path(__file__).parent
+    if size == 10.0 and (here / "hold").exists():  # the STEP export waits for the test
+        (here / "held").write_text("")
+        deadline = time.monotonic() + 300
+        while (here / "hold").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    return dqcad.box((size, size, size), center=True)
+"""
+
+
+def test_step_download_survives_a_rebuild_that_replaces_the_shown_model(tmp_path):
+    # the page asked for the STEP of the 10 mm cube; while it is exported a slider makes the
+    # 30 mm one, which replaces the shown build: the answer is still the 10 mm cube's STEP
+    import re
+    import threading
+
+    model = tmp_path / "held.py"
+    model.write_text(HELD)
+    with ViewerServer(model, timeout=300.0, watch=False) as server:
+        server.wait_for(lambda s: s["status"] == "ready", 180)
+        (tmp_path / "hold").write_text("")
+        answer: list = []
+        url = server.url + "api/download/held.step"
+        fetch = threading.Thread(
+            target=lambda: answer.append(urllib.request.urlopen(url, timeout=600))
+        )
+        fetch.start()
+        deadline = time.monotonic() + 300
+        while not (tmp_path / "held").exists():  # the export's build is running
+            assert time.monotonic() < deadline and fetch.is_alive()
+            time.sleep(0.05)
+        server.request_build({"size": 30.0})
+        server.wait_for(lambda s: s["version"] == 2, 300)
+        (tmp_path / "hold").unlink()
+        fetch.join(600)
+        response = answer[0]
+        assert response.status == 200
+        points = re.findall(rb"CARTESIAN_POINT\('[^']*',\(([^)]*)\)\)", response.read())
+        coords = np.array([[float(x) for x in p.split(b",")] for p in points if p.count(b",") == 2])
+        assert np.abs(coords).max() == pytest.approx(5.0)  # the 10 mm cube, centred
