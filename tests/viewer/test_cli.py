@@ -61,11 +61,49 @@ def test_view_refuses_a_non_loopback_host(model_dir):
     assert "expected a loopback address" in run.stderr and "'0.0.0.0'" in run.stderr
 
 
+HUNGRY = """import numpy as np
+import dqcad
+
+
+def build(size: float = 10.0):
+    block = np.ones(int(size * 2**30 / 8))  # size GiB
+    return dqcad.box((size, size, float(block[0])))
+"""
+
+
+def test_view_memory_limit_reaches_the_build(tmp_path):
+    (tmp_path / "hungry.py").write_text(HUNGRY)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dqcad", "view", str(tmp_path / "hungry.py"), "--no-browser",
+         "--memory-limit", "1024", "-P", "size=3"],
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        url = re.search(r"(http://127\.0\.0\.1:\d+/)", proc.stderr.readline()).group(1)
+        deadline = time.monotonic() + 180
+        while True:
+            with urllib.request.urlopen(url + "api/state", timeout=30) as r:
+                state = json.loads(r.read())
+            if state["status"] != "building":
+                break
+            assert time.monotonic() < deadline, state
+            time.sleep(0.2)
+        assert state["status"] == "error", state
+        assert "MemoryError" in state["error"]["error"]
+        assert "memory limit of 1,024 MB" in state["error"]["error"]
+    finally:
+        proc.send_signal(signal.SIGINT)
+        _, rest = proc.communicate(timeout=30)
+    assert proc.returncode == 0 and "build failed" in rest
+
+
 def test_view_usage_errors(model_dir, tmp_path):
     run = dqcad("view", tmp_path / "missing.py", "--no-browser")
     assert run.returncode == 2 and "model file not found" in run.stderr
     run = dqcad("view", model_dir / "box.py", "--html", tmp_path / "no" / "dir" / "x.html")
     assert run.returncode == 2 and "output directory does not exist" in run.stderr
+    run = dqcad("view", model_dir / "box.py", "--memory-limit", "0", "--no-browser")
+    assert run.returncode == 2 and "--memory-limit" in run.stderr
 
 
 def test_html_export(model_dir, tmp_path):
@@ -131,6 +169,9 @@ def test_readme_view_section_is_true(tmp_path):
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     section = readme.split("## View in the browser", 1)[1].split("\n## ", 1)[0]
     assert "127.0.0.1 only" in section and "exactly as `dqcad build` does" in section
+    from dqcad.viewer.server import MAX_STREAMS
+
+    assert f"At most {MAX_STREAMS} pages listen" in section.replace("\n", " ")
     assert (Path(__file__).resolve().parents[2] / "docs" / "viewer.png").is_file()
     model = next(
         b for b in re.findall(r"```python\n(.*?)```", readme, flags=re.S) if "def build(" in b

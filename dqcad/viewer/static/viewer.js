@@ -510,8 +510,10 @@ function buildParams(schema, values) {
     if (p.help) {
       const help = document.createElement('div');
       help.className = 'help';
+      // [ ] includes the bound, ( ) excludes it (gt/lt), as the error messages write them
+      const open = p.min == null ? '(' : '[', close = p.max == null ? ')' : ']';
       const bounds = low !== undefined || high !== undefined
-        ? ` [${low ?? '−∞'} … ${high ?? '∞'}]` : '';
+        ? ` ${open}${low ?? '−∞'} … ${high ?? '∞'}${close}` : '';
       help.textContent = p.help + bounds;
       div.appendChild(help);
     }
