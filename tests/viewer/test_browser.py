@@ -198,3 +198,46 @@ def test_notebook_repr_renders_in_an_iframe(browser, tmp_path):
         assert info(browser)["triangles"] == len(body.triangles()[1])
     finally:
         browser.switch_to.default_content()
+
+
+PLATE = '''"""A plate whose frames turn 1.5 degrees about their normal per mm along x."""
+import numpy as np
+
+import dqcad
+
+
+def build(rate: float = 1.5):
+    m = np.zeros((21, 6, 4, 4))
+    for i, x in enumerate(np.linspace(0.0, 40.0, 21)):
+        a = np.radians(rate * x)
+        for j, y in enumerate(np.linspace(0.0, 10.0, 6)):
+            m[i, j] = np.eye(4)
+            m[i, j, :2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+            m[i, j, :3, 3] = (x, y, 0.0)
+    return dqcad.thicken(m, 2.0, side="both")
+'''
+
+
+def test_colour_maps_on_a_thickened_net(browser, tmp_path, shots):
+    (tmp_path / "plate.py").write_text(PLATE)
+    with ViewerServer(tmp_path / "plate.py", timeout=60.0, watch=False) as server:
+        browser.get(server.url)
+        wait(browser, "window.dqcadViewer && window.dqcadViewer.info().renderedVersion >= 1")
+        browser.execute_script(
+            "const c = document.getElementById('colour'); c.value = 'twist';"
+            "c.dispatchEvent(new Event('change'));"
+        )
+        assert browser.find_element("id", "legend-title").text == "twist rate (deg/mm)"
+        ticks = [t.text for t in browser.find_elements("css selector", "#legend-ticks span")]
+        assert ticks[0] == "-1.50" and ticks[-1] == "1.50"  # the constant rate, both ways
+        pixels = canvas_pixels(browser, shots / "plate_twist.png")
+        surface = pixels[(np.abs(pixels.astype(int) - BACKGROUND).max(axis=2) > 40)]
+        mean = surface.mean(axis=0)
+        assert len(surface) > 1000 and mean[0] > mean[2] + 30, mean  # all at the warm end
+        browser.execute_script(
+            "const c = document.getElementById('colour'); c.value = 'fold';"
+            "c.dispatchEvent(new Event('change'));"
+        )
+        assert browser.find_element("id", "legend-title").text == "fold margin (mm)"
+        assert "thickened wall" in browser.find_element("id", "legend-note").text
+        canvas_pixels(browser, shots / "plate_fold.png")
