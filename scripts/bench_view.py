@@ -12,7 +12,8 @@ page in headless chromium (WebGL on SwiftShader) and saves the model file ``--ro
   writing the GLB and the fields, the push to the page, fetching, parsing and drawing;
 * two parts of it that do not depend on the load as wall time does: ``w-cpu``, the worker's
   CPU seconds after the build (normals, fields, GLB, files), and ``page``, the wall time from
-  the worker's reply to the new frame (the push, fetch, parse, colours, SwiftShader's frame).
+  the worker's reply to the new frame (the push, fetch, parse, colours, SwiftShader's frame);
+  ``b-cpu`` is the build's own CPU seconds, beside its wall time ``build``.
 
 The baseline, measured in the same run, is ``dqcad build MODEL -o out.glb`` as a subprocess:
 what a user without the viewer waits for before they can even open the file. The ratio
@@ -102,7 +103,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
         with ViewerServer(model, timeout=600.0) as server:
             driver.get(server.url)
             wait(driver, "window.dqcadViewer && window.dqcadViewer.info().renderedVersion >= 1")
-            latencies, builds, after_cpu, pages = [], [], [], []
+            latencies, builds, after_cpu, pages, build_cpu = [], [], [], [], []
             for i in range(rounds):
                 version = server.state.version
                 time.sleep(2.0)  # between saves, as when editing: the spare worker has imported
@@ -117,6 +118,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
                 builds.append(server.state.build_time or 0.0)
                 t = server.state.timing
                 after_cpu.append(t["worker_cpu"] - t["build_cpu"])
+                build_cpu.append(t["build_cpu"])
                 pages.append(rendered / 1000.0 - t["replied"])
                 if verbose:
                     page = driver.execute_script("return window.dqcadViewer.info().timing;")
@@ -139,6 +141,7 @@ def bench_model(driver, source: Path, rounds: int, verbose: bool = False) -> dic
         "overhead_max": max(overheads),
         "after_cpu": statistics.median(after_cpu),
         "page": statistics.median(pages),
+        "build_cpu": statistics.median(build_cpu),
     }
 
 
@@ -172,7 +175,7 @@ def main() -> int:
     try:
         print(
             f"{'model':<20}{'triangles':>10}{'cli build':>11}{'build':>8}{'save->pic':>11}"
-            f"{'overhead':>10}{'max':>7}{'ratio':>7}{'w-cpu':>7}{'page':>7}"
+            f"{'overhead':>10}{'max':>7}{'ratio':>7}{'b-cpu':>7}{'w-cpu':>7}{'page':>7}"
         )
         worst = 0.0
         for source in models:
@@ -181,7 +184,8 @@ def main() -> int:
             print(
                 f"{source.name:<20}{r['triangles']:>10,}{r['baseline']:>10.2f}s{r['build']:>7.2f}s"
                 f"{r['latency']:>10.2f}s{r['overhead']:>9.2f}s{r['overhead_max']:>6.2f}s"
-                f"{r['latency'] / r['baseline']:>7.2f}{r['after_cpu']:>6.2f}s{r['page']:>6.2f}s"
+                f"{r['latency'] / r['baseline']:>7.2f}{r['build_cpu']:>6.2f}s"
+                f"{r['after_cpu']:>6.2f}s{r['page']:>6.2f}s"
             )
         triads = bench_triads(driver, 10_000)
     finally:
