@@ -343,6 +343,11 @@ function buildFrames() {
           div.textContent = prefix + (fs.shape ? `${i},${j}` : `${j}`);
           const label = new CSS2DObject(div);
           label.position.set(...at(i, j));
+          if (fs.shape) {
+            // a net's frame Z is its surface normal: the label faces where Z points
+            const k = 16 * (i * shape[1] + j);
+            label.userData.normal = new THREE.Vector3(c[k + 8], c[k + 9], c[k + 10]);
+          }
           frameGroup.add(label);
           state.labelObjects.push(label);
         }
@@ -673,17 +678,20 @@ function connect() {
 }
 
 function hideBackLabels() {
-  // labels have no depth test: hide those on the far half of the model, behind the surface
+  // labels have no depth test: hide those behind the surface. A net's label shows when its
+  // frame's Z (the surface normal) faces the camera; a curve's when it is on the near half
   if (!state.labelObjects.length || !state.scene) return;
   const show = $('show-control').checked && $('show-labels').checked;
   const [lo, hi] = state.scene.bounds;
   const centre = new THREE.Vector3(...lo).add(new THREE.Vector3(...hi)).multiplyScalar(0.5);
   const view = centre.clone().sub(camera.position).normalize();
-  const margin = 0.0;
   const p = new THREE.Vector3();
   for (const label of state.labelObjects) {
-    p.copy(label.position).sub(centre);
-    label.visible = show && ($('xray').checked || p.dot(view) < margin);
+    const normal = label.userData.normal;
+    let front;
+    if (normal) front = p.copy(camera.position).sub(label.position).dot(normal) > 0;
+    else front = p.copy(label.position).sub(centre).dot(view) < 0;
+    label.visible = show && ($('xray').checked || front);
   }
 }
 
