@@ -241,3 +241,39 @@ def test_colour_maps_on_a_thickened_net(browser, tmp_path, shots):
         assert browser.find_element("id", "legend-title").text == "fold margin (mm)"
         assert "thickened wall" in browser.find_element("id", "legend-note").text
         canvas_pixels(browser, shots / "plate_fold.png")
+
+
+TUBE = '''"""A tube net thickened inwards: its wall does not move its frames or its bounds."""
+import numpy as np
+
+import dqcad
+
+
+def build(radius: float = 20.0, wall: float = 2.0):
+    m = np.zeros((6, 32, 4, 4))
+    for i, z in enumerate(np.linspace(0.0, 30.0, 6)):
+        for j in range(32):
+            t = 2 * np.pi * j / 32
+            out = np.array([np.cos(t), np.sin(t), 0.0])
+            along = np.array([-np.sin(t), np.cos(t), 0.0])
+            m[i, j] = np.eye(4)
+            m[i, j, :3, 0], m[i, j, :3, 1], m[i, j, :3, 2] = along, np.cross(out, along), out
+            m[i, j, :3, 3] = radius * out + [0.0, 0.0, z]
+    return dqcad.thicken(m, wall, side="in", closed=(False, True))
+'''
+
+
+def test_unchanged_frames_are_not_built_again(browser, tmp_path):
+    (tmp_path / "tube.py").write_text(TUBE)
+    with ViewerServer(tmp_path / "tube.py", timeout=60.0, watch=False) as server:
+        browser.get(server.url)
+        wait(browser, "window.dqcadViewer && window.dqcadViewer.info().renderedVersion >= 1")
+        assert info(browser)["framesBuilt"] == 1
+        server.request_build({"radius": 20.0, "wall": 3.0})  # the wall: same frames, same bounds
+        wait(browser, "window.dqcadViewer.info().renderedVersion >= 2")
+        assert info(browser)["framesBuilt"] == 1
+        labels = browser.find_elements("css selector", ".frame-label")
+        assert labels and all(label.text for label in labels)  # the labels are still there
+        server.request_build({"radius": 25.0, "wall": 3.0})  # the frames move: built anew
+        wait(browser, "window.dqcadViewer.info().renderedVersion >= 3")
+        assert info(browser)["framesBuilt"] == 2

@@ -602,7 +602,14 @@ async function loadModel(glb, sceneJson) {
   if ($('colour').selectedOptions[0].disabled) $('colour').value = 'plain';
   colourGeometry();
   if (state.timing) state.timing.shaded = Date.now();
-  buildFrames();
+  // frames, curves and bounds unchanged (a new wall thickness, say): keep the triads, labels
+  // and scrubber as they are instead of building them again
+  const framesKey = JSON.stringify([sceneJson.frameSets, sceneJson.curves, sceneJson.bounds]);
+  if (framesKey !== state.framesKey) {
+    state.framesKey = framesKey;
+    buildFrames();
+    state.framesBuilt = (state.framesBuilt || 0) + 1;
+  }
   if (!state.cameraFitted) {
     // a sweep's path runs inside the solid: start see-through so its frames show
     $('xray').checked = (sceneJson.curves || []).length > 0;
@@ -728,6 +735,7 @@ window.dqcadViewer = {
     version: state.version, renderedVersion: state.renderedVersion, renderedAt: state.renderedAt,
     status: state.status, error: state.error, calls: state.lastCalls,
     triangles: state.scene ? state.scene.triangleCount : 0, timing: state.timing,
+    framesBuilt: state.framesBuilt || 0,
   }),
   requestRender,
   benchTriads(count) {
