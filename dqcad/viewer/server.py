@@ -424,9 +424,7 @@ class ViewerServer:
             with contextlib.suppress(OSError):
                 return cached.read_bytes()
             _check_sources(shown)
-            self._builds += 1
-            out = self.outputs / f"step{self._builds}"
-            out.mkdir()
+            out = Path(tempfile.mkdtemp(prefix="step", dir=self.outputs))
             try:
                 job = {
                     "job": "step",
@@ -454,7 +452,7 @@ class ViewerServer:
         Raises
         ------
         InputError
-            When there is no model yet.
+            When there is no model yet, or a rebuild replaced it while it was read.
         """
         import numpy as np
 
@@ -463,7 +461,12 @@ class ViewerServer:
         folder = self.state.build_dir
         if folder is None:
             raise InputError("no model has been built yet")
-        vertices, faces = np.load(folder / "vertices.npy"), np.load(folder / "faces.npy")
+        try:
+            vertices, faces = np.load(folder / "vertices.npy"), np.load(folder / "faces.npy")
+        except OSError:
+            raise InputError(
+                "a rebuild replaced the shown model meanwhile; download again"
+            ) from None
         stream = io.BytesIO()
         mesh_formats["." + kind](vertices, faces, stream)  # type: ignore[arg-type]
         return stream.getvalue()
@@ -727,7 +730,9 @@ class _Handler(BaseHTTPRequestHandler):
     def _peer_closed(self) -> bool:
         """Whether the page hung up: its socket reads as closed (a page sends nothing here)."""
         try:
-            readable, _, _ = select.select([self.connection], [], [], 0)
+            poller = select.poll()  # not select(): no limit on the descriptor's number
+            poller.register(self.connection, select.POLLIN)
+            readable = poller.poll(0)
             return bool(readable) and self.connection.recv(1, socket.MSG_PEEK) == b""
         except (OSError, ValueError):
             return True
