@@ -12,9 +12,7 @@ from dqcad.cli.common import (
     EXIT_FAILURE,
     EXIT_OK,
     PROG,
-    HelpFormatter,
     UsageError,
-    add_common_options,
     format_number,
 )
 from dqcad.errors import DqcadError
@@ -37,25 +35,48 @@ STEP_SUFFIXES = (".step", ".stp")
 BREP_SUFFIXES = (*STEP_SUFFIXES, ".brep")
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``info`` sub-command."""
-    parser = sub.add_parser(
-        "info",
-        help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP/BREP file",
-        description="Measure FILE and check that it is a closed, consistently oriented solid.",
-        epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
-    )
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="info",
+    help="volume, area, bounds and validity of an STL/3MF/OBJ/GLB/STEP/BREP file",
+    description="Measure FILE and check that it is a closed, consistently oriented solid.",
+    epilog=EXAMPLES,
+    model=False,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad info``:the files to measure and ``--json``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
+    """
     parser.add_argument(
         "files", metavar="FILE", nargs="+", help="a .stl, .3mf, .obj, .glb, .step or .brep file"
     )
     parser.add_argument("--json", action="store_true", help="print the measures as JSON")
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad info``; returns 0 when every file is a valid closed solid, 1 otherwise."""
+    """Run ``dqcad info``; returns 0 when every file is a valid closed solid, 1 otherwise.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``files`` and ``json``.
+
+    Returns
+    -------
+    int
+        0 when every file is readable and a valid closed solid, else 1.
+
+    Raises
+    ------
+    UsageError
+        A missing file or an unknown suffix.
+    """
     from dqcad.cli.meshfiles import MESH_SUFFIXES
 
     known = (*MESH_SUFFIXES, *BREP_SUFFIXES)
@@ -84,7 +105,24 @@ def run(args: argparse.Namespace) -> int:
 
 
 def measure_file(path: Path) -> dict[str, Any]:
-    """The info report of one mesh, STEP or BREP file."""
+    """The info report of one mesh, STEP or BREP file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A .stl, .3mf, .obj, .glb, .step, .stp or .brep file.
+
+    Returns
+    -------
+    dict
+        ``file``, ``format``, volume (mm^3), area (mm^2), bounds (mm), validity and its defects;
+        for STEP and BREP also solids, shells, faces and dqcad's header notes.
+
+    Raises
+    ------
+    DqcadError
+        An unreadable or malformed file; OCP missing for STEP/BREP.
+    """
     from dqcad.cli.meshfiles import read_mesh
     from dqcad.measures import measure_mesh as measure
 
@@ -97,7 +135,25 @@ def measure_file(path: Path) -> dict[str, Any]:
 
 
 def measure_step(path: Path) -> dict[str, Any]:
-    """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP)."""
+    """Volume, area, bounds, solids, shells and faces of a STEP or BREP file (through OCP).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A .step, .stp or .brep file.
+
+    Returns
+    -------
+    dict
+        volume (mm^3), area (mm^2), bounds (mm), counts of solids, shells and faces, validity.
+
+    Raises
+    ------
+    MissingDependencyError
+        Without OCP (``pip install dqcad[step]``).
+    InputError
+        When OCCT cannot read the file.
+    """
     from dqcad.optional import require
 
     require("OCP", "pip install dqcad[step]", f"reading {path.suffix.lower()[1:].upper()}")
@@ -137,7 +193,18 @@ def measure_step(path: Path) -> dict[str, Any]:
 
 
 def format_report(r: dict[str, Any]) -> str:
-    """Human-readable lines for an info report."""
+    """Human-readable lines for an info report.
+
+    Parameters
+    ----------
+    r : dict
+        A report of :func:`measure_file` (or one with an ``error``).
+
+    Returns
+    -------
+    str
+        The lines, newline-terminated.
+    """
     lines = [f"{r['file']} ({r['format'].upper()})"]
     if "error" in r:
         return "\n".join([*lines, f"  NOT readable: {r['error']}"]) + "\n"

@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Any
 
-from dqcad.cli.common import EXIT_OK, HelpFormatter, add_common_options, check_model_path
+from dqcad.cli.common import EXIT_OK, check_model_path
 
 EXAMPLES = """\
 examples:
@@ -17,16 +16,23 @@ examples:
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``params`` sub-command."""
-    parser = sub.add_parser(
-        "params",
-        help="print a model's parameters (name, type, default, bounds, help) as JSON",
-        description="Load MODEL.py (without building it) and print its parameter schema.",
-        epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
-    )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="params",
+    help="print a model's parameters (name, type, default, bounds, help) as JSON",
+    description="Load MODEL.py (without building it) and print its parameter schema.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad params``:``--text`` or ``--template``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
+    """
     form = parser.add_mutually_exclusive_group()
     form.add_argument("--text", action="store_true", help="human-readable list instead of JSON")
     form.add_argument(
@@ -34,12 +40,28 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="print a parameter-set file with the defaults as set 'default'",
     )
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad params``."""
+    """Run ``dqcad params``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``model``, ``text``, ``template``.
+
+    Returns
+    -------
+    int
+        0; the schema, list or template goes to stdout.
+
+    Raises
+    ------
+    UsageError
+        A missing or non-.py model.
+    ModelError
+        A model that fails to load.
+    """
     from dqcad.models import load_model, parameters_to_json
 
     model = load_model(check_model_path(args.model))
