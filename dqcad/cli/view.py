@@ -39,7 +39,7 @@ COMMAND = dict(
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``dqcad view``:``-P``, ``--port``, ``--host``, ``--no-browser``,
-    ``--timeout``, ``--poll`` and ``--html``.
+    ``--timeout``, ``--memory-limit``, ``--poll`` and ``--html``.
 
     Parameters
     ----------
