@@ -146,6 +146,13 @@ def _check_side(side: Any) -> str:
     return str(side)
 
 
+def _check_along(along: Any) -> str:
+    """The offset direction: ``"normal"`` (the surface's) or ``"z"`` (the frames' own Z)."""
+    if along not in ("normal", "z"):
+        raise InputError(f"expected along='normal' or 'z', got {along!r}")
+    return str(along)
+
+
 def _net_samples(
     net: Any, samples: Any, tol: Tolerance, closed: Any, extent: float
 ) -> tuple[Any, ...]:
@@ -249,6 +256,7 @@ def _thicken_grid(
     samples: Any,
     tol: Tolerance,
     closed: Any = None,
+    along: str = "normal",
 ) -> ThickenGrid:
     a, b = {"both": (0.5, 0.5), "out": (1.0, 0.0), "in": (0.0, 1.0)}[side]
     if thickness is None:
@@ -280,6 +288,8 @@ def _thicken_grid(
     unit = np.where(small[..., None], z, normal / np.where(small, 1.0, length)[..., None])
     if float(np.sum(unit * z)) < 0.0:
         unit = -unit
+    if along == "z":
+        unit = z
     thick = _thickness_values(thickness, attrs, u, v)
     outer = points + a * thick[..., None] * unit
     inner = points - b * thick[..., None] * unit
@@ -401,6 +411,8 @@ class Thicken(Body):
         The sampled net with its offset sheets.
     varying : bool
         True when the thickness comes from the net's ``"thickness"`` attribute.
+    along : {"normal", "z"}
+        Offset along the surface normal, or along the frames' own Z axes.
 
     Raises
     ------
@@ -417,8 +429,10 @@ class Thicken(Body):
     tolerance: Tolerance
     grid: ThickenGrid = field(repr=False)
     varying: bool = False
+    along: str = "normal"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "along", _check_along(self.along))
         object.__setattr__(self, "thickness", check_positive(self.thickness, "thickness"))
         object.__setattr__(self, "side", _check_side(self.side))
         object.__setattr__(self, "bottom", bool(self.bottom))
@@ -454,7 +468,9 @@ class Thicken(Body):
             return self.grid
         thickness = None if self.varying else self.thickness
         samples = self.samples if samples is None else samples
-        return _thicken_grid(self.net, thickness, self.side, samples, tol, self.closed)
+        return _thicken_grid(
+            self.net, thickness, self.side, samples, tol, self.closed, self.along
+        )
 
     @property
     def frame_net(self) -> Any:
@@ -489,11 +505,12 @@ def thicken(
     samples: Any = None,
     closed: Any = None,
     tolerance: float | Tolerance | None = None,
+    along: str = "normal",
 ) -> Thicken:
     """Thicken a frame net (a surface) into a closed solid.
 
     The surface is offset along its unit normal (from the sampled points, oriented to agree with
-    the frames' Z axes). An open net becomes a plate with side walls; a net closed in one
+    the frames' Z axes), or with ``along="z"`` along the frames' own Z axes. An open net becomes a plate with side walls; a net closed in one
     direction becomes a tube, and ``bottom=True`` closes the start of its open direction with a
     plate of the same thickness (a vase); a net closed in both directions becomes a hollow shell.
 
@@ -519,6 +536,10 @@ def thicken(
         (as a sweep path that returns onto its first frame).
     tolerance : float, optional
         Chordal tolerance in mm.
+    along : {"normal", "z"}
+        The direction of the offset: the surface's unit normal, or the frames' own Z axes
+        (the frames' Z need not be normal to the surface). With ``along="z"`` the sheets of a
+        LERP FrameNet of constant thickness are exact rational faces in the STEP.
 
     Raises
     ------
@@ -547,10 +568,11 @@ def thicken(
                 f"expected a positive finite thickness in mm, got {thickness!r}"
             ) from None
     side = _check_side(side)
+    along = _check_along(along)
     if isinstance(net, np.ndarray):
         net = frozen_array(net)
     tol = as_tolerance(tolerance)
-    grid = _thicken_grid(net, thickness, side, samples, tol, closed)
+    grid = _thicken_grid(net, thickness, side, samples, tol, closed, along)
     varying = thickness is None
     if varying:
         # The node's scalar thickness is the bottom plate's: the mean along the open start.
@@ -561,4 +583,6 @@ def thicken(
             f"bottom=True needs a net closed in exactly one direction (a tube), got "
             f"closed={grid.closed}"
         )
-    return Thicken(net, thickness, str(side), bool(bottom), samples, closed, tol, grid, varying)
+    return Thicken(
+        net, thickness, str(side), bool(bottom), samples, closed, tol, grid, varying, along
+    )

@@ -187,8 +187,17 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     A net closed in one direction has walls only along its open ends (a tube); closed in both,
     the inner sheet bounds a void.  ``bottom=True`` closes the open start with a floor of the
     thickness, sewn from planar faces bounded by the sheets' own start curves (no Boolean).
-    A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`).
+    A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`); a
+    LERP FrameNet thickened along its frames' Z has exact rational sheets instead
+    (:func:`brep_net.exact_thicken`).
     """
+    if body.frame_net is not None:
+        from dqcad.kernels.brep_net import exact_thicken
+
+        exact = exact_thicken(body, "the thickened net")
+        if exact is not None:
+            record(body, chordal, exact.faces, 0, exact.deviation)
+            return exact.shape
     bottom = bool(body.bottom)
     # A vase's sheets are trimmed to its floor and re-fitted: each fit gets half the tolerance.
     # The fit aims at 80 % of its share at the samples, so that between them, where the stray

@@ -104,7 +104,7 @@ def bspline_surface(spline: SplineSurface):
 
 
 def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
-    """Return a clamped rational ``Geom_BSplineSurface``.
+    """Return a rational ``Geom_BSplineSurface`` (clamped, or periodic where an axis is).
 
     Parameters
     ----------
@@ -113,7 +113,16 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
     weights : ndarray, shape (mu, mv)
         Positive weights.
     u, v : KnotAxis
-        Degrees, distinct knots and multiplicities of the two directions (clamped).
+        Degrees, distinct knots, multiplicities and periodic flags of the two directions.
+
+    Returns
+    -------
+    Geom_BSplineSurface
+
+    Raises
+    ------
+    KernelError
+        When OCCT refuses the data.
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt
@@ -136,8 +145,8 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
             _int_array(v.multiplicities),
             u.degree,
             v.degree,
-            False,
-            False,
+            bool(getattr(u, "periodic", False)),
+            bool(getattr(v, "periodic", False)),
         )
     except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
         raise KernelError(
@@ -291,7 +300,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
             raise KernelError(f"OCCT could not make a solid of {where}")
         solid = maker.Solid()
         BRepLib.OrientClosedSolid_s(solid)
-        volume = volume_of(solid)
+        volume = rough_volume(solid)
         if volume < 0.0:
             # OCCT's classifier could not orient the shell (it can fail on a shell whose
             # faces meet at a tangent seam, e.g. a fillet's last section); the sewn shell is
@@ -375,8 +384,9 @@ def check_solid(shape, where: str) -> None:
 
     if not BRepCheck_Analyzer(shape).IsValid():
         raise GeometryError(f"expected a valid B-rep solid for {where}, BRepCheck_Analyzer failed")
-    if volume_of(shape) <= 0.0:
-        raise GeometryError(f"expected a positive volume for {where}, got {volume_of(shape):g}")
+    volume = rough_volume(shape)
+    if volume <= 0.0:
+        raise GeometryError(f"expected a positive volume for {where}, got {volume:g}")
 
 
 #: Relative accuracy of OCCT's adaptive integration of volumes and areas.  OCCT's default
@@ -391,6 +401,29 @@ def volume_of(shape) -> float:
 
     props = GProp_GProps()
     BRepGProp.VolumeProperties_s(shape, props, INTEGRATION_EPS)
+    return float(props.Mass())
+
+
+def rough_volume(shape) -> float:
+    """The signed volume of a shape by OCCT's fixed Gauss rule, mm^3: for signs and ordering.
+
+    The adaptive integration of :func:`volume_of` takes seconds on faces of high degree (an
+    exact LERP net's are of degree 6); the sign of a closed shell's volume and which of
+    several shells is the largest do not need it.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+
+    Returns
+    -------
+    float, mm^3
+    """
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
     return float(props.Mass())
 
 

@@ -36,33 +36,64 @@ ARC_SPAN: float = 2.0 * math.pi / 3.0
 
 @dataclass(frozen=True)
 class KnotAxis:
-    """A clamped B-spline parameter direction: distinct knots with multiplicities.
+    """A B-spline parameter direction on [0, 1]: distinct knots with multiplicities.
 
     Attributes
     ----------
     degree : int
     knots : ndarray, shape (r,)
-        Distinct increasing knots; the first and last have multiplicity ``degree + 1``.
+        Distinct increasing knots from 0 to 1.  Clamped: the first and last have multiplicity
+        ``degree + 1``.  Periodic: the first and last are one knot and have equal multiplicity.
     multiplicities : ndarray of int, shape (r,)
+    periodic : bool
+        A closed direction whose poles wrap (OCCT's periodic flag).
     """
 
     degree: int
     knots: np.ndarray
     multiplicities: np.ndarray
+    periodic: bool = False
 
     @property
     def flat(self) -> np.ndarray:
-        """The full knot vector, shape (sum(multiplicities),)."""
-        return np.repeat(self.knots, self.multiplicities)
+        """The full knot vector; a periodic one is unwrapped by ``degree + 1`` knots each side.
+
+        Returns
+        -------
+        ndarray, shape (sum(multiplicities),) clamped, (pole_count + 2 degree + 1,) periodic
+        """
+        if not self.periodic:
+            return np.repeat(self.knots, self.multiplicities)
+        inner = np.repeat(self.knots[:-1], self.multiplicities[:-1])
+        m, p = len(inner), self.degree
+        return np.concatenate([inner[m - p :] - 1.0, inner, inner[: p + 1] + 1.0])
 
     @property
     def pole_count(self) -> int:
-        """Number of poles (basis functions)."""
+        """Number of poles (basis functions); a periodic axis counts its wrapped ones once."""
+        if self.periodic:
+            return int(self.multiplicities[:-1].sum())
         return int(self.multiplicities.sum()) - self.degree - 1
 
     def basis(self, x: np.ndarray) -> np.ndarray:
-        """Basis matrix, shape (len(x), pole_count), at parameters ``x`` in the knot range."""
-        return basis_matrix(self.flat, self.degree, np.asarray(x, dtype=float))
+        """Basis matrix, shape (len(x), pole_count), at parameters ``x`` in [0, 1].
+
+        Parameters
+        ----------
+        x : ndarray, shape (k,)
+
+        Returns
+        -------
+        ndarray, shape (k, pole_count)
+            A periodic axis folds the unwrapped functions onto their poles.
+        """
+        raw = basis_matrix(self.flat, self.degree, np.asarray(x, dtype=float))
+        if not self.periodic:
+            return raw
+        m = self.pole_count
+        folded = np.zeros((raw.shape[0], m))
+        np.add.at(folded.T, np.arange(raw.shape[1]) % m, raw.T)
+        return folded
 
 
 def basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:

@@ -41,9 +41,15 @@ def exact_sheets(body: Any, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, n
     Parameters
     ----------
     body : Thicken
-        A thickened FrameNet (its ``net``, ``side``, ``thickness`` and ``grid.closed``).
+        A thickened FrameNet (its ``net``, ``side``, ``thickness``, ``along`` and
+        ``grid.closed``).
     u, v : ndarray
         Net parameters.
+
+    Returns
+    -------
+    outer, inner : ndarray, shape (ku, kv, 3), mm
+        Offset along the net's unit normal, or along the frames' Z with ``along="z"``.
     """
     net = body.net
     closed = tuple(bool(c) for c in body.grid.closed)
@@ -58,6 +64,8 @@ def exact_sheets(body: Any, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, n
     unit = np.where(small[..., None], z, normal / np.where(small, 1.0, length)[..., None])
     if float(np.sum(unit * z)) < 0.0:
         unit = -unit
+    if getattr(body, "along", "normal") == "z":
+        unit = z
     if getattr(body, "varying", False):
         thick = np.asarray(net.attribute("thickness", u, v), dtype=float)
     else:
