@@ -5,13 +5,14 @@ curve.  dqcad writes it as one fitted B-spline side face plus two planar caps; b
 lofts the same 128 circles with ``Solid.make_loft``.  Each side runs as a whole process
 (interpreter start and imports included), one after the other, in this run.
 
-    python scripts/bench_step.py [--repeat N] [--keep DIR] [--warm-only]
+    python scripts/bench_step.py [--repeat N] [--keep DIR] [--warm-only | --exact-vase-only]
 
 Then, warm (one process, imports done, best of N): the same tube as an exact LERP sweep and as
 the ScLERP fit against ``Solid.make_loft`` + ``export_step``; a twisted thickened hexagonal vase
 from a 14 x 24 FrameNet with a 1.2 mm wall and a floor against build123d's loft of the same 14
 sections, ``offset`` inwards with the top open, + STEP (time and peak memory in a child
-process each); and the whole gallery to STEP at its defaults.
+process each), the fitted ScLERP net and the exact one (the same net blended by LERP and
+thickened along the frames' Z); and the whole gallery to STEP at its defaults.
 """
 
 from __future__ import annotations
@@ -112,11 +113,21 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="runs per side (best is kept)")
     parser.add_argument("--keep", help="directory to keep the STEP files in")
     parser.add_argument("--warm-only", action="store_true", help="only the warm measurements")
+    parser.add_argument(
+        "--exact-vase-only",
+        action="store_true",
+        help="only the exact LERP vase against build123d's loft + offset",
+    )
     args = parser.parse_args()
     directory = args.keep or tempfile.mkdtemp(prefix="bench-step-")
     os.makedirs(directory, exist_ok=True)
     if args.warm_only:
         warm_report(args.repeat, directory)
+        return
+    if args.exact_vase_only:
+        theirs = warm("vase_b123d", args.repeat, directory)
+        print(f"warm, best of {args.repeat} (imports done):")
+        exact_vase_report(warm("vase_lerp", args.repeat, directory), theirs)
         return
     ours_path = os.path.join(directory, "tube_dqcad.step")
     loft_path = os.path.join(directory, "tube_loft.step")
@@ -198,7 +209,7 @@ if what == "tube":
     out["loft_s"] = best(lambda: loft(matrices, "tube_loft.step"))
     for name in ("tube_lerp", "tube_sclerp", "tube_loft_lerp", "tube_loft"):
         out[name + "_bytes"] = os.path.getsize(os.path.join(folder, name + ".step"))
-elif what in ("vase", "vase_b123d"):
+elif what in ("vase", "vase_lerp", "vase_b123d"):
     rows, columns, wall = 14, 24, 1.2
     def frame(i, j):
         h = 100.0 * i / (rows - 1)
@@ -215,6 +226,16 @@ elif what in ("vase", "vase_b123d"):
             body.export(os.path.join(folder, "vase_dqcad.step"))
         out["s"] = best(ours)
         out["bytes"] = os.path.getsize(os.path.join(folder, "vase_dqcad.step"))
+    elif what == "vase_lerp":
+        # The same net blended by LERP and thickened along the frames' Z: exact faces.
+        net = dqcad.FrameNet(grid, method="lerp", kind="bspline", closed=(False, True))
+        def ours():
+            body = dqcad.thicken(net, wall, side="in", bottom=True, along="z")
+            body.export(os.path.join(folder, "vase_lerp.step"))
+        cpu = time.process_time()
+        out["s"] = best(ours)
+        out["cpu_s"] = (time.process_time() - cpu) / repeat
+        out["bytes"] = os.path.getsize(os.path.join(folder, "vase_lerp.step"))
     else:
         def theirs():
             wires = []
@@ -225,7 +246,9 @@ elif what in ("vase", "vase_b123d"):
             top = solid.faces().sort_by(bd.Axis.Z)[-1]
             shell = bd.offset(solid, amount=-wall, openings=[top])
             bd.export_step(shell, os.path.join(folder, "vase_b123d.step"))
+        cpu = time.process_time()
         out["s"] = best(theirs)
+        out["cpu_s"] = (time.process_time() - cpu) / repeat
         out["bytes"] = os.path.getsize(os.path.join(folder, "vase_b123d.step"))
 elif what == "gallery":
     scripts = [p for p in sorted(glob.glob(os.path.join(sys.argv[4], "*.py")))
@@ -282,10 +305,24 @@ def warm_report(repeat: int, folder: str) -> None:
         f"offset + STEP {theirs['s']:.2f} s (peak {theirs['peak_mib']:.0f} MiB, "
         f"{theirs['bytes'] / 1024:.0f} KiB); ratio time {ours['s'] / theirs['s']:.2f}x"
     )
+    exact_vase_report(warm("vase_lerp", repeat, folder), theirs)
     gallery = warm("gallery", 1, folder)
     print(
         f"whole gallery to STEP at defaults: {gallery['s']:.1f} s (target <= 30 s): "
         f"{gallery['each']}"
+    )
+
+
+def exact_vase_report(exact: dict, theirs: dict) -> None:
+    """Print the exact LERP vase against build123d's loft + offset of the same 14 sections."""
+    print(
+        f"twisted vase, LERP 14x24 net thickened along the frames' Z (exact faces) -> STEP: "
+        f"dqcad {exact['s']:.2f} s wall, {exact['cpu_s']:.2f} s CPU (peak "
+        f"{exact['peak_mib']:.0f} MiB, {exact['bytes'] / 1024:.0f} KiB); build123d loft + offset "
+        f"+ STEP {theirs['s']:.2f} s wall, {theirs['cpu_s']:.2f} s CPU (peak "
+        f"{theirs['peak_mib']:.0f} MiB, {theirs['bytes'] / 1024:.0f} KiB); ratio time "
+        f"{exact['s'] / theirs['s']:.2f}x wall, {exact['cpu_s'] / theirs['cpu_s']:.2f}x CPU; "
+        f"peak memory <= 1024 MiB: {'met' if exact['peak_mib'] <= 1024 else 'missed'}"
     )
 
 

@@ -468,9 +468,7 @@ class Thicken(Body):
             return self.grid
         thickness = None if self.varying else self.thickness
         samples = self.samples if samples is None else samples
-        return _thicken_grid(
-            self.net, thickness, self.side, samples, tol, self.closed, self.along
-        )
+        return _thicken_grid(self.net, thickness, self.side, samples, tol, self.closed, self.along)
 
     @property
     def frame_net(self) -> Any:
@@ -510,9 +508,10 @@ def thicken(
     """Thicken a frame net (a surface) into a closed solid.
 
     The surface is offset along its unit normal (from the sampled points, oriented to agree with
-    the frames' Z axes), or with ``along="z"`` along the frames' own Z axes. An open net becomes a plate with side walls; a net closed in one
-    direction becomes a tube, and ``bottom=True`` closes the start of its open direction with a
-    plate of the same thickness (a vase); a net closed in both directions becomes a hollow shell.
+    the frames' Z axes), or with ``along="z"`` along the frames' own Z axes. An open net
+    becomes a plate with side walls; a net closed in one direction becomes a tube, and
+    ``bottom=True`` closes the start of its open direction with a plate of the same thickness
+    (a vase); a net closed in both directions becomes a hollow shell.
 
     Parameters
     ----------

@@ -151,8 +151,12 @@ def net_axis(count: int, degree: int, kind: str, closed: bool) -> rational.KnotA
 
 
 def _collocation(axis: rational.KnotAxis) -> np.ndarray:
-    """Parameters where the solve samples one direction: Chebyshev points in every span."""
-    per_span = 2 * (axis.degree + 1)
+    """Parameters where the solve samples one direction: Chebyshev points in every span.
+
+    ``degree + 3`` per span: more than the ``degree + 1`` a span's polynomial needs, so the
+    least-squares solve is overdetermined and well conditioned.
+    """
+    per_span = axis.degree + 3
     nodes = 0.5 * (1.0 - np.cos(np.pi * (np.arange(per_span) + 0.5) / per_span))
     knots = axis.knots
     spans = [a + nodes * (b - a) for a, b in zip(knots[:-1], knots[1:], strict=True) if b > a]
@@ -298,18 +302,21 @@ def _level_curve(
 
     def solve(s: np.ndarray) -> np.ndarray:
         columns = curves(s)
-        lo, hi = np.zeros(len(s)), np.ones(len(s))
-        if np.any(heights(lo, columns) > 0.0) or np.any(heights(hi, columns) < 0.0):
+        table = np.linspace(0.0, 1.0, 4 * len(open_axis.knots) + 1)
+        points = np.einsum("ti,kic->ktc", open_axis.basis(table), columns)
+        rise = (points[..., :3] / points[..., 3:] - origin) @ axis  # (k, table)
+        crossed = rise >= 0.0
+        if np.any(crossed[:, 0]) or not np.all(crossed[:, -1]):
             raise GeometryError(
                 "expected the wall to cross the floor's plane between its open ends, got a "
                 "wall that stays below or above it; make the net taller than its floor"
             )
-        for _ in range(12):
-            mid = 0.5 * (lo + hi)
-            below = heights(mid, columns) < 0.0
-            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-        r = 0.5 * (lo + hi)
-        for _ in range(3):  # Newton inside the bracket: from 2e-4 to rounding
+        i = np.argmax(crossed, axis=1)  # the first sample at or above the plane
+        rows = np.arange(len(s))
+        lo, hi = table[i - 1], table[i]
+        a, b = rise[rows, i - 1], rise[rows, i]
+        r = lo + (hi - lo) * (-a) / (b - a)
+        for _ in range(4):  # Newton inside the bracket, from the chord's root to rounding
             value = heights(r, columns)
             slope = (heights(r + 1e-7, columns) - value) / 1e-7
             r = np.clip(r - value / np.where(slope > 0.0, slope, 1.0), lo, hi)
@@ -464,14 +471,16 @@ def _start_plane(form: RationalNet, direction: int, heights: tuple[float, float]
     ring = np.linspace(0.0, 1.0, RING_SAMPLES, endpoint=False)
     start, near = np.array([0.0]), np.array([0.02])
 
-    def points(t: np.ndarray, height: float) -> np.ndarray:
+    def points(height: float) -> np.ndarray:
+        t = np.concatenate([start, near])
         grid = form.evaluate(t, ring, height) if direction == 0 else form.evaluate(ring, t, height)
-        return grid[0] if direction == 0 else grid[:, 0]
+        return grid if direction == 0 else grid.transpose(1, 0, 2)  # (start/near, ring, 3)
 
-    rings = [points(start, h) for h in heights]
+    first = points(heights[0])
+    rings = [first[0], points(heights[1])[0]]
     centre = rings[0].mean(axis=0)
     axis = np.linalg.svd(rings[0] - centre)[2][2]
-    if float(np.dot(points(near, heights[0]).mean(axis=0) - centre, axis)) < 0.0:
+    if float(np.dot(first[1].mean(axis=0) - centre, axis)) < 0.0:
         axis = -axis
     return centre, axis, rings
 

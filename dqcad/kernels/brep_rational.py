@@ -85,7 +85,7 @@ class KnotAxis:
         Returns
         -------
         ndarray, shape (k, pole_count)
-            A periodic axis folds the unwrapped functions onto their poles.
+            A periodic axis folds the unwrapped functions onto their poles, in OCCT's order.
         """
         raw = basis_matrix(self.flat, self.degree, np.asarray(x, dtype=float))
         if not self.periodic:
@@ -93,7 +93,8 @@ class KnotAxis:
         m = self.pole_count
         folded = np.zeros((raw.shape[0], m))
         np.add.at(folded.T, np.arange(raw.shape[1]) % m, raw.T)
-        return folded
+        # OCCT numbers a periodic direction's poles from the last copy of its first knot.
+        return np.roll(folded, 1 - int(self.multiplicities[0]), axis=1)
 
 
 def basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
