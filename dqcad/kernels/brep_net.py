@@ -243,7 +243,10 @@ def _iso(surface: Any, direction: int, value: float) -> Any:
 
 
 #: Cubic spans per span of the sheet along the cut, for the cut's curve in parameter space.
-CUT_SPANS: int = 8
+CUT_SPANS: int = 4
+
+#: Newton steps from the chord's root of a table bracket to the cut's parameter.
+NEWTON_STEPS: int = 3
 
 
 def _level_curve(
@@ -315,8 +318,8 @@ def _level_curve(
         rows = np.arange(len(s))
         lo, hi = table[i - 1], table[i]
         a, b = rise[rows, i - 1], rise[rows, i]
-        r = lo + (hi - lo) * (-a) / (b - a)
-        for _ in range(4):  # Newton inside the bracket, from the chord's root to rounding
+        r = lo + (hi - lo) * (-a) / (b - a)  # the chord's root in the table's bracket
+        for _ in range(NEWTON_STEPS):
             value = heights(r, columns)
             slope = (heights(r + 1e-7, columns) - value) / 1e-7
             r = np.clip(r - value / np.where(slope > 0.0, slope, 1.0), lo, hi)

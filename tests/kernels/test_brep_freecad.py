@@ -77,17 +77,23 @@ JUDGE = textwrap.dedent(
 )
 
 
-@pytest.fixture(scope="module")
-def judged(tmp_path_factory):
+def judge_bodies(bodies: dict, folder: Path) -> dict:
+    """Write each body's STEP and judge them all in one FreeCAD run: name -> (record, volume).
+
+    Parameters
+    ----------
+    bodies : dict name -> callable returning a dqcad Body
+    folder : Path
+        Where the files go (removed afterwards).
+    """
     library = freecad_library()
     if library is None or not Path(SYSTEM_PYTHON).exists():
         pytest.skip("FreeCAD is not installed (apt-get install freecad)")
     pytest.importorskip("OCP")
-    folder = tmp_path_factory.mktemp("gallery_step")
     files, volumes = [], {}
-    for script in GALLERY:
-        body = runpy.run_path(str(script))["build"]()
-        path = folder / f"{script.stem}.step"
+    for name, build in bodies.items():
+        body = build()
+        path = folder / f"{name}.step"
         body.export(path)
         files.append(str(path))
         volumes[str(path)] = body.volume
@@ -105,6 +111,41 @@ def judged(tmp_path_factory):
             results[Path(record["file"]).stem] = (record, volumes[record["file"]])
     shutil.rmtree(folder, ignore_errors=True)
     return results
+
+
+@pytest.fixture(scope="module")
+def judged(tmp_path_factory):
+    scripts = {p.stem: (lambda p=p: runpy.run_path(str(p))["build"]()) for p in GALLERY}
+    return judge_bodies(scripts, tmp_path_factory.mktemp("gallery_step"))
+
+
+def exact_vase():
+    """The twisted hexagonal vase of a 14 x 24 LERP net, 1.2 mm wall along the frames' Z."""
+    import dqcad
+
+    from .test_brep_net import WALL, vase_net
+
+    return dqcad.thicken(vase_net(base=0), WALL, side="in", bottom=True, along="z")
+
+
+#: Demanding B-rep cases beyond the gallery, judged by FreeCAD the same way.
+CASES = {"exact_lerp_vase": exact_vase}
+
+
+@pytest.fixture(scope="module")
+def judged_cases(tmp_path_factory):
+    return judge_bodies(CASES, tmp_path_factory.mktemp("case_step"))
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_freecad_accepts_the_demanding_cases(judged_cases, name):
+    record, mesh_volume = judged_cases[name]
+    assert "error" not in record, record
+    assert record["solids"] == 1 and record["closed"] and record["valid"], record
+    assert record["bop"] == "ok", record
+    assert record["faceted"] == 0, record
+    # FreeCAD's fixed Gauss rule reads faces of degree 6 to within a percent.
+    assert record["volume"] == pytest.approx(mesh_volume, rel=0.01)
 
 
 @pytest.mark.parametrize("script", GALLERY, ids=lambda p: p.stem)
