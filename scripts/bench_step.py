@@ -187,6 +187,16 @@ def best(fn):
         times.append(time.perf_counter() - start)
     return min(times)
 
+def best_both(fn):
+    # Best wall time and best CPU time (all threads of this process) of `repeat` runs.
+    walls, cpus = [], []
+    for _ in range(repeat):
+        wall, cpu = time.perf_counter(), time.process_time()
+        fn()
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return min(walls), min(cpus)
+
 out = {{}}
 if what == "tube":
     lerp = dqcad.FrameCurve(control, method="lerp")
@@ -232,9 +242,7 @@ elif what in ("vase", "vase_lerp", "vase_b123d"):
         def ours():
             body = dqcad.thicken(net, wall, side="in", bottom=True, along="z")
             body.export(os.path.join(folder, "vase_lerp.step"))
-        cpu = time.process_time()
-        out["s"] = best(ours)
-        out["cpu_s"] = (time.process_time() - cpu) / repeat
+        out["s"], out["cpu_s"] = best_both(ours)
         out["bytes"] = os.path.getsize(os.path.join(folder, "vase_lerp.step"))
     else:
         def theirs():
@@ -246,9 +254,7 @@ elif what in ("vase", "vase_lerp", "vase_b123d"):
             top = solid.faces().sort_by(bd.Axis.Z)[-1]
             shell = bd.offset(solid, amount=-wall, openings=[top])
             bd.export_step(shell, os.path.join(folder, "vase_b123d.step"))
-        cpu = time.process_time()
-        out["s"] = best(theirs)
-        out["cpu_s"] = (time.process_time() - cpu) / repeat
+        out["s"], out["cpu_s"] = best_both(theirs)
         out["bytes"] = os.path.getsize(os.path.join(folder, "vase_b123d.step"))
 elif what == "gallery":
     scripts = [p for p in sorted(glob.glob(os.path.join(sys.argv[4], "*.py")))

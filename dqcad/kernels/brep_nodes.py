@@ -144,7 +144,8 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     a sweep through one is ruled only when its frames are too sparse for a smooth fit to stay
     near those straight joins.
 
-    A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
+    A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), so is
+    a loft along one whose profiles match edge for edge (:func:`brep_loft.exact_loft`), and a
     Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).
     """
     if isinstance(body, Sweep):
@@ -160,6 +161,13 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
             result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
             record(body, chordal, 0, len(result.surfaces), result.max_error)
             return result.shape
+    if isinstance(body, Loft) and body.frame_curve is not None:
+        from dqcad.kernels.brep_loft import exact_loft
+
+        exact = exact_loft(body, "the loft")
+        if exact is not None:
+            record(body, chordal, exact.faces, 0, exact.deviation)
+            return exact.shape
     grid = _grid_for(body, chordal)
     if body.frame_curve is None:
         result = _fit(body, grid, chordal, True if isinstance(body, Loft) else None)

@@ -282,15 +282,22 @@ def rational_motion(
     return RationalMotion(target, motion.matrices, weights, residual)
 
 
-def split_at_c0(motion: RationalMotion) -> list[RationalMotion]:
-    """Cut a motion into pieces at its C0 knots (multiplicity = degree), each clamped.
+def c0_pieces(axis: KnotAxis) -> list[tuple[KnotAxis, int]]:
+    """The clamped pieces of a clamped axis between its C0 knots (multiplicity >= degree).
 
-    A face must be at least C1 inside (FreeCAD and OCCT's argument analyzer refuse C0 faces).
+    Parameters
+    ----------
+    axis : KnotAxis
+        Clamped.
+
+    Returns
+    -------
+    list of (KnotAxis, int)
+        Each piece's axis and the index of its first pole among the axis's poles.
     """
-    axis = motion.axis
     inner = [i for i in range(1, len(axis.knots) - 1) if axis.multiplicities[i] >= axis.degree]
     if not inner:
-        return [motion]
+        return [(axis, 0)]
     pieces = []
     bounds = [0, *inner, len(axis.knots) - 1]
     flat_index = np.cumsum(axis.multiplicities)  # end (exclusive) of each knot in the flat vector
@@ -298,19 +305,33 @@ def split_at_c0(motion: RationalMotion) -> list[RationalMotion]:
         knots = axis.knots[a : b + 1]
         mults = axis.multiplicities[a : b + 1].copy()
         mults[0] = mults[-1] = axis.degree + 1
-        piece = KnotAxis(axis.degree, knots, mults)
         # The poles of a clamped piece start at the first pole of the piece's first span.
-        first = int(flat_index[a]) - axis.degree - 1
-        count = piece.pole_count
-        pieces.append(
-            RationalMotion(
-                piece,
-                motion.matrices[first : first + count],
-                motion.weights[first : first + count],
-                motion.residual,
-            )
-        )
+        pieces.append((KnotAxis(axis.degree, knots, mults), int(flat_index[a]) - axis.degree - 1))
     return pieces
+
+
+def split_at_c0(motion: RationalMotion) -> list[RationalMotion]:
+    """Cut a motion into pieces at its C0 knots (multiplicity = degree), each clamped.
+
+    A face must be at least C1 inside (FreeCAD and OCCT's argument analyzer refuse C0 faces).
+
+    Parameters
+    ----------
+    motion : RationalMotion
+
+    Returns
+    -------
+    list of RationalMotion
+    """
+    return [
+        RationalMotion(
+            piece,
+            motion.matrices[first : first + piece.pole_count],
+            motion.weights[first : first + piece.pole_count],
+            motion.residual,
+        )
+        for piece, first in c0_pieces(motion.axis)
+    ]
 
 
 # -- profile edges as rational curves -------------------------------------------------------------
