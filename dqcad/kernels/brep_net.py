@@ -541,11 +541,10 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
             ]
     poles = 2 * form.weights.size
     stray = 0.0
+    if body.bottom:
+        faces, stray = _floor(faces, geoms, form, closed, heights, thickness, size, where)
     try:
-        if body.bottom:
-            faces, stray = _floor(faces, geoms, form, closed, heights, thickness, size, where)
-            shape = occ.sew_solid([faces + walls], SEWING_RELATIVE * size, where)
-        elif walls:
+        if walls:
             shape = occ.sew_solid([faces + walls], SEWING_RELATIVE * size, where)
         else:
             shape = occ.sew_solid([[faces[0]], [faces[1]]], SEWING_RELATIVE * size, where)

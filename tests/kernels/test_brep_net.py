@@ -334,3 +334,16 @@ def test_periodic_knot_axis_numbers_its_poles_as_occt_does(degree, mult):
         )
         theirs = [curve.Value(float(t)).X() for t in x]
         assert np.abs(ours[:, j] - theirs).max() < 1e-12
+
+
+def test_a_floor_on_a_tilted_start_is_refused_naming_the_node_and_the_fix():
+    """A start ring 3 mm out of plane (0.12 mm allowed): a clear error and no file."""
+    pytest.importorskip("OCP")
+    grid = vase_grid(rows=6, columns=12)
+    grid[0] = [dqcad.frame((0.0, 0.0, 3.0 * (j % 2))) * f for j, f in enumerate(grid[0])]
+    net = dqcad.FrameNet(grid, method="lerp", kind="bspline", closed=(False, True))
+    body = dqcad.thicken(net, WALL, side="in", bottom=True, along="z")
+    from dqcad.kernels import brep
+
+    with pytest.raises(dqcad.GeometryError, match="planar rim.*start the net on a plane"):
+        brep.shape_of(body)
