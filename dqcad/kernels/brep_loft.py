@@ -31,6 +31,14 @@ def _matched_spans(profiles: tuple) -> list[list[list[rational.EdgeSpan]]] | Non
 
     Matching: every profile has the same loops and edges, and edge ``j`` of each is a line, or
     an arc with the same start angle and sweep (so the spans share weights and parameters).
+
+    Parameters
+    ----------
+    profiles : tuple of Profile
+
+    Returns
+    -------
+    list (profiles) of list (loops) of list of EdgeSpan, or None
     """
     from dqcad.bodies.sections import is_profile
 
@@ -64,7 +72,16 @@ def _matched_spans(profiles: tuple) -> list[list[list[rational.EdgeSpan]]] | Non
 
 
 def _loft_axis(curve: Any) -> rational.KnotAxis:
-    """Degree ``3 n`` with the curve's knots raised by ``2 n``, clamped on [0, 1]."""
+    """Degree ``3 n`` with the curve's knots raised by ``2 n``, clamped on [0, 1].
+
+    Parameters
+    ----------
+    curve : FrameCurve
+
+    Returns
+    -------
+    KnotAxis
+    """
     n = curve.degree
     breaks, mults = curve_knots(curve)
     raised = np.minimum(np.asarray(mults) + 2 * n, 3 * n)

@@ -155,6 +155,15 @@ def _collocation(axis: rational.KnotAxis) -> np.ndarray:
 
     ``degree + 3`` per span: more than the ``degree + 1`` a span's polynomial needs, so the
     least-squares solve is overdetermined and well conditioned.
+
+    Parameters
+    ----------
+    axis : KnotAxis
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        In [0, 1], both ends included.
     """
     per_span = axis.degree + 3
     nodes = 0.5 * (1.0 - np.cos(np.pi * (np.arange(per_span) + 0.5) / per_span))
@@ -164,7 +173,17 @@ def _collocation(axis: rational.KnotAxis) -> np.ndarray:
 
 
 def _pose_columns(net: Any, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``[|P|^2 Z, 2 vec(D conj P), |P|^2]`` of the net's raw blend on ``u x v``: (ku, kv, 7)."""
+    """``[|P|^2 Z, 2 vec(D conj P), |P|^2]`` of the net's raw blend on ``u x v``.
+
+    Parameters
+    ----------
+    net : FrameNet
+    u, v : ndarray, shapes (ku,), (kv,)
+
+    Returns
+    -------
+    ndarray, shape (ku, kv, 7)
+    """
     matrix, weight = rational.homogeneous_pose(np.asarray(net._raw(u, v), dtype=float))
     return np.concatenate([matrix[..., :, 2], matrix[..., :, 3], weight[..., None]], axis=-1)
 
@@ -238,7 +257,18 @@ def rational_net(net: Any, reach: float = 1.0) -> RationalNet | None:
 
 
 def _iso(surface: Any, direction: int, value: float) -> Any:
-    """The boundary curve of a sheet where net parameter ``direction`` (0: u, 1: v) is fixed."""
+    """The boundary curve of a sheet where net parameter ``direction`` (0: u, 1: v) is fixed.
+
+    Parameters
+    ----------
+    surface : Geom_BSplineSurface
+    direction : int
+    value : float
+
+    Returns
+    -------
+    Geom_Curve
+    """
     return surface.UIso(float(value)) if direction == 0 else surface.VIso(float(value))
 
 
@@ -337,14 +367,41 @@ def _level_curve(
 
 
 def _cut_axis(spans: int) -> rational.KnotAxis:
-    """The clamped uniform cubic knots of a cut's curve in parameter space."""
+    """The clamped uniform cubic knots of a cut's curve in parameter space.
+
+    Parameters
+    ----------
+    spans : int
+
+    Returns
+    -------
+    KnotAxis
+        Degree 3, ``spans + 3`` poles.
+    """
     counts = np.full(spans + 1, 1)
     counts[0] = counts[-1] = 4
     return rational.KnotAxis(3, np.linspace(0.0, 1.0, spans + 1), counts)
 
 
 def _pcurve_edge(curve2d: Any, geom: Any, where: str) -> Any:
-    """An edge on a surface from its curve in the surface's parameters, 3D curve built on it."""
+    """An edge on a surface from its curve in the surface's parameters, 3D curve built on it.
+
+    Parameters
+    ----------
+    curve2d : Geom2d_Curve
+        Parametrised on [0, 1].
+    geom : Geom_Surface
+    where : str
+
+    Returns
+    -------
+    TopoDS_Edge
+
+    Raises
+    ------
+    KernelError
+        When OCCT cannot make the edge or its 3D curve.
+    """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
     from OCP.BRepLib import BRepLib
 
@@ -461,7 +518,15 @@ def _in_plane(edge: Any, origin: np.ndarray, axis: np.ndarray, tolerance: float)
 
 
 def _start_plane(form: RationalNet, direction: int, heights: tuple[float, float]) -> tuple:
-    """Centre, axis into the tube, and the outer sheet's start ring's heights along it.
+    """Centre, axis into the tube, and the start rings of both sheets.
+
+    Parameters
+    ----------
+    form : RationalNet
+    direction : int
+        The open direction (0: u, 1: v).
+    heights : (float, float), mm
+        The sheets' heights along the frames' Z.
 
     Returns
     -------

@@ -128,8 +128,17 @@ def exact_vase():
     return dqcad.thicken(vase_net(base=0), WALL, side="in", bottom=True, along="z")
 
 
+def exact_loft():
+    """A loft of four rounded rectangles along a twisting LERP Bézier: exact faces."""
+    import dqcad
+
+    from .test_brep_loft import CURVES, rounded
+
+    return dqcad.loft(rounded(4), CURVES["bezier3"]())
+
+
 #: Demanding B-rep cases beyond the gallery, judged by FreeCAD the same way.
-CASES = {"exact_lerp_vase": exact_vase}
+CASES = {"exact_lerp_vase": exact_vase, "exact_lerp_loft": exact_loft}
 
 
 @pytest.fixture(scope="module")
