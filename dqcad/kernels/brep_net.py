@@ -40,6 +40,11 @@ from dqcad.kernels.brep_exact import ExactSolid
 #: (the same rule as the fitted floor's).
 FLATNESS_SHARE: float = 0.1
 
+#: How far above the highest point of a vase's outside start ring (a share of the thickness)
+#: the floor's bottom plane goes when that ring is not planar, so that the plane cuts the wall
+#: cleanly instead of touching its edge; counted in the reported deviation.
+CUT_MARGIN_SHARE: float = 1e-3
+
 #: Evaluations per period of a closed direction when a start ring is measured.
 RING_SAMPLES: int = 256
 
@@ -275,6 +280,13 @@ def _iso(surface: Any, direction: int, value: float) -> Any:
 #: Cubic spans per span of the sheet along the cut, for the cut's curve in parameter space.
 CUT_SPANS: int = 4
 
+#: Largest distance of a floor's cut from its plane, relative to the model's size; the cut's
+#: cubic gets twice the spans (up to :data:`CUT_REFINEMENTS` times) while it strays further.
+CUT_RELATIVE: float = 1e-10
+
+#: Doublings of the cut's spans allowed.
+CUT_REFINEMENTS: int = 4
+
 #: Newton steps from the chord's root of a table bracket to the cut's parameter.
 NEWTON_STEPS: int = 3
 
@@ -321,7 +333,6 @@ def _level_curve(
     if direction == 1:
         homogeneous = homogeneous.transpose(1, 0, 2)  # (open, closed, 4)
     spans = CUT_SPANS * (len(closed_axis.knots) - 1)
-    cut = _cut_axis(spans)
 
     def curves(s: np.ndarray) -> np.ndarray:
         """The sheet's curves along the open direction at ``s``: homogeneous poles (k, m, 4)."""
@@ -355,14 +366,20 @@ def _level_curve(
             r = np.clip(r - value / np.where(slope > 0.0, slope, 1.0), lo, hi)
         return r
 
-    s = np.linspace(0.0, 1.0, 2 * spans + 1)
-    r = solve(s)
-    basis = cut.basis(s)
-    poles_r = np.linalg.solve(basis.T @ basis, basis.T @ r)
-    poles_r[0] = poles_r[-1] = r[0]  # the cut closes on the closed direction
+    size = max(1.0, float(np.abs(form.origins / form.weights[..., None]).max()))
+    for _ in range(CUT_REFINEMENTS + 1):
+        cut = _cut_axis(spans)
+        s = np.linspace(0.0, 1.0, 2 * spans + 1)
+        r = solve(s)
+        basis = cut.basis(s)
+        poles_r = np.linalg.solve(basis.T @ basis, basis.T @ r)
+        poles_r[0] = poles_r[-1] = r[0]  # the cut closes on the closed direction
+        between = np.linspace(0.0, 1.0, 4 * spans + 1)[1::2]
+        stray = float(np.abs(heights(cut.basis(between) @ poles_r, curves(between))).max())
+        if stray <= CUT_RELATIVE * size:
+            break
+        spans *= 2
     greville = np.convolve(cut.flat[1:-1], np.ones(3) / 3.0, mode="valid")
-    between = np.linspace(0.0, 1.0, 4 * spans + 1)[1::2]
-    stray = float(np.abs(heights(cut.basis(between) @ poles_r, curves(between))).max())
     return np.column_stack([poles_r, greville]), stray
 
 
@@ -626,7 +643,8 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
 def _floor(faces, geoms, form, closed, heights, thickness, size, where) -> tuple[list, float]:
     """The sheets trimmed to a vase's floor and the floor's two planar faces.
 
-    The floor's bottom plane goes through the highest point of the outside start ring, its
+    The floor's bottom plane goes through the highest point of the outside start ring (just
+    above it, by :data:`CUT_MARGIN_SHARE` of the thickness, when the ring is not planar), its
     top plane ``thickness`` higher; each sheet is cut by its plane and bounded by that cut
     (an outside start ring already in its plane is the floor's edge as it is).
 
@@ -647,7 +665,7 @@ def _floor(faces, geoms, form, closed, heights, thickness, size, where) -> tuple
     faces : list of four TopoDS_Face
         Outside sheet, inside sheet, bottom, top of the floor.
     stray : float, mm
-        Largest distance of a cut from its plane.
+        Largest distance of a cut from its plane, or the margin when there is one.
 
     Raises
     ------
@@ -669,8 +687,9 @@ def _floor(faces, geoms, form, closed, heights, thickness, size, where) -> tuple
             f"{flat:.3g} mm out of plane (at most {limit:.3g} mm, {FLATNESS_SHARE:g} of the "
             "thickness); start the net on a plane, or use bottom=False"
         )
-    bottom = centre + float(levels.max()) * axis
     stray = 0.0
+    margin = 0.0 if flat <= 1e-9 * size else CUT_MARGIN_SHARE * thickness
+    bottom = centre + (float(levels.max()) + margin) * axis
     if flat <= 1e-9 * size:
         outer = faces[outside]
         start = _iso(geoms[outside], direction, 0.0)
@@ -684,4 +703,4 @@ def _floor(faces, geoms, form, closed, heights, thickness, size, where) -> tuple
         geoms[inside], form, heights[inside], direction, top, axis, where
     )
     floors = [occ.planar_face(bottom, axis, outer_wire), occ.planar_face(top, axis, inner_wire)]
-    return [outer, inner, *floors], max(stray, stray_in)
+    return [outer, inner, *floors], max(stray, stray_in, margin)

@@ -347,3 +347,27 @@ def test_a_floor_on_a_tilted_start_is_refused_naming_the_node_and_the_fix():
 
     with pytest.raises(dqcad.GeometryError, match="planar rim.*start the net on a plane"):
         brep.shape_of(body)
+
+
+def test_a_start_slightly_out_of_plane_is_cut_just_above_its_highest_point(tmp_path):
+    """0.05 mm up and down (0.12 mm allowed): both sheets cut by planes, all faces exact."""
+    pytest.importorskip("OCP")
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from dqcad.kernels import brep_occ
+
+    from .test_brep_exact import argument_faults
+
+    grid = vase_grid(rows=8, columns=12)
+    grid[0] = [dqcad.frame((0.0, 0.0, 0.05 * (j % 2))) * f for j, f in enumerate(grid[0])]
+    net = dqcad.FrameNet(grid, method="lerp", kind="bspline", closed=(False, True))
+    body = dqcad.thicken(net, WALL, side="in", bottom=True, along="z")
+    path = tmp_path / "tilted.step"
+    body.export(path)
+    shape = brep_occ.read_step_file(path)
+    assert len(brep_occ.subshapes(shape, "solid")) == 1
+    assert BRepCheck_Analyzer(shape).IsValid()
+    assert not argument_faults(shape)
+    assert brep_occ.volume_of(shape) == pytest.approx(body.volume, rel=2e-3)
+    header = path.read_text(encoding="utf-8", errors="replace")[:4000]
+    assert "exact_faces=5 fitted_faces=0 max_deviation_mm=0.0012" in header
