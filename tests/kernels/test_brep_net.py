@@ -134,7 +134,14 @@ def gauss(breaks: np.ndarray, order: int = 8) -> tuple[np.ndarray, np.ndarray]:
     return (0.5 * (a + b) + 0.5 * (b - a) * x).ravel(), (0.5 * (b - a) * w).ravel()
 
 
-def quadrature_volume(net: dqcad.FrameNet, low: float, high: float) -> float:
+def net_breaks(count: int, degree: int, kind: str, closed: bool) -> np.ndarray:
+    """The distinct knots of one direction of a net with uniform knots, on [0, 1]."""
+    if kind == "bezier":
+        return np.array([0.0, 1.0])
+    return np.linspace(0.0, 1.0, (count if closed else count - degree) + 1)
+
+
+def quadrature_volume(net: dqcad.FrameNet, low: float, high: float, floor: bool = True) -> float:
     """Volume of the wall {origin + h Z : low <= h <= high} plus the floor, by quadrature.
 
     The map (u, v, h) -> o + h z has Jacobian ((o_u + h z_u) x (o_v + h z_v)) . z, quadratic in
@@ -142,9 +149,9 @@ def quadrature_volume(net: dqcad.FrameNet, low: float, high: float) -> float:
     central differences of dqcad's normalised frames.  The floor (the vase's first span is a
     vertical prism) adds ``WALL`` times the area inside the inside sheet's start ring.
     """
-    m, n = net.shape
-    u, wu = gauss(np.linspace(0.0, 1.0, m - net.degree[0] + 1))
-    v, wv = gauss(np.linspace(0.0, 1.0, n + 1))
+    (m, n), (du, dv), (cu, cv) = net.shape, net.degree, net.closed
+    u, wu = gauss(net_breaks(m, du, net.kind, cu))
+    v, wv = gauss(net_breaks(n, dv, net.kind, cv))
     step = 1e-6
 
     def frames(uu, vv):
@@ -165,6 +172,8 @@ def quadrature_volume(net: dqcad.FrameNet, low: float, high: float) -> float:
     c2 = dot(np.cross(z_u, z_v), z)
     per_h = c0 * (high - low) + c1 * (high**2 - low**2) / 2 + c2 * (high**3 - low**3) / 3
     wall = abs(float(wu @ per_h @ wv))
+    if not floor:
+        return wall
     # The inside sheet's start ring (h = low for side="in"): area by the shoelace integral.
     o0, z0 = frames(np.array([0.0]), v)
     o0_v = (frames(np.array([0.0]), v + step)[0] - frames(np.array([0.0]), v - step)[0]) / (
@@ -277,9 +286,9 @@ def test_exact_plates_and_closed_shells_are_valid(tmp_path, name):
     assert len(brep_occ.subshapes(shape, "solid")) == 1
     assert BRepCheck_Analyzer(shape).IsValid()
     assert not argument_faults(shape)
-    assert precise_volume(shape) == pytest.approx(body.volume, rel=5e-3)
-    report = dqcad.info_of(path) if hasattr(dqcad, "info_of") else None
-    del report
+    expected = quadrature_volume(net, -0.5, 0.5, floor=False)
+    assert precise_volume(shape) == pytest.approx(expected, rel=1e-7)
+    assert body.volume == pytest.approx(expected, rel=5e-3)
 
 
 def test_the_step_header_and_info_call_every_face_exact(vase_step, capsys):
