@@ -117,7 +117,9 @@ class RationalNet:
         return both[..., :3] / both[..., 3:]
 
 
-def net_axis(count: int, degree: int, kind: str, closed: bool) -> rational.KnotAxis:
+def net_axis(
+    count: int, degree: int, kind: str, closed: bool, factor: int = 2
+) -> rational.KnotAxis:
     """The parameter direction of the rational form of one direction of a LERP net.
 
     Parameters
@@ -129,16 +131,18 @@ def net_axis(count: int, degree: int, kind: str, closed: bool) -> rational.KnotA
     kind : {"bezier", "bspline"}
     closed : bool
         A periodic B-spline direction (uniform knots, as :class:`~dqcad.FrameNet` uses).
+    factor : int
+        2 for the frames, 3 when a blended attribute (the thickness) multiplies them.
 
     Returns
     -------
     KnotAxis
-        Degree ``2 n``; interior knots of multiplicity ``min(m + n, 2 n)`` for a source knot of
-        multiplicity ``m``; clamped ends ``2 n + 1``, or periodic.
+        Degree ``f n``; interior knots of multiplicity ``min(m + (f - 1) n, f n)`` for a source
+        knot of multiplicity ``m``; clamped ends ``f n + 1``, or periodic.
     """
     from dqcad.curves import bspline_knots
 
-    target = 2 * degree
+    target = factor * degree
     if kind == "bezier":
         return rational.KnotAxis(target, np.array([0.0, 1.0]), np.array([target + 1] * 2))
     full = bspline_knots(count, degree, None, closed)
@@ -146,10 +150,10 @@ def net_axis(count: int, degree: int, kind: str, closed: bool) -> rational.KnotA
     lo, hi = full[degree], full[ext]
     inner = (full[degree : ext + 1] - lo) / (hi - lo)
     breaks, mults = np.unique(np.round(inner, 14), return_counts=True)
-    raised = np.minimum(mults + degree, target)
+    raised = np.minimum(mults + (factor - 1) * degree, target)
     if closed:
         # A periodic direction's first and last break are one knot, of the interior kind.
-        raised[0] = raised[-1] = min(1 + degree, target)
+        raised[0] = raised[-1] = min(1 + (factor - 1) * degree, target)
         return rational.KnotAxis(target, breaks, raised, periodic=True)
     raised[0] = raised[-1] = target + 1
     return rational.KnotAxis(target, breaks, raised)
@@ -177,20 +181,25 @@ def _collocation(axis: rational.KnotAxis) -> np.ndarray:
     return np.concatenate(spans + [knots[:1], knots[-1:]])
 
 
-def _pose_columns(net: Any, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``[|P|^2 Z, 2 vec(D conj P), |P|^2]`` of the net's raw blend on ``u x v``.
+def _pose_columns(net: Any, u: np.ndarray, v: np.ndarray, scale: str | None) -> np.ndarray:
+    """``[s |P|^2 Z, 2 vec(D conj P), |P|^2]`` of the net's raw blend on ``u x v``.
 
     Parameters
     ----------
     net : FrameNet
     u, v : ndarray, shapes (ku,), (kv,)
+    scale : str or None
+        A blended attribute ``s`` multiplying the Z column (the thickness), or None (s = 1).
 
     Returns
     -------
     ndarray, shape (ku, kv, 7)
     """
     matrix, weight = rational.homogeneous_pose(np.asarray(net._raw(u, v), dtype=float))
-    return np.concatenate([matrix[..., :, 2], matrix[..., :, 3], weight[..., None]], axis=-1)
+    axes = matrix[..., :, 2]
+    if scale is not None:
+        axes = axes * np.asarray(net.attribute(scale, u, v), dtype=float)[..., None]
+    return np.concatenate([axes, matrix[..., :, 3], weight[..., None]], axis=-1)
 
 
 def _least_squares(basis: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -212,7 +221,7 @@ def _least_squares(basis: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.linalg.solve(basis.T @ basis, basis.T @ rhs)
 
 
-def rational_net(net: Any, reach: float = 1.0) -> RationalNet | None:
+def rational_net(net: Any, reach: float = 1.0, scale: str | None = None) -> RationalNet | None:
     """The rational B-spline form of a LERP FrameNet, or None when it is not exact.
 
     Parameters
@@ -220,8 +229,12 @@ def rational_net(net: Any, reach: float = 1.0) -> RationalNet | None:
     net : FrameNet
         Any method; only ``"lerp"`` is rational.
     reach : float
-        Largest height (mm) along the frames' Z at which the form will be used; the residual
-        is measured there as well as on the surface.
+        Largest height along the frames' Z at which the form will be used (mm, or a multiple
+        of ``scale``); the residual is measured there as well as on the surface.
+    scale : str, optional
+        A blended attribute of the net (``"thickness"``) that multiplies the height: the form's
+        ``axes`` are then those of ``s |P|^2 Z``, of degree ``3 n``, and a sheet's ``height``
+        is a multiple of ``s``.
 
     Returns
     -------
@@ -233,10 +246,11 @@ def rational_net(net: Any, reach: float = 1.0) -> RationalNet | None:
         return None
     (m, n), (du, dv) = net.shape, net.degree
     cu, cv = (bool(c) for c in net.closed)
-    axis_u = net_axis(m, du, net.kind, cu)
-    axis_v = net_axis(n, dv, net.kind, cv)
+    factor = 2 if scale is None else 3
+    axis_u = net_axis(m, du, net.kind, cu, factor)
+    axis_v = net_axis(n, dv, net.kind, cv, factor)
     u, v = _collocation(axis_u), _collocation(axis_v)
-    values = _pose_columns(net, u, v)  # (ku, kv, 7)
+    values = _pose_columns(net, u, v, scale)  # (ku, kv, 7)
     bu, bv = axis_u.basis(u), axis_v.basis(v)
     # Least squares one direction at a time: the basis is a tensor product.
     along_u = _least_squares(bu, values.reshape(len(u), -1)).reshape(bu.shape[1], len(v), 7)
@@ -250,12 +264,13 @@ def rational_net(net: Any, reach: float = 1.0) -> RationalNet | None:
     check_u = np.sort(rng.uniform(0.0, 1.0, 3 * len(axis_u.knots) + 8))
     check_v = np.sort(rng.uniform(0.0, 1.0, 3 * len(axis_v.knots) + 8))
     frames = np.asarray(net.evaluate(check_u, check_v).as_matrix())
+    s = 1.0 if scale is None else np.asarray(net.attribute(scale, check_u, check_v))[..., None]
     residual = 0.0
     for height in (0.0, float(reach)):
-        theirs = frames[..., :3, 3] + height * frames[..., :3, 2]
+        theirs = frames[..., :3, 3] + height * s * frames[..., :3, 2]
         ours = form.evaluate(check_u, check_v, height)
         residual = max(residual, float(np.linalg.norm(ours - theirs, axis=-1).max()))
-    size = max(1.0, float(np.abs(frames[..., :3, 3]).max()) + float(reach))
+    size = max(1.0, float(np.abs(frames[..., :3, 3]).max()) + float(np.max(reach * s)))
     if residual > rational.EXACT_RELATIVE * size:
         return None
     return RationalNet(axis_u, axis_v, form.axes, form.origins, weights, residual)
@@ -573,9 +588,10 @@ def _start_plane(form: RationalNet, direction: int, heights: tuple[float, float]
 def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | None:
     """The exact B-rep of a LERP FrameNet thickened along its frames' Z, or None.
 
-    Exact when the net is a LERP FrameNet of constant thickness thickened with ``along="z"``
-    and sampled with the net's own closedness: both sheets are rational faces of bidegree
-    ``(2 n_u, 2 n_v)``, the walls ruled between their boundary curves, a vase's floor planar.
+    Exact when the net is a LERP FrameNet thickened with ``along="z"`` and sampled with the
+    net's own closedness: both sheets are rational faces of bidegree ``(2 n_u, 2 n_v)``
+    (``(3 n_u, 3 n_v)`` when the thickness is the net's blended ``"thickness"`` attribute),
+    the walls ruled between their boundary curves, a vase's floor planar.
 
     Parameters
     ----------
@@ -598,15 +614,18 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
     from dqcad.kernels.brep_build import SEWING_RELATIVE
 
     net = getattr(body, "frame_net", None)
-    if net is None or getattr(body, "along", "normal") != "z" or body.varying:
+    if net is None or getattr(body, "along", "normal") != "z":
         return None
     closed = tuple(bool(c) for c in body.grid.closed)
     if closed != tuple(bool(c) for c in net.closed):
         return None  # an open net whose ends meet: the fitted path joins them
     a, b = {"both": (0.5, 0.5), "out": (1.0, 0.0), "in": (0.0, 1.0)}[body.side]
     thickness = float(body.thickness)
-    heights = (a * thickness, -b * thickness)
-    form = rational_net(net, max(abs(h) for h in heights))
+    # A varying wall: the heights are multiples of the net's blended thickness.
+    scale = "thickness" if body.varying else None
+    base = 1.0 if body.varying else thickness
+    heights = (a * base, -b * base)
+    form = rational_net(net, max(abs(h) for h in heights), scale)
     if form is None:
         return None
     sheets = [form.sheet(h) for h in heights]

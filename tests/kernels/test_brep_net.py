@@ -380,3 +380,48 @@ def test_a_start_slightly_out_of_plane_is_cut_just_above_its_highest_point(tmp_p
     assert brep_occ.volume_of(shape) == pytest.approx(body.volume, rel=2e-3)
     header = path.read_text(encoding="utf-8", errors="replace")[:4000]
     assert "exact_faces=5 fitted_faces=0 max_deviation_mm=0.0012" in header
+
+
+def test_a_varying_wall_along_z_is_exact_of_degree_3n(tmp_path):
+    """Thickness blended like the frames: sheets of bidegree (3 n_u, 3 n_v), volume by quadrature."""
+    pytest.importorskip("OCP")
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from dqcad.kernels import brep_occ
+
+    from .test_brep_exact import argument_faults, precise_volume
+
+    base = plate_net()
+    thickness = [[0.6 + 0.2 * i + 0.1 * j for j in range(5)] for i in range(4)]
+    net = dqcad.FrameNet(base.control, method="lerp", attributes={"thickness": thickness})
+    body = dqcad.thicken(net, None, along="z")
+    path = tmp_path / "varying.step"
+    body.export(path)
+    shape = brep_occ.read_step_file(path)
+    assert BRepCheck_Analyzer(shape).IsValid() and not argument_faults(shape)
+    degrees = {
+        (BRep_Tool.Surface_s(f).UDegree(), BRep_Tool.Surface_s(f).VDegree())
+        for f in brep_occ.subshapes(shape, "face")
+    }
+    assert (9, 12) in degrees  # 3 x (3, 4) for the 4 x 5 Bezier net
+    # Quadrature of |det(X_u, X_v, X_f)| for X = o + f h z, f in [-1/2, 1/2], on dqcad's frames.
+    u, wu = gauss(np.array([0.0, 1.0]), 12)
+    v, wv = gauss(np.array([0.0, 1.0]), 12)
+    f, wf = gauss(np.array([-0.5, 0.5]), 3)
+    step = 1e-6
+
+    def points(uu, vv, ff):
+        m = np.asarray(net.evaluate(uu, vv).as_matrix())
+        h = np.asarray(net.attribute("thickness", uu, vv))
+        return m[..., None, :3, 3] + (ff[None, None, :, None] * h[..., None, None]) * m[
+            ..., None, :3, 2
+        ]
+
+    x_u = (points(u + step, v, f) - points(u - step, v, f)) / (2 * step)
+    x_v = (points(u, v + step, f) - points(u, v - step, f)) / (2 * step)
+    x_f = (points(u, v, f + step) - points(u, v, f - step)) / (2 * step)
+    det = np.abs(np.einsum("...i,...i->...", np.cross(x_u, x_v), x_f))
+    expected = float(np.einsum("u,v,f,uvf->", wu, wv, wf, det))
+    assert precise_volume(shape) == pytest.approx(expected, rel=1e-7)
+    assert body.volume == pytest.approx(expected, rel=5e-3)
