@@ -383,7 +383,7 @@ def test_a_start_slightly_out_of_plane_is_cut_just_above_its_highest_point(tmp_p
 
 
 def test_a_varying_wall_along_z_is_exact_of_degree_3n(tmp_path):
-    """Thickness blended like the frames: sheets of bidegree (3 n_u, 3 n_v), volume by quadrature."""
+    """Thickness blended like the frames: sheets of bidegree (3 n_u, 3 n_v); quadrature volume."""
     pytest.importorskip("OCP")
     from OCP.BRep import BRep_Tool
     from OCP.BRepCheck import BRepCheck_Analyzer
