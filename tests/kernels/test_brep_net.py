@@ -414,9 +414,10 @@ def test_a_varying_wall_along_z_is_exact_of_degree_3n(tmp_path):
     def points(uu, vv, ff):
         m = np.asarray(net.evaluate(uu, vv).as_matrix())
         h = np.asarray(net.attribute("thickness", uu, vv))
-        return m[..., None, :3, 3] + (ff[None, None, :, None] * h[..., None, None]) * m[
-            ..., None, :3, 2
-        ]
+        return (
+            m[..., None, :3, 3]
+            + (ff[None, None, :, None] * h[..., None, None]) * m[..., None, :3, 2]
+        )
 
     x_u = (points(u + step, v, f) - points(u - step, v, f)) / (2 * step)
     x_v = (points(u, v + step, f) - points(u, v - step, f)) / (2 * step)
