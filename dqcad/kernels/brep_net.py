@@ -585,6 +585,21 @@ def _start_plane(form: RationalNet, direction: int, heights: tuple[float, float]
     return centre, axis, rings
 
 
+def _has_c0_knots(axis: rational.KnotAxis) -> bool:
+    """True when a knot inside the face has multiplicity >= degree (a C0 or worse joint).
+
+    Parameters
+    ----------
+    axis : KnotAxis
+
+    Returns
+    -------
+    bool
+    """
+    inner = axis.multiplicities if axis.periodic else axis.multiplicities[1:-1]
+    return bool(np.any(inner >= axis.degree))
+
+
 def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | None:
     """The exact B-rep of a LERP FrameNet thickened along its frames' Z, or None.
 
@@ -626,7 +641,8 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
     base = 1.0 if body.varying else thickness
     heights = (a * base, -b * base)
     form = rational_net(net, max(abs(h) for h in heights), scale)
-    if form is None:
+    if form is None or _has_c0_knots(form.u) or _has_c0_knots(form.v):
+        # A degree-1 direction makes C0 knots inside the sheets: left to the fitted path.
         return None
     sheets = [form.sheet(h) for h in heights]
     size = max(1.0, max(float(np.abs(p).max()) for p, _ in sheets))

@@ -426,3 +426,21 @@ def test_a_varying_wall_along_z_is_exact_of_degree_3n(tmp_path):
     expected = float(np.einsum("u,v,f,uvf->", wu, wv, wf, det))
     assert precise_volume(shape) == pytest.approx(expected, rel=1e-7)
     assert body.volume == pytest.approx(expected, rel=5e-3)
+
+
+def test_a_degree_one_net_is_left_to_the_fit_instead_of_c0_faces(tmp_path):
+    """Degree 1 across: the exact sheets would be C0 inside, so the fitted path takes it."""
+    pytest.importorskip("OCP")
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from dqcad.kernels import brep_occ
+
+    grid = vase_grid(rows=6, columns=12)
+    net = dqcad.FrameNet(grid, method="lerp", kind="bspline", closed=(False, True), degree=(1, 3))
+    body = dqcad.thicken(net, WALL, side="in", along="z")
+    assert brep_net.exact_thicken(body) is None
+    path = tmp_path / "linear.step"
+    body.export(path)
+    shape = brep_occ.read_step_file(path)
+    assert BRepCheck_Analyzer(shape).IsValid()
+    assert "fitted_faces=0" not in path.read_text(encoding="utf-8", errors="replace")[:4000]
