@@ -12,7 +12,8 @@ every ``h``.  So the net's point surface (``h = 0``) and each sheet offset along
 (``h`` = a constant) are rational B-spline surfaces of bidegree ``(2 n_u, 2 n_v)`` whose knots
 are the net's knots with multiplicity raised by ``n`` (the product keeps the net's continuity;
 this is the space exact knot removal after Bézier extraction ends in).  A closed direction is a
-periodic one.
+periodic one.  A wall whose thickness is the net's blended ``"thickness"`` attribute ``s`` puts
+``h = f s(u, v)``: the numerator is then of bidegree ``(3 n_u, 3 n_v)``, and so is the face.
 
 :func:`rational_net` finds the homogeneous coefficients by collocation in that space (the space
 holds the surface, so the solve reproduces it to rounding) and measures the residual against
@@ -22,7 +23,9 @@ is refused, and the caller fits it instead.
 :func:`exact_thicken` builds the solid of a thickened LERP net from those faces alone: two
 sheets, ruled walls between their boundary curves (a segment along a frame's Z, exact), and for a
 vase a floor sewn from planar faces bounded by the sheets' own curves where the floor's planes
-cut them.  No solid Boolean is involved.
+cut them: each cut is solved on the exact form and kept as the sheet's curve in its own
+parameters (within :data:`CUT_RELATIVE` of the size of its plane), the sheet's face bounded by
+it.  No solid Boolean is involved, and no face is split.
 """
 
 from __future__ import annotations
@@ -524,29 +527,6 @@ def _cut_face(
     fixer.FixMissingSeam()
     fixer.Perform()
     return fixer.Face(), cut, stray
-
-
-def _in_plane(edge: Any, origin: np.ndarray, axis: np.ndarray, tolerance: float) -> bool:
-    """True when an edge's curve stays within ``tolerance`` mm of the plane (origin, axis).
-
-    Parameters
-    ----------
-    edge : TopoDS_Edge
-    origin, axis : ndarray, shape (3,)
-    tolerance : float, mm
-
-    Returns
-    -------
-    bool
-    """
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-
-    curve = BRepAdaptor_Curve(edge)
-    for t in np.linspace(curve.FirstParameter(), curve.LastParameter(), 7):
-        p = curve.Value(float(t))
-        if abs(float((np.array([p.X(), p.Y(), p.Z()]) - origin) @ axis)) > tolerance:
-            return False
-    return True
 
 
 def _start_plane(form: RationalNet, direction: int, heights: tuple[float, float]) -> tuple:
