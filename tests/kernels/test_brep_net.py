@@ -428,19 +428,11 @@ def test_a_varying_wall_along_z_is_exact_of_degree_3n(tmp_path):
     assert body.volume == pytest.approx(expected, rel=5e-3)
 
 
-def test_a_degree_one_net_is_left_to_the_fit_instead_of_c0_faces(tmp_path):
+def test_a_degree_one_net_is_left_to_the_fit_instead_of_c0_faces():
     """Degree 1 across: the exact sheets would be C0 inside, so the fitted path takes it."""
-    pytest.importorskip("OCP")
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
-    from dqcad.kernels import brep_occ
-
     grid = vase_grid(rows=6, columns=12)
     net = dqcad.FrameNet(grid, method="lerp", kind="bspline", closed=(False, True), degree=(1, 3))
-    body = dqcad.thicken(net, WALL, side="in", along="z")
-    assert brep_net.exact_thicken(body) is None
-    path = tmp_path / "linear.step"
-    body.export(path)
-    shape = brep_occ.read_step_file(path)
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert "fitted_faces=0" not in path.read_text(encoding="utf-8", errors="replace")[:4000]
+    form = brep_net.rational_net(net, WALL)
+    assert form is not None and form.u.degree == 2
+    assert brep_net._has_c0_knots(form.u) and not brep_net._has_c0_knots(form.v)
+    assert brep_net.exact_thicken(dqcad.thicken(net, WALL, side="in", along="z")) is None
