@@ -7,6 +7,7 @@ by Gauss quadrature of that evaluation, OCCT's checks on the STEP read back, and
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -299,7 +300,7 @@ def test_the_step_header_and_info_call_every_face_exact(vase_step, capsys):
     assert "exact_faces=5 fitted_faces=0" in text
     assert main(["info", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "5 exact" in out or "exact_faces" in out or "exact" in out
+    assert re.search(r"faces exact\s+5, fitted 0 \(max deviation", out), out
 
 
 def test_along_z_changes_the_mesh_offset_and_is_refused_when_misspelled():
