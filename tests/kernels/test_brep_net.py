@@ -437,3 +437,20 @@ def test_a_degree_one_net_is_left_to_the_fit_instead_of_c0_faces():
     assert form is not None and form.u.degree == 2
     assert brep_net._has_c0_knots(form.u) and not brep_net._has_c0_knots(form.v)
     assert brep_net.exact_thicken(dqcad.thicken(net, WALL, side="in", along="z")) is None
+
+
+@pytest.mark.parametrize(("side", "low", "high"), [("in", -1.0, 0.0), ("out", 0.0, 1.0)])
+def test_open_tubes_of_each_side_are_exact_solids(side, low, high):
+    pytest.importorskip("OCP")
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from dqcad.kernels import brep_occ
+
+    from .test_brep_exact import argument_faults, precise_volume
+
+    net = vase_net(rows=6, columns=12)
+    exact = brep_net.exact_thicken(dqcad.thicken(net, 1.0, side=side, along="z"))
+    assert exact is not None and exact.faces == 4  # two sheets, two rims
+    assert BRepCheck_Analyzer(exact.shape).IsValid() and not argument_faults(exact.shape)
+    expected = quadrature_volume(net, low, high, floor=False)
+    assert precise_volume(exact.shape) == pytest.approx(expected, rel=1e-7)
