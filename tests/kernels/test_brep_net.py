@@ -444,8 +444,6 @@ def test_open_tubes_of_each_side_are_exact_solids(side, low, high):
     pytest.importorskip("OCP")
     from OCP.BRepCheck import BRepCheck_Analyzer
 
-    from dqcad.kernels import brep_occ
-
     from .test_brep_exact import argument_faults, precise_volume
 
     net = vase_net(rows=6, columns=12)
