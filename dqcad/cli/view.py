@@ -5,13 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
-    HelpFormatter,
     UsageError,
-    add_common_options,
+    add_assignments,
     check_model_path,
     check_output_dir,
     positive_float,
@@ -29,26 +27,26 @@ Stop it with Ctrl-C.
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``view`` sub-command."""
-    parser = sub.add_parser(
-        "view",
-        help="show a model in the browser: frames, twist and fold maps, live reload",
-        description="Serve a page showing MODEL.py on 127.0.0.1, rebuilt whenever the file (or "
-        "a local module it imports) changes; inputs on the page set the parameters.",
-        epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
-    )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
-    parser.add_argument(
-        "-P",
-        "-D",
-        dest="assignments",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="set a model parameter (repeatable); the page starts from these values",
-    )
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="view",
+    help="show a model in the browser: frames, twist and fold maps, live reload",
+    description="Serve a page showing MODEL.py on 127.0.0.1, rebuilt whenever the file (or "
+    "a local module it imports) changes; inputs on the page set the parameters.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad view``:``-P``, ``--port``, ``--host``, ``--no-browser``,
+    ``--timeout``, ``--poll`` and ``--html``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
+    """
+    add_assignments(parser, "set a model parameter (repeatable); the page starts from these values")
     parser.add_argument(
         "--port", type=int, default=0, metavar="N", help="port to listen on (default: a free one)"
     )
@@ -75,12 +73,26 @@ def add_parser(sub: Any) -> None:
         metavar="OUT.html",
         help="write one self-contained HTML page of the model instead of serving",
     )
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad view``; returns the exit status (the server runs until interrupted)."""
+    """Run ``dqcad view``; returns the exit status (the server runs until interrupted).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: model, assignments, host, port, browser, timeout, poll, html.
+
+    Returns
+    -------
+    int
+        0 after Ctrl-C stops the server, or once the ``--html`` page is written.
+
+    Raises
+    ------
+    UsageError
+        A bad model path, port, host (only loopback addresses) or HTML destination.
+    """
     model_path = check_model_path(args.model)
     if args.html:
         return _write_html(args, model_path)
