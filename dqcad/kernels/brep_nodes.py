@@ -144,7 +144,8 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     a sweep through one is ruled only when its frames are too sparse for a smooth fit to stay
     near those straight joins.
 
-    A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
+    A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), so is
+    a loft along one whose profiles match edge for edge (:func:`brep_loft.exact_loft`), and a
     Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).  Any other sweep or loft
     through a FrameCurve gets bounded faces from the curve's structure and dqcad's exact
     evaluation, never from these samples (:func:`brep_bounded_nodes.bounded_sweep`); the sampled
@@ -173,6 +174,13 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
             result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
             record(body, chordal, 0, len(result.surfaces), result.max_error)
             return result.shape
+    if isinstance(body, Loft) and body.frame_curve is not None:
+        from dqcad.kernels.brep_loft import exact_loft
+
+        exact = exact_loft(body, "the loft")
+        if exact is not None:
+            record(body, chordal, exact.faces, 0, exact.deviation)
+            return exact.shape
     from dqcad.kernels.brep_bounded_nodes import bounded_sweep
 
     bounded = bounded_sweep(body, chordal, f"the {type(body).__name__.lower()}")
@@ -206,8 +214,17 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     A net closed in one direction has walls only along its open ends (a tube); closed in both,
     the inner sheet bounds a void.  ``bottom=True`` closes the open start with a floor of the
     thickness, sewn from planar faces bounded by the sheets' own start curves (no Boolean).
-    A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`).
+    A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`); a
+    LERP FrameNet thickened along its frames' Z has exact rational sheets instead
+    (:func:`brep_net.exact_thicken`).
     """
+    if body.frame_net is not None:
+        from dqcad.kernels.brep_net import exact_thicken
+
+        exact = exact_thicken(body, "the thickened net")
+        if exact is not None:
+            record(body, chordal, exact.faces, 0, exact.deviation)
+            return exact.shape
     bottom = bool(body.bottom)
     # A vase's sheets are trimmed to its floor and re-fitted: each fit gets half the tolerance.
     # The fit aims at 80 % of its share at the samples, so that between them, where the stray

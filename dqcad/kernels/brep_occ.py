@@ -104,7 +104,7 @@ def bspline_surface(spline: SplineSurface):
 
 
 def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
-    """Return a clamped rational ``Geom_BSplineSurface``.
+    """Return a rational ``Geom_BSplineSurface`` (clamped, or periodic where an axis is).
 
     Parameters
     ----------
@@ -114,7 +114,16 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
         Positive weights.
     u, v : KnotAxis or SplineAxis
         Degrees, distinct knots and multiplicities of the two directions: clamped, or periodic
-        when the axis says so (a ``SplineAxis`` with ``periodic``; its poles are not repeated).
+        when the axis says so (its poles are then not repeated).
+
+    Returns
+    -------
+    Geom_BSplineSurface
+
+    Raises
+    ------
+    KernelError
+        When OCCT refuses the data.
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt
