@@ -39,9 +39,40 @@ def weld_float32(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Indices into ``vertices``.
     """
     points = np.ascontiguousarray(points, dtype=np.float32) + np.float32(0.0)  # -0.0 -> 0.0
-    rows = points.view(np.dtype((np.void, 12))).ravel()
-    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    return points[first].astype(np.float64), inverse.reshape(-1, 3).astype(np.int64)
+    if len(points) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+    bits = points.view(np.uint32)
+    order = np.argsort(_row_hash(bits))
+    ranked = bits[order]
+    same = (ranked[1:] == ranked[:-1]).all(axis=1)
+    hashes = _row_hash(ranked)
+    if not np.array_equal(same, hashes[1:] == hashes[:-1]):  # two rows share a hash: rare
+        rows = points.view(np.dtype((np.void, 12))).ravel()
+        _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+        return points[first].astype(np.float64), inverse.reshape(-1, 3).astype(np.int64)
+    new = np.empty(len(order), dtype=bool)
+    new[0] = True
+    np.logical_not(same, out=new[1:])
+    inverse = np.empty(len(order), dtype=np.int64)
+    inverse[order] = np.cumsum(new) - 1
+    return points[order[new]].astype(np.float64), inverse.reshape(-1, 3)
+
+
+def _row_hash(bits: np.ndarray) -> np.ndarray:
+    """A 64-bit hash of each row of an (N, 3) uint32 array (equal rows, equal hashes)."""
+    wide = bits.astype(np.uint64)
+    h = (wide[:, 0] << np.uint64(32)) | wide[:, 1]
+    h *= np.uint64(0x9E3779B97F4A7C15)
+    h ^= h >> np.uint64(29)
+    h += wide[:, 2] * np.uint64(0xC2B2AE3D27D4EB4F)
+    h ^= h >> np.uint64(32)
+    return h
+
+
+def _rows_distinct(points: np.ndarray) -> bool:
+    """True when no two rows of an (N, 3) float32 array are equal bit for bit (False: maybe)."""
+    hashes = np.sort(_row_hash(np.ascontiguousarray(points).view(np.uint32)))
+    return not (hashes[1:] == hashes[:-1]).any()
 
 
 def _problems(m: dict[str, Any]) -> list[str]:
@@ -97,8 +128,21 @@ def check_exportable(
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
     if float32 and len(faces):
+        used = _used(faces, len(vertices))
+        rounded = vertices.astype(np.float32)
+        rounded += np.float32(0.0)  # -0.0 -> 0.0
+        if _rows_distinct(rounded[used]):  # the common case: rounding merges nothing
+            # The stored mesh is this one with float32 corners: same triangles, same edges.
+            out: dict[str, Any] = {"triangles": int(len(faces)), "vertices": int(len(used))}
+            with np.errstate(invalid="ignore", over="ignore"):
+                m = _measure(rounded.astype(np.float64), faces, out, used)
+            if not m["valid"]:
+                raise GeometryError(
+                    f"cannot write {where}: the mesh is not a valid closed solid "
+                    f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
+                )
+            return m
         stored, stored_faces = weld_float32(vertices[faces].reshape(-1, 3))
-        used = np.unique(faces)
         distinct = len(used)
         if len(stored) < distinct:  # some merged: were they distinct positions before?
             rows = np.ascontiguousarray(vertices[used]) + 0.0  # -0.0 -> 0.0
@@ -168,21 +212,39 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         return _measure(vertices, faces, out)
 
 
-def _measure(vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any]) -> dict[str, Any]:
-    used = np.unique(faces)
+def _used(faces: np.ndarray, n: int) -> np.ndarray:
+    """The sorted vertex indices that ``faces`` uses (as ``np.unique(faces)``, without a sort)."""
+    mask = np.zeros(n, dtype=bool)
+    mask[faces] = True
+    return np.flatnonzero(mask)
+
+
+def _measure(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    out: dict[str, Any],
+    used: np.ndarray | None = None,
+) -> dict[str, Any]:
+    if used is None:
+        used = _used(faces, len(vertices))
     out["nonfinite_vertices"] = int((~np.isfinite(vertices[used]).all(axis=1)).sum())
-    tri = vertices[faces]
-    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    doubled = np.linalg.norm(cross, axis=1)
-    out["volume"] = float(np.einsum("ij,ij->i", tri[:, 0], cross).sum() / 6.0)
-    out["area"] = float(doubled.sum() / 2.0)
+    p0 = vertices[faces[:, 0]]
+    e1 = vertices[faces[:, 1]]
+    e1 -= p0
+    e2 = vertices[faces[:, 2]]
+    e2 -= p0
+    cross = np.empty_like(e1)
+    cross[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+    cross[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+    cross[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    out["volume"] = float(np.einsum("ij,ij->", p0, cross) / 6.0)
+    out["area"] = float(np.sqrt(np.einsum("ij,ij->i", cross, cross)).sum() / 2.0)
     lo, hi = vertices[used].min(axis=0), vertices[used].max(axis=0)
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
     out.update(edge_defects(faces, len(vertices)))
-    a = faces.ravel()
-    b = np.roll(faces, -1, axis=1).ravel()
-    label = _shell_labels(a, b, len(vertices))
-    out["shells"] = int(len(np.unique(label[used])))
+    corner = faces[:, 0]  # two edges of each triangle join its three corners
+    label = _shell_labels(np.concatenate([corner, corner]), faces[:, 1:].T.ravel(), len(vertices))
+    out["shells"] = int((label[used] == used).sum())  # one root per shell, its lowest vertex
     out["watertight"] = out["boundary_edges"] == 0 and out["non_manifold_edges"] == 0
     out["consistent_winding"] = out["watertight"] and out["misoriented_edges"] == 0
     out["overlapping_shells"] = 0
@@ -199,20 +261,25 @@ def _measure(vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any]) -> di
 
 
 def _shell_labels(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
-    """Connected components of the edge graph (hook roots + pointer jumping, numpy only)."""
+    """Connected components of the edge graph: each vertex's label is its component's lowest.
+
+    Hooking and pointer jumping in numpy: every round, each root joined by an edge to a lower
+    root points to one such root (so pointers only go down and form a forest), then pointers
+    are followed to the roots; only the edges still joining two trees stay for the next round.
+    Each round removes at least one root; on a mesh numbered ring by ring it takes one.
+    """
     label = np.arange(n, dtype=np.int64)
-    for _ in range(200):
-        la, lb = label[a], label[b]
-        if np.array_equal(la, lb):
-            break
-        low = np.minimum(la, lb)
-        np.minimum.at(label, la, low)
-        np.minimum.at(label, lb, low)
+    la, lb = a, b  # every vertex is its own root
+    while len(la):
+        label[np.maximum(la, lb)] = np.minimum(la, lb)
         while True:
             jumped = label[label]
             if np.array_equal(jumped, label):
                 break
             label = jumped
+        la, lb = label[a], label[b]
+        apart = la != lb
+        a, b, la, lb = a[apart], b[apart], la[apart], lb[apart]
     return label
 
 

@@ -101,8 +101,28 @@ def add_parser(sub: Any) -> None:
     parser.set_defaults(run=run)
 
 
+def _keep_freed_memory() -> None:
+    """Let this short-lived process reuse the memory numpy frees instead of returning it.
+
+    glibc hands every large array its own fresh pages and unmaps them when freed, so each
+    temporary of a big mesh costs one kernel page fault per 4 KiB page (a third of a 2048-frame
+    sweep's build). A build process ends soon: keeping freed memory for the next array costs
+    nothing. Other C libraries (no ``mallopt``) are left as they are.
+    """
+    import ctypes
+
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (AttributeError, OSError):
+        return
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    mallopt(m_mmap_threshold, 1 << 30)  # arrays up to 1 GiB from the heap, reused when freed
+    mallopt(m_trim_threshold, 1 << 30)  # and kept for the next one up to 1 GiB
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``dqcad build``; returns the exit status."""
+    _keep_freed_memory()
     from dqcad.models import load_model
     from dqcad.pipeline import check_outputs
     from dqcad.workers import deadline
