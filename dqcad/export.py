@@ -21,27 +21,36 @@ from dqcad.files import atomic_path
 __all__ = ["export", "mesh_formats", "supported_suffixes"]
 
 
+_STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
+
+
 def _write_stl(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
-    # float32 throughout (the format's precision) and a hand-written cross product: this is the
-    # hot path of every print.
-    tri = np.ascontiguousarray(vertices, dtype="<f4")[faces]
-    e1 = tri[:, 1] - tri[:, 0]
-    e2 = tri[:, 2] - tri[:, 0]
-    normals = np.empty_like(e1)
-    normals[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
-    normals[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
-    normals[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    length = np.sqrt(np.einsum("ki,ki->k", normals, normals))[:, None]
+    # float32 throughout (the format's precision): this is the hot path of every print. The
+    # normals are computed coordinate-major (contiguous rows), the records filled in place
+    # through a byte view and written from their buffer.
+    points = np.ascontiguousarray(vertices, dtype="<f4")
+    tri = points.take(faces, axis=0)  # (m, 3 corners, 3)
+    corners = np.ascontiguousarray(points.T).take(np.ascontiguousarray(faces.T), axis=1)
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 2] - corners[:, 0]
+    normals = np.empty_like(e1)  # (3, m)
+    np.multiply(e1[1], e2[2], out=normals[0])
+    normals[0] -= e1[2] * e2[1]
+    np.multiply(e1[2], e2[0], out=normals[1])
+    normals[1] -= e1[0] * e2[2]
+    np.multiply(e1[0], e2[1], out=normals[2])
+    normals[2] -= e1[1] * e2[0]
+    length = np.sqrt(np.einsum("ij,ij->j", normals, normals))
     np.divide(normals, length, out=normals, where=length > 0)
-    record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
-    data = np.empty(len(faces), dtype=record)
-    data["normal"] = normals
-    data["vertices"] = tri
+    data = np.empty(len(faces), dtype=_STL_RECORD)
+    data["normal"] = normals.T
+    record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
+    record[:, 12:48] = tri.view(np.uint8).reshape(-1, 36)
     data["attr"] = 0
     header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
     stream.write(header)
     stream.write(struct.pack("<I", len(faces)))
-    stream.write(data.tobytes())
+    stream.write(memoryview(record))
 
 
 def _write_obj(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
@@ -243,10 +252,13 @@ def export(
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
 
     if suffix in mesh_formats:
+        from dqcad.kernels.mesh import known_edge_defects
         from dqcad.measures import check_exportable
 
         vertices, faces = body._cached_triangles()
-        check_exportable(vertices, faces, suffix in (".stl", ".glb", ".3mf"), str(target))
+        float32 = suffix in (".stl", ".glb", ".3mf")
+        edges = known_edge_defects(body, faces)
+        check_exportable(vertices, faces, float32, str(target), edges=edges)
         writer = mesh_formats[suffix]
         try:
             with atomic_path(target) as temp, open(temp, "wb") as stream:

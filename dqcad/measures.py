@@ -19,6 +19,7 @@ __all__ = [
     "measure_mesh",
     "signed_volume",
     "surface_area",
+    "triangle_cross",
     "weld_float32",
 ]
 
@@ -94,7 +95,12 @@ def _problems(m: dict[str, Any]) -> list[str]:
 
 
 def check_exportable(
-    vertices: np.ndarray, faces: np.ndarray, float32: bool, where: str
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    float32: bool,
+    where: str,
+    *,
+    edges: dict[str, int] | None = None,
 ) -> dict[str, Any]:
     """Judge a mesh as a file will store it, with :func:`measure_mesh`; raise when not a solid.
 
@@ -111,6 +117,10 @@ def check_exportable(
         two solids touching along an edge are refused in every format.
     where : str
         The file, for messages.
+    edges : dict, optional
+        :func:`edge_defects` of ``faces`` when the caller has counted them already (the mesh
+        kernel's direct meshes); used when the stored mesh keeps these faces (float32 rounding
+        merges no vertices), counted here otherwise.
 
     Returns
     -------
@@ -135,7 +145,7 @@ def check_exportable(
             # The stored mesh is this one with float32 corners: same triangles, same edges.
             out: dict[str, Any] = {"triangles": int(len(faces)), "vertices": int(len(used))}
             with np.errstate(invalid="ignore", over="ignore"):
-                m = _measure(rounded.astype(np.float64), faces, out, used)
+                m = _measure(rounded.astype(np.float64), faces, out, used, edges)
             if not m["valid"]:
                 raise GeometryError(
                     f"cannot write {where}: the mesh is not a valid closed solid "
@@ -212,6 +222,40 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         return _measure(vertices, faces, out)
 
 
+def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """First corners and edge cross products of triangles, coordinate-major.
+
+    Coordinate-major arrays keep every operation on contiguous rows (about three times faster
+    than on ``(m, 3)`` rows for large meshes).
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3), float
+        Vertex positions, mm.
+    faces : ndarray, shape (m, 3), int
+        Triangles.
+
+    Returns
+    -------
+    p0 : ndarray, shape (3, m)
+        Each triangle's first corner, mm.
+    cross : ndarray, shape (3, m)
+        ``(p1 - p0) x (p2 - p0)``: twice the area times the unit normal, mm^2.
+    """
+    corners = np.ascontiguousarray(vertices.T).take(np.ascontiguousarray(faces.T), axis=1)
+    p0 = corners[:, 0]
+    e1 = corners[:, 1] - p0
+    e2 = corners[:, 2] - p0
+    cross = np.empty_like(e1)
+    np.multiply(e1[1], e2[2], out=cross[0])
+    cross[0] -= e1[2] * e2[1]
+    np.multiply(e1[2], e2[0], out=cross[1])
+    cross[1] -= e1[0] * e2[2]
+    np.multiply(e1[0], e2[1], out=cross[2])
+    cross[2] -= e1[1] * e2[0]
+    return p0, cross
+
+
 def _used(faces: np.ndarray, n: int) -> np.ndarray:
     """The sorted vertex indices that ``faces`` uses (as ``np.unique(faces)``, without a sort)."""
     mask = np.zeros(n, dtype=bool)
@@ -224,24 +268,19 @@ def _measure(
     faces: np.ndarray,
     out: dict[str, Any],
     used: np.ndarray | None = None,
+    edges: dict[str, int] | None = None,
 ) -> dict[str, Any]:
     if used is None:
         used = _used(faces, len(vertices))
-    out["nonfinite_vertices"] = int((~np.isfinite(vertices[used]).all(axis=1)).sum())
-    p0 = vertices[faces[:, 0]]
-    e1 = vertices[faces[:, 1]]
-    e1 -= p0
-    e2 = vertices[faces[:, 2]]
-    e2 -= p0
-    cross = np.empty_like(e1)
-    cross[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
-    cross[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
-    cross[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    coords = np.ascontiguousarray(vertices.T if len(used) == len(vertices) else vertices[used].T)
+    lo, hi = coords.min(axis=1), coords.max(axis=1)  # NaN and inf show in the bounds
+    finite = np.isfinite(lo).all() and np.isfinite(hi).all()
+    out["nonfinite_vertices"] = 0 if finite else int((~np.isfinite(coords).all(axis=0)).sum())
+    p0, cross = triangle_cross(vertices, faces)
     out["volume"] = float(np.einsum("ij,ij->", p0, cross) / 6.0)
-    out["area"] = float(np.sqrt(np.einsum("ij,ij->i", cross, cross)).sum() / 2.0)
-    lo, hi = vertices[used].min(axis=0), vertices[used].max(axis=0)
+    out["area"] = float(np.sqrt(np.einsum("ij,ij->j", cross, cross)).sum() / 2.0)
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
-    out.update(edge_defects(faces, len(vertices)))
+    out.update(edge_defects(faces, len(vertices)) if edges is None else edges)
     corner = faces[:, 0]  # two edges of each triangle join its three corners
     label = _shell_labels(np.concatenate([corner, corner]), faces[:, 1:].T.ravel(), len(vertices))
     out["shells"] = int((label[used] == used).sum())  # one root per shell, its lowest vertex

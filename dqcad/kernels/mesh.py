@@ -15,13 +15,14 @@ import numpy as np
 import dqcad.bodies.nodes as n
 from dqcad.errors import GeometryError, InputError, KernelError
 from dqcad.kernels.mesh_nodes import swept_mesh, thickened_meshes, triangulate
-from dqcad.measures import edge_defects, signed_volume, surface_area
+from dqcad.measures import edge_defects, signed_volume, surface_area, triangle_cross
 
 __all__ = [
     "check_manifold",
     "check_status",
     "closed_triangles",
     "direct_handler",
+    "known_edge_defects",
     "manifold_from_triangles",
     "measures_of",
     "mesh_handler",
@@ -394,15 +395,9 @@ def closed_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray] | None:
                 f"expected a closed, consistently oriented 2-manifold for {where}, got "
                 f"{found or 'non-finite vertices'}"
             )
-        p0 = vertices[faces[:, 0]]
-        e1 = vertices[faces[:, 1]] - p0
-        e2 = vertices[faces[:, 2]] - p0
-        cross = np.empty_like(e1)
-        cross[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
-        cross[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
-        cross[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-        extent = float(np.ptp(vertices, axis=0).max())
-        if (np.einsum("ij,ij->i", cross, cross) <= (1e-14 * extent**2) ** 2).any():
+        p0, cross = triangle_cross(vertices, faces)
+        extent = float(np.ptp(np.ascontiguousarray(vertices.T), axis=1).max())
+        if (np.einsum("ij,ij->j", cross, cross) <= (1e-14 * extent**2) ** 2).any():
             # Collapsed triangles (profile points on a revolve's axis): manifold3d removes them
             # and repairs the topology, so such a mesh takes the Manifold route.
             return None
@@ -417,6 +412,31 @@ def closed_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray] | None:
         return vertices, faces
 
     return body.cached(("mesh", "closed"), compute)
+
+
+def known_edge_defects(body: n.Body, faces: np.ndarray) -> dict[str, int] | None:
+    """The edge counts of ``faces`` when they are the body's checked direct mesh, else None.
+
+    :func:`closed_triangles` runs :func:`dqcad.measures.edge_defects` on the mesh it returns
+    and refuses any defect, so for those very ``faces`` every count is zero; a writer judging
+    them (:func:`dqcad.measures.check_exportable`) need not count again.
+
+    Parameters
+    ----------
+    body : Body
+    faces : ndarray, shape (m, 3), int
+        The faces about to be judged.
+
+    Returns
+    -------
+    dict or None
+        ``edge_defects``' counts (all zero), or None when ``faces`` is not that mesh.
+    """
+    direct = closed_triangles(body)
+    if direct is None or direct[1] is not faces:
+        return None
+    return {"boundary_edges": 0, "non_manifold_edges": 0, "misoriented_edges": 0,
+            "degenerate_triangles": 0}  # fmt: skip
 
 
 def measures_of(body: n.Body) -> dict[str, Any]:

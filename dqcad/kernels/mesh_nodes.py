@@ -124,41 +124,45 @@ def ring_mesh(
     steps = k if closed else k - 1
     j = np.arange(steps)[:, None]
     j1 = (j + 1) % k
-    faces = []
-    ring_start, ring_end = [], []
+    caps = [] if closed else [start_cap, end_cap]
+    out = np.empty((2 * steps * sum(counts) + sum(len(c) for c in caps), 3), dtype=np.int64)
+    # Columns in winding order: reversed when the rings advance against their frames' +Z.
+    x, y, z = (0, 1, 2) if orientation >= 0 else (2, 1, 0)
     stacked = np.concatenate([[0], np.cumsum(counts)])
     # The first ring's vertex for each point of the stacked numbering of one ring.
     first_ring = np.concatenate(
         [offset + np.arange(n) for offset, n in zip(offsets, counts, strict=False)]
     )
+    row = 0
     for loop, (offset, n) in enumerate(zip(offsets[:-1], counts, strict=True)):
         i = np.arange(n)[None, :]
-        i1 = (i + 1) % n
         a = offset + j * n + i
-        b = offset + j * n + i1
-        c = offset + j1 * n + i1
+        b = offset + j * n + (i + 1) % n
+        c = offset + j1 * n + (i + 1) % n
         d = offset + j1 * n + i
         if closed and seam is not None:
             joined = first_ring[seam[stacked[loop] : stacked[loop + 1]]]
             c[-1], d[-1] = np.roll(joined, -1), joined
-        quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
         # Diagonals alternate like a checkerboard: a twisted (saddle) quad's two triangles lie
         # on one side of it, the side set by the diagonal, so a fixed diagonal biases the
         # volume; alternating it keeps each quad's deviation and lets neighbours' cancel.
-        odd = ((j + i) % 2 == 1).reshape(-1, 1)
-        faces.append(np.where(odd, quads[:, [0, 1, 3]], quads[:, [0, 1, 2]]))
-        faces.append(np.where(odd, quads[:, [1, 2, 3]], quads[:, [0, 2, 3]]))
-        ring_start.append(offset + np.arange(n))
-        ring_end.append(offset + (k - 1) * n + np.arange(n))
+        odd = (j + i) % 2 == 1
+        first = out[row : row + steps * n].reshape(steps, n, 3)
+        second = out[row + steps * n : row + 2 * steps * n].reshape(steps, n, 3)
+        first[..., x], first[..., y] = a, b
+        first[..., z] = np.where(odd, d, c)
+        second[..., x] = np.where(odd, b, a)
+        second[..., y], second[..., z] = c, d
+        row += 2 * steps * n
     if not closed:
-        first = np.concatenate(ring_start)
-        last = np.concatenate(ring_end)
-        faces.append(first[start_cap][:, ::-1])
-        faces.append(last[end_cap])
-    tri = np.concatenate(faces).astype(np.int64)
-    if orientation < 0:
-        tri = tri[:, ::-1]
-    return vertices, np.ascontiguousarray(tri)
+        last = first_ring + np.repeat([(k - 1) * n for n in counts], counts)
+        for ring, cap, flip in ((first_ring, start_cap, True), (last, end_cap, False)):
+            block = out[row : row + len(cap)]
+            order = (z, y, x) if flip else (x, y, z)
+            for column, source in zip(order, ring[cap].T, strict=True):
+                block[:, column] = source
+            row += len(cap)
+    return vertices, out
 
 
 def _grid_faces(grid: ThickenGrid, offset: int) -> np.ndarray:
