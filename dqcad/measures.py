@@ -141,7 +141,8 @@ def check_exportable(
         used = _used(faces, len(vertices))
         rounded = vertices.astype(np.float32)
         rounded += np.float32(0.0)  # -0.0 -> 0.0
-        if _rows_distinct(rounded[used]):  # the common case: rounding merges nothing
+        kept = rounded if len(used) == len(rounded) else rounded[used]
+        if _rows_distinct(kept):  # the common case: rounding merges nothing
             # The stored mesh is this one with float32 corners: same triangles, same edges.
             out: dict[str, Any] = {"triangles": int(len(faces)), "vertices": int(len(used))}
             with np.errstate(invalid="ignore", over="ignore"):

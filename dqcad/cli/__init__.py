@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 from collections.abc import Sequence
@@ -68,3 +69,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except (Exception, KeyboardInterrupt, Terminated) as exc:
         return report_error(args.command, exc, args.debug)
+    finally:
+        if argv is None:  # the whole process (console script, python -m dqcad), ending now:
+            gc.freeze()  # spare its exit the collector's passes over every object (~40 ms)
