@@ -30,9 +30,12 @@ def _write_stl(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWrite
     # through a byte view and written from their buffer.
     points = np.ascontiguousarray(vertices, dtype="<f4")
     tri = points.take(faces, axis=0)  # (m, 3 corners, 3)
-    corners = np.ascontiguousarray(points.T).take(np.ascontiguousarray(faces.T), axis=1)
-    e1 = corners[:, 1] - corners[:, 0]
-    e2 = corners[:, 2] - corners[:, 0]
+    coords, corners = np.ascontiguousarray(points.T), np.ascontiguousarray(faces.T)
+    p0 = coords.take(corners[0], axis=1)
+    e1 = coords.take(corners[1], axis=1)
+    e1 -= p0
+    e2 = coords.take(corners[2], axis=1)
+    e2 -= p0
     normals = np.empty_like(e1)  # (3, m)
     np.multiply(e1[1], e2[2], out=normals[0])
     normals[0] -= e1[2] * e2[1]

@@ -243,10 +243,12 @@ def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray,
     cross : ndarray, shape (3, m)
         ``(p1 - p0) x (p2 - p0)``: twice the area times the unit normal, mm^2.
     """
-    corners = np.ascontiguousarray(vertices.T).take(np.ascontiguousarray(faces.T), axis=1)
-    p0 = corners[:, 0]
-    e1 = corners[:, 1] - p0
-    e2 = corners[:, 2] - p0
+    coords, corners = np.ascontiguousarray(vertices.T), np.ascontiguousarray(faces.T)
+    p0 = coords.take(corners[0], axis=1)
+    e1 = coords.take(corners[1], axis=1)
+    e1 -= p0
+    e2 = coords.take(corners[2], axis=1)
+    e2 -= p0
     cross = np.empty_like(e1)
     np.multiply(e1[1], e2[2], out=cross[0])
     cross[0] -= e1[2] * e2[1]
