@@ -691,7 +691,8 @@ def curve_velocity(
         gaps = gaps[gaps > 0]
         if len(gaps):
             h = min(h, float(gaps.min()) / 8.0)
-    offsets = np.arange(-2, 5, dtype=float)  # -2h .. +4h covers both stencils
+    # -2h .. +2h: the central stencil, and shifted by +-2h the one-sided ones (0 .. +-4h).
+    offsets = np.arange(-2, 3, dtype=float)
     if len(edges):
         if closed:
             ext = np.concatenate((edges - 1.0, edges, edges + 1.0))
@@ -716,8 +717,8 @@ def curve_velocity(
     samples = np.where(use_backward[:, None], tt[:, None] - h * (offsets + 2)[None, :], samples)
     samples = np.mod(samples, 1.0) if closed else np.clip(samples, 0.0, 1.0)
     values = np.asarray(evaluate(samples.reshape(-1))).reshape(len(tt), len(offsets), 8)
-    central = np.array([1.0, -8.0, 0.0, 8.0, -1.0, 0.0, 0.0]) / (12 * h)
-    one_sided = np.array([-25.0, 48.0, -36.0, 16.0, -3.0, 0.0, 0.0]) / (12 * h)
+    central = np.array([1.0, -8.0, 0.0, 8.0, -1.0]) / (12 * h)
+    one_sided = np.array([-25.0, 48.0, -36.0, 16.0, -3.0]) / (12 * h)
     weights = np.where(
         use_forward[:, None], one_sided, np.where(use_backward[:, None], -one_sided, central)
     )
