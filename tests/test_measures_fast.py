@@ -109,3 +109,15 @@ def test_check_exportable_still_refuses_merged_and_crossing_meshes(float32):
     if float32:
         with pytest.raises(GeometryError, match="float32"):
             measures.check_exportable(tiny, a.faces, float32, "x.stl")
+
+
+def test_check_exportable_fast_path_ignores_unused_vertices(monkeypatch):
+    control = [dqcad.frame((0, 0, 0)), dqcad.frame((0, 10, 30), rotate=(-20, 0, 0))]
+    body = dqcad.sweep(dqcad.circle(3), dqcad.FrameCurve(control, method="sclerp"), samples=9)
+    vertices, faces = body.triangles()
+    extra = np.concatenate([vertices, [[np.nan, 0.0, 0.0], vertices[0]]])  # unused rows
+    fast = measures.check_exportable(extra, faces, True, "x.stl")
+    monkeypatch.setattr(measures, "_rows_distinct", lambda points: False)
+    slow = measures.check_exportable(extra, faces, True, "x.stl")
+    assert fast == slow
+    assert fast["vertices"] == len(vertices) and fast["nonfinite_vertices"] == 0
