@@ -5,6 +5,7 @@ Every write goes through :func:`dqcad.files.atomic_path`.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import io
 import os
@@ -24,12 +25,31 @@ __all__ = ["export", "mesh_formats", "supported_suffixes"]
 _STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
 
 
-def _write_stl(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
-    # float32 throughout (the format's precision): this is the hot path of every print. The
-    # normals are computed coordinate-major (contiguous rows), the records filled in place
-    # through a byte view and written from their buffer.
+def _write_stl(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    stream: io.BufferedWriter,
+    normals: np.ndarray | None = None,
+) -> None:
+    # float32 (the format's precision): this is the hot path of every print. The normals come
+    # from the export judgement (float64 at the stored positions) or are computed here
+    # coordinate-major; the records are filled in place through a byte view and written from
+    # their buffer.
     points = np.ascontiguousarray(vertices, dtype="<f4")
     tri = points.take(faces, axis=0)  # (m, 3 corners, 3)
+    data = np.empty(len(faces), dtype=_STL_RECORD)
+    data["normal"] = (_stl_normals(points, faces) if normals is None else normals).T
+    record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
+    record[:, 12:48] = tri.view(np.uint8).reshape(-1, 36)
+    data["attr"] = 0
+    header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
+    stream.write(header)
+    stream.write(struct.pack("<I", len(faces)))
+    stream.write(memoryview(record))
+
+
+def _stl_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unit normals ``(3, m)`` of the float32 triangles, zero for a triangle of no area."""
     coords, corners = np.ascontiguousarray(points.T), np.ascontiguousarray(faces.T)
     p0 = coords.take(corners[0], axis=1)
     e1 = coords.take(corners[1], axis=1)
@@ -44,16 +64,7 @@ def _write_stl(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWrite
     np.multiply(e1[0], e2[1], out=normals[2])
     normals[2] -= e1[1] * e2[0]
     length = np.sqrt(np.einsum("ij,ij->j", normals, normals))
-    np.divide(normals, length, out=normals, where=length > 0)
-    data = np.empty(len(faces), dtype=_STL_RECORD)
-    data["normal"] = normals.T
-    record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
-    record[:, 12:48] = tri.view(np.uint8).reshape(-1, 36)
-    data["attr"] = 0
-    header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
-    stream.write(header)
-    stream.write(struct.pack("<I", len(faces)))
-    stream.write(memoryview(record))
+    return np.divide(normals, length, out=normals, where=length > 0)
 
 
 def _write_obj(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
@@ -256,13 +267,15 @@ def export(
 
     if suffix in mesh_formats:
         from dqcad.kernels.mesh import known_edge_defects
-        from dqcad.measures import check_exportable
+        from dqcad.measures import judge_stored
 
         vertices, faces = body._cached_triangles()
         float32 = suffix in (".stl", ".glb", ".3mf")
         edges = known_edge_defects(body, faces)
-        check_exportable(vertices, faces, float32, str(target), edges=edges)
+        _, normals = judge_stored(vertices, faces, float32, str(target), edges=edges)
         writer = mesh_formats[suffix]
+        if suffix == ".stl" and normals is not None:  # the judgement's normals, in float64
+            writer = functools.partial(_write_stl, normals=normals)
         try:
             with atomic_path(target) as temp, open(temp, "wb") as stream:
                 writer(vertices, faces, stream)

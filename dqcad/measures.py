@@ -16,6 +16,7 @@ import numpy as np
 __all__ = [
     "check_exportable",
     "edge_defects",
+    "judge_stored",
     "measure_mesh",
     "signed_volume",
     "surface_area",
@@ -133,6 +134,38 @@ def check_exportable(
         When the stored mesh would not be a valid closed solid; the message says why and,
         for coordinates too far from the origin for float32, the range and the fix.
     """
+    return judge_stored(vertices, faces, float32, where, edges=edges)[0]
+
+
+def judge_stored(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    float32: bool,
+    where: str,
+    *,
+    edges: dict[str, int] | None = None,
+) -> tuple[dict[str, Any], np.ndarray | None]:
+    """:func:`check_exportable`, also handing back the stored triangles' unit normals.
+
+    Parameters
+    ----------
+    vertices, faces, float32, where, edges
+        As for :func:`check_exportable`.
+
+    Returns
+    -------
+    measures : dict
+        As :func:`check_exportable` returns them.
+    normals : ndarray, shape (3, m), float64, or None
+        Unit normals of ``faces`` at the stored (float32) positions, computed in float64 on
+        the way (zero for a triangle of no area); None unless float32 rounding merged no
+        vertex, so that the stored triangles are ``faces`` themselves.
+
+    Raises
+    ------
+    GeometryError
+        As :func:`check_exportable`.
+    """
     from dqcad.errors import GeometryError
 
     vertices = np.asarray(vertices, dtype=np.float64)
@@ -145,14 +178,15 @@ def check_exportable(
         if _rows_distinct(kept):  # the common case: rounding merges nothing
             # The stored mesh is this one with float32 corners: same triangles, same edges.
             out: dict[str, Any] = {"triangles": int(len(faces)), "vertices": int(len(used))}
+            normals: dict[str, np.ndarray] = {}
             with np.errstate(invalid="ignore", over="ignore"):
-                m = _measure(rounded.astype(np.float64), faces, out, used, edges)
+                m = _measure(rounded.astype(np.float64), faces, out, used, edges, normals)
             if not m["valid"]:
                 raise GeometryError(
                     f"cannot write {where}: the mesh is not a valid closed solid "
                     f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
                 )
-            return m
+            return m, normals["unit"]
         stored, stored_faces = weld_float32(vertices[faces].reshape(-1, 3))
         distinct = len(used)
         if len(stored) < distinct:  # some merged: were they distinct positions before?
@@ -185,7 +219,7 @@ def check_exportable(
             f"cannot write {where}: the mesh is not a valid closed solid "
             f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
         )
-    return m
+    return m, None
 
 
 def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
@@ -272,6 +306,7 @@ def _measure(
     out: dict[str, Any],
     used: np.ndarray | None = None,
     edges: dict[str, int] | None = None,
+    normals: dict[str, np.ndarray] | None = None,
 ) -> dict[str, Any]:
     if used is None:
         used = _used(faces, len(vertices))
@@ -281,7 +316,10 @@ def _measure(
     out["nonfinite_vertices"] = 0 if finite else int((~np.isfinite(coords).all(axis=0)).sum())
     p0, cross = triangle_cross(vertices, faces)
     out["volume"] = float(np.einsum("ij,ij->", p0, cross) / 6.0)
-    out["area"] = float(np.sqrt(np.einsum("ij,ij->j", cross, cross)).sum() / 2.0)
+    length = np.sqrt(np.einsum("ij,ij->j", cross, cross))
+    out["area"] = float(length.sum() / 2.0)
+    if normals is not None:  # unit normals for a writer: the cross products scaled in place
+        normals["unit"] = np.divide(cross, length, out=cross, where=length > 0)
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
     out.update(edge_defects(faces, len(vertices)) if edges is None else edges)
     corner = faces[:, 0]  # two edges of each triangle join its three corners

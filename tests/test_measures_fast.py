@@ -121,3 +121,18 @@ def test_check_exportable_fast_path_ignores_unused_vertices(monkeypatch):
     slow = measures.check_exportable(extra, faces, True, "x.stl")
     assert fast == slow
     assert fast["vertices"] == len(vertices) and fast["nonfinite_vertices"] == 0
+
+
+def test_stl_normals_from_the_judgement_are_the_stored_triangles_unit_normals(tmp_path):
+    control = [dqcad.frame((0, 0, 0)), dqcad.frame((0, 10, 30), rotate=(-20, 0, 0))]
+    body = dqcad.sweep(dqcad.circle(3), dqcad.FrameCurve(control, method="sclerp"), samples=40)
+    path = dqcad.export(body, tmp_path / "tube.stl")
+    record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
+    data = np.frombuffer(path.read_bytes()[84:], dtype=record)
+    tri = data["vertices"].astype(np.float64)
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    expected = cross / np.linalg.norm(cross, axis=1)[:, None]
+    assert np.abs(data["normal"] - expected).max() < 1e-6
+    vertices, faces = body.triangles()
+    assert measures.judge_stored(vertices, faces, True, "x.stl")[1] is not None
+    assert measures.judge_stored(vertices, faces, False, "x.obj")[1] is None
