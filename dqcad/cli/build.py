@@ -19,10 +19,8 @@ from dqcad.cli.common import (
     EXIT_USAGE,
     PROG,
     CommandFailed,
-    HelpFormatter,
     Progress,
     UsageError,
-    add_common_options,
     add_parameter_options,
     check_model_path,
     check_output_dir,
@@ -50,17 +48,25 @@ Exit status: 0 success, 1 model, geometry or write error or timeout, 2 usage err
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``build`` sub-command."""
-    parser = sub.add_parser(
-        "build",
-        help="build a model and export it (STL, 3MF, OBJ, GLB, STEP, BREP by suffix)",
-        description="Build MODEL.py with its parameters and export the result; the output's "
-        "suffix picks the format. Several -o outputs share one evaluation.",
-        epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
-    )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="build",
+    help="build a model and export it (STL, 3MF, OBJ, GLB, STEP, BREP by suffix)",
+    description="Build MODEL.py with its parameters and export the result; the output's "
+    "suffix picks the format. Several -o outputs share one evaluation.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad build``:the outputs, ``-j``, ``--timeout``, ``--brep-tolerance``,
+    ``--summary`` and the batch group.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
+    """
     parser.add_argument(
         "-o",
         "--output",
@@ -97,8 +103,6 @@ def add_parser(sub: Any) -> None:
         help="write parameters and per-output volume, area, bounds, triangles, validity, time",
     )
     batch.add_options(parser)
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def _keep_freed_memory() -> None:
@@ -121,7 +125,27 @@ def _keep_freed_memory() -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad build``; returns the exit status."""
+    """Run ``dqcad build``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (model, outputs, parameters, tolerances, jobs, batch options).
+
+    Returns
+    -------
+    int
+        0 when every output of every set was written.
+
+    Raises
+    ------
+    UsageError
+        A bad command line: missing model, bad outputs or destinations, unknown sets or parts.
+    DqcadError
+        A model, geometry or write failure (reported by :func:`~dqcad.cli.main`).
+    CommandFailed
+        Some parameter sets failed; each was reported as it happened.
+    """
     _keep_freed_memory()
     from dqcad.models import load_model
     from dqcad.pipeline import check_outputs
