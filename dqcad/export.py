@@ -5,6 +5,7 @@ Every write goes through :func:`dqcad.files.atomic_path`.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import io
 import os
@@ -21,27 +22,49 @@ from dqcad.files import atomic_path
 __all__ = ["export", "mesh_formats", "supported_suffixes"]
 
 
-def _write_stl(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
-    # float32 throughout (the format's precision) and a hand-written cross product: this is the
-    # hot path of every print.
-    tri = np.ascontiguousarray(vertices, dtype="<f4")[faces]
-    e1 = tri[:, 1] - tri[:, 0]
-    e2 = tri[:, 2] - tri[:, 0]
-    normals = np.empty_like(e1)
-    normals[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
-    normals[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
-    normals[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    length = np.sqrt(np.einsum("ki,ki->k", normals, normals))[:, None]
-    np.divide(normals, length, out=normals, where=length > 0)
-    record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
-    data = np.empty(len(faces), dtype=record)
-    data["normal"] = normals
-    data["vertices"] = tri
+_STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
+
+
+def _write_stl(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    stream: io.BufferedWriter,
+    normals: np.ndarray | None = None,
+) -> None:
+    # float32 (the format's precision): this is the hot path of every print. The normals come
+    # from the export judgement (float64 at the stored positions) or are computed here
+    # coordinate-major; the records are filled in place through a byte view and written from
+    # their buffer.
+    points = np.ascontiguousarray(vertices, dtype="<f4")
+    tri = points.take(faces, axis=0)  # (m, 3 corners, 3)
+    data = np.empty(len(faces), dtype=_STL_RECORD)
+    data["normal"] = (_stl_normals(points, faces) if normals is None else normals).T
+    record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
+    record[:, 12:48] = tri.view(np.uint8).reshape(-1, 36)
     data["attr"] = 0
     header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
     stream.write(header)
     stream.write(struct.pack("<I", len(faces)))
-    stream.write(data.tobytes())
+    stream.write(memoryview(record))
+
+
+def _stl_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unit normals ``(3, m)`` of the float32 triangles, zero for a triangle of no area."""
+    coords, corners = np.ascontiguousarray(points.T), np.ascontiguousarray(faces.T)
+    p0 = coords.take(corners[0], axis=1)
+    e1 = coords.take(corners[1], axis=1)
+    e1 -= p0
+    e2 = coords.take(corners[2], axis=1)
+    e2 -= p0
+    normals = np.empty_like(e1)  # (3, m)
+    np.multiply(e1[1], e2[2], out=normals[0])
+    normals[0] -= e1[2] * e2[1]
+    np.multiply(e1[2], e2[0], out=normals[1])
+    normals[1] -= e1[0] * e2[2]
+    np.multiply(e1[0], e2[1], out=normals[2])
+    normals[2] -= e1[1] * e2[0]
+    length = np.sqrt(np.einsum("ij,ij->j", normals, normals))
+    return np.divide(normals, length, out=normals, where=length > 0)
 
 
 def _write_obj(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
@@ -243,11 +266,16 @@ def export(
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
 
     if suffix in mesh_formats:
-        from dqcad.measures import check_exportable
+        from dqcad.kernels.mesh import known_edge_defects
+        from dqcad.measures import judge_stored
 
         vertices, faces = body._cached_triangles()
-        check_exportable(vertices, faces, suffix in (".stl", ".glb", ".3mf"), str(target))
+        float32 = suffix in (".stl", ".glb", ".3mf")
+        edges = known_edge_defects(body, faces)
+        _, normals = judge_stored(vertices, faces, float32, str(target), edges=edges)
         writer = mesh_formats[suffix]
+        if suffix == ".stl" and normals is not None:  # the judgement's normals, in float64
+            writer = functools.partial(_write_stl, normals=normals)
         try:
             with atomic_path(target) as temp, open(temp, "wb") as stream:
                 writer(vertices, faces, stream)
