@@ -9,19 +9,37 @@ with the environment variable ``DQCAD_LIMITS="triangles=2e8,zip_ratio=500"``::
 
     with dqcad.limits(triangles=200_000_000):
         big.export("big.stl")
+
+Every producer of a count (frames along a twist or a helix, segments around a circle, samples of
+a curve, copies of a pattern, parameter sets of a batch) asks :func:`count` for it: the count is
+estimated from the inputs, refused past its limit, and only then allocated. Adaptive sampling,
+whose count is known only as it refines, asks :func:`sample_budget` before each refinement pass;
+a caller whose every sample costs more than one unit of another limit (a sweep's ring of section
+points costs triangles) declares that cost with :func:`per_sample` around the sampling.
 """
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import dataclasses
+import math
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from dqcad.errors import InputError
 
-__all__ = ["Limits", "check_limit", "get_limits", "limits", "set_limits"]
+__all__ = [
+    "Limits",
+    "check_limit",
+    "count",
+    "get_limits",
+    "limits",
+    "per_sample",
+    "sample_budget",
+    "set_limits",
+]
 
 
 @dataclass(frozen=True)
@@ -176,10 +194,132 @@ def check_limit(name: str, value: float, what: str, fix: str = "") -> None:
     if not value <= limit:  # also NaN
         hint = f"{fix}; or, if the size is intended, " if fix else "if the size is intended, "
         raise InputError(
-            f"{what} needs {_show(value)} {name.replace('_', ' ')}, more than the limit of "
+            f"{what} needs {_show(value)} {_NOUNS.get(name, name.replace('_', ' '))}, more than "
+            "the limit of "
             f"{_show(limit)}: {hint}raise it with dqcad.limits({name}=...) or the environment "
             f"variable DQCAD_LIMITS={name}=..."
         )
+
+
+def count(name: str, value: float, what: str, fix: str = "") -> int:
+    """Check an estimated count against the limit ``name`` and return it as a whole number.
+
+    The one gate for every count derived from user input (frames of a twist, segments of a
+    circle, samples, pattern copies, parameter sets): call it before allocating anything of that
+    size.
+
+    Parameters
+    ----------
+    name : str
+        A :class:`Limits` attribute (``"samples"``, ``"segments"``, ``"count"``).
+    value : float
+        The estimated count; a fraction is rounded up, NaN and infinity are refused.
+    what : str
+        What asks for it, with the inputs that drive it (``"extrude(twist=1e+09 deg)"``).
+    fix : str, optional
+        How to stay under the limit.
+
+    Returns
+    -------
+    int
+        ``ceil(value)``, at least 0.
+
+    Raises
+    ------
+    InputError
+        When ``value`` is not finite or exceeds the limit (for ``"samples"``, also when the
+        samples' cost declared by :func:`per_sample` exceeds its limit).
+
+    Examples
+    --------
+    >>> from dqcad.limits import count
+    >>> count("samples", 12.2, "a helix of 12.2 turns")
+    13
+    """
+    if name == "samples":  # a sample may cost more than itself (see per_sample)
+        sample_budget(what, fix)[1](value)
+    check_limit(name, value, what, fix)
+    return max(0, math.ceil(value))
+
+
+@dataclass(frozen=True)
+class _Cost:
+    name: str
+    each: float
+    what: str
+
+
+_cost: contextvars.ContextVar[_Cost | None] = contextvars.ContextVar("dqcad_cost", default=None)
+
+
+@contextlib.contextmanager
+def per_sample(name: str, each: float, what: str) -> Iterator[None]:
+    """Declare that every adaptive sample taken inside the block costs ``each`` of limit ``name``.
+
+    A sweep samples its path adaptively; each sample becomes a ring of section points, so the
+    sampler must stop at ``triangles / (2 * points)`` samples, not at the ``samples`` limit.
+
+    Parameters
+    ----------
+    name : str
+        A :class:`Limits` attribute (``"triangles"``).
+    each : float
+        What one sample costs of it (a ring of ``p`` points costs ``2 p`` triangles).
+    what : str
+        What the cost comes from, for the message (``"the sweep (a section of 720 points)"``).
+
+    Yields
+    ------
+    None
+    """
+    getattr(_current, name)  # an unknown name fails here, not later
+    token = _cost.set(_Cost(name, max(float(each), 1e-300), what))
+    try:
+        yield
+    finally:
+        _cost.reset(token)
+
+
+def sample_budget(what: str, fix: str) -> tuple[int, Callable[[float], None]]:
+    """The most samples one adaptive sampling may take, and the check that refuses more.
+
+    Parameters
+    ----------
+    what : str
+        What is sampled (``"adaptive sampling of the curve at chordal tolerance 1e-09 mm"``).
+    fix : str
+        How to need fewer samples.
+
+    Returns
+    -------
+    budget : int
+        The ``samples`` limit, or less when a :func:`per_sample` cost is in force.
+    refuse : callable (estimate) -> None
+        Raises the :class:`~dqcad.errors.InputError` for an estimated count over the budget,
+        naming the estimate, the limit that binds and how to raise it; a no-op under it.
+    """
+    budget = float(_current.samples)
+    cost = _cost.get()
+    if cost is not None:
+        budget = min(budget, getattr(_current, cost.name) / cost.each)
+
+    def refuse(estimate: float) -> None:
+        if estimate <= budget:
+            return
+        if cost is not None and getattr(_current, cost.name) / cost.each < _current.samples:
+            check_limit(
+                cost.name,
+                estimate * cost.each,
+                f"{what}, about {_show(math.ceil(estimate))} samples (estimated) for {cost.what},",
+                fix,
+            )
+        check_limit("samples", math.ceil(estimate), f"{what} (estimated)", fix)
+
+    return max(2, int(budget)), refuse
+
+
+#: How a size of each limit reads in a message ("needs 1,000 items").
+_NOUNS = {"count": "items (copies or sets)"}
 
 
 def _show(value: float) -> str:

@@ -27,6 +27,7 @@ import numpy as np
 
 from dqcad.errors import InputError
 from dqcad.files import write_atomic
+from dqcad.limits import count as limit_count
 from dqcad.models import Model
 from dqcad.models.values import jsonable, parse_assignment
 
@@ -86,6 +87,9 @@ def sample_sets(
     points = _grid_points(model, grid)
     gridded = {name for name, _ in _split_all(grid)}
     count = random or lhs
+    fix = "ask for fewer sets (split the design space over several runs)"
+    what = f"--{'random' if random else 'lhs'} {count} over {len(points):,} grid points"
+    limit_count("count", len(points) * count, what, fix)
     samples: list[dict[str, Any]] = [{}]
     if count:
         varied = [
@@ -208,6 +212,7 @@ def _grid_points(model: Model, grid: Sequence[str]) -> list[dict[str, Any]]:
                 ) from None
             if n < 1 or (n == 1 and lo != hi):
                 raise InputError(f"expected N >= 2 in --grid {name}={spec} (or LO equal to HI)")
+            limit_count("count", len(points) * n, f"--grid {name}={spec}", "give a smaller N")
             raw = np.linspace(lo, hi, n)
             values = (
                 [int(round(v)) for v in raw]
@@ -222,6 +227,7 @@ def _grid_points(model: Model, grid: Sequence[str]) -> list[dict[str, Any]]:
                 raise InputError(
                     f"expected --grid {name}=LO:HI:N or {name}=A,B,C, got {spec!r} ({exc})"
                 ) from None
+        limit_count("count", len(points) * len(values), f"--grid {name}={spec}", "give fewer")
         points = [{**p, name: v} for p in points for v in values]
     return points
 

@@ -11,6 +11,7 @@ import numpy as np
 from dqcad.algebra import DualQuaternion
 from dqcad.dsl.framecurve import CurveSamples
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import sample_budget
 from dqcad.tolerances import Tolerance
 
 from .tree import check_rigid_matrices, frame_matrices, is_frame_curve
@@ -231,6 +232,11 @@ def refine_for_tangent(
         ``path`` with the extra samples inserted (at most 16 rounds of bisection).
     """
     max_turn = min(math.radians(tol.angular), math.sqrt(8.0 * tol.chordal / max(extent, 1e-300)))
+    _, refuse = sample_budget(
+        f"following the path's tangent at chordal tolerance {tol.chordal:g} mm / angular "
+        f"tolerance {tol.angular:g} deg",
+        "use a coarser tolerance (dqcad.tolerance(...)) or give samples=",
+    )
     for _ in range(16):
         lin = path.linear
         unit = lin / np.maximum(np.linalg.norm(lin, axis=1, keepdims=True), 1e-300)
@@ -240,6 +246,7 @@ def refine_for_tangent(
         split = turn > max_turn
         if not split.any():
             break
+        refuse(len(path.t) + int(split.sum()))
         path = _insert_samples(curve, path, _step_mids(path, split))
     return path
 
@@ -273,6 +280,10 @@ def refine_for_scale(
         ``path`` with the extra samples inserted.
     """
     limit = tol.chordal / max(extent, 1e-300)
+    _, refuse = sample_budget(
+        f"following the section's scale at chordal tolerance {tol.chordal:g} mm",
+        "use a coarser tolerance (dqcad.tolerance(chordal=...)) or give samples=",
+    )
     for _ in range(16):
         s = scale_of(path, path.t)
         nxt = np.roll(s, -1, axis=0) if path.closed else s[1:]
@@ -282,6 +293,7 @@ def refine_for_scale(
         split = error > limit
         if not split.any():
             break
+        refuse(len(path.t) + int(split.sum()))
         path = _insert_samples(curve, path, mids[split])
     return path
 

@@ -19,10 +19,10 @@ from dqcad.algebra import DualQuaternion
 from dqcad.bodies.sweep import Loft, Sweep, loft, sweep
 from dqcad.bodies.tree import Body, circle_segments
 from dqcad.dsl.framecurve import FrameCurve
-from dqcad.dsl.frames import frame
 from dqcad.dsl.profiles import Profile, polygon
 from dqcad.errors import GeometryError, InputError
 from dqcad.interpolation import sclerp
+from dqcad.limits import count, per_sample
 from dqcad.measures import measure_mesh
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
@@ -317,13 +317,23 @@ def extrude(
     tol = as_tolerance(tolerance)
     stations = end_stations(h, chamfer, fillet, tol)
     z0 = -0.5 * h if center else 0.0
-    # Twist: enough sections that the outermost point moves within the tolerance per step.
+    # Twist: enough sections that the outermost point moves within the tolerance per step,
+    # counted (and refused past the limits) before any frame is made.
     turns = abs(tw) / 360.0
-    steps = max(1, math.ceil(turns * circle_segments(max(prof.extent, 1e-9), tol))) if tw else 1
+    steps = 1
+    if tw:
+        around = sum(len(p) for p in prof.polygons(tol, segments))
+        with per_sample("triangles", 2 * around, f"the extrusion (a section of {around:,} points)"):
+            steps = count(
+                "samples",
+                max(1.0, turns * circle_segments(max(prof.extent, 1e-9), tol)),
+                f"extrude(twist={tw:g} deg) at chordal tolerance {tol.chordal:g} mm",
+                "give a smaller twist or a coarser tolerance",
+            )
     z = np.union1d(np.linspace(0.0, h, steps + 1), [s for s, _ in stations])
     z = z[np.r_[True, np.diff(z) > 1e-9 * h]]
     inset = np.interp(z, [s for s, _ in stations], [d for _, d in stations])
-    frames = [frame((0.0, 0.0, z0 + float(x)), rotate=(0.0, 0.0, tw * float(x) / h)) for x in z]
+    frames = _z_turns(tw * z / h, z0 + z)
     factors = 1.0 + np.outer(z / h, top - 1.0)
     if not (inset > 0).any():
         body = sweep(prof, frames, scale=factors, segments=segments, tolerance=tol)
@@ -373,6 +383,23 @@ def station_samples(n: int, span_degrees: float, extent: float, tol: Tolerance) 
     """
     per_span = max(1, math.ceil(span_degrees / 360.0 * circle_segments(max(extent, 1e-9), tol)))
     return (n - 1) * per_span + 1
+
+
+def _z_turns(degrees: np.ndarray, z: np.ndarray, upright: bool = False) -> DualQuaternion:
+    """Frames turned ``degrees`` (k,) about Z at heights ``z`` (k,) mm, in one batch.
+
+    ``upright`` first turns each frame 90 degrees about its X (its Y becomes world Z), as a
+    revolution's frames are.
+    """
+    a = np.radians(np.asarray(degrees, dtype=np.float64))
+    c, s = np.cos(a), np.sin(a)
+    m = np.zeros((len(a), 4, 4))
+    m[:, 0, 0], m[:, 1, 0], m[:, 2, 2], m[:, 3, 3] = c, s, 1.0, 1.0
+    m[:, 0, 1], m[:, 1, 1] = -s, c
+    if upright:  # Rz(a) @ Rx(90): Y -> Z, Z -> -Y
+        m[:, :3, 1], m[:, :3, 2] = m[:, :3, 2].copy(), -m[:, :3, 1].copy()
+    m[:, 2, 3] = z
+    return DualQuaternion.from_matrix(m)
 
 
 def revolve(
@@ -430,14 +457,15 @@ def revolve(
     if per_turn is None:
         per_turn = circle_segments(float(hi[0]), tol)
     full = a >= 360.0 * (1.0 - 1e-12)
-    k = max(3 if full else 1, math.ceil(per_turn * a / 360.0))
+    around = sum(len(p) for p in prof.polygons(tol, segments))
+    fix = "give segments= or a coarser tolerance"
+    with per_sample("triangles", 2 * around, f"the revolution (a section of {around:,} points)"):
+        k = count("samples", per_turn * a / 360.0, f"revolve({a:g} deg)", fix)
+    k = max(3 if full else 1, k)
     # Frames turn clockwise from `angle` to 0 so that they travel along their own Z axis:
     # X radial, Y = world Z (the profile's y), Z = X x Y along the direction of travel.
     steps = np.arange(k) if full else np.arange(k + 1)
-    frames = [
-        frame(rotate=(0.0, 0.0, a - a * float(i) / k)) * frame(rotate=(90.0, 0.0, 0.0))
-        for i in steps
-    ]
+    frames = _z_turns(a - a * steps / k, np.zeros(len(steps)), upright=True)
     body = sweep(prof, frames, closed=full, segments=segments, tolerance=tol)
     return _as_node(Revolution, body, angle=360.0 if full else a)
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from dqcad.dsl.framecurve import CurveSamples
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import per_sample, sample_budget
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 from .paths import (
@@ -215,7 +216,9 @@ def _sweep_grid(
 
     if isinstance(samples, int) and samples > 0:  # known before the path is sampled
         _limit_rings(where, samples, section.points)
-    frames = _frames(path, align, closed, samples, tol, reach, seam_ok, scale, section.extent)
+    around = sum(len(p) for p in section.points)
+    with per_sample("triangles", 2 * around, f"{where} (a section of {around:,} points)"):
+        frames = _frames(path, align, closed, samples, tol, reach, seam_ok, scale, section.extent)
     s = _scale_values(scale, frames, where)
     local, loops, seam = _placed(section.points, s, frames, tol, where)
     index, parameter = section.edge_index, section.edge_parameter
@@ -228,7 +231,10 @@ def _sweep_grid(
         # as the tolerance's own sampling needs, so a sweep resampled more densely (as the
         # B-rep kernel does to check its fit) keeps the same points around the section.
         if own_pieces is None:
-            own_pieces = _own_sweep_pieces(section, path, align, closed, scale, tol, reach, seam_ok)
+            with per_sample("triangles", 2 * around, f"{where} (a section of {around:,} points)"):
+                own_pieces = _own_sweep_pieces(
+                    section, path, align, closed, scale, tol, reach, seam_ok
+                )
         if own_pieces is not None:
             pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
@@ -688,6 +694,10 @@ def _refine_loft(
         local = np.concatenate([np.einsum("ki,inj->knj", ww, p) for p in per_loop], axis=1)
         return place_rings(mm, local, np.ones((len(tt), 2)))
 
+    _, refuse = sample_budget(
+        f"refining the loft's sections to chordal tolerance {tol.chordal:g} mm",
+        "use a coarser tolerance (dqcad.tolerance(chordal=...)) or give samples=",
+    )
     for _ in range(12):
         ends = np.append(t, 1.0) if closed else t
         mids = 0.5 * (ends[1:] + ends[:-1])
@@ -699,6 +709,7 @@ def _refine_loft(
         split = err.max(axis=1) > tol.chordal
         if not split.any():
             break
+        refuse(len(t) + int(split.sum()))
         t = np.concatenate([t, mids[split]])
         order = np.argsort(t, kind="stable")
         t = t[order]
@@ -721,7 +732,11 @@ def _loft_rings(
     sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
     n = len(sections)
     reach = max(s.extent for s in sections)
-    path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
+    around = sum(len(p) for p in sections[0].points)
+    if isinstance(samples, int) and samples > 0:  # known before the path is sampled
+        _limit_rings(where, samples, sections[0].points)
+    with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
+        path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
     per_loop = [np.stack([s.points[li] for s in sections]) for li in range(len(sections[0].points))]
     if is_frame_curve(frames):
         count = len(frames)
@@ -732,9 +747,10 @@ def _loft_rings(
             )
         t = path.t
         weights = _loft_weights(frames, t)
-        t, matrices, weights = _refine_loft(
-            frames, t, path.matrices, weights, per_loop, tol, path.closed
-        )
+        with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
+            t, matrices, weights = _refine_loft(
+                frames, t, path.matrices, weights, per_loop, tol, path.closed
+            )
         linear = np.asarray(frames.velocity(t)[0]) if align == "tangent" else None
         path = CurveSamples(t, matrices, linear, path.closed, {}, path.kind)
         local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)

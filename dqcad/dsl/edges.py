@@ -10,6 +10,7 @@ import numpy as np
 
 from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import count
 
 EdgeKind = Literal["line", "arc", "smooth"]
 
@@ -539,8 +540,11 @@ class ArcEdge(Edge):
             return np.arange(n) / n
         minimum = max(floor, math.ceil(MIN_SEGMENTS_PER_TURN * turns - 1e-9))
         r = self.radius
+        what = f"an arc of {math.degrees(abs(self.sweep)):.4g} deg at chordal tolerance {chordal:g}"
+        fix = "give segments= or a coarser tolerance (dqcad.tolerance(chordal=...))"
         if r is not None:
-            n = max(minimum, math.ceil(abs(self.sweep) / _arc_step(r, chordal, angular_rad)))
+            steps = abs(self.sweep) / _arc_step(r, chordal, angular_rad)
+            n = max(minimum, count("segments", steps, f"{what} (radius {r:g} mm)", fix))
             return np.arange(n) / n
         m = max(16, math.ceil(_DENSITY_STEPS * turns))
         s = np.linspace(0.0, 1.0, m + 1)
@@ -553,7 +557,7 @@ class ArcEdge(Edge):
         step = np.array([_arc_step(float(r_), chordal, angular_rad) for r_ in rho])
         density = turn / step
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) / m)])
-        n = max(minimum, math.ceil(cum[-1] - 1e-9))
+        n = max(minimum, count("segments", cum[-1] - 1e-9, f"{what} (an ellipse)", fix))
         return np.interp(np.arange(n) * (cum[-1] / n), cum, s)
 
 

@@ -24,6 +24,7 @@ from dqcad.dsl.profiles import ToleranceLike, resolve_tolerance
 from dqcad.dsl.sampling import initial_grid, probe_offsets, refine, refine_cells
 from dqcad.errors import DqcadError, InputError
 from dqcad.interpolation import check_method
+from dqcad.limits import per_sample
 from dqcad.surfaces import bezier_surface, bspline_surface
 
 Kind = Literal["bezier", "bspline"]
@@ -890,9 +891,20 @@ class FrameNet(FrameBlend):
         # sum bound split it evenly) instead of all of it and a doubling afterwards.
         line = NET_LINE_SHARE * chordal
         kw = {"frame_angle": False}
-        u = refine(along_u(v), u, line, angular, offsets, where="net (u)", **kw).t
-        v = refine(along_v(u), v, line, angular, offsets, where="net (v)", **kw).t
-        u = refine(along_u(v), u, line, angular, offsets, where="net (u)", **kw).t
+
+        # Each sample along one direction becomes a row of grid points across the other
+        # (two triangles each): it costs that many of the triangles budget. One line of v
+        # first (cheap) says how long those rows will be, so the u pass is refused early.
+        def along(d: str, t: np.ndarray, cross: np.ndarray, make: Any, lines: int) -> np.ndarray:
+            what = f"the net (rows of {lines:,} samples across {'v' if d == 'u' else 'u'})"
+            with per_sample("triangles", 2 * lines, what):
+                return refine(make(cross), t, line, angular, offsets, where=f"net ({d})", **kw).t
+
+        middle = u[len(u) // 2 : len(u) // 2 + 1]
+        rows = len(along("v", v, middle, along_v, len(u)))
+        u = along("u", u, v, along_u, max(rows, len(v)))
+        v = along("v", v, u, along_v, len(u))
+        u = along("u", u, v, along_u, len(v))
         # Grid lines within tolerance still leave the twist inside each cell unchecked.
         u, v = refine_cells(lambda a, b: np.asarray(self._raw(a, b)), u, v, chordal, offsets)
         return (u[:-1] if cu else u), (v[:-1] if cv else v)

@@ -21,6 +21,7 @@ from dqcad.dsl.edges import (
 )
 from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import count
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 Join = Literal["round", "miter"]
@@ -898,7 +899,8 @@ def regular_polygon(n: int, r: float) -> Profile:
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
         raise InputError(f"expected an integer number of sides n >= 3, got {n!r}")
     r = _check_size("regular_polygon radius r", r)
-    a = np.arange(int(n)) * (TAU / int(n))
+    n = count("segments", int(n), f"regular_polygon(n={n})", "give fewer sides")
+    a = np.arange(n) * (TAU / n)
     return Profile._trusted((polygon_loop(r * np.stack([np.cos(a), np.sin(a)], axis=1)),), None)
 
 

@@ -10,13 +10,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from dqcad.algebra import DualQuaternion
+from dqcad.limits import check_limit, sample_budget
 
 #: Bisection passes of the refinement phase (each can double the count locally).
 MAX_PASSES = 24
 
-#: Largest number of samples one direction may get; beyond it the tolerance is not met and a
-#: :class:`SamplingWarning` says so.
-MAX_SAMPLES = 100_000
 
 #: Refinement aims at this fraction of the chordal tolerance: the midpoint probe slightly
 #: underestimates the largest deviation across an interval when the speed varies along it.
@@ -35,7 +33,7 @@ INITIAL_DENSITY = 8
 
 
 class SamplingWarning(UserWarning):
-    """Adaptive sampling stopped at :data:`MAX_SAMPLES` before meeting the tolerance."""
+    """Adaptive sampling stopped after :data:`MAX_PASSES` passes before meeting the tolerance."""
 
 
 Evaluator = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray | None]]
@@ -195,12 +193,26 @@ def refine(
     -----
     Refinement: each pass evaluates the midpoints of the intervals not yet accepted, in one
     vectorised call, and splits those that fail into as many equal parts as their error
-    predicts (at least 2, at most :data:`MAX_SPLIT`); passes are bounded by :data:`MAX_PASSES` and
-    the count by :data:`MAX_SAMPLES`. Every step is deterministic.
+    predicts (at least 2, at most :data:`MAX_SPLIT`); passes are bounded by :data:`MAX_PASSES`.
+    Before each pass the final count is estimated from the errors measured (the intervals that
+    pass, plus what each failing one needs) and refused past :func:`dqcad.limits.sample_budget`
+    with an :class:`~dqcad.errors.InputError`, so memory stays within the budget. Every step is
+    deterministic.
+
+    Raises
+    ------
+    InputError
+        When the estimated count passes the sample budget (the ``samples`` limit, or less under
+        :func:`dqcad.limits.per_sample`).
     """
+    budget = sample_budget(
+        f"adaptive sampling of the {where} at chordal tolerance {chordal:g} mm / angular "
+        f"tolerance {math.degrees(angular):.3g} deg",
+        "use a coarser tolerance (dqcad.tolerance(chordal=...)) or give samples=",
+    )
     start = _evaluate(evaluate, np.asarray(t0, dtype=float), offsets)
-    cur, pool, met = _bisect(
-        evaluate, start, REFINE_MARGIN * chordal, angular, offsets, frame_angle
+    cur, met = _bisect(
+        evaluate, start, REFINE_MARGIN * chordal, angular, offsets, frame_angle, budget
     )
     if not met:
         warnings.warn(
@@ -212,7 +224,7 @@ def refine(
         )
         return cur
     if coarsen:
-        cur = _equidistribute(evaluate, cur, chordal, angular, offsets, frame_angle)
+        cur = _equidistribute(evaluate, cur, chordal, angular, offsets, frame_angle, budget)
     return cur
 
 
@@ -242,39 +254,39 @@ def _bisect(
     angular: float,
     offsets: np.ndarray,
     frame_angle: bool,
-) -> tuple[_Probe, _Probe, bool]:
+    budget: tuple[int, Callable[[float], None]],
+) -> tuple[_Probe, bool]:
     """Split failing intervals until every midpoint meets ``target`` / ``angular``.
 
-    Returns the samples, every evaluation made (the pool) and whether the tolerance was met.
+    Returns the samples and whether the tolerance was met; refuses (``budget``'s check) when
+    the count the errors predict passes the budget.
     """
-    pool = cur
+    most, refuse = budget
     pending = np.arange(len(cur.t) - 1)
     for _ in range(MAX_PASSES):
         if len(pending) == 0:
-            return cur, pool, True
+            return cur, True
         mid, dev, ang = _errors(evaluate, cur, offsets, frame_angle, pending)
         fail = (dev > target) | (ang > angular)
-        pool = _merge(pool, mid)[0]
         if not fail.any():
-            return cur, pool, True
+            return cur, True
         # Split each failing interval into as many parts as its error predicts (the chord error
         # shrinks with the square of the step, the turn linearly), not just in two.
-        parts = np.maximum(
-            np.ceil(np.sqrt(dev / target) * (1.0 + 1e-9)), np.ceil(ang / angular * (1.0 + 1e-9))
-        )
-        parts = np.clip(parts, 2, MAX_SPLIT).astype(np.int64)[fail]
-        if len(cur.t) + int((parts - 1).sum()) > MAX_SAMPLES:
-            return cur, pool, False
+        need = np.maximum(np.sqrt(dev / target), ang / angular)[fail]
+        refuse(len(cur.t) - len(need) + float(need.sum()))
+        parts = np.ceil(need * (1.0 + 1e-9))
+        parts = np.clip(parts, 2, MAX_SPLIT).astype(np.int64)
+        if len(cur.t) + int((parts - 1).sum()) > most:
+            return cur, False
         left = cur.t[pending[fail]]
         width = cur.t[pending[fail] + 1] - left
         owner = np.repeat(np.arange(len(parts)), parts - 1)
         step = np.arange(len(owner)) - np.repeat(np.cumsum(parts - 1) - (parts - 1), parts - 1) + 1
         new_t = left[owner] + width[owner] * step / parts[owner]
         pieces = _evaluate(evaluate, new_t, offsets)
-        pool = _merge(pool, pieces)[0]
         cur, is_new = _merge(cur, pieces)
         pending = np.flatnonzero(is_new[:-1] | is_new[1:])
-    return cur, pool, len(pending) == 0
+    return cur, len(pending) == 0
 
 
 def _equidistribute(
@@ -284,6 +296,7 @@ def _equidistribute(
     angular: float,
     offsets: np.ndarray,
     frame_angle: bool,
+    budget: tuple[int, Callable[[float], None]],
 ) -> _Probe:
     """Near-minimal samples: place them so every interval carries one unit of measured error.
 
@@ -304,8 +317,8 @@ def _equidistribute(
     t = np.interp(np.linspace(0.0, total[-1], count + 1), total, fine.t)
     t[0], t[-1] = fine.t[0], fine.t[-1]
     coarse = _evaluate(evaluate, t, offsets)
-    checked, _, met = _bisect(
-        evaluate, coarse, VERIFY_MARGIN * chordal, angular, offsets, frame_angle
+    checked, met = _bisect(
+        evaluate, coarse, VERIFY_MARGIN * chordal, angular, offsets, frame_angle, budget
     )
     return checked if met and len(checked.t) < len(fine.t) else fine
 
@@ -443,11 +456,16 @@ def refine_cells(
         # needs its row and column denser by sqrt(err / target) (the centre error shrinks
         # with the product of the steps). Equidistribute that need rather than bisect.
         need = np.sqrt(np.maximum(err, 0.0) / target) * (1.0 + 1e-9)
-        new_u = _spread(u, np.maximum(1.0, need.max(axis=1)))
-        new_v = _spread(v, np.maximum(1.0, need.max(axis=0)))
-        if len(new_u) > MAX_SAMPLES or len(new_v) > MAX_SAMPLES:
-            break
-        u, v = new_u, new_v
+        need_u, need_v = np.maximum(1.0, need.max(axis=1)), np.maximum(1.0, need.max(axis=0))
+        # Refuse before the denser grid (and its evaluations) is allocated.
+        check_limit(
+            "triangles",
+            2.0 * float(need_u.sum()) * float(need_v.sum()),
+            f"adaptive sampling of the net at chordal tolerance {chordal:g} mm (about "
+            f"{math.ceil(need_u.sum()):,} x {math.ceil(need_v.sum()):,} samples, estimated)",
+            "use a coarser tolerance (dqcad.tolerance(chordal=...)) or give samples=",
+        )
+        u, v = _spread(u, need_u), _spread(v, need_v)
     warnings.warn(
         f"adaptive sampling of the net stopped at {len(u)} x {len(v)} samples before meeting "
         f"the chordal tolerance {chordal} mm inside its cells",

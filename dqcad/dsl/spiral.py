@@ -9,6 +9,7 @@ import numpy as np
 
 from dqcad.dsl.edges import TAU, Edge, _arc_step, _cross, check_finite_point
 from dqcad.errors import InputError
+from dqcad.limits import count
 
 
 @dataclass(frozen=True)
@@ -169,5 +170,13 @@ class SpiralEdge(Edge):
             small = min(self.r0, self.r1)
             turning = 1.0 + rate * rate / max(small * small + rate * rate, 1e-300)
             step = _arc_step(max(r, 1e-12), chordal, angular_rad) / turning
-            n = max(2, math.ceil(abs(self.sweep) / step))
+            n = max(
+                2,
+                count(
+                    "segments",
+                    abs(self.sweep) / step,
+                    f"a spiral of {turns:.4g} turns at chordal tolerance {chordal:g} mm",
+                    "give segments= or a coarser tolerance (dqcad.tolerance(chordal=...))",
+                ),
+            )
         return np.arange(n) / n

@@ -13,6 +13,8 @@ from dqcad.bodies.tree import Body, box, circle_segments
 from dqcad.dsl.frames import translate
 from dqcad.dsl.profiles import circle
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import count as limit_count
+from dqcad.limits import per_sample
 from dqcad.tolerances import Tolerance, as_tolerance
 
 #: Pitch of a closed end coil as a multiple of the wire diameter: the coils nearly touch; the
@@ -103,7 +105,14 @@ def spring(
             knots = [0.0, tau, (total - 1.0) * tau, total * tau]
             values = [pe, pe, pe, pe]
     per_turn = max(24, circle_segments(rm + 0.5 * w, tol))
-    count = math.ceil(knots[-1] / tau * per_turn)
+    around = sum(len(q) for q in circle(0.5 * w).polygons(tol))
+    with per_sample("triangles", 2 * around, f"the spring (a wire section of {around:,} points)"):
+        count = limit_count(
+            "samples",
+            knots[-1] / tau * per_turn,
+            f"spring({w:g}, {od:g}, {turns:g}) at chordal tolerance {tol.chordal:g} mm",
+            "give fewer turns or a coarser tolerance",
+        )
     phi = np.union1d(np.linspace(0.0, knots[-1], count + 1), knots)
     phi = phi[np.r_[True, np.diff(phi) > 1e-6 * knots[-1] / count]]
     pitch_at = np.interp(phi, knots, values)

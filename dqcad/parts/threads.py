@@ -17,6 +17,7 @@ from dqcad.dsl.frames import screw, translate
 from dqcad.dsl.profiles import Profile, regular_polygon
 from dqcad.dsl.spiral import SpiralEdge
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import count, per_sample
 from dqcad.parts.iso import HEX_HEAD, HEX_NUT, ThreadSpec, thread_spec
 from dqcad.tolerances import Tolerance, as_tolerance
 
@@ -146,7 +147,12 @@ def thread(
     offset = c if internal else -c
     # Control frames every quarter turn: piecewise ScLERP between them is exactly the screw
     # motion, and the sections (the run-out depths) blend piecewise linearly between them.
-    n = max(2, math.ceil(4.0 * L / s.pitch))
+    # Counted (and refused past dqcad.limits) before any frame or section is made.
+    what, fix = f"thread({s.name!r}, length={L:g} mm)", "give a shorter length"
+    around = sum(len(p) for p in thread_section(s, 1.0, offset).polygons(tol))
+    with per_sample("triangles", 2 * around, f"the thread (a section of {around:,} points)"):
+        n = count("samples", max(2.0, 4.0 * L / s.pitch), what, fix)
+        count("samples", station_samples(n, 90.0, 0.5 * s.d, tol), what, fix)
     z = np.union1d(np.linspace(0.0, L, n + 1), [x for x in (lo_run, L - hi_run) if 0 < x < L])
     z = z[np.r_[True, np.diff(z) > 1e-9 * L]]
     depth = np.ones_like(z)

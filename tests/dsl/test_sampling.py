@@ -168,13 +168,25 @@ def test_uniform_samples():
     assert not s.closed
 
 
-def test_sample_cap_warns_instead_of_looping_forever(monkeypatch):
-    monkeypatch.setattr(sampling, "MAX_SAMPLES", 50)
+def test_sample_passes_cap_warns_instead_of_looping_forever(monkeypatch):
+    monkeypatch.setattr(sampling, "MAX_PASSES", 2)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        s = tight_turn().sample(tolerance=dqcad.Tolerance(chordal=1e-5, angular=0.1))
+        tight_turn().sample(tolerance=dqcad.Tolerance(chordal=1e-5, angular=0.1))
     assert any(issubclass(w.category, dqcad.SamplingWarning) for w in caught)
-    assert len(s.t) <= 50
+
+
+def test_adaptive_sampling_past_the_sample_budget_is_refused_with_its_estimate():
+    free = tight_turn().sample(tolerance=dqcad.Tolerance(chordal=1e-5, angular=0.1))
+    with (
+        dqcad.limits(samples=len(free.t) // 4),
+        pytest.raises(dqcad.InputError, match=r"adaptive sampling of the curve .*estimated"),
+    ):
+        tight_turn().sample(tolerance=dqcad.Tolerance(chordal=1e-5, angular=0.1))
+    # Under a budget that fits, the same samples come out.
+    with dqcad.limits(samples=2 * len(free.t)):
+        again = tight_turn().sample(tolerance=dqcad.Tolerance(chordal=1e-5, angular=0.1))
+    np.testing.assert_array_equal(again.t, free.t)
 
 
 @pytest.mark.parametrize(
