@@ -9,6 +9,7 @@ can see, with manifold3d's exact booleans on the shells.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,7 @@ __all__ = [
     "check_exportable",
     "edge_defects",
     "measure_mesh",
+    "self_intersections",
     "signed_volume",
     "surface_area",
     "weld_float32",
@@ -53,6 +55,7 @@ def _problems(m: dict[str, Any]) -> list[str]:
         ("misoriented_edges", "edges with inconsistent winding"),
         ("degenerate_triangles", "degenerate triangles"),
         ("overlapping_shells", "overlapping or wrongly nested shells"),
+        ("self_intersections", "pairs of triangles that cross (the surface passes through itself)"),
     )
     out = [f"{m[key]} {text}" for key, text in texts if m.get(key)]
     if m["triangles"] == 0:
@@ -133,7 +136,13 @@ def check_exportable(
     return m
 
 
-def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
+#: Largest mesh ``measure_mesh(..., self_check=True)`` judges for self-intersection (seconds).
+SELF_CHECK_TRIANGLES = 1_000_000
+
+
+def measure_mesh(
+    vertices: np.ndarray, faces: np.ndarray, self_check: bool = False
+) -> dict[str, Any]:
     """Measure a triangle mesh and check whether it is a closed, consistently oriented solid.
 
     Parameters
@@ -142,6 +151,10 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         Vertex positions, mm.
     faces : array_like of int, shape (m, 3)
         Vertex indices of each triangle, counter-clockwise seen from outside.
+    self_check : bool
+        Also look for a surface that passes through itself (:func:`self_intersections`, about
+        1 s per 100,000 triangles): meshes from outside (``dqcad info``, ``polyhedron``), whose
+        making nothing else checked.
 
     Returns
     -------
@@ -152,7 +165,9 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         ``watertight``, ``consistent_winding``, ``nonfinite_vertices`` (NaN or infinite
         coordinates), ``overlapping_shells`` (pairs of shells whose insides cross, or nest with
         the same orientation) and ``valid`` (finite, closed, oriented, positive volume, no
-        overlapping shells).
+        overlapping shells, no self-intersection), with ``self_check`` also
+        ``self_intersections`` (crossing triangle pairs; None when not judged: an open mesh,
+        more than :data:`SELF_CHECK_TRIANGLES` triangles or too many candidate pairs).
     """
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
@@ -165,10 +180,12 @@ def measure_mesh(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
         )  # fmt: skip
         return out
     with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf are counted, not warned
-        return _measure(vertices, faces, out)
+        return _measure(vertices, faces, out, self_check)
 
 
-def _measure(vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any]) -> dict[str, Any]:
+def _measure(
+    vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any], self_check: bool
+) -> dict[str, Any]:
     used = np.unique(faces)
     out["nonfinite_vertices"] = int((~np.isfinite(vertices[used]).all(axis=1)).sum())
     tri = vertices[faces]
@@ -188,12 +205,17 @@ def _measure(vertices: np.ndarray, faces: np.ndarray, out: dict[str, Any]) -> di
     out["overlapping_shells"] = 0
     if out["consistent_winding"] and out["shells"] > 1 and not out["nonfinite_vertices"]:
         out["overlapping_shells"] = _overlapping_shells(vertices, faces, label[faces[:, 0]])
+    if self_check:
+        judged = out["consistent_winding"] and not out["nonfinite_vertices"]
+        judged = judged and len(faces) <= SELF_CHECK_TRIANGLES
+        out["self_intersections"] = self_intersections(vertices, faces) if judged else None
     out["valid"] = bool(
         out["consistent_winding"]
         and out["volume"] > 0
         and out["degenerate_triangles"] == 0
         and out["nonfinite_vertices"] == 0
         and out["overlapping_shells"] == 0
+        and not out.get("self_intersections")
     )
     return out
 
@@ -370,3 +392,171 @@ def surface_area(vertices: np.ndarray, faces: np.ndarray) -> float:
     p0 = vertices[faces[:, 0]]
     cross = np.cross(vertices[faces[:, 1]] - p0, vertices[faces[:, 2]] - p0)
     return float(np.sqrt(np.einsum("ij,ij->i", cross, cross)).sum() / 2.0)
+
+
+#: Grid cells each triangle's box may cover on average before the broad phase coarsens its grid.
+_CELLS_PER_TRIANGLE = 8
+
+#: Candidate pairs judged per vectorised batch (bounds the memory of the narrow phase).
+_PAIR_BATCH = 1 << 19
+
+#: Candidate pairs of the broad phase beyond which the self-intersection test gives up (None).
+MAX_CANDIDATE_PAIRS = 100_000_000
+
+
+def self_intersections(vertices: np.ndarray, faces: np.ndarray) -> int | None:
+    """Count pairs of triangles that cross each other: a mesh that passes through itself.
+
+    Two triangles *cross* when each has corners strictly on both sides of the other's plane and
+    their pieces of the planes' common line overlap over a positive length. Triangles that
+    share a vertex (neighbours), or that only touch (at a point, along an edge, or lying flat
+    against each other) do not count, so a solid resting exactly on itself is not refused; a
+    shell folded through itself, or two shells that cross, are counted. "On the plane" means
+    within ``1e-9`` of the mesh's size.
+
+    Broad phase: a uniform grid over the triangles' bounding boxes (numpy sorts, no Python loop
+    over triangles); narrow phase: the plane-side and interval test, vectorised in batches.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3), mm
+        Finite positions.
+    faces : ndarray, shape (m, 3), int
+
+    Returns
+    -------
+    int or None
+        Crossing pairs found (0: the mesh does not pass through itself); None when the broad
+        phase finds more than :data:`MAX_CANDIDATE_PAIRS` candidates (not judged).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.measures import self_intersections
+    >>> v = np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0], [0.5, 0.5, -1], [0.5, 0.5, 1], [3, 3, 0]])
+    >>> self_intersections(v.astype(float), np.array([[0, 1, 2], [3, 4, 5]]))
+    1
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if len(faces) < 2:
+        return 0
+    tri = vertices[faces]
+    lo, hi = tri.min(axis=1), tri.max(axis=1)
+    eps = 1e-9 * max(float((hi.max(axis=0) - lo.min(axis=0)).max()), 1e-300)
+    lo, hi = lo - eps, hi + eps
+    grid = _grid_cells(lo, hi)
+    if grid is None:
+        return None
+    found = 0
+    for a, b in _pairs_in_cells(*grid, lo, hi, faces):
+        found += int(_crossing(tri[a], tri[b], eps).sum())
+    return found
+
+
+def _grid_cells(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...] | None:
+    """Grid cells of the boxes: owners (k,) and cells (k, 3) sorted by cell, first cells (m, 3)."""
+    m = len(lo)
+    extent = hi - lo
+    size = max(float(np.median(extent.max(axis=1))), 1e-12 * float(extent.max()), 1e-300)
+    origin = lo.min(axis=0)
+    while True:
+        first = np.floor((lo - origin) / size).astype(np.int64)
+        span = np.floor((hi - origin) / size).astype(np.int64) - first + 1
+        count = span.prod(axis=1)
+        if count.sum() <= _CELLS_PER_TRIANGLE * m:
+            break
+        size *= 2.0
+    owner = np.repeat(np.arange(m), count)
+    step = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+    sx, sy = span[owner, 0], span[owner, 1]
+    cell = first[owner] + np.stack([step % sx, (step // sx) % sy, step // (sx * sy)], axis=1)
+    order = np.lexsort(cell.T[::-1])
+    owner, cell = owner[order], cell[order]
+    sizes = np.diff(np.r_[_starts(cell), len(owner)])
+    if float((sizes * (sizes - 1) // 2).sum()) > MAX_CANDIDATE_PAIRS:
+        return None
+    return owner, cell, first
+
+
+def _starts(cell: np.ndarray) -> np.ndarray:
+    return np.flatnonzero(np.r_[True, (cell[1:] != cell[:-1]).any(axis=1)])
+
+
+def _pairs_in_cells(
+    owner: np.ndarray,
+    cell: np.ndarray,
+    first: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    faces: np.ndarray,
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Batches of pairs (a, b) of triangles sharing a cell, boxes overlapping, no shared vertex.
+
+    A pair whose boxes share several cells is kept in one only: the cell at the larger of
+    their first cells, which lies in both.
+    """
+    n = len(owner)
+    starts = _starts(cell)
+    ends = np.repeat(np.r_[starts[1:], n], np.diff(np.r_[starts, n]))
+    later = ends - np.arange(n) - 1  # partners of entry i: the later entries of its cell
+    total = np.cumsum(later)
+    # Per entry, in cell order: the pairs gather from nearby rows (cache friendly).
+    lo_s, hi_s, first_s, faces_s = lo[owner], hi[owner], first[owner], faces[owner]
+    done = 0
+    while done < n:
+        base = int(total[done - 1]) if done else 0
+        stop = max(done + 1, int(np.searchsorted(total, base + _PAIR_BATCH, "right")))
+        idx = np.arange(done, stop)
+        reps = later[idx]
+        i = np.repeat(idx, reps)
+        j = i + 1 + np.arange(len(i)) - np.repeat(np.cumsum(reps) - reps, reps)
+        keep = (lo_s[i] <= hi_s[j]).all(axis=1) & (lo_s[j] <= hi_s[i]).all(axis=1)
+        i, j = i[keep], j[keep]
+        keep = (np.maximum(first_s[i], first_s[j]) == cell[i]).all(axis=1)
+        i, j = i[keep], j[keep]
+        keep = ~(faces_s[i][:, :, None] == faces_s[j][:, None, :]).any(axis=(1, 2))
+        if keep.any():
+            yield owner[i[keep]], owner[j[keep]]
+        done = stop
+
+
+def _crossing(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
+    """Which triangle pairs ``p``, ``q`` (k, 3, 3) cross (see :func:`self_intersections`)."""
+    np_, nq = _unit_normals(p), _unit_normals(q)
+    dq = np.einsum("kij,kj->ki", q - p[:, :1], np_)  # q's corners against p's plane
+    dp = np.einsum("kij,kj->ki", p - q[:, :1], nq)
+    both = (dq.max(1) > eps) & (dq.min(1) < -eps) & (dp.max(1) > eps) & (dp.min(1) < -eps)
+    out = np.zeros(len(p), dtype=bool)
+    if not both.any():
+        return out
+    k = np.flatnonzero(both)
+    line = np.cross(np_[k], nq[k])
+    line /= np.linalg.norm(line, axis=1, keepdims=True)
+    lo_p, hi_p = _interval(p[k], dp[k], line, eps)
+    lo_q, hi_q = _interval(q[k], dq[k], line, eps)
+    out[k] = np.minimum(hi_p, hi_q) - np.maximum(lo_p, lo_q) > eps
+    return out
+
+
+def _unit_normals(t: np.ndarray) -> np.ndarray:
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.where(length > 0, length, 1.0)
+
+
+def _interval(t: np.ndarray, d: np.ndarray, line: np.ndarray, eps: float) -> tuple[Any, Any]:
+    """The piece of the common line inside triangles ``t`` (k, 3, 3), as parameters along
+    ``line`` (k, 3): where its edges cross the other plane (signed distances ``d`` (k, 3))."""
+    s = np.einsum("kij,kj->ki", t, line)
+    lo = np.full(len(t), np.inf)
+    hi = np.full(len(t), -np.inf)
+    for i, j in ((0, 1), (1, 2), (2, 0)):
+        di, dj = d[:, i], d[:, j]
+        cut = di * dj < 0
+        x = np.where(cut, s[:, i] + (s[:, j] - s[:, i]) * di / np.where(cut, di - dj, 1.0), 0.0)
+        on = np.abs(di) <= eps
+        for mask, value in ((cut, x), (on, s[:, i])):
+            lo = np.where(mask, np.minimum(lo, value), lo)
+            hi = np.where(mask, np.maximum(hi, value), hi)
+    return lo, hi

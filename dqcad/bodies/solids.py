@@ -678,12 +678,19 @@ def polyhedron(vertices: Any, faces: Any) -> Body:
         polygons = [p[::-1] for p in polygons]
     body = Polyhedron(v, tuple(polygons), f)
     body.mesh()  # closed and manifold, or a clear error now
-    crossing = measure_mesh(v, f)["overlapping_shells"]
+    measured = measure_mesh(v, f, self_check=True)
+    crossing = measured["overlapping_shells"]
     if crossing:
         raise GeometryError(
             f"expected a polyhedron whose closed shells do not overlap, got {crossing} "
             "overlapping or wrongly nested shell(s); give each solid as its own polyhedron and "
             "join them with +"
+        )
+    if measured["self_intersections"]:
+        raise GeometryError(
+            f"expected a polyhedron whose surface does not pass through itself, got "
+            f"{measured['self_intersections']} pair(s) of crossing triangles; move the vertices "
+            "so no face cuts through another (faces may touch, not cross)"
         )
     return body
 

@@ -92,7 +92,7 @@ def measure_file(path: Path) -> dict[str, Any]:
     if suffix in BREP_SUFFIXES:
         report = measure_step(path)
     else:
-        report = measure(*read_mesh(path))
+        report = measure(*read_mesh(path), self_check=True)
     return {"file": str(path), "format": suffix[1:], **report}
 
 
@@ -169,6 +169,7 @@ def format_report(r: dict[str, Any]) -> str:
                 ("degenerate_triangles", "degenerate triangles"),
                 ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
                 ("overlapping_shells", "overlapping or wrongly nested shells (self-intersecting)"),
+                ("self_intersections", "pairs of crossing triangles (passes through itself)"),
             )
             if r.get(key)
         ]
