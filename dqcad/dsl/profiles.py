@@ -62,6 +62,53 @@ def _check_segments(segments: object) -> int | None:
     return check_segments(segments, "the profile")
 
 
+#: Thinnest profile accepted, as a fraction of its size: float32 files (STL, 3MF) resolve
+#: about 6e-8 of a coordinate, so walls thinner than this merge in the file.
+THIN_RATIO = 1e-6
+
+
+def check_thickness(profile: Profile, where: str) -> Profile:
+    """Refuse a profile thinner than :data:`THIN_RATIO` of its size; return it unchanged.
+
+    The thickness is the mean width ``2 area / perimeter`` (a strip of width t gives t, an
+    annulus its wall), the size the largest side of the bounding box.
+
+    Parameters
+    ----------
+    profile : Profile
+    where : str
+        What made it, for the message (``"annulus(5, 4.999999999)"``).
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    GeometryError
+        When the mean width is below ``THIN_RATIO`` times the size.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> from dqcad.dsl.profiles import check_thickness
+    >>> check_thickness(dqcad.annulus(5, 4), "annulus(5, 4)").area > 0
+    True
+    """
+    lo, hi = profile.bounds
+    size = float(np.max(hi - lo))
+    perimeter = sum(loop.length for loop in profile.loops)
+    width = 2.0 * profile.area / perimeter if perimeter > 0 else 0.0
+    if not width >= THIN_RATIO * size:
+        raise GeometryError(
+            f"expected a profile at least {THIN_RATIO:g} of its size thick, got {where}: about "
+            f"{width:.3g} mm wide (twice its area over its perimeter) across {size:.6g} mm, which "
+            f"no float32 file (STL, 3MF) can keep apart; make it at least "
+            f"{THIN_RATIO * size:.3g} mm thick"
+        )
+    return profile
+
+
 class ProfilePolygons(tuple):
     """Discretised loops of a profile: a tuple of (n_i, 2) point arrays, outer loop first.
 
@@ -287,6 +334,7 @@ class Profile:
         loops += [_as_loop(h, f"hole {i}") for i, h in enumerate(holes)]
         object.__setattr__(self, "_loops", _validate_loops(tuple(loops)))
         object.__setattr__(self, "_segments", _check_segments(segments))
+        check_thickness(self, "a profile")
 
     @classmethod
     def _trusted(cls, loops: tuple[Loop, ...], segments: int | None) -> Profile:
@@ -411,7 +459,11 @@ class Profile:
         loops = tuple(lp.transformed(m, o) for lp in self._loops)
         if det < 0.0:
             loops = tuple(lp.reversed() for lp in loops)
-        return Profile._trusted(loops, self._segments)
+        out = Profile._trusted(loops, self._segments)
+        stretch = np.linalg.svd(m, compute_uv=False)
+        if stretch[1] < stretch[0] * (1.0 - 1e-12):  # not a similarity: it may thin the profile
+            check_thickness(out, f"a profile transformed by {m.tolist()}")
+        return out
 
     def scaled(self, s: float | Sequence[float]) -> Profile:
         """The profile scaled about the origin by ``s`` or ``(sx, sy)``; negative mirrors.
@@ -763,7 +815,8 @@ def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
     a = _check_size("ellipse semi-axis a", a)
     b = _check_size("ellipse semi-axis b", b)
     edge = ArcEdge((0.0, 0.0), ((a, 0.0), (0.0, b)), 0.0, TAU)
-    return Profile._trusted((Loop((edge,)),), _check_segments(segments))
+    made = Profile._trusted((Loop((edge,)),), _check_segments(segments))
+    return check_thickness(made, f"ellipse({a:g}, {b:g})")
 
 
 def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Profile:
@@ -800,7 +853,8 @@ def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Prof
         raise GeometryError(f"expected r_inner < r_outer for an annulus, got {ri} >= {ro}")
     outer = Loop((ArcEdge.circular((0.0, 0.0), ro),))
     hole = Loop((ArcEdge.circular((0.0, 0.0), ri, 0.0, -TAU),))
-    return Profile._trusted((outer, hole), _check_segments(segments))
+    made = Profile._trusted((outer, hole), _check_segments(segments))
+    return check_thickness(made, f"annulus({ro:.12g}, {ri:.12g})")
 
 
 def rect(w: float, h: float, radius: float = 0.0) -> Profile:
@@ -868,7 +922,7 @@ def rect(w: float, h: float, radius: float = 0.0) -> Profile:
             center = (cx - sx * r, cy - sy * r)
             start_angle = math.atan2(-direction[0], direction[1])
             edges.append(ArcEdge.circular(center, r, start_angle, 0.5 * math.pi))
-    return Profile._trusted((Loop(tuple(edges)),), None)
+    return check_thickness(Profile._trusted((Loop(tuple(edges)),), None), f"rect({w:g}, {h:g})")
 
 
 def regular_polygon(n: int, r: float) -> Profile:
