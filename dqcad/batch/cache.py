@@ -5,8 +5,12 @@ the local modules it imports (:class:`~dqcad.batch.sources.ModelSources`), the r
 parameter values, the chordal and angular tolerances, the parts asked for, the output file names
 (their suffix picks the format; STEP files carry their name inside) and dqcad's version. An
 entry is a folder ``v1/KE/KEY/`` holding ``record.json`` (the build record with the measures
-and each file's SHA-256) and one file per output, all written at once (:mod:`dqcad.files`); a
-damaged entry is a miss. Only successful builds are stored.
+and each file's SHA-256) and one file per output, all written at once (:mod:`dqcad.files`).
+``record.json`` carries a ``seal``, the SHA-256 of the rest of the record (measures, files and
+their hashes) with the entry's key: an output or a record changed after it was stored (a volume
+edited by hand, a truncated file) does not match, and the entry is a miss with a
+:class:`CacheWarning` (the set is rebuilt and the entry rewritten). Only successful builds are
+stored.
 
 The folder is ``$DQCAD_CACHE_DIR``, else ``$XDG_CACHE_HOME/dqcad``, else ``~/.cache/dqcad``.
 The key covers Python sources only: a model whose build() reads other files (a DXF, an image)
@@ -18,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -28,7 +33,12 @@ from dqcad.errors import ExportError
 from dqcad.files import atomic_paths
 from dqcad.pipeline import BuildRecord, OutputRecord
 
-__all__ = ["BuildCache", "default_cache_dir"]
+__all__ = ["BuildCache", "CacheWarning", "default_cache_dir"]
+
+
+class CacheWarning(UserWarning):
+    """A build cache entry did not match its seal or its files: it was ignored and rebuilt."""
+
 
 _LAYOUT = "v1"
 
@@ -128,11 +138,18 @@ class BuildCache:
         entry = self._entry(key)
         try:
             stored = json.loads((entry / "record.json").read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError) as exc:
+            return _damaged(entry, f"its record.json cannot be read ({exc})")
+        try:
+            if stored.get("seal") != _seal(key, stored):
+                return _damaged(entry, "its record.json was changed after it was stored")
             outputs = []
             for item in stored["outputs"]:
                 data = (entry / item["file"]).read_bytes()
                 if hashlib.sha256(data).hexdigest() != item["sha256"]:
-                    return None
+                    return _damaged(entry, f"its file {item['file']} was changed")
                 template = paths[item["template"]]
                 fields = {k: item.get(k) for k in _MEASURES}
                 outputs.append(
@@ -145,8 +162,8 @@ class BuildCache:
                         data=data,
                     )  # fmt: skip
                 )
-        except (OSError, ValueError, KeyError, IndexError, TypeError):
-            return None
+        except (OSError, ValueError, KeyError, IndexError, TypeError, AttributeError) as exc:
+            return _damaged(entry, f"it is incomplete ({type(exc).__name__}: {exc})")
         return BuildRecord(
             set=stored["set"],
             parameters=stored["parameters"],
@@ -199,12 +216,32 @@ class BuildCache:
             items.append(item)
         summary = replace(record, outputs=()).to_json()
         summary["outputs"] = items
+        summary = json.loads(json.dumps(summary))  # as get() will read it back
+        summary["seal"] = _seal(key, summary)
         text = json.dumps(summary, indent=1).encode("utf-8")
         files = [entry / item["file"] for item in items] + [entry / "record.json"]
         with atomic_paths(files) as temporaries:
             for temporary, out in zip(temporaries, record.outputs, strict=False):
                 temporary.write_bytes(out.data or b"")
             temporaries[-1].write_bytes(text)
+
+
+def _seal(key: str, stored: Mapping[str, Any]) -> str:
+    """SHA-256 of a stored record (all but its seal) with its key, in canonical JSON."""
+    body = {k: v for k, v in stored.items() if k != "seal"}
+    text = json.dumps([key, body], sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _damaged(entry: Path, why: str) -> None:
+    """Warn that a cache entry is ignored (a miss: the set is rebuilt and the entry rewritten)."""
+    warnings.warn(
+        f"ignoring the build cache entry {entry}: {why}; the set is rebuilt and the entry "
+        "rewritten",
+        CacheWarning,
+        stacklevel=3,
+    )
+    return None
 
 
 def _version() -> str:

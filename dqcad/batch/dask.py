@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from dqcad.batch.outputs import check_templates, save_record, strip_data
-from dqcad.batch.sources import ModelSources
+from dqcad.batch.sources import ModelSources, release
 from dqcad.errors import DqcadError, InputError
 from dqcad.pipeline import BuildRecord, build_model_bytes, check_outputs
 
@@ -262,7 +262,10 @@ def build_on_cluster(
     except KeyboardInterrupt:
         with contextlib.suppress(Exception):
             client.cancel([f for i, f in enumerate(futures) if i not in done], force=True)
-        raise
+        raise  # (the workers' copies go at their exit, or at the next load on the machine)
+    # Each worker removes its private copy of the model's sources (see sources.release).
+    with contextlib.suppress(Exception):
+        client.run(release, sources.digest)
     return [done[i] for i in range(len(jobs))]
 
 

@@ -6,7 +6,10 @@ files decide what the model builds, so they are part of the build cache's key, a
 another machine needs them to load the model. :meth:`ModelSources.of` finds them by reading the
 ``import`` statements of the model and, recursively, of each local module it finds (without
 running anything); :meth:`ModelSources.load` writes them into a private folder on the machine
-that builds and loads the model from there.
+that builds and loads the model from there. The folder, ``dqcad-model-DIGEST-PID`` in the
+temporary directory, belongs to one process: :func:`release` removes it (the cluster route
+runs it on every worker when a batch ends), so does the process's exit, and the next load on
+the machine removes the folders of processes that are gone (killed workers).
 
 Only modules found in the model's own folder are local; everything else (dqcad itself, numpy,
 installed packages) must be installed where the model is built.
@@ -15,6 +18,7 @@ installed packages) must be installed where the model is built.
 from __future__ import annotations
 
 import ast
+import atexit
 import contextlib
 import hashlib
 import os
@@ -28,7 +32,7 @@ from typing import Any
 
 from dqcad.errors import ModelError
 
-__all__ = ["ModelSources"]
+__all__ = ["ModelSources", "release"]
 
 _SKIP = frozenset({"dqcad"})  # installed wherever a model builds; never shipped
 _loaded: dict[str, Any] = {}  # digest -> Model, per process (a worker loads each model once)
@@ -133,9 +137,10 @@ class ModelSources:
             return model, folder
 
     def _materialise(self) -> Path:
-        """The folder ``dqcad-model-DIGEST`` in the temporary directory, written if missing."""
+        """This process's folder ``dqcad-model-DIGEST-PID`` in the temporary directory."""
         base = Path(tempfile.gettempdir())
-        folder = base / f"dqcad-model-{self.digest[:24]}"
+        _remove_stale(base)
+        folder = base / f"{_PREFIX}{self.digest[:24]}-{os.getpid()}"
         if (folder / self.model).is_file():
             return folder
         scratch = Path(tempfile.mkdtemp(prefix=".dqcad-model-", dir=base))
@@ -152,6 +157,53 @@ class ModelSources:
         finally:
             shutil.rmtree(scratch, ignore_errors=True)
         return folder
+
+
+_PREFIX = "dqcad-model-"
+
+
+def release(digest: str) -> None:
+    """Forget the model of ``digest`` loaded in this process and remove its private folder.
+
+    Parameters
+    ----------
+    digest : str
+        :attr:`ModelSources.digest`; a digest not loaded here is ignored.
+    """
+    with _lock:
+        _loaded.pop(digest, None)
+        folder = _folders.pop(digest, None)
+    if folder is not None:
+        _drop_modules(folder)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+@atexit.register
+def _release_all() -> None:
+    for digest in list(_folders):
+        release(digest)
+
+
+def _remove_stale(base: Path) -> None:
+    """Remove the private folders of processes that no longer run (a killed worker's)."""
+    try:
+        entries = list(base.glob(f"{_PREFIX}*"))
+    except OSError:
+        return
+    for entry in entries:
+        _, _, pid = entry.name[len(_PREFIX) :].partition("-")
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(entry, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True  # another user's process: not ours to judge
+    return True
 
 
 def _imported_names(source: bytes) -> set[str]:
@@ -182,10 +234,14 @@ def _local_files(folder: Path, name: str) -> list[Path]:
 
 def _forget_other_models(folder: Path) -> None:
     """Drop modules imported from another model's private folder (a helper may share a name)."""
-    others = [str(f) for f in _folders.values() if f != folder]
-    if not others:
-        return
+    for other in _folders.values():
+        if other != folder:
+            _drop_modules(other)
+
+
+def _drop_modules(folder: Path) -> None:
+    """Remove from ``sys.modules`` the modules imported from ``folder``."""
+    prefix = str(folder) + os.sep
     for name, module in list(sys.modules.items()):
-        file = getattr(module, "__file__", None) or ""
-        if any(file.startswith(other + os.sep) for other in others):
+        if (getattr(module, "__file__", None) or "").startswith(prefix):
             del sys.modules[name]

@@ -6,11 +6,12 @@ import hashlib
 import json
 import subprocess
 import sys
+import warnings
 
 import jsonschema
 import pytest
 
-from dqcad.batch.cache import BuildCache, default_cache_dir
+from dqcad.batch.cache import BuildCache, CacheWarning, default_cache_dir
 from dqcad.batch.runner import build_batch
 from dqcad.batch.sources import ModelSources
 from dqcad.models import load_model, load_parameter_sets
@@ -112,12 +113,38 @@ def test_a_damaged_entry_is_a_miss_and_failures_are_not_stored(tmp_path):
     assert [r.record.ok for r in first] == [True, False]
     (stored,) = (tmp_path / "cache").rglob("0.stl")
     stored.write_bytes(stored.read_bytes()[:-10])
-    again = build_batch(model, sets, [str(tmp_path / "a" / "{set}.stl")], cache=cache)
+    with pytest.warns(CacheWarning, match="its file 0.stl was changed"):
+        again = build_batch(model, sets, [str(tmp_path / "a" / "{set}.stl")], cache=cache)
     assert [r.cache_hit for r in again] == [False, False]
     assert not list((tmp_path / "cache").rglob("*dqcad-tmp*"))
     record = json.loads(next((tmp_path / "cache").rglob("record.json")).read_text())
     data = (stored.parent / "0.stl").read_bytes()
     assert record["outputs"][0]["sha256"] == hashlib.sha256(data).hexdigest()
+
+
+def test_an_edited_record_is_a_miss_with_a_warning_and_the_true_volume_returns(tmp_path):
+    model = load_model(SPRING)
+    sets = {"good": {"per_turn": 12, "turns": 1}}
+    cache = BuildCache(tmp_path / "cache")
+    (first,) = build_batch(model, sets, [str(tmp_path / "a" / "{set}.stl")], cache=cache)
+    true_volume = first.record.outputs[0].volume
+    (path,) = (tmp_path / "cache").rglob("record.json")
+    record = json.loads(path.read_text())
+    record["outputs"][0]["volume"] = 12345.0  # a hand edit that keeps the files' hashes
+    path.write_text(json.dumps(record))
+    with pytest.warns(CacheWarning, match="record.json was changed after it was stored"):
+        (again,) = build_batch(model, sets, [str(tmp_path / "b" / "{set}.stl")], cache=cache)
+    assert not again.cache_hit and again.record.outputs[0].volume == true_volume
+    # The rebuilt entry is sealed again and hits without a warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (third,) = build_batch(model, sets, [str(tmp_path / "b" / "{set}.stl")], cache=cache)
+    assert third.cache_hit and third.record.outputs[0].volume == true_volume
+    # A record that is no JSON at all is a miss with a warning too, not an error.
+    path.write_text("{not json")
+    with pytest.warns(CacheWarning, match="cannot be read"):
+        (fourth,) = build_batch(model, sets, [str(tmp_path / "b" / "{set}.stl")], cache=cache)
+    assert not fourth.cache_hit and fourth.record.ok
 
 
 def test_default_folder_follows_the_environment(monkeypatch, tmp_path):

@@ -295,3 +295,43 @@ def test_ctrl_c_cancels_the_batch_and_leaves_no_process(slow_cube, tmp_path):
     schema = json.loads(SCHEMA.read_text())
     for line in lines:
         jsonschema.validate(line, schema)
+
+
+def test_workers_remove_their_private_model_copies_when_the_batch_ends(client, tmp_path):
+    import tempfile
+    from pathlib import Path
+
+    from dqcad.batch.sources import ModelSources
+
+    digest = ModelSources.of(load_model(SPRING).path).digest[:24]
+    pids = set(client.run(os.getpid).values())
+
+    def copies() -> list[Path]:
+        return [p for p in Path(tempfile.gettempdir()).glob(f"dqcad-model-{digest}-*")]
+
+    (tmp_path / "out").mkdir()
+    records = build_on_cluster(
+        client, load_model(SPRING), spring_sets(4), [str(tmp_path / "out" / "{set}.stl")]
+    )
+    assert all(r.ok for r in records)
+    assert not [p for p in copies() if int(p.name.rsplit("-", 1)[1]) in pids]
+
+
+def test_a_dead_process_copy_is_removed_by_the_next_load(tmp_path):
+    import tempfile
+    from pathlib import Path
+
+    from dqcad.batch.sources import ModelSources, release
+
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    stale = Path(tempfile.gettempdir()) / f"dqcad-model-{'0' * 24}-{gone.stdout.strip()}"
+    (stale / "sub").mkdir(parents=True)
+    (stale / "sub" / "model.py").write_text("x = 1\n")
+    sources = ModelSources.of(load_model(SPRING).path)
+    _, folder = sources.load()
+    try:
+        assert not stale.exists() and folder.name.endswith(f"-{os.getpid()}")
+    finally:
+        release(sources.digest)
+    assert not folder.exists()
