@@ -55,9 +55,12 @@ class Limits:
     segments : int
         Segments around one circle or along one curve.
     samples : int
-        Samples of one curve or surface (per direction).
+        Samples of one curve or surface (per direction), points of one net of frames.
     count : int
         Copies in one pattern, items in one batch.
+    matrix : int
+        Entries of one dense matrix (interpolating or fitting ``n`` poses solves an ``n x n``
+        system).
     file_bytes : int
         Bytes of one input file read by ``dqcad info`` (and its readers).
     zip_member_bytes : int
@@ -73,6 +76,7 @@ class Limits:
     segments: int = 1_000_000
     samples: int = 1_000_000
     count: int = 100_000
+    matrix: int = 25_000_000
     file_bytes: int = 4 * 2**30
     zip_member_bytes: int = 2 * 2**30
     zip_ratio: float = 200.0
@@ -306,6 +310,11 @@ def sample_budget(what: str, fix: str) -> tuple[int, Callable[[float], None]]:
     def refuse(estimate: float) -> None:
         if estimate <= budget:
             return
+        if estimate != estimate:  # NaN: the errors themselves could not be measured
+            raise InputError(
+                f"{what}: the sampling errors are not finite numbers (coordinates or the "
+                "section's extent overflow float64); check the frames, scales and extent"
+            )
         if cost is not None and getattr(_current, cost.name) / cost.each < _current.samples:
             check_limit(
                 cost.name,
@@ -313,17 +322,17 @@ def sample_budget(what: str, fix: str) -> tuple[int, Callable[[float], None]]:
                 f"{what}, about {_show(math.ceil(estimate))} samples (estimated) for {cost.what},",
                 fix,
             )
-        check_limit("samples", math.ceil(estimate), f"{what} (estimated)", fix)
+        check_limit("samples", math.ceil(estimate), what, fix)
 
     return max(2, int(budget)), refuse
 
 
 #: How a size of each limit reads in a message ("needs 1,000 items").
-_NOUNS = {"count": "items (copies or sets)"}
+_NOUNS = {"count": "items (copies or sets)", "matrix": "matrix entries"}
 
 
 def _show(value: float) -> str:
-    if isinstance(value, float) and not value.is_integer():
+    if isinstance(value, float) and (not value.is_integer() or abs(value) >= 1e15):
         return f"{value:.4g}"
     if value != value or value in (float("inf"), float("-inf")):
         return str(value)

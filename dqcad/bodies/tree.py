@@ -263,9 +263,10 @@ def circle_segments(radius: float, tol: Tolerance) -> int:
     by_angle = 360.0 / tol.angular
     check_limit(
         "segments",
-        by_chord,
-        f"a circle of radius {radius:g} mm at chordal tolerance {tol.chordal:g} mm",
-        "give segments= or a coarser tolerance (dqcad.tolerance(chordal=...))",
+        max(by_chord, by_angle),
+        f"a circle of radius {radius:g} mm at chordal tolerance {tol.chordal:g} mm / angular "
+        f"tolerance {tol.angular:g} deg",
+        "give segments= or a coarser tolerance (dqcad.tolerance(chordal=..., angular=...))",
     )
     return max(8, math.ceil(by_chord - 1e-9), math.ceil(by_angle - 1e-9))
 

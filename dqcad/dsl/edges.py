@@ -540,8 +540,11 @@ class ArcEdge(Edge):
             return np.arange(n) / n
         minimum = max(floor, math.ceil(MIN_SEGMENTS_PER_TURN * turns - 1e-9))
         r = self.radius
-        what = f"an arc of {math.degrees(abs(self.sweep)):.4g} deg at chordal tolerance {chordal:g}"
-        fix = "give segments= or a coarser tolerance (dqcad.tolerance(chordal=...))"
+        what = (
+            f"an arc of {math.degrees(abs(self.sweep)):.4g} deg at chordal tolerance {chordal:g} "
+            f"mm / angular tolerance {math.degrees(angular_rad):.3g} deg"
+        )
+        fix = "give segments= or a coarser tolerance (dqcad.tolerance(chordal=..., angular=...))"
         if r is not None:
             steps = abs(self.sweep) / _arc_step(r, chordal, angular_rad)
             n = max(minimum, count("segments", steps, f"{what} (radius {r:g} mm)", fix))

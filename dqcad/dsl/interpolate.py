@@ -23,6 +23,7 @@ from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
 from dqcad.errors import GeometryError, InputError
 from dqcad.interpolation import check_method
+from dqcad.limits import check_limit
 
 #: Default agreement asked of ``through`` (mm in position, radians in rotation).
 THROUGH_TOLERANCE = 1e-10
@@ -341,6 +342,10 @@ def through(
     if not isinstance(closed, bool):
         raise InputError(f"expected closed to be True or False, got {closed!r}")
     p = _check_kind_degree(kind, degree, n, closed)
+    check_limit(
+        "matrix", n * n, f"FrameCurve.through of {n:,} poses (an n x n solve)",
+        "give fewer poses, or approximate them with FrameCurve.fit(poses, n_control)",
+    )  # fmt: skip
     t = pose_parameters(q, closed) if params is None else _check_params(params, n, closed)
     if closed:
         knots = np.concatenate((t, [1.0]))
@@ -448,6 +453,10 @@ def fit(
         raise InputError(
             f"expected degree {degree} < n_control <= {n} (the number of poses), got {n_control}"
         )
+    check_limit(
+        "matrix", n * int(n_control), f"FrameCurve.fit of {n:,} poses to {n_control:,} frames",
+        "give fewer poses or fewer control frames",
+    )  # fmt: skip
     try:
         lam = float(fairness)
     except (TypeError, ValueError):

@@ -9,6 +9,7 @@ import numpy as np
 from dqcad.algebra import DualQuaternion
 from dqcad.dsl.frames import check_vector
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import count
 
 FrameMode = Literal["rmf", "frenet", "up"]
 
@@ -30,6 +31,7 @@ def _check_points(points: Any) -> np.ndarray:
         raise InputError(f"expected (n, 3) points for frames_along, got shape {p.shape}")
     if len(p) < 2:
         raise InputError(f"expected at least 2 points for frames_along, got {len(p)}")
+    count("samples", len(p), f"frames_along of {len(p):,} points", "give fewer points")
     bad = ~np.isfinite(p).all(axis=1)
     if bad.any():
         raise InputError(
@@ -288,6 +290,8 @@ def frames_on_points(grid: Any, closed: Any = (False, False), flip: bool = False
         ) from None
     if p.ndim != 3 or p.shape[2] != 3 or p.shape[0] < 2 or p.shape[1] < 2:
         raise InputError(f"expected an (m >= 2, n >= 2, 3) grid of points, got shape {p.shape}")
+    what = f"a net of {p.shape[0]:,} x {p.shape[1]:,} points"
+    count("samples", p.shape[0] * p.shape[1], what, "give fewer points")
     if not np.isfinite(p).all():
         i = np.argwhere(~np.isfinite(p).all(axis=2))[0]
         raise InputError(f"expected finite points, got {p[i[0], i[1]].tolist()} at {tuple(i)}")
