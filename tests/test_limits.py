@@ -157,7 +157,12 @@ def test_check_exportable_refuses_overlapping_and_coincident_shells():
 
 
 def test_a_sliver_wall_is_refused_as_too_thin_for_float32(tmp_path):
-    sliver = dqcad.sweep(dqcad.annulus(5, 5 - 1e-9), [T(0, 0, 0), T(0, 0, 10)])
+    # The sliver profile is refused where it is made, naming its width and the minimum ...
+    with pytest.raises(GeometryError, match=r"about 1e-09 mm wide .* at least 1e-05 mm thick"):
+        dqcad.annulus(5, 5 - 1e-9)
+    # ... and a sliver left by a Boolean of two bodies is refused when written.
+    tube = dqcad.cylinder(5, 10, segments=64)
+    sliver = tube - dqcad.cylinder(5 - 1e-9, 12, segments=64).moved(T(0, 0, -1))
     with pytest.raises(GeometryError, match="thinner than float32.*thicker"):
         sliver.export(tmp_path / "sliver.stl")
     assert list(tmp_path.iterdir()) == []
