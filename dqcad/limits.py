@@ -319,7 +319,7 @@ def sample_budget(what: str, fix: str) -> tuple[int, Callable[[float], None]]:
             check_limit(
                 cost.name,
                 estimate * cost.each,
-                f"{what}, about {_show(math.ceil(estimate))} samples (estimated) for {cost.what},",
+                f"{what}, {_show(math.ceil(estimate))} samples for {cost.what},",
                 fix,
             )
         check_limit("samples", math.ceil(estimate), what, fix)

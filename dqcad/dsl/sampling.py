@@ -207,7 +207,7 @@ def refine(
     """
     budget = sample_budget(
         f"adaptive sampling of the {where} at chordal tolerance {chordal:g} mm / angular "
-        f"tolerance {math.degrees(angular):.3g} deg",
+        f"tolerance {math.degrees(angular):.3g} deg (estimated from the errors measured)",
         "use a coarser tolerance (dqcad.tolerance(chordal=...)) or give samples=",
     )
     start = _evaluate(evaluate, np.asarray(t0, dtype=float), offsets)
