@@ -39,6 +39,7 @@ from dqcad.errors import (
     InputError,
     ModelError,
 )
+from dqcad.limits import per_sample
 from dqcad.models import load_model, load_parameter_sets
 from dqcad.pipeline import build_model
 
@@ -743,3 +744,239 @@ def test_cli_corpus(tmp_path):
     assert not stray, stray
     assert counts["bad"] == 0, "\n".join(problems)
     assert counts["weak"] <= max(0, 0.02 * len(cases)), "\n".join(problems)
+
+
+# -- budgets: counts derived from the input, estimated before allocating (memory-capped) ---------
+BUDGET_CAP = 3_000_000_000
+BUDGET_DRIVER = r"""
+import json, sys
+import numpy as np
+import dqcad
+results = []
+for code in json.loads(sys.argv[1]):
+    try:
+        exec(code, {"dqcad": dqcad, "np": np, "T": dqcad.translate})
+        results.append(["accepted", ""])
+    except dqcad.DqcadError as exc:
+        results.append([type(exc).__name__, str(exc)])
+    except BaseException as exc:  # a crash (MemoryError included) is what is judged
+        results.append(["crash " + type(exc).__name__, str(exc)[:300]])
+print(json.dumps(results))
+"""
+BEND = (
+    "c = dqcad.FrameCurve([dqcad.frame((0, 0, 0)), dqcad.frame((100, 0, 0), rotate=(0, 0, 90)),"
+    " dqcad.frame((200, 50, 0), rotate=(0, 0, 180))])\n"
+)
+NET = (
+    "net = dqcad.FrameNet([[T(i * 10, j * 10, (i * j) % 3) for j in range(4)] for i in range(4)])\n"
+)
+LIMIT = "dqcad.limits("
+BUDGET_CASES = [
+    ("extrude twist=1e9", "dqcad.extrude(dqcad.circle(3), 10, twist=1e9)",
+     ("twist=1e+09", "triangles", LIMIT)),
+    ("extrude twist=1e5 at 1e-6", "dqcad.extrude(dqcad.circle(1), 10, twist=1e5, tolerance=1e-6)",
+     ("twist", "coarser tolerance")),
+    ("thread length=1e9", "dqcad.parts.thread(length=1e9)", ("length=1e+09", "shorter", LIMIT)),
+    ("thread length=1e5", "dqcad.parts.thread('M8', length=1e5)", ("length=100000", LIMIT)),
+    ("bolt length=1e6", "dqcad.parts.bolt('M8', 1e6)", ("thread(", LIMIT)),
+    ("thread tolerance 1e-12", "dqcad.parts.thread('M8', length=10, tolerance=1e-12)",
+     ("spiral", "segments")),
+    ("spring 1e6 turns", "dqcad.parts.spring(1, 10, 1e6)", ("spring(1, 10, 1e+06)", "fewer turns")),
+    ("spring 5e4 turns", "dqcad.parts.spring(1, 10, 5e4)", ("spring(", "triangles")),
+    ("spring diameter 1e9", "dqcad.parts.spring(1, 1e9, 10)", ("spring(", "triangles")),
+    ("torus R=1e9", "dqcad.torus(1e9, 1)", ("revolve", "triangles")),
+    ("torus tolerance 1e-12", "dqcad.torus(10, 1, tolerance=1e-12)", ("segments",)),
+    ("revolve tolerance 1e-12",
+     "dqcad.revolve(dqcad.circle(1).translated(5, 0), 360, tolerance=1e-12)", ("segments",)),
+    ("sphere tolerance 1e-12", "dqcad.sphere(1, tolerance=1e-12)", ("segments",)),
+    ("angular tolerance 1e-300", "with dqcad.tolerance(angular=1e-300):\n    dqcad.sphere(1)",
+     ("angular tolerance 1e-300", "segments")),
+    ("extrude angular 1e-9", "dqcad.extrude(dqcad.circle(1), 10, twist=360, "
+     "tolerance=dqcad.Tolerance(chordal=0.02, angular=1e-9))", ("angular tolerance", "segments")),
+    ("regular_polygon n=1e9", "dqcad.regular_polygon(10**9, 5)", ("regular_polygon", "segments")),
+    ("offset by 1e12", "dqcad.rect(10, 10).offset(1e12).polygons()", ("arc", "segments")),
+    ("sweep at 1e-9", BEND + "dqcad.sweep(dqcad.circle(5), c, tolerance=1e-9)",
+     ("adaptive sampling", "estimated", "coarser tolerance")),
+    ("sweep rect at 1e-12", BEND + "dqcad.sweep(dqcad.rect(2, 2), c, tolerance=1e-12)",
+     ("adaptive sampling", LIMIT)),
+    ("sweep tangent at 1e-12",
+     BEND + "dqcad.sweep(dqcad.rect(2, 2), c, align='tangent', tolerance=1e-12)",
+     ("adaptive sampling",)),
+    ("loft at 1e-12",
+     BEND + "dqcad.loft([dqcad.rect(2, 2), dqcad.circle(1), dqcad.rect(3, 1)], c, tolerance=1e-12)",
+     ("segments",)),
+    ("sweep samples=1e6",
+     "dqcad.sweep(dqcad.circle(1), [T(0, 0, 0), T(0, 0, 1)], samples=10**6)", ("triangles",)),
+    ("thicken net at 1e-9", NET + "dqcad.thicken(net, 1, tolerance=1e-9)", ("net", "triangles")),
+    ("net sample at 1e-12", NET + "net.sample(tolerance=1e-12)", ("net", LIMIT)),
+    ("curve under a small samples limit",
+     BEND + "with dqcad.limits(samples=50):\n    c.sample(tolerance=1e-6)",
+     ("adaptive sampling", "limits(samples=")),
+    ("curve extent 1e300", BEND + "c.sample(extent=1e300)", ("not finite",)),
+    ("through 20000 poses",
+     "dqcad.FrameCurve.through([dqcad.frame((i, (i % 2) * 1e-3, 0)) for i in range(20000)])",
+     ("matrix", "FrameCurve.fit")),
+    ("fit 20000 poses to 5000",
+     "dqcad.FrameCurve.fit([dqcad.frame((i, (i % 2) * 1e-3, 0)) for i in range(20000)], 5000)",
+     ("matrix",)),
+    ("frames_along 1e7 points",
+     "dqcad.frames_along(np.cumsum(np.random.default_rng(0).random((10**7, 3)), axis=0))",
+     ("frames_along", "samples")),
+    ("from_points 3000 x 3000",
+     "dqcad.FrameNet.from_points(np.random.default_rng(0).random((3000, 3000, 3)))",
+     ("3,000 x 3,000", "samples")),
+    ("pattern of 1e6 frames", "dqcad.pattern(dqcad.box(1), np.tile(np.eye(4), (10**6, 1, 1)))",
+     ("count",)),
+    ("ellipse 1e9 x 1e-9", "dqcad.extrude(dqcad.ellipse(1e9, 1e-9), 1)", ("thick",)),
+]  # fmt: skip
+
+
+def test_budget_corpus_under_a_memory_cap():
+    def cap() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (BUDGET_CAP, BUDGET_CAP))
+
+    done = subprocess.run(
+        [sys.executable, "-c", BUDGET_DRIVER, json.dumps([code for _, code, _ in BUDGET_CASES])],
+        capture_output=True, text=True, timeout=600, preexec_fn=cap,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    results = json.loads(done.stdout.splitlines()[-1])
+    cases = []
+    for (name, _, words), (kind, text) in zip(BUDGET_CASES, results, strict=True):
+        error = GeometryError if "thick" in words else InputError
+
+        def run(kind=kind, text=text):
+            if kind == "accepted":
+                return "accepted"
+            if kind.startswith("crash"):
+                raise RuntimeError(f"{kind}: {text}")
+            raise {"InputError": InputError, "GeometryError": GeometryError}.get(kind, DqcadError)(
+                text
+            )
+
+        cases.append(Case(name, run, error, words))
+    run_corpus(cases, "budgets (3 GB cap)")
+
+
+# -- profiles too thin for any float32 file, self-crossing polyhedra, limits misused -------------
+def _warped_torus() -> tuple[np.ndarray, np.ndarray]:
+    """A torus mesh whose two halves are pushed through each other: one shell, self-crossing."""
+    mesh = dqcad.torus(10, 3, segments=24).mesh().to_mesh()
+    v = np.asarray(mesh.vert_properties[:, :3], dtype=float)
+    v[:, 0] -= np.sign(v[:, 0]) * 9.0
+    return v, np.asarray(mesh.tri_verts, dtype=np.int64)
+
+
+def thin_and_crossing_cases(tmp_path: Path) -> list[Case]:
+    square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float)
+    inner = np.array([[1e-9, 1e-9], [1e-9, 10 - 1e-9], [10 - 1e-9, 10 - 1e-9], [10 - 1e-9, 1e-9]])
+    strip = [(0, 0), (10, 0), (10, 1e-9), (0, 1e-9)]
+    line = [T(0, 0, 0), T(0, 0, 10)]
+    warped_v, warped_f = _warped_torus()
+    corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    two = [*quads, *[tuple(i + 8 for i in q) for q in quads]]
+    obj = tmp_path / "warped.obj"
+    obj.write_bytes(_obj(warped_v.tolist(), warped_f.tolist()))
+    stl = tmp_path / "warped.stl"
+    stl.write_bytes(_stl(warped_v.tolist(), warped_f.tolist()))
+
+    def info(path: Path) -> Any:
+        report = measure_file(path)
+        if not report["valid"]:
+            raise GeometryError(f"{report.get('self_intersections')} crossing triangles")
+        return report
+
+    rows = [
+        ("annulus(5, 5 - 1e-9)", lambda: dqcad.annulus(5, 5 - 1e-9), GeometryError,
+         ("1e-09 mm wide", "at least 1e-05 mm thick")),
+        ("annulus(1e6, 1e6 - 1e-3)", lambda: dqcad.annulus(1e6, 1e6 - 1e-3), GeometryError,
+         ("thick",)),
+        ("rect(1e-300, 1)", lambda: dqcad.rect(1e-300, 1), GeometryError, ("rect(", "thick")),
+        ("rect(1e-7, 1)", lambda: dqcad.rect(1e-7, 1), GeometryError, ("thick",)),
+        ("ellipse(1, 1e-9)", lambda: dqcad.ellipse(1, 1e-9), GeometryError, ("ellipse(", "thick")),
+        ("polygon strip", lambda: dqcad.polygon(strip), GeometryError, ("thick",)),
+        ("Profile strip", lambda: dqcad.Profile(np.array(strip, float)), GeometryError,
+         ("thick",)),
+        ("scaled to a strip", lambda: dqcad.rect(1, 1).scaled((1, 1e-9)), GeometryError,
+         ("transformed", "thick")),
+        ("transformed to a strip",
+         lambda: dqcad.rect(1, 1).transformed([[1, 0], [0, 1e-9]]), GeometryError, ("thick",)),
+        ("raw loops with a sliver wall", lambda: dqcad.sweep([square, inner], line),
+         GeometryError, ("thick",)),
+        ("difference leaving a sliver",
+         lambda: dqcad.circle(5) - dqcad.circle(5 - 1e-9), GeometryError, ("difference",)),
+        ("polyhedron through itself",
+         lambda: dqcad.polyhedron(warped_v, warped_f.tolist()), GeometryError,
+         ("pass through itself", "crossing triangles")),
+        ("polyhedron of crossing cubes",
+         lambda: dqcad.polyhedron(np.vstack([corners, corners + 0.5]), two), GeometryError,
+         ("overlapping",)),
+        ("info OBJ through itself", lambda: info(obj), GeometryError, ("crossing",)),
+        ("info STL through itself", lambda: info(stl), GeometryError, ("crossing",)),
+        ("limits triangles=0", lambda: dqcad.limits(triangles=0).__enter__(), InputError,
+         ("positive",)),
+        ("limits count=True", lambda: dqcad.set_limits(count=True), InputError, ("positive",)),
+        ("limits samples=nan", lambda: dqcad.set_limits(samples=float("nan")), InputError,
+         ("positive",)),
+        ("limits bogus", lambda: dqcad.limits(bogus=1).__enter__(), InputError, ("no limit",)),
+        ("per_sample unknown limit",
+         lambda: per_sample("bogus", 1, "x").__enter__(),
+         (InputError, AttributeError), ()),
+    ]  # fmt: skip
+    return [Case(name, run, error, words) for name, run, error, words in rows]
+
+
+def test_thin_and_crossing_corpus(tmp_path):
+    run_corpus(thin_and_crossing_cases(tmp_path), "thin profiles, self-crossing meshes, limits")
+
+
+def test_touching_is_not_crossing_and_neighbours_are_not_judged():
+    from dqcad.measures import self_intersections
+
+    cube = np.array(CUBE_V, float), np.array(CUBE_F)
+    for offset in [(1, 0, 0), (1, 1, 0), (1, 1, 1), (0.5, 0.5, 1), (0.25, 1, 0.25)]:
+        v = np.vstack([cube[0], cube[0] + offset])
+        f = np.vstack([cube[1], cube[1] + 8])
+        assert self_intersections(v, f) == 0, offset  # faces, edges, corners that only touch
+    v = np.vstack([cube[0], cube[0] + (0.3, 0.4, 0.6)])
+    assert self_intersections(v, np.vstack([cube[1], cube[1] + 8])) > 0
+    for body in (dqcad.torus(10, 3), dqcad.parts.spring(1, 10, 3), dqcad.sphere(5)):
+        mesh = body.mesh().to_mesh()
+        assert self_intersections(mesh.vert_properties[:, :3], mesh.tri_verts) == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.tuples(*[st.floats(-1.8, 1.8, allow_nan=False)] * 3))
+def test_two_cubes_cross_exactly_when_their_insides_overlap(offset):
+    from dqcad.measures import self_intersections
+
+    # Generic offsets (away from the touching values 0 and +-1) cross iff every axis overlaps.
+    assume = [abs(abs(d) - 1) > 1e-6 and abs(d) > 1e-6 for d in offset]
+    if not all(assume):
+        return
+    v = np.vstack([np.array(CUBE_V, float), np.array(CUBE_V, float) + offset])
+    f = np.vstack([np.array(CUBE_F), np.array(CUBE_F) + 8])
+    overlapping = all(abs(d) < 1 for d in offset)
+    assert (self_intersections(v, f) > 0) == overlapping
+
+
+def test_sample_counts_are_refused_before_any_set_is_made(tmp_path):
+    (tmp_path / "m.py").write_text(
+        "import dqcad\n\ndef build(a: float = 1.0, b: int = 2):\n    return dqcad.box(a)\n"
+    )
+    (tmp_path / "out").mkdir()
+    cases = [
+        (["sample", "m.py", "--random", "1000000000", "-o", "out/s.json"], ("--random", "items")),
+        (["sample", "m.py", "--lhs", "1000000000", "-o", "out/s.json"], ("--lhs", "items")),
+        (["sample", "m.py", "--grid", "a=0:1:100000000", "-o", "out/s.json"], ("--grid a=",)),
+        (["sample", "m.py", "--grid", "a=0:1:1000", "--grid", "b=0:1000:1000", "-o",
+          "out/s.json"], ("--grid b=", "limit")),
+        (["sample", "m.py", "--grid", "a=0:1:1000", "--random", "1000", "-o", "out/s.json"],
+         ("over 1,000 grid points",)),
+    ]  # fmt: skip
+    results = run_cli_batch([args for args, _ in cases], tmp_path)
+    for (args, words), (status, text) in zip(cases, results, strict=True):
+        assert status == 2 and "internal error" not in text, (args, text)
+        assert all(w in text for w in words), (args, text)
+    assert not list((tmp_path / "out").iterdir())

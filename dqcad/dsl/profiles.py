@@ -902,6 +902,10 @@ def rect(w: float, h: float, radius: float = 0.0) -> Profile:
         raise GeometryError(
             f"corner radius {r} is too large for a {w} x {h} rectangle (at most {0.5 * min(w, h)})"
         )
+    if min(w, h) < THIN_RATIO * max(w, h):  # before any edge of the sliver is made
+        corners = np.array([(-w, -h), (w, -h), (w, h), (-w, h)]) * 0.5
+        sliver = Profile._trusted((polygon_loop(corners),), None)
+        return check_thickness(sliver, f"rect({w:g}, {h:g})")
     r = min(r, 0.5 * min(w, h))
     if r <= 1e-12 * max(w, h):
         r = 0.0  # a fillet below coordinate rounding is a sharp corner
