@@ -32,6 +32,7 @@ from dqcad.errors import InputError
 
 __all__ = [
     "Limits",
+    "check_environment",
     "check_limit",
     "count",
     "get_limits",
@@ -108,10 +109,34 @@ def _from_environment() -> Limits:
         except ValueError:
             raise InputError(f"DQCAD_LIMITS: expected {name}=NUMBER, got {item!r}") from None
         changes[name] = int(number) if names[name] == "int" else number
-    return Limits(**changes)  # type: ignore[arg-type]
+    try:
+        return Limits(**changes)  # type: ignore[arg-type]
+    except InputError as exc:
+        raise InputError(f"DQCAD_LIMITS: {exc}") from None
 
 
-_current = _from_environment()
+try:
+    _current = _from_environment()
+    _environment_error: InputError | None = None
+except InputError as _exc:  # reported where a limit is first consulted, not as an import crash
+    _current, _environment_error = Limits(), _exc
+
+
+def check_environment() -> None:
+    """Raise the error of a malformed ``DQCAD_LIMITS``, if it was; the CLI calls it first.
+
+    Raises
+    ------
+    InputError
+        Naming the bad item and the limits there are.
+    """
+    if _environment_error is not None:
+        raise InputError(str(_environment_error))
+
+
+def _in_force() -> Limits:
+    check_environment()
+    return _current
 
 
 def get_limits() -> Limits:
@@ -121,7 +146,7 @@ def get_limits() -> Limits:
     -------
     Limits
     """
-    return _current
+    return _in_force()
 
 
 def set_limits(**changes: float) -> Limits:
@@ -194,7 +219,7 @@ def check_limit(name: str, value: float, what: str, fix: str = "") -> None:
     InputError
         When ``value`` is not finite or exceeds the limit.
     """
-    limit = getattr(_current, name)
+    limit = getattr(_in_force(), name)
     if not value <= limit:  # also NaN
         hint = f"{fix}; or, if the size is intended, " if fix else "if the size is intended, "
         raise InputError(
@@ -276,7 +301,7 @@ def per_sample(name: str, each: float, what: str) -> Iterator[None]:
     ------
     None
     """
-    getattr(_current, name)  # an unknown name fails here, not later
+    getattr(_in_force(), name)  # an unknown name fails here, not later
     token = _cost.set(_Cost(name, max(float(each), 1e-300), what))
     try:
         yield
@@ -302,7 +327,7 @@ def sample_budget(what: str, fix: str) -> tuple[int, Callable[[float], None]]:
         Raises the :class:`~dqcad.errors.InputError` for an estimated count over the budget,
         naming the estimate, the limit that binds and how to raise it; a no-op under it.
     """
-    budget = float(_current.samples)
+    budget = float(_in_force().samples)
     cost = _cost.get()
     if cost is not None:
         budget = min(budget, getattr(_current, cost.name) / cost.each)

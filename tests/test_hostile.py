@@ -980,3 +980,66 @@ def test_sample_counts_are_refused_before_any_set_is_made(tmp_path):
         assert status == 2 and "internal error" not in text, (args, text)
         assert all(w in text for w in words), (args, text)
     assert not list((tmp_path / "out").iterdir())
+
+
+ATTACKS = {
+    "osexit.py": "import os\ndef build():\n    os._exit(0)\n",
+    "osexit_top.py": "import os\nos._exit(0)\ndef build():\n    pass\n",
+    "badstr.py": "class E(Exception):\n    def __str__(self):\n        raise RuntimeError('no')\n"
+    "def build():\n    raise E()\n",
+    "badexit.py": "import sys\nclass C:\n    def __repr__(self):\n        raise ValueError\n"
+    "def build():\n    sys.exit(C())\n",
+    "twist.py": "import dqcad\ndef build():\n"
+    "    return dqcad.extrude(dqcad.circle(3), 10, twist=1e9)\n",
+    "thread.py": "import dqcad\ndef build():\n    return dqcad.parts.thread(length=1e9)\n",
+    "thin.py": "import dqcad\ndef build():\n"
+    "    return dqcad.extrude(dqcad.annulus(5, 5 - 1e-9), 1)\n",
+    "crossing.py": "import dqcad\nimport numpy as np\ndef build():\n"
+    "    m = dqcad.torus(10, 3, segments=24).mesh().to_mesh()\n"
+    "    v = np.asarray(m.vert_properties[:, :3], float)\n"
+    "    v[:, 0] -= np.sign(v[:, 0]) * 9\n"
+    "    return dqcad.polyhedron(v, np.asarray(m.tri_verts).tolist())\n",
+    "ok.py": "import dqcad\ndef build(a: float = 1.0):\n    return dqcad.sphere(a)\n",
+}
+
+
+def test_attacker_models_and_options_at_the_cli(tmp_path):
+    for name, text in ATTACKS.items():
+        (tmp_path / name).write_text(text)
+    (tmp_path / "out").mkdir()
+    cases = [
+        (["build", "osexit.py", "-o", "out/x.stl"], 1, ("os._exit(0)", "osexit.py:3")),
+        (["build", "osexit_top.py", "-o", "out/x.stl"], 1, ("os._exit(0)",)),
+        (["build", "badstr.py", "-o", "out/x.stl"], 1, ("badstr.py:5", "cannot be shown")),
+        (["build", "badexit.py", "-o", "out/x.stl"], 1, ("sys.exit()", "cannot be shown")),
+        (["build", "twist.py", "-o", "out/x.stl"], 1, ("twist=1e+09", "triangles")),
+        (["build", "thread.py", "-o", "out/x.stl"], 1, ("length=1e+09",)),
+        (["build", "thin.py", "-o", "out/x.stl"], 1, ("thick", "annulus(5, 4.999999999)")),
+        (["build", "crossing.py", "-o", "out/x.stl"], 1, ("pass through itself",)),
+        (["build", "ok.py", "-o", "out/x.stl", "--timeout", "1e30"], 2, ("at most",)),
+        (["build", "ok.py", "-o", "out/x.stl", "--tolerance", "1e-12"], 1, ("segments",)),
+        (["sample", "ok.py", "--random", "3", "--range", "a=1:2", "--seed", "-1", "-o",
+          "out/s.json"], 2, ("--seed",)),
+    ]  # fmt: skip
+    results = run_cli_batch([args for args, _, _ in cases], tmp_path)
+    for (args, status, words), (got, text) in zip(cases, results, strict=True):
+        assert got == status and "internal error" not in text, (args, got, text)
+        assert all(w in text for w in words), (args, text)
+    assert not list((tmp_path / "out").iterdir())
+
+
+def test_a_malformed_limits_variable_is_a_usage_error_not_an_import_crash(tmp_path):
+    (tmp_path / "ok.py").write_text(ATTACKS["ok.py"])
+    for value, words in [
+        ("triangles=abc", "expected triangles=NUMBER"),
+        ("bogus=1", "no limit 'bogus'"),
+        ("triangles=-1", "DQCAD_LIMITS: expected a positive number"),
+    ]:
+        done = subprocess.run(
+            [sys.executable, "-m", "dqcad", "build", "ok.py", "-o", "x.stl"], cwd=tmp_path,
+            capture_output=True, text=True, timeout=120,
+            env={**os.environ, "DQCAD_LIMITS": value},
+        )  # fmt: skip
+        assert done.returncode == 2, done.stderr
+        assert words in done.stderr and "Traceback" not in done.stderr, done.stderr
+        assert not (tmp_path / "x.stl").exists()

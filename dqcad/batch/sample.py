@@ -80,6 +80,8 @@ def sample_sets(
     """
     if random < 0 or lhs < 0:
         raise InputError(f"expected sample counts >= 0, got random={random}, lhs={lhs}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(f"expected a whole number >= 0 as the --seed, got {seed!r}")
     if random and lhs:
         raise InputError("expected --random or --lhs, not both; pick one sampling mode")
     values_fixed = model.resolve({}, list(fixed))

@@ -8,7 +8,8 @@ import sys
 from collections.abc import Sequence
 
 from dqcad.cli import build, info, params, render, sample, view
-from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
+from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, UsageError, report_error
+from dqcad.errors import InputError
 from dqcad.files import Terminated
 
 __all__ = ["main", "make_parser"]
@@ -56,8 +57,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    from dqcad.limits import check_environment
     from dqcad.workers import hard_deadlines
 
+    try:
+        check_environment()  # a malformed DQCAD_LIMITS is a usage error, before any work
+    except InputError as exc:
+        return report_error(args.command, UsageError(str(exc)), args.debug)
     hard_deadlines()  # a --timeout also stops a build stuck inside a kernel
     try:
         return args.run(args)

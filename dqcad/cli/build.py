@@ -29,6 +29,7 @@ from dqcad.cli.common import (
     format_number,
     positive_float,
     positive_int,
+    timeout_seconds,
 )
 from dqcad.errors import DqcadError, InputError
 
@@ -80,7 +81,7 @@ def add_parser(sub: Any) -> None:
     )
     parser.add_argument(
         "--timeout",
-        type=positive_float,
+        type=timeout_seconds,
         metavar="SECONDS",
         help="stop a parameter set (load, build, mesh, write) that takes longer; default: none",
     )

@@ -101,6 +101,21 @@ def add_parameter_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+#: Longest --timeout accepted (about 115 days; the clocks behind it overflow far beyond).
+MAX_TIMEOUT = 1e7
+
+
+def timeout_seconds(text: str) -> float:
+    """argparse type: a time limit in seconds, > 0 and at most :data:`MAX_TIMEOUT`."""
+    value = positive_float(text)
+    if value > MAX_TIMEOUT:
+        raise argparse.ArgumentTypeError(
+            f"expected at most {MAX_TIMEOUT:g} seconds, got {text!r}; leave --timeout out for no "
+            "limit"
+        )
+    return value
+
+
 def positive_float(text: str) -> float:
     """argparse type: a finite number > 0."""
     try:

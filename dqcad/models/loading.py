@@ -264,12 +264,30 @@ def _as_body(value: Any, where: str) -> Any:
 
 @contextlib.contextmanager
 def _model_path(path: Path) -> Iterator[None]:
-    """Let a model import helper modules that sit beside it, as OpenSCAD's ``use <>`` does."""
+    """Run model code: it may import helper modules beside it (as OpenSCAD's ``use <>``).
+
+    While it runs, ``os._exit`` in this process raises a ModelError (a model that ends the
+    process would leave exit status 0 and no file), and the recursion limit it may raise is
+    put back afterwards.
+    """
     folder = str(path.resolve().parent)
     sys.path.insert(0, folder)
+    real_exit, depth, owner = os._exit, sys.getrecursionlimit(), os.getpid()
+
+    def refuse_exit(status: int) -> None:
+        if os.getpid() != owner:  # a child the model forked ends as it asked
+            real_exit(status)
+        raise ModelError(
+            f"the model called os._exit({status!r}), which would end dqcad without a result or "
+            "an error; return a Body from build() or raise an exception"
+        )
+
+    os._exit = refuse_exit  # type: ignore[assignment]
     try:
         yield
     finally:
+        os._exit = real_exit
+        sys.setrecursionlimit(depth)
         with contextlib.suppress(ValueError):
             sys.path.remove(folder)
 

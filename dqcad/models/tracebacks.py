@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import traceback
 from pathlib import Path
+from typing import Any
 
 from dqcad.errors import DqcadError, ModelError
 
@@ -49,7 +50,7 @@ def model_error(exc: BaseException, path: Path | str) -> ModelError:
     if source:
         lines.append(f"    {source.strip()}")
     lines += _called_from(frames[:-1])
-    text = exc.msg if isinstance(exc, SyntaxError) else str(exc)
+    text = exc.msg if isinstance(exc, SyntaxError) else shown_text(exc, str)
     lines.append(f"{type(exc).__name__}: {text}" if text else type(exc).__name__)
     if isinstance(exc, RecursionError):
         lines.append(
@@ -105,11 +106,34 @@ def exit_error(exc: SystemExit, path: Path | str, where: str) -> ModelError:
     if frames:
         shown += f":{frames[-1].lineno}"
     code = exc.code
-    detail = "" if code is None else f" with {code!r}"
+    detail = "" if code is None else f" with {shown_text(code, repr)}"
     return ModelError(
         f"{shown}: the model called sys.exit(){detail} (SystemExit) in {where}; a model must "
         "not exit: return a dqcad Body from build(), or raise an exception to report a failure"
     )
+
+
+def shown_text(value: object, show: Any) -> str:
+    """``show(value)`` (``str`` or ``repr``), or a note when the model's object refuses it.
+
+    A model may raise an exception whose ``__str__`` itself raises, or return one from
+    ``sys.exit``: the report must still be written.
+
+    Parameters
+    ----------
+    value : object
+    show : callable
+        ``str`` or ``repr``.
+
+    Returns
+    -------
+    str
+    """
+    try:
+        return str(show(value))[:2000]
+    except Exception as exc:  # noqa: BLE001 - the model's object, not dqcad, failed
+        name = type(value).__name__
+        return f"<a {name} that cannot be shown: {type(exc).__name__} in its {show.__name__}>"
 
 
 def _internal_frame(exc: BaseException) -> str | None:

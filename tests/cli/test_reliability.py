@@ -148,7 +148,8 @@ def test_a_dying_worker_fails_only_its_own_set(tmp_path):
     done = run_cli("build", model, "--params", sets, "-o", out / "{set}.stl", "-j", "2")
     assert done.returncode == 1
     assert files_in(out) == ["a.stl", "e.stl", "f.stl"]
-    assert "parameter set 'b' exited with status 3" in done.stderr
+    # os._exit in a model is refused where it is called, naming it (the worker lives on)
+    assert "the model called os._exit(3)" in done.stderr
     assert "parameter set 'c' was killed by SIGKILL" in done.stderr
     assert "parameter set 'd' was killed by SIGSEGV" in done.stderr
     assert "BrokenProcessPool" not in done.stderr
