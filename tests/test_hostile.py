@@ -1043,3 +1043,36 @@ def test_a_malformed_limits_variable_is_a_usage_error_not_an_import_crash(tmp_pa
         assert done.returncode == 2, done.stderr
         assert words in done.stderr and "Traceback" not in done.stderr, done.stderr
         assert not (tmp_path / "x.stl").exists()
+
+
+def test_info_attacks_name_what_is_wrong(tmp_path):
+    cube = [f"<vertex x='{x}' y='{y}' z='{z}'/>" for x, y, z in CUBE_V]
+    tris = [f"<triangle v1='{a}' v2='{b}' v3='{c}'/>" for a, b, c in CUBE_F]
+    xml = _model_xml("".join(cube), "".join(tris))
+    files = {
+        "huge index.obj": (_obj(CUBE_V, [*CUBE_F[:-1], (0, 1, 10**22)]), InputError,
+                           ("does not exist",)),
+        "missing object.3mf": (_zip({"3D/3dmodel.model": xml.replace(
+            b"objectid='1'", b"objectid='7'")}), InputError, ("object '7'",)),
+        "flattening transform.3mf": (_zip({"3D/3dmodel.model": xml.replace(
+            b"<item objectid='1'/>", b"<item objectid='1' transform='0 0 0 0 0 0 0 0 0 0 0 0'/>"
+        )}), InputError, ("invertible",)),
+        "vertices only.obj": (b"v 0 0 0\n" * 1000, GeometryError, ("no triangles",)),
+        "utf-16.obj": (_obj(CUBE_V, CUBE_F).decode().encode("utf-16"), GeometryError,
+                       ("no triangles",)),
+    }  # fmt: skip
+    cases = []
+    for index, (name, (content, error, words)) in enumerate(files.items()):
+        path = tmp_path / f"f{index}{Path(name).suffix}"
+        path.write_bytes(content)
+
+        def run(p=path):
+            from dqcad.cli.info import format_report
+
+            report = measure_file(p)
+            if not report["valid"]:
+                raise GeometryError(format_report(report))
+            return report
+
+        cases.append(Case(f"info {name}", run, error, words))
+    run_corpus(cases, "info attacks")

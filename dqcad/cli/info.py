@@ -185,6 +185,8 @@ def format_report(r: dict[str, Any]) -> str:
             problems.append("no solid, only surfaces")
     if r["volume"] < 0:
         problems.append("negative volume (inside out)")
+    if not r["valid"] and not problems:
+        problems.append("no triangles" if not r.get("triangles", 1) else "zero volume")
     lines.append(f"  watertight    {'yes' if r['watertight'] else 'no'}")
     verdict = "valid closed solid" if r["valid"] else "NOT a valid closed solid"
     if problems:

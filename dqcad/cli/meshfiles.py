@@ -158,6 +158,11 @@ def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
                         f"{where}: expected a face of 3 or more 1-based vertex indices, got "
                         f"{line.strip()[:80]!r}"
                     )
+                if any(abs(i) > len(vertices) for i in index):
+                    raise InputError(
+                        f"{where}: a face refers to vertex {max(index, key=abs)}, a vertex that "
+                        f"does not exist ({len(vertices):,} come before it); the file is damaged"
+                    )
                 index = [i - 1 if i > 0 else len(vertices) + i for i in index]
                 faces.extend([index[0], index[k], index[k + 1]] for k in range(1, len(index) - 1))
                 if len(faces) % 65536 < len(index):
@@ -247,6 +252,11 @@ def _read_3mf(path: Path) -> tuple[np.ndarray, np.ndarray]:
     def place(oid: str, matrix: np.ndarray, depth: int = 0) -> None:
         if depth > 32:
             raise InputError(f"{path}: 3MF components nest too deep (a cycle?)")
+        if oid not in meshes and oid not in components:
+            raise InputError(
+                f"{path}: the 3MF refers to object {oid!r}, which it does not define; the file "
+                "is damaged: export it again"
+            )
         if oid in meshes:
             v, f = meshes[oid]
             parts.append((v @ matrix[:3, :3].T + matrix[:3, 3], f))
@@ -323,6 +333,11 @@ def _3mf_transform(text: str | None) -> np.ndarray:
         rows = np.array(values).reshape(4, 3)
         m[:3, :3] = rows[:3].T
         m[:3, 3] = rows[3]
+        scale = float(np.abs(m[:3, :3]).max())
+        if np.isfinite(m).all() and not abs(float(np.linalg.det(m[:3, :3]))) > 1e-12 * scale**3:
+            raise InputError(
+                f"expected an invertible 3MF transform, got {text!r}: it flattens the object"
+            )
     return m
 
 
