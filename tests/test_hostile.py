@@ -828,6 +828,16 @@ BUDGET_CASES = [
     ("pattern of 1e6 frames", "dqcad.pattern(dqcad.box(1), np.tile(np.eye(4), (10**6, 1, 1)))",
      ("count",)),
     ("ellipse 1e9 x 1e-9", "dqcad.extrude(dqcad.ellipse(1e9, 1e-9), 1)", ("thick",)),
+    ("evaluate 1e8 parameters", "dqcad.FrameCurve([T(0, 0, 0), T(0, 0, 10)])"
+     ".evaluate(np.full(10**8, 0.5))", ("100,000,000 curve parameters", LIMIT)),
+    ("velocity 1e8 parameters", "dqcad.FrameCurve([T(0, 0, 0), T(0, 0, 10)])"
+     ".velocity(np.linspace(0, 1, 10**8))", ("curve parameters", LIMIT)),
+    ("scale attribute 1e300", "dqcad.sweep(dqcad.circle(1), dqcad.FrameCurve([T(0, 0, 0), "
+     "T(0, 0, 10)], attributes={'scale': [1, 1e300]}))", ("not finite",)),
+    ("scale function raising", "dqcad.sweep(dqcad.circle(1), dqcad.FrameCurve([T(0, 0, 0), "
+     "T(0, 0, 10)]), scale=lambda t: 1 / 0)", ("scale function", "ZeroDivisionError")),
+    ("scale function of strings", "dqcad.sweep(dqcad.circle(1), dqcad.FrameCurve([T(0, 0, 0), "
+     "T(0, 0, 10)]), scale=lambda t: 'x')", ("numbers",)),
 ]  # fmt: skip
 
 

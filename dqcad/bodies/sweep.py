@@ -131,7 +131,7 @@ def _scale_values(scale: Any, path: CurveSamples, where: str) -> np.ndarray:
         else:
             return np.ones((k, 2))
     elif callable(scale):
-        scale = scale(path.t)
+        scale = call_scale(scale, path.t, where)
         if np.shape(scale) == (k,):
             # A callable answers per path parameter: (k,) is uniform even when k == 2.
             scale = np.column_stack([scale, scale])
@@ -160,6 +160,37 @@ def _scale_values(scale: Any, path: CurveSamples, where: str) -> np.ndarray:
     return s
 
 
+def call_scale(scale: Any, t: np.ndarray, where: str = "the sweep") -> Any:
+    """``scale(t)`` for a user's scale function; what it raises becomes an InputError.
+
+    Parameters
+    ----------
+    scale : callable (ndarray (k,)) -> array_like
+    t : ndarray, shape (k,)
+        Path parameters in [0, 1].
+    where : str
+        The operation, for the message.
+
+    Returns
+    -------
+    array_like
+        What the function returned (checked by the caller).
+
+    Raises
+    ------
+    InputError
+        Naming the exception the function raised (kept as the cause).
+    """
+    try:
+        return scale(t)
+    except Exception as exc:
+        raise InputError(
+            f"the scale function given to {where} raised {type(exc).__name__}: {exc} when "
+            f"called with {len(t)} path parameters t in [{t.min():.4g}, {t.max():.4g}]; it must "
+            "take an array of t and return one scale (or an (x, y) pair) per t"
+        ) from exc
+
+
 def _largest_scale(scale: Any, path: Any) -> float:
     """An estimate (>= 1) of the largest factor a varying scale reaches, for the curve sampling.
 
@@ -169,7 +200,7 @@ def _largest_scale(scale: Any, path: Any) -> float:
     """
     try:
         if callable(scale):
-            values = np.asarray(scale(np.linspace(0.0, 1.0, 65)), dtype=np.float64)
+            values = np.asarray(call_scale(scale, np.linspace(0.0, 1.0, 65)), dtype=np.float64)
         elif scale is None and is_frame_curve(path):
             attrs = path.attributes
             values = np.array(
@@ -306,7 +337,7 @@ def _frames(
 
             def scale_of(p: CurveSamples, t: np.ndarray) -> np.ndarray:
                 if callable(scale):
-                    s = np.asarray(scale(t), dtype=np.float64)
+                    s = np.asarray(call_scale(scale, t), dtype=np.float64)
                     return np.broadcast_to(s.reshape(s.shape + (1,) * (2 - s.ndim)), (len(t), 2))
                 ones = np.ones(len(t))
                 return np.column_stack(

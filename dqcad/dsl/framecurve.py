@@ -24,7 +24,7 @@ from dqcad.dsl.profiles import ToleranceLike, resolve_tolerance
 from dqcad.dsl.sampling import initial_grid, probe_offsets, refine, refine_cells
 from dqcad.errors import DqcadError, InputError
 from dqcad.interpolation import check_method
-from dqcad.limits import per_sample
+from dqcad.limits import count, per_sample
 from dqcad.surfaces import bezier_surface, bspline_surface
 
 Kind = Literal["bezier", "bspline"]
@@ -234,6 +234,7 @@ class FrameBlend:
         if a.ndim > 1:
             raise InputError(f"expected {name} as a scalar or 1-D array, got shape {a.shape}")
         flat = np.atleast_1d(a)
+        count("samples", flat.size, f"{flat.size:,} {what}", "evaluate fewer at a time")
         bad = ~np.isfinite(flat) if closed else ~np.isfinite(flat) | (flat < 0.0) | (flat > 1.0)
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])

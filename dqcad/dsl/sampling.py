@@ -311,6 +311,7 @@ def _equidistribute(
     _, dev, ang = _errors(evaluate, fine, offsets, frame_angle, np.arange(len(fine.t) - 1))
     need = np.maximum(np.sqrt(dev / (EQUI_MARGIN * chordal)), ang / (EQUI_MARGIN * angular))
     total = np.concatenate([[0.0], np.cumsum(need)])
+    budget[1](float(total[-1]))  # refuses a count past the budget, or errors that are not finite
     count = max(1, math.ceil(total[-1] - 1e-9))
     if count >= len(fine.t) - 1:
         return fine
