@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
-    HelpFormatter,
     UsageError,
-    add_common_options,
+    add_assignments,
     check_model_path,
     check_output_dir,
 )
@@ -30,17 +28,25 @@ number needs both bounds: Param(min=..., max=...) in the model, or --range NAME=
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``sample`` sub-command."""
-    parser = sub.add_parser(
-        "sample",
-        help="write parameter sets over a model's bounds (grid, random, Latin hypercube)",
-        description="Make parameter sets for MODEL.py from its Param bounds and write them in "
-        "the OpenSCAD customizer format that 'dqcad build --params' reads.",
-        epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
-    )
-    parser.add_argument("model", metavar="MODEL.py", help="model script defining build(...)")
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="sample",
+    help="write parameter sets over a model's bounds (grid, random, Latin hypercube)",
+    description="Make parameter sets for MODEL.py from its Param bounds and write them in "
+    "the OpenSCAD customizer format that 'dqcad build --params' reads.",
+    epilog=EXAMPLES,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad sample``:``--grid``, ``--random`` or ``--lhs``, ``--seed``,
+    ``--range``, ``-P``, ``--prefix`` and ``-o``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
+    """
     parser.add_argument(
         "--grid",
         metavar="NAME=LO:HI:N",
@@ -60,27 +66,34 @@ def add_parser(sub: Any) -> None:
         default=[],
         help="sample NAME within LO..HI (for parameters without bounds, or to narrow them)",
     )
-    parser.add_argument(
-        "-P",
-        "-D",
-        dest="assignments",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="fix a parameter in every set (not varied)",
-    )
+    add_assignments(parser, "fix a parameter in every set (not varied)")
     parser.add_argument(
         "--prefix", default="set", help="set names are PREFIX0001, PREFIX0002, ... (default set)"
     )
     parser.add_argument(
         "-o", "--output", required=True, metavar="SETS.json|-", help="the parameter-set file"
     )
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad sample``; returns the exit status."""
+    """Run ``dqcad sample``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: model, grid, random, lhs, seed, ranges, fixed assignments, prefix,
+        output.
+
+    Returns
+    -------
+    int
+        0 once the sets are written (or printed for ``-o -``).
+
+    Raises
+    ------
+    UsageError
+        A bad model path or output folder, or a grid, range or count the model refuses.
+    """
     from dqcad.batch.sample import format_sets, sample_sets, write_sets
     from dqcad.models import load_model
 
