@@ -177,7 +177,23 @@ MAX_TIMEOUT = 1e7
 
 
 def timeout_seconds(text: str) -> float:
-    """argparse type: a time limit in seconds, > 0 and at most :data:`MAX_TIMEOUT`."""
+    """argparse type: a time limit in seconds, > 0 and at most :data:`MAX_TIMEOUT`.
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    float
+        Seconds.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        Not a positive finite number, or above :data:`MAX_TIMEOUT`.
+    """
     value = positive_float(text)
     if value > MAX_TIMEOUT:
         raise argparse.ArgumentTypeError(
