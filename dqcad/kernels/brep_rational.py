@@ -36,33 +36,65 @@ ARC_SPAN: float = 2.0 * math.pi / 3.0
 
 @dataclass(frozen=True)
 class KnotAxis:
-    """A clamped B-spline parameter direction: distinct knots with multiplicities.
+    """A B-spline parameter direction on [0, 1]: distinct knots with multiplicities.
 
     Attributes
     ----------
     degree : int
     knots : ndarray, shape (r,)
-        Distinct increasing knots; the first and last have multiplicity ``degree + 1``.
+        Distinct increasing knots from 0 to 1.  Clamped: the first and last have multiplicity
+        ``degree + 1``.  Periodic: the first and last are one knot and have equal multiplicity.
     multiplicities : ndarray of int, shape (r,)
+    periodic : bool
+        A closed direction whose poles wrap (OCCT's periodic flag).
     """
 
     degree: int
     knots: np.ndarray
     multiplicities: np.ndarray
+    periodic: bool = False
 
     @property
     def flat(self) -> np.ndarray:
-        """The full knot vector, shape (sum(multiplicities),)."""
-        return np.repeat(self.knots, self.multiplicities)
+        """The full knot vector; a periodic one is unwrapped by ``degree + 1`` knots each side.
+
+        Returns
+        -------
+        ndarray, shape (sum(multiplicities),) clamped, (pole_count + 2 degree + 1,) periodic
+        """
+        if not self.periodic:
+            return np.repeat(self.knots, self.multiplicities)
+        inner = np.repeat(self.knots[:-1], self.multiplicities[:-1])
+        m, p = len(inner), self.degree
+        return np.concatenate([inner[m - p :] - 1.0, inner, inner[: p + 1] + 1.0])
 
     @property
     def pole_count(self) -> int:
-        """Number of poles (basis functions)."""
+        """Number of poles (basis functions); a periodic axis counts its wrapped ones once."""
+        if self.periodic:
+            return int(self.multiplicities[:-1].sum())
         return int(self.multiplicities.sum()) - self.degree - 1
 
     def basis(self, x: np.ndarray) -> np.ndarray:
-        """Basis matrix, shape (len(x), pole_count), at parameters ``x`` in the knot range."""
-        return basis_matrix(self.flat, self.degree, np.asarray(x, dtype=float))
+        """Basis matrix, shape (len(x), pole_count), at parameters ``x`` in [0, 1].
+
+        Parameters
+        ----------
+        x : ndarray, shape (k,)
+
+        Returns
+        -------
+        ndarray, shape (k, pole_count)
+            A periodic axis folds the unwrapped functions onto their poles, in OCCT's order.
+        """
+        raw = basis_matrix(self.flat, self.degree, np.asarray(x, dtype=float))
+        if not self.periodic:
+            return raw
+        m = self.pole_count
+        folded = np.zeros((raw.shape[0], m))
+        np.add.at(folded.T, np.arange(raw.shape[1]) % m, raw.T)
+        # OCCT numbers a periodic direction's poles from the last copy of its first knot.
+        return np.roll(folded, 1 - int(self.multiplicities[0]), axis=1)
 
 
 def basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
@@ -250,15 +282,22 @@ def rational_motion(
     return RationalMotion(target, motion.matrices, weights, residual)
 
 
-def split_at_c0(motion: RationalMotion) -> list[RationalMotion]:
-    """Cut a motion into pieces at its C0 knots (multiplicity = degree), each clamped.
+def c0_pieces(axis: KnotAxis) -> list[tuple[KnotAxis, int]]:
+    """The clamped pieces of a clamped axis between its C0 knots (multiplicity >= degree).
 
-    A face must be at least C1 inside (FreeCAD and OCCT's argument analyzer refuse C0 faces).
+    Parameters
+    ----------
+    axis : KnotAxis
+        Clamped.
+
+    Returns
+    -------
+    list of (KnotAxis, int)
+        Each piece's axis and the index of its first pole among the axis's poles.
     """
-    axis = motion.axis
     inner = [i for i in range(1, len(axis.knots) - 1) if axis.multiplicities[i] >= axis.degree]
     if not inner:
-        return [motion]
+        return [(axis, 0)]
     pieces = []
     bounds = [0, *inner, len(axis.knots) - 1]
     flat_index = np.cumsum(axis.multiplicities)  # end (exclusive) of each knot in the flat vector
@@ -266,19 +305,33 @@ def split_at_c0(motion: RationalMotion) -> list[RationalMotion]:
         knots = axis.knots[a : b + 1]
         mults = axis.multiplicities[a : b + 1].copy()
         mults[0] = mults[-1] = axis.degree + 1
-        piece = KnotAxis(axis.degree, knots, mults)
         # The poles of a clamped piece start at the first pole of the piece's first span.
-        first = int(flat_index[a]) - axis.degree - 1
-        count = piece.pole_count
-        pieces.append(
-            RationalMotion(
-                piece,
-                motion.matrices[first : first + count],
-                motion.weights[first : first + count],
-                motion.residual,
-            )
-        )
+        pieces.append((KnotAxis(axis.degree, knots, mults), int(flat_index[a]) - axis.degree - 1))
     return pieces
+
+
+def split_at_c0(motion: RationalMotion) -> list[RationalMotion]:
+    """Cut a motion into pieces at its C0 knots (multiplicity = degree), each clamped.
+
+    A face must be at least C1 inside (FreeCAD and OCCT's argument analyzer refuse C0 faces).
+
+    Parameters
+    ----------
+    motion : RationalMotion
+
+    Returns
+    -------
+    list of RationalMotion
+    """
+    return [
+        RationalMotion(
+            piece,
+            motion.matrices[first : first + piece.pole_count],
+            motion.weights[first : first + piece.pole_count],
+            motion.residual,
+        )
+        for piece, first in c0_pieces(motion.axis)
+    ]
 
 
 # -- profile edges as rational curves -------------------------------------------------------------
@@ -317,8 +370,21 @@ def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
 
     Lines are one degree-1 span; arcs (circular or elliptic, any turn) are split into equal
     rational quadratic spans of at most :data:`ARC_SPAN`.  ``scale`` (2,) scales x and y.
+
+    Parameters
+    ----------
+    edge : Edge
+    scale : ndarray, shape (2,), optional
+
+    Returns
+    -------
+    list of EdgeSpan or None
     """
+    from dqcad.dsl.edges import ArcEdge, LineEdge
+
     factor = np.ones(2) if scale is None else np.asarray(scale, dtype=float)
+    if not isinstance(edge, LineEdge | ArcEdge):
+        return None  # a spiral has a centre, axes and a sweep too, but is not a conic
     if hasattr(edge, "p0") and hasattr(edge, "p1"):
         points = np.array([edge.p0, edge.p1], dtype=float) * factor
         return [EdgeSpan(points, np.ones(2))]

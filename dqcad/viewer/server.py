@@ -14,7 +14,9 @@ import io
 import ipaddress
 import json
 import os
+import select
 import shutil
+import socket
 import tempfile
 import threading
 import time
@@ -27,7 +29,14 @@ from typing import Any
 from dqcad.errors import InputError
 from dqcad.viewer.builds import WorkerPool
 
-__all__ = ["STATIC", "ViewerServer", "check_loopback", "static_files"]
+__all__ = [
+    "MAX_STREAMS",
+    "STATIC",
+    "ViewerServer",
+    "check_loopback",
+    "default_memory_limit",
+    "static_files",
+]
 
 #: The viewer's own assets (the page, its script and the vendored three.js).
 STATIC = Path(__file__).resolve().parent / "static"
@@ -46,6 +55,28 @@ DOWNLOADS = {
     "3mf": "model/3mf",
     "step": "model/step",
 }
+
+
+#: Event streams (open pages) served at once; each holds a thread. More get a 503.
+MAX_STREAMS = 32
+
+
+def default_memory_limit() -> int:
+    """Half of this machine's physical memory, in bytes: the default limit of a build worker.
+
+    A model that would need more is stopped with a MemoryError instead of making the machine
+    swap; ``dqcad view --memory-limit`` sets another.
+
+    Returns
+    -------
+    int
+        Bytes (4 GiB when the machine does not say how much memory it has).
+    """
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 4 * 2**30
+    return max(total // 2, 2**30)
 
 
 def check_loopback(host: str) -> str:
@@ -113,8 +144,9 @@ class _State:
         self.build_time: float | None = None
         self.triangles: int | None = None
         self.build_dir: Path | None = None
+        self.sources: dict[str, tuple[int, int] | None] = {}  # stamps of the shown build's files
         self.changed_at: float | None = None  # when the watcher saw the file change
-        self.timing: dict[str, float] = {}  # stages of the last build, seconds since the epoch
+        self.timing: dict[str, float] = {}  # the last build: stage times (epoch s), durations (s)
 
     def snapshot(self) -> dict[str, Any]:
         return {
@@ -150,11 +182,16 @@ class ViewerServer:
         Rebuild when the model or a local module it imports changes.
     polling : bool or None
         Poll file times instead of using ``watchfiles``; None uses watchfiles when installed.
+    memory_limit : int, None or "default"
+        Bytes of address space a build worker may use; "default" is
+        :func:`default_memory_limit`, None no limit.
+    max_streams : int
+        Pages that may listen for updates at once (:data:`MAX_STREAMS`); more get a 503.
 
     Raises
     ------
     InputError
-        For a non-loopback host.
+        For a non-loopback host, or a memory limit or stream count that is not positive.
     """
 
     def __init__(
@@ -166,11 +203,24 @@ class ViewerServer:
         timeout: float = 60.0,
         watch: bool = True,
         polling: bool | None = None,
+        memory_limit: int | str | None = "default",
+        max_streams: int = MAX_STREAMS,
     ) -> None:
         self.host = check_loopback(host)
         self.model = Path(model)
         self.assignments = list(assignments)
-        self.pool = WorkerPool(timeout)
+        if memory_limit == "default":
+            memory_limit = default_memory_limit()
+        if memory_limit is not None and not (isinstance(memory_limit, int) and memory_limit > 0):
+            raise InputError(
+                f"expected a memory limit in bytes (a positive int) or None, got {memory_limit!r}"
+            )
+        if not (isinstance(max_streams, int) and max_streams > 0):
+            raise InputError(f"expected a positive number of event streams, got {max_streams!r}")
+        self.memory_limit = memory_limit
+        self.max_streams = max_streams
+        self._streams = threading.BoundedSemaphore(max_streams)
+        self.pool = WorkerPool(timeout, memory_limit)
         self.state = _State()
         self.static = static_files()
         self.outputs = Path(tempfile.mkdtemp(prefix="dqcad-view-"))
@@ -181,10 +231,12 @@ class ViewerServer:
         self._builds = 0
         self._stop = threading.Event()
         self._step_lock = threading.Lock()
-        self._shown_stamps: dict[str, tuple[int, int] | None] = {}
         self._watch_enabled = watch
         self._polling = polling
         self._watch_restart = threading.Event()
+        #: the watched files' stamps as the latest build saw them: a watcher that starts (or
+        #: restarts) compares against these, so a save before it was watching is not lost
+        self._build_stamps: dict[str, tuple[int, int] | None] = {}
         self.httpd = ThreadingHTTPServer((self.host, port), _handler(self))
         self.httpd.daemon_threads = True
         self.port = self.httpd.server_address[1]
@@ -292,10 +344,13 @@ class ViewerServer:
         timing = {"changed": self.state.changed_at or 0.0, "started": time.time()}
         reply = self.pool.run(job, self.watch_files)
         timing["replied"] = time.time()
-        timing["worker"] = reply.get("time") or 0.0
+        for key, name in (("worker", "time"), ("worker_cpu", "cpu"), ("build_cpu", "build_cpu")):
+            timing[key] = reply.get(name) or 0.0  # durations in seconds
         if reply.get("watch"):
             folders = _folders(self.watch_files)
             self.watch_files = list(reply["watch"])
+            # what this build saw: the stamps from before it ran, and the files it found now
+            self._build_stamps = {**_stamps(self.watch_files), **before}
             if _folders(self.watch_files) != folders:
                 self._watch_restart.set()
         # a save while the worker ran (or while the watcher restarted) must not be lost
@@ -304,7 +359,6 @@ class ViewerServer:
             self.request_build()
         schema = reply.get("schema") or self.state.schema
         if reply.get("ok"):
-            self._shown_stamps = before  # the sources of what is shown, for the STEP export
             previous = self.state.build_dir
             self._publish(
                 status="ready",
@@ -314,6 +368,7 @@ class ViewerServer:
                 build_time=reply.get("build_time"),
                 triangles=reply.get("triangles"),
                 build_dir=folder,
+                sources=before,  # the stamps of what is shown's sources, for the STEP export
                 version=self.state.version + 1,
                 timing=timing,
             )
@@ -343,43 +398,53 @@ class ViewerServer:
                     raise TimeoutError(f"viewer state did not settle: {snap}")
                 self.state.changed.wait(left)
 
-    def step_file(self) -> Path:
-        """Build the STEP file of what is shown, in a worker, once per build; return its path.
+    def step_bytes(self) -> bytes:
+        """The STEP file of what is shown, built in a worker once per build.
+
+        The file is written to a folder of its own, so a rebuild that replaces the shown model
+        meanwhile does not take it away: the answer is the STEP of what was shown when asked.
+
+        Returns
+        -------
+        bytes
 
         Raises
         ------
         InputError
-            When there is no model to export, or the export fails (the message says why).
+            When there is no model to export, the model's files changed since the shown build,
+            or the export fails (the message says why).
         """
         with self._step_lock:
-            folder = self.state.build_dir
+            with self.state.changed:  # one build's folder, values and sources
+                folder, values = self.state.build_dir, self.state.values
+                shown = dict(self.state.sources)
             if folder is None:
                 raise InputError("no model has been built yet")
-            target = folder / "model.step"
-            if target.is_file():
-                return target
-            job = {
-                "job": "step",
-                "model": str(self.model),
-                "values": self.state.values,
-                "assignments": [],
-                "out": str(folder),
-            }
-            self._check_shown_sources(target)
-            reply = self.pool.run(job, self.watch_files)
-            if not reply.get("ok") or not target.is_file():
-                raise InputError(f"STEP export failed: {reply.get('error')}")
-            self._check_shown_sources(target)  # a save while the worker ran
-            return target
-
-    def _check_shown_sources(self, target: Path) -> None:
-        """Refuse a STEP export when the model's files changed since the shown build."""
-        if _stamps(list(self._shown_stamps)) != self._shown_stamps:
-            target.unlink(missing_ok=True)
-            raise InputError(
-                "the model's files changed since the shown build, so its STEP file would not "
-                "be what is shown; wait for the rebuild and download again"
-            )
+            cached = folder / "model.step"
+            with contextlib.suppress(OSError):
+                return cached.read_bytes()
+            _check_sources(shown)
+            out = Path(tempfile.mkdtemp(prefix="step", dir=self.outputs))
+            try:
+                job = {
+                    "job": "step",
+                    "model": str(self.model),
+                    "values": values,
+                    "assignments": [],
+                    "out": str(out),
+                }
+                reply = self.pool.run(job, self.watch_files)
+                target = out / "model.step"
+                if not reply.get("ok") or not target.is_file():
+                    raise InputError(f"STEP export failed: {reply.get('error')}")
+                _check_sources(shown)  # a save while the worker ran
+                data = target.read_bytes()
+                with contextlib.suppress(OSError):  # kept for the next download of this build
+                    if folder.is_dir():
+                        os.replace(target, cached)
+                return data
+            finally:
+                shutil.rmtree(out, ignore_errors=True)
 
     def mesh_file(self, kind: str) -> bytes:
         """STL or 3MF bytes of what is shown, written from the build's mesh.
@@ -387,7 +452,7 @@ class ViewerServer:
         Raises
         ------
         InputError
-            When there is no model yet.
+            When there is no model yet, or a rebuild replaced it while it was read.
         """
         import numpy as np
 
@@ -396,7 +461,12 @@ class ViewerServer:
         folder = self.state.build_dir
         if folder is None:
             raise InputError("no model has been built yet")
-        vertices, faces = np.load(folder / "vertices.npy"), np.load(folder / "faces.npy")
+        try:
+            vertices, faces = np.load(folder / "vertices.npy"), np.load(folder / "faces.npy")
+        except OSError:
+            raise InputError(
+                "a rebuild replaced the shown model meanwhile; download again"
+            ) from None
         stream = io.BytesIO()
         mesh_formats["." + kind](vertices, faces, stream)  # type: ignore[arg-type]
         return stream.getvalue()
@@ -422,14 +492,31 @@ class ViewerServer:
     def _changed(self) -> None:
         self.request_build(changed_at=time.time())
 
+    def _catch_up(self) -> None:
+        """Rebuild when a watched file differs from what the latest build saw.
+
+        A watcher sees changes from the moment it watches; this covers the time before (its
+        start, a restart on new folders, a thread the machine's load kept waiting).
+        """
+        seen = dict(self._build_stamps)
+        if seen and _stamps(seen) != seen:
+            self._changed()
+
+    def _as_built(self, now: dict[str, Any]) -> dict[str, Any]:
+        """``now``'s files with the stamps the latest build saw (``now``'s own for the rest)."""
+        recorded = self._build_stamps
+        return {name: recorded.get(name, stamp) for name, stamp in now.items()}
+
     def _poll(self) -> None:
-        seen = _stamps(self.watch_files)
+        seen = self._as_built(_stamps(self.watch_files))
         while not self._stop.is_set() and not self._watch_restart.is_set():
             time.sleep(0.1)
             now = _stamps(self.watch_files)  # the list of the latest build
             if set(now) != set(seen):
-                seen = now  # new files: a save during that build was caught by _build_once
-            elif now != seen:
+                # new files: compare them with what the build that found them saw, so a save
+                # between that build and this look is not taken as the starting point
+                seen = self._as_built(now)
+            if now != seen:
                 seen = now
                 self._changed()
 
@@ -450,6 +537,7 @@ class ViewerServer:
         def wanted(_change: Any, path: str) -> bool:
             return str(Path(path).resolve()) in self.watch_files  # the list of the latest build
 
+        caught_up = False
         for changes in watchfiles.watch(
             *sorted(folders),
             watch_filter=wanted,
@@ -457,11 +545,23 @@ class ViewerServer:
             step=20,
             stop_event=stop,
             rust_timeout=500,
-            yield_on_timeout=False,
+            yield_on_timeout=True,  # the first yield says the watch is up: then catch up
         ):
             if changes:
                 self._changed()
+            if not caught_up:
+                caught_up = True
+                self._catch_up()
         stop.set()
+
+
+def _check_sources(shown: dict[str, tuple[int, int] | None]) -> None:
+    """Refuse a STEP export when the model's files changed since the shown build."""
+    if _stamps(list(shown)) != shown:
+        raise InputError(
+            "the model's files changed since the shown build, so its STEP file would not "
+            "be what is shown; wait for the rebuild and download again"
+        )
 
 
 def _folders(files: list[str] | set[str]) -> set[str]:
@@ -605,7 +705,7 @@ class _Handler(BaseHTTPRequestHandler):
             return self._error(HTTPStatus.NOT_FOUND, "not found")
         try:
             if kind == "step":
-                body = self.viewer.step_file().read_bytes()
+                body = self.viewer.step_bytes()
             else:
                 body = self.viewer.mesh_file(kind)
         except InputError as exc:
@@ -614,6 +714,30 @@ class _Handler(BaseHTTPRequestHandler):
         self._send(HTTPStatus.OK, body, DOWNLOADS[kind], {"Content-Disposition": disposition})
 
     def _events(self) -> None:
+        streams = self.viewer._streams
+        if not streams.acquire(blocking=False):  # each stream holds a thread: bound them
+            self.close_connection = True
+            return self._error(
+                HTTPStatus.SERVICE_UNAVAILABLE,
+                f"too many pages are listening to this dqcad view (the limit is "
+                f"{self.viewer.max_streams} event streams); close some of its tabs and reload",
+            )
+        try:
+            self._stream_events()
+        finally:
+            streams.release()
+
+    def _peer_closed(self) -> bool:
+        """Whether the page hung up: its socket reads as closed (a page sends nothing here)."""
+        try:
+            poller = select.poll()  # not select(): no limit on the descriptor's number
+            poller.register(self.connection, select.POLLIN)
+            readable = poller.poll(0)
+            return bool(readable) and self.connection.recv(1, socket.MSG_PEEK) == b""
+        except (OSError, ValueError):
+            return True
+
+    def _stream_events(self) -> None:
         self.send_response(HTTPStatus.OK)
         self.send_header("Content-Type", "text/event-stream")
         self.send_header("Cache-Control", "no-store")
@@ -621,17 +745,21 @@ class _Handler(BaseHTTPRequestHandler):
         self.end_headers()
         state = self.viewer.state
         last = -1
+        quiet_since = time.monotonic()
         try:
-            while not self.viewer._stop.is_set():
+            while not self.viewer._stop.is_set() and not self._peer_closed():
                 with state.changed:
                     if state.seq == last:
-                        state.changed.wait(15.0)
+                        state.changed.wait(0.5)  # short waits: a closed page frees its slot soon
                     snap = state.snapshot()
                 if snap["seq"] != last:
                     last = snap["seq"]
                     self.wfile.write(f"event: state\ndata: {json.dumps(snap)}\n\n".encode())
-                else:
+                elif time.monotonic() - quiet_since > 15.0:
                     self.wfile.write(b": keep-alive\n\n")
+                else:
+                    continue
+                quiet_since = time.monotonic()
                 self.wfile.flush()
         except (BrokenPipeError, ConnectionResetError, OSError):
             pass
