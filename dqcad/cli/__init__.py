@@ -13,10 +13,12 @@ from dqcad.cli.common import (
     EXIT_USAGE,
     PROG,
     HelpFormatter,
+    UsageError,
     add_common_options,
     command_parser,
     report_error,
 )
+from dqcad.errors import InputError
 from dqcad.files import Terminated
 
 __all__ = ["main", "make_parser"]
@@ -82,8 +84,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    from dqcad.limits import check_environment
     from dqcad.workers import hard_deadlines
 
+    try:
+        check_environment()  # a malformed DQCAD_LIMITS is a usage error, before any work
+    except InputError as exc:
+        return report_error(args.command, UsageError(str(exc)), args.debug)
     hard_deadlines()  # a --timeout also stops a build stuck inside a kernel
     try:
         return args.run(args)

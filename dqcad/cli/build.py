@@ -27,6 +27,7 @@ from dqcad.cli.common import (
     format_number,
     positive_float,
     positive_int,
+    timeout_seconds,
 )
 from dqcad.errors import DqcadError, InputError
 
@@ -86,7 +87,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--timeout",
-        type=positive_float,
+        type=timeout_seconds,
         metavar="SECONDS",
         help="stop a parameter set (load, build, mesh, write) that takes longer; default: none",
     )

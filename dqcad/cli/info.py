@@ -130,7 +130,7 @@ def measure_file(path: Path) -> dict[str, Any]:
     if suffix in BREP_SUFFIXES:
         report = measure_step(path)
     else:
-        report = measure(*read_mesh(path))
+        report = measure(*read_mesh(path), self_check=True)
     return {"file": str(path), "format": suffix[1:], **report}
 
 
@@ -241,6 +241,7 @@ def format_report(r: dict[str, Any]) -> str:
                 ("degenerate_triangles", "degenerate triangles"),
                 ("nonfinite_vertices", "vertices with NaN or infinite coordinates"),
                 ("overlapping_shells", "overlapping or wrongly nested shells (self-intersecting)"),
+                ("self_intersections", "pairs of crossing triangles (passes through itself)"),
             )
             if r.get(key)
         ]
@@ -256,6 +257,8 @@ def format_report(r: dict[str, Any]) -> str:
             problems.append("no solid, only surfaces")
     if r["volume"] < 0:
         problems.append("negative volume (inside out)")
+    if not r["valid"] and not problems:
+        problems.append("no triangles" if not r.get("triangles", 1) else "zero volume")
     lines.append(f"  watertight    {'yes' if r['watertight'] else 'no'}")
     verdict = "valid closed solid" if r["valid"] else "NOT a valid closed solid"
     if problems:

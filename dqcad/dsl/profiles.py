@@ -21,6 +21,7 @@ from dqcad.dsl.edges import (
 )
 from dqcad.dsl.planar import signed_area
 from dqcad.errors import GeometryError, InputError
+from dqcad.limits import count
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 Join = Literal["round", "miter"]
@@ -59,6 +60,53 @@ def _check_size(name: str, value: object) -> float:
 
 def _check_segments(segments: object) -> int | None:
     return check_segments(segments, "the profile")
+
+
+#: Thinnest profile accepted, as a fraction of its size: float32 files (STL, 3MF) resolve
+#: about 6e-8 of a coordinate, so walls thinner than this merge in the file.
+THIN_RATIO = 1e-6
+
+
+def check_thickness(profile: Profile, where: str) -> Profile:
+    """Refuse a profile thinner than :data:`THIN_RATIO` of its size; return it unchanged.
+
+    The thickness is the mean width ``2 area / perimeter`` (a strip of width t gives t, an
+    annulus its wall), the size the largest side of the bounding box.
+
+    Parameters
+    ----------
+    profile : Profile
+    where : str
+        What made it, for the message (``"annulus(5, 4.999999999)"``).
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    GeometryError
+        When the mean width is below ``THIN_RATIO`` times the size.
+
+    Examples
+    --------
+    >>> import dqcad
+    >>> from dqcad.dsl.profiles import check_thickness
+    >>> check_thickness(dqcad.annulus(5, 4), "annulus(5, 4)").area > 0
+    True
+    """
+    lo, hi = profile.bounds
+    size = float(np.max(hi - lo))
+    perimeter = sum(loop.length for loop in profile.loops)
+    width = 2.0 * profile.area / perimeter if perimeter > 0 else 0.0
+    if not width >= THIN_RATIO * size:
+        raise GeometryError(
+            f"expected a profile at least {THIN_RATIO:g} of its size thick, got {where}: about "
+            f"{width:.3g} mm wide (twice its area over its perimeter) across {size:.6g} mm, which "
+            f"no float32 file (STL, 3MF) can keep apart; make it at least "
+            f"{THIN_RATIO * size:.3g} mm thick"
+        )
+    return profile
 
 
 class ProfilePolygons(tuple):
@@ -286,6 +334,7 @@ class Profile:
         loops += [_as_loop(h, f"hole {i}") for i, h in enumerate(holes)]
         object.__setattr__(self, "_loops", _validate_loops(tuple(loops)))
         object.__setattr__(self, "_segments", _check_segments(segments))
+        check_thickness(self, "a profile")
 
     @classmethod
     def _trusted(cls, loops: tuple[Loop, ...], segments: int | None) -> Profile:
@@ -410,7 +459,11 @@ class Profile:
         loops = tuple(lp.transformed(m, o) for lp in self._loops)
         if det < 0.0:
             loops = tuple(lp.reversed() for lp in loops)
-        return Profile._trusted(loops, self._segments)
+        out = Profile._trusted(loops, self._segments)
+        stretch = np.linalg.svd(m, compute_uv=False)
+        if stretch[1] < stretch[0] * (1.0 - 1e-12):  # not a similarity: it may thin the profile
+            check_thickness(out, f"a profile transformed by {m.tolist()}")
+        return out
 
     def scaled(self, s: float | Sequence[float]) -> Profile:
         """The profile scaled about the origin by ``s`` or ``(sx, sy)``; negative mirrors.
@@ -762,7 +815,8 @@ def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
     a = _check_size("ellipse semi-axis a", a)
     b = _check_size("ellipse semi-axis b", b)
     edge = ArcEdge((0.0, 0.0), ((a, 0.0), (0.0, b)), 0.0, TAU)
-    return Profile._trusted((Loop((edge,)),), _check_segments(segments))
+    made = Profile._trusted((Loop((edge,)),), _check_segments(segments))
+    return check_thickness(made, f"ellipse({a:g}, {b:g})")
 
 
 def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Profile:
@@ -799,7 +853,8 @@ def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Prof
         raise GeometryError(f"expected r_inner < r_outer for an annulus, got {ri} >= {ro}")
     outer = Loop((ArcEdge.circular((0.0, 0.0), ro),))
     hole = Loop((ArcEdge.circular((0.0, 0.0), ri, 0.0, -TAU),))
-    return Profile._trusted((outer, hole), _check_segments(segments))
+    made = Profile._trusted((outer, hole), _check_segments(segments))
+    return check_thickness(made, f"annulus({ro:.12g}, {ri:.12g})")
 
 
 def rect(w: float, h: float, radius: float = 0.0) -> Profile:
@@ -847,6 +902,10 @@ def rect(w: float, h: float, radius: float = 0.0) -> Profile:
         raise GeometryError(
             f"corner radius {r} is too large for a {w} x {h} rectangle (at most {0.5 * min(w, h)})"
         )
+    if min(w, h) < THIN_RATIO * max(w, h):  # before any edge of the sliver is made
+        corners = np.array([(-w, -h), (w, -h), (w, h), (-w, h)]) * 0.5
+        sliver = Profile._trusted((polygon_loop(corners),), None)
+        return check_thickness(sliver, f"rect({w:g}, {h:g})")
     r = min(r, 0.5 * min(w, h))
     if r <= 1e-12 * max(w, h):
         r = 0.0  # a fillet below coordinate rounding is a sharp corner
@@ -867,7 +926,7 @@ def rect(w: float, h: float, radius: float = 0.0) -> Profile:
             center = (cx - sx * r, cy - sy * r)
             start_angle = math.atan2(-direction[0], direction[1])
             edges.append(ArcEdge.circular(center, r, start_angle, 0.5 * math.pi))
-    return Profile._trusted((Loop(tuple(edges)),), None)
+    return check_thickness(Profile._trusted((Loop(tuple(edges)),), None), f"rect({w:g}, {h:g})")
 
 
 def regular_polygon(n: int, r: float) -> Profile:
@@ -898,7 +957,8 @@ def regular_polygon(n: int, r: float) -> Profile:
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
         raise InputError(f"expected an integer number of sides n >= 3, got {n!r}")
     r = _check_size("regular_polygon radius r", r)
-    a = np.arange(int(n)) * (TAU / int(n))
+    n = count("segments", int(n), f"regular_polygon(n={n})", "give fewer sides")
+    a = np.arange(n) * (TAU / n)
     return Profile._trusted((polygon_loop(r * np.stack([np.cos(a), np.sin(a)], axis=1)),), None)
 
 
