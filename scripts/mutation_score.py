@@ -252,7 +252,11 @@ def run(args: argparse.Namespace) -> int:
                 continue
             command += chosen
         print(f"== {name}: mutmut run ({len(files)} patterns) in {workdir}", flush=True)
-        result = subprocess.run(command, cwd=workdir, env=env, stdout=subprocess.DEVNULL)
+        with open(workdir / "mutmut.log", "w") as log:
+            result = subprocess.run(command, cwd=workdir, env=env, stdout=log, stderr=log)
+        if result.returncode:
+            tail = (workdir / "mutmut.log").read_text(errors="replace").splitlines()[-15:]
+            print(f"mutmut exited with {result.returncode}; its log ends:", *tail, sep="\n")
         code = code or result.returncode
         _report_one(args, name)
     return code

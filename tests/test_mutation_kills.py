@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -141,7 +144,10 @@ def test_two_column_nets_evaluate_and_one_column_is_refused_by_count():
 def test_bezier_lerp_warns_about_its_whole_control_net():
     with pytest.warns(SignWarning, match=r"control net span .* \(frames 0 and 6\)") as record:
         dqcad.bezier_surface(ring_net(4, 2, turn=70.0), [0.5], [0.5], method="lerp")
-    assert record[0].filename == __file__  # the warning points at the caller
+    # the warning points at the caller, not into dqcad; under mutmut its trampoline adds a frame
+    # between the two, so there only the second half can be checked
+    assert not Path(record[0].filename).resolve().is_relative_to(Path(dqcad.__file__).parent)
+    assert record[0].filename == __file__ or "MUTANT_UNDER_TEST" in os.environ
 
 
 def test_broadcast_message_shows_whole_batch_shapes():
