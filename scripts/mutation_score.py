@@ -49,10 +49,17 @@ _CORE_TESTS = [
     "tests/test_surfaces.py",
     "tests/test_fastpath.py",
     "tests/test_mutation_kills.py",
+    "tests/test_mutation_kills_algebra.py",
+    "tests/test_mutation_kills_curves.py",
     "tests/dsl/test_frames.py",
     "tests/dsl/test_framecurve.py",
     "tests/dsl/test_interpolate.py",
 ]
+
+#: Tests of the core subsets left out of mutation runs: the compiled path (mutation runs use
+#: numpy, ``DQCAD_ACCEL=numpy``) and the loader's subprocess tests, which judge no result of the
+#: mutated modules and cost seconds each.
+_CORE_SKIP = "not numba and not accel and not background and not forked and not import_"
 
 #: name -> (paths to mutate, tests that judge them). A path is a module, a folder (all ``.py``
 #: under it) or a glob; a path that no longer exists (a module split into a package) falls back
@@ -177,16 +184,18 @@ def _target(args: argparse.Namespace, target: str) -> tuple[str, list[str], list
     return name, _expand(files), [t for t in tests if (ROOT / t).exists()]
 
 
-def _section(files: list[str], tests: list[str]) -> str:
+def _section(files: list[str], tests: list[str], keyword: str = "") -> str:
     def quoted(items: list[str]) -> str:
         return "[" + ", ".join(json.dumps(i) for i in items) + "]"
+
+    extra = ["-k", keyword] if keyword else []
 
     return (
         "[tool.mutmut]\n"
         'source_paths = ["dqcad/"]\n'
         f"only_mutate = {quoted(files)}\n"
         f"pytest_add_cli_args_test_selection = {quoted(tests)}\n"
-        'pytest_add_cli_args = ["-q", "-x", "-p", "no:cacheprovider"]\n'
+        f"pytest_add_cli_args = {quoted(['-q', '-x', '-p', 'no:cacheprovider', *extra])}\n"
         "\n"
     )
 
@@ -199,7 +208,7 @@ def _with_section(pyproject: str, section: str) -> str:
     return pyproject.rstrip("\n") + "\n\n" + section
 
 
-def _prepare(workdir: Path, files: list[str], tests: list[str]) -> None:
+def _prepare(workdir: Path, files: list[str], tests: list[str], keyword: str) -> None:
     if workdir.exists():
         shutil.rmtree(workdir)
     workdir.mkdir(parents=True)
@@ -212,7 +221,7 @@ def _prepare(workdir: Path, files: list[str], tests: list[str]) -> None:
         elif src.exists():
             shutil.copy2(src, workdir / extra)
     text = (ROOT / "pyproject.toml").read_text()
-    (workdir / "pyproject.toml").write_text(_with_section(text, _section(files, tests)))
+    (workdir / "pyproject.toml").write_text(_with_section(text, _section(files, tests, keyword)))
 
 
 def _sample(workdir: Path, mutmut: Path, env: dict[str, str], n: int, seed: int) -> list[str]:
@@ -241,7 +250,10 @@ def run(args: argparse.Namespace) -> int:
         name, files, tests = _target(args, target)
         workdir = Path(args.workdir) / name
         if args.fresh or not (workdir / "mutants").is_dir():
-            _prepare(workdir, files, tests)
+            keyword = args.keyword
+            if keyword is None:
+                keyword = _CORE_SKIP if "tests/test_fastpath.py" in tests else ""
+            _prepare(workdir, files, tests, keyword)
         # else: resume, mutmut checks only the mutants without a result yet
         env = dict(os.environ, DQCAD_ACCEL="numpy", PYTHONDONTWRITEBYTECODE="1")
         command = [str(mutmut), "run", "--max-children", str(args.max_children)]
@@ -337,6 +349,7 @@ def main() -> int:
     )
     p_run.add_argument("--sample", type=int, default=0, help="check only N mutants at random")
     p_run.add_argument("--seed", type=int, default=16, help="seed of --sample's draw")
+    p_run.add_argument("-k", dest="keyword", help="pytest -k expression for the subset")
     p_run.set_defaults(func=run)
     p_report = sub.add_parser("report", help="print the score per target")
     p_report.add_argument("targets", nargs="*", help=f"among {known}, or paths")
