@@ -1,0 +1,34 @@
+"""Tests written for hand-planted bugs that the suite let through (docs/testing.md).
+
+Each judges against something the code under test does not compute: scipy's rotations, the
+corners of a box, closed-form areas and the bytes of the file as written.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import dqcad
+
+SIZE = (10.0, 6.0, 4.0)  # all sides different: a swapped axis changes the answer
+CORNER = (3.0, 1.0, 2.0)
+
+
+def box_corners() -> np.ndarray:
+    lo = np.array(CORNER)
+    return np.array(
+        [lo + np.array(SIZE) * [i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+    )
+
+
+@pytest.mark.parametrize("angles", [(30.0, 0.0, 0.0), (0.0, 50.0, 0.0), (30.0, 50.0, 70.0)])
+def test_rotated_turns_about_fixed_x_then_y_then_z(angles):
+    # the box's bounding box after the turn is that of its eight corners turned by scipy's
+    # extrinsic "xyz" rotation (a box is convex: its corners are its extreme points)
+    part = dqcad.box(SIZE).translated(*CORNER)
+    turned = Rotation.from_euler("xyz", angles, degrees=True).apply(box_corners())
+    lo, hi = part.rotated(*angles).bounding_box
+    np.testing.assert_allclose(lo, turned.min(axis=0), atol=1e-9)
+    np.testing.assert_allclose(hi, turned.max(axis=0), atol=1e-9)
