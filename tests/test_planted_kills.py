@@ -32,3 +32,22 @@ def test_rotated_turns_about_fixed_x_then_y_then_z(angles):
     lo, hi = part.rotated(*angles).bounding_box
     np.testing.assert_allclose(lo, turned.min(axis=0), atol=1e-9)
     np.testing.assert_allclose(hi, turned.max(axis=0), atol=1e-9)
+
+
+def test_a_mirror_matrix_is_the_reflection_the_mesh_kernel_makes():
+    # an oblique normal with a negative component; the reflection p - 2 (p.n) n, the matrix
+    # Mirrored reports, and manifold3d's own mirror of the mesh must all agree
+    normal = np.array([1.0, -2.0, 2.0])
+    unit = normal / 3.0
+    part = dqcad.box(SIZE).translated(*CORNER)
+    image = part.mirrored(normal)
+    m = image.matrix
+    corners = box_corners()
+    reflected = corners - 2.0 * np.outer(corners @ unit, unit)
+    np.testing.assert_allclose(corners @ m[:3, :3].T + m[:3, 3], reflected, atol=1e-12)
+    assert np.linalg.det(m[:3, :3]) == pytest.approx(-1.0, abs=1e-12)
+    vertices = image.triangles()[0]
+    # every mesh vertex is one of the reflected corners, and every corner is reached
+    distance = np.linalg.norm(vertices[:, None, :] - reflected[None], axis=-1)
+    assert distance.min(axis=1).max() < 1e-9
+    assert distance.min(axis=0).max() < 1e-9
