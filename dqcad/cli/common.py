@@ -123,12 +123,16 @@ def positive_int(text: str) -> int:
     return value
 
 
-def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO = sys.stderr) -> int:
+def report_error(
+    command: str, exc: BaseException, debug: bool, stream: TextIO | None = None
+) -> int:
     """Print an error the way users of a CLI expect and return the exit status.
 
     Model errors show the model's own file, line and message; ``--debug`` adds the full
-    traceback. Unexpected exceptions are reported as internal errors.
+    traceback. Unexpected exceptions are reported as internal errors. ``stream`` defaults to
+    ``sys.stderr`` as it is at the call (so ``contextlib.redirect_stderr`` captures it).
     """
+    stream = sys.stderr if stream is None else stream
     prefix = f"{PROG} {command}: error:"
     if isinstance(exc, UsageError):
         stream.write(f"{prefix} {exc}\n")

@@ -1,0 +1,146 @@
+"""``dqcad build``'s argument handling, in process (``dqcad.cli.main``), one message each.
+
+In process rather than by subprocess so that mutation testing (which cannot follow a child
+process) judges the CLI's checks too; the subprocess tests in ``test_build.py`` cover the same
+route end to end.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from dqcad.cli import main
+from dqcad.cli.common import format_number
+
+MODEL = "import dqcad\n\n\ndef build():\n    return dqcad.box(1)\n"
+
+
+@pytest.fixture
+def model(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text(MODEL)
+    return path
+
+
+def refused(capfd, *argv) -> str:
+    """The last stderr line of a run that must exit with status 2."""
+    try:
+        status = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse's own refusals
+        status = exc.code
+    assert status == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    return err[-1] if not err[-1].startswith("(see") else err[-2]
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("--tolerance", "0", "argument --tolerance: expected a positive finite number, got '0'"),
+        (
+            "--tolerance=",
+            "-1e-3",
+            "argument --tolerance: expected a positive finite number, got '-1e-3'",
+        ),
+        (
+            "--tolerance",
+            "nan",
+            "argument --tolerance: expected a positive finite number, got 'nan'",
+        ),
+        ("--tolerance", "abc", "argument --tolerance: expected a positive number, got 'abc'"),
+        ("--timeout", "inf", "argument --timeout: expected a positive finite number, got 'inf'"),
+        (
+            "--brep-tolerance",
+            "0",
+            "argument --brep-tolerance: expected a positive finite number, got '0'",
+        ),
+        ("-j", "0", "argument -j/--jobs: expected a whole number >= 1, got '0'"),
+        ("-j", "1.5", "argument -j/--jobs: expected a whole number >= 1, got '1.5'"),
+    ],
+)
+def test_numeric_options_are_refused_with_the_option_and_the_value(
+    capfd, model, tmp_path, option, value, message
+):
+    given = [option + value] if option.endswith("=") else [option, value]
+    line = refused(capfd, "build", model, "-o", tmp_path / "x.stl", *given)
+    assert line == f"dqcad build: error: {message}"
+
+
+def test_the_smallest_valid_values_are_accepted(capfd, model, tmp_path):
+    out = tmp_path / "x.stl"
+    assert main(["build", str(model), "-o", str(out), "--tolerance", "1e-300", "-j", "1"]) == 0
+    assert out.stat().st_size == 84 + 50 * 12  # a box: 12 triangles
+
+
+def test_model_and_output_paths_are_checked_before_building(capfd, model, tmp_path):
+    out = tmp_path / "x.stl"
+    assert refused(capfd, "build", tmp_path / "no.py", "-o", out).endswith(
+        f"model file not found: {tmp_path / 'no.py'}"
+    )
+    assert refused(capfd, "build", tmp_path, "-o", out).endswith(
+        f"expected a model file, got the directory {tmp_path}"
+    )
+    (tmp_path / "m.txt").write_text(MODEL)
+    assert refused(capfd, "build", tmp_path / "m.txt", "-o", out).endswith(
+        f"expected a Python model script (.py), got {tmp_path / 'm.txt'}"
+    )
+    missing = tmp_path / "nodir" / "x.stl"
+    assert refused(capfd, "build", model, "-o", missing).endswith(
+        f"output directory does not exist: {missing.parent} (for {missing}); create it first"
+    )
+    assert refused(capfd, "build", model, "-o", out, "--summary", tmp_path).endswith(
+        f"expected an output file name, got the directory {tmp_path}"
+    )
+    assert refused(capfd, "build", model, "-o", out, "--summary", out).endswith(
+        f"--summary {out} is also an output (-o); pick another"
+    )
+    long_name = tmp_path / ("a" * 252 + ".json")
+    assert refused(capfd, "build", model, "-o", out, "--summary", long_name).endswith(
+        f"output file name longer than 255 bytes: {long_name}; shorten it"
+    )
+    assert not out.exists()
+
+
+def test_parameter_set_options(capfd, model, tmp_path):
+    out = tmp_path / "x.stl"
+    sets = tmp_path / "sets.json"
+    sets.write_text(json.dumps({"parameterSets": {"a": {}, "b": {}}, "fileFormatVersion": "1"}))
+    assert refused(capfd, "build", model, "-o", out, "--set", "a").endswith(
+        "--set needs a parameter-set file: --params FILE.json"
+    )
+    assert refused(capfd, "build", model, "-o", out, "--params", tmp_path / "no.json").endswith(
+        f"parameter file not found: {tmp_path / 'no.json'}"
+    )
+    assert refused(capfd, "build", model, "-o", out, "--params", sets, "--set", "c").endswith(
+        f"no parameter set 'c' in {sets}; it has: a, b"
+    )
+    assert refused(capfd, "build", model, "-o", out, "--params", sets).endswith(
+        f"2 parameter sets would all write {out}; put {{set}} in the output name "
+        "(e.g. -o 'out/{set}.stl') or pick one with --set"
+    )
+    # one set picked twice is one set
+    assert (
+        main(
+            ["build", str(model), "-o", str(out), "--params", str(sets), "--set", "b", "--set", "b"]
+        )
+        == 0
+    )
+    assert out.exists()
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (0.0, "0"),
+        (1234.5678, "1234.57"),
+        (1e-3, "0.001"),
+        (9.99e-4, "9.9900e-04"),
+        (1e7, "1.0000e+07"),
+        (9999999.0, "1e+07"),
+        (-2.5, "-2.5"),
+    ],
+)
+def test_measures_print_with_six_digits_and_an_exponent_far_from_one(value, text):
+    assert format_number(value) == text
