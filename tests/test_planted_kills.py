@@ -51,3 +51,25 @@ def test_a_mirror_matrix_is_the_reflection_the_mesh_kernel_makes():
     distance = np.linalg.norm(vertices[:, None, :] - reflected[None], axis=-1)
     assert distance.min(axis=1).max() < 1e-9
     assert distance.min(axis=0).max() < 1e-9
+
+
+def test_text_formats_round_trip_every_float32_vertex(tmp_path):
+    # dqcad writes the float32 mesh the file formats hold; OBJ and 3MF print it with "%.9g",
+    # the fewest digits that give back every float32 exactly. A box turned by an irrational
+    # angle and moved off the origin has no coordinate that is short in decimal, so 7 or 8
+    # digits lose some.
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    part = dqcad.box(SIZE).rotated(0, 0, 100.0 / 7.0).translated(123.456789, -0.0123456789, 7)
+    want = part.triangles()[0].astype(np.float32)
+    part.export(tmp_path / "p.3mf")
+    with zipfile.ZipFile(tmp_path / "p.3mf") as archive:
+        root = ET.fromstring(archive.read("3D/3dmodel.model"))
+    ns = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
+    got = np.array([[float(v.get(k)) for k in "xyz"] for v in root.iter(f"{ns}vertex")])
+    np.testing.assert_array_equal(got.astype(np.float32), want)
+    part.export(tmp_path / "p.obj")
+    lines = (tmp_path / "p.obj").read_text().splitlines()
+    got = np.array([[float(x) for x in line.split()[1:]] for line in lines if line[:2] == "v "])
+    np.testing.assert_array_equal(got.astype(np.float32), want)
