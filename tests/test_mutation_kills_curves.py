@@ -224,3 +224,29 @@ def test_break_parameters_outside_the_domain_are_named():
     assert str(e.value) == "expected break parameters as a 1-D array, got shape (1, 1)"
     assert check_breaks([1.0, 0.5, 0.0, 0.5], closed=True).tolist() == [0.0, 0.5]
     assert check_breaks([1.0, 0.5, 0.0, 0.5], closed=False).tolist() == [0.5]
+
+
+# ---- the finite-difference step shrinks to the smallest gap between breaks -------------------
+
+
+def ring(t):
+    """A frame turning once about Z at radius 10 per unit t: periodic, smooth everywhere."""
+    t = np.asarray(t, dtype=float)
+    turn = dqcad.DualQuaternion.from_axis_angle([0.0, 0.0, 1.0], 2 * np.pi * t)
+    return turn * dqcad.DualQuaternion.from_translation([10.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("closed", "breaks"), [(True, [0.02, 0.98]), (False, [0.5, 0.52]), (True, [0.3, 0.31])]
+)
+def test_the_step_shrinks_to_an_eighth_of_the_smallest_gap(closed, breaks):
+    # the largest step (0.25) is cut to gap / 8 (0.0025 to 0.00125 here): the central and
+    # one-sided 4th-order errors, ~h^4 |c^(5)| / 30 with |c^(5)| = 10 (2 pi)^5, stay below 1e-4;
+    # a step of 0.25 (or the 0.96 gap / 8 = 0.12, the closed gap not counting the wrap) is off
+    # by more than 0.1
+    t = np.array([0.0, 0.1, 0.25, 0.51, 0.7, 0.99]) if closed else np.array([0.1, 0.51, 0.7])
+    linear, angular = dqcad.curve_velocity(ring, t, closed=closed, step=0.25, breaks=breaks)
+    w = 2 * np.pi
+    want = np.stack([-10 * w * np.sin(w * t), 10 * w * np.cos(w * t), 0 * t], axis=1)
+    np.testing.assert_allclose(linear, want, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(angular, np.broadcast_to([0, 0, w], (len(t), 3)), atol=1e-5)
