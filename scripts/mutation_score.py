@@ -80,7 +80,12 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "export": (
         ["dqcad/export.py"],
-        ["tests/test_export.py", "tests/test_formats_readback.py", "tests/test_mutation_kills.py"],
+        [
+            "tests/test_export.py",
+            "tests/test_formats_readback.py",
+            "tests/test_planted_kills.py",
+            "tests/test_mutation_kills_mesh.py",
+        ],
     ),
     "measures": (
         ["dqcad/measures.py"],
@@ -89,7 +94,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/test_validity_failing.py",
             "tests/test_export.py",
             "tests/kernels/test_direct_mesh.py",
-            "tests/test_mutation_kills.py",
+            "tests/test_mutation_kills_mesh.py",
         ],
     ),
     "meshfiles": (
@@ -102,8 +107,8 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "cli-args": (
-        ["dqcad/cli/common.py", "dqcad/cli/params.py"],
-        ["tests/cli/test_build.py", "tests/cli/test_commands.py", "tests/test_mutation_kills.py"],
+        ["dqcad/cli/common.py", "dqcad/cli/build.py"],
+        ["tests/cli/test_arguments.py"],
     ),
     "sections": (
         ["dqcad/bodies/sections.py"],
@@ -146,7 +151,8 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/bodies/test_csg.py",
             "tests/bodies/test_transforms.py",
             "tests/bodies/test_thicken.py",
-            "tests/test_mutation_kills.py",
+            "tests/test_planted_kills.py",
+            "tests/test_mutation_kills_mesh.py",
         ],
     ),
 }
