@@ -170,6 +170,14 @@ def test_the_warning_compares_rotations_only():
         dqcad.bezier_curve(control, [0.5], method="lerp")
 
 
+def test_frames_exactly_half_a_turn_apart_do_not_warn():
+    # 180 degrees is not more than 180: the real parts' dot is cos(90 degrees), 6e-17 >= 0
+    control = np.array([turned(0.0), turned(180.0)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SignWarning)
+        dqcad.bezier_curve(control, [0.5], method="lerp")
+
+
 def test_the_warning_names_the_frames_and_the_fixes():
     control = np.array([turned(0.0), turned(100.0), turned(200.0)])
     with pytest.warns(SignWarning) as record:
@@ -224,6 +232,8 @@ def test_break_parameters_outside_the_domain_are_named():
     assert str(e.value) == "expected break parameters as a 1-D array, got shape (1, 1)"
     assert check_breaks([1.0, 0.5, 0.0, 0.5], closed=True).tolist() == [0.0, 0.5]
     assert check_breaks([1.0, 0.5, 0.0, 0.5], closed=False).tolist() == [0.5]
+    # within the slack of the domain: accepted, and the open ends dropped
+    assert check_breaks([1.0 + DOMAIN_SLACK, -DOMAIN_SLACK, 0.25], closed=False).tolist() == [0.25]
 
 
 # ---- the finite-difference step shrinks to the smallest gap between breaks -------------------
