@@ -73,3 +73,13 @@ def test_text_formats_round_trip_every_float32_vertex(tmp_path):
     lines = (tmp_path / "p.obj").read_text().splitlines()
     got = np.array([[float(x) for x in line.split()[1:]] for line in lines if line[:2] == "v "])
     np.testing.assert_array_equal(got.astype(np.float32), want)
+
+
+def test_areas_are_the_closed_forms_on_both_mesh_routes():
+    # a box through manifold3d, 2 (ab + bc + ca); a prism swept directly to triangles (no
+    # manifold3d), two 4 x 2 caps and a 12 mm perimeter over 5 mm
+    assert dqcad.box(SIZE).area == pytest.approx(2 * (60 + 40 + 24), rel=1e-12)
+    path = dqcad.FrameCurve([dqcad.frame(), dqcad.frame((0, 0, 5))], kind="bezier", method="lerp")
+    prism = dqcad.sweep(dqcad.rect(4, 2), path)
+    assert prism.area == pytest.approx(2 * 8 + 12 * 5, rel=1e-12)
+    assert prism.volume == pytest.approx(40, rel=1e-12)
