@@ -260,3 +260,14 @@ def test_the_step_shrinks_to_an_eighth_of_the_smallest_gap(closed, breaks):
     want = np.stack([-10 * w * np.sin(w * t), 10 * w * np.cos(w * t), 0 * t], axis=1)
     np.testing.assert_allclose(linear, want, rtol=0, atol=1e-4)
     np.testing.assert_allclose(angular, np.broadcast_to([0, 0, w], (len(t), 3)), atol=1e-5)
+
+
+def test_the_ends_of_a_bernstein_blend_are_its_end_frames_without_warnings():
+    # t = 0 and 1 take log(0): the rows are set to the end weights, silently
+    control = translations([[x, x * x, 1.0] for x in range(6)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ends = origins(dqcad.bezier_curve(control, [0.0, 1.0], method="lerp"))
+        weights = dqcad.curves.bernstein_weights(6, np.array([0.0, 1.0]))
+    np.testing.assert_array_equal(ends, [[0.0, 0.0, 1.0], [5.0, 25.0, 1.0]])
+    np.testing.assert_array_equal(weights, [[1, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 1]])
