@@ -11,6 +11,7 @@ for every mutant only the tests of the subset that call the mutated function.
 
 ``--sample N`` checks only N mutants drawn at random (seeded, so a resumed run draws the same
 ones) when a full run would take too long; the score is then over the mutants checked.
+``--recheck`` copies the tests again and re-runs only the survivors, after tests were added.
 
 Examples
 --------
@@ -263,7 +264,19 @@ def run(args: argparse.Namespace) -> int:
         # else: resume, mutmut checks only the mutants without a result yet
         env = dict(os.environ, DQCAD_ACCEL="numpy", PYTHONDONTWRITEBYTECODE="1")
         command = [str(mutmut), "run", "--max-children", str(args.max_children)]
-        if args.sample:
+        if args.recheck:
+            # the tests may have grown since: copy them again and run the survivors only
+            shutil.rmtree(workdir / "tests")
+            shutil.copytree(
+                ROOT / "tests", workdir / "tests", ignore=shutil.ignore_patterns("__pycache__")
+            )
+            statuses = _results(workdir)
+            chosen = sorted(m for m, st in statuses.items() if st in ("survived", "no tests"))
+            if not chosen:
+                _report_one(args, name)
+                continue
+            command += chosen
+        elif args.sample:
             chosen = _sample(workdir, mutmut, env, args.sample, args.seed)
             if not chosen:
                 _report_one(args, name)
@@ -356,6 +369,11 @@ def main() -> int:
     p_run.add_argument("--sample", type=int, default=0, help="check only N mutants at random")
     p_run.add_argument("--seed", type=int, default=16, help="seed of --sample's draw")
     p_run.add_argument("-k", dest="keyword", help="pytest -k expression for the subset")
+    p_run.add_argument(
+        "--recheck",
+        action="store_true",
+        help="copy the tests again and re-run only the surviving mutants (after new tests)",
+    )
     p_run.set_defaults(func=run)
     p_report = sub.add_parser("report", help="print the score per target")
     p_report.add_argument("targets", nargs="*", help=f"among {known}, or paths")
