@@ -1,0 +1,172 @@
+"""The mesh predicate ``dqcad.measures`` on hand-built meshes whose every measure is known.
+
+Written for the mutation run of ``measures.py`` (docs/testing.md): boxes of 8 vertices and 12
+triangles, written out here, judged against their closed-form volume, area and bounds and
+against edge counts worked out by hand.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dqcad.errors import GeometryError
+from dqcad.measures import check_exportable, edge_defects, measure_mesh, weld_float32
+
+#: Outward (counter-clockwise seen from outside) triangles of the unit cube's corners
+#: ``(i, j, k) -> 4 i + 2 j + k``.
+CUBE_FACES = np.array(
+    [
+        [0, 1, 3], [0, 3, 2],  # x = 0
+        [4, 6, 7], [4, 7, 5],  # x = 1
+        [0, 4, 5], [0, 5, 1],  # y = 0
+        [2, 3, 7], [2, 7, 6],  # y = 1
+        [0, 2, 6], [0, 6, 4],  # z = 0
+        [1, 5, 7], [1, 7, 3],  # z = 1
+    ]
+)  # fmt: skip
+
+
+def cuboid(size=(4.0, 3.0, 2.0), corner=(1.0, -2.0, 5.0)):
+    unit = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=float)
+    return unit * size + corner, CUBE_FACES.copy()
+
+
+def joined(*meshes):
+    vertices, faces, offset = [], [], 0
+    for v, f in meshes:
+        vertices.append(v)
+        faces.append(f + offset)
+        offset += len(v)
+    return np.concatenate(vertices), np.concatenate(faces)
+
+
+def test_a_cuboid_measures_its_closed_forms():
+    v, f = cuboid()
+    m = measure_mesh(v, f)
+    assert m == {
+        "triangles": 12,
+        "vertices": 8,
+        "nonfinite_vertices": 0,
+        "volume": pytest.approx(24.0, rel=1e-15),
+        "area": pytest.approx(2 * (12 + 8 + 6), rel=1e-15),
+        "bounding_box": {"min": [1.0, -2.0, 5.0], "max": [5.0, 1.0, 7.0]},
+        "boundary_edges": 0,
+        "non_manifold_edges": 0,
+        "misoriented_edges": 0,
+        "degenerate_triangles": 0,
+        "shells": 1,
+        "watertight": True,
+        "consistent_winding": True,
+        "overlapping_shells": 0,
+        "valid": True,
+    }
+
+
+def test_unused_vertices_do_not_count_in_the_bounds():
+    v, f = cuboid()
+    far = np.concatenate([v, [[1e6, np.nan, -1e6]]])
+    m = measure_mesh(far, f)
+    assert m["bounding_box"] == {"min": [1.0, -2.0, 5.0], "max": [5.0, 1.0, 7.0]}
+    assert m["nonfinite_vertices"] == 0 and m["shells"] == 1 and m["valid"]
+
+
+def test_an_open_cuboid_has_three_boundary_edges():
+    v, f = cuboid()
+    m = measure_mesh(v, f[1:])
+    assert (m["boundary_edges"], m["non_manifold_edges"], m["misoriented_edges"]) == (3, 0, 0)
+    assert not m["watertight"] and not m["consistent_winding"] and not m["valid"]
+
+
+def test_one_flipped_triangle_misorients_its_three_edges():
+    v, f = cuboid()
+    f[4] = f[4][::-1]
+    m = measure_mesh(v, f)
+    assert m["watertight"] and m["misoriented_edges"] == 3 and not m["valid"]
+
+
+def test_three_triangles_on_one_edge_are_non_manifold():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0, -1, 0]], dtype=float)
+    counts = edge_defects(np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]]), len(v))
+    assert counts == {
+        "boundary_edges": 6,
+        "non_manifold_edges": 1,
+        "misoriented_edges": 0,
+        "degenerate_triangles": 0,
+    }
+    assert edge_defects(np.array([[0, 0, 1], [2, 3, 3], [4, 1, 4]]), 5)["degenerate_triangles"] == 3
+
+
+def test_inside_out_and_degenerate_meshes_are_refused_with_their_reason():
+    v, f = cuboid()
+    m = measure_mesh(v, f[:, ::-1])
+    assert m["volume"] == pytest.approx(-24.0) and m["consistent_winding"] and not m["valid"]
+    with pytest.raises(GeometryError) as e:
+        check_exportable(v, f[:, ::-1], False, "x.obj")
+    assert str(e.value) == (
+        "cannot write x.obj: the mesh is not a valid closed solid (volume -24 mm^3 (inside out "
+        "or empty)); as written, 'dqcad info' would reject it"
+    )
+    with pytest.raises(GeometryError) as e:
+        check_exportable(v, f[1:], True, "x.stl")
+    assert "(3 open (boundary) edges)" in str(e.value)
+    nan = v.copy()
+    nan[7] = np.nan
+    m = measure_mesh(nan, f)
+    assert m["nonfinite_vertices"] == 1 and not m["valid"]
+    with pytest.raises(GeometryError) as e:
+        check_exportable(nan, f, False, "x.obj")
+    assert "1 vertices with NaN or infinite coordinates" in str(e.value)
+    empty = measure_mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
+    assert empty["triangles"] == 0 and not empty["valid"] and empty["bounding_box"] is None
+
+
+def test_shells_apart_nested_as_a_cavity_crossing_and_wrongly_nested():
+    outer = cuboid((10.0, 10.0, 10.0), (0.0, 0.0, 0.0))
+    apart = cuboid((2.0, 2.0, 2.0), (20.0, 0.0, 0.0))
+    inner_v, inner_f = cuboid((2.0, 2.0, 2.0), (4.0, 4.0, 4.0))
+    crossing = cuboid((4.0, 4.0, 4.0), (8.0, 8.0, 8.0))
+    m = measure_mesh(*joined(outer, apart))
+    assert (m["shells"], m["overlapping_shells"], m["valid"]) == (2, 0, True)
+    assert m["volume"] == pytest.approx(1008.0)
+    cavity = measure_mesh(*joined(outer, (inner_v, inner_f[:, ::-1])))
+    assert (cavity["shells"], cavity["overlapping_shells"], cavity["valid"]) == (2, 0, True)
+    assert cavity["volume"] == pytest.approx(992.0)
+    both_out = measure_mesh(*joined(outer, (inner_v, inner_f)))
+    assert (both_out["overlapping_shells"], both_out["valid"]) == (1, False)
+    crossed = measure_mesh(*joined(outer, crossing))
+    assert (crossed["overlapping_shells"], crossed["valid"]) == (1, False)
+    with pytest.raises(GeometryError) as e:
+        check_exportable(*joined(outer, crossing), False, "x.obj")
+    assert "(1 overlapping or wrongly nested shells)" in str(e.value)
+
+
+def test_float32_welding_merges_what_readers_merge():
+    points = np.array([[0.0, -0.0, 1.0], [0.0, 0.0, 1.0], [1.0 + 1e-9, 0, 0], [1.0, 0, 0]])
+    vertices, faces = weld_float32(points[[0, 1, 2, 3, 0, 2]])
+    assert vertices.dtype == np.float64 and faces.dtype == np.int64
+    assert vertices.tolist() == [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]
+    assert faces.tolist() == [[0, 0, 1], [1, 0, 1]]
+
+
+def test_a_part_far_from_the_origin_is_refused_with_the_reach_and_the_fix():
+    v, f = cuboid((1e-3, 1e-3, 1e-3), (2e5, 0.0, 0.0))
+    with pytest.raises(GeometryError) as e:
+        check_exportable(v, f, True, "far.stl")
+    assert str(e.value).startswith(
+        "cannot write far.stl: coordinates reach 200000 mm from the origin, where float32 (the "
+        "format's precision) resolves only 0.0156 mm, so 4 of 8 vertices would merge; "
+    )
+    assert str(e.value).endswith(
+        "move the part nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) or write STEP"
+    )
+    # the same part as text (no float32) is fine, and so is a thin one at the origin in float64
+    assert check_exportable(v, f, False, "far.obj")["valid"]
+    # a sliver 1e-8 thick 4 mm from the middle of the part: merged wherever the part sits
+    thin = joined(cuboid((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)), cuboid((1e-8, 1, 1), (9, 20, 0)))
+    with pytest.raises(GeometryError) as e:
+        check_exportable(*thin, True, "thin.stl")
+    assert str(e.value).startswith(
+        "cannot write thin.stl: the part has features thinner than float32 (the format's "
+        "precision) resolves, so 4 of 16 vertices would merge, wherever the part sits; "
+    )
