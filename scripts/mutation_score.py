@@ -11,7 +11,8 @@ for every mutant only the tests of the subset that call the mutated function.
 
 ``--sample N`` checks only N mutants drawn at random (seeded, so a resumed run draws the same
 ones) when a full run would take too long; the score is then over the mutants checked.
-``--recheck`` copies the tests again and re-runs only the survivors, after tests were added.
+``--recheck`` copies the tests again after tests were added; mutmut then forgets the result of
+every mutant whose tests changed, and the run checks those (of the sample, with ``--sample``).
 
 Examples
 --------
@@ -265,18 +266,13 @@ def run(args: argparse.Namespace) -> int:
         env = dict(os.environ, DQCAD_ACCEL="numpy", PYTHONDONTWRITEBYTECODE="1")
         command = [str(mutmut), "run", "--max-children", str(args.max_children)]
         if args.recheck:
-            # the tests may have grown since: copy them again and run the survivors only
+            # the tests grew since: copy them again. mutmut then forgets the result of every
+            # mutant whose tests changed, and the run below checks those again.
             shutil.rmtree(workdir / "tests")
             shutil.copytree(
                 ROOT / "tests", workdir / "tests", ignore=shutil.ignore_patterns("__pycache__")
             )
-            statuses = _results(workdir)
-            chosen = sorted(m for m, st in statuses.items() if st in ("survived", "no tests"))
-            if not chosen:
-                _report_one(args, name)
-                continue
-            command += chosen
-        elif args.sample:
+        if args.sample:
             chosen = _sample(workdir, mutmut, env, args.sample, args.seed)
             if not chosen:
                 _report_one(args, name)
@@ -372,7 +368,7 @@ def main() -> int:
     p_run.add_argument(
         "--recheck",
         action="store_true",
-        help="copy the tests again and re-run only the surviving mutants (after new tests)",
+        help="copy the tests again (after new tests); mutants whose tests changed are re-run",
     )
     p_run.set_defaults(func=run)
     p_report = sub.add_parser("report", help="print the score per target")
