@@ -67,7 +67,7 @@ _CORE_SKIP = "not numba and not accel and not background and not forked and not 
 #: under it) or a glob; a path that no longer exists (a module split into a package) falls back
 #: to the package of the same name.
 MODULES: dict[str, tuple[list[str], list[str]]] = {
-    "algebra": (["dqcad/algebra.py"], _CORE_TESTS),
+    "algebra": (["dqcad/algebra/"], _CORE_TESTS),
     "interpolation": (["dqcad/interpolation.py"], _CORE_TESTS),
     "curves": (["dqcad/curves.py"], _CORE_TESTS + ["tests/dsl/test_framenet.py"]),
     "surfaces": (["dqcad/surfaces.py"], _CORE_TESTS + ["tests/dsl/test_framenet.py"]),

@@ -1,4 +1,9 @@
-"""The batch-aware, immutable DualQuaternion value type and its array-level kernels."""
+"""The batch-aware, immutable DualQuaternion value type.
+
+Its array-level kernels live in ``dqcad.algebra._kernels`` and the checks and conversions of
+what users pass in ``dqcad.algebra._convert``; ``check_array``, ``check_dual_quaternions`` and
+the constants are importable from here.
+"""
 
 from __future__ import annotations
 
@@ -7,292 +12,35 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.algebra import _convert
+from dqcad.algebra._convert import (
+    _broadcast_batch,
+    _finite_result,
+    _refuse_zero,
+    check_array,
+    check_dual_quaternions,
+)
+from dqcad.algebra._kernels import (
+    MATRIX_TOLERANCE,
+    SERIES_ANGLE,
+    SMALL_ANGLE,
+    ZERO_NORM,
+    _dqconj,
+    _dqmul,
+    _exp,
+    _from_rotation_translation,
+    _homogeneous,
+    _log,
+    _normalize,
+    _real_norm,
+    _rotation_matrix,
+    _same_transforms,
+    _translation,
+)
 from dqcad.errors import InputError
 
-#: Below this norm of the rotation's vector part a screw is treated as a pure translation.
-#: With the atan2 formulas the general path stays accurate down to |v_r| ~ 1e-14.
-SMALL_ANGLE = 1e-12
-
-#: Rotation angles below this use the series form of the SE(3) Jacobian coefficients.
-SERIES_ANGLE = 1e-3
-
-#: A real part with a norm below this cannot be normalised: it is no rigid transform.
-ZERO_NORM = 1e-12
-
-#: Largest deviation from a rigid transform accepted by :meth:`DualQuaternion.from_matrix`.
-MATRIX_TOLERANCE = 1e-6
-
-
-# ----------------------------------------------------------------------------------------------
-# array kernels: private, trusted input, shapes (..., 4) and (..., 8), broadcasting
-# ----------------------------------------------------------------------------------------------
-
-
-def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of quaternions ``(..., 4)`` in ``(w, x, y, z)`` order."""
-    aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
-    bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return np.stack(
-        (
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ),
-        axis=-1,
-    )
-
-
-def _qconj(q: np.ndarray) -> np.ndarray:
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
-
-
-def _dqmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Product of dual quaternions ``(..., 8)``: (ar + e ad)(br + e bd)."""
-    ar, ad = a[..., :4], a[..., 4:]
-    br, bd = b[..., :4], b[..., 4:]
-    return np.concatenate((_qmul(ar, br), _qmul(ar, bd) + _qmul(ad, br)), axis=-1)
-
-
-def _dqconj(q: np.ndarray) -> np.ndarray:
-    """Quaternion conjugate on both parts; the inverse of a unit dual quaternion."""
-    return q * np.array([1.0, -1.0, -1.0, -1.0, 1.0, -1.0, -1.0, -1.0])
-
-
-def _real_norm(q: np.ndarray) -> np.ndarray:
-    return np.sqrt(np.einsum("...i,...i->...", q[..., :4], q[..., :4]))
-
-
-def _normalize(q: np.ndarray) -> np.ndarray:
-    """The only correct normalisation: r = qr/|qr|, d = qd/|qr|, d -= (r.d) r (keeps t)."""
-    n = _real_norm(q)[..., None]
-    r = q[..., :4] / n
-    d = q[..., 4:] / n
-    d = d - np.einsum("...i,...i->...", r, d)[..., None] * r
-    return np.concatenate((r, d), axis=-1)
-
-
-def _translation(q: np.ndarray) -> np.ndarray:
-    """t = 2 vec(qd qr*) / |qr|^2: correct for raw (LERP) values as well as unit ones."""
-    r, d = q[..., :4], q[..., 4:]
-    n2 = np.einsum("...i,...i->...", r, r)
-    t = 2.0 * _qmul(d, _qconj(r))[..., 1:]
-    return t / n2[..., None]
-
-
-def _from_rotation_translation(r: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Pose x -> R x + t with unit quaternion ``r`` (..., 4) and ``t`` (..., 3)."""
-    shape = np.broadcast_shapes(r.shape[:-1], t.shape[:-1])
-    r = np.broadcast_to(r, (*shape, 4))
-    t = np.broadcast_to(t, (*shape, 3))
-    tq = np.concatenate((np.zeros((*shape, 1)), t), axis=-1)
-    return np.concatenate((r, 0.5 * _qmul(tq, r)), axis=-1)
-
-
-def _rotation_matrix(r: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` of quaternions ``(..., 4)`` (any non-zero norm)."""
-    n2 = np.einsum("...i,...i->...", r, r)
-    s = 2.0 / n2
-    w, x, y, z = r[..., 0], r[..., 1], r[..., 2], r[..., 3]
-    m = np.empty((*r.shape[:-1], 3, 3))
-    m[..., 0, 0] = 1.0 - s * (y * y + z * z)
-    m[..., 0, 1] = s * (x * y - w * z)
-    m[..., 0, 2] = s * (x * z + w * y)
-    m[..., 1, 0] = s * (x * y + w * z)
-    m[..., 1, 1] = 1.0 - s * (x * x + z * z)
-    m[..., 1, 2] = s * (y * z - w * x)
-    m[..., 2, 0] = s * (x * z - w * y)
-    m[..., 2, 1] = s * (y * z + w * x)
-    m[..., 2, 2] = 1.0 - s * (x * x + y * y)
-    return m
-
-
-def _quaternion_from_rotation_matrix(m: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(..., 4)``, ``w >= 0``, of rotation matrices ``(..., 3, 3)``.
-
-    Shepperd's method: of four formulas for ``4 q_k q`` (one per component) use the one whose
-    ``q_k`` is largest, so that the division is never by a small number.
-    """
-    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
-    a, b, c = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
-    d, e, f = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
-    candidates = np.stack(
-        (
-            np.stack((1.0 + m00 + m11 + m22, a, b, c), axis=-1),
-            np.stack((a, 1.0 + m00 - m11 - m22, d, e), axis=-1),
-            np.stack((b, d, 1.0 - m00 + m11 - m22, f), axis=-1),
-            np.stack((c, e, f, 1.0 - m00 - m11 + m22), axis=-1),
-        ),
-        axis=-2,
-    )  # row k is 4 q_k q; its diagonal entry is 4 q_k^2
-    k = np.argmax(np.diagonal(candidates, axis1=-2, axis2=-1), axis=-1)
-    q = np.take_along_axis(candidates, k[..., None, None], axis=-2)[..., 0, :]
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    return np.where(q[..., :1] < 0.0, -q, q)
-
-
-def _log(q: np.ndarray) -> np.ndarray:
-    """Twist ``(..., 6)`` = (omega, v) of unit dual quaternions, taking the shortest screw.
-
-    ``omega = theta * axis`` and ``v`` is the velocity of the origin, so that ``exp(s * log(q))``
-    is the screw motion ``q**s``.  Sign-invariant: q and -q give the same twist.
-    """
-    r, d = q[..., :4], q[..., 4:]
-    sign = np.where(r[..., :1] < 0.0, -1.0, 1.0)
-    r = r * sign
-    d = d * sign
-    w = r[..., 0]
-    vec = r[..., 1:]
-    s = np.sqrt(np.einsum("...i,...i->...", vec, vec))
-    half = np.arctan2(s, w)  # theta / 2, in [0, pi/2]
-    small = s < SMALL_ANGLE
-    safe_s = np.where(small, 1.0, s)
-    # 2*atan2(s, w)/s is smooth through s = 0 where it tends to 2/w.
-    f = np.where(small, 2.0 / w, 2.0 * half / safe_s)
-    omega = vec * f[..., None]
-    t = 2.0 * _qmul(d, _qconj(r))[..., 1:]
-    theta = 2.0 * half
-    # v = J^-1(omega) t with J^-1 = I - [w]x/2 + c [w]x^2, c = 1/theta^2 - cot(theta/2)/(2 theta).
-    series = theta < SERIES_ANGLE
-    safe_theta = np.where(series, 1.0, theta)
-    c = np.where(
-        series,
-        1.0 / 12.0 + theta * theta / 720.0,
-        1.0 / safe_theta**2 - w / (2.0 * safe_theta * np.where(series, 1.0, s)),
-    )
-    wxt = np.cross(omega, t)
-    v = t - 0.5 * wxt + c[..., None] * np.cross(omega, wxt)
-    return np.concatenate((omega, v), axis=-1)
-
-
-def _exp(xi: np.ndarray) -> np.ndarray:
-    """Unit dual quaternions of twists ``(..., 6)`` = (omega, v); inverse of :func:`_log`."""
-    omega, v = xi[..., :3], xi[..., 3:]
-    theta = np.sqrt(np.einsum("...i,...i->...", omega, omega))
-    series = theta < SERIES_ANGLE
-    safe = np.where(series, 1.0, theta)
-    half = 0.5 * theta
-    sinc_half = np.where(series, 0.5 - theta * theta / 48.0, np.sin(half) / safe)
-    r = np.concatenate((np.cos(half)[..., None], omega * sinc_half[..., None]), axis=-1)
-    t2 = theta * theta
-    a = np.where(series, 0.5 - t2 / 24.0, (1.0 - np.cos(theta)) / safe**2)
-    b = np.where(series, 1.0 / 6.0 - t2 / 120.0, (theta - np.sin(theta)) / safe**3)
-    wxv = np.cross(omega, v)
-    t = v + a[..., None] * wxv + b[..., None] * np.cross(omega, wxv)
-    return _from_rotation_translation(r, t)
-
-
-def _align_signs(q: np.ndarray, axis: int = 0) -> np.ndarray:
-    """Flip elements along ``axis`` so that consecutive real parts have non-negative dots."""
-    q = np.moveaxis(np.array(q, dtype=float), axis, 0)
-    dots = np.einsum("i...j,i...j->i...", q[1:, ..., :4], q[:-1, ..., :4])
-    flips = np.cumprod(np.where(dots < 0.0, -1.0, 1.0), axis=0)
-    q[1:] *= flips[..., None]
-    return np.moveaxis(q, 0, axis)
-
-
-# ----------------------------------------------------------------------------------------------
-# validation at the public boundary
-# ----------------------------------------------------------------------------------------------
-
-
-def _finite_result(a: np.ndarray, what: str = "dual quaternion") -> np.ndarray:
-    """``a`` when every component is finite; else InputError: the arithmetic overflowed.
-
-    Every result of the algebra passes here, so huge inputs (translations of 1e200 mm,
-    exponents of 1e300) never come back as inf or NaN.
-    """
-    if np.isfinite(a).all():
-        return a
-    flat = int(np.argmax(~np.isfinite(a).reshape(-1)))
-    raise InputError(
-        f"the {what} result overflowed to inf or NaN (component {flat} of a {a.shape} array): "
-        "the inputs are too large for float64 arithmetic (translations, exponents or twists "
-        "beyond about 1e150); keep translations well below 1e12 mm and exponents moderate"
-    )
-
-
-def _index_text(flat_index: int, shape: tuple[int, ...]) -> str:
-    if not shape:
-        return ""
-    idx = np.unravel_index(flat_index, shape)
-    return " at index " + (str(int(idx[0])) if len(idx) == 1 else str(tuple(int(i) for i in idx)))
-
-
-def check_array(x: Any, last: tuple[int, ...], name: str) -> np.ndarray:
-    """Return ``x`` as a float64 array whose trailing dimensions are ``last``, all finite.
-
-    Parameters
-    ----------
-    x : DualQuaternion or array_like, shape (..., *last)
-        The values to check (a DualQuaternion gives its ``(..., 8)`` components).
-    last : tuple of int
-        The required trailing shape, e.g. ``(3,)`` for points or ``(4, 4)`` for matrices.
-    name : str
-        What the values are, for the error message.
-
-    Returns
-    -------
-    ndarray, shape (..., *last)
-        A float64 array (not copied when ``x`` already is one).
-
-    Raises
-    ------
-    InputError
-        When ``x`` is not numeric, its trailing shape is not ``last``, or it holds NaN or
-        infinity (the message names the first bad index).
-    """
-    if isinstance(x, DualQuaternion):
-        x = x._data
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(
-            f"expected {name} as numbers with shape (..., "
-            f"{', '.join(map(str, last))}), got {type(x).__name__}: {exc}"
-        ) from None
-    if a.ndim < len(last) or a.shape[a.ndim - len(last) :] != last:
-        raise InputError(
-            f"expected {name} with shape (..., {', '.join(map(str, last))}), got {a.shape}"
-        )
-    finite = np.isfinite(a).all(axis=tuple(range(a.ndim - len(last), a.ndim)))
-    if not finite.all():
-        bad = int(np.flatnonzero(~finite.reshape(-1))[0])
-        raise InputError(
-            f"expected finite {name}, got NaN or infinity{_index_text(bad, finite.shape)}"
-        )
-    return a
-
-
-def check_dual_quaternions(x: Any, name: str = "dual quaternions") -> np.ndarray:
-    """Return ``x`` as a finite float64 array of shape ``(..., 8)`` with non-zero real parts.
-
-    Parameters
-    ----------
-    x : array_like, shape (..., 8)
-        Dual-quaternion components ``(w, x, y, z, dw, dx, dy, dz)``.
-    name : str
-        What the values are, for the error message.
-
-    Returns
-    -------
-    ndarray, shape (..., 8)
-
-    Raises
-    ------
-    InputError
-        As :func:`check_array`, or when a rotation part ``(w, x, y, z)`` is zero (the message
-        names its index and norm).
-    """
-    a = check_array(x, (8,), name)
-    n = _real_norm(a)
-    if (n < ZERO_NORM).any():
-        bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-        raise InputError(
-            f"expected {name} with a non-zero rotation part, got a zero quaternion"
-            f"{_index_text(bad, n.shape)} (|q_r| = {n.reshape(-1)[bad]:.3g})"
-        )
-    return a
+__all__ = ["DualQuaternion", "as_dual_quaternion_array", "check_array", "check_dual_quaternions"]
+__all__ += ["MATRIX_TOLERANCE", "SERIES_ANGLE", "SMALL_ANGLE", "ZERO_NORM"]
 
 
 def as_dual_quaternion_array(x: Any, name: str = "dual quaternions") -> np.ndarray:
@@ -315,32 +63,7 @@ def as_dual_quaternion_array(x: Any, name: str = "dual quaternions") -> np.ndarr
     InputError
         Non-numeric input, a wrong shape, NaN/inf, a zero rotation part or a non-rigid matrix.
     """
-    if isinstance(x, DualQuaternion):
-        return x._data
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(
-            f"expected {name} as numbers with shape (..., 8) or (..., 4, 4), "
-            f"got {type(x).__name__}: {exc}"
-        ) from None
-    if a.ndim >= 2 and a.shape[-2:] == (4, 4):
-        return DualQuaternion.from_matrix(a)._data
-    return check_dual_quaternions(a, name)
-
-
-def _broadcast_batch(*named: tuple[str, tuple[int, ...]]) -> tuple[int, ...]:
-    """The broadcast of several batch shapes, or an error naming each input's shape."""
-    try:
-        return np.broadcast_shapes(*(shape for _, shape in named))
-    except ValueError:
-        listing = ", ".join(f"{name} {shape}" for name, shape in named)
-        raise InputError(f"expected broadcastable batch shapes, got {listing}") from None
-
-
-# ----------------------------------------------------------------------------------------------
-# the value type
-# ----------------------------------------------------------------------------------------------
+    return x._data if isinstance(x, DualQuaternion) else _convert.transform_array(x, name)
 
 
 class DualQuaternion:
@@ -385,10 +108,7 @@ class DualQuaternion:
     @classmethod
     def _trusted(cls, a: np.ndarray) -> DualQuaternion:
         obj = cls.__new__(cls)
-        a = _finite_result(np.ascontiguousarray(a, dtype=float))
-        if a.flags.writeable:
-            a.flags.writeable = False
-        obj._data = a
+        obj._data = _convert.frozen_result(a)
         return obj
 
     # ---- constructors ------------------------------------------------------------------------
@@ -417,16 +137,7 @@ class DualQuaternion:
         >>> DualQuaternion.identity(3).as_matrix().shape
         (3, 4, 4)
         """
-        dims = (shape,) if isinstance(shape, int | np.integer) else shape
-        try:
-            dims = tuple(dims)
-        except TypeError:
-            dims = (shape,)
-        if any(isinstance(d, bool) or not isinstance(d, int | np.integer) or d < 0 for d in dims):
-            raise InputError(f"expected a batch shape of non-negative ints, got {shape!r}")
-        a = np.zeros((*dims, 8))
-        a[..., 0] = 1.0
-        return cls._trusted(a)
+        return cls._trusted(_convert.identity_array(shape))
 
     @classmethod
     def from_translation(cls, translation: Any) -> DualQuaternion:
@@ -478,17 +189,7 @@ class DualQuaternion:
             A zero quaternion (the message names its index), wrong shapes, non-finite values or
             batch shapes that do not broadcast.
         """
-        q = check_array(quaternion, (4,), "quaternions (w, x, y, z)")
-        n = np.linalg.norm(q, axis=-1)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                f"expected non-zero quaternions, got a zero quaternion{_index_text(bad, n.shape)}"
-            )
-        q = q / n[..., None]
-        t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
-        _broadcast_batch(("quaternions", q.shape[:-1]), ("translations", t.shape[:-1]))
-        return cls._trusted(_from_rotation_translation(q, t))
+        return cls._trusted(_convert.quaternion_array(quaternion, translation))
 
     @classmethod
     def from_axis_angle(
@@ -524,26 +225,7 @@ class DualQuaternion:
         >>> q.transform_points([1, 0, 0]).round(12).tolist()
         [0.0, 1.0, 0.0]
         """
-        ax = check_array(axis, (3,), "rotation axes")
-        n = np.linalg.norm(ax, axis=-1)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                f"expected a non-zero rotation axis, got a zero vector{_index_text(bad, n.shape)}"
-            )
-        ang = check_array(angle, (), "rotation angles")
-        t = np.zeros(3) if translation is None else check_array(translation, (3,), "translations")
-        shape = _broadcast_batch(
-            ("rotation axes", n.shape),
-            ("rotation angles", ang.shape),
-            ("translations", t.shape[:-1]),
-        )
-        if degrees:
-            ang = np.deg2rad(ang)
-        half = 0.5 * np.broadcast_to(ang, shape)
-        unit = np.broadcast_to(ax / n[..., None], (*shape, 3))
-        q = np.concatenate((np.cos(half)[..., None], np.sin(half)[..., None] * unit), axis=-1)
-        return cls._trusted(_from_rotation_translation(q, t))
+        return cls._trusted(_convert.axis_angle_array(axis, angle, degrees, translation))
 
     @classmethod
     def from_euler(cls, seq: str, angles: Any, degrees: bool = False) -> DualQuaternion:
@@ -563,35 +245,7 @@ class DualQuaternion:
         -------
         DualQuaternion, shape (...)
         """
-        if (
-            not isinstance(seq, str)
-            or not 1 <= len(seq) <= 3
-            or not (seq.islower() or seq.isupper())
-            or set(seq.lower()) - set("xyz")
-        ):
-            raise InputError(
-                f"expected an Euler sequence of up to 3 axes from 'xyz' (extrinsic) or 'XYZ' "
-                f"(intrinsic), got {seq!r}"
-            )
-        if len(seq) == 1 and not isinstance(angles, str):
-            # As in scipy, one axis takes angles (...) as well as (..., 1).
-            shape = np.shape(angles)
-            if not shape or shape[-1] != 1:
-                angles = np.expand_dims(angles, -1)
-        a = check_array(angles, (len(seq),), f"Euler angles for {seq!r}")
-        if degrees:
-            a = np.deg2rad(a)
-        unit = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-        q = np.zeros((*a.shape[:-1], 4))
-        q[..., 0] = 1.0
-        for i, axis_name in enumerate(seq.lower()):
-            half = 0.5 * a[..., i]
-            qi = np.concatenate(
-                (np.cos(half)[..., None], np.sin(half)[..., None] * np.array(unit[axis_name])),
-                axis=-1,
-            )
-            q = _qmul(qi, q) if seq.islower() else _qmul(q, qi)
-        return cls._trusted(_from_rotation_translation(q, np.zeros(3)))
+        return cls._trusted(_convert.euler_array(seq, angles, degrees))
 
     @classmethod
     def from_matrix(cls, matrix: Any) -> DualQuaternion:
@@ -624,29 +278,7 @@ class DualQuaternion:
         >>> DualQuaternion.from_matrix(m).translation.tolist()
         [1.0, 2.0, 3.0]
         """
-        m = check_array(matrix, (4, 4), "homogeneous matrices")
-        rot = m[..., :3, :3]
-        flat_r = rot.reshape(-1, 3, 3)
-        gram = np.einsum("kji,kjl->kil", flat_r, flat_r) - np.eye(3)
-        err = np.abs(gram).max(axis=(-2, -1), initial=0.0)
-        det = np.linalg.det(flat_r) if len(flat_r) else np.ones(0)
-        last = np.abs(m[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).reshape(len(flat_r), 4)
-        bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last.max(axis=-1) > MATRIX_TOLERANCE)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            why = (
-                "its last row is not (0, 0, 0, 1)"
-                if last[i].max() > MATRIX_TOLERANCE
-                else "its rotation is a reflection (det < 0)"
-                if det[i] < 0.0
-                else f"its rotation is not orthonormal (|R^T R - I| = {err[i]:.3g})"
-            )
-            raise InputError(
-                f"expected rigid homogeneous matrices, got one that is not rigid"
-                f"{_index_text(i, rot.shape[:-2])}: {why}"
-            )
-        q = _quaternion_from_rotation_matrix(rot)
-        return cls._trusted(_from_rotation_translation(q, m[..., :3, 3]))
+        return cls._trusted(_convert.matrix_array(matrix))
 
     @classmethod
     def from_scipy(cls, rotation: Any, translation: Any = None) -> DualQuaternion:
@@ -668,12 +300,9 @@ class DualQuaternion:
         InputError
             When ``rotation`` has no ``as_quat`` method (is not a scipy Rotation).
         """
-        if not callable(getattr(rotation, "as_quat", None)):
-            raise InputError(
-                f"expected a scipy.spatial.transform.Rotation, got {type(rotation).__name__}"
-            )
-        xyzw = np.asarray(rotation.as_quat(), dtype=float)
-        return cls.from_quaternion(xyzw[..., [3, 0, 1, 2]], translation)
+        return cls._trusted(
+            _convert.quaternion_array(_convert.scipy_quaternions(rotation), translation)
+        )
 
     @classmethod
     def from_screw(
@@ -711,29 +340,7 @@ class DualQuaternion:
         >>> np.round(dq.transform_points([1.0, 0.0, 0.0]), 12) + 0.0
         array([1., 0., 2.])
         """
-        ldir = check_array(direction, (3,), "screw directions")
-        m = check_array(moment, (3,), "screw moments")
-        th = check_array(angle, (), "screw angles")
-        d = check_array(displacement, (), "screw displacements")
-        shape = _broadcast_batch(
-            ("screw directions", ldir.shape[:-1]),
-            ("screw moments", m.shape[:-1]),
-            ("screw angles", th.shape),
-            ("screw displacements", d.shape),
-        )
-        n = np.linalg.norm(ldir, axis=-1)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                f"expected a non-zero screw direction, got a zero vector{_index_text(bad, n.shape)}"
-            )
-        ldir = np.broadcast_to(ldir / n[..., None], (*shape, 3))
-        m = np.broadcast_to(m, (*shape, 3))
-        m = m - np.einsum("...i,...i->...", m, ldir)[..., None] * ldir
-        xi = np.concatenate(
-            (th[..., None] * ldir, d[..., None] * ldir + th[..., None] * m), axis=-1
-        )
-        return cls._trusted(_exp(xi))
+        return cls._trusted(_convert.screw_array(direction, moment, angle, displacement))
 
     @classmethod
     def exp(cls, twist: Any) -> DualQuaternion:
@@ -796,18 +403,9 @@ class DualQuaternion:
         (3,)
         """
         arrays = [
-            np.atleast_2d(as_dual_quaternion_array(x, f"item {i} to concatenate"))
-            for i, x in enumerate(items)
+            as_dual_quaternion_array(x, f"item {i} to concatenate") for i, x in enumerate(items)
         ]
-        if not arrays:
-            raise InputError("expected at least one dual quaternion to concatenate, got none")
-        for i, a in enumerate(arrays[1:], start=1):
-            if a.shape[1:] != arrays[0].shape[1:]:
-                raise InputError(
-                    f"expected items to concatenate with one trailing batch shape, got "
-                    f"{arrays[0].shape[1:-1]} for item 0 and {a.shape[1:-1]} for item {i}"
-                )
-        return cls._trusted(np.concatenate(arrays, axis=0))
+        return cls._trusted(_convert.concatenated(arrays))
 
     # ---- array protocol, indexing -----------------------------------------------------------
 
@@ -1041,24 +639,18 @@ class DualQuaternion:
         -------
         bool
         """
-        a = _normalize(self._data)
-        b = _normalize(as_dual_quaternion_array(other))
-        a, b = np.broadcast_arrays(a, b)
-        same = np.abs(a - b).max(axis=-1) <= atol
-        flipped = np.abs(a + b).max(axis=-1) <= atol
-        return bool(np.all(same | flipped))
+        return _same_transforms(self._data, as_dual_quaternion_array(other), atol)
 
     # ---- geometric accessors (normalising) ---------------------------------------------------
 
     def _checked_rotation_part(self) -> np.ndarray:
         n = _real_norm(self._data)
-        if (n < ZERO_NORM).any():
-            bad = int(np.flatnonzero(n.reshape(-1) < ZERO_NORM)[0])
-            raise InputError(
-                "cannot read a rigid transform from a dual quaternion whose rotation part "
-                f"vanishes{_index_text(bad, n.shape)} (|q_r| = {n.reshape(-1)[bad]:.3g}); "
-                "a LERP blend of opposite control frames does this"
-            )
+        _refuse_zero(
+            n,
+            "cannot read a rigid transform from a dual quaternion whose rotation part vanishes",
+            show_norm=True,
+            then="; a LERP blend of opposite control frames does this",
+        )
         return n
 
     @property
@@ -1109,11 +701,7 @@ class DualQuaternion:
         [1.0, 2.0, 3.0]
         """
         self._checked_rotation_part()
-        m = np.zeros((*self.shape, 4, 4))
-        m[..., :3, :3] = _rotation_matrix(self._data[..., :4])
-        m[..., :3, 3] = _translation(self._data)
-        m[..., 3, 3] = 1.0
-        return m
+        return _homogeneous(self._data)
 
     def as_scipy(self) -> tuple[Any, np.ndarray]:
         """The rotations as a scipy ``Rotation`` and the translations; needs scipy.
@@ -1150,25 +738,7 @@ class DualQuaternion:
         identity has direction ``(0, 0, 1)``, zero moment and zero displacement.  At exactly 180
         degrees the direction may come out either way (with the displacement's sign to match).
         """
-        xi = self.log()
-        omega, v = xi[..., :3], xi[..., 3:]
-        theta = np.linalg.norm(omega, axis=-1)
-        vnorm = np.linalg.norm(v, axis=-1)
-        rotating = theta > SMALL_ANGLE
-        moving = vnorm > SMALL_ANGLE
-        zdir = np.broadcast_to(np.array([0.0, 0.0, 1.0]), omega.shape)
-        ldir = np.where(
-            rotating[..., None],
-            omega / np.where(rotating, theta, 1.0)[..., None],
-            np.where(moving[..., None], v / np.where(moving, vnorm, 1.0)[..., None], zdir),
-        )
-        d = np.einsum("...i,...i->...", ldir, v)
-        moment = np.where(
-            rotating[..., None],
-            (v - d[..., None] * ldir) / np.where(rotating, theta, 1.0)[..., None],
-            0.0,
-        )
-        return ldir, moment, theta, d
+        return _convert.screw_parameters(self.log())
 
     def transform_points(self, points: Any) -> np.ndarray:
         """``R p + t`` for points ``(..., 3)``, broadcasting against the batch.
@@ -1193,12 +763,8 @@ class DualQuaternion:
         >>> f.transform_points([1, 0, 0]).round(12).tolist()
         [10.0, 1.0, 0.0]
         """
-        p = check_array(points, (3,), "points")
-        _broadcast_batch(("transforms", self.shape), ("points", p.shape[:-1]))
-        self._checked_rotation_part()
-        r = _rotation_matrix(self._data[..., :4])
-        moved = np.einsum("...ij,...j->...i", r, p) + _translation(self._data)
-        return _finite_result(moved, "transformed points")
+        rotated = self._rotate(points, "points")
+        return _finite_result(rotated + _translation(self._data), "transformed points")
 
     def transform_vectors(self, vectors: Any) -> np.ndarray:
         """``R v`` for directions or normals ``(..., 3)`` (no translation).
@@ -1223,7 +789,11 @@ class DualQuaternion:
         >>> f.transform_vectors([1, 0, 0]).round(12).tolist()
         [0.0, 1.0, 0.0]
         """
-        v = check_array(vectors, (3,), "vectors")
-        _broadcast_batch(("transforms", self.shape), ("vectors", v.shape[:-1]))
+        return self._rotate(vectors, "vectors")
+
+    def _rotate(self, vectors: Any, name: str) -> np.ndarray:
+        """``R v`` for checked ``(..., 3)`` values called ``name``, broadcast with the batch."""
+        v = check_array(vectors, (3,), name)
+        _broadcast_batch(("transforms", self.shape), (name, v.shape[:-1]))
         self._checked_rotation_part()
         return np.einsum("...ij,...j->...i", _rotation_matrix(self._data[..., :4]), v)
