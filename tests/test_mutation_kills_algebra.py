@@ -195,8 +195,7 @@ def test_array_protocol_dtypes_and_copies():
 def test_repr_shows_six_digits_and_suppresses_tiny_values():
     dq = DQ(np.array([1.0, 1e-20, 0, 0, 0, 0.123456789, 0, 0]))
     assert (
-        repr(dq)
-        == "DualQuaternion([1.       0.       0.       0.       0.       0.123457"
+        repr(dq) == "DualQuaternion([1.       0.       0.       0.       0.       0.123457"
         " 0.       0.      ])"
     )
 
