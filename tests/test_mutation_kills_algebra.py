@@ -390,3 +390,25 @@ def test_matrices_are_accepted_wherever_transforms_are():
     with pytest.raises(InputError) as e:
         DQ.concatenate([np.eye(4), np.diag([1.0, 1, -1, 1])])
     assert "not rigid" in str(e.value) and "reflection" in str(e.value)
+
+
+def test_an_overflowing_result_is_refused_with_the_fix():
+    with pytest.raises(InputError) as e, np.errstate(over="ignore"):
+        DQ.from_axis_angle([0, 0, 1], np.pi / 2, translation=[1.7e308, 1.7e308, 0])
+    assert str(e.value) == (
+        "the dual quaternion result overflowed to inf or NaN (component 5 of a (8,) array): the "
+        "inputs are too large for float64 arithmetic (translations, exponents or twists beyond "
+        "about 1e150); keep translations well below 1e12 mm and exponents moderate"
+    )
+
+
+def test_one_rotation_with_a_batch_of_translations_broadcasts():
+    t = np.arange(18.0).reshape(2, 3, 3)
+    q = np.array([np.cos(0.35), 0.0, np.sin(0.35), 0.0])  # 40.1 degrees about y
+    got = DQ.from_quaternion(q, t)
+    assert got.shape == (2, 3)
+    want = np.broadcast_to(
+        pt.transform_from(pr.matrix_from_quaternion(q), np.zeros(3)), (2, 3, 4, 4)
+    ).copy()
+    want[..., :3, 3] = t
+    np.testing.assert_allclose(got.as_matrix(), want, atol=1e-13)
