@@ -135,11 +135,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "thicken": (
         ["dqcad/bodies/thicken.py"],
-        [
-            "tests/bodies/test_thicken.py",
-            "tests/test_validity_failing.py",
-            "tests/test_mutation_kills.py",
-        ],
+        ["tests/bodies/test_thicken.py", "tests/test_gallery_exact.py"],
     ),
     "mesh-kernel": (
         [
@@ -151,8 +147,6 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/kernels/test_mesh.py",
             "tests/kernels/test_direct_mesh.py",
             "tests/bodies/test_csg.py",
-            "tests/bodies/test_transforms.py",
-            "tests/bodies/test_thicken.py",
             "tests/test_planted_kills.py",
             "tests/test_mutation_kills_mesh.py",
         ],
