@@ -170,3 +170,29 @@ def test_a_part_far_from_the_origin_is_refused_with_the_reach_and_the_fix():
         "cannot write thin.stl: the part has features thinner than float32 (the format's "
         "precision) resolves, so 4 of 16 vertices would merge, wherever the part sits; "
     )
+
+
+def test_each_defect_is_named_in_the_refusal():
+    # two cuboids sharing one edge: that edge carries four triangles
+    a = cuboid((1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    b = cuboid((1.0, 1.0, 1.0), (1.0, 1.0, 0.0))
+    v, f = joined(a, b)
+    welded, index = np.unique(v, axis=0, return_inverse=True)
+    m = measure_mesh(welded, index.reshape(-1)[f])
+    assert (m["non_manifold_edges"], m["boundary_edges"], m["shells"]) == (1, 0, 1)
+    with pytest.raises(GeometryError) as e:
+        check_exportable(*joined(a, b), False, "x.obj")
+    assert "(1 non-manifold edges (shared by more than two triangles))" in str(e.value)
+    v, f = cuboid()
+    f[0] = [0, 0, 3]
+    with pytest.raises(GeometryError) as e:
+        check_exportable(v, f, False, "x.obj")
+    assert "1 degenerate triangles" in str(e.value)
+    f = cuboid()[1]
+    f[4] = f[4][::-1]
+    with pytest.raises(GeometryError) as e:
+        check_exportable(v, f, False, "x.obj")
+    assert "(3 edges with inconsistent winding)" in str(e.value)
+    with pytest.raises(GeometryError) as e:
+        check_exportable(v, np.zeros((0, 3), dtype=int), False, "x.obj")
+    assert "(no triangles)" in str(e.value)
