@@ -118,7 +118,12 @@ def test_inside_out_and_degenerate_meshes_are_refused_with_their_reason():
         check_exportable(nan, f, False, "x.obj")
     assert "1 vertices with NaN or infinite coordinates" in str(e.value)
     empty = measure_mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
-    assert empty["triangles"] == 0 and not empty["valid"] and empty["bounding_box"] is None
+    assert empty == {
+        "triangles": 0, "vertices": 0, "volume": 0.0, "area": 0.0, "bounding_box": None,
+        "boundary_edges": 0, "non_manifold_edges": 0, "misoriented_edges": 0,
+        "degenerate_triangles": 0, "shells": 0, "watertight": False, "consistent_winding": False,
+        "nonfinite_vertices": 0, "overlapping_shells": 0, "valid": False,
+    }  # fmt: skip
 
 
 def test_shells_apart_nested_as_a_cavity_crossing_and_wrongly_nested():
