@@ -83,3 +83,45 @@ def test_areas_are_the_closed_forms_on_both_mesh_routes():
     prism = dqcad.sweep(dqcad.rect(4, 2), path)
     assert prism.area == pytest.approx(2 * 8 + 12 * 5, rel=1e-12)
     assert prism.volume == pytest.approx(40, rel=1e-12)
+
+
+def test_glb_and_3mf_metadata_as_the_formats_define_them(tmp_path):
+    # read with the standard library: the whole GLB node matrix (homogeneous row included)
+    # and asset, the 3MF metadata element and a vertex list holding nothing but vertices
+    import json
+    import struct
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    part = dqcad.box(SIZE).translated(*CORNER)
+    part.export(tmp_path / "p.glb")
+    data = (tmp_path / "p.glb").read_bytes()
+    (length,) = struct.unpack_from("<I", data, 12)
+    document = json.loads(data[20 : 20 + length])
+    assert document["asset"] == {"version": "2.0", "generator": "dqcad"}
+    matrix = np.array(document["nodes"][0]["matrix"]).reshape(4, 4).T  # column-major
+    np.testing.assert_array_equal(
+        matrix, [[1e-3, 0, 0, 0], [0, 0, 1e-3, 0], [0, -1e-3, 0, 0], [0, 0, 0, 1]]
+    )
+    part.export(tmp_path / "p.3mf")
+    with zipfile.ZipFile(tmp_path / "p.3mf") as archive:
+        root = ET.fromstring(archive.read("3D/3dmodel.model"))
+    ns = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
+    (meta,) = root.findall(f"{ns}metadata")
+    assert (meta.get("name"), meta.text) == ("Application", "dqcad")
+    vertices = root.find(f"{ns}resources/{ns}object/{ns}mesh/{ns}vertices")
+    assert (vertices.text or "").strip() == ""
+    assert all((v.tail or "").strip() == "" for v in vertices)
+    assert {v.tag for v in vertices} == {f"{ns}vertex"} and len(vertices) == 8
+
+
+@pytest.mark.parametrize("suffix", [".stl", ".glb", ".3mf"])
+def test_float32_formats_refuse_a_part_that_float32_cannot_hold(tmp_path, suffix):
+    # a 1 um cube 200 m from the origin: float32 resolves 0.0156 mm there, so its corners merge
+    from dqcad.errors import GeometryError
+
+    part = dqcad.box(1e-3).translated(2e5, 0, 0)
+    with pytest.raises(GeometryError, match="coordinates reach 200000 mm from the origin"):
+        part.export(tmp_path / f"p{suffix}")
+    assert not (tmp_path / f"p{suffix}").exists()
+    part.export(tmp_path / "p.obj")  # text in full precision: fine

@@ -13,6 +13,7 @@ import pytest
 
 from dqcad.cli import main
 from dqcad.cli.common import format_number
+from dqcad.tolerances import CHORDAL_TOLERANCE
 
 MODEL = "import dqcad\n\n\ndef build():\n    return dqcad.box(1)\n"
 
@@ -32,7 +33,9 @@ def refused(capfd, *argv) -> str:
         status = exc.code
     assert status == 2
     err = capfd.readouterr().err.strip().splitlines()
-    return err[-1] if not err[-1].startswith("(see") else err[-2]
+    line = err[-1] if not err[-1].startswith("(see") else err[-2]
+    assert line.startswith("dqcad build: error: ")
+    return line
 
 
 @pytest.mark.parametrize(
@@ -144,3 +147,48 @@ def test_parameter_set_options(capfd, model, tmp_path):
 )
 def test_measures_print_with_six_digits_and_an_exponent_far_from_one(value, text):
     assert format_number(value) == text
+
+
+SIZED = (
+    "import dqcad\n\n\ndef build(size: float = 1.0):\n"
+    "    if size > 5:\n        raise ValueError('too big')\n    return dqcad.box(size)\n"
+)
+
+
+def test_parameters_sets_and_the_summary(capfd, tmp_path):
+    model = tmp_path / "p.py"
+    model.write_text(SIZED)
+    summary = tmp_path / "s.json"
+    one = tmp_path / "one.stl"
+    argv = ["build", str(model), "-o", str(one), "-P", "size=3", "--tolerance", "0.05", "-q"]
+    assert main([*argv, "--summary", str(summary)]) == 0
+    report = json.loads(summary.read_text())
+    assert report["tolerance"]["chordal"] == 0.05 and report["ok"] is True
+    (build,) = report["builds"]
+    assert build["parameters"] == {"size": 3.0} and build["ok"] is True
+    (output,) = build["outputs"]
+    assert (output["volume"], output["area"], output["triangles"]) == (27.0, 54.0, 12)
+    assert output["bounding_box"] == {"min": [0.0, 0.0, 0.0], "max": [3.0, 3.0, 3.0]}
+    assert isinstance(report["time"], float) and report["time"] > 0
+    # two sets, one failing: the other is written, the run fails naming the bad set
+    sets = tmp_path / "sets.json"
+    sets.write_text(
+        json.dumps(
+            {"parameterSets": {"a": {"size": "2"}, "b": {"size": "9"}}, "fileFormatVersion": "1"}
+        )
+    )
+    out = tmp_path / "{set}.stl"
+    # --no-cache: the plain route of several sets (with the cache they take the batch route)
+    argv = ["build", str(model), "-o", str(out), "--params", str(sets), "-j", "1", "-q"]
+    status = main([*argv, "--no-cache", "--summary", str(summary)])
+    assert status == 1
+    assert capfd.readouterr().err.strip().splitlines()[-1] == (
+        "dqcad build: error: 1 of 2 parameter sets failed: b"
+    )
+    assert (tmp_path / "a.stl").stat().st_size == 84 + 50 * 12 and not (tmp_path / "b.stl").exists()
+    report = json.loads(summary.read_text())
+    assert report["ok"] is False and report["tolerance"]["chordal"] == CHORDAL_TOLERANCE
+    assert [(b["set"], b["ok"], b.get("status")) for b in report["builds"]] == [
+        ("a", True, None),
+        ("b", False, 1),
+    ]
