@@ -192,3 +192,35 @@ def test_parameters_sets_and_the_summary(capfd, tmp_path):
         ("a", True, None),
         ("b", False, 1),
     ]
+
+
+def test_an_unexpected_exception_is_reported_as_an_internal_error():
+    import io
+
+    from dqcad.cli.common import report_error
+
+    stream = io.StringIO()
+    assert report_error("build", RuntimeError("boom"), False, stream) == 1
+    assert stream.getvalue() == (
+        "dqcad build: error: internal error RuntimeError: boom\n"
+        "(run again with --debug for the traceback, and please report it)\n"
+    )
+
+
+def test_progress_lines_on_a_terminal_and_a_second_stage_after_close():
+    import io
+
+    from dqcad.cli.common import Progress
+
+    stream = io.StringIO()
+    progress = Progress(True, stream)
+    with progress.stage("loading m.py"):
+        pass
+    progress.close()
+    with progress.stage("building"):  # the clock restarts after close()
+        progress.update("building 1 of 2")
+        progress.line("wrote x.stl")
+    progress.close()
+    text = stream.getvalue()
+    assert "\r\x1b[Kloading m.py ... " in text and "\r\x1b[Kbuilding 1 of 2 ... " in text
+    assert "\r\x1b[Kwrote x.stl\n" in text and text.endswith("\r\x1b[K")
