@@ -224,3 +224,12 @@ def test_progress_lines_on_a_terminal_and_a_second_stage_after_close():
     text = stream.getvalue()
     assert "\r\x1b[Kloading m.py ... " in text and "\r\x1b[Kbuilding 1 of 2 ... " in text
     assert "\r\x1b[Kwrote x.stl\n" in text and text.endswith("\r\x1b[K")
+
+
+def test_help_lists_the_common_options(capfd):
+    with pytest.raises(SystemExit) as e:
+        main(["build", "--help"])
+    assert e.value.code == 0
+    out = capfd.readouterr().out
+    for text in ("-q, --quiet", "no progress or result lines on stderr", "-P NAME=VALUE"):
+        assert text in " ".join(out.split())
