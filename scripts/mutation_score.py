@@ -135,7 +135,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "thicken": (
         ["dqcad/bodies/thicken.py"],
-        ["tests/bodies/test_thicken.py", "tests/test_gallery_exact.py"],
+        ["tests/bodies/test_thicken.py"],
     ),
     "mesh-kernel": (
         [
