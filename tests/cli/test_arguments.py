@@ -231,5 +231,6 @@ def test_help_lists_the_common_options(capfd):
         main(["build", "--help"])
     assert e.value.code == 0
     out = capfd.readouterr().out
-    for text in ("-q, --quiet", "no progress or result lines on stderr", "-P NAME=VALUE"):
-        assert text in " ".join(out.split())
+    words = " ".join(out.split())
+    assert "-q, --quiet no progress or result lines on stderr -" in words
+    assert "-P NAME=VALUE, -D NAME=VALUE set a model parameter" in words
