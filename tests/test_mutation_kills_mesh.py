@@ -201,3 +201,74 @@ def test_each_defect_is_named_in_the_refusal():
     with pytest.raises(GeometryError) as e:
         check_exportable(v, np.zeros((0, 3), dtype=int), False, "x.obj")
     assert "(no triangles)" in str(e.value)
+
+
+def test_thicken_without_a_thickness_says_where_one_comes_from():
+    import dqcad
+    from dqcad.errors import InputError
+
+    net = dqcad.FrameNet(
+        [
+            [dqcad.translate(0, 0, 0), dqcad.translate(0, 10, 0)],
+            [dqcad.translate(20, 0, 0), dqcad.translate(20, 10, 0)],
+        ]
+    )
+    with pytest.raises(InputError) as e:
+        dqcad.thicken(net, None)
+    assert str(e.value) == (
+        "expected a thickness in mm, or a FrameNet with a 'thickness' attribute, got "
+        "thickness=None and no such attribute"
+    )
+    # the plate itself: 20 x 10 x 2, exact (a flat bilinear net)
+    assert dqcad.thicken(net, 2.0).volume == pytest.approx(400.0, rel=1e-12)
+
+
+def tube_frames(radius=10.0, height=12.0, ku=3, kv=48, at=(0.0, 0.0, 0.0)):
+    """(ku, kv, 4, 4) frames on a cylinder about the vertical through ``at``, Z outward."""
+    phi = np.linspace(0, 2 * np.pi, kv, endpoint=False)
+    c, s = np.cos(phi), np.sin(phi)
+    m = np.zeros((ku, kv, 4, 4))
+    m[..., :3, 0] = np.stack([-s, c, 0 * c], axis=-1)
+    m[..., :3, 1] = (0.0, 0.0, 1.0)
+    m[..., :3, 2] = np.stack([c, s, 0 * c], axis=-1)
+    m[..., 0, 3] = radius * c + at[0]
+    m[..., 1, 3] = radius * s + at[1]
+    m[..., 2, 3] = np.linspace(0, height, ku)[:, None] + at[2]
+    m[..., 3, 3] = 1.0
+    return m
+
+
+@pytest.mark.parametrize("at", [(0.0, 0.0, 0.0), (-100.0, 0.0, 0.0), (0.0, 40.0, -60.0)])
+def test_a_vase_floor_closes_the_bottom_wherever_the_vase_stands(at):
+    # the n-gon wall (r +- t/2) times h plus the floor, the inner n-gon times t, as at the
+    # origin: the floor's side is found from the rows above it, not from the coordinates
+    import dqcad
+
+    r, h, t, kv = 10.0, 12.0, 1.0, 48
+
+    def ngon(radius):
+        return 0.5 * kv * radius * radius * np.sin(2 * np.pi / kv)
+
+    vase = dqcad.thicken(tube_frames(r, h, kv=kv, at=at), t, closed=(False, True), bottom=True)
+    want = (ngon(r + t / 2) - ngon(r - t / 2)) * h + ngon(r - t / 2) * t
+    assert vase.volume == pytest.approx(want, rel=1e-9)
+    lo, hi = vase.bounding_box
+    assert lo[2] == pytest.approx(at[2], abs=1e-9) and hi[2] == pytest.approx(at[2] + h, abs=1e-9)
+
+
+def test_thicken_samples_a_curved_net_to_the_tolerance_it_is_given():
+    # a quarter cylinder of radius 20 as a ScLERP net: coarser tolerance, fewer triangles
+    import dqcad
+
+    rows = [
+        [
+            dqcad.rotate_z(30.0 * j) * dqcad.translate(20, 0, z) * dqcad.rotate_y(90)
+            for j in range(4)
+        ]
+        for z in (0.0, 10.0)
+    ]
+    net = dqcad.FrameNet(rows, kind="bspline", degree=(1, 3))
+    counts = [
+        dqcad.thicken(net, 1.0, tolerance=tol).triangle_count for tol in (0.05, 0.005, 0.0005)
+    ]
+    assert counts[0] < counts[1] < counts[2]
