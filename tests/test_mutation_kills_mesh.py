@@ -272,3 +272,22 @@ def test_thicken_samples_a_curved_net_to_the_tolerance_it_is_given():
         dqcad.thicken(net, 1.0, tolerance=tol).triangle_count for tol in (0.05, 0.005, 0.0005)
     ]
     assert counts[0] < counts[1] < counts[2]
+
+
+def test_a_failed_manifold_status_names_where_it_came_from():
+    import manifold3d
+
+    from dqcad.errors import KernelError
+    from dqcad.kernels.mesh import check_manifold
+
+    v, f = cuboid()
+    broken = manifold3d.Manifold(
+        manifold3d.Mesh(
+            vert_properties=np.ascontiguousarray(v, dtype=np.float32),
+            tri_verts=np.ascontiguousarray(f[1:], dtype=np.uint32),  # open: not a manifold
+        )
+    )
+    with pytest.raises(KernelError) as e:
+        check_manifold(broken, "my_part.py")
+    assert str(e.value) == f"manifold3d failed in my_part.py: status {broken.status().name}"
+    assert broken.status().name == "NotManifold"
