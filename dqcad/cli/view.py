@@ -39,7 +39,7 @@ COMMAND = dict(
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``dqcad view``:``-P``, ``--port``, ``--host``, ``--no-browser``,
-    ``--timeout``, ``--poll`` and ``--html``.
+    ``--timeout``, ``--memory-limit``, ``--poll`` and ``--html``.
 
     Parameters
     ----------
@@ -64,6 +64,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=60.0,
         metavar="S",
         help="seconds a build may take before it is stopped (default 60)",
+    )
+    parser.add_argument(
+        "--memory-limit",
+        type=positive_float,
+        default=None,
+        metavar="MB",
+        help="memory a build may use before it fails with MemoryError (default: half of RAM)",
     )
     parser.add_argument(
         "--poll", action="store_true", help="poll file times instead of using watchfiles"
@@ -113,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
             port=args.port,
             timeout=args.timeout,
             polling=True if args.poll else None,
+            memory_limit="default" if args.memory_limit is None else int(args.memory_limit * 2**20),
         )
     except OSError as exc:
         reason = exc.strerror or exc

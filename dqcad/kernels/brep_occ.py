@@ -104,7 +104,7 @@ def bspline_surface(spline: SplineSurface):
 
 
 def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
-    """Return a clamped rational ``Geom_BSplineSurface``.
+    """Return a rational ``Geom_BSplineSurface`` (clamped, or periodic where an axis is).
 
     Parameters
     ----------
@@ -112,8 +112,18 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
         Euclidean poles, mm.
     weights : ndarray, shape (mu, mv)
         Positive weights.
-    u, v : KnotAxis
-        Degrees, distinct knots and multiplicities of the two directions (clamped).
+    u, v : KnotAxis or SplineAxis
+        Degrees, distinct knots and multiplicities of the two directions: clamped, or periodic
+        when the axis says so (its poles are then not repeated).
+
+    Returns
+    -------
+    Geom_BSplineSurface
+
+    Raises
+    ------
+    KernelError
+        When OCCT refuses the data.
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt
@@ -136,8 +146,8 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
             _int_array(v.multiplicities),
             u.degree,
             v.degree,
-            False,
-            False,
+            bool(getattr(u, "periodic", False)),
+            bool(getattr(v, "periodic", False)),
         )
     except Exception as error:  # OCCT raises Standard_ConstructionError subclasses
         raise KernelError(
@@ -291,7 +301,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
             raise KernelError(f"OCCT could not make a solid of {where}")
         solid = maker.Solid()
         BRepLib.OrientClosedSolid_s(solid)
-        volume = volume_of(solid)
+        volume = volume_sign_of(solid)
         if volume < 0.0:
             # OCCT's classifier could not orient the shell (it can fail on a shell whose
             # faces meet at a tangent seam, e.g. a fillet's last section); the sewn shell is
@@ -300,8 +310,9 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
             volume = -volume
         oriented.append((volume, solid))
     oriented.sort(key=lambda item: -item[0])
+    known = None
     if len(oriented) == 1:
-        solid = oriented[0][1]
+        known, solid = oriented[0]
     else:
         solid = TopoDS_Solid()
         builder = BRep_Builder()
@@ -309,7 +320,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
         builder.Add(solid, subshapes(oriented[0][1], "shell")[0])
         for _, void in oriented[1:]:
             builder.Add(solid, subshapes(void, "shell")[0].Reversed())
-    check_solid(solid, where)
+    check_solid(solid, where, known)
     return solid
 
 
@@ -369,14 +380,29 @@ def argument_fault(shape, checks: Sequence[str] = tuple(ARGUMENT_CHECKS)) -> str
     return ", ".join(found) if found else None
 
 
-def check_solid(shape, where: str) -> None:
-    """Raise unless the shape passes ``BRepCheck_Analyzer`` and has a positive volume."""
+def check_solid(shape, where: str, volume: float | None = None) -> None:
+    """Raise unless the shape passes ``BRepCheck_Analyzer`` and has a positive volume.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    where : str
+        What to name in the error.
+    volume : float, optional
+        The shape's volume (mm^3) when the caller has just measured it.
+
+    Raises
+    ------
+    GeometryError
+        An invalid shape, or a volume that is not positive.
+    """
     from OCP.BRepCheck import BRepCheck_Analyzer
 
     if not BRepCheck_Analyzer(shape).IsValid():
         raise GeometryError(f"expected a valid B-rep solid for {where}, BRepCheck_Analyzer failed")
-    if volume_of(shape) <= 0.0:
-        raise GeometryError(f"expected a positive volume for {where}, got {volume_of(shape):g}")
+    volume = volume_sign_of(shape) if volume is None else volume
+    if volume <= 0.0:
+        raise GeometryError(f"expected a positive volume for {where}, got {volume:g}")
 
 
 #: Relative accuracy of OCCT's adaptive integration of volumes and areas.  OCCT's default
@@ -384,13 +410,49 @@ def check_solid(shape, where: str) -> None:
 INTEGRATION_EPS: float = 1e-9
 
 
-def volume_of(shape) -> float:
-    """Return the volume enclosed by a shape, in mm^3 (adaptive integration)."""
+def volume_of(shape, eps: float = INTEGRATION_EPS) -> float:
+    """Return the volume enclosed by a shape, in mm^3 (adaptive integration).
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    eps : float
+        Relative accuracy asked of the integration (:data:`INTEGRATION_EPS` by default; a
+        comparison at a coarser level can ask for less and be many times faster).
+
+    Returns
+    -------
+    float
+    """
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
     props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props, INTEGRATION_EPS)
+    BRepGProp.VolumeProperties_s(shape, props, eps)
+    return float(props.Mass())
+
+
+def volume_sign_of(shape) -> float:
+    """Return the volume of a shape by OCCT's fixed Gauss rule, mm^3: fast, for its sign.
+
+    The fixed rule is off by a few tenths of a percent on high-degree faces (see
+    :data:`INTEGRATION_EPS`), far too little to change the sign of a solid's volume, and many
+    times faster than the adaptive integration on fitted faces.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+
+    Returns
+    -------
+    float
+        Signed volume, mm^3 (negative for an inside-out solid).
+    """
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
     return float(props.Mass())
 
 
@@ -461,6 +523,19 @@ def write_step_file(
     """Write a shape as AP214 STEP in millimetres, atomically.
 
     ``description`` (plain ASCII, no quotes) goes into the header's FILE_DESCRIPTION.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+    path : str or os.PathLike
+    name : str
+        The product name.
+    description : str, optional
+
+    Raises
+    ------
+    KernelError, ExportError
+        When OCCT cannot translate or write the file.
     """
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.Interface import Interface_Static
@@ -472,6 +547,10 @@ def write_step_file(
         writer = STEPControl_Writer()
         Interface_Static.SetCVal_s("write.step.unit", "MM")
         Interface_Static.SetCVal_s("write.step.product.name", name)
+        # The file's one uncertainty is what a reader gives every edge: the greatest edge
+        # tolerance of the shape, not their average, or the section edges of a Boolean read
+        # back as off their faces (FreeCAD's check: InvalidCurveOnSurface).
+        Interface_Static.SetIVal_s("write.precision.mode", 1)
         status = writer.Transfer(shape, STEPControl_StepModelType.STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelError(f"OCCT could not translate the shape to STEP (status {status})")

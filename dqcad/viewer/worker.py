@@ -31,6 +31,46 @@ from typing import Any
 #: Marks the stack printed on stderr when the model calls ``os._exit``.
 EXIT_MARK = "dqcad-view: the model called os._exit"
 
+#: The environment variable that gives a worker its memory limit in bytes (``RLIMIT_AS``).
+MEMORY_ENV = "DQCAD_VIEW_MEMORY_LIMIT"
+
+
+def memory_limit() -> int | None:
+    """The worker's address-space limit in bytes from :data:`MEMORY_ENV` (None: no limit).
+
+    Returns
+    -------
+    int or None
+    """
+    text = os.environ.get(MEMORY_ENV, "").strip()
+    return int(text) if text and int(text) > 0 else None
+
+
+def _limit_memory() -> None:
+    """Cap this process's address space (soft and hard, so a model cannot lift it)."""
+    limit = memory_limit()
+    if limit is None:
+        return
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def _memory_advice(exc: BaseException) -> str:
+    """The line a MemoryError's report ends with: the limit and how to raise it."""
+    limit = memory_limit()
+    chain: list[BaseException] = []
+    cause: BaseException | None = exc
+    while isinstance(cause, BaseException) and cause not in chain:  # the pipeline wraps it
+        chain.append(cause)
+        cause = cause.__cause__ or getattr(cause, "original", None)
+    if limit is None or not any(isinstance(e, MemoryError) for e in chain):
+        return ""
+    return (
+        f"\nthe build went over the viewer's memory limit of {limit / 2**20:,.0f} MB; raise it "
+        "with dqcad view --memory-limit MB, or make the model smaller"
+    )
+
 
 def build_model(
     path: str,
@@ -78,17 +118,45 @@ def build_model(
     return model, record.parameters, record.bodies
 
 
+#: Module file -> its resolved path (None when it cannot be resolved), filled while the worker
+#: waits for its job: resolving ~800 imported modules costs tenths of a second under load, which
+#: the reply after a save must not wait for.
+_RESOLVED: dict[str, Path | None] = {}
+
+
+#: Folder -> its resolved path: modules share few folders, so one resolve serves many files.
+_FOLDERS: dict[str, Path] = {}
+
+
+def _resolve_modules() -> dict[str, Path | None]:
+    """Resolve the file of every module in ``sys.modules`` not yet in :data:`_RESOLVED`.
+
+    A file's folder is resolved once for all its modules; only a file that is itself a
+    symbolic link is resolved on its own.
+    """
+    for module in list(sys.modules.values()):
+        name = getattr(module, "__file__", None)
+        if not isinstance(name, str) or name in _RESOLVED:
+            continue
+        try:
+            if os.path.islink(name):
+                _RESOLVED[name] = Path(name).resolve()
+                continue
+            folder, base = os.path.split(os.path.abspath(name))
+            if folder not in _FOLDERS:
+                _FOLDERS[folder] = Path(folder).resolve()
+            _RESOLVED[name] = _FOLDERS[folder] / base
+        except (OSError, RuntimeError):
+            _RESOLVED[name] = None
+    return _RESOLVED
+
+
 def _local_modules(model_path: Path) -> list[str]:
     """The model file and every imported module file under the model's folder."""
     folder = model_path.resolve().parent
     files = {str(model_path.resolve())}
-    for module in list(sys.modules.values()):
-        name = getattr(module, "__file__", None)
-        if not name:
-            continue
-        try:
-            file = Path(name).resolve()
-        except OSError:
+    for file in _resolve_modules().values():
+        if file is None:
             continue
         local = file.is_relative_to(folder) and "site-packages" not in file.parts
         if file.suffix == ".py" and local:
@@ -134,16 +202,17 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``ok``, and on success ``build_time``, ``triangles``; on failure ``error``, ``file`` and
-        ``line``. Always ``watch`` (the files to watch) and, once the model loaded, ``schema``
-        and ``values``.
+        ``ok``, and on success ``build_time`` (and ``build_cpu``, its CPU seconds),
+        ``triangles``; on failure ``error``, ``file`` and ``line``; always ``time`` and ``cpu``
+        (the whole job's wall and CPU seconds), ``watch`` (the files to watch) and, once the
+        model loaded, ``schema`` and ``values``.
     """
     import numpy as np
 
     model_path = Path(job["model"])
     out = Path(job["out"])
     reply: dict[str, Any] = {"ok": False}
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
 
     def loaded(model: Any) -> None:
         reply["schema"] = model.schema()
@@ -165,6 +234,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
 
             vertices, faces = combined_mesh(parts)  # the meshing: part of the build's time
             reply["build_time"] = time.perf_counter() - started
+            reply["build_cpu"] = time.process_time() - cpu_started
             if len(faces) == 0:
                 raise ValueError("build() returned an empty body: no triangles to show")
             glb, scene, vertices, faces = view_payload(parts)
@@ -175,8 +245,10 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             reply.update(ok=True, triangles=int(len(faces)), parts=list(parts))
     except (Exception, SystemExit) as exc:  # sys.exit() in a model: its line, not a dead worker
         reply.update(_error_reply(exc, model_path))
+        reply["error"] += _memory_advice(exc)
     reply["watch"] = _local_modules(model_path)
     reply["time"] = time.perf_counter() - started
+    reply["cpu"] = time.process_time() - cpu_started
     return reply
 
 
@@ -209,12 +281,21 @@ def main() -> int:
     # the slow imports happen while the worker waits for its job, not after the save
     import numpy.ma  # noqa: F401  (numpy loads it on first use of some functions)
 
+    import dqcad.algebra
+    import dqcad.bodies
+    import dqcad.curves
+    import dqcad.dsl
     import dqcad.export
+    import dqcad.interpolation
     import dqcad.kernels.mesh
+    import dqcad.models
     import dqcad.pipeline
     import dqcad.render
-    import dqcad.viewer.scene  # noqa: F401
+    import dqcad.surfaces
+    import dqcad.viewer.scene  # noqa: F401  (what import dqcad loads lazily: not after a save)
 
+    _resolve_modules()  # what is imported by now, before the job: only the model's are left
+    _limit_memory()  # after dqcad's imports, before the model's code runs
     # the reply goes to a private copy of fd 1; fd 1 itself becomes stderr, so neither a model's
     # print() nor what C code or os.write(1, ...) puts there can garble the reply line
     sys.stdout.flush()
