@@ -255,7 +255,9 @@ def positive_int(text: str) -> int:
     return value
 
 
-def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO = sys.stderr) -> int:
+def report_error(
+    command: str, exc: BaseException, debug: bool, stream: TextIO | None = None
+) -> int:
     """Print an error the way users of a CLI expect and return the exit status.
 
     Model errors show the model's own file, line and message; ``--debug`` adds the full
@@ -270,7 +272,8 @@ def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO =
     debug : bool
         Print the full traceback first.
     stream : text stream
-        Where the report goes (default ``sys.stderr``).
+        Where the report goes (default: ``sys.stderr`` as it is at the call, so
+        ``contextlib.redirect_stderr`` captures it).
 
     Returns
     -------
@@ -278,6 +281,7 @@ def report_error(command: str, exc: BaseException, debug: bool, stream: TextIO =
         2 for a usage error, the carried status of a :class:`CommandFailed`, 130 for Ctrl-C,
         143 for SIGTERM, else 1.
     """
+    stream = sys.stderr if stream is None else stream
     prefix = f"{PROG} {command}: error:"
     if isinstance(exc, UsageError):
         stream.write(f"{prefix} {exc}\n")
