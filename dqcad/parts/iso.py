@@ -76,7 +76,9 @@ HEX_NUT: dict[float, tuple[float, float]] = {
     24.0: (36.0, 21.5),
 }
 
-_SPEC = re.compile(r"^\s*M\s*(\d+(?:\.\d+)?)\s*(?:[xX×]\s*(\d+(?:\.\d+)?))?\s*$")
+_SPEC = re.compile(
+    r"^\s*M\s*(\d+(?:\.\d+)?)\s*(?:[X×]\s*(\d+(?:\.\d+)?))?\s*$", re.IGNORECASE
+)
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,21 @@ class ThreadSpec:
 def thread_spec(spec: str | ThreadSpec) -> ThreadSpec:
     """Parse ``"M8"`` (coarse pitch) or ``"M8x1"`` (a fine pitch of ISO 261), M2 to M24.
 
-    Raises InputError for an unknown size or a pitch the series does not have.
+    Letters may be either case and spaces may surround the parts (``" m8 X 1.25 "``).
+
+    Parameters
+    ----------
+    spec : str or ThreadSpec
+        The designation; a ThreadSpec is returned as it is.
+
+    Returns
+    -------
+    ThreadSpec
+
+    Raises
+    ------
+    InputError
+        Not a designation, an unknown size, or a pitch the series does not have.
 
     Examples
     --------

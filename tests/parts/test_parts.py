@@ -233,3 +233,16 @@ def test_thread_step_is_valid_and_matches_the_mesh(tmp_path):
 @pytest.mark.parametrize("module", [dqcad.parts.iso, dqcad.parts.threads, dqcad.parts.springs])
 def test_doctests(module):
     assert doctest.testmod(module).failed == 0
+
+
+@pytest.mark.parametrize("text", ["m8", " M8x1.25 ", "m8X1.25", "M 8 x 1.25", "\tm8 × 1.25\n"])
+def test_designations_in_either_case_and_with_spaces(text):
+    assert dqcad.parts.thread_spec(text) == dqcad.parts.ThreadSpec(8.0, 1.25)
+    lo, hi = dqcad.parts.bolt(text, length=6).bounding_box
+    assert hi[1] - lo[1] == pytest.approx(13.0)  # ISO 4017 M8 across flats
+
+
+@pytest.mark.parametrize("text", ["mm8", "M8x", "x1.25", "M8 1.25", "M8x1.25x1"])
+def test_malformed_designations_are_refused(text):
+    with pytest.raises(dqcad.InputError, match="M8"):
+        dqcad.parts.thread_spec(text)
