@@ -116,7 +116,7 @@ def test_model_is_a_valid_solid(name):
     ("name", "params"),
     [
         ("spring", {"turns": 1.0, "per_turn": 8}),
-        ("thread", {"diameter": 6.0, "pitch": 1.0}),
+        ("thread", {"size": "M6x0.75", "length": 5.0}),
         ("twisted_handle", {"twist": -360.0, "corner": 0.0}),
         ("bracelet", {"twists": 6}),
         ("mobius", {"twists": 3, "shape": "triangle"}),
@@ -200,27 +200,29 @@ def test_spring_rejects_touching_turns(params, match):
         load("spring").build(**params)
 
 
-def test_thread_volume_is_core_plus_ridge_by_pappus():
-    thread = load("thread")
-    d, p, length = 12.0, 1.75, 24.0
-    major = d / 2
-    depth = thread.DEPTH_PER_PITCH * p
-    minor = major - depth
-    crest = p / 16
-    root = crest + depth * np.tan(np.radians(30))
-    turns = int(np.floor(length / p)) - 2
-    # the ridge outside the core is a trapezoid: sides 2 root (at the minor radius) and 2 crest
-    area = depth * (root + crest)
-    centroid = minor + depth * (2 * root + 2 * 2 * crest) / (3 * (2 * root + 2 * crest))
-    expected = np.pi * minor**2 * length + area * 2 * np.pi * centroid * turns
-    assert built("thread").volume == pytest.approx(expected, rel=0.01)
+def test_thread_volume_is_the_iso_section_times_length_less_the_runouts():
+    d, p, length = 12.0, 1.75, 24.0  # the defaults, restated (M12 coarse)
+    h = np.sqrt(3) / 2 * p
+    r_min = d / 2 - 5 / 8 * h
+    full = _iso_section_area(d, p)
+    # over each one-pitch run-out the ridge depth falls linearly to 0: the section area is
+    # quadratic in the depth, pi r_min^2 + 2 k A1 + k^2 A2; its mean over k in [0, 1] is exact
+    # by Simpson's rule on k = 0, 1/2, 1
+    half = _iso_section_area(d, p, depth=0.5)
+    core = np.pi * r_min**2
+    runout = p * (core + 4 * half + full) / 6
+    expected = full * (length - 2 * p) + 2 * runout
+    # the mesh's chords cut inside the surface (the B-rep's volume is checked to 1e-4 in
+    # tests/kernels/test_brep_demanding.py)
+    assert built("thread").volume == pytest.approx(expected, rel=5e-3)
+    assert built("thread").volume < expected
     lo, hi = built("thread").bounding_box
-    np.testing.assert_allclose(hi[:2], [major, major], rtol=1e-3)
+    np.testing.assert_allclose(hi[:2], [d / 2, d / 2], rtol=2e-3)
     np.testing.assert_allclose([lo[2], hi[2]], [0.0, length], atol=1e-9)
 
 
 @pytest.mark.parametrize(
-    ("params", "match"), [({"diameter": 2.5}, "diameter"), ({"length": 4.0}, "length")]
+    ("params", "match"), [({"size": "M13"}, "ISO metric size"), ({"length": -4.0}, "length")]
 )
 def test_thread_rejects_impossible_sizes(params, match):
     with pytest.raises(dqcad.InputError, match=match):
@@ -528,12 +530,13 @@ def test_render_script_reports_a_broken_model(tmp_path):
 # ---- the everyday parts: fastener, cable clip, morphing handle, duct ---------------------------
 
 
-def _iso_section_area(d: float, p: float) -> float:
+def _iso_section_area(d: float, p: float, depth: float = 1.0) -> float:
     """Area of an ISO 68-1 external thread's section across the axis, by quadrature: the
     radius at angle a is the basic profile (crest P/8 at d/2, root P/4 at d1/2, straight
-    flanks) at axial offset P a / 2 pi."""
+    flanks) at axial offset P a / 2 pi; ``depth`` scales the ridge above the minor radius."""
     h = np.sqrt(3) / 2 * p
-    r_max, r_min = d / 2, d / 2 - 5 / 8 * h
+    r_min = d / 2 - 5 / 8 * h
+    r_max = r_min + depth * 5 / 8 * h
     u = (np.arange(200_000) + 0.5) / 200_000 * p  # axial offset over one pitch
     w = np.abs(u - p / 2)  # distance from the root middle
     r = np.where(

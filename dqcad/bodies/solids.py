@@ -194,11 +194,17 @@ class EndTreatedExtrusion(Loft):
     z : tuple of float, mm
         Height of each section.
     straight : bool
-        No twist or scale: the B-rep is a ruled loft through the exact wires.
+        No twist or scale: the B-rep is OCCT's chamfer or fillet of the exact prism.
+    ends : tuple of (kind, size)
+        The treatment at the bottom and the top: ``("chamfer" | "fillet", mm)``, size 0 for none.
+    base : Profile or None
+        The untreated profile (the section between the treated ends).
     """
 
     z: tuple[float, ...] = ()
     straight: bool = False
+    ends: tuple[tuple[str, float], ...] = ()
+    base: Any = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -347,8 +353,14 @@ def extrude(
     return EndTreatedExtrusion(
         body.profiles, body.frames, body.closed, body.samples, body.segments, body.tolerance,
         body.grid, body.align, z=tuple(float(z0 + x) for x in z),
-        straight=bool(tw == 0.0 and (top == 1.0).all()),
+        straight=bool(tw == 0.0 and (top == 1.0).all()), ends=_ends(chamfer, fillet), base=prof,
     )  # fmt: skip
+
+
+def _ends(chamfer: Any, fillet: Any) -> tuple[tuple[str, float], ...]:
+    """The treatment ``(kind, size mm)`` at the bottom and the top (checked by end_stations)."""
+    ch, fi = _pair(chamfer, "chamfer"), _pair(fillet, "fillet")
+    return tuple(("chamfer", c) if c > 0.0 else ("fillet", f) for c, f in zip(ch, fi, strict=True))
 
 
 def station_samples(n: int, span_degrees: float, extent: float, tol: Tolerance) -> int:

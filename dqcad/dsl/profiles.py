@@ -618,19 +618,12 @@ def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Litera
             sweep = math.atan2(u0[0] * u1[1] - u0[1] * u1[0], float(u0 @ u1))
             joins[-1] = ArcEdge.circular(vertex, abs(d), math.atan2(u0[1], u0[0]), sweep)
             continue
-        if a[0] != "line" or b[0] != "line":
+        # The offset edges overlap (or meet beyond the corner): both end at their crossing.
+        meet = _crossing(a, b, vertex)
+        if meet is None:
             return None
-        # The offset lines overlap (or meet beyond the corner): both end at their crossing.
-        da = np.subtract(a[3].p1, a[3].p0)
-        db = np.subtract(b[3].p1, b[3].p0)
-        den = float(da[0] * db[1] - da[1] * db[0])
-        if abs(den) <= 1e-12 * float(np.linalg.norm(da) * np.linalg.norm(db)):
+        if not (_trim(a, meet, end=True) and _trim(b, meet, end=False)):
             return None
-        w = b[1] - a[1]
-        s = float(w[0] * db[1] - w[1] * db[0]) / den
-        meet = a[1] + s * da
-        a[2] = meet
-        b[1] = meet
     for i, item in enumerate(moved):
         if item[0] == "line":
             orig = np.subtract(item[3].p1, item[3].p0)
@@ -643,6 +636,78 @@ def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Litera
         if joins[i] is not None:
             out.append(joins[i])
     return out
+
+
+def _carrier(item: list) -> tuple[str, np.ndarray, np.ndarray | float]:
+    """The line (point, direction) or circle (centre, radius) an offset edge lies on."""
+    if item[0] == "line":
+        return "line", np.asarray(item[1], dtype=float), np.subtract(item[2], item[1])
+    arc = item[1]
+    return "circle", np.asarray(arc.center, dtype=float), arc.radius
+
+
+def _crossing(a: list, b: list, vertex: np.ndarray) -> np.ndarray | None:
+    """Where the carriers of two offset edges cross nearest the original corner, or None.
+
+    Line-line, line-circle and circle-circle crossings; None when they do not cross (the
+    offset is then not local and the caller falls back to the polygonal offset).
+    """
+    ka, pa, qa = _carrier(a)
+    kb, pb, qb = _carrier(b)
+    if ka == "line" and kb == "line":
+        den = float(qa[0] * qb[1] - qa[1] * qb[0])
+        if abs(den) <= 1e-12 * float(np.linalg.norm(qa) * np.linalg.norm(qb)):
+            return None
+        w = pb - pa
+        return pa + float(w[0] * qb[1] - w[1] * qb[0]) / den * qa
+    if ka == "circle" and kb == "circle":
+        gap = pb - pa
+        dist = float(np.linalg.norm(gap))
+        if dist <= 1e-12 * max(qa, qb):
+            return None
+        along = (dist * dist + qa * qa - qb * qb) / (2.0 * dist)
+        h2 = qa * qa - along * along
+        if h2 < 0.0:
+            return None
+        mid = pa + along / dist * gap
+        perp = np.array([-gap[1], gap[0]]) / dist
+        points = [mid + math.sqrt(h2) * perp, mid - math.sqrt(h2) * perp]
+    else:
+        (p, q), (c, r) = ((pa, qa), (pb, qb)) if ka == "line" else ((pb, qb), (pa, qa))
+        qq = float(q @ q)
+        w = p - c
+        half = float(w @ q) / qq
+        disc = half * half - (float(w @ w) - r * r) / qq
+        if disc < 0.0:
+            return None
+        root = math.sqrt(disc)
+        points = [p + (-half + root) * q, p + (-half - root) * q]
+    return min(points, key=lambda x: float(np.linalg.norm(x - vertex)))
+
+
+def _trim(item: list, point: np.ndarray, end: bool) -> bool:
+    """Move the end (or start) of an offset edge to ``point`` on its carrier.
+
+    An arc keeps its direction of travel; False when the trimmed arc would vanish or turn
+    round (the offset is not local there).
+    """
+    if item[0] == "line":
+        item[2 if end else 1] = point
+        return True
+    arc = item[1]
+    local = np.linalg.solve(np.asarray(arc.axes, dtype=float), point - np.asarray(arc.center))
+    angle = math.atan2(local[1], local[0])
+    if end:
+        start = arc.start_angle
+        sweep = (angle - start) % TAU if arc.sweep > 0 else -((start - angle) % TAU)
+    else:
+        stop = arc.start_angle + arc.sweep
+        start = angle
+        sweep = (stop - angle) % TAU if arc.sweep > 0 else -((angle - stop) % TAU)
+    if sweep == 0.0 or abs(sweep) > abs(arc.sweep) * (1.0 + 1e-9) + 1e-12:
+        return False
+    item[1] = ArcEdge(arc.center, arc.axes, start, sweep)
+    return True
 
 
 def _offset_exact(profile: Profile, d: float, join: Join) -> Profile | None:

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dqcad.bodies.solids import extrude, station_samples
-from dqcad.bodies.sweep import loft
+from dqcad.bodies.sweep import Loft, loft
 from dqcad.bodies.tree import Body
 from dqcad.dsl.edges import TAU, ArcEdge, Loop
 from dqcad.dsl.framecurve import FrameCurve
@@ -56,6 +57,33 @@ def thread_section(spec: str | ThreadSpec, depth: float = 1.0, offset: float = 0
     return Profile(Loop(edges))
 
 
+@dataclass(frozen=True, eq=False)
+class Thread(Loft):
+    """An ISO thread: a Loft of its one section through screw frames (see :func:`thread`).
+
+    The mesh kernel evaluates it as the loft it is; the B-rep kernel builds its faces from the
+    exact screw surface instead (``dqcad.kernels.brep_screw``): one face per section edge and
+    turn, few poles, no Boolean.
+
+    Parameters
+    ----------
+    *fields
+        Those of :class:`~dqcad.bodies.sweep.Loft`.
+    d, d1, pitch : float, mm
+        Major and minor diameter of the basic profile and the pitch.
+    offset : float, mm
+        Added to every radius (the printing clearance, negative for an external thread).
+    stations : tuple of (z, depth)
+        Ridge depth in [0, 1] at increasing heights, blended linearly (the run-outs).
+    """
+
+    d: float = 0.0
+    d1: float = 0.0
+    pitch: float = 0.0
+    offset: float = 0.0
+    stations: tuple[tuple[float, float], ...] = ()
+
+
 def _runout(value: Any, pitch: float) -> tuple[float, float]:
     if value is None:
         return pitch, pitch
@@ -89,6 +117,7 @@ def thread(
 
     Built as ONE section carried by the screw motion of one pitch per turn (a loft of that
     section through screw frames): ridge and core are one surface, no Boolean is involved.
+    Its STEP faces are fitted to the exact screw surface, one per section edge and turn.
 
     Parameters
     ----------
@@ -165,7 +194,12 @@ def thread(
     frames = [screw(360.0 * float(x) / s.pitch, float(x)) for x in z]
     path = FrameCurve(frames, method="sclerp", kind="bspline", degree=1)
     samples = station_samples(len(frames), 90.0, 0.5 * s.d, tol)
-    return loft(sections, path, samples=samples, tolerance=tol)
+    body = loft(sections, path, samples=samples, tolerance=tol)
+    return Thread(
+        body.profiles, body.frames, body.closed, body.samples, body.segments, body.tolerance,
+        body.grid, body.align, d=s.d, d1=s.d1, pitch=s.pitch, offset=offset,
+        stations=tuple((float(a), float(b)) for a, b in zip(z, depth, strict=True)),
+    )  # fmt: skip
 
 
 def _hex(s_flats: float, height: float, chamfer: Any, tol: Tolerance) -> Body:

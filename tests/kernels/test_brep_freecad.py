@@ -24,9 +24,8 @@ ROOT = Path(__file__).resolve().parents[2]
 #: Gallery models whose STEP does not pass yet, and why (open work, listed so it stays visible):
 #: they are not built here, to keep the test's time bounded.
 NOT_YET = {
-    "cable_clip": "OCCT's Boolean difference is 6 % off; the mesh cross-check refuses it",
-    "fastener": "the Booleans of its thread take minutes",
-    "thread": "written and cross-checked, but FreeCAD's check takes minutes on the helix",
+    "cable_clip": "OCCT cannot chamfer its profile's line-arc inner corner; the fitted loft of "
+    "its offset sections folds, and the build refuses it",
 }
 GALLERY = sorted(
     p

@@ -1,0 +1,368 @@
+"""B-rep of an ISO thread from its one section and the screw motion (no Boolean, no mesh samples).
+
+A thread is the section perpendicular to its axis (crest arc, flank spiral, root arc, flank
+spiral; see :func:`dqcad.parts.thread_section`) carried by the screw motion of one pitch per
+turn, its ridge depth blending linearly over the run-outs.  Each section edge sweeps one face
+per stretch of constant blend (run-out, full depth, run-out): a B-spline fitted by least squares
+to the exact surface, with knots from the motion's structure (a fixed number of spans per turn,
+doubled until the measured deviation is within the B-rep tolerance), never from the mesh.
+
+The faces share their boundary curves exactly: every boundary curve is fitted once, with its
+end points fixed at the exact corners, and both faces that meet along it take its poles.  The
+planar end caps are bounded by the same curves, so the shell is sewn at a tolerance of
+1e-7 of the part's size.  Few poles keep OCCT's checks (and FreeCAD's) fast.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dqcad.errors import GeometryError
+from dqcad.kernels import brep_occ as occ
+from dqcad.kernels.brep_fit import SplineAxis, SplineSurface
+
+__all__ = ["ScrewFaces", "screw_thread_solid"]
+
+#: Fractions of a turn where the basic profile's flanks meet its crest and root flats (the
+#: section at z = 0, crest centred on angle 0), as in :mod:`dqcad.parts.threads`.
+KINKS = (1.0 / 16.0, 6.0 / 16.0, 10.0 / 16.0, 15.0 / 16.0)
+
+#: Degrees of the faces: across the section (u) and along the screw motion (v).
+DEGREE_U, DEGREE_V = 3, 5
+
+#: Spans per turn along the motion to start from (a uniform quintic B-spline needs more than
+#: 4 per turn to follow a helix: at 2 per turn the least-squares fit misses it entirely; at 5 it
+#: is within 3e-4 of the radius), and refinement rounds (each adds half the spans).
+SPANS_PER_TURN, ROUNDS = 5, 4
+
+#: Spans across each section edge to start from: crest arc, flank spiral, root arc, flank.
+SPANS_ACROSS = (1, 2, 2, 2)
+
+
+@dataclass(frozen=True)
+class ScrewFaces:
+    """The solid of a thread and what its faces are.
+
+    Attributes
+    ----------
+    shape : TopoDS_Solid
+    faces : int
+        Fitted B-spline faces (the two planar caps are exact and not counted).
+    deviation : float
+        Largest distance, mm, measured between the faces and the exact surface, at points
+        between the fitted ones.
+    poles : int
+        Poles of all fitted faces together.
+    """
+
+    shape: Any
+    faces: int
+    deviation: float
+    poles: int
+
+
+def _axis(degree: int, spans: int) -> SplineAxis:
+    knots = np.linspace(0.0, 1.0, spans + 1)
+    mult = np.ones(spans + 1, dtype=int)
+    mult[0] = mult[-1] = degree + 1
+    return SplineAxis(degree, knots, mult, False)
+
+
+def _basis(axis: SplineAxis, t: np.ndarray) -> np.ndarray:
+    from scipy.interpolate import BSpline
+
+    full = np.repeat(axis.knots, axis.multiplicities)
+    return BSpline.design_matrix(np.clip(t, 0.0, 1.0), full, axis.degree).toarray()
+
+
+def _fit_curve(points: np.ndarray, t: np.ndarray, axis: SplineAxis) -> np.ndarray:
+    """Least-squares poles (m, 3) of a clamped curve through its exact end points."""
+    b = _basis(axis, t)
+    poles = np.zeros((b.shape[1], 3))
+    poles[0], poles[-1] = points[0], points[-1]
+    rest = points - b[:, [0]] * poles[0] - b[:, [-1]] * poles[-1]
+    poles[1:-1] = np.linalg.lstsq(b[:, 1:-1], rest, rcond=None)[0]
+    return poles
+
+
+def _fit_patch(grid: np.ndarray, bu: np.ndarray, bv: np.ndarray, edges: dict) -> np.ndarray:
+    """Poles (mu, mv, 3) of a patch whose four boundary pole rows are given in ``edges``.
+
+    ``bu`` and ``bv`` are the basis matrices at the grid's parameters across and along.
+    """
+    poles = np.zeros((bu.shape[1], bv.shape[1], 3))
+    poles[0, :], poles[-1, :] = edges["u0"], edges["u1"]
+    poles[:, 0], poles[:, -1] = edges["v0"], edges["v1"]
+    inner = poles.copy()
+    inner[1:-1, 1:-1] = 0.0
+    rest = grid - np.einsum("ia,abk,jb->ijk", bu, inner, bv)
+    # separable least squares for the inner poles: pinv(Bu) R pinv(Bv)^T
+    inner_u = np.linalg.lstsq(bu[:, 1:-1], rest.reshape(len(bu), -1), rcond=None)[0]
+    inner_u = inner_u.reshape(-1, rest.shape[1], 3).transpose(1, 0, 2)
+    solved = np.linalg.lstsq(bv[:, 1:-1], inner_u.reshape(len(bv), -1), rcond=None)[0]
+    poles[1:-1, 1:-1] = solved.reshape(-1, inner_u.shape[1], 3).transpose(1, 0, 2)
+    return poles
+
+
+def _evaluate(poles: np.ndarray, au: SplineAxis, av: SplineAxis, s, t) -> np.ndarray:
+    return np.einsum("ia,abk,jb->ijk", _basis(au, s), poles, _basis(av, t))
+
+
+class _Thread:
+    """The exact thread surface: point of section edge ``j`` at parameter ``s`` and height z."""
+
+    def __init__(self, d: float, d1: float, pitch: float, offset: float, depth: Any) -> None:
+        self.r_min = 0.5 * d1 + offset
+        self.r_top = 0.5 * d + offset
+        self.pitch = pitch
+        self.depth = depth
+        k1, k6, k10, k15 = (2.0 * math.pi * x for x in KINKS)
+        # (start angle, end angle, profile radius at start, at end) of each section edge
+        hi, lo = self.r_top, self.r_min
+        self.edges = (
+            (k15 - 2.0 * math.pi, k1, hi, hi),
+            (k1, k6, hi, lo),
+            (k6, k10, lo, lo),
+            (k10, k15, lo, hi),
+        )
+
+    def points(self, j: int, s: np.ndarray, z: np.ndarray) -> np.ndarray:
+        a0, a1, r0, r1 = self.edges[j]
+        angle = a0 + (a1 - a0) * s[:, None] + 2.0 * math.pi * z[None, :] / self.pitch
+        rho = r0 + (r1 - r0) * s[:, None]
+        radius = self.r_min + self.depth(z)[None, :] * (rho - self.r_min)
+        zz = np.broadcast_to(z[None, :], angle.shape)
+        return np.stack([radius * np.cos(angle), radius * np.sin(angle), zz], axis=-1)
+
+
+def _build(
+    thread: _Thread, pieces: list[tuple[float, float]], spans_v: list[int], spans_u: list[int]
+) -> tuple[list, list, float, int]:
+    """Fit every face; return the splines, the boundary curves, the deviation and poles.
+
+    The curves are ``{"across": {(row boundary, edge): (poles, axis)}, "along": {(row, edge):
+    (poles, axis)}}``; face ``(row, edge)`` is ``surfaces[4 * row + edge]``.
+    """
+    au = [_axis(DEGREE_U, n) for n in spans_u]
+    nu = [8 * (n + DEGREE_U) for n in spans_u]
+    su = [np.linspace(0.0, 1.0, k) for k in nu]
+    # Curves across the section at the piece boundaries (shared by the pieces either side).
+    heights = [pieces[0][0]] + [b for _, b in pieces]
+    across = {}
+    for h_index, z in enumerate(heights):
+        for j in range(4):
+            pts = thread.points(j, su[j], np.array([z]))[:, 0]
+            across[h_index, j] = _fit_curve(pts, su[j], au[j])
+    surfaces, poles_total, worst = [], 0, 0.0
+    along_all: dict = {}
+    for p_index, ((za, zb), nv) in enumerate(zip(pieces, spans_v, strict=True)):
+        av = _axis(DEGREE_V, nv)
+        tv = np.linspace(0.0, 1.0, 6 * (nv + DEGREE_V))
+        z = za + (zb - za) * tv
+        # Curves along the motion at the section's kinks (shared by the faces either side).
+        along = [_fit_curve(thread.points(j, np.array([0.0]), z)[0], tv, av) for j in range(4)]
+        bv = _basis(av, tv)
+        for j in range(4):
+            along_all[p_index, j] = (along[j], av)
+        for j in range(4):
+            grid = thread.points(j, su[j], z)
+            edges = {
+                "u0": along[j],
+                "u1": along[(j + 1) % 4],
+                "v0": across[p_index, j],
+                "v1": across[p_index + 1, j],
+            }
+            poles = _fit_patch(grid, _basis(au[j], su[j]), bv, edges)
+            # deviation at points between the fitted ones
+            sm = 0.5 * (su[j][1:] + su[j][:-1])
+            tm = 0.5 * (tv[1:] + tv[:-1])
+            exact = thread.points(j, sm, za + (zb - za) * tm)
+            error = np.linalg.norm(_evaluate(poles, au[j], av, sm, tm) - exact, axis=-1)
+            worst = max(worst, float(error.max()))
+            surfaces.append(SplineSurface(poles, au[j], av, float(error.max()), su[j], tv))
+            poles_total += poles.shape[0] * poles.shape[1]
+    curves = {"across": {k: (v, au[k[1]]) for k, v in across.items()}, "along": along_all}
+    return surfaces, curves, worst, poles_total
+
+
+def screw_thread_solid(
+    d: float,
+    d1: float,
+    pitch: float,
+    offset: float,
+    stations: list[tuple[float, float]],
+    chordal: float,
+    where: str = "the thread",
+) -> ScrewFaces:
+    """The solid of an ISO thread from z = ``stations[0][0]`` to ``stations[-1][0]``.
+
+    Parameters
+    ----------
+    d, d1 : float, mm
+        Major and minor diameter of the basic profile (ISO 724).
+    pitch : float, mm
+        Advance per turn of the right-hand screw motion.
+    offset : float, mm
+        Added to every radius (negative: an external thread's printing clearance).
+    stations : list of (z, depth)
+        The ridge depth in [0, 1] at increasing heights, blended linearly between them; a
+        kink of the blend starts a new row of faces.
+    chordal : float, mm
+        B-rep tolerance: the largest deviation accepted between the faces and the surface.
+    where : str
+        The node, for messages.
+
+    Returns
+    -------
+    ScrewFaces
+
+    Raises
+    ------
+    GeometryError
+        When the faces do not reach the tolerance or do not close into one valid solid.
+    """
+    zs = np.array([z for z, _ in stations], dtype=float)
+    ds = np.array([k for _, k in stations], dtype=float)
+
+    def depth(z: np.ndarray) -> np.ndarray:
+        return np.interp(z, zs, ds)
+
+    # rows of faces: between kinks of the blend
+    slopes = np.diff(ds) / np.diff(zs)
+    cuts = [0] + [i for i in range(1, len(zs) - 1) if abs(slopes[i] - slopes[i - 1]) > 1e-12]
+    cuts.append(len(zs) - 1)
+    pieces = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        # one row of faces per turn at most: OCCT's interference checks then compare short
+        # faces with their neighbours only, instead of every helical face with every other
+        rows = max(1, math.ceil((zs[b] - zs[a]) / pitch - 1e-9))
+        edges = np.linspace(zs[a], zs[b], rows + 1)
+        pieces += [(float(x), float(y)) for x, y in zip(edges[:-1], edges[1:], strict=True)]
+    thread = _Thread(d, d1, pitch, offset, depth)
+    spans_v = [max(1, math.ceil(SPANS_PER_TURN * (b - a) / pitch)) for a, b in pieces]
+    spans_u = list(SPANS_ACROSS)
+    goal = 0.5 * chordal
+    for _ in range(ROUNDS + 1):
+        surfaces, caps, worst, poles = _build(thread, pieces, spans_v, spans_u)
+        if worst <= goal:
+            break
+        spans_v = [math.ceil(1.5 * n) for n in spans_v]
+        spans_u = [n + 1 for n in spans_u]
+    else:
+        raise GeometryError(
+            f"expected {where}'s faces within {chordal:g} mm of the thread surface, got "
+            f"{worst:.3g} mm after {ROUNDS} refinements; use a coarser B-rep tolerance "
+            "(dqcad.tolerance(brep=...) or --brep-tolerance)"
+        )
+    size = max(1.0, 0.5 * d + abs(offset), float(np.abs(zs).max()))
+    solid = _assemble(surfaces, caps, len(pieces), (float(zs[0]), float(zs[-1])), 1e-7 * size)
+    occ.check_solid(solid, where)
+    return ScrewFaces(solid, len(surfaces), worst, poles)
+
+
+def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: float) -> Any:
+    """One closed solid from the faces, sharing each boundary edge between its two faces.
+
+    Face (row p, edge j) runs across the section in u and up the motion in v; its boundary is
+    the across curves of row boundaries p and p + 1 (v = 0 and 1) and the along curves of
+    edges j and j + 1 (u = 0 and 1), each an iso-line with the face's own knots, so its
+    pcurve is a straight line in (u, v).  The caps are planes bounded by the across curves
+    of the first and last row boundary.
+    """
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeVertex
+    from OCP.BRepLib import BRepLib
+    from OCP.Geom import Geom_Plane
+    from OCP.Geom2d import Geom2d_Line
+    from OCP.gp import gp_Dir, gp_Dir2d, gp_Pnt, gp_Pnt2d
+    from OCP.TopoDS import TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Wire
+
+    builder = BRep_Builder()
+    vertices = {}
+    for (h, j), (poles, _) in curves["across"].items():
+        point = gp_Pnt(*map(float, poles[0]))
+        vertices[h, j] = BRepBuilderAPI_MakeVertex(point).Vertex()
+
+    def edge(poles: np.ndarray, axis: SplineAxis, first: Any, last: Any) -> Any:
+        maker = BRepBuilderAPI_MakeEdge(occ.bspline_curve(poles, axis), first, last)
+        if not maker.IsDone():
+            raise GeometryError(f"OCCT could not make a thread edge (error {maker.Error()})")
+        return maker.Edge()
+
+    across = {
+        (h, j): edge(p, a, vertices[h, j], vertices[h, (j + 1) % 4])
+        for (h, j), (p, a) in curves["across"].items()
+    }
+    along = {
+        (r, j): edge(p, a, vertices[r, j], vertices[r + 1, j])
+        for (r, j), (p, a) in curves["along"].items()
+    }
+    shell = TopoDS_Shell()
+    builder.MakeShell(shell)
+    lines = {
+        "v0": (gp_Pnt2d(0.0, 0.0), gp_Dir2d(1.0, 0.0)),
+        "u1": (gp_Pnt2d(1.0, 0.0), gp_Dir2d(0.0, 1.0)),
+        "v1": (gp_Pnt2d(0.0, 1.0), gp_Dir2d(1.0, 0.0)),
+        "u0": (gp_Pnt2d(0.0, 0.0), gp_Dir2d(0.0, 1.0)),
+    }
+    for r in range(rows):
+        for j in range(4):
+            surface = occ.bspline_surface(surfaces[4 * r + j])
+            face = TopoDS_Face()
+            builder.MakeFace(face, surface, tol)
+            sides = {
+                "v0": across[r, j],
+                "u1": along[r, (j + 1) % 4],
+                "v1": across[r + 1, j],
+                "u0": along[r, j],
+            }
+            wire = TopoDS_Wire()
+            builder.MakeWire(wire)
+            for name in ("v0", "u1", "v1", "u0"):
+                e = sides[name]
+                builder.UpdateEdge(e, Geom2d_Line(*lines[name]), face, tol)
+                builder.Add(wire, e if name in ("v0", "u1") else e.Reversed())
+            wire.Closed(True)
+            builder.Add(face, wire)
+            builder.Add(shell, face)
+    for h, z, up in ((0, heights[0], False), (rows, heights[1], True)):
+        plane = Geom_Plane(gp_Pnt(0.0, 0.0, z), gp_Dir(0.0, 0.0, 1.0 if up else -1.0))
+        face = TopoDS_Face()
+        builder.MakeFace(face, plane, tol)
+        wire = TopoDS_Wire()
+        builder.MakeWire(wire)
+        order = range(4) if up else range(3, -1, -1)
+        for j in order:
+            builder.Add(wire, across[h, j] if up else across[h, j].Reversed())
+        wire.Closed(True)
+        builder.Add(face, wire)
+        builder.Add(shell, face)
+    shell.Closed(True)
+    solid = TopoDS_Solid()
+    builder.MakeSolid(solid)
+    builder.Add(solid, shell)
+    for e in across.values():
+        BRepLib.SameParameter_s(e, tol)
+    BRepLib.OrientClosedSolid_s(solid)
+    return solid
+
+
+def _register() -> None:
+    from dqcad.kernels.brep import brep_handler
+    from dqcad.kernels.brep_nodes import record
+    from dqcad.parts.threads import Thread
+
+    @brep_handler.register(Thread)
+    def _thread(node: Thread, chordal: float, angular: float) -> Any:
+        result = screw_thread_solid(
+            node.d, node.d1, node.pitch, node.offset, list(node.stations), chordal, "the thread"
+        )
+        record(node, chordal, 2, result.faces, result.deviation)
+        return result.shape
+
+
+_register()
