@@ -212,6 +212,54 @@ def _finite_result(a: np.ndarray, what: str = "dual quaternion") -> np.ndarray:
     )
 
 
+#: What to do instead of placing a body by a non-rigid matrix (part of every such message).
+RIGID_FIX = (
+    "a placement must be rigid (rotation and translation only): for a scaled copy use "
+    "Body.scaled(s), for a mirror image Body.mirrored(normal), and to scale a section the "
+    "profile or the sweep's scale="
+)
+
+
+def rigid_defect(matrices: np.ndarray) -> tuple[int, str] | None:
+    """The first matrix of a ``(..., 4, 4)`` stack that is not a rigid motion, and why.
+
+    Parameters
+    ----------
+    matrices : ndarray of float, shape (..., 4, 4)
+        Finite homogeneous matrices.
+
+    Returns
+    -------
+    (int, str) or None
+        The flat index of the first bad matrix and what is wrong with it (the last row, a
+        reflection, a scale, or a shear), or None when all are rigid within
+        :data:`MATRIX_TOLERANCE`.
+    """
+    flat = np.asarray(matrices, dtype=float).reshape(-1, 4, 4)
+    rot = flat[:, :3, :3]
+    gram = np.einsum("kji,kjl->kil", rot, rot)
+    err = np.abs(gram - np.eye(3)).max(axis=(-2, -1), initial=0.0)
+    det = np.linalg.det(rot) if len(rot) else np.ones(0)
+    last = np.abs(flat[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1, initial=0.0)
+    bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last > MATRIX_TOLERANCE)
+    if not bad.any():
+        return None
+    i = int(np.flatnonzero(bad)[0])
+    lengths = np.sqrt(np.clip(np.diag(gram[i]), 0.0, None))
+    off = np.abs(gram[i] - np.diag(np.diag(gram[i]))).max()
+    if last[i] > MATRIX_TOLERANCE:
+        why = "its last row is not (0, 0, 0, 1) (a projection)"
+    elif off > MATRIX_TOLERANCE * max(1.0, float(lengths.max()) ** 2):
+        why = f"its rotation block shears (axes not perpendicular, |R^T R - I| = {err[i]:.3g})"
+    elif np.abs(lengths - 1.0).max() > MATRIX_TOLERANCE:
+        why = "it scales (axis lengths " + ", ".join(f"{x:.6g}" for x in lengths) + ")"
+    else:
+        why = "its rotation is a reflection (det < 0)"
+    if det[i] < 0.0 and "reflection" not in why:
+        why += " and reflects (det < 0)"
+    return i, why
+
+
 def _index_text(flat_index: int, shape: tuple[int, ...]) -> str:
     if not shape:
         return ""
@@ -626,24 +674,12 @@ class DualQuaternion:
         """
         m = check_array(matrix, (4, 4), "homogeneous matrices")
         rot = m[..., :3, :3]
-        flat_r = rot.reshape(-1, 3, 3)
-        gram = np.einsum("kji,kjl->kil", flat_r, flat_r) - np.eye(3)
-        err = np.abs(gram).max(axis=(-2, -1), initial=0.0)
-        det = np.linalg.det(flat_r) if len(flat_r) else np.ones(0)
-        last = np.abs(m[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).reshape(len(flat_r), 4)
-        bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last.max(axis=-1) > MATRIX_TOLERANCE)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            why = (
-                "its last row is not (0, 0, 0, 1)"
-                if last[i].max() > MATRIX_TOLERANCE
-                else "its rotation is a reflection (det < 0)"
-                if det[i] < 0.0
-                else f"its rotation is not orthonormal (|R^T R - I| = {err[i]:.3g})"
-            )
+        defect = rigid_defect(m)
+        if defect is not None:
+            i, why = defect
             raise InputError(
                 f"expected rigid homogeneous matrices, got one that is not rigid"
-                f"{_index_text(i, rot.shape[:-2])}: {why}"
+                f"{_index_text(i, rot.shape[:-2])}: {why}; {RIGID_FIX}"
             )
         q = _quaternion_from_rotation_matrix(rot)
         return cls._trusted(_from_rotation_translation(q, m[..., :3, 3]))

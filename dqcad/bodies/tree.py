@@ -10,7 +10,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from dqcad.algebra import DualQuaternion
+from dqcad.algebra import RIGID_FIX, DualQuaternion, rigid_defect
 from dqcad.dsl.framecurve import FrameBlend, FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
 from dqcad.dsl.frames import points_hint
@@ -105,8 +105,9 @@ def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     Raises
     ------
     InputError
-        Another shape, NaN/inf, or a non-rigid matrix (the message names the first index and
-        says to put scaling in the profile or the sweep's ``scale=``).
+        Another shape, NaN/inf, or a non-rigid matrix (the message names the first index, says
+        whether it scales, shears, reflects or projects, and points at ``Body.scaled`` and
+        ``Body.mirrored``).
     """
     try:
         m = np.asarray(matrices, dtype=np.float64)
@@ -118,15 +119,12 @@ def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     bad = ~np.isfinite(flat).all(axis=(1, 2))
     if bad.any():
         raise InputError(f"expected finite matrices for {name}, got NaN/inf at index {_at(bad)}")
-    rot = flat[:, :3, :3]
-    defect = np.abs(np.einsum("kji,kjl->kil", rot, rot) - np.eye(3)).max(axis=(1, 2))
-    bottom = np.abs(flat[:, 3, :] - (0.0, 0.0, 0.0, 1.0)).max(axis=1)
-    bad = (defect > 1e-6) | (bottom > 1e-12) | (np.linalg.det(rot) <= 0.0)
-    if bad.any():
+    defect = rigid_defect(flat)
+    if defect is not None:
+        index, why = defect
         raise InputError(
             f"expected rigid motions (orthonormal rotation with det +1, last row 0 0 0 1) for "
-            f"{name}, got a non-rigid matrix at index {_at(bad)}; put scaling in the profile "
-            f"or the sweep's scale= instead"
+            f"{name}, got a non-rigid matrix at index {index}: {why}; {RIGID_FIX}"
         )
     return m
 
