@@ -250,9 +250,10 @@ def rigid_defect(matrices: np.ndarray) -> tuple[int, str] | None:
     if last[i] > MATRIX_TOLERANCE:
         why = "its last row is not (0, 0, 0, 1) (a projection)"
     elif off > MATRIX_TOLERANCE * max(1.0, float(lengths.max()) ** 2):
-        why = f"its rotation block shears (axes not perpendicular, |R^T R - I| = {err[i]:.3g})"
+        why = f"its rotation block shears (not orthonormal: |R^T R - I| = {err[i]:.3g})"
     elif np.abs(lengths - 1.0).max() > MATRIX_TOLERANCE:
-        why = "it scales (axis lengths " + ", ".join(f"{x:.6g}" for x in lengths) + ")"
+        why = "it scales (not orthonormal: axis lengths " + ", ".join(f"{x:.6g}" for x in lengths)
+        why += ")"
     else:
         why = "its rotation is a reflection (det < 0)"
     if det[i] < 0.0 and "reflection" not in why:

@@ -405,14 +405,16 @@ def area_of(shape) -> float:
 
 
 def subshapes(shape, kind: str) -> list:
-    """Return the distinct sub-shapes of one kind ("face", "edge", "shell", "solid"), downcast."""
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
+    """Return the distinct sub-shapes of one kind ("face", "edge", "wire", "shell", "solid"),
+    downcast."""
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
     from OCP.TopExp import TopExp
     from OCP.TopoDS import TopoDS
 
     enum, cast = {
         "face": (TopAbs_FACE, TopoDS.Face),
         "edge": (TopAbs_EDGE, TopoDS.Edge),
+        "wire": (TopAbs_WIRE, TopoDS.Wire),
         "shell": (TopAbs_SHELL, TopoDS.Shell),
         "solid": (TopAbs_SOLID, TopoDS.Solid),
     }[kind]

@@ -57,12 +57,18 @@ class ScrewFaces:
         between the fitted ones.
     poles : int
         Poles of all fitted faces together.
+    sides : list of TopoDS_Face
+        The fitted faces (sharing edges with each other and the caps).
+    caps : tuple of TopoDS_Face
+        The bottom and the top cap.
     """
 
     shape: Any
     faces: int
     deviation: float
     poles: int
+    sides: list
+    caps: tuple
 
 
 def _axis(degree: int, spans: int) -> SplineAxis:
@@ -259,19 +265,19 @@ def screw_thread_solid(
             "(dqcad.tolerance(brep=...) or --brep-tolerance)"
         )
     size = max(1.0, 0.5 * d + abs(offset), float(np.abs(zs).max()))
-    solid = _assemble(surfaces, caps, len(pieces), (float(zs[0]), float(zs[-1])), 1e-7 * size)
-    occ.check_solid(solid, where)
-    return ScrewFaces(solid, len(surfaces), worst, poles)
+    sides, ends = _assemble(surfaces, caps, len(pieces), (float(zs[0]), float(zs[-1])), 1e-7 * size)
+    solid = solid_of_faces([*sides, *ends], where)
+    return ScrewFaces(solid, len(surfaces), worst, poles, sides, ends)
 
 
-def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: float) -> Any:
+def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: float) -> tuple:
     """One closed solid from the faces, sharing each boundary edge between its two faces.
 
     Face (row p, edge j) runs across the section in u and up the motion in v; its boundary is
     the across curves of row boundaries p and p + 1 (v = 0 and 1) and the along curves of
     edges j and j + 1 (u = 0 and 1), each an iso-line with the face's own knots, so its
     pcurve is a straight line in (u, v).  The caps are planes bounded by the across curves
-    of the first and last row boundary.
+    of the first and last row boundary.  Returns the side faces and the two caps.
     """
     from OCP.BRep import BRep_Builder
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeVertex
@@ -279,7 +285,7 @@ def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: floa
     from OCP.Geom import Geom_Plane
     from OCP.Geom2d import Geom2d_Line
     from OCP.gp import gp_Dir, gp_Dir2d, gp_Pnt, gp_Pnt2d
-    from OCP.TopoDS import TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Wire
+    from OCP.TopoDS import TopoDS_Face, TopoDS_Wire
 
     builder = BRep_Builder()
     vertices = {}
@@ -301,8 +307,7 @@ def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: floa
         (r, j): edge(p, a, vertices[r, j], vertices[r + 1, j])
         for (r, j), (p, a) in curves["along"].items()
     }
-    shell = TopoDS_Shell()
-    builder.MakeShell(shell)
+    faces, caps = [], []
     lines = {
         "v0": (gp_Pnt2d(0.0, 0.0), gp_Dir2d(1.0, 0.0)),
         "u1": (gp_Pnt2d(1.0, 0.0), gp_Dir2d(0.0, 1.0)),
@@ -314,7 +319,7 @@ def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: floa
             surface = occ.bspline_surface(surfaces[4 * r + j])
             face = TopoDS_Face()
             builder.MakeFace(face, surface, tol)
-            sides = {
+            bounds = {
                 "v0": across[r, j],
                 "u1": along[r, (j + 1) % 4],
                 "v1": across[r + 1, j],
@@ -323,12 +328,12 @@ def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: floa
             wire = TopoDS_Wire()
             builder.MakeWire(wire)
             for name in ("v0", "u1", "v1", "u0"):
-                e = sides[name]
+                e = bounds[name]
                 builder.UpdateEdge(e, Geom2d_Line(*lines[name]), face, tol)
                 builder.Add(wire, e if name in ("v0", "u1") else e.Reversed())
             wire.Closed(True)
             builder.Add(face, wire)
-            builder.Add(shell, face)
+            faces.append(face)
     for h, z, up in ((0, heights[0], False), (rows, heights[1], True)):
         plane = Geom_Plane(gp_Pnt(0.0, 0.0, z), gp_Dir(0.0, 0.0, 1.0 if up else -1.0))
         face = TopoDS_Face()
@@ -340,21 +345,109 @@ def _assemble(surfaces: list, curves: dict, rows: int, heights: tuple, tol: floa
             builder.Add(wire, across[h, j] if up else across[h, j].Reversed())
         wire.Closed(True)
         builder.Add(face, wire)
-        builder.Add(shell, face)
-    shell.Closed(True)
-    solid = TopoDS_Solid()
-    builder.MakeSolid(solid)
-    builder.Add(solid, shell)
+        caps.append(face)
     for e in across.values():
         BRepLib.SameParameter_s(e, tol)
+    return faces, tuple(caps)
+
+
+def solid_of_faces(faces: list, where: str) -> Any:
+    """The solid bounded by faces that already share their edges (no sewing), checked.
+
+    Raises
+    ------
+    GeometryError
+        When the faces leave free edges or the solid is not valid.
+    """
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.BRepLib import BRepLib
+    from OCP.ShapeFix import ShapeFix_Shell
+    from OCP.TopoDS import TopoDS_Shell, TopoDS_Solid
+
+    builder = BRep_Builder()
+    shell = TopoDS_Shell()
+    builder.MakeShell(shell)
+    for face in faces:
+        builder.Add(shell, face)
+    fixer = ShapeFix_Shell(shell)
+    fixer.Perform()  # orients the faces consistently; they are already joined
+    shells = occ.subshapes(fixer.Shell(), "shell")
+    if len(shells) != 1 or not BRep_Tool.IsClosed_s(shells[0]):
+        raise GeometryError(f"expected the faces of {where} to close up into one shell")
+    solid = TopoDS_Solid()
+    builder.MakeSolid(solid)
+    builder.Add(solid, shells[0])
     BRepLib.OrientClosedSolid_s(solid)
+    occ.check_solid(solid, where)
     return solid
 
 
+def bolt_solid(head: Any, shank: ScrewFaces, where: str = "the bolt") -> Any:
+    """One solid of a bolt's head and the thread below it, by construction (no Boolean).
+
+    The head's planar bottom face at z = 0 gets the thread's top section as a hole; the
+    thread's faces join that hole along their own top edges, so the faces share edges and
+    no union or sewing is needed.
+
+    Parameters
+    ----------
+    head : TopoDS_Shape
+        The head's solid, standing on z = 0 with a planar bottom face there.
+    shank : ScrewFaces
+        The thread from z < 0 up to z = 0.
+    where : str
+        The node, for messages.
+
+    Returns
+    -------
+    TopoDS_Solid
+
+    Raises
+    ------
+    GeometryError
+        When the head has no planar bottom face at z = 0 that holds the thread's section.
+    """
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.BRepTools import BRepTools
+    from OCP.GeomAbs import GeomAbs_Plane
+
+    bottom = None
+    faces = occ.subshapes(head, "face")
+    for face in faces:
+        surface = BRepAdaptor_Surface(face)
+        if surface.GetType() != GeomAbs_Plane:
+            continue
+        plane = surface.Plane()
+        on_zero = abs(plane.Location().Z()) <= 1e-9 and abs(plane.Axis().Direction().Z()) == 1.0
+        if on_zero and len(occ.subshapes(face, "wire")) == 1:
+            bottom = face
+    if bottom is None:
+        raise GeometryError(f"expected {where}'s head to have one flat bottom face at z = 0")
+    hole = occ.subshapes(shank.caps[1], "wire")[0]
+    ring = occ.planar_face(np.zeros(3), np.array([0.0, 0.0, -1.0]), BRepTools.OuterWire_s(bottom))
+    ring = occ.planar_face(
+        np.zeros(3), np.array([0.0, 0.0, -1.0]), occ.subshapes(ring, "wire")[0], [hole]
+    )
+    kept = [f for f in faces if not f.IsSame(bottom)]
+    return solid_of_faces([*kept, ring, *shank.sides, shank.caps[0]], where)
+
+
 def _register() -> None:
-    from dqcad.kernels.brep import brep_handler
+    from dqcad.kernels.brep import brep_handler, evaluate
     from dqcad.kernels.brep_nodes import record
-    from dqcad.parts.threads import Thread
+    from dqcad.parts.threads import Bolt, Thread
+
+    @brep_handler.register(Bolt)
+    def _bolt(node: Bolt, chordal: float, angular: float) -> Any:
+        shank = node.shank
+        stations = [(z - node.length, k) for z, k in shank.stations]
+        threaded = screw_thread_solid(
+            shank.d, shank.d1, shank.pitch, shank.offset, stations, chordal, "the bolt's thread"
+        )
+        head = evaluate(node.head, chordal, angular)
+        exact = len(occ.subshapes(head, "face")) + 1  # the head's planes and cones, the tip
+        record(node, chordal, exact, threaded.faces, threaded.deviation)
+        return bolt_solid(head, threaded)
 
     @brep_handler.register(Thread)
     def _thread(node: Thread, chordal: float, angular: float) -> Any:

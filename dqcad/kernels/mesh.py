@@ -197,7 +197,8 @@ _OPERATIONS = {
 @mesh_handler.register(n.Intersection)
 def _boolean(node: n.Union | n.Difference | n.Intersection) -> manifold3d.Manifold:
     parts = [solid_of_unchecked(child) for child in node.children]
-    return manifold3d.Manifold.batch_boolean(parts, _OPERATIONS[type(node)])
+    kind = next(op for cls, op in _OPERATIONS.items() if isinstance(node, cls))  # subclasses too
+    return manifold3d.Manifold.batch_boolean(parts, kind)
 
 
 @mesh_handler.register(n.Moved)

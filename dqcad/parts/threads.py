@@ -11,7 +11,7 @@ import numpy as np
 
 from dqcad.bodies.solids import extrude, station_samples
 from dqcad.bodies.sweep import Loft, loft
-from dqcad.bodies.tree import Body
+from dqcad.bodies.tree import Body, Union
 from dqcad.dsl.edges import TAU, ArcEdge, Loop
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import screw, translate
@@ -82,6 +82,32 @@ class Thread(Loft):
     pitch: float = 0.0
     offset: float = 0.0
     stations: tuple[tuple[float, float], ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class Bolt(Union):
+    """A hexagon bolt: the union of its head and its thread (see :func:`bolt`).
+
+    The mesh kernel fuses the head with a thread that reaches into it; the B-rep kernel
+    builds one shell instead (``dqcad.kernels.brep_screw``): the head's faces, its bottom
+    face with the thread's section as a hole, and the thread's faces below the head, sharing
+    their edges, so no Boolean is involved.
+
+    Parameters
+    ----------
+    children : tuple of Body
+        The head and the thread (placed), as for :class:`~dqcad.bodies.tree.Union`.
+    head : Body
+        The head, standing on z = 0.
+    shank : Thread
+        The thread below the head, from z = 0 to ``length`` before it is moved down by
+        ``length`` (its top section lies in the head's bottom face).
+    length : float, mm
+    """
+
+    head: Any = None
+    shank: Any = None
+    length: float = 0.0
 
 
 def _runout(value: Any, pitch: float) -> tuple[float, float]:
@@ -256,8 +282,11 @@ def bolt(
     tol = as_tolerance(tolerance)
     inside = 0.5 * k
     rod = thread(s, float(length) + inside, clearance, runout=(s.pitch, 0.0), tolerance=tol)
+    shank = thread(s, float(length), clearance, runout=(s.pitch, 0.0), tolerance=tol)
     top = min(0.1 * k, 0.05 * s_flats)
-    return _hex(s_flats, k, (0.0, top), tol) + rod.moved(translate(0, 0, -float(length)))
+    head = _hex(s_flats, k, (0.0, top), tol)
+    placed = rod.moved(translate(0, 0, -float(length)))
+    return Bolt((head, placed), head=head, shank=shank, length=float(length))
 
 
 def nut(
