@@ -183,8 +183,10 @@ def _treated_prism(node: EndTreatedExtrusion) -> Any:
     unify.Build()
     shape = unify.Shape()
     for kind in ("chamfer", "fillet"):
-        maker = BRepFilletAPI_MakeChamfer(shape) if kind == "chamfer" else None
-        maker = maker or BRepFilletAPI_MakeFillet(shape)
+        if kind == "chamfer":
+            maker = BRepFilletAPI_MakeChamfer(shape)
+        else:
+            maker = BRepFilletAPI_MakeFillet(shape)
         count = 0
         for (what, size), z in zip(node.ends, (z0, z1), strict=True):
             if what != kind or size <= 0.0:
