@@ -382,19 +382,40 @@ def solid_of_faces(faces: list, where: str) -> Any:
     return solid
 
 
-def bolt_solid(head: Any, shank: ScrewFaces, where: str = "the bolt") -> Any:
-    """One solid of a bolt's head and the thread below it, by construction (no Boolean).
+def _flat_face(faces: list, z: float) -> Any:
+    """The planar face with one wire at height ``z`` among ``faces``, or None."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Plane
 
-    The head's planar bottom face at z = 0 gets the thread's top section as a hole; the
-    thread's faces join that hole along their own top edges, so the faces share edges and
-    no union or sewing is needed.
+    for face in faces:
+        surface = BRepAdaptor_Surface(face)
+        if surface.GetType() != GeomAbs_Plane:
+            continue
+        plane = surface.Plane()
+        level = abs(plane.Location().Z() - z) <= 1e-9 * max(1.0, abs(z))
+        if level and abs(plane.Axis().Direction().Z()) == 1.0:
+            if len(occ.subshapes(face, "wire")) == 1:
+                return face
+    return None
+
+
+def joined_solid(body: Any, screw: ScrewFaces, holes: dict, where: str) -> Any:
+    """One solid of a body and a thread whose end sections lie in the body's flat faces.
+
+    Each flat face of ``body`` at a height in ``holes`` gets the thread's cap there (``0``
+    bottom, ``1`` top) as a hole; the thread's side faces join those holes along their own
+    end edges, and its caps that are not holes stay.  The faces share edges, so no Boolean
+    or sewing is needed: a bolt is its head and the thread below it, a nut its hexagon and
+    the thread of its hole (the same faces, facing the axis).
 
     Parameters
     ----------
-    head : TopoDS_Shape
-        The head's solid, standing on z = 0 with a planar bottom face there.
-    shank : ScrewFaces
-        The thread from z < 0 up to z = 0.
+    body : TopoDS_Shape
+        The head or the nut's prism, with flat faces normal to z at the heights of ``holes``.
+    screw : ScrewFaces
+        The thread.
+    holes : dict of float -> int
+        Height (mm) of each flat face to pierce and which cap of the thread lies there.
     where : str
         The node, for messages.
 
@@ -405,37 +426,42 @@ def bolt_solid(head: Any, shank: ScrewFaces, where: str = "the bolt") -> Any:
     Raises
     ------
     GeometryError
-        When the head has no planar bottom face at z = 0 that holds the thread's section.
+        When a flat face is missing or the faces do not close into one valid solid.
     """
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
     from OCP.BRepTools import BRepTools
-    from OCP.GeomAbs import GeomAbs_Plane
 
-    bottom = None
-    faces = occ.subshapes(head, "face")
-    for face in faces:
-        surface = BRepAdaptor_Surface(face)
-        if surface.GetType() != GeomAbs_Plane:
-            continue
-        plane = surface.Plane()
-        on_zero = abs(plane.Location().Z()) <= 1e-9 and abs(plane.Axis().Direction().Z()) == 1.0
-        if on_zero and len(occ.subshapes(face, "wire")) == 1:
-            bottom = face
-    if bottom is None:
-        raise GeometryError(f"expected {where}'s head to have one flat bottom face at z = 0")
-    hole = occ.subshapes(shank.caps[1], "wire")[0]
-    ring = occ.planar_face(np.zeros(3), np.array([0.0, 0.0, -1.0]), BRepTools.OuterWire_s(bottom))
-    ring = occ.planar_face(
-        np.zeros(3), np.array([0.0, 0.0, -1.0]), occ.subshapes(ring, "wire")[0], [hole]
-    )
-    kept = [f for f in faces if not f.IsSame(bottom)]
-    return solid_of_faces([*kept, ring, *shank.sides, shank.caps[0]], where)
+    faces = occ.subshapes(body, "face")
+    kept, rings = list(faces), []
+    for z, cap in holes.items():
+        flat = _flat_face(faces, z)
+        if flat is None:
+            raise GeometryError(f"expected {where} to have one flat face at z = {z:g}")
+        kept = [f for f in kept if not f.IsSame(flat)]
+        hole = occ.subshapes(screw.caps[cap], "wire")[0]
+        origin, normal = np.array([0.0, 0.0, z]), np.array([0.0, 0.0, 1.0])
+        rings.append(occ.planar_face(origin, normal, BRepTools.OuterWire_s(flat), [hole]))
+    caps = [c for i, c in enumerate(screw.caps) if i not in holes.values()]
+    return solid_of_faces([*kept, *rings, *screw.sides, *caps], where)
+
+
+def _checked(node: Any, shape: Any, chordal: float) -> Any:
+    """Refuse a solid whose volume the mesh kernel contradicts (as for Booleans)."""
+    from dqcad.errors import KernelError
+
+    exact, mesh = occ.volume_of(shape), node.volume
+    bound = max(3.0 * node.area * chordal, 0.005 * abs(mesh))
+    if abs(exact - mesh) > bound:
+        raise KernelError(
+            f"the B-rep of the {type(node).__name__.lower()} has {exact:.6g} mm^3 where the mesh "
+            f"has {mesh:.6g} mm^3 (allowed {bound:.3g}); export .stl or .3mf"
+        )
+    return shape
 
 
 def _register() -> None:
     from dqcad.kernels.brep import brep_handler, evaluate
     from dqcad.kernels.brep_nodes import record
-    from dqcad.parts.threads import Bolt, Thread
+    from dqcad.parts.threads import Bolt, Nut, Thread
 
     @brep_handler.register(Bolt)
     def _bolt(node: Bolt, chordal: float, angular: float) -> Any:
@@ -447,7 +473,19 @@ def _register() -> None:
         head = evaluate(node.head, chordal, angular)
         exact = len(occ.subshapes(head, "face")) + 1  # the head's planes and cones, the tip
         record(node, chordal, exact, threaded.faces, threaded.deviation)
-        return bolt_solid(head, threaded)
+        return _checked(node, joined_solid(head, threaded, {0.0: 1}, "the bolt"), chordal)
+
+    @brep_handler.register(Nut)
+    def _nut(node: Nut, chordal: float, angular: float) -> Any:
+        bore = node.bore
+        stations = [(0.0, 1.0), (node.height, 1.0)]
+        threaded = screw_thread_solid(
+            bore.d, bore.d1, bore.pitch, bore.offset, stations, chordal, "the nut's thread"
+        )
+        prism = evaluate(node.prism, chordal, angular)
+        record(node, chordal, len(occ.subshapes(prism, "face")), threaded.faces, threaded.deviation)
+        joined = joined_solid(prism, threaded, {0.0: 0, node.height: 1}, "the nut")
+        return _checked(node, joined, chordal)
 
     @brep_handler.register(Thread)
     def _thread(node: Thread, chordal: float, angular: float) -> Any:
@@ -455,7 +493,7 @@ def _register() -> None:
             node.d, node.d1, node.pitch, node.offset, list(node.stations), chordal, "the thread"
         )
         record(node, chordal, 2, result.faces, result.deviation)
-        return result.shape
+        return _checked(node, result.shape, chordal)
 
 
 _register()

@@ -11,7 +11,7 @@ import numpy as np
 
 from dqcad.bodies.solids import extrude, station_samples
 from dqcad.bodies.sweep import Loft, loft
-from dqcad.bodies.tree import Body, Union
+from dqcad.bodies.tree import Body, Difference, Union
 from dqcad.dsl.edges import TAU, ArcEdge, Loop
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import screw, translate
@@ -108,6 +108,31 @@ class Bolt(Union):
     head: Any = None
     shank: Any = None
     length: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Nut(Difference):
+    """A hexagon nut: its prism minus the internal thread (see :func:`nut`).
+
+    The mesh kernel subtracts a thread longer than the nut; the B-rep kernel builds one shell
+    instead (``dqcad.kernels.brep_screw``): the prism's faces, its end faces with the
+    thread's sections as holes, and the thread's faces between them, with no Boolean.
+
+    Parameters
+    ----------
+    children : tuple of Body
+        The prism and the thread (placed), as for :class:`~dqcad.bodies.tree.Difference`.
+    prism : Body
+        The chamfered hexagon on z in [0, ``height``].
+    bore : Thread
+        The internal thread (its diameters, pitch and clearance are used from z = 0 to
+        ``height``).
+    height : float, mm
+    """
+
+    prism: Any = None
+    bore: Any = None
+    height: float = 0.0
 
 
 def _runout(value: Any, pitch: float) -> tuple[float, float]:
@@ -313,4 +338,6 @@ def nut(
     extra = s.pitch
     bore = thread(s, m + 2 * extra, clearance, internal=True, tolerance=tol)
     edge = min(0.1 * m, 0.05 * s_flats)
-    return _hex(s_flats, m, edge, tol) - bore.moved(translate(0, 0, -extra))
+    prism = _hex(s_flats, m, edge, tol)
+    placed = bore.moved(translate(0, 0, -extra))
+    return Nut((prism, placed), prism=prism, bore=bore, height=float(m))
