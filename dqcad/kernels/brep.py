@@ -531,6 +531,6 @@ def mesh_of_shape(shape: Any, tolerance: Any = None) -> tuple[np.ndarray, np.nda
         raise KernelError(f"OCCT could not tessellate the shape: {error}") from error
 
 
+import dqcad.kernels.brep_screw  # noqa: E402, F401  (registers the screw-surface thread)
 import dqcad.kernels.brep_solids  # noqa: E402, F401  (registers the exact extrusion and revolution)
 import dqcad.kernels.brep_transforms  # noqa: E402, F401  (registers the mirror and scale handlers)
-import dqcad.kernels.brep_screw  # noqa: E402, F401  (registers the screw-surface thread)

@@ -129,3 +129,16 @@ def test_overlapping_and_nested_holes_are_refused_for_raw_loops():
     # clockwise outer and counter-clockwise hole are reoriented, not refused
     body = dqcad.sweep([outer[::-1], a], path)
     assert body.volume == pytest.approx(10 * (900 - 100), rel=1e-9)
+
+
+def test_inset_of_a_half_disc_crosses_arc_and_line_exactly():
+    # the half disc's corners join its arc and its diameter: shrunk by d the arc (radius R - d)
+    # meets the moved diameter (y = d) where the offset edges cross, still one arc and a line
+    big, d = 5.0, 0.5
+    half = dqcad.circle(big) & dqcad.rect(2 * big, big).transformed([[1, 0], [0, 1]], (0, big / 2))
+    inset = half.offset(-d)
+    kinds = sorted(type(e).__name__ for e in inset.outer.edges)
+    assert kinds == ["ArcEdge", "LineEdge"]
+    r = big - d
+    expected = r * r * math.acos(d / r) - d * math.sqrt(r * r - d * d)
+    assert inset.area == pytest.approx(expected, rel=1e-12)
