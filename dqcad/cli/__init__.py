@@ -8,7 +8,14 @@ import sys
 from collections.abc import Sequence
 
 from dqcad.cli import build, info, params, render, sample, view
-from dqcad.cli.common import EXIT_USAGE, PROG, HelpFormatter, report_error
+from dqcad.cli.common import (
+    EXIT_USAGE,
+    PROG,
+    HelpFormatter,
+    add_common_options,
+    command_parser,
+    report_error,
+)
 from dqcad.files import Terminated
 
 __all__ = ["main", "make_parser"]
@@ -29,7 +36,14 @@ Exit status: 0 success, 1 model, geometry or file error, 2 usage error.
 
 
 def make_parser() -> argparse.ArgumentParser:
-    """Return the argument parser of the ``dqcad`` command."""
+    """Return the argument parser of the ``dqcad`` command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        With ``--version`` and one sub-parser per command (build, params, info, render, sample,
+        view); each sets ``args.run`` to its command's ``run``.
+    """
     from dqcad import __version__
 
     parser = argparse.ArgumentParser(
@@ -40,17 +54,28 @@ def make_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    build.add_parser(sub)
-    params.add_parser(sub)
-    info.add_parser(sub)
-    render.add_parser(sub)
-    sample.add_parser(sub)
-    view.add_parser(sub)
+    for command in (build, params, info, render, sample, view):
+        sub_parser = command_parser(sub, **command.COMMAND)
+        command.add_arguments(sub_parser)
+        add_common_options(sub_parser)
+        sub_parser.set_defaults(run=command.run)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name.
+
+    Returns
+    -------
+    int
+        0 on success, 1 for a model, geometry or file error, 2 for a usage error (no command
+        included), 130 after Ctrl-C, 143 after SIGTERM; errors are reported on stderr, not raised.
+    """
     parser = make_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):

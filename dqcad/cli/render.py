@@ -8,10 +8,8 @@ from typing import Any
 
 from dqcad.cli.common import (
     EXIT_OK,
-    HelpFormatter,
     Progress,
     UsageError,
-    add_common_options,
     add_parameter_options,
     check_model_path,
     check_output_dir,
@@ -33,16 +31,26 @@ Views: iso, iso-back, iso-left, iso-right, front, back, left, right, top, bottom
 """
 
 
-def add_parser(sub: Any) -> None:
-    """Register the ``render`` sub-command."""
-    parser = sub.add_parser(
-        "render",
-        help="render a model or mesh file to a shaded PNG (headless), optionally with frames",
-        description="Render MODEL.py (built with its parameters) or a mesh/STEP file to PNG "
-        "with a numpy z-buffer: no display, no GPU.",
-        epilog=EXAMPLES,
-        formatter_class=HelpFormatter,
-    )
+#: The sub-command's name and help texts (the keywords of ``command_parser``).
+COMMAND = dict(
+    name="render",
+    help="render a model or mesh file to a shaded PNG (headless), optionally with frames",
+    description="Render MODEL.py (built with its parameters) or a mesh/STEP file to PNG "
+    "with a numpy z-buffer: no display, no GPU.",
+    epilog=EXAMPLES,
+    model=False,
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``dqcad render``:the source, the PNG output, ``--frames``, ``--view`` and
+    ``--size``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser :func:`~dqcad.cli.common.command_parser` made from :data:`COMMAND`.
+    """
     parser.add_argument(
         "source",
         metavar="MODEL.py|FILE",
@@ -64,12 +72,28 @@ def add_parser(sub: Any) -> None:
     )
     parser.add_argument("--no-edges", action="store_true", help="no silhouette/crease lines")
     add_parameter_options(parser)
-    add_common_options(parser)
-    parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``dqcad render``."""
+    """Run ``dqcad render``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: source, output, views, size, frames, parameters.
+
+    Returns
+    -------
+    int
+        0 when every PNG was written.
+
+    Raises
+    ------
+    UsageError
+        A non-.png output, several views without ``{view}``, a bad view or size.
+    DqcadError
+        A model, geometry, read or write failure.
+    """
     from dqcad.render import check_size, render, save_png, view_basis
 
     views = list(dict.fromkeys(args.views or ["iso"]))

@@ -145,7 +145,20 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
     near those straight joins.
 
     A sweep through a LERP FrameCurve is exact instead (:func:`brep_exact.exact_sweep`), and a
-    Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).
+    Möbius-like seam is sewn across (:func:`brep_build.seam_solid`).  Any other sweep or loft
+    through a FrameCurve gets bounded faces from the curve's structure and dqcad's exact
+    evaluation, never from these samples (:func:`brep_bounded_nodes.bounded_sweep`); the sampled
+    fit below is left for frame batches, per-frame scale arrays and loops a loft resampled.
+
+    Parameters
+    ----------
+    body : Sweep or Loft
+    chordal : float
+        The B-rep tolerance, mm.
+
+    Returns
+    -------
+    TopoDS_Solid
     """
     if isinstance(body, Sweep):
         from dqcad.kernels.brep_exact import exact_sweep
@@ -160,6 +173,12 @@ def sweep_shape(body: Sweep | Loft, chordal: float) -> Any:
             result = seam_solid(_loop_grids(body.grid), body.grid.seam, chordal)
             record(body, chordal, 0, len(result.surfaces), result.max_error)
             return result.shape
+    from dqcad.kernels.brep_bounded_nodes import bounded_sweep
+
+    bounded = bounded_sweep(body, chordal, f"the {type(body).__name__.lower()}")
+    if bounded is not None:
+        record(body, chordal, bounded.caps, bounded.faces, bounded.deviation)
+        return bounded.shape
     grid = _grid_for(body, chordal)
     if body.frame_curve is None:
         result = _fit(body, grid, chordal, True if isinstance(body, Loft) else None)

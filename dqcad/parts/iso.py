@@ -76,9 +76,7 @@ HEX_NUT: dict[float, tuple[float, float]] = {
     24.0: (36.0, 21.5),
 }
 
-_SPEC = re.compile(
-    r"^\s*M\s*(\d+(?:\.\d+)?)\s*(?:[X×]\s*(\d+(?:\.\d+)?))?\s*$", re.IGNORECASE
-)
+_SPEC = re.compile(r"^\s*M\s*(\d+(?:\.\d+)?)\s*(?:[X×]\s*(\d+(?:\.\d+)?))?\s*$", re.IGNORECASE)
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,9 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
+import urllib.error
 import urllib.request
 import zipfile
 from xml.etree import ElementTree
@@ -235,24 +237,60 @@ def test_events_stream_the_state(viewer):
     assert state["status"] == "ready" and state["version"] == 1
 
 
+def _shows(server: ViewerServer, extent: list[float]):  # type: ignore[no-untyped-def]
+    """A wait_for predicate: the shown build is ready and its mesh spans ``extent`` (mm)."""
+
+    def predicate(state: dict) -> bool:
+        folder = server.state.build_dir
+        if state["status"] != "ready" or folder is None:
+            return False
+        try:
+            vertices = np.load(folder / "vertices.npy")
+        except OSError:  # replaced by a newer build meanwhile: the next change wakes us
+            return False
+        return bool(np.allclose(np.ptp(vertices, axis=0), extent))
+
+    return predicate
+
+
+# Under load a save can reach the watcher as two changes (the truncation, then the text), so
+# these tests wait for what the page must end up showing, not for a count of versions; the
+# deadlines are generous because a loaded machine may take a minute to build.
+
+
 def test_live_reload_of_model_and_helper(viewer, model_dir):
     model = model_dir / "box.py"
     assert str((model_dir / "box_helper.py").resolve()) in viewer.watch_files
     model.write_text(model.read_text().replace("= 10.0):", "= 12.0):"))
-    state = viewer.wait_for(lambda s: s["version"] >= 2, 60)
-    assert state["values"] == {"size": 12.0}
+    state = viewer.wait_for(_shows(viewer, [12, 12, 10]), 180)
+    assert state["values"] == {"size": 12.0} and state["version"] >= 2
     (model_dir / "box_helper.py").write_text("HEIGHT = 30.0\n")
-    viewer.wait_for(lambda s: s["version"] >= 3, 60)
-    vertices = np.load(viewer.state.build_dir / "vertices.npy")
-    assert np.ptp(vertices, axis=0) == pytest.approx([12, 12, 30])
+    viewer.wait_for(_shows(viewer, [12, 12, 30]), 180)
 
 
 def test_polling_fallback(model_dir):
-    with ViewerServer(model_dir / "box.py", timeout=5.0, polling=True) as server:
-        server.wait_for(lambda s: s["version"] == 1, 120)
-        time.sleep(0.2)
+    with ViewerServer(model_dir / "box.py", timeout=60.0, polling=True) as server:
+        server.wait_for(_shows(server, [10, 10, 10]), 180)
+        # no pause: a save straight after the build is caught (the poll compares with what
+        # the build saw, also for the helper it found)
         (model_dir / "box_helper.py").write_text("HEIGHT = 25.0\n")
-        server.wait_for(lambda s: s["version"] == 2, 60)
+        server.wait_for(_shows(server, [10, 10, 25]), 180)
+        (model_dir / "box.py").write_text(
+            (model_dir / "box.py").read_text().replace("= 10.0)", "= 4.0)")
+        )
+        server.wait_for(_shows(server, [4, 4, 25]), 180)
+
+
+def test_a_save_before_the_watcher_watches_is_not_lost(model_dir):
+    # the helper changes after the first build saw it but before a (re)started watcher
+    # watches: the watcher's first look compares with what the build saw
+    with ViewerServer(model_dir / "box.py", timeout=60.0, watch=False) as server:
+        server.wait_for(_shows(server, [10, 10, 10]), 180)
+        (model_dir / "box_helper.py").write_text("HEIGHT = 20.0\n")
+        thread = threading.Thread(target=server._watch_loop, daemon=True)
+        server._threads.append(thread)
+        thread.start()
+        server.wait_for(_shows(server, [10, 10, 20]), 180)
 
 
 BREAKS = {
@@ -366,3 +404,126 @@ def test_step_download_refused_when_the_model_changed_since_it_was_shown(model_d
         assert http(server, "GET", "/api/download/box.step")[0] == 200
     finally:
         server.close()
+
+
+def _open_stream(server: ViewerServer):  # type: ignore[no-untyped-def]
+    """An event stream of ``server`` with its first event read, or the HTTPError refusing it."""
+    try:
+        stream = urllib.request.urlopen(server.url + "api/events", timeout=60)
+    except urllib.error.HTTPError as exc:
+        return exc
+    assert stream.readline() == b"event: state\n"
+    return stream
+
+
+def test_event_streams_are_capped_with_a_reason(model_dir):
+    with ViewerServer(model_dir / "box.py", timeout=60.0, watch=False, max_streams=2) as server:
+        server.wait_for(lambda s: s["status"] != "building", 180)
+        first, second = _open_stream(server), _open_stream(server)
+        refused = _open_stream(server)
+        assert isinstance(refused, urllib.error.HTTPError) and refused.code == 503
+        reason = refused.read().decode()
+        assert "too many pages" in reason and "limit is 2 event streams" in reason
+        # the state and the model are still served to everyone
+        assert urllib.request.urlopen(server.url + "api/state", timeout=60).status == 200
+        first.close()  # a closed page frees its slot: within a bounded time a new one gets in
+        deadline = time.monotonic() + 120
+        while isinstance(again := _open_stream(server), urllib.error.HTTPError):
+            assert time.monotonic() < deadline, "the closed stream's slot was never freed"
+            time.sleep(0.2)
+        again.close()
+        second.close()
+
+
+def test_stream_and_memory_limits_are_checked():
+    with pytest.raises(InputError, match="positive number of event streams"):
+        ViewerServer("box.py", max_streams=0)
+    with pytest.raises(InputError, match="memory limit in bytes"):
+        ViewerServer("box.py", memory_limit=-5)
+    from dqcad.viewer.server import default_memory_limit
+
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert default_memory_limit() == max(total // 2, 2**30)
+
+
+HUNGRY = """import numpy as np
+import dqcad
+
+
+def build(size: float = 10.0):
+    if size > 10.0:
+        block = np.ones(int(3 * 2**30 / 8))  # 3 GiB
+        size += float(block[0])
+    return dqcad.box((size, size, size))
+"""
+
+
+def test_a_model_over_the_memory_limit_fails_and_the_last_model_stays(tmp_path, http):
+    model = tmp_path / "hungry.py"
+    model.write_text(HUNGRY)
+    line = HUNGRY.splitlines().index("        block = np.ones(int(3 * 2**30 / 8))  # 3 GiB") + 1
+    with ViewerServer(model, timeout=60.0, watch=False, memory_limit=2**30) as server:
+        server.wait_for(lambda s: s["status"] != "building", 180)
+        assert server.state.version == 1
+        glb = http(server, "GET", "/api/model.glb")[2]
+        server.request_build({"size": 20.0})
+        state = server.wait_for(lambda s: s["status"] == "error", 180)
+        error = state["error"]
+        assert "MemoryError" in error["error"], error
+        assert "memory limit of 1,024 MB" in error["error"] and "--memory-limit" in error["error"]
+        assert error["file"] == str(model.resolve()) and error["line"] == line
+        # the last good model is still what is served
+        assert state["version"] == 1
+        status, _, body = http(server, "GET", "/api/model.glb")
+        assert status == 200 and body == glb
+        server.request_build({"size": 8.0})
+        server.wait_for(lambda s: s["status"] == "ready" and s["version"] == 2, 180)
+
+
+HELD = """from pathlib import Path
+import time
+
+import dqcad
+
+
+def build(size: float = 10.0):
+    here = Path(__file__).parent
+    if size == 10.0 and (here / "hold").exists():  # the STEP export waits for the test
+        (here / "held").write_text("")
+        deadline = time.monotonic() + 300
+        while (here / "hold").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    return dqcad.box((size, size, size), center=True)
+"""
+
+
+def test_step_download_survives_a_rebuild_that_replaces_the_shown_model(tmp_path):
+    # the page asked for the STEP of the 10 mm cube; while it is exported a slider makes the
+    # 30 mm one, which replaces the shown build: the answer is still the 10 mm cube's STEP
+    import re
+    import threading
+
+    model = tmp_path / "held.py"
+    model.write_text(HELD)
+    with ViewerServer(model, timeout=300.0, watch=False) as server:
+        server.wait_for(lambda s: s["status"] == "ready", 180)
+        (tmp_path / "hold").write_text("")
+        answer: list = []
+        url = server.url + "api/download/held.step"
+        fetch = threading.Thread(
+            target=lambda: answer.append(urllib.request.urlopen(url, timeout=600))
+        )
+        fetch.start()
+        deadline = time.monotonic() + 300
+        while not (tmp_path / "held").exists():  # the export's build is running
+            assert time.monotonic() < deadline and fetch.is_alive()
+            time.sleep(0.05)
+        server.request_build({"size": 30.0})
+        server.wait_for(lambda s: s["version"] == 2, 300)
+        (tmp_path / "hold").unlink()
+        fetch.join(600)
+        response = answer[0]
+        assert response.status == 200
+        points = re.findall(rb"CARTESIAN_POINT\('[^']*',\(([^)]*)\)\)", response.read())
+        coords = np.array([[float(x) for x in p.split(b",")] for p in points if p.count(b",") == 2])
+        assert np.abs(coords).max() == pytest.approx(5.0)  # the 10 mm cube, centred

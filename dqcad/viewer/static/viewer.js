@@ -157,12 +157,14 @@ function showLegend(mode) {
     span.textContent = (i === 4 && field.capped ? '≥ ' : '') + fmt(v);
     ticks.appendChild(span);
   }
-  let note = field.diverging ? 'signed: right-handed about the frame Z' : '';
+  let note = field.diverging
+    ? 'turn about the frame Z per mm along a sweep\'s path or a net\'s u; signed, right-handed' : '';
   if (mode === 'fold') {
-    note = 'distance to where the section would fold over itself';
+    note = 'distance to folding over itself: a section to its bend\'s centre, a thickened ' +
+      'wall to its centre of curvature';
     if (field.min !== null && field.min !== undefined) note += `; smallest ${fmt(field.min)} mm`;
   }
-  note += '. Grey: not part of a sweep or loft.';
+  note += '. Grey: no frames there (not a sweep, loft or thickened net).';
   $('legend-note').textContent = note;
 }
 
@@ -341,6 +343,11 @@ function buildFrames() {
           div.textContent = prefix + (fs.shape ? `${i},${j}` : `${j}`);
           const label = new CSS2DObject(div);
           label.position.set(...at(i, j));
+          if (fs.shape) {
+            // a net's frame Z is its surface normal: the label faces where Z points
+            const k = 16 * (i * shape[1] + j);
+            label.userData.normal = new THREE.Vector3(c[k + 8], c[k + 9], c[k + 10]);
+          }
           frameGroup.add(label);
           state.labelObjects.push(label);
         }
@@ -508,8 +515,10 @@ function buildParams(schema, values) {
     if (p.help) {
       const help = document.createElement('div');
       help.className = 'help';
+      // [ ] includes the bound, ( ) excludes it (gt/lt), as the error messages write them
+      const open = p.min == null ? '(' : '[', close = p.max == null ? ')' : ']';
       const bounds = low !== undefined || high !== undefined
-        ? ` [${low ?? '−∞'} … ${high ?? '∞'}]` : '';
+        ? ` ${open}${low ?? '−∞'} … ${high ?? '∞'}${close}` : '';
       help.textContent = p.help + bounds;
       div.appendChild(help);
     }
@@ -593,7 +602,14 @@ async function loadModel(glb, sceneJson) {
   if ($('colour').selectedOptions[0].disabled) $('colour').value = 'plain';
   colourGeometry();
   if (state.timing) state.timing.shaded = Date.now();
-  buildFrames();
+  // frames, curves and bounds unchanged (a new wall thickness, say): keep the triads, labels
+  // and scrubber as they are instead of building them again
+  const framesKey = JSON.stringify([sceneJson.frameSets, sceneJson.curves, sceneJson.bounds]);
+  if (framesKey !== state.framesKey) {
+    state.framesKey = framesKey;
+    buildFrames();
+    state.framesBuilt = (state.framesBuilt || 0) + 1;
+  }
   if (!state.cameraFitted) {
     // a sweep's path runs inside the solid: start see-through so its frames show
     $('xray').checked = (sceneJson.curves || []).length > 0;
@@ -649,21 +665,40 @@ function connect() {
     const snap = JSON.parse(e.data);
     queue = queue.then(() => onState(snap)).catch((err) => console.error(err));
   });
-  events.onerror = () => setStatus('error', 'connection to dqcad view lost; retrying…');
+  events.onerror = () => {
+    if (events.readyState !== EventSource.CLOSED) {
+      setStatus('error', 'connection to dqcad view lost; retrying…');
+      return;
+    }
+    // refused (not a lost connection, which EventSource retries itself): say why, try later
+    const controller = new AbortController();
+    fetch('/api/events', { signal: controller.signal }).then(async (r) => {
+      const reason = r.ok ? '' : (await r.text()).trim();
+      controller.abort();
+      setStatus('error', reason || 'dqcad view closed the update stream; reconnecting…');
+      setTimeout(connect, r.ok ? 0 : 5000);
+    }).catch(() => {
+      setStatus('error', 'dqcad view is not running; reload the page once it is');
+      setTimeout(connect, 5000);
+    });
+  };
 }
 
 function hideBackLabels() {
-  // labels have no depth test: hide those on the far half of the model, behind the surface
+  // labels have no depth test: hide those behind the surface. A net's label shows when its
+  // frame's Z (the surface normal) faces the camera; a curve's when it is on the near half
   if (!state.labelObjects.length || !state.scene) return;
   const show = $('show-control').checked && $('show-labels').checked;
   const [lo, hi] = state.scene.bounds;
   const centre = new THREE.Vector3(...lo).add(new THREE.Vector3(...hi)).multiplyScalar(0.5);
   const view = centre.clone().sub(camera.position).normalize();
-  const margin = 0.0;
   const p = new THREE.Vector3();
   for (const label of state.labelObjects) {
-    p.copy(label.position).sub(centre);
-    label.visible = show && ($('xray').checked || p.dot(view) < margin);
+    const normal = label.userData.normal;
+    let front;
+    if (normal) front = p.copy(camera.position).sub(label.position).dot(normal) > 0;
+    else front = p.copy(label.position).sub(centre).dot(view) < 0;
+    label.visible = show && ($('xray').checked || front);
   }
 }
 
@@ -700,6 +735,7 @@ window.dqcadViewer = {
     version: state.version, renderedVersion: state.renderedVersion, renderedAt: state.renderedAt,
     status: state.status, error: state.error, calls: state.lastCalls,
     triangles: state.scene ? state.scene.triangleCount : 0, timing: state.timing,
+    framesBuilt: state.framesBuilt || 0,
   }),
   requestRender,
   benchTriads(count) {
