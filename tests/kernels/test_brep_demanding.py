@@ -30,6 +30,11 @@ ALL_CHECKS = (
 )
 
 
+#: OCCT's self-interference check of a long thread costs minutes of CPU: FreeCAD's check(True)
+#: runs the same analysis on threads where it is installed.
+THREAD_CHECKS = tuple(c for c in ALL_CHECKS if c != "SelfInterMode")
+
+
 def reread(path):
     """The shape of a STEP file, read by OCP's own reader (not dqcad's)."""
     from OCP.IFSelect import IFSelect_RetDone
@@ -117,10 +122,7 @@ def _accepted_everywhere(body, path, checks=ALL_CHECKS):
 def test_a_metric_thread_at_its_defaults(tmp_path):
     rod = dqcad.parts.thread()  # M8 coarse, 20 mm, one-pitch run-out at both ends
     d, p, length = 8.0, 1.25, 20.0
-    # OCCT's self-interference check of 16 turns costs minutes of CPU: FreeCAD's check(True)
-    # below runs the same analysis where it is installed
-    checks = tuple(c for c in ALL_CHECKS if c != "SelfInterMode")
-    volume = _accepted_everywhere(rod, tmp_path / "m8.step", checks)
+    volume = _accepted_everywhere(rod, tmp_path / "m8.step", THREAD_CHECKS)
     # over each run-out the section area is quadratic in the ridge depth: Simpson is exact
     core = np.pi * (d / 2 - 5 / 8 * math.sqrt(3) / 2 * p) ** 2
     full = iso_section_area(d, p)
@@ -157,8 +159,8 @@ def test_a_bolt_and_its_nut_are_one_shell_each(tmp_path):
     bolt = dqcad.parts.bolt("M6", length=10)
     nut = dqcad.parts.nut("M6")
     # no Boolean: the faces are the head's, the thread's and the planar ring between them
-    bolt_volume = _accepted_everywhere(bolt, tmp_path / "bolt.step")
-    nut_volume = _accepted_everywhere(nut, tmp_path / "nut.step")
+    bolt_volume = _accepted_everywhere(bolt, tmp_path / "bolt.step", THREAD_CHECKS)
+    nut_volume = _accepted_everywhere(nut, tmp_path / "nut.step", THREAD_CHECKS)
     s_bolt, k = 10.0, 4.0  # ISO 4017 M6
     head = 3 * math.sqrt(3) / 2 * (s_bolt / math.sqrt(3)) ** 2 * k
     top = min(0.1 * k, 0.05 * s_bolt)
