@@ -665,10 +665,11 @@ def test_loft_from_a_square_keeps_its_corners_sharp(tmp_path, solid_checks):
     assert measured["volume"] == pytest.approx(fine.volume, rel=5e-4)
 
 
-def test_a_boolean_the_mesh_kernel_contradicts_is_refused(tmp_path):
-    # OCCT's difference for the gallery cable clip comes back 6 % light (692 against the mesh
-    # kernel's 740 mm^3); the cross-check against the mesh kernel refuses it instead of writing
-    # a wrong STEP file that claims to be valid.  (The thread, once the case here, now fuses.)
+def test_the_cable_clip_is_refused_at_its_folded_chamfer_not_written(tmp_path):
+    # OCCT's difference for the gallery cable clip came back 6 % light because its chamfered
+    # extrusion was already wrong: OCCT cannot chamfer the line-arc inner corner, and the fitted
+    # loft of its offset sections folds (self-intersections).  That node is refused now, naming
+    # the fix, before any Boolean; no file is written.
     from pathlib import Path
 
     from dqcad.models import load_model
@@ -677,7 +678,7 @@ def test_a_boolean_the_mesh_kernel_contradicts_is_refused(tmp_path):
     parts = load_model(gallery / "cable_clip.py").build().parts
     body = next(iter(parts.values())) if isinstance(parts, dict) else parts
     out = tmp_path / "cable_clip.step"
-    with pytest.raises(KernelError, match="mesh kernel finds"):
+    with pytest.raises(GeometryError, match="chamfered or filleted extrusion.*stl"):
         body.export(out)
     assert not out.exists()
     assert list(tmp_path.iterdir()) == []
