@@ -489,6 +489,12 @@ def _register() -> None:
 
     @brep_handler.register(Thread)
     def _thread(node: Thread, chordal: float, angular: float) -> Any:
+        if node.internal:
+            # cut by a user's Boolean: OCCT's cut of the per-turn faces leaves edges that
+            # FreeCAD 0.20 finds off their faces, while the fitted loft cuts cleanly
+            from dqcad.bodies.sweep import Loft
+
+            return brep_handler.dispatch(Loft)(node, chordal, angular)
         result = screw_thread_solid(
             node.d, node.d1, node.pitch, node.offset, list(node.stations), chordal, "the thread"
         )

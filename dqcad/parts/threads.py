@@ -75,6 +75,9 @@ class Thread(Loft):
         Added to every radius (the printing clearance, negative for an external thread).
     stations : tuple of (z, depth)
         Ridge depth in [0, 1] at increasing heights, blended linearly (the run-outs).
+    internal : bool
+        The body of a tapped hole (to subtract): its B-rep stays the fitted loft, which OCCT's
+        Booleans cut cleanly; a nut builds its hole from the screw surface itself.
     """
 
     d: float = 0.0
@@ -82,6 +85,7 @@ class Thread(Loft):
     pitch: float = 0.0
     offset: float = 0.0
     stations: tuple[tuple[float, float], ...] = ()
+    internal: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,6 +254,7 @@ def thread(
         body.profiles, body.frames, body.closed, body.samples, body.segments, body.tolerance,
         body.grid, body.align, d=s.d, d1=s.d1, pitch=s.pitch, offset=offset,
         stations=tuple((float(a), float(b)) for a, b in zip(z, depth, strict=True)),
+        internal=internal,
     )  # fmt: skip
 
 
