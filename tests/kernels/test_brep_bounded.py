@@ -233,13 +233,13 @@ def test_a_piecewise_screw_is_one_face_per_edge(solid_checks):
 
 
 def test_thread_faces_lie_within_the_tolerance(rng):
-    # The ISO thread: a loft of sections with spiral flanks along a piecewise ScLERP screw.
+    # The ISO thread: one section with spiral flanks along a screw (faces fitted per turn).
     tap = dqcad.parts.thread("M4", length=6)
     tolerance = 0.01
     shape = brep.shape_of(tap, tolerance)
     # Without the self-intersection check: it takes most of a minute on the helical faces.
     assert analyzer_faults(shape, ALL_CHECKS[1:]) == []
-    report = brep.face_report(tap, tolerance)["nodes"]["Loft"]
+    report = brep.face_report(tap, tolerance)["nodes"]["Thread"]
     assert 0.0 < report["max_deviation_mm"] <= tolerance
     curve = tap.frames
     t = rng.uniform(0.0, 1.0, 50)
