@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dqcad.bodies.solids import extrude, station_samples
-from dqcad.bodies.sweep import loft
-from dqcad.bodies.tree import Body
+from dqcad.bodies.sweep import Loft, loft
+from dqcad.bodies.tree import Body, Difference, Union
 from dqcad.dsl.edges import TAU, ArcEdge, Loop
 from dqcad.dsl.framecurve import FrameCurve
 from dqcad.dsl.frames import screw, translate
@@ -57,6 +58,88 @@ def thread_section(spec: str | ThreadSpec, depth: float = 1.0, offset: float = 0
     return Profile(Loop(edges))
 
 
+@dataclass(frozen=True, eq=False)
+class Thread(Loft):
+    """An ISO thread: a Loft of its one section through screw frames (see :func:`thread`).
+
+    The mesh kernel evaluates it as the loft it is; the B-rep kernel builds its faces from the
+    exact screw surface instead (``dqcad.kernels.brep_screw``): one face per section edge and
+    turn, few poles, no Boolean.
+
+    Parameters
+    ----------
+    *fields
+        Those of :class:`~dqcad.bodies.sweep.Loft`.
+    d, d1, pitch : float, mm
+        Major and minor diameter of the basic profile and the pitch.
+    offset : float, mm
+        Added to every radius (the printing clearance, negative for an external thread).
+    stations : tuple of (z, depth)
+        Ridge depth in [0, 1] at increasing heights, blended linearly (the run-outs).
+    internal : bool
+        The body of a tapped hole (to subtract): its B-rep stays the fitted loft, which OCCT's
+        Booleans cut cleanly; a nut builds its hole from the screw surface itself.
+    """
+
+    d: float = 0.0
+    d1: float = 0.0
+    pitch: float = 0.0
+    offset: float = 0.0
+    stations: tuple[tuple[float, float], ...] = ()
+    internal: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class Bolt(Union):
+    """A hexagon bolt: the union of its head and its thread (see :func:`bolt`).
+
+    The mesh kernel fuses the head with a thread that reaches into it; the B-rep kernel
+    builds one shell instead (``dqcad.kernels.brep_screw``): the head's faces, its bottom
+    face with the thread's section as a hole, and the thread's faces below the head, sharing
+    their edges, so no Boolean is involved.
+
+    Parameters
+    ----------
+    children : tuple of Body
+        The head and the thread (placed), as for :class:`~dqcad.bodies.tree.Union`.
+    head : Body
+        The head, standing on z = 0.
+    shank : Thread
+        The thread below the head, from z = 0 to ``length`` before it is moved down by
+        ``length`` (its top section lies in the head's bottom face).
+    length : float, mm
+    """
+
+    head: Any = None
+    shank: Any = None
+    length: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Nut(Difference):
+    """A hexagon nut: its prism minus the internal thread (see :func:`nut`).
+
+    The mesh kernel subtracts a thread longer than the nut; the B-rep kernel builds one shell
+    instead (``dqcad.kernels.brep_screw``): the prism's faces, its end faces with the
+    thread's sections as holes, and the thread's faces between them, with no Boolean.
+
+    Parameters
+    ----------
+    children : tuple of Body
+        The prism and the thread (placed), as for :class:`~dqcad.bodies.tree.Difference`.
+    prism : Body
+        The chamfered hexagon on z in [0, ``height``].
+    bore : Thread
+        The internal thread (its diameters, pitch and clearance are used from z = 0 to
+        ``height``).
+    height : float, mm
+    """
+
+    prism: Any = None
+    bore: Any = None
+    height: float = 0.0
+
+
 def _runout(value: Any, pitch: float) -> tuple[float, float]:
     if value is None:
         return pitch, pitch
@@ -90,6 +173,7 @@ def thread(
 
     Built as ONE section carried by the screw motion of one pitch per turn (a loft of that
     section through screw frames): ridge and core are one surface, no Boolean is involved.
+    Its STEP faces are fitted to the exact screw surface, one per section edge and turn.
 
     Parameters
     ----------
@@ -171,7 +255,13 @@ def thread(
     frames = [screw(360.0 * float(x) / s.pitch, float(x)) for x in z]
     path = FrameCurve(frames, method="sclerp", kind="bspline", degree=1)
     samples = station_samples(len(frames), 90.0, 0.5 * s.d, tol)
-    return loft(sections, path, samples=samples, tolerance=tol)
+    body = loft(sections, path, samples=samples, tolerance=tol)
+    return Thread(
+        body.profiles, body.frames, body.closed, body.samples, body.segments, body.tolerance,
+        body.grid, body.align, d=s.d, d1=s.d1, pitch=s.pitch, offset=offset,
+        stations=tuple((float(a), float(b)) for a, b in zip(z, depth, strict=True)),
+        internal=internal,
+    )  # fmt: skip
 
 
 def _hex(s_flats: float, height: float, chamfer: Any, tol: Tolerance) -> Body:
@@ -228,8 +318,11 @@ def bolt(
     tol = as_tolerance(tolerance)
     inside = 0.5 * k
     rod = thread(s, float(length) + inside, clearance, runout=(s.pitch, 0.0), tolerance=tol)
+    shank = thread(s, float(length), clearance, runout=(s.pitch, 0.0), tolerance=tol)
     top = min(0.1 * k, 0.05 * s_flats)
-    return _hex(s_flats, k, (0.0, top), tol) + rod.moved(translate(0, 0, -float(length)))
+    head = _hex(s_flats, k, (0.0, top), tol)
+    placed = rod.moved(translate(0, 0, -float(length)))
+    return Bolt((head, placed), head=head, shank=shank, length=float(length))
 
 
 def nut(
@@ -256,4 +349,6 @@ def nut(
     extra = s.pitch
     bore = thread(s, m + 2 * extra, clearance, internal=True, tolerance=tol)
     edge = min(0.1 * m, 0.05 * s_flats)
-    return _hex(s_flats, m, edge, tol) - bore.moved(translate(0, 0, -extra))
+    prism = _hex(s_flats, m, edge, tol)
+    placed = bore.moved(translate(0, 0, -extra))
+    return Nut((prism, placed), prism=prism, bore=bore, height=float(m))
