@@ -19,7 +19,7 @@ import numpy as np
 from dqcad.errors import DqcadError, ExportError, InputError, MissingDependencyError
 from dqcad.files import atomic_path
 
-__all__ = ["export", "mesh_formats", "supported_suffixes"]
+__all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
 
 
 _STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
@@ -116,60 +116,106 @@ def _write_3mf(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWrite
         archive.writestr("3D/3dmodel.model", model)
 
 
-def _write_glb(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
+def glb_bytes(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    normals: np.ndarray | None = None,
+    *,
+    generator: str = "dqcad",
+    name: str = "dqcad body (mm, Z up)",
+) -> bytes:
+    """The mesh as one binary glTF 2.0 file (GLB), optionally with vertex normals.
+
+    glTF is metres and +Y up; the mesh stays in mm, Z up, and the node's matrix converts
+    (x, y, z) mm -> (x, z, -y) m so viewers show the part upright at its true size.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+        Vertex positions in mm, stored as little-endian float32.
+    faces : (m, 3) int
+        Triangles as vertex indices, stored as little-endian uint32.
+    normals : (n, 3) float, optional
+        Unit vertex normals, stored as the ``NORMAL`` attribute; omitted when None.
+    generator : str
+        The ``asset.generator`` string.
+    name : str
+        The node's name.
+
+    Returns
+    -------
+    bytes
+        The GLB: header, JSON chunk, binary chunk (each chunk padded to 4 bytes).
+    """
     import json
 
-    # glTF is metres and +Y up; the mesh stays in mm, Z up, and the node's matrix converts
-    # (x, y, z) mm -> (x, z, -y) m so viewers show the part upright at its true size.
     positions = np.ascontiguousarray(vertices, dtype="<f4")
-    indices = np.ascontiguousarray(faces, dtype="<u4")
-    pos_bytes = positions.tobytes()
-    idx_bytes = indices.tobytes()
-    binary = pos_bytes + idx_bytes
+    chunks = [positions.tobytes()]
+    targets = [34962]
+    attributes = {"POSITION": 0}
+    accessors: list[dict[str, Any]] = [
+        {
+            "bufferView": 0,
+            "componentType": 5126,
+            "count": len(positions),
+            "type": "VEC3",
+            "min": positions.min(axis=0).astype(float).tolist(),
+            "max": positions.max(axis=0).astype(float).tolist(),
+        }
+    ]
+    if normals is not None:
+        chunks.append(np.ascontiguousarray(normals, dtype="<f4").tobytes())
+        targets.append(34962)
+        attributes["NORMAL"] = 1
+        accessors.append(
+            {"bufferView": 1, "componentType": 5126, "count": len(positions), "type": "VEC3"}
+        )
+    chunks.append(np.ascontiguousarray(faces, dtype="<u4").tobytes())
+    targets.append(34963)
+    accessors.append(
+        {
+            "bufferView": len(accessors),
+            "componentType": 5125,
+            "count": int(np.size(faces)),
+            "type": "SCALAR",
+        }
+    )
+    views, offset = [], 0
+    for data, target in zip(chunks, targets, strict=True):
+        views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data), "target": target})
+        offset += len(data)
+    binary = b"".join(chunks)
     binary += b"\x00" * (-len(binary) % 4)
     s = 0.001
     matrix = [s, 0, 0, 0, 0, 0, -s, 0, 0, s, 0, 0, 0, 0, 0, 1]  # column-major
     document = {
-        "asset": {"version": "2.0", "generator": "dqcad"},
+        "asset": {"version": "2.0", "generator": generator},
         "scene": 0,
         "scenes": [{"nodes": [0]}],
-        "nodes": [{"mesh": 0, "matrix": matrix, "name": "dqcad body (mm, Z up)"}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": 4}]}],
-        "accessors": [
-            {
-                "bufferView": 0,
-                "componentType": 5126,
-                "count": len(positions),
-                "type": "VEC3",
-                "min": positions.min(axis=0).astype(float).tolist(),
-                "max": positions.max(axis=0).astype(float).tolist(),
-            },
-            {
-                "bufferView": 1,
-                "componentType": 5125,
-                "count": int(indices.size),
-                "type": "SCALAR",
-            },
+        "nodes": [{"mesh": 0, "matrix": matrix, "name": name}],
+        "meshes": [
+            {"primitives": [{"attributes": attributes, "indices": len(accessors) - 1, "mode": 4}]}
         ],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": len(pos_bytes), "target": 34962},
-            {
-                "buffer": 0,
-                "byteOffset": len(pos_bytes),
-                "byteLength": len(idx_bytes),
-                "target": 34963,
-            },
-        ],
+        "accessors": accessors,
+        "bufferViews": views,
         "buffers": [{"byteLength": len(binary)}],
     }
     text = json.dumps(document, separators=(",", ":")).encode("utf-8")
     text += b" " * (-len(text) % 4)
     total = 12 + 8 + len(text) + 8 + len(binary)
-    stream.write(struct.pack("<4sII", b"glTF", 2, total))
-    stream.write(struct.pack("<I4s", len(text), b"JSON"))
-    stream.write(text)
-    stream.write(struct.pack("<I4s", len(binary), b"BIN\x00"))
-    stream.write(binary)
+    return b"".join(
+        [
+            struct.pack("<4sII", b"glTF", 2, total),
+            struct.pack("<I4s", len(text), b"JSON"),
+            text,
+            struct.pack("<I4s", len(binary), b"BIN\x00"),
+            binary,
+        ]
+    )
+
+
+def _write_glb(vertices: np.ndarray, faces: np.ndarray, stream: io.BufferedWriter) -> None:
+    stream.write(glb_bytes(vertices, faces))
 
 
 #: Mesh writers by suffix: each takes (vertices (n, 3), faces (m, 3), binary stream).

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.export import glb_bytes
+
 __all__ = [
     "combined_mesh",
     "fold_margin",
@@ -162,56 +164,7 @@ def write_glb(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> b
     -------
     bytes
     """
-    import json
-    import struct
-
-    positions = np.ascontiguousarray(vertices, dtype="<f4")
-    chunks = [positions.tobytes(), np.ascontiguousarray(normals, dtype="<f4").tobytes()]
-    chunks.append(np.ascontiguousarray(faces, dtype="<u4").tobytes())
-    views, offset = [], 0
-    for data, target in zip(chunks, (34962, 34962, 34963), strict=True):
-        views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data), "target": target})
-        offset += len(data)
-    binary = b"".join(chunks)
-    binary += b"\x00" * (-len(binary) % 4)
-    s = 0.001
-    document = {
-        "asset": {"version": "2.0", "generator": "dqcad view"},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}],
-        "nodes": [
-            {"mesh": 0, "matrix": [s, 0, 0, 0, 0, 0, -s, 0, 0, s, 0, 0, 0, 0, 0, 1], "name": "mm"}
-        ],
-        "meshes": [
-            {"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2, "mode": 4}]}
-        ],
-        "accessors": [
-            {
-                "bufferView": 0,
-                "componentType": 5126,
-                "count": len(positions),
-                "type": "VEC3",
-                "min": positions.min(axis=0).astype(float).tolist(),
-                "max": positions.max(axis=0).astype(float).tolist(),
-            },
-            {"bufferView": 1, "componentType": 5126, "count": len(positions), "type": "VEC3"},
-            {
-                "bufferView": 2,
-                "componentType": 5125,
-                "count": int(np.size(faces)),
-                "type": "SCALAR",
-            },  # fmt: skip
-        ],
-        "bufferViews": views,
-        "buffers": [{"byteLength": len(binary)}],
-    }
-    text = json.dumps(document, separators=(",", ":")).encode("utf-8")
-    text += b" " * (-len(text) % 4)
-    header = struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + 8 + len(binary))
-    return b"".join(
-        [header, struct.pack("<I4s", len(text), b"JSON"), text,
-         struct.pack("<I4s", len(binary), b"BIN\x00"), binary]
-    )  # fmt: skip
+    return glb_bytes(vertices, faces, normals, generator="dqcad view", name="mm")
 
 
 def view_payload(parts: dict[str, Any]) -> tuple[bytes, dict[str, Any], np.ndarray, np.ndarray]:
