@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dqcad.algebra._kernels import _qmul
+
 #: Largest relative residual (to the motion's size) at which a collocated motion counts as exact.
 EXACT_RELATIVE: float = 1e-10
 
@@ -121,21 +123,6 @@ def basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
 
 
 # -- the quadratic pose map -----------------------------------------------------------------------
-def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of quaternions (..., 4) in (w, x, y, z) order."""
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=-1,
-    )
-
-
 def homogeneous_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The pose of raw dual quaternions without normalising: ``|P|^2 [R | t]`` and ``|P|^2``.
 
