@@ -1,8 +1,8 @@
 """The batch-aware, immutable DualQuaternion value type.
 
 Its array-level kernels live in ``dqcad.algebra._kernels`` and the checks and conversions of
-what users pass in ``dqcad.algebra._convert``; ``check_array``, ``check_dual_quaternions`` and
-the constants are importable from here.
+what users pass in ``dqcad.algebra._convert``; ``check_array``, ``check_dual_quaternions``,
+``first_non_rigid`` and the constants are importable from here.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from dqcad.algebra._convert import (
     _refuse_zero,
     check_array,
     check_dual_quaternions,
+    first_non_rigid,
 )
 from dqcad.algebra._kernels import (
     MATRIX_TOLERANCE,
@@ -40,6 +41,7 @@ from dqcad.algebra._kernels import (
 from dqcad.errors import InputError
 
 __all__ = ["DualQuaternion", "as_dual_quaternion_array", "check_array", "check_dual_quaternions"]
+__all__ += ["first_non_rigid"]
 __all__ += ["MATRIX_TOLERANCE", "SERIES_ANGLE", "SMALL_ANGLE", "ZERO_NORM"]
 
 

@@ -227,29 +227,53 @@ def euler_array(seq: str, angles: Any, degrees: bool) -> np.ndarray:
     return _from_rotation_translation(q, np.zeros(3))
 
 
+def first_non_rigid(matrices: np.ndarray) -> tuple[int, str] | None:
+    """The first matrix of a batch that is not a rigid motion, and why; None when all are.
+
+    The one rigidity test of dqcad: a matrix is rigid when its rotation block has
+    ``max |R^T R - I| <= MATRIX_TOLERANCE``, ``det R >= 0`` (with the first test, +1 within
+    a few ``MATRIX_TOLERANCE``; a singular block fails the first test) and its last row is
+    ``(0, 0, 0, 1)`` within ``MATRIX_TOLERANCE`` per entry.
+
+    Parameters
+    ----------
+    matrices : ndarray, shape (..., 4, 4)
+        Finite float64 matrices (not checked).
+
+    Returns
+    -------
+    tuple of (int, str) or None
+        The flat (C-order) index of the first non-rigid matrix and the reason, one of "its
+        last row is not (0, 0, 0, 1)", "its rotation is a reflection (det < 0)" or "its
+        rotation is not orthonormal (|R^T R - I| = ...)"; None when every matrix is rigid.
+    """
+    flat = matrices.reshape(-1, 4, 4)
+    rot = flat[:, :3, :3]
+    err = np.abs(np.einsum("kji,kjl->kil", rot, rot) - np.eye(3)).max(axis=(-2, -1), initial=0.0)
+    det = np.linalg.det(rot) if len(rot) else np.ones(0)
+    last = np.abs(flat[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1, initial=0.0)
+    bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last > MATRIX_TOLERANCE)
+    if not bad.any():
+        return None
+    i = int(np.flatnonzero(bad)[0])
+    if last[i] > MATRIX_TOLERANCE:
+        return i, "its last row is not (0, 0, 0, 1)"
+    if det[i] < 0.0:
+        return i, "its rotation is a reflection (det < 0)"
+    return i, f"its rotation is not orthonormal (|R^T R - I| = {err[i]:.3g})"
+
+
 def matrix_array(matrix: Any) -> np.ndarray:
     """Unit dual quaternions of rigid homogeneous matrices ``(..., 4, 4)``.
 
-    A matrix that is not rigid within MATRIX_TOLERANCE is an InputError naming its index and
+    A matrix that is not rigid (:func:`first_non_rigid`) is an InputError naming its index and
     why (last row, reflection, or not orthonormal).
     """
     m = check_array(matrix, (4, 4), "homogeneous matrices")
     rot = m[..., :3, :3]
-    flat_r = rot.reshape(-1, 3, 3)
-    gram = np.einsum("kji,kjl->kil", flat_r, flat_r) - np.eye(3)
-    err = np.abs(gram).max(axis=(-2, -1), initial=0.0)
-    det = np.linalg.det(flat_r) if len(flat_r) else np.ones(0)
-    last = np.abs(m[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).reshape(len(flat_r), 4)
-    bad = (err > MATRIX_TOLERANCE) | (det < 0.0) | (last.max(axis=-1) > MATRIX_TOLERANCE)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        why = (
-            "its last row is not (0, 0, 0, 1)"
-            if last[i].max() > MATRIX_TOLERANCE
-            else "its rotation is a reflection (det < 0)"
-            if det[i] < 0.0
-            else f"its rotation is not orthonormal (|R^T R - I| = {err[i]:.3g})"
-        )
+    found = first_non_rigid(m)
+    if found is not None:
+        i, why = found
         raise InputError(
             f"expected rigid homogeneous matrices, got one that is not rigid"
             f"{_index_text(i, rot.shape[:-2])}: {why}"

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.algebra import DualQuaternion
+from dqcad.algebra import DualQuaternion, first_non_rigid
 from dqcad.dsl.framecurve import FrameBlend, FrameCurve
 from dqcad.dsl.frames import frames as stack_frames
 from dqcad.dsl.frames import points_hint
@@ -71,8 +71,9 @@ def read_only(value: Any) -> Any:
 def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     """Return ``matrices`` as a float64 ``(..., 4, 4)`` array of rigid motions or raise.
 
-    A rigid motion has a rotation block with ``R^T R = I`` and ``det R = +1`` (within 1e-6)
-    and the last row ``(0, 0, 0, 1)``.
+    A rigid motion has a rotation block with ``R^T R = I`` and ``det R = +1`` and the last row
+    ``(0, 0, 0, 1)``, within :data:`dqcad.algebra.MATRIX_TOLERANCE`
+    (:func:`dqcad.algebra.first_non_rigid`, the same test as ``DualQuaternion.from_matrix``).
 
     Parameters
     ----------
@@ -88,7 +89,7 @@ def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     ------
     InputError
         Another shape, NaN/inf, or a non-rigid matrix (the message names the first index and
-        says to put scaling in the profile or the sweep's ``scale=``).
+        why, and says to put scaling in the profile or the sweep's ``scale=``).
     """
     try:
         m = np.asarray(matrices, dtype=np.float64)
@@ -100,15 +101,12 @@ def check_rigid_matrices(matrices: Any, name: str) -> np.ndarray:
     bad = ~np.isfinite(flat).all(axis=(1, 2))
     if bad.any():
         raise InputError(f"expected finite matrices for {name}, got NaN/inf at index {_at(bad)}")
-    rot = flat[:, :3, :3]
-    defect = np.abs(np.einsum("kji,kjl->kil", rot, rot) - np.eye(3)).max(axis=(1, 2))
-    bottom = np.abs(flat[:, 3, :] - (0.0, 0.0, 0.0, 1.0)).max(axis=1)
-    bad = (defect > 1e-6) | (bottom > 1e-12) | (np.linalg.det(rot) <= 0.0)
-    if bad.any():
+    found = first_non_rigid(flat)
+    if found is not None:
         raise InputError(
             f"expected rigid motions (orthonormal rotation with det +1, last row 0 0 0 1) for "
-            f"{name}, got a non-rigid matrix at index {_at(bad)}; put scaling in the profile "
-            f"or the sweep's scale= instead"
+            f"{name}, got a non-rigid matrix at index {found[0]}: {found[1]}; put scaling in the "
+            f"profile or the sweep's scale= instead"
         )
     return m
 
