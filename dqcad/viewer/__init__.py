@@ -19,7 +19,8 @@ from typing import Any
 
 __all__ = ["ViewerServer", "body_html", "page_html", "write_html"]
 
-_STATIC = Path(__file__).resolve().parent / "static"
+#: The viewer's own assets (the page, its script and the vendored three.js).
+STATIC = Path(__file__).resolve().parent / "static"
 
 #: Module names of the inlined page -> files under static/ (the served page maps the same names
 #: through its import map).
@@ -68,7 +69,7 @@ def _module_source(name: str) -> str:
     ``./three.core.js`` becomes ``three/core`` and an addon's ``../utils/X.js`` becomes
     ``three/addons/utils/X.js``.
     """
-    text = (_STATIC / _MODULES[name]).read_text(encoding="utf-8")
+    text = (STATIC / _MODULES[name]).read_text(encoding="utf-8")
     base = _MODULES[name].rsplit("/", 1)[0]
 
     def rename(match: re.Match[str]) -> str:
@@ -101,8 +102,8 @@ def page_html(glb: bytes, scene: dict[str, Any], title: str, description: str = 
         The page; three.js and the viewer script are inlined gzip-compressed (about 0.6 MB),
         plus the GLB as base64 (4/3 of its size).
     """
-    page = (_STATIC / "index.html").read_text(encoding="utf-8")
-    css = (_STATIC / "viewer.css").read_text(encoding="utf-8")
+    page = (STATIC / "index.html").read_text(encoding="utf-8")
+    css = (STATIC / "viewer.css").read_text(encoding="utf-8")
     link = '<link rel="stylesheet" href="/static/viewer.css">'
     page = page.replace(link, f"<style>{css}</style>")
     page = re.sub(r"<!--IMPORTMAP-->.*<!--/IMPORTMAP-->", "", page, flags=re.S)

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from dqcad.errors import InputError
+from dqcad.viewer import STATIC
 from dqcad.viewer.builds import WorkerPool
 
 __all__ = [
@@ -37,9 +38,6 @@ __all__ = [
     "default_memory_limit",
     "static_files",
 ]
-
-#: The viewer's own assets (the page, its script and the vendored three.js).
-STATIC = Path(__file__).resolve().parent / "static"
 
 _TYPES = {
     ".html": "text/html; charset=utf-8",
