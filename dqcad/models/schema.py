@@ -10,7 +10,7 @@ import math
 import re
 import typing
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -344,10 +344,10 @@ def parameter_from_signature(
         if isinstance(item, str):
             facets["help"] = item
         elif isinstance(item, Param):
-            for key in ("help", "min", "max", "gt", "lt", "step", "choices", "unit"):
-                value = getattr(item, key)
+            for facet in fields(Param):
+                value = getattr(item, facet.name)
                 if value is not None:
-                    facets[key] = value
+                    facets[facet.name] = value
         else:
             # annotated_types / pydantic style markers (Ge, Le, Gt, Lt, Interval)
             for attr, key in (("ge", "min"), ("le", "max"), ("gt", "gt"), ("lt", "lt")):
