@@ -15,6 +15,7 @@ from pytransform3d import transformations as pt
 from scipy.spatial.transform import Rotation
 
 from dqcad.algebra import DualQuaternion as DQ
+from dqcad.algebra._convert import RIGID_FIX
 from dqcad.errors import InputError
 
 mpmath.mp.dps = 40
@@ -360,18 +361,18 @@ def test_matrix_refusals_say_why_the_matrix_is_not_rigid():
     reflect = np.diag([1.0, 1.0, -1.0, 1.0])
     assert refused(reflect) == (
         "expected rigid homogeneous matrices, got one that is not rigid: "
-        "its rotation is a reflection (det < 0)"
+        f"its rotation is a reflection (det < 0); {RIGID_FIX}"
     )
     shrunk = np.diag([0.9, 0.9, 0.9, 1.0])  # det 0.73, not a reflection
     assert refused(np.stack([np.eye(4), shrunk])) == (
         "expected rigid homogeneous matrices, got one that is not rigid at index 1: "
-        "its rotation is not orthonormal (|R^T R - I| = 0.19)"
+        f"it scales (not orthonormal: axis lengths 0.9, 0.9, 0.9); {RIGID_FIX}"
     )
     skew = np.eye(4)
     skew[3, 0] = 1e-3
     assert refused(np.stack([[np.eye(4), np.eye(4)], [np.eye(4), skew]])) == (
         "expected rigid homogeneous matrices, got one that is not rigid at index (1, 1): "
-        "its last row is not (0, 0, 0, 1)"
+        f"its last row is not (0, 0, 0, 1) (a projection); {RIGID_FIX}"
     )
     # within the tolerance (1e-6) both are accepted and re-orthonormalised
     nearly = np.eye(4)

@@ -260,14 +260,15 @@ def rigid_defect(matrices: np.ndarray) -> tuple[int, str] | None:
     if not bad.any():
         return None
     i = int(np.flatnonzero(bad)[0])
-    lengths = np.sqrt(np.clip(np.diag(gram[i]), 0.0, None))
-    off = np.abs(gram[i] - np.diag(np.diag(gram[i]))).max()
+    diagonal = np.diag(gram[i])
+    lengths = np.sqrt(np.clip(diagonal, 0.0, None))
+    off = np.abs(gram[i] - np.diag(diagonal)).max()
     if last[i] > MATRIX_TOLERANCE:
         why = "its last row is not (0, 0, 0, 1) (a projection)"
     elif off > MATRIX_TOLERANCE * max(1.0, float(lengths.max()) ** 2):
         why = f"its rotation block shears (not orthonormal: |R^T R - I| = {err[i]:.3g})"
-    elif np.abs(lengths - 1.0).max() > MATRIX_TOLERANCE:
-        why = "it scales (not orthonormal: axis lengths " + ", ".join(f"{x:.6g}" for x in lengths)
+    elif np.abs(diagonal - 1.0).max() > MATRIX_TOLERANCE:  # the same measure as ``err``
+        why = "it scales (not orthonormal: axis lengths " + ", ".join(f"{x:.9g}" for x in lengths)
         why += ")"
     else:
         why = "its rotation is a reflection (det < 0)"
