@@ -123,9 +123,6 @@ def exact_sweep(body: Any, where: str) -> ExactSolid | None:
     made of lines and arcs, the scale is constant or the curve's own blended attribute, and a
     closed path closes without a turned seam.
     """
-    from dqcad.kernels import brep_occ as occ
-    from dqcad.kernels.brep_build import SEWING_RELATIVE
-
     path = getattr(body, "path", None)
     if getattr(path, "method", None) != "lerp" or getattr(body, "align", None) != "frame":
         return None
@@ -143,35 +140,70 @@ def exact_sweep(body: Any, where: str) -> ExactSolid | None:
     motion = motion_of(path, blended, reach)
     if motion is None:
         return None
-    if grid.closed_path and not path.closed:
-        # A path that returns to its start: the faces close in v, sewn at the coincident ends.
-        pass
     pieces = rational.split_at_c0(motion)
+    patches = [
+        [[rational.swept_patch(span, piece) for piece in pieces] for span in spans]
+        for spans in loops
+    ]
+    shape, count, poles = sewn_patches(patches, grid.matrices, grid.closed_path, reach, where)
+    return ExactSolid(shape, count, motion.residual, poles)
+
+
+def sewn_patches(
+    loops: list, matrices: np.ndarray, closed: bool, reach: float, where: str
+) -> tuple[Any, int, int]:
+    """Sew rational patches into a solid, capped by their own end curves on an open path.
+
+    Parameters
+    ----------
+    loops : list of list of list of RationalPatch
+        Per profile loop (the outer one first), per profile edge, the patches of the edge's
+        face along the path in order (one per C0-free piece).
+    matrices : ndarray, shape (n, 4, 4)
+        The path's frames: the first and last place the caps, and their reach sizes the
+        sewing tolerance.
+    closed : bool
+        Whether the path closes (no caps; the faces meet at the coincident ends).
+    reach : float
+        The section's largest coordinate, mm.
+    where : str
+        What to name in an error.
+
+    Returns
+    -------
+    (TopoDS_Solid, int, int)
+        The sewn solid, the number of patch faces (caps not counted) and their total poles.
+
+    Raises
+    ------
+    KernelError, GeometryError
+        When OCCT cannot sew one valid closed solid of positive volume.
+    """
+    from dqcad.kernels import brep_occ as occ
+    from dqcad.kernels.brep_build import SEWING_RELATIVE
+
     faces, groups, poles = [], [], 0
     first_curves, last_curves = [], []
     for spans in loops:
         group, starts, ends = [], [], []
-        for span in spans:
+        for span_patches in spans:
             surfaces = []
-            for piece in pieces:
-                patch = rational.swept_patch(span, piece)
+            for patch in span_patches:
                 surface = occ.rational_surface(patch.poles, patch.weights, patch.u, patch.v)
                 poles += patch.poles.shape[0] * patch.poles.shape[1]
                 surfaces.append(surface)
                 group.append(occ.face_of_surface(surface))
-            starts.append(surfaces[0].VIso(float(pieces[0].axis.knots[0])))
-            ends.append(surfaces[-1].VIso(float(pieces[-1].axis.knots[-1])))
+            starts.append(surfaces[0].VIso(float(span_patches[0].v.knots[0])))
+            ends.append(surfaces[-1].VIso(float(span_patches[-1].v.knots[-1])))
         faces.extend(group)
         groups.append(group)
         first_curves.append(starts)
         last_curves.append(ends)
-    size = max(1.0, float(np.abs(grid.matrices[:, :3, 3]).max()) + reach)
-    if grid.closed_path:
-        shape = occ.sew_solid(groups, SEWING_RELATIVE * size, where)
-    else:
-        caps = []
-        for curves, frame in ((first_curves, grid.matrices[0]), (last_curves, grid.matrices[-1])):
-            wires = [occ.wire_of_edges([occ.edge_of_curve(c) for c in loop]) for loop in curves]
-            caps.append(occ.planar_face(frame[:3, 3], frame[:3, 2], wires[0], wires[1:]))
-        shape = occ.sew_solid([faces + caps], SEWING_RELATIVE * size, where)
-    return ExactSolid(shape, len(faces), motion.residual, poles)
+    size = max(1.0, float(np.abs(matrices[:, :3, 3]).max()) + reach)
+    if closed:
+        return occ.sew_solid(groups, SEWING_RELATIVE * size, where), len(faces), poles
+    caps = []
+    for curves, frame in ((first_curves, matrices[0]), (last_curves, matrices[-1])):
+        wires = [occ.wire_of_edges([occ.edge_of_curve(c) for c in loop]) for loop in curves]
+        caps.append(occ.planar_face(frame[:3, 3], frame[:3, 2], wires[0], wires[1:]))
+    return occ.sew_solid([faces + caps], SEWING_RELATIVE * size, where), len(faces), poles

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.kernels import brep_rational as rational
-from dqcad.kernels.brep_exact import ExactSolid, curve_knots
+from dqcad.kernels.brep_exact import ExactSolid, curve_knots, sewn_patches
 
 
 def _matched_spans(profiles: tuple) -> list[list[list[rational.EdgeSpan]]] | None:
@@ -200,9 +200,6 @@ def exact_loft(body: Any, where: str = "the loft") -> ExactSolid | None:
     -------
     ExactSolid or None
     """
-    from dqcad.kernels import brep_occ as occ
-    from dqcad.kernels.brep_build import SEWING_RELATIVE
-
     curve = getattr(body, "frame_curve", None)
     if curve is None or getattr(body, "align", None) != "frame" or body.grid.seam is not None:
         return None
@@ -213,32 +210,7 @@ def exact_loft(body: Any, where: str = "the loft") -> ExactSolid | None:
         return None
     loops, residual = found
     grid = body.grid
-    faces, groups, poles = [], [], 0
-    first_curves, last_curves = [], []
-    for spans in loops:
-        group, starts, ends = [], [], []
-        for span_patches in spans:
-            surfaces = []
-            for patch in span_patches:
-                surface = occ.rational_surface(patch.poles, patch.weights, patch.u, patch.v)
-                poles += patch.poles.shape[0] * patch.poles.shape[1]
-                surfaces.append(surface)
-                group.append(occ.face_of_surface(surface))
-            starts.append(surfaces[0].VIso(float(span_patches[0].v.knots[0])))
-            ends.append(surfaces[-1].VIso(float(span_patches[-1].v.knots[-1])))
-        faces.extend(group)
-        groups.append(group)
-        first_curves.append(starts)
-        last_curves.append(ends)
     reach = max(float(np.abs(lp).max()) for lp in grid.local)
-    size = max(1.0, float(np.abs(grid.matrices[:, :3, 3]).max()) + reach)
-    if grid.closed_path:
-        shape = occ.sew_solid(groups, SEWING_RELATIVE * size, where)
-    else:
-        caps = []
-        for curves, frame in ((first_curves, grid.matrices[0]), (last_curves, grid.matrices[-1])):
-            wires = [occ.wire_of_edges([occ.edge_of_curve(c) for c in loop]) for loop in curves]
-            caps.append(occ.planar_face(frame[:3, 3], frame[:3, 2], wires[0], wires[1:]))
-        shape = occ.sew_solid([faces + caps], SEWING_RELATIVE * size, where)
-    count = len(faces) + (0 if grid.closed_path else 2)
+    shape, faces, poles = sewn_patches(loops, grid.matrices, grid.closed_path, reach, where)
+    count = faces + (0 if grid.closed_path else 2)
     return ExactSolid(shape, count, residual, poles)
