@@ -54,6 +54,8 @@ SEAM = "bodies/_seam.py"
 COMPUTED_IMPORTS = {
     SEAM: "the lazy seam: a module of KERNELS",
     "optional.py": "optional extras (OCP, build123d, cadquery) named by the caller",
+    "dsl/__init__.py": "the package's public names, each from its own module on first use",
+    "cli/__init__.py": "the sub-command modules by name, only the one a command line names",
 }
 
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib
 import os
 import sys
 from collections.abc import Sequence
 
-from dqcad.cli import build, info, params, render, sample, view
 from dqcad.cli.common import (
     EXIT_USAGE,
     PROG,
@@ -21,7 +21,11 @@ from dqcad.cli.common import (
 from dqcad.errors import InputError
 from dqcad.files import Terminated
 
-__all__ = ["main", "make_parser"]
+__all__ = ["COMMANDS", "main", "make_parser"]
+
+#: The sub-commands, each a module ``dqcad.cli.NAME`` with ``COMMAND``, ``add_arguments`` and
+#: ``run``, in the order ``dqcad --help`` lists them.
+COMMANDS = ("build", "params", "info", "render", "sample", "view")
 
 EXAMPLES = """\
 examples:
@@ -38,14 +42,21 @@ Exit status: 0 success, 1 model, geometry or file error, 2 usage error.
 """
 
 
-def make_parser() -> argparse.ArgumentParser:
+def make_parser(only: str | None = None) -> argparse.ArgumentParser:
     """Return the argument parser of the ``dqcad`` command.
+
+    Parameters
+    ----------
+    only : str, optional
+        A name of :data:`COMMANDS`: give the parser that one sub-command only, loading that
+        command's module alone (what :func:`main` does when the command line names it: a
+        ``dqcad build`` does not pay for the viewer's or the renderer's options).
 
     Returns
     -------
     argparse.ArgumentParser
         With ``--version`` and one sub-parser per command (build, params, info, render, sample,
-        view); each sets ``args.run`` to its command's ``run``.
+        view), or for ``only``; each sets ``args.run`` to its command's ``run``.
     """
     from dqcad import __version__
 
@@ -57,7 +68,8 @@ def make_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for command in (build, params, info, render, sample, view):
+    for name in COMMANDS if only is None else (only,):
+        command = importlib.import_module(f"dqcad.cli.{name}")
         sub_parser = command_parser(sub, **command.COMMAND)
         command.add_arguments(sub_parser)
         add_common_options(sub_parser)
@@ -79,8 +91,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         0 on success, 1 for a model, geometry or file error, 2 for a usage error (no command
         included), 130 after Ctrl-C, 143 after SIGTERM; errors are reported on stderr, not raised.
     """
-    parser = make_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    parser = make_parser(words[0] if words and words[0] in COMMANDS else None)
+    args = parser.parse_args(words)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE

@@ -44,6 +44,30 @@ class CommandFailed(Exception):
         self.status = status
 
 
+def terminal_columns() -> int:
+    """The width for help texts: ``COLUMNS``, else the terminal's, else 80 (as argparse's).
+
+    argparse would ask :func:`shutil.get_terminal_size`, importing :mod:`shutil` and the
+    compression modules it loads (about 2 ms) in every command, for a width that only
+    ``--help`` uses; this reads the same sources directly.
+
+    Returns
+    -------
+    int
+        Columns, at least 1.
+    """
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns if columns > 0 else 80
+
+
 class HelpFormatter(argparse.HelpFormatter):
     """Wraps one-paragraph descriptions; keeps multi-line example blocks as written.
 
@@ -54,7 +78,7 @@ class HelpFormatter(argparse.HelpFormatter):
     """
 
     def __init__(self, prog: str) -> None:
-        super().__init__(prog, max_help_position=30)
+        super().__init__(prog, max_help_position=30, width=terminal_columns() - 2)
 
     def _fill_text(self, text: str, width: int, indent: str) -> str:
         if "\n" in text:

@@ -1,21 +1,27 @@
 """The mesh kernel: evaluates a Body tree into a checked manifold3d Manifold.
 
 One handler per node type in the :func:`mesh_handler` registry; results are kept with each
-node through :meth:`Body.cached <dqcad.bodies.tree.Body.cached>`.
+node through :meth:`Body.cached <dqcad.bodies.tree.Body.cached>`. manifold3d is imported by
+the functions that call it: a body closed by construction (:func:`closed_triangles`) written to
+a mesh file never loads it. The handlers of the mirror, scale and polyhedron nodes
+(:mod:`dqcad.kernels.mesh_transforms`) load on the first node no loaded handler takes.
 """
 
 from __future__ import annotations
 
 import functools
-from typing import Any
+import sys
+from typing import TYPE_CHECKING, Any
 
-import manifold3d
 import numpy as np
 
 import dqcad.bodies.nodes as n
 from dqcad.errors import GeometryError, InputError, KernelError
 from dqcad.kernels.mesh_nodes import swept_mesh, thickened_meshes, triangulate
 from dqcad.measures import edge_defects, signed_volume, surface_area, triangle_cross
+
+if TYPE_CHECKING:
+    import manifold3d
 
 __all__ = [
     "check_manifold",
@@ -56,6 +62,8 @@ def check_status(manifold: manifold3d.Manifold, where: str) -> manifold3d.Manifo
     KernelError
         Naming ``where`` and manifold3d's status.
     """
+    import manifold3d
+
     status = manifold.status()
     if status != manifold3d.Error.NoError:
         raise KernelError(f"manifold3d failed in {where}: status {status.name}")
@@ -81,6 +89,8 @@ def manifold_from_triangles(
         :class:`GeometryError` (the input is at fault) instead of :class:`KernelError` (a bug in
         our own tessellation).
     """
+    import manifold3d
+
     # manifold3d takes writable C arrays only: read-only node arrays are copied.
     mesh = manifold3d.Mesh64(
         vert_properties=np.require(vertices, np.float64, ("C", "W")),
@@ -134,6 +144,8 @@ def check_manifold(manifold: Any, where: str) -> manifold3d.Manifold:
     KernelError
         For a Manifold whose status reports a failure.
     """
+    import manifold3d
+
     if not isinstance(manifold, manifold3d.Manifold):
         raise InputError(
             f"expected a manifold3d.Manifold for {where}, got {type(manifold).__name__}"
@@ -164,7 +176,23 @@ def mesh_handler(node: Any) -> manifold3d.Manifold:
     InputError
         For an object whose type has no handler.
     """
+    if isinstance(node, n.Body) and _load_more_handlers():
+        return mesh_handler(node)
     raise InputError(f"expected a dqcad Body node, got {type(node).__name__}")
+
+
+def _load_more_handlers() -> bool:
+    """Register the mirror, scale and polyhedron handlers; False when they already are.
+
+    Their node types live in modules (:mod:`dqcad.bodies.transforms`,
+    :mod:`dqcad.bodies.solids`) that a sweep written to STL never imports, so their handlers
+    load on the first node that no loaded handler takes.
+    """
+    if "dqcad.kernels.mesh_transforms" in sys.modules:
+        return False
+    import dqcad.kernels.mesh_transforms  # noqa: F401  (registers its handlers)
+
+    return True
 
 
 def _affine(matrix: np.ndarray) -> np.ndarray:
@@ -173,33 +201,37 @@ def _affine(matrix: np.ndarray) -> np.ndarray:
 
 @mesh_handler.register(n.Box)
 def _box(node: n.Box) -> manifold3d.Manifold:
+    import manifold3d
+
     return manifold3d.Manifold.cube(node.size, node.center)
 
 
 @mesh_handler.register(n.Cylinder)
 def _cylinder(node: n.Cylinder) -> manifold3d.Manifold:
+    import manifold3d
+
     return manifold3d.Manifold.cylinder(node.h, node.r, node.r, node.segments, node.center)
 
 
 @mesh_handler.register(n.Sphere)
 def _sphere(node: n.Sphere) -> manifold3d.Manifold:
+    import manifold3d
+
     return manifold3d.Manifold.sphere(node.r, node.segments)
 
 
-_OPERATIONS = {
-    n.Union: manifold3d.OpType.Add,
-    n.Difference: manifold3d.OpType.Subtract,
-    n.Intersection: manifold3d.OpType.Intersect,
-}
+_OPERATIONS = {n.Union: "Add", n.Difference: "Subtract", n.Intersection: "Intersect"}
 
 
 @mesh_handler.register(n.Union)
 @mesh_handler.register(n.Difference)
 @mesh_handler.register(n.Intersection)
 def _boolean(node: n.Union | n.Difference | n.Intersection) -> manifold3d.Manifold:
+    import manifold3d
+
     parts = [solid_of_unchecked(child) for child in node.children]
     kind = next(op for cls, op in _OPERATIONS.items() if isinstance(node, cls))  # subclasses too
-    return manifold3d.Manifold.batch_boolean(parts, kind)
+    return manifold3d.Manifold.batch_boolean(parts, getattr(manifold3d.OpType, kind))
 
 
 @mesh_handler.register(n.Moved)
@@ -241,6 +273,8 @@ def _thickened(node: n.Thicken) -> manifold3d.Manifold:
     solids = [manifold_from_triangles(v, f, where) for v, f in thickened_meshes(node)]
     if len(solids) == 1:
         return solids[0]
+    import manifold3d
+
     return manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add)
 
 
@@ -474,6 +508,3 @@ def measures_of(body: n.Body) -> dict[str, Any]:
         }
 
     return body.cached(("mesh", "measures"), compute)
-
-
-import dqcad.kernels.mesh_transforms  # noqa: E402, F401  (registers the mirror and scale handlers)

@@ -3,12 +3,12 @@
 The mesh kernel's handlers for ``Sweep``, ``Loft`` and ``Thicken`` build their meshes here from
 the grids the nodes sample (:class:`~dqcad.bodies.nodes.SectionGrid`,
 :class:`~dqcad.bodies.nodes.ThickenGrid`); planar caps and a vase's bottom plate are
-triangulated with manifold3d.
+triangulated with manifold3d, except a convex one-loop cap (a circle, a rectangle), which is
+stripped directly (manifold3d, imported only when needed, is then never loaded).
 """
 
 from __future__ import annotations
 
-import manifold3d
 import numpy as np
 
 from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
@@ -39,10 +39,54 @@ def triangulate(polygons: list[np.ndarray]) -> np.ndarray:
         When the loops enclose no area.
     """
     loops = [np.ascontiguousarray(p, dtype=np.float64) for p in polygons]
-    triangles = np.asarray(manifold3d.triangulate(loops), dtype=np.int64).reshape(-1, 3)
+    triangles = _convex_strip(loops[0]) if len(loops) == 1 else None
+    if triangles is None:
+        import manifold3d
+
+        triangles = np.asarray(manifold3d.triangulate(loops), dtype=np.int64).reshape(-1, 3)
     if len(triangles) == 0:
         raise GeometryError("expected a profile with positive area, got one with no triangles")
     return triangles
+
+
+#: Smallest turn (radians) at every corner of a loop :func:`_convex_strip` takes as convex.
+_CONVEX_TURN = 1e-9
+
+
+def _convex_strip(loop: np.ndarray) -> np.ndarray | None:
+    """Triangles of a strictly convex counter-clockwise loop, or None for any other loop.
+
+    The loop is convex and simple when it turns left at every corner (by more than
+    :data:`_CONVEX_TURN`) and once around in all. Its triangles zig-zag from both ends of the
+    point numbering, ``(0, 1, n-1), (1, n-2, n-1), (1, 2, n-2), ...``, as manifold3d's
+    triangulation of such a loop does, without its import.
+
+    Parameters
+    ----------
+    loop : ndarray, shape (n, 2), mm
+
+    Returns
+    -------
+    ndarray, shape (n - 2, 3), int64, or None
+    """
+    n = len(loop)
+    if n < 3:
+        return None
+    edge = np.roll(loop, -1, axis=0) - loop
+    after = np.roll(edge, -1, axis=0)
+    cross = edge[:, 0] * after[:, 1] - edge[:, 1] * after[:, 0]
+    dot = np.einsum("ij,ij->i", edge, after)
+    scale = np.sqrt(np.einsum("ij,ij->i", edge, edge) * np.einsum("ij,ij->i", after, after))
+    if not (cross > _CONVEX_TURN * scale).all():
+        return None
+    if abs(float(np.arctan2(cross, dot).sum()) - 2.0 * np.pi) > 1e-6:  # winds more than once
+        return None
+    m = np.arange(n - 2)
+    half = m // 2
+    odd = m % 2 == 1
+    lo = half + odd
+    hi = n - 1 - half
+    return np.stack([lo, np.where(odd, hi - 1, lo + 1), hi], axis=1).astype(np.int64)
 
 
 def swept_mesh(node: Sweep | Loft) -> Triangles:
