@@ -49,17 +49,19 @@ def triangulate(polygons: list[np.ndarray]) -> np.ndarray:
     return triangles
 
 
-#: Smallest turn (radians) at every corner of a loop :func:`_convex_strip` takes as convex.
-_CONVEX_TURN = 1e-9
+#: Smallest doubled area of a strip triangle, relative to the loop's squared size, that
+#: :func:`_convex_strip` accepts (below it the loop goes to manifold3d's triangulation).
+_STRIP_AREA = 1e-9
 
 
 def _convex_strip(loop: np.ndarray) -> np.ndarray | None:
-    """Triangles of a strictly convex counter-clockwise loop, or None for any other loop.
+    """Triangles of a convex counter-clockwise loop, or None for any other loop.
 
-    The loop is convex and simple when it turns left at every corner (by more than
-    :data:`_CONVEX_TURN`) and once around in all. Its triangles zig-zag from both ends of the
-    point numbering, ``(0, 1, n-1), (1, n-2, n-1), (1, 2, n-2), ...``, as manifold3d's
-    triangulation of such a loop does, without its import.
+    The loop is convex and simple when it never turns right and turns once around in all
+    (points along a straight side, as a subdivided rectangle has, are allowed). Its triangles
+    zig-zag from both ends of the point numbering, ``(0, 1, n-1), (1, n-2, n-1), (1, 2, n-2),
+    ...``, as manifold3d's triangulation of a regular polygon does, without its import; a strip
+    with a triangle of (almost) no area, which points along a side can give, is refused too.
 
     Parameters
     ----------
@@ -75,18 +77,21 @@ def _convex_strip(loop: np.ndarray) -> np.ndarray | None:
     edge = np.roll(loop, -1, axis=0) - loop
     after = np.roll(edge, -1, axis=0)
     cross = edge[:, 0] * after[:, 1] - edge[:, 1] * after[:, 0]
-    dot = np.einsum("ij,ij->i", edge, after)
-    scale = np.sqrt(np.einsum("ij,ij->i", edge, edge) * np.einsum("ij,ij->i", after, after))
-    if not (cross > _CONVEX_TURN * scale).all():
+    size2 = float(np.einsum("ij,ij->", edge, edge))  # >= the squared longest edge
+    if not (cross >= -_STRIP_AREA * size2).all():
         return None
-    if abs(float(np.arctan2(cross, dot).sum()) - 2.0 * np.pi) > 1e-6:  # winds more than once
+    turning = float(np.arctan2(cross, np.einsum("ij,ij->i", edge, after)).sum())
+    if abs(turning - 2.0 * np.pi) > 1e-6:  # winds more than once
         return None
     m = np.arange(n - 2)
     half = m // 2
     odd = m % 2 == 1
     lo = half + odd
     hi = n - 1 - half
-    return np.stack([lo, np.where(odd, hi - 1, lo + 1), hi], axis=1).astype(np.int64)
+    tri = np.stack([lo, np.where(odd, hi - 1, lo + 1), hi], axis=1).astype(np.int64)
+    a, b, c = loop[tri[:, 0]], loop[tri[:, 1]], loop[tri[:, 2]]
+    doubled = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+    return tri if (doubled > _STRIP_AREA * size2).all() else None
 
 
 def swept_mesh(node: Sweep | Loft) -> Triangles:
