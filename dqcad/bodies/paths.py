@@ -78,6 +78,7 @@ def path_samples(
     where: str,
     extent: float = 0.0,
     seam_ok: Callable[[float], bool] | None = None,
+    velocity: bool = True,
 ) -> CurveSamples:
     """Sample ``path`` into rigid frames for ``where``.
 
@@ -106,6 +107,9 @@ def path_samples(
         The section's reach from the path.
     seam_ok : callable float -> bool, optional
         Whether a turn by this angle (radians) about Z maps the section onto itself.
+    velocity : bool
+        Sample a FrameCurve's velocities too (``linear``; False leaves it None, for a path
+        that does not follow its tangent).
 
     Returns
     -------
@@ -125,10 +129,10 @@ def path_samples(
     ):
         raise InputError(f"expected an integer samples >= 2 for {where}, got {samples!r}")
     if is_frame_curve(path):
-        s = path.sample(samples=samples, tolerance=tol, extent=extent)
+        s = path.sample(samples=samples, tolerance=tol, extent=extent, velocity=velocity)
         matrices = check_rigid_matrices(s.matrices, f"{where} sampled frames")
         t = np.asarray(s.t, dtype=np.float64)
-        linear = np.asarray(s.linear, dtype=np.float64)
+        linear = None if s.linear is None else np.asarray(s.linear, dtype=np.float64)
         attributes = {k: np.asarray(v, dtype=np.float64) for k, v in dict(s.attributes).items()}
         is_closed = bool(s.closed) or bool(closed)
         kind = "FrameCurve"
@@ -195,7 +199,7 @@ def _insert_samples(curve: Any, path: CurveSamples, mids: np.ndarray) -> CurveSa
     return CurveSamples(
         np.concatenate([t, mids])[order],
         np.concatenate([m, m_new])[order],
-        np.concatenate([lin, np.asarray(curve.velocity(mids)[0])])[order],
+        None if lin is None else np.concatenate([lin, np.asarray(curve.velocity(mids)[0])])[order],
         path.closed,
         attrs,
         path.kind,

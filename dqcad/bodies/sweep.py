@@ -328,7 +328,9 @@ def _frames(
     ``extent`` the unscaled one (a change of scale moves section points by that much).
     """
     where = "the sweep path"
-    frames = path_samples(path, closed, samples, tol, where, extent=reach, seam_ok=seam_ok)
+    frames = path_samples(
+        path, closed, samples, tol, where, reach, seam_ok, velocity=align == "tangent"
+    )
     if samples is None and is_frame_curve(path):
         varying = callable(scale) or (
             scale is None and ({"scale_x", "scale_y"} & set(frames.attributes))
@@ -774,7 +776,8 @@ def _loft_rings(
     if isinstance(samples, int) and samples > 0:  # known before the path is sampled
         _limit_rings(where, samples, sections[0].points)
     with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
-        path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
+        # velocity=False: a lofted FrameCurve's tangents are taken at the refined t below
+        path = path_samples(frames, closed, samples, tol, f"{where} frames", reach, velocity=False)
     per_loop = [np.stack([s.points[li] for s in sections]) for li in range(len(sections[0].points))]
     if is_frame_curve(frames):
         count = len(frames)

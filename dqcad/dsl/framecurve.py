@@ -541,7 +541,12 @@ class FrameCurve(FrameBlend):
     # ---- sampling -----------------------------------------------------------------------------
 
     def sample(
-        self, samples: int | None = None, tolerance: ToleranceLike = None, extent: float = 0.0
+        self,
+        samples: int | None = None,
+        tolerance: ToleranceLike = None,
+        extent: float = 0.0,
+        *,
+        velocity: bool = True,
     ) -> CurveSamples:
         """Sample frames, velocities and attributes along the curve.
 
@@ -554,6 +559,9 @@ class FrameCurve(FrameBlend):
             Radius of the section carried by the frames (a sweep passes its profile's
             ``extent``): the chordal tolerance holds for points this far from the frame origin
             in the frame's XY plane, scaled by the ``"scale"`` attribute when there is one.
+        velocity : bool
+            Also the velocities (``linear``, ``angular``: four more curve evaluations per
+            sample); False leaves them None, for a caller that needs the frames only.
 
         Returns
         -------
@@ -593,7 +601,9 @@ class FrameCurve(FrameBlend):
                 t = np.arange(3) / 3.0
                 raw = self._raw(t)
         frames = raw.normalized()
-        lin, ang = curve_velocity(self._raw, t, closed=self._closed, breaks=self.breaks)
+        lin = ang = None
+        if velocity:
+            lin, ang = curve_velocity(self._raw, t, closed=self._closed, breaks=self.breaks)
         basis = self.basis(t) if self._attributes else None
         attrs = {name: basis @ vals for name, vals in self._attributes.items()}
         return CurveSamples(
