@@ -21,6 +21,7 @@ __all__ = [
     "check_folds",
     "check_overlaps",
     "following_rings",
+    "lengths",
     "path_samples",
     "place_rings",
     "refine_for_scale",
@@ -53,6 +54,23 @@ def _one_frame(where: str) -> str:
 
 def _size(matrices: np.ndarray) -> float:
     return max(1.0, float(np.abs(matrices[:, :3, 3]).max(initial=0.0)))
+
+
+def lengths(d: np.ndarray) -> np.ndarray:
+    """Euclidean lengths of vectors along the last axis: ``(..., m) -> (...)``.
+
+    The same as ``np.linalg.norm(d, axis=-1)``, several times faster on short vectors (2 or
+    3 coordinates), where numpy's norm reduces each tiny row in a loop of its own.
+
+    Parameters
+    ----------
+    d : ndarray, shape (..., m)
+
+    Returns
+    -------
+    ndarray, shape (...)
+    """
+    return np.sqrt(np.einsum("...i,...i->...", d, d))
 
 
 def _seam_turn(matrices: np.ndarray) -> float:
@@ -367,7 +385,9 @@ def align_to_tangent(path: CurveSamples, where: str) -> CurveSamples:
     )
 
 
-def place_rings(matrices: np.ndarray, points: np.ndarray, scale: np.ndarray) -> np.ndarray:
+def place_rings(
+    matrices: np.ndarray, points: np.ndarray, scale: np.ndarray | None = None
+) -> np.ndarray:
     """World points ``(k, n, 3)`` of profile ``points`` (n, 2) or (k, n, 2) scaled by (k, 2).
 
     Parameters
@@ -376,14 +396,17 @@ def place_rings(matrices: np.ndarray, points: np.ndarray, scale: np.ndarray) -> 
         The section frames.
     points : ndarray, shape (n, 2) or (k, n, 2), mm
         Profile points, the same for every frame or per frame.
-    scale : ndarray, shape (k, 2)
-        Per-frame ``(sx, sy)``.
+    scale : ndarray, shape (k, 2), optional
+        Per-frame ``(sx, sy)``; None for points placed as they are.
 
     Returns
     -------
     ndarray, shape (k, n, 3), mm
     """
-    local = points * scale[:, None, :] if points.ndim == 3 else points[None] * scale[:, None, :]
+    if scale is None:
+        local = points
+    else:
+        local = points * scale[:, None, :] if points.ndim == 3 else points[None] * scale[:, None, :]
     # matmul, not einsum: this runs on every point of every section.
     rings = np.matmul(local, np.swapaxes(matrices[:, :3, :2], 1, 2))
     rings += matrices[:, None, :3, 3]
@@ -471,7 +494,7 @@ def check_folds(
     nxt = nxt[:steps]
     z = matrices[:, :3, 2]
     zmid = z[:steps] + z[nxt]
-    zmid /= np.maximum(np.linalg.norm(zmid, axis=1, keepdims=True), 1e-300)
+    zmid /= np.maximum(lengths(zmid), 1e-300)[:, None]
     jmin = np.full(steps, np.inf)
     jmax = np.full(steps, -np.inf)
     jsum = np.zeros(steps)
@@ -583,8 +606,8 @@ def check_overlaps(
     """
     k = len(matrices)
     c = matrices[:, :3, 3]
-    reach = np.max([np.linalg.norm(p, axis=2).max(axis=1) for p in local], axis=0)
-    steps = np.linalg.norm(np.diff(c, axis=0), axis=1)
+    reach = np.sqrt(np.max([np.einsum("kni,kni->kn", p, p).max(axis=1) for p in local], axis=0))
+    steps = lengths(np.diff(c, axis=0))
     closing = float(np.linalg.norm(c[0] - c[-1])) if closed else 0.0
     s = np.concatenate([[0.0], np.cumsum(steps)])
     total = float(s[-1]) + closing
@@ -597,10 +620,15 @@ def check_overlaps(
     nb = int(block[-1]) + 1
     centre = c[::stride]
     spread = np.zeros(nb)
-    np.maximum.at(spread, block, np.linalg.norm(c - centre[block], axis=1) + reach)
+    np.maximum.at(spread, block, lengths(c - centre[block]) + reach)
     s_lo = s[::stride]
     s_hi = np.maximum.reduceat(s, np.arange(0, k, stride))
-    gap = np.linalg.norm(centre[:, None] - centre[None], axis=2)
+    gap = np.zeros((nb, nb))  # block centre distances, one coordinate at a time (no (nb, nb, 3))
+    for axis in range(3):
+        along = np.subtract.outer(centre[:, axis], centre[:, axis])
+        along *= along
+        gap += along
+    np.sqrt(gap, out=gap)
     near = gap <= spread[:, None] + spread[None]
     apart = s_lo[None] - s_hi[:, None]
     if closed:
@@ -619,7 +647,7 @@ def check_overlaps(
     sep = np.abs(s[ra] - s[fb])
     if closed:
         sep = np.minimum(sep, total - sep)
-    keep = (sep > local_span) & (np.linalg.norm(c[ra] - c[fb], axis=1) <= reach[ra] + reach[fb])
+    keep = (sep > local_span) & (lengths(c[ra] - c[fb]) <= reach[ra] + reach[fb])
     ra, fb = ra[keep], fb[keep]
     if len(ra) == 0:
         return

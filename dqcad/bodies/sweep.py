@@ -271,7 +271,7 @@ def _sweep_grid(
     if any((p > 1).any() for p in pieces):
         base, index, parameter = split_segments(section.points, index, parameter, pieces)
         local, loops, seam = _placed(base, s, frames, tol, where)
-    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+    extent = math.sqrt(max(float(np.einsum("kni,kni->kn", p, p).max()) for p in local))
     sign = check_folds(list(loops), frames.matrices, frames.t, frames.closed, extent, where, seam)
     check_overlaps(list(loops), list(local), frames.matrices, frames.t, frames.closed, where)
     return SectionGrid(
@@ -383,7 +383,7 @@ def _placed(
     """The scaled local loops, their world rings and the seam permutation (None: no seam)."""
     _limit_rings(where, len(frames.matrices), points)
     local = tuple(p[None] * scale[:, None, :] for p in points)
-    loops = tuple(place_rings(frames.matrices, p, np.ones_like(scale)) for p in local)
+    loops = tuple(place_rings(frames.matrices, p) for p in local)
     if frames.seam_turn == 0.0:
         return local, loops, None
     # The last ring joins the first ring's section turned by the seam: the section (as the
@@ -732,7 +732,7 @@ def _refine_loft(
 
     def rings(tt: np.ndarray, mm: np.ndarray, ww: np.ndarray) -> np.ndarray:
         local = np.concatenate([np.einsum("ki,inj->knj", ww, p) for p in per_loop], axis=1)
-        return place_rings(mm, local, np.ones((len(tt), 2)))
+        return place_rings(mm, local)
 
     _, refuse = sample_budget(
         f"refining the loft's sections to chordal tolerance {tol.chordal:g} mm",
@@ -804,7 +804,7 @@ def _loft_rings(
         local = tuple(per_loop)
     if align == "tangent":
         path = align_to_tangent(path, where)
-    loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
+    loops = tuple(place_rings(path.matrices, p) for p in local)
     return sections, path, local, loops
 
 
@@ -839,8 +839,8 @@ def _loft_grid(
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         local, index, parameter = split_segments(local, index, parameter, pieces)
-        loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
-    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+        loops = tuple(place_rings(path.matrices, p) for p in local)
+    extent = math.sqrt(max(float(np.einsum("kni,kni->kn", p, p).max()) for p in local))
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
     return SectionGrid(

@@ -1,4 +1,4 @@
-"""A sweep evaluates its path's velocities only when it follows the tangent."""
+"""A sweep evaluates its path's velocities only when it follows the tangent; path helpers."""
 
 from __future__ import annotations
 
@@ -59,3 +59,12 @@ def test_a_sweep_along_the_tangent_takes_the_velocities_and_follows_them(counted
     normal = np.cross(rings[:, 1] - rings[:, 0], rings[:, 2] - rings[:, 0])
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     assert np.abs(np.einsum("ki,ki->k", normal, step))[2:-2].min() > 0.999
+
+
+def test_lengths_are_numpys_norms_along_the_last_axis():
+    from dqcad.bodies.paths import lengths
+
+    rng = np.random.default_rng(3)
+    for shape in [(7, 3), (4, 5, 2), (3,), (0, 3)]:
+        d = rng.normal(size=shape) * 1e3
+        np.testing.assert_allclose(lengths(d), np.linalg.norm(d, axis=-1), rtol=1e-15)
