@@ -23,6 +23,8 @@ __all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
 
 
 _STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
+#: Triangles whose corners the STL writer gathers at a time (a temporary that stays in cache).
+_STL_BLOCK = 16384
 
 
 def _write_stl(
@@ -36,11 +38,12 @@ def _write_stl(
     # coordinate-major; the records are filled in place through a byte view and written from
     # their buffer.
     points = np.ascontiguousarray(vertices, dtype="<f4")
-    tri = points.take(faces, axis=0)  # (m, 3 corners, 3)
     data = np.empty(len(faces), dtype=_STL_RECORD)
     data["normal"] = (_stl_normals(points, faces) if normals is None else normals).T
     record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
-    record[:, 12:48] = tri.view(np.uint8).reshape(-1, 36)
+    for start in range(0, len(faces), _STL_BLOCK):  # corners gathered a block at a time
+        tri = points.take(faces[start : start + _STL_BLOCK], axis=0)  # (block, 3 corners, 3)
+        record[start : start + len(tri), 12:48] = tri.view(np.uint8).reshape(-1, 36)
     data["attr"] = 0
     header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
     stream.write(header)

@@ -22,7 +22,7 @@ __all__ = [
     "self_intersections",
     "signed_volume",
     "surface_area",
-    "triangle_cross",
+    "triangle_geometry",
     "weld_float32",
 ]
 
@@ -272,40 +272,82 @@ def measure_mesh(
         return _measure(vertices, faces, out, self_check=self_check)
 
 
-def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """First corners and edge cross products of triangles, coordinate-major.
+#: Triangles per block of :func:`triangle_geometry`: its dozen temporaries of this many
+#: coordinates stay in the L2 cache and are reused from block to block (no fresh pages).
+GEOMETRY_BLOCK = 16384
 
-    Coordinate-major arrays keep every operation on contiguous rows (about three times faster
-    than on ``(m, 3)`` rows for large meshes).
+
+def triangle_geometry(
+    vertices: np.ndarray, faces: np.ndarray, normals: bool = False
+) -> tuple[float, float, float, np.ndarray | None]:
+    """Signed volume, area, the smallest triangle and optionally unit normals, in one pass.
+
+    The edge cross products ``(p1 - p0) x (p2 - p0)`` are formed block by block of
+    :data:`GEOMETRY_BLOCK` triangles, coordinate-major (each operation on contiguous rows),
+    and reduced at once: about twice as fast as forming them for the whole mesh, and no
+    temporary larger than a block.
 
     Parameters
     ----------
     vertices : ndarray, shape (n, 3), float
         Vertex positions, mm.
     faces : ndarray, shape (m, 3), int
-        Triangles.
+        Triangles, counter-clockwise seen from outside.
+    normals : bool
+        Also return the unit normals (zero for a triangle of no area).
 
     Returns
     -------
-    p0 : ndarray, shape (3, m)
-        Each triangle's first corner, mm.
-    cross : ndarray, shape (3, m)
-        ``(p1 - p0) x (p2 - p0)``: twice the area times the unit normal, mm^2.
+    volume : float
+        Signed enclosed volume, mm^3 (negative when inside out; NaN with NaN vertices).
+    area : float
+        Total area, mm^2.
+    smallest : float
+        The smallest doubled triangle area ``|(p1 - p0) x (p2 - p0)|``, mm^2 (inf for no
+        triangles).
+    unit : ndarray, shape (3, m), float64, or None
+        The unit normals when ``normals``, coordinate-major.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.measures import triangle_geometry
+    >>> v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> volume, area, smallest, _ = triangle_geometry(v, f)
+    >>> round(volume * 6, 12), round(smallest, 12)
+    (1.0, 1.0)
     """
-    coords, corners = np.ascontiguousarray(vertices.T), np.ascontiguousarray(faces.T)
-    p0 = coords.take(corners[0], axis=1)
-    e1 = coords.take(corners[1], axis=1)
-    e1 -= p0
-    e2 = coords.take(corners[2], axis=1)
-    e2 -= p0
-    cross = np.empty_like(e1)
-    np.multiply(e1[1], e2[2], out=cross[0])
-    cross[0] -= e1[2] * e2[1]
-    np.multiply(e1[2], e2[0], out=cross[1])
-    cross[1] -= e1[0] * e2[2]
-    np.multiply(e1[0], e2[1], out=cross[2])
-    cross[2] -= e1[1] * e2[0]
-    return p0, cross
+    coords = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64).T)
+    faces = np.asarray(faces)
+    m = len(faces)
+    unit = np.empty((3, m)) if normals else None
+    step = min(GEOMETRY_BLOCK, max(m, 1))
+    cross = np.empty((3, step))
+    volume = area = 0.0
+    smallest = np.inf
+    for start in range(0, m, step):
+        corners = np.ascontiguousarray(faces[start : start + step].T)
+        size = corners.shape[1]
+        c = cross[:, :size] if unit is None else unit[:, start : start + size]
+        p0 = coords.take(corners[0], axis=1)
+        e1 = coords.take(corners[1], axis=1)
+        e1 -= p0
+        e2 = coords.take(corners[2], axis=1)
+        e2 -= p0
+        np.multiply(e1[1], e2[2], out=c[0])
+        c[0] -= e1[2] * e2[1]
+        np.multiply(e1[2], e2[0], out=c[1])
+        c[1] -= e1[0] * e2[2]
+        np.multiply(e1[0], e2[1], out=c[2])
+        c[2] -= e1[1] * e2[0]
+        volume += float(np.einsum("ij,ij->", p0, c))
+        length = np.sqrt(np.einsum("ij,ij->j", c, c))
+        area += float(length.sum())
+        smallest = min(smallest, float(length.min()))
+        if unit is not None:
+            np.divide(c, length, out=c, where=length > 0)
+    return volume / 6.0, area / 2.0, smallest, unit
 
 
 def _used(faces: np.ndarray, n: int) -> np.ndarray:
@@ -330,12 +372,9 @@ def _measure(
     lo, hi = coords.min(axis=1), coords.max(axis=1)  # NaN and inf show in the bounds
     finite = np.isfinite(lo).all() and np.isfinite(hi).all()
     out["nonfinite_vertices"] = 0 if finite else int((~np.isfinite(coords).all(axis=0)).sum())
-    p0, cross = triangle_cross(vertices, faces)
-    out["volume"] = float(np.einsum("ij,ij->", p0, cross) / 6.0)
-    length = np.sqrt(np.einsum("ij,ij->j", cross, cross))
-    out["area"] = float(length.sum() / 2.0)
-    if normals is not None:  # unit normals for a writer: the cross products scaled in place
-        normals["unit"] = np.divide(cross, length, out=cross, where=length > 0)
+    out["volume"], out["area"], _, unit = triangle_geometry(vertices, faces, normals is not None)
+    if normals is not None:  # unit normals for a writer
+        normals["unit"] = unit
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
     out.update(edge_defects(faces, len(vertices)) if edges is None else edges)
     corner = faces[:, 0]  # two edges of each triangle join its three corners

@@ -18,7 +18,7 @@ import numpy as np
 import dqcad.bodies.nodes as n
 from dqcad.errors import GeometryError, InputError, KernelError
 from dqcad.kernels.mesh_nodes import swept_mesh, thickened_meshes, triangulate
-from dqcad.measures import edge_defects, signed_volume, surface_area, triangle_cross
+from dqcad.measures import edge_defects, signed_volume, surface_area, triangle_geometry
 
 if TYPE_CHECKING:
     import manifold3d
@@ -430,13 +430,12 @@ def closed_triangles(body: n.Body) -> tuple[np.ndarray, np.ndarray] | None:
                 f"expected a closed, consistently oriented 2-manifold for {where}, got "
                 f"{found or 'non-finite vertices'}"
             )
-        p0, cross = triangle_cross(vertices, faces)
-        extent = float(np.ptp(np.ascontiguousarray(vertices.T), axis=1).max())
-        if (np.einsum("ij,ij->j", cross, cross) <= (1e-14 * extent**2) ** 2).any():
+        volume, _, smallest, _ = triangle_geometry(vertices, faces)
+        extent = float((vertices.max(axis=0) - vertices.min(axis=0)).max())
+        if smallest <= 1e-14 * extent**2:
             # Collapsed triangles (profile points on a revolve's axis): manifold3d removes them
             # and repairs the topology, so such a mesh takes the Manifold route.
             return None
-        volume = float(np.einsum("ij,ij->", p0, cross) / 6.0)
         if not volume > 0.0:
             raise GeometryError(
                 f"expected a solid with positive volume for {where}, got an empty or "
