@@ -512,15 +512,7 @@ def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
         (a repeated vertex index).
     """
     faces = np.asarray(faces, dtype=np.int64)
-    a = faces.ravel()
-    b = faces[:, [1, 2, 0]].ravel()
-    n = np.int64(max(int(vertex_count), 1))
-    # Undirected key and direction bit in one integer: the twins of an edge sort side by side.
-    keys = np.minimum(a, b)
-    keys *= n
-    keys += np.maximum(a, b)
-    keys <<= 1
-    keys += a > b
+    keys = _edge_keys(faces, max(int(vertex_count), 1))
     keys.sort()
     degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
     degenerate |= faces[:, 0] == faces[:, 2]
@@ -539,6 +531,37 @@ def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
         "misoriented_edges": int(((counts == 2) & (forward != 1)).sum()),
         "degenerate_triangles": int(degenerate.sum()),
     }
+
+
+def _edge_keys(faces: np.ndarray, n: int) -> np.ndarray:
+    """Each triangle edge as one integer: its undirected edge, then its direction bit.
+
+    Twins sort side by side and distinct edges in increasing order. The key is ``(lo * n + hi)
+    * 2 + (a > b)`` for the edge ``a -> b`` with ``lo, hi = min, max``, or ``(lo * d + hi - lo)
+    * 2 + (a > b)`` in 32 bits when ``d``, one more than the largest ``hi - lo``, keeps it
+    below 2**32: a mesh numbered ring by ring joins nearby vertices, and numpy sorts 32-bit
+    integers about four times faster than 64-bit ones.
+    """
+    a = faces.ravel()
+    b = faces[:, [1, 2, 0]].ravel()
+    lo = np.minimum(a, b)
+    hi = np.maximum(a, b)
+    hi -= lo  # the spread of each edge's two vertices
+    d = int(hi.max(initial=0)) + 1
+    if 2 * n * d < 2**32:
+        keys = lo.astype(np.uint32)
+        keys *= np.uint32(d)
+        keys += hi.astype(np.uint32)
+        keys <<= np.uint32(1)
+        keys += a > b
+        return keys
+    hi += lo
+    keys = lo
+    keys *= np.int64(n)
+    keys += hi
+    keys <<= 1
+    keys += a > b
+    return keys
 
 
 def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
