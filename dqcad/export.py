@@ -23,7 +23,7 @@ __all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
 
 
 _STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
-#: Triangles whose corners the STL writer gathers at a time (a temporary that stays in cache).
+#: Records the STL writer fills and writes at a time (a buffer that stays in cache).
 _STL_BLOCK = 16384
 
 
@@ -35,20 +35,23 @@ def _write_stl(
 ) -> None:
     # float32 (the format's precision): this is the hot path of every print. The normals come
     # from the export judgement (float64 at the stored positions) or are computed here
-    # coordinate-major; the records are filled in place through a byte view and written from
-    # their buffer.
+    # coordinate-major. One block of records is filled in place through a byte view and
+    # written from its buffer, then reused for the next: no file-sized array (a 2048-frame
+    # sweep's 13 MB were a quarter of its fresh pages).
     points = np.ascontiguousarray(vertices, dtype="<f4")
-    data = np.empty(len(faces), dtype=_STL_RECORD)
-    data["normal"] = (_stl_normals(points, faces) if normals is None else normals).T
-    record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
-    for start in range(0, len(faces), _STL_BLOCK):  # corners gathered a block at a time
-        tri = points.take(faces[start : start + _STL_BLOCK], axis=0)  # (block, 3 corners, 3)
-        record[start : start + len(tri), 12:48] = tri.view(np.uint8).reshape(-1, 36)
-    data["attr"] = 0
+    unit = _stl_normals(points, faces) if normals is None else normals
     header = b"binary STL written by dqcad; units: mm".ljust(80, b" ")
     stream.write(header)
     stream.write(struct.pack("<I", len(faces)))
-    stream.write(memoryview(record))
+    data = np.zeros(min(len(faces), _STL_BLOCK), dtype=_STL_RECORD)  # attribute bytes stay 0
+    record = data.view(np.uint8).reshape(-1, _STL_RECORD.itemsize)
+    for start in range(0, len(faces), _STL_BLOCK):
+        block = faces[start : start + _STL_BLOCK]
+        size = len(block)
+        data["normal"][:size] = unit[:, start : start + size].T
+        tri = points.take(block, axis=0)  # (size, 3 corners, 3)
+        record[:size, 12:48] = tri.view(np.uint8).reshape(-1, 36)
+        stream.write(memoryview(record[:size]))
 
 
 def _stl_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:

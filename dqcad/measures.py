@@ -542,24 +542,26 @@ def _edge_keys(faces: np.ndarray, n: int) -> np.ndarray:
     * 2 + (a > b)`` for the edge ``a -> b`` with ``lo, hi = min, max``, or ``(lo * d + hi - lo)
     * 2 + (a > b)`` in 32 bits when ``d``, one more than the largest ``hi - lo``, keeps it
     below 2**32: a mesh numbered ring by ring joins nearby vertices, and numpy sorts 32-bit
-    integers about four times faster than 64-bit ones.
+    integers about four times faster than 64-bit ones (the work is in 32 bits then, too).
     """
-    a = faces.ravel()
-    b = faces[:, [1, 2, 0]].ravel()
+    small = n < 2**31
+    corners = faces.astype(np.int32) if small else faces
+    a = corners.ravel()
+    b = corners[:, [1, 2, 0]].ravel()
     lo = np.minimum(a, b)
     hi = np.maximum(a, b)
     hi -= lo  # the spread of each edge's two vertices
     d = int(hi.max(initial=0)) + 1
-    if 2 * n * d < 2**32:
-        keys = lo.astype(np.uint32)
+    if small and 2 * n * d < 2**32:
+        keys = lo.view(np.uint32)  # indices are >= 0
         keys *= np.uint32(d)
-        keys += hi.astype(np.uint32)
+        keys += hi.view(np.uint32)
         keys <<= np.uint32(1)
         keys += a > b
         return keys
-    hi += lo
-    keys = lo
+    keys = lo.astype(np.int64)
     keys *= np.int64(n)
+    keys += lo
     keys += hi
     keys <<= 1
     keys += a > b
