@@ -377,10 +377,8 @@ def _measure(
         normals["unit"] = unit
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
     out.update(edge_defects(faces, len(vertices)) if edges is None else edges)
-    # two edges of each triangle join its three corners; 32-bit indices halve the traffic
-    small = faces.astype(np.int32) if len(vertices) < 2**31 else faces
-    corner = small[:, 0]
-    label = _shell_labels(np.concatenate([corner, corner]), small[:, 1:].T.ravel(), len(vertices))
+    corner = faces[:, 0]  # two edges of each triangle join its three corners
+    label = _shell_labels(np.concatenate([corner, corner]), faces[:, 1:].T.ravel(), len(vertices))
     out["shells"] = int((label[used] == used).sum())  # one root per shell, its lowest vertex
     out["watertight"] = out["boundary_edges"] == 0 and out["non_manifold_edges"] == 0
     out["consistent_winding"] = out["watertight"] and out["misoriented_edges"] == 0
@@ -410,7 +408,7 @@ def _shell_labels(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     are followed to the roots; only the edges still joining two trees stay for the next round.
     Each round removes at least one root; on a mesh numbered ring by ring it takes one.
     """
-    label = np.arange(n, dtype=a.dtype)
+    label = np.arange(n, dtype=np.int64)
     la, lb = a, b  # every vertex is its own root
     while len(la):
         label[np.maximum(la, lb)] = np.minimum(la, lb)
