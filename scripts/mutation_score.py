@@ -122,7 +122,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "sweep": (
-        ["dqcad/bodies/sweep.py"],
+        ["dqcad/bodies/sweep.py", "dqcad/bodies/swept.py", "dqcad/bodies/loft.py"],
         [
             "tests/bodies/test_sweep.py",
             "tests/bodies/test_sweep_curves.py",

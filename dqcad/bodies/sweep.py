@@ -1,23 +1,23 @@
-"""Sweeps and lofts: profiles placed in sampled frames, tessellated in numpy into closed meshes."""
+"""Sweeps: a profile placed in sampled frames (lofts: `loft.py`; their shared base: `swept.py`)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from dqcad.dsl.framecurve import CurveSamples
 from dqcad.errors import GeometryError, InputError
-from dqcad.limits import per_sample, sample_budget
+from dqcad.limits import per_sample
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
+from .loft import Loft, loft
 from .paths import (
     align_to_tangent,
     check_folds,
     check_overlaps,
-    following_rings,
     is_frame_curve,
     path_samples,
     place_rings,
@@ -26,96 +26,25 @@ from .paths import (
 )
 from .sections import (
     Section,
-    is_profile,
-    matched_sections,
     seam_permutation,
     section_of,
     split_segments,
     symmetry_turns,
-    twist_pieces,
 )
-from .tree import Body, NodeFrames, control_matrices, frozen_array, read_only
+from .swept import (
+    Align,
+    SectionGrid,
+    _check_align,
+    _check_closed,
+    _check_node,
+    _frozen_batch,
+    _limit_rings,
+    _line_pieces,
+    _Swept,
+)
+from .tree import NodeFrames, control_matrices
 
 __all__ = ["Align", "Loft", "SectionGrid", "Sweep", "loft", "sweep"]
-
-Align = Literal["frame", "tangent"]
-
-
-@dataclass(frozen=True, eq=False)
-class SectionGrid:
-    """The sampled frames of a sweep or loft and the world points of every section.
-
-    Attributes
-    ----------
-    t : (k,) float
-        Path parameter of each section.
-    matrices : (k, 4, 4) float
-        The frame of each section (after ``align``); the profile lies in its XY plane.
-    loops : tuple of (k, n_i, 3) float
-        World points of each profile loop (``loops[0]`` outer, then holes) in every section.
-    local : tuple of (k, n_i, 2) float
-        The same points in their frame's XY plane (scale applied).
-    edge_index : tuple of (n_i,) int
-        The profile edge each point of a loop starts (same for every section).
-    edge_parameter : tuple of (n_i,) float
-        The point's parameter in [0, 1) on that edge.
-    closed_path : bool
-        True when the last section joins the first (no caps).
-    orientation : int
-        +1 when the sections advance along their frames' +Z, -1 when against.
-    seam : (sum n_i,) int or None
-        For a closed path whose last section joins the first turned about its frame's Z (a
-        Möbius band): over the stacked loops of one section, point ``p`` of the last section
-        joins point ``seam[p]`` of the first. None when point ``p`` joins point ``p``.
-    seam_turn : float
-        That turn in radians (0 without a seam).
-    pieces : tuple of (n_i,) int or None
-        How many pieces each straight profile segment is cut into at the tolerance's own
-        sampling (None when not known); a denser resampling of the same node reuses it
-        instead of sampling the path a second time.
-    """
-
-    t: np.ndarray
-    matrices: np.ndarray
-    loops: tuple[np.ndarray, ...]
-    local: tuple[np.ndarray, ...]
-    edge_index: tuple[np.ndarray, ...]
-    edge_parameter: tuple[np.ndarray, ...]
-    closed_path: bool
-    orientation: int
-    seam: np.ndarray | None = None
-    seam_turn: float = 0.0
-    pieces: tuple[np.ndarray, ...] | None = field(default=None, repr=False)
-
-    def __post_init__(self) -> None:
-        # The grid is what kernels evaluate: its arrays are read-only views (not copies: the
-        # factories sample from frozen copies of what they were given).
-        for name in ("t", "matrices", "seam"):
-            object.__setattr__(self, name, read_only(getattr(self, name)))
-        for name in ("loops", "local", "edge_index", "edge_parameter"):
-            object.__setattr__(self, name, tuple(read_only(a) for a in getattr(self, name)))
-
-    @property
-    def frames(self) -> Any:
-        """The section frames as a :class:`~dqcad.DualQuaternion` batch ``(k,)``."""
-        from dqcad.algebra import DualQuaternion
-
-        return DualQuaternion.from_matrix(self.matrices)
-
-    @property
-    def start_frame(self) -> np.ndarray:
-        """(4, 4) frame of the first section (the start cap of an open sweep)."""
-        return self.matrices[0]
-
-    @property
-    def end_frame(self) -> np.ndarray:
-        """(4, 4) frame of the last section (the end cap of an open sweep)."""
-        return self.matrices[-1]
-
-    @property
-    def sample_count(self) -> int:
-        """Number of sections ``k``."""
-        return len(self.t)
 
 
 def _scale_values(scale: Any, path: CurveSamples, where: str) -> np.ndarray:
@@ -212,12 +141,6 @@ def _largest_scale(scale: Any, path: Any) -> float:
         return 1.0
     finite = values[np.isfinite(values)]
     return max(1.0, float(np.abs(finite).max(initial=1.0)))
-
-
-def _check_align(align: Any) -> str:
-    if align not in ("frame", "tangent"):
-        raise InputError(f"expected align='frame' or 'tangent', got {align!r}")
-    return str(align)
 
 
 def _sweep_grid(
@@ -358,19 +281,6 @@ def _frames(
     return frames
 
 
-def _limit_rings(where: str, sections: int, points: tuple[np.ndarray, ...]) -> None:
-    """Refuse a grid of rings too large for memory before it is allocated (dqcad.limits)."""
-    from dqcad.limits import check_limit
-
-    around = sum(len(p) for p in points)
-    check_limit(
-        "triangles",
-        2 * sections * around,
-        f"{where} ({sections:,} sections of {around:,} points)",
-        "use fewer samples, fewer segments or a coarser tolerance",
-    )
-
-
 def _placed(
     points: tuple[np.ndarray, ...],
     scale: np.ndarray,
@@ -403,138 +313,6 @@ def _placed(
             f"that symmetry"
         )
     return local, loops, seam
-
-
-def _line_pieces(
-    loops: tuple[np.ndarray, ...],
-    frames: CurveSamples,
-    seam: np.ndarray | None,
-    straight: tuple[np.ndarray, ...],
-    tol: Tolerance,
-) -> tuple[np.ndarray, ...]:
-    """Pieces per straight segment for the twist (the same on segments the seam swaps)."""
-    following = following_rings(list(loops), frames.closed, seam)
-    pieces = twist_pieces(list(loops), following, straight, tol.chordal)
-    if seam is None:
-        return pieces
-    stacked = np.concatenate(pieces)
-    for _ in range(len(stacked)):
-        # The seam carries segment p onto segment seam[p]: both need the same cuts.
-        merged = np.maximum(stacked, stacked[seam])
-        merged[seam] = np.maximum(merged[seam], merged)
-        if np.array_equal(merged, stacked):
-            break
-        stacked = merged
-    return tuple(np.split(stacked, np.cumsum([len(p) for p in pieces])[:-1]))
-
-
-def _check_closed(closed: Any, where: str) -> bool | None:
-    if closed is None or isinstance(closed, bool | np.bool_):
-        return None if closed is None else bool(closed)
-    raise InputError(f"expected closed=True, False or None for {where}, got {closed!r}")
-
-
-def _check_node(node: Any, where: str, **frozen: Any) -> None:
-    """Check the fields a sweep and a loft share (their ``__post_init__``); store ``frozen``."""
-    object.__setattr__(node, "align", _check_align(node.align))
-    for name, value in frozen.items():
-        object.__setattr__(node, name, value)
-    object.__setattr__(node, "closed", _check_closed(node.closed, where))
-    object.__setattr__(node, "segments", check_segments(node.segments, where))
-    if node.samples is not None and (
-        isinstance(node.samples, bool) or not isinstance(node.samples, int | np.integer)
-    ):
-        raise InputError(f"expected an integer samples= for {where}, got {node.samples!r}")
-    object.__setattr__(node, "tolerance", as_tolerance(node.tolerance))
-    if not isinstance(node.grid, SectionGrid):
-        raise InputError(
-            f"expected a SectionGrid as the grid of {where}, got {type(node.grid).__name__}"
-        )
-
-
-def _frozen_batch(frames: Any) -> Any:
-    """A frame batch given as an array is stored as a read-only copy; other values as they are."""
-    if isinstance(frames, np.ndarray) and frames.flags.writeable:
-        return frozen_array(frames)
-    return frames
-
-
-class _Swept(Body):
-    """Shared behaviour of bodies built from a :class:`SectionGrid`."""
-
-    grid: SectionGrid
-    tolerance: Tolerance
-
-    def section_grid(
-        self, tolerance: float | Tolerance | None = None, samples: int | None = None
-    ) -> SectionGrid:
-        """The sampled frames and section points of this node, or of it resampled.
-
-        Parameters
-        ----------
-        tolerance : float or Tolerance, optional
-            Sample for this tolerance instead of the node's own.
-        samples : int, optional
-            Sample the FrameCurve at this many frames instead (the B-rep kernel asks for
-            denser grids of the same node to check its fit).
-
-        Returns
-        -------
-        SectionGrid
-            The node's own :attr:`grid` when neither argument changes anything.
-
-        Raises
-        ------
-        DqcadError
-            When the node cannot be sampled so (a per-frame scale array fixes the count).
-        """
-        tol = self.tolerance if tolerance is None else as_tolerance(tolerance)
-        if tol == self.tolerance and samples is None:
-            return self.grid
-        return self._resample(tol, self.samples if samples is None else samples)
-
-    def _resample(self, tol: Tolerance, samples: int | None) -> SectionGrid:
-        own = self.grid.pieces if tol == self.tolerance else None
-        return self._sampled(tol, samples, own)
-
-    def _sampled(self, tol: Tolerance, samples: int | None, own: Any) -> SectionGrid:
-        raise NotImplementedError
-
-    @property
-    def _given_frames(self) -> Any:
-        """The FrameCurve or frame batch the node was given."""
-        raise NotImplementedError
-
-    @property
-    def frame_curve(self) -> Any:
-        """The FrameCurve the node samples (its exact path), or None for a given frame batch."""
-        return self._given_frames if is_frame_curve(self._given_frames) else None
-
-    @property
-    def end_cap_shared(self) -> bool:
-        """True when the end section is the start section scaled (one cap triangulation)."""
-        return False
-
-    @property
-    def samples_used(self) -> int:
-        """Number of sections (sampled frames) in the mesh."""
-        return self.grid.sample_count
-
-    @property
-    def segments_used(self) -> tuple[int, ...]:
-        """Points per profile loop in the mesh."""
-        return tuple(loop.shape[1] for loop in self.grid.loops)
-
-    def _sampling_info(self) -> dict[str, Any]:
-        tol = self.tolerance
-        return {
-            "samples": self.samples_used,
-            "segments": list(self.segments_used),
-            "closed_path": self.grid.closed_path,
-            "seam_turn": round(math.degrees(self.grid.seam_turn), 9),
-            "chordal_tolerance": tol.chordal,
-            "angular_tolerance": tol.angular,
-        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -705,266 +483,3 @@ def sweep(
     path, scale = _frozen_batch(path), _frozen_batch(scale)
     grid = _sweep_grid(profile, path, align, closed, scale, samples, segments, tol)
     return Sweep(profile, path, align, closed, scale, samples, segments, tol, grid)
-
-
-def _loft_weights(curve: Any, t: np.ndarray) -> np.ndarray:
-    """The curve's own blending weights ``(k, n)``, so the sections move with the frames."""
-    return np.asarray(curve.basis(t), dtype=np.float64)
-
-
-def _refine_loft(
-    curve: Any,
-    t: np.ndarray,
-    matrices: np.ndarray,
-    weights: np.ndarray,
-    per_loop: list[np.ndarray],
-    tol: Tolerance,
-    closed: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Bisect parameter steps until the blended sections are within the chordal tolerance.
-
-    The curve's own sampling only sees the frames; a loft also changes shape between them, so a
-    step is split while the world section at its midpoint is farther than the tolerance from
-    the average of its ends.
-    """
-
-    def rings(tt: np.ndarray, mm: np.ndarray, ww: np.ndarray) -> np.ndarray:
-        local = np.concatenate([np.einsum("ki,inj->knj", ww, p) for p in per_loop], axis=1)
-        return place_rings(mm, local, np.ones((len(tt), 2)))
-
-    _, refuse = sample_budget(
-        f"refining the loft's sections to chordal tolerance {tol.chordal:g} mm",
-        "use a coarser tolerance (dqcad.tolerance(chordal=...)) or give samples=",
-    )
-    for _ in range(12):
-        ends = np.append(t, 1.0) if closed else t
-        mids = 0.5 * (ends[1:] + ends[:-1])
-        m_mid = np.asarray(curve.evaluate(mids).as_matrix())
-        w_mid = _loft_weights(curve, mids)
-        r = rings(t, matrices, weights)
-        r_next = np.roll(r, -1, axis=0)[: len(mids)] if closed else r[1:]
-        err = np.linalg.norm(rings(mids, m_mid, w_mid) - 0.5 * (r[: len(mids)] + r_next), axis=2)
-        split = err.max(axis=1) > tol.chordal
-        if not split.any():
-            break
-        refuse(len(t) + int(split.sum()))
-        t = np.concatenate([t, mids[split]])
-        order = np.argsort(t, kind="stable")
-        t = t[order]
-        matrices = np.concatenate([matrices, m_mid[split]])[order]
-        weights = np.concatenate([weights, w_mid[split]])[order]
-    return t, matrices, weights
-
-
-def _loft_rings(
-    profiles: tuple[Any, ...],
-    frames: Any,
-    closed: bool | None,
-    samples: int | None,
-    segments: int | None,
-    tol: Tolerance,
-    where: str,
-    align: str = "frame",
-) -> tuple[list[Section], CurveSamples, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
-    """The matched sections, the sampled path, and the blended local and world loops."""
-    sections: list[Section] = matched_sections(list(profiles), tol, segments, where)
-    n = len(sections)
-    reach = max(s.extent for s in sections)
-    around = sum(len(p) for p in sections[0].points)
-    if isinstance(samples, int) and samples > 0:  # known before the path is sampled
-        _limit_rings(where, samples, sections[0].points)
-    with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
-        path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
-    per_loop = [np.stack([s.points[li] for s in sections]) for li in range(len(sections[0].points))]
-    if is_frame_curve(frames):
-        count = len(frames)
-        if count != n:
-            raise InputError(
-                f"expected one profile per control frame for {where}, got {n} profiles for "
-                f"{count} control frames"
-            )
-        t = path.t
-        weights = _loft_weights(frames, t)
-        with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
-            t, matrices, weights = _refine_loft(
-                frames, t, path.matrices, weights, per_loop, tol, path.closed
-            )
-        linear = np.asarray(frames.velocity(t)[0]) if align == "tangent" else None
-        path = CurveSamples(t, matrices, linear, path.closed, {}, path.kind)
-        local = tuple(np.einsum("ki,inj->knj", weights, p) for p in per_loop)
-    else:
-        if len(path.matrices) != n:
-            raise InputError(
-                f"expected one profile per frame for {where}, got {n} profiles for "
-                f"{len(path.matrices)} frames"
-            )
-        local = tuple(per_loop)
-    if align == "tangent":
-        path = align_to_tangent(path, where)
-    loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
-    return sections, path, local, loops
-
-
-def _loft_grid(
-    profiles: tuple[Any, ...],
-    frames: Any,
-    closed: bool | None,
-    samples: int | None,
-    segments: int | None,
-    tol: Tolerance,
-    own_pieces: tuple[np.ndarray, ...] | None = None,
-    align: str = "frame",
-) -> SectionGrid:
-    where = "the loft"
-    sections, path, local, loops = _loft_rings(
-        profiles, frames, closed, samples, segments, tol, where, align
-    )
-    index, parameter = sections[0].edge_index, sections[0].edge_parameter
-    # Straight in every profile: the blend of the profiles is straight there too, and cutting
-    # the segment commutes with blending, so the cuts are exact.
-    straight = sections[0].straight_segments()
-    pieces = _line_pieces(loops, path, None, straight, tol)
-    if samples is None:
-        own_pieces = pieces
-    elif is_frame_curve(frames) and any(f.any() for f in straight):
-        # As for sweeps: the cuts follow the tolerance's own sampling, at the least.
-        if own_pieces is None:
-            _, own, _, own_loops = _loft_rings(
-                profiles, frames, closed, None, segments, tol, where, align
-            )
-            own_pieces = _line_pieces(own_loops, own, None, straight, tol)
-        pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
-    if any((p > 1).any() for p in pieces):
-        local, index, parameter = split_segments(local, index, parameter, pieces)
-        loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
-    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
-    sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
-    check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
-    return SectionGrid(
-        path.t, path.matrices, loops, local, index, parameter, path.closed, sign,
-        pieces=own_pieces,
-    )  # fmt: skip
-
-
-@dataclass(frozen=True, eq=False)
-class Loft(_Swept):
-    """Different profiles at the frames, matched point to point (see :func:`loft`).
-
-    Parameters
-    ----------
-    profiles : tuple of Profile or polygons
-        One per frame (per control frame of a FrameCurve).
-    frames : FrameCurve or ndarray
-        The FrameCurve, or the frame batch (stored read-only).
-    closed : bool or None
-    samples, segments : int or None
-    tolerance : Tolerance
-    grid : SectionGrid
-        The sampled sections.
-
-    Raises
-    ------
-    InputError
-        A bad ``closed``, ``samples``, ``segments`` or ``tolerance``, or a ``grid`` that is not
-        a SectionGrid.
-    """
-
-    profiles: tuple[Any, ...]
-    frames: Any
-    closed: bool | None
-    samples: int | None
-    segments: int | None
-    tolerance: Tolerance
-    grid: SectionGrid = field(repr=False)
-    align: str = "frame"
-
-    def __post_init__(self) -> None:
-        profiles = tuple(self.profiles)
-        _check_node(self, "loft", profiles=profiles, frames=_frozen_batch(self.frames))
-
-    def _sampled(self, tol: Tolerance, samples: int | None, own: Any) -> SectionGrid:
-        return _loft_grid(
-            self.profiles, self.frames, self.closed, samples, self.segments, tol, own, self.align
-        )
-
-    @property
-    def _given_frames(self) -> Any:
-        return self.frames
-
-    @property
-    def matched_by_resampling(self) -> bool:
-        """True when the profiles differ in their edges, so each loop was resampled as one.
-
-        Such loops are matched point to point by arc length, not edge by edge; the B-rep
-        cuts them at their corners instead of giving each profile edge its own face.
-        """
-        layouts = {
-            tuple(len(lp.edges) for lp in p.loops) if is_profile(p) else None for p in self.profiles
-        }
-        return len(layouts) != 1 or None in layouts
-
-    def node_frames(self) -> NodeFrames:
-        """The loft's frames (a FrameCurve's control frames, or the batch) and sampled frames.
-
-        Returns
-        -------
-        NodeFrames
-        """
-        control, shape = control_matrices(self.frames)
-        return NodeFrames(control, self.grid.matrices, self.grid.closed_path, shape)
-
-
-def loft(
-    profiles: Any,
-    frames: Any,
-    closed: bool | None = None,
-    samples: int | None = None,
-    segments: int | None = None,
-    tolerance: float | Tolerance | None = None,
-    align: Align = "frame",
-) -> Loft:
-    """Loft different profiles placed at frames into one closed solid.
-
-    Point ``i`` of every profile loop joins point ``i`` of the next: profiles with the same edge
-    structure are sampled edge by edge (edge starts meet edge starts); otherwise each loop starts
-    where the ray from its centroid along +X leaves it and is resampled to a common count
-    equally spaced in arc length, corners kept. Nothing is searched for: the rule fixes the
-    correspondence.
-
-    Parameters
-    ----------
-    profiles : sequence of Profile or (n, 2) array_like
-        One profile per frame (per control frame of a FrameCurve), all with the same number of
-        loops.
-    frames : DualQuaternion (k,), (k, 4, 4) array_like or FrameCurve
-        With a batch, section ``i`` is profile ``i`` at frame ``i`` (ruled between frames). With
-        a FrameCurve the curve is sampled and the profiles are blended with the curve's own
-        Bernstein weights (Bézier) or piecewise linearly (other kinds).
-    closed, samples, segments, tolerance
-        As for :func:`sweep`.
-    align : {"frame", "tangent"}
-        As for :func:`sweep`: ``"tangent"`` turns each sampled frame minimally so its Z follows
-        the path's tangent, keeping its roll.
-
-    Examples
-    --------
-    A square floor turning into a circle 20 mm up:
-
-    >>> import dqcad
-    >>> ends = dqcad.frames([dqcad.frame(), dqcad.frame((0, 0, 20))])
-    >>> piece = dqcad.loft([dqcad.rect(20, 20), dqcad.circle(10)], ends)
-    >>> [round(float(x), 6) for x in piece.bounding_box[1]]
-    [10.0, 10.0, 20.0]
-    """
-    if isinstance(profiles, str | bytes) or not hasattr(profiles, "__len__"):
-        raise InputError(f"expected a sequence of profiles for loft, got {type(profiles).__name__}")
-    profiles = tuple(profiles)
-    if len(profiles) < 2:
-        raise GeometryError(f"expected at least 2 profiles for loft, got {len(profiles)}")
-    closed = _check_closed(closed, "loft")
-    segments = check_segments(segments, "loft")
-    tol = as_tolerance(tolerance)
-    frames = _frozen_batch(frames)
-    align = _check_align(align)
-    grid = _loft_grid(profiles, frames, closed, samples, segments, tol, None, align)
-    return Loft(profiles, frames, closed, samples, segments, tol, grid, align)
