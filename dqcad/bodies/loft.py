@@ -12,6 +12,7 @@ from dqcad.errors import GeometryError, InputError
 from dqcad.limits import per_sample, sample_budget
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
+from . import swept
 from .paths import (
     align_to_tangent,
     check_folds,
@@ -26,18 +27,10 @@ from .sections import (
     matched_sections,
     split_segments,
 )
-from .swept import (
-    Align,
-    SectionGrid,
-    _check_align,
-    _check_closed,
-    _check_node,
-    _frozen_batch,
-    _limit_rings,
-    _line_pieces,
-    _Swept,
-)
+from .swept import Align, SectionGrid, _Swept
 from .tree import NodeFrames, control_matrices
+
+__all__ = ["Loft", "loft"]
 
 
 def _loft_weights(curve: Any, t: np.ndarray) -> np.ndarray:
@@ -105,7 +98,7 @@ def _loft_rings(
     reach = max(s.extent for s in sections)
     around = sum(len(p) for p in sections[0].points)
     if isinstance(samples, int) and samples > 0:  # known before the path is sampled
-        _limit_rings(where, samples, sections[0].points)
+        swept._limit_rings(where, samples, sections[0].points)
     with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
         path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
     per_loop = [np.stack([s.points[li] for s in sections]) for li in range(len(sections[0].points))]
@@ -156,7 +149,7 @@ def _loft_grid(
     # Straight in every profile: the blend of the profiles is straight there too, and cutting
     # the segment commutes with blending, so the cuts are exact.
     straight = sections[0].straight_segments()
-    pieces = _line_pieces(loops, path, None, straight, tol)
+    pieces = swept._line_pieces(loops, path, None, straight, tol)
     if samples is None:
         own_pieces = pieces
     elif is_frame_curve(frames) and any(f.any() for f in straight):
@@ -165,7 +158,7 @@ def _loft_grid(
             _, own, _, own_loops = _loft_rings(
                 profiles, frames, closed, None, segments, tol, where, align
             )
-            own_pieces = _line_pieces(own_loops, own, None, straight, tol)
+            own_pieces = swept._line_pieces(own_loops, own, None, straight, tol)
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         local, index, parameter = split_segments(local, index, parameter, pieces)
@@ -213,7 +206,7 @@ class Loft(_Swept):
 
     def __post_init__(self) -> None:
         profiles = tuple(self.profiles)
-        _check_node(self, "loft", profiles=profiles, frames=_frozen_batch(self.frames))
+        swept._check_node(self, "loft", profiles=profiles, frames=swept._frozen_batch(self.frames))
 
     def _sampled(self, tol: Tolerance, samples: int | None, own: Any) -> SectionGrid:
         return _loft_grid(
@@ -294,10 +287,10 @@ def loft(
     profiles = tuple(profiles)
     if len(profiles) < 2:
         raise GeometryError(f"expected at least 2 profiles for loft, got {len(profiles)}")
-    closed = _check_closed(closed, "loft")
+    closed = swept._check_closed(closed, "loft")
     segments = check_segments(segments, "loft")
     tol = as_tolerance(tolerance)
-    frames = _frozen_batch(frames)
-    align = _check_align(align)
+    frames = swept._frozen_batch(frames)
+    align = swept._check_align(align)
     grid = _loft_grid(profiles, frames, closed, samples, segments, tol, None, align)
     return Loft(profiles, frames, closed, samples, segments, tol, grid, align)
