@@ -13,20 +13,9 @@ from dqcad.limits import per_sample, sample_budget
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 from . import swept
-from .paths import (
-    align_to_tangent,
-    check_folds,
-    check_overlaps,
-    is_frame_curve,
-    path_samples,
-    place_rings,
-)
-from .sections import (
-    Section,
-    is_profile,
-    matched_sections,
-    split_segments,
-)
+from .fields import is_frame_curve
+from .paths import align_to_tangent, check_folds, check_overlaps, path_samples, place_rings
+from .sections import Section, is_profile, matched_sections, split_segments
 from .swept import Align, SectionGrid, _Swept
 from .tree import NodeFrames, control_matrices
 
@@ -186,13 +175,14 @@ class Loft(_Swept):
     samples, segments : int or None
     tolerance : Tolerance
     grid : SectionGrid
-        The sampled sections.
+        The sampled sections, the profiles blended between the frames.
+    align : {"frame", "tangent"}
 
     Raises
     ------
     InputError
-        A bad ``closed``, ``samples``, ``segments`` or ``tolerance``, or a ``grid`` that is not
-        a SectionGrid.
+        An unknown ``align``; a bad ``closed``, ``samples``, ``segments`` or ``tolerance``; a
+        ``grid`` that is not a SectionGrid.
     """
 
     profiles: tuple[Any, ...]
