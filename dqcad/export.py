@@ -50,19 +50,9 @@ def _write_stl(
 
 def _stl_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unit normals ``(3, m)`` of the float32 triangles, zero for a triangle of no area."""
-    coords, corners = np.ascontiguousarray(points.T), np.ascontiguousarray(faces.T)
-    p0 = coords.take(corners[0], axis=1)
-    e1 = coords.take(corners[1], axis=1)
-    e1 -= p0
-    e2 = coords.take(corners[2], axis=1)
-    e2 -= p0
-    normals = np.empty_like(e1)  # (3, m)
-    np.multiply(e1[1], e2[2], out=normals[0])
-    normals[0] -= e1[2] * e2[1]
-    np.multiply(e1[2], e2[0], out=normals[1])
-    normals[1] -= e1[0] * e2[2]
-    np.multiply(e1[0], e2[1], out=normals[2])
-    normals[2] -= e1[1] * e2[0]
+    from dqcad.measures import triangle_cross  # with the judge, not at `import dqcad`
+
+    _, normals = triangle_cross(points, faces)  # (3, m)
     length = np.sqrt(np.einsum("ij,ij->j", normals, normals))
     return np.divide(normals, length, out=normals, where=length > 0)
 
