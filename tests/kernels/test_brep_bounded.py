@@ -18,6 +18,8 @@ pytest.importorskip("OCP")
 
 from dqcad.kernels import brep, brep_occ  # noqa: E402
 
+from .occ_checks import projection_gap  # noqa: E402
+
 START = dqcad.frame()
 MIDDLE = dqcad.frame((10, 0, 25), rotate=(0, 35, 60))
 END = dqcad.frame((30, 10, 40), rotate=(20, 80, 100))
@@ -69,24 +71,6 @@ def exact_points(body, rng, count: int) -> np.ndarray:
         local = np.asarray(edge.evaluate(rng.uniform(0.0, 1.0))) * scale[i]
         out[i] = matrices[i, :3, :2] @ local + matrices[i, :3, 3]
     return out
-
-
-def projection_gap(shape, points: np.ndarray) -> float:
-    """Largest distance from points (p, 3) to the nearest face of a shape (OCCT's projection)."""
-    from OCP.BRep import BRep_Tool
-    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
-    from OCP.gp import gp_Pnt
-
-    surfaces = [BRep_Tool.Surface_s(f) for f in brep_occ.subshapes(shape, "face")]
-    worst = 0.0
-    for p in points:
-        best = math.inf
-        for surface in surfaces:
-            projector = GeomAPI_ProjectPointOnSurf(gp_Pnt(*map(float, p)), surface)
-            if projector.NbPoints():
-                best = min(best, projector.LowerDistance())
-        worst = max(worst, best)
-    return worst
 
 
 def pole_count(shape) -> int:

@@ -11,6 +11,8 @@ import dqcad
 from dqcad.kernels import brep_rational as rational
 from dqcad.kernels.brep_exact import curve_knots, exact_sweep, motion_of
 
+from .occ_checks import argument_faults, precise_volume, projection_gap
+
 
 def frames(count: int = 4) -> list:
     """Control frames of a gently bending, twisting path up Z (no fold for a 10 mm section)."""
@@ -91,37 +93,6 @@ def test_edge_spans_are_exact_arcs():
 
 
 # -- OCP: the faces, the solid, the STEP ---------------------------------------------------------
-def argument_faults(shape) -> bool:
-    """OCCT's argument analyzer with every check FreeCAD's ``check(True)`` runs: any fault?"""
-    from OCP.BOPAlgo import BOPAlgo_ArgumentAnalyzer
-
-    analyzer = BOPAlgo_ArgumentAnalyzer()
-    analyzer.SetShape1(shape)
-    for mode in (
-        "ArgumentTypeMode",
-        "SelfInterMode",
-        "SmallEdgeMode",
-        "RebuildFaceMode",
-        "TangentMode",
-        "MergeVertexMode",
-        "MergeEdgeMode",
-        "ContinuityMode",
-        "CurveOnSurfaceMode",
-    ):
-        setattr(analyzer, mode, True)
-    analyzer.Perform()
-    return analyzer.HasFaulty()
-
-
-def precise_volume(shape) -> float:
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
-    props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props, 1e-9)
-    return props.Mass()
-
-
 def swept_volume(curve, area: float, scale=None) -> float:
     """Closed form for a section centred on the frame origin: area * integral of T'.z dt.
 
@@ -139,26 +110,6 @@ def swept_volume(curve, area: float, scale=None) -> float:
         factor = np.ones_like(t) if scale is None else curve.attribute("scale", t) ** 2
         total += 0.5 * (b - a) * float(np.sum(w * factor * np.einsum("ki,ki->k", linear, normal)))
     return area * total
-
-
-def projection_gap(shape, points: np.ndarray) -> float:
-    """Largest distance from points (p, 3) to the nearest face of a shape."""
-    from OCP.BRep import BRep_Tool
-    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
-    from OCP.gp import gp_Pnt
-
-    from dqcad.kernels import brep_occ
-
-    surfaces = [BRep_Tool.Surface_s(f) for f in brep_occ.subshapes(shape, "face")]
-    worst = 0.0
-    for p in points:
-        best = math.inf
-        for surface in surfaces:
-            projector = GeomAPI_ProjectPointOnSurf(gp_Pnt(*map(float, p)), surface)
-            if projector.NbPoints():
-                best = min(best, projector.LowerDistance())
-        worst = max(worst, best)
-    return worst
 
 
 PROFILES = {

@@ -14,29 +14,9 @@ import dqcad
 
 pytest.importorskip("OCP")
 
+from .occ_checks import argument_faults  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def argument_faults(shape) -> bool:
-    """OCCT's argument analyzer with every check FreeCAD's ``check(True)`` runs."""
-    from OCP.BOPAlgo import BOPAlgo_ArgumentAnalyzer
-
-    analyzer = BOPAlgo_ArgumentAnalyzer()
-    analyzer.SetShape1(shape)
-    for mode in (
-        "ArgumentTypeMode",
-        "SelfInterMode",
-        "SmallEdgeMode",
-        "RebuildFaceMode",
-        "TangentMode",
-        "MergeVertexMode",
-        "MergeEdgeMode",
-        "ContinuityMode",
-        "CurveOnSurfaceMode",
-    ):
-        setattr(analyzer, mode, True)
-    analyzer.Perform()
-    return analyzer.HasFaulty()
 
 
 def inside(shape, point) -> bool:

@@ -87,7 +87,7 @@ def test_exact_loft_is_valid_and_has_the_closed_form_volume(tmp_path, kind, curv
 
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import argument_faults, precise_volume, projection_gap
+    from .occ_checks import argument_faults, precise_volume, projection_gap
 
     path = CURVES[curve]()
     profiles = PROFILES[kind](len(path))

@@ -203,7 +203,7 @@ def test_exact_vase_is_one_valid_closed_solid_of_exact_faces(vase_step):
 
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import argument_faults, precise_volume
+    from .occ_checks import argument_faults, precise_volume
 
     net, body, path = vase_step
     shape = brep_occ.read_step_file(path)
@@ -225,7 +225,7 @@ def test_exact_vase_faces_hold_dqcads_points_and_the_formulas_poles(vase_step):
 
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import projection_gap
+    from .occ_checks import projection_gap
 
     net, _, path = vase_step
     shape = brep_occ.read_step_file(path)
@@ -255,7 +255,7 @@ def test_wrong_weights_put_the_face_off_dqcads_points():
     pytest.importorskip("OCP")
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import projection_gap
+    from .occ_checks import projection_gap
 
     net = vase_net(rows=6, columns=12)
     form = brep_net.rational_net(net, WALL)
@@ -277,7 +277,7 @@ def test_exact_plates_and_closed_shells_are_valid(tmp_path, name):
 
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import argument_faults, precise_volume
+    from .occ_checks import argument_faults, precise_volume
 
     net = NETS[name]()
     body = dqcad.thicken(net, 1.0, along="z")
@@ -366,7 +366,7 @@ def test_a_start_slightly_out_of_plane_is_cut_just_above_its_highest_point(tmp_p
 
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import argument_faults
+    from .occ_checks import argument_faults
 
     grid = vase_grid(rows=8, columns=12)
     grid[0] = [dqcad.frame((0.0, 0.0, 0.05 * (j % 2))) * f for j, f in enumerate(grid[0])]
@@ -391,7 +391,7 @@ def test_a_varying_wall_along_z_is_exact_of_degree_3n(tmp_path):
 
     from dqcad.kernels import brep_occ
 
-    from .test_brep_exact import argument_faults, precise_volume
+    from .occ_checks import argument_faults, precise_volume
 
     base = plate_net()
     thickness = [[0.6 + 0.2 * i + 0.1 * j for j in range(5)] for i in range(4)]
@@ -444,7 +444,7 @@ def test_open_tubes_of_each_side_are_exact_solids(side, low, high):
     pytest.importorskip("OCP")
     from OCP.BRepCheck import BRepCheck_Analyzer
 
-    from .test_brep_exact import argument_faults, precise_volume
+    from .occ_checks import argument_faults, precise_volume
 
     net = vase_net(rows=6, columns=12)
     exact = brep_net.exact_thicken(dqcad.thicken(net, 1.0, side=side, along="z"))
