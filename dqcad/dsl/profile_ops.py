@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from dqcad.dsl.edges import TAU, ArcEdge, Edge, LineEdge, Loop
+from dqcad.dsl.planar import carrier_crossing
 from dqcad.errors import GeometryError, InputError
 
 #: A result vertex within this fraction of the operands' size of an original point is that
@@ -181,38 +182,15 @@ def _circle(edge: Edge) -> tuple[np.ndarray, float] | None:
 
 def _crossing(e1: Edge, e2: Edge, near: np.ndarray) -> np.ndarray | None:
     """The exact crossing of two line / circular edges nearest ``near``, or None."""
-    cands: list[np.ndarray] = []
-    lines = [e for e in (e1, e2) if isinstance(e, LineEdge)]
-    circles = [c for c in (_circle(e1), _circle(e2)) if c is not None]
-    if len(lines) == 2:
-        p, r = np.array(lines[0].p0), np.array(lines[0].p1) - np.array(lines[0].p0)
-        q, s = np.array(lines[1].p0), np.array(lines[1].p1) - np.array(lines[1].p0)
-        den = r[0] * s[1] - r[1] * s[0]
-        if abs(den) > 1e-14 * float(np.dot(r, r) + np.dot(s, s)):
-            w = q - p
-            cands.append(p + (w[0] * s[1] - w[1] * s[0]) / den * r)
-    elif len(lines) == 1 and len(circles) == 1:
-        p, d = np.array(lines[0].p0), np.array(lines[0].p1) - np.array(lines[0].p0)
-        c, rad = circles[0]
-        f = p - c
-        A, B, C = float(d @ d), 2.0 * float(f @ d), float(f @ f) - rad * rad
-        disc = B * B - 4 * A * C
-        if disc >= 0.0:
-            for sign in (-1.0, 1.0):
-                cands.append(p + (-B + sign * np.sqrt(disc)) / (2 * A) * d)
-    elif len(circles) == 2:
-        (c1, r1), (c2, r2) = circles
-        dvec = c2 - c1
-        dist = float(np.linalg.norm(dvec))
-        if 0.0 < dist <= r1 + r2 and dist >= abs(r1 - r2):
-            a = (r1 * r1 - r2 * r2 + dist * dist) / (2 * dist)
-            h = np.sqrt(max(r1 * r1 - a * a, 0.0))
-            mid = c1 + a * dvec / dist
-            perp = np.array([-dvec[1], dvec[0]]) / dist
-            cands += [mid + h * perp, mid - h * perp]
-    if not cands:
-        return None
-    return min(cands, key=lambda x: float(np.linalg.norm(x - near)))
+    carriers = []
+    for e in (e1, e2):
+        if isinstance(e, LineEdge):
+            carriers.append(("line", e.p0, np.subtract(e.p1, e.p0)))
+        elif (circle := _circle(e)) is not None:
+            carriers.append(("circle", *circle))
+        else:
+            return None
+    return carrier_crossing(carriers[0], carriers[1], near)
 
 
 def _rebuild_exact(

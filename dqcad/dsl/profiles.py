@@ -19,7 +19,7 @@ from dqcad.dsl.edges import (
     polygon_loop,
     segments_intersect,
 )
-from dqcad.dsl.planar import signed_area
+from dqcad.dsl.planar import carrier_crossing, signed_area
 from dqcad.errors import GeometryError, InputError
 from dqcad.limits import count
 from dqcad.tolerances import Tolerance, as_tolerance, check_segments
@@ -702,40 +702,10 @@ def _carrier(item: list) -> tuple[str, np.ndarray, np.ndarray | float]:
 def _crossing(a: list, b: list, vertex: np.ndarray) -> np.ndarray | None:
     """Where the carriers of two offset edges cross nearest the original corner, or None.
 
-    Line-line, line-circle and circle-circle crossings; None when they do not cross (the
-    offset is then not local and the caller falls back to the polygonal offset).
+    None when they do not cross (the offset is then not local and the caller falls back to
+    the polygonal offset).
     """
-    ka, pa, qa = _carrier(a)
-    kb, pb, qb = _carrier(b)
-    if ka == "line" and kb == "line":
-        den = float(qa[0] * qb[1] - qa[1] * qb[0])
-        if abs(den) <= 1e-12 * float(np.linalg.norm(qa) * np.linalg.norm(qb)):
-            return None
-        w = pb - pa
-        return pa + float(w[0] * qb[1] - w[1] * qb[0]) / den * qa
-    if ka == "circle" and kb == "circle":
-        gap = pb - pa
-        dist = float(np.linalg.norm(gap))
-        if dist <= 1e-12 * max(qa, qb):
-            return None
-        along = (dist * dist + qa * qa - qb * qb) / (2.0 * dist)
-        h2 = qa * qa - along * along
-        if h2 < 0.0:
-            return None
-        mid = pa + along / dist * gap
-        perp = np.array([-gap[1], gap[0]]) / dist
-        points = [mid + math.sqrt(h2) * perp, mid - math.sqrt(h2) * perp]
-    else:
-        (p, q), (c, r) = ((pa, qa), (pb, qb)) if ka == "line" else ((pb, qb), (pa, qa))
-        qq = float(q @ q)
-        w = p - c
-        half = float(w @ q) / qq
-        disc = half * half - (float(w @ w) - r * r) / qq
-        if disc < 0.0:
-            return None
-        root = math.sqrt(disc)
-        points = [p + (-half + root) * q, p + (-half - root) * q]
-    return min(points, key=lambda x: float(np.linalg.norm(x - vertex)))
+    return carrier_crossing(_carrier(a), _carrier(b), vertex)
 
 
 def _trim(item: list, point: np.ndarray, end: bool) -> bool:
