@@ -15,14 +15,21 @@ from dqcad.dsl.edges import (
     Edge,
     LineEdge,
     Loop,
-    point_in_polygon,
     polygon_loop,
-    segments_intersect,
 )
-from dqcad.dsl.planar import carrier_crossing, signed_area
+from dqcad.dsl.planar import signed_area
+from dqcad.dsl.profile_checks import (
+    THIN_RATIO,
+    _check_polygon_points,
+    _check_radii,
+    _check_segments,
+    _check_size,
+    _validate_loops,
+    check_thickness,
+)
 from dqcad.errors import GeometryError, InputError
 from dqcad.limits import count
-from dqcad.tolerances import Tolerance, as_tolerance, check_segments
+from dqcad.tolerances import Tolerance, as_tolerance
 
 Join = Literal["round", "miter"]
 
@@ -46,67 +53,6 @@ def resolve_tolerance(tolerance: ToleranceLike) -> Tolerance:
         A number that is not finite and positive.
     """
     return as_tolerance(tolerance, "tolerance")
-
-
-def _check_size(name: str, value: object) -> float:
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise InputError(f"expected a positive size for {name}, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(f"expected a positive finite size for {name} (mm), got {value!r}")
-    return v
-
-
-def _check_segments(segments: object) -> int | None:
-    return check_segments(segments, "the profile")
-
-
-#: Thinnest profile accepted, as a fraction of its size: float32 files (STL, 3MF) resolve
-#: about 6e-8 of a coordinate, so walls thinner than this merge in the file.
-THIN_RATIO = 1e-6
-
-
-def check_thickness(profile: Profile, where: str) -> Profile:
-    """Refuse a profile thinner than :data:`THIN_RATIO` of its size; return it unchanged.
-
-    The thickness is the mean width ``2 area / perimeter`` (a strip of width t gives t, an
-    annulus its wall), the size the largest side of the bounding box.
-
-    Parameters
-    ----------
-    profile : Profile
-    where : str
-        What made it, for the message (``"annulus(5, 4.999999999)"``).
-
-    Returns
-    -------
-    Profile
-
-    Raises
-    ------
-    GeometryError
-        When the mean width is below ``THIN_RATIO`` times the size.
-
-    Examples
-    --------
-    >>> import dqcad
-    >>> from dqcad.dsl.profiles import check_thickness
-    >>> check_thickness(dqcad.annulus(5, 4), "annulus(5, 4)").area > 0
-    True
-    """
-    lo, hi = profile.bounds
-    size = float(np.max(hi - lo))
-    perimeter = sum(loop.length for loop in profile.loops)
-    width = 2.0 * profile.area / perimeter if perimeter > 0 else 0.0
-    if not width >= THIN_RATIO * size:
-        raise GeometryError(
-            f"expected a profile at least {THIN_RATIO:g} of its size thick, got {where}: about "
-            f"{width:.3g} mm wide (twice its area over its perimeter) across {size:.6g} mm, which "
-            f"no float32 file (STL, 3MF) can keep apart; make it at least "
-            f"{THIN_RATIO * size:.3g} mm thick"
-        )
-    return profile
 
 
 class ProfilePolygons(tuple):
@@ -144,135 +90,6 @@ def _as_loop(value: object, where: str) -> Loop:
     if isinstance(value, Sequence) and value and all(isinstance(e, Edge) for e in value):
         return Loop(tuple(value))
     return polygon_loop(_check_polygon_points(value, where))
-
-
-def _check_polygon_points(points: object, where: str) -> np.ndarray:
-    try:
-        p = np.array(points, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"expected (n, 2) polygon points for {where}, got {points!r}") from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise InputError(f"expected (n, 2) polygon points for {where}, got shape {p.shape}")
-    bad = ~np.all(np.isfinite(p), axis=1)
-    if np.any(bad):
-        raise InputError(
-            f"expected finite polygon points for {where}, got {p[bad][0].tolist()} at point "
-            f"{int(np.flatnonzero(bad)[0])}"
-        )
-    if len(p) > 1:
-        scale = max(1.0, float(np.abs(p).max()))
-        # Drop repeated consecutive points (and a repeated closing point): zero-length edges.
-        keep = np.linalg.norm(p - np.roll(p, 1, axis=0), axis=1) > 1e-12 * scale
-        p = p[keep]
-    if len(p) < 3:
-        raise GeometryError(
-            f"expected at least 3 distinct polygon points for {where}, got {len(p)}"
-        )
-    return p
-
-
-# Coarse discretisation used only to check validity (self-intersections, holes inside).
-_CHECK_TOLERANCE_FRACTION = 1e-3
-_CHECK_ANGLE = math.radians(10.0)
-
-
-def _validate_loops(loops: tuple[Loop, ...]) -> tuple[Loop, ...]:
-    """Orient the loops (outer CCW, holes CW) and check the profile is a valid region."""
-    lo, hi = loops[0].bounds()
-    size = float(np.max(hi - lo))
-    areas = [lp.signed_area for lp in loops]
-    oriented = tuple(
-        lp if (area > 0) == (i == 0) else lp.reversed()
-        for i, (lp, area) in enumerate(zip(loops, areas, strict=True))
-    )
-    if len(oriented) > 1 and all(_circle_of(lp) is not None for lp in oriented):
-        _validate_circles([_circle_of(lp) for lp in oriented])
-        return oriented
-    chord = max(size * _CHECK_TOLERANCE_FRACTION, 1e-9)
-    polys = [lp.discretize(chord, _CHECK_ANGLE)[0] for lp in oriented]
-    segs, nxt, owner, first = [], [], [], 0
-    for k, p in enumerate(polys):
-        n = len(p)
-        segs.append(np.stack([p, np.roll(p, -1, axis=0)], axis=1))
-        nxt.append(first + (np.arange(n) + 1) % n)
-        owner.append(np.stack([np.full(n, k), np.arange(n)], axis=1))
-        first += n
-    hit = segments_intersect(np.concatenate(segs), np.concatenate(nxt))
-    if hit is not None:
-        owner_all = np.concatenate(owner)
-        (la, sa), (lb, sb) = owner_all[hit[0]], owner_all[hit[1]]
-        name = ["outer loop" if k == 0 else f"hole {k - 1}" for k in (la, lb)]
-        at = _crossing_point(np.concatenate(segs)[hit[0]], np.concatenate(segs)[hit[1]])
-        where = f"at ({at[0]:.4g}, {at[1]:.4g})"
-        if la == lb:
-            raise GeometryError(
-                f"the {name[0]} of the profile intersects itself {where} (segments {sa} and "
-                f"{sb} of the discretised loop)"
-            )
-        raise GeometryError(f"the {name[0]} and the {name[1]} of the profile intersect {where}")
-    for i, (lp, area) in enumerate(zip(loops, areas, strict=True)):
-        lo_i, hi_i = lp.bounds()
-        if not abs(area) > 1e-12 * max(float(np.max(hi_i - lo_i)), 1e-300) ** 2:
-            what = "outer loop" if i == 0 else f"hole {i - 1}"
-            raise GeometryError(f"the {what} of the profile has zero area")
-    for k in range(1, len(polys)):
-        if not point_in_polygon(polys[k][0], polys[0]):
-            raise GeometryError(f"hole {k - 1} of the profile lies outside the outer loop")
-        for m in range(1, len(polys)):
-            if m != k and point_in_polygon(polys[k][0], polys[m]):
-                raise GeometryError(f"hole {k - 1} of the profile lies inside hole {m - 1}")
-    return oriented
-
-
-def _crossing_point(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Where segments ``p`` and ``q`` (each (2, 2)) meet; for overlapping collinear ones, a
-    shared point."""
-    d, e = p[1] - p[0], q[1] - q[0]
-    den = d[0] * e[1] - d[1] * e[0]
-    w = q[0] - p[0]
-    if abs(den) > 1e-12 * max(float(np.abs(d).max() * np.abs(e).max()), 1e-300):
-        s = (w[0] * e[1] - w[1] * e[0]) / den
-        return p[0] + min(max(s, 0.0), 1.0) * d
-    # Parallel: the end point of one that lies nearest the other is on both (they touch).
-    ends = np.array([p[0], p[1], q[0], q[1]])
-    other = [q, q, p, p]
-    dist = [float(np.linalg.norm(x - _nearest_on(o, x))) for x, o in zip(ends, other, strict=True)]
-    return ends[int(np.argmin(dist))]
-
-
-def _nearest_on(seg: np.ndarray, x: np.ndarray) -> np.ndarray:
-    d = seg[1] - seg[0]
-    s = float(np.dot(x - seg[0], d)) / max(float(np.dot(d, d)), 1e-300)
-    return seg[0] + min(max(s, 0.0), 1.0) * d
-
-
-def _circle_of(loop: Loop) -> tuple[np.ndarray, float] | None:
-    """``(centre, radius)`` when the loop is one full circle, else None."""
-    if len(loop.edges) != 1:
-        return None
-    e = loop.edges[0]
-    if not (isinstance(e, ArcEdge) and e.closed and e.is_circular):
-        return None
-    return np.array(e.center), float(e.radius)
-
-
-def _validate_circles(circles: list[tuple[np.ndarray, float]]) -> None:
-    """Exact checks for an outer circle with circular holes."""
-    (c0, r0), holes = circles[0], circles[1:]
-    for k, (c, r) in enumerate(holes):
-        gap = r0 - float(np.linalg.norm(c - c0)) - r
-        if gap <= 1e-12 * r0:
-            if float(np.linalg.norm(c - c0)) - r >= r0:
-                raise GeometryError(f"hole {k} of the profile lies outside the outer loop")
-            raise GeometryError(f"the outer loop and the hole {k} of the profile intersect")
-        for m in range(k):
-            cm, rm = holes[m]
-            dist = float(np.linalg.norm(c - cm))
-            if dist <= r + rm:
-                if dist + min(r, rm) <= max(r, rm):
-                    inner, outer = (k, m) if r < rm else (m, k)
-                    raise GeometryError(f"hole {inner} of the profile lies inside hole {outer}")
-                raise GeometryError(f"the hole {m} and the hole {k} of the profile intersect")
 
 
 def validate_polygon_loops(loops: Sequence[np.ndarray], where: str) -> None:
@@ -585,6 +402,8 @@ class Profile:
         lo, hi = self.bounds
         if abs(d) <= 1e-12 * float(np.max(hi - lo)):
             return self  # below rounding of the coordinates: nothing to move
+        from dqcad.dsl.profile_offset import _offset_exact, _offset_polygonal
+
         exact = _offset_exact(self, d, join)
         if exact is not None:
             return exact
@@ -593,201 +412,6 @@ class Profile:
 
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
-
-
-def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Literal["vanished"]:
-    """Offset one loop edge by edge (material on the left); None when not possible exactly."""
-    edges = loop.edges
-    if len(edges) == 1 and isinstance(edges[0], ArcEdge) and edges[0].is_circular:
-        e = edges[0]
-        r = e.radius
-        new_r = r + d if e.sweep > 0 else r - d
-        if new_r <= 1e-12 * r:
-            return "vanished"
-        return [ArcEdge(e.center, np.array(e.axes) * (new_r / r), e.start_angle, e.sweep)]
-    moved: list[list] = []
-    collapsed_first = False
-    for e in edges:
-        if isinstance(e, LineEdge):
-            t = _unit(np.subtract(e.p1, e.p0))
-            n = np.array([t[1], -t[0]])
-            moved.append(["line", np.add(e.p0, d * n), np.add(e.p1, d * n), e])
-        elif isinstance(e, ArcEdge) and e.is_circular:
-            r = e.radius
-            new_r = r + d if e.sweep > 0 else r - d
-            if new_r <= 1e-9 * r:
-                # A fillet smaller than the offset collapses: its neighbours meet at a corner.
-                if moved:
-                    moved[-1][4] = True
-                else:
-                    collapsed_first = True
-                continue
-            moved.append(
-                [
-                    "arc",
-                    ArcEdge(e.center, np.array(e.axes) * (new_r / r), e.start_angle, e.sweep),
-                    None,
-                    e,
-                    False,
-                ]
-            )
-            continue
-        else:
-            return None
-        moved[-1].append(False)  # whether a collapsed arc follows this edge
-    if not moved:
-        return "vanished"
-    if collapsed_first:
-        moved[-1][4] = True
-    out: list[Edge] = []
-    joins: list[Edge | None] = []
-    m = len(moved)
-    size = max(1.0, float(np.max(np.abs(np.concatenate(loop.bounds())))))
-    for i in range(m):
-        a, b = moved[i], moved[(i + 1) % m]
-        if m == 1 and a[4]:
-            return None
-        vertex = a[3].end
-        t1 = _unit(a[3].derivative(1.0))
-        t2 = _unit(b[3].derivative(0.0))
-        cross = float(t1[0] * t2[1] - t1[1] * t2[0])
-        dot = float(t1 @ t2)
-        end_a = a[2] if a[0] == "line" else a[1].end
-        start_b = b[1] if b[0] == "line" else b[1].start
-        joins.append(None)
-        if abs(cross) < 1e-9 and dot > 0 and not a[4]:
-            if np.linalg.norm(end_a - start_b) > 1e-9 * size:
-                return None
-            continue
-        if abs(cross) < 1e-9:
-            return None  # a cusp: the offset is not local
-        gap = (cross > 0) == (d > 0)
-        if gap and join == "miter" and a[0] == "line" and b[0] == "line":
-            gap = False
-        if gap and a[4]:
-            return None
-        if gap:
-            u0, u1 = _unit(end_a - vertex), _unit(start_b - vertex)
-            sweep = math.atan2(u0[0] * u1[1] - u0[1] * u1[0], float(u0 @ u1))
-            joins[-1] = ArcEdge.circular(vertex, abs(d), math.atan2(u0[1], u0[0]), sweep)
-            continue
-        # The offset edges overlap (or meet beyond the corner): both end at their crossing.
-        meet = _crossing(a, b, vertex)
-        if meet is None:
-            return None
-        if not (_trim(a, meet, end=True) and _trim(b, meet, end=False)):
-            return None
-    for i, item in enumerate(moved):
-        if item[0] == "line":
-            orig = np.subtract(item[3].p1, item[3].p0)
-            new = item[2] - item[1]
-            if float(new @ orig) <= 1e-9 * float(orig @ orig):
-                return None  # the edge vanished or turned round: not a local offset
-            out.append(LineEdge(item[1], item[2]))
-        else:
-            out.append(item[1])
-        if joins[i] is not None:
-            out.append(joins[i])
-    return out
-
-
-def _carrier(item: list) -> tuple[str, np.ndarray, np.ndarray | float]:
-    """The line (point, direction) or circle (centre, radius) an offset edge lies on."""
-    if item[0] == "line":
-        return "line", np.asarray(item[1], dtype=float), np.subtract(item[2], item[1])
-    arc = item[1]
-    return "circle", np.asarray(arc.center, dtype=float), arc.radius
-
-
-def _crossing(a: list, b: list, vertex: np.ndarray) -> np.ndarray | None:
-    """Where the carriers of two offset edges cross nearest the original corner, or None.
-
-    None when they do not cross (the offset is then not local and the caller falls back to
-    the polygonal offset).
-    """
-    return carrier_crossing(_carrier(a), _carrier(b), vertex)
-
-
-def _trim(item: list, point: np.ndarray, end: bool) -> bool:
-    """Move the end (or start) of an offset edge to ``point`` on its carrier.
-
-    An arc keeps its direction of travel; False when the trimmed arc would vanish or turn
-    round (the offset is not local there).
-    """
-    if item[0] == "line":
-        item[2 if end else 1] = point
-        return True
-    arc = item[1]
-    local = np.linalg.solve(np.asarray(arc.axes, dtype=float), point - np.asarray(arc.center))
-    angle = math.atan2(local[1], local[0])
-    if end:
-        start = arc.start_angle
-        sweep = (angle - start) % TAU if arc.sweep > 0 else -((start - angle) % TAU)
-    else:
-        stop = arc.start_angle + arc.sweep
-        start = angle
-        sweep = (stop - angle) % TAU if arc.sweep > 0 else -((angle - stop) % TAU)
-    if sweep == 0.0 or abs(sweep) > abs(arc.sweep) * (1.0 + 1e-9) + 1e-12:
-        return False
-    item[1] = ArcEdge(arc.center, arc.axes, start, sweep)
-    return True
-
-
-def _offset_exact(profile: Profile, d: float, join: Join) -> Profile | None:
-    loops = []
-    for k, lp in enumerate(profile.loops):
-        edges = _offset_loop(lp, d, join)
-        if edges == "vanished":
-            if k == 0:
-                raise GeometryError(
-                    f"offset by {d} mm consumes the whole profile (a circle of radius "
-                    f"{lp.edges[0].radius} mm)"
-                )
-            continue
-        if edges is None:
-            return None
-        try:
-            loops.append(Loop(tuple(edges)))
-        except GeometryError:
-            return None
-    try:
-        oriented = _validate_loops(tuple(loops))
-    except GeometryError:
-        return None
-    if [lp.signed_area > 0 for lp in oriented] != [lp.signed_area > 0 for lp in loops]:
-        return None
-    return Profile._trusted(oriented, profile.segments)
-
-
-def _offset_polygonal(profile: Profile, d: float, join: Join, tol: Tolerance) -> Profile:
-    manifold3d = importlib.import_module("manifold3d")
-    polys = profile.polygons(tol)
-    section = manifold3d.CrossSection([np.asarray(p) for p in polys])
-    step = min(2.0 * math.acos(max(-1.0, 1.0 - tol.chordal / abs(d))), math.radians(tol.angular))
-    join_type = manifold3d.JoinType.Round if join == "round" else manifold3d.JoinType.Miter
-    result = section.offset(d, join_type, 2.0, max(12, math.ceil(TAU / step)))
-    contours = [np.asarray(c, dtype=float) for c in result.to_polygons()]
-    contours = [c for c in contours if len(c) >= 3]
-    areas = [signed_area(c) for c in contours]
-    # Slivers thinner than the chordal tolerance are discretisation noise, not material.
-    perimeters = [float(np.linalg.norm(c - np.roll(c, 1, axis=0), axis=1).sum()) for c in contours]
-    kept = [
-        k
-        for k, (a, p) in enumerate(zip(areas, perimeters, strict=True))
-        if abs(a) > tol.chordal * p
-    ]
-    contours = [contours[k] for k in kept]
-    areas = [areas[k] for k in kept]
-    if not any(a > 0 for a in areas):
-        raise GeometryError(f"offset by {d} mm consumes the whole profile")
-    outers = [c for c, a in zip(contours, areas, strict=True) if a > 0]
-    holes = [c for c, a in zip(contours, areas, strict=True) if a <= 0]
-    if len(outers) != 1:
-        raise GeometryError(
-            f"offset by {d} mm splits the profile into {len(outers)} separate pieces; "
-            "a profile has one outer loop"
-        )
-    return Profile(outers[0], holes, segments=profile.segments)
 
 
 def circle(r: float, segments: int | None = None) -> Profile:
@@ -1036,22 +660,6 @@ def polygon(points: object, radius: float | Sequence[float] = 0.0) -> Profile:
     if signed_area(p) < 0.0:
         p, r = p[::-1].copy(), r[::-1].copy()
     return Profile(_filleted_loop(p, r))
-
-
-def _check_radii(radius: object, n: int) -> np.ndarray:
-    try:
-        r = np.array(radius, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"expected a corner radius or one per point, got {radius!r}") from None
-    if r.ndim == 0:
-        r = np.full(n, float(r))
-    if r.shape != (n,):
-        raise InputError(f"expected a corner radius or {n} of them (one per point), got {r.shape}")
-    bad = ~np.isfinite(r) | (r < 0.0)
-    if np.any(bad):
-        i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"expected corner radii >= 0 (mm), got {r[i]} at point {i}")
-    return r
 
 
 def _filleted_loop(p: np.ndarray, r: np.ndarray) -> Loop:
