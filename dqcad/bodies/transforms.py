@@ -32,7 +32,7 @@ def mirror_matrix(normal: Any) -> np.ndarray:
     InputError
         A zero, non-finite or malformed normal.
     """
-    n = check_vector("the mirror normal", normal)
+    n = check_vector(normal, "the mirror normal")
     length = float(np.linalg.norm(n))
     if not length > 1e-12:
         raise InputError(f"expected a non-zero mirror normal, got {normal!r}")
@@ -67,7 +67,7 @@ class Mirrored(Body):
     def __post_init__(self) -> None:
         if not isinstance(self.child, Body):
             raise InputError(f"expected a Body to mirror, got {type(self.child).__name__}")
-        n = check_vector("the mirror normal", self.normal)
+        n = check_vector(self.normal, "the mirror normal")
         length = float(np.linalg.norm(n))
         if not length > 1e-12:
             raise InputError(f"expected a non-zero mirror normal, got {self.normal!r}")
@@ -106,7 +106,7 @@ class Scaled(Body):
     def __post_init__(self) -> None:
         if not isinstance(self.child, Body):
             raise InputError(f"expected a Body to scale, got {type(self.child).__name__}")
-        f = check_vector("the scale factors", self.factors)
+        f = check_vector(self.factors, "the scale factors")
         if not (f > 0).all():
             raise InputError(
                 f"expected positive scale factors, got {f.tolist()}; use Body.mirrored(normal) "
@@ -149,4 +149,4 @@ def scale_factors(s: Any) -> np.ndarray:
         if not math.isfinite(v):
             raise InputError(f"expected a finite scale factor, got {s!r}")
         return np.full(3, v)
-    return check_vector("the scale factors", s)
+    return check_vector(s, "the scale factors")

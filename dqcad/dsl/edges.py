@@ -24,14 +24,14 @@ MIN_SEGMENTS_PER_TURN = 12
 _DENSITY_STEPS = 512
 
 
-def check_finite_point(name: str, value: object) -> tuple[float, float]:
+def check_finite_point(value: object, name: str) -> tuple[float, float]:
     """Return ``value`` as a finite 2D point ``(x, y)`` or raise :class:`InputError`.
 
     Parameters
     ----------
+    value : array_like, shape (2,)
     name : str
         What the point is, for the message.
-    value : array_like, shape (2,)
 
     Returns
     -------
@@ -230,8 +230,8 @@ class LineEdge(Edge):
     kind = "line"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "p0", check_finite_point("line start", self.p0))
-        object.__setattr__(self, "p1", check_finite_point("line end", self.p1))
+        object.__setattr__(self, "p0", check_finite_point(self.p0, "line start"))
+        object.__setattr__(self, "p1", check_finite_point(self.p1, "line end"))
 
     @classmethod
     def _trusted(cls, p0: tuple[float, float], p1: tuple[float, float]) -> LineEdge:
@@ -344,7 +344,7 @@ class ArcEdge(Edge):
     sweep: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", check_finite_point("arc centre", self.center))
+        object.__setattr__(self, "center", check_finite_point(self.center, "arc centre"))
         a = np.asarray(self.axes, dtype=float)
         if a.shape != (2, 2) or not np.all(np.isfinite(a)):
             raise InputError(f"expected finite (2, 2) arc axes, got {self.axes!r}")

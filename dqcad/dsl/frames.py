@@ -18,14 +18,14 @@ ZERO_LENGTH = 1e-12
 PARALLEL_ANGLE = 1e-6
 
 
-def check_vector(name: str, value: Any) -> np.ndarray:
+def check_vector(value: Any, name: str) -> np.ndarray:
     """Return ``value`` as a finite (3,) float vector or raise :class:`InputError`.
 
     Parameters
     ----------
+    value : array_like, shape (3,)
     name : str
         What the vector is, for the error message.
-    value : array_like, shape (3,)
 
     Returns
     -------
@@ -47,14 +47,14 @@ def check_vector(name: str, value: Any) -> np.ndarray:
     return v
 
 
-def check_angle(name: str, value: Any) -> float:
+def check_angle(value: Any, name: str) -> float:
     """Return ``value`` as a finite float (degrees) or raise :class:`InputError`.
 
     Parameters
     ----------
+    value : float
     name : str
         What the angle is, for the error message.
-    value : float
 
     Returns
     -------
@@ -74,7 +74,7 @@ def check_angle(name: str, value: Any) -> float:
     return a
 
 
-def _unit(name: str, v: np.ndarray) -> np.ndarray:
+def _unit(v: np.ndarray, name: str) -> np.ndarray:
     n = float(np.linalg.norm(v))
     if not n > ZERO_LENGTH:
         raise InputError(f"expected a non-zero {name}, got {v.tolist()}")
@@ -113,17 +113,17 @@ def frame(
     >>> f.transform_points([1.0, 0.0, 0.0]).round(12).tolist()
     [10.0, 1.0, 0.0]
     """
-    p = check_vector("frame position", position)
+    p = check_vector(position, "frame position")
     if rotate is not None and axis is not None:
         raise InputError("expected either rotate=(rx, ry, rz) or axis= with angle=, got both")
     if rotate is not None:
-        r = check_vector("frame rotate (rx, ry, rz) in degrees", rotate)
+        r = check_vector(rotate, "frame rotate (rx, ry, rz) in degrees")
         rot = DualQuaternion.from_euler("xyz", r, degrees=True)
     elif axis is not None:
-        ax = _unit("rotation axis", check_vector("frame axis", axis))
-        rot = DualQuaternion.from_axis_angle(ax, check_angle("frame angle", angle), degrees=True)
+        ax = _unit(check_vector(axis, "frame axis"), "rotation axis")
+        rot = DualQuaternion.from_axis_angle(ax, check_angle(angle, "frame angle"), degrees=True)
     else:
-        if check_angle("frame angle", angle) != 0.0:
+        if check_angle(angle, "frame angle") != 0.0:
             raise InputError(f"angle={angle} needs axis= (the direction to rotate about)")
         rot = DualQuaternion.identity()
     return DualQuaternion.from_translation(p) * rot
@@ -157,12 +157,12 @@ def translate(x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> DualQuaternion:
     if np.ndim(x) == 1:
         if y != 0.0 or z != 0.0:
             raise InputError("expected translate(x, y, z) or translate((x, y, z)), got both forms")
-        return DualQuaternion.from_translation(check_vector("translation", x))
-    return DualQuaternion.from_translation(check_vector("translation (x, y, z)", (x, y, z)))
+        return DualQuaternion.from_translation(check_vector(x, "translation"))
+    return DualQuaternion.from_translation(check_vector((x, y, z), "translation (x, y, z)"))
 
 
 def _rotation(axis: tuple[float, float, float], angle: Any, name: str) -> DualQuaternion:
-    return DualQuaternion.from_axis_angle(axis, check_angle(name, angle), degrees=True)
+    return DualQuaternion.from_axis_angle(axis, check_angle(angle, name), degrees=True)
 
 
 def rotate_x(angle: float) -> DualQuaternion:
@@ -268,9 +268,9 @@ def rotate_about(axis: Any, angle: float, point: Any = (0.0, 0.0, 0.0)) -> DualQ
     >>> (turn.transform_points([0, 0, 0]).round(12) + 0.0).tolist()
     [10.0, 0.0, 0.0]
     """
-    ax = _unit("rotation axis", check_vector("rotation axis", axis))
-    c = check_vector("rotation point", point)
-    rot = DualQuaternion.from_axis_angle(ax, check_angle("rotation angle", angle), degrees=True)
+    ax = _unit(check_vector(axis, "rotation axis"), "rotation axis")
+    c = check_vector(point, "rotation point")
+    rot = DualQuaternion.from_axis_angle(ax, check_angle(angle, "rotation angle"), degrees=True)
     return DualQuaternion.from_translation(c) * rot * DualQuaternion.from_translation(-c)
 
 
@@ -309,9 +309,9 @@ def screw(
     >>> (dqcad.screw(90, 1.5) * dqcad.frame((10, 0, 0))).translation.round(12).tolist()
     [0.0, 10.0, 1.5]
     """
-    ax = _unit("screw axis", check_vector("screw axis", axis))
-    c = check_vector("screw point", point)
-    d = check_angle("screw displacement (mm)", displacement)
+    ax = _unit(check_vector(axis, "screw axis"), "screw axis")
+    c = check_vector(point, "screw point")
+    d = check_angle(displacement, "screw displacement (mm)")
     return DualQuaternion.from_translation(d * ax) * rotate_about(ax, angle, c)
 
 
@@ -350,14 +350,14 @@ def look_at(position: Any, direction: Any, up: Any = None) -> DualQuaternion:
     >>> f.transform_vectors([0, 1, 0]).round(12).tolist()  # Y towards world Z
     [0.0, 0.0, 1.0]
     """
-    p = check_vector("look_at position", position)
-    z = _unit("look_at direction", check_vector("look_at direction", direction))
+    p = check_vector(position, "look_at position")
+    z = _unit(check_vector(direction, "look_at direction"), "look_at direction")
     if up is None:
         up_v = np.array([0.0, 0.0, 1.0])
         if abs(float(z @ up_v)) > math.cos(math.radians(1e-3)):
             up_v = np.array([0.0, 1.0, 0.0])
     else:
-        up_v = _unit("look_at up vector", check_vector("look_at up", up))
+        up_v = _unit(check_vector(up, "look_at up"), "look_at up vector")
         if abs(float(z @ up_v)) > math.cos(math.radians(PARALLEL_ANGLE)):
             raise InputError(
                 f"expected an up vector not parallel to the direction, got up={up_v.tolist()} "

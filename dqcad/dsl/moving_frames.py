@@ -203,7 +203,7 @@ def frames_along(
     """
     if mode not in ("rmf", "frenet", "up"):
         raise InputError(f"expected mode 'rmf', 'frenet' or 'up' for frames_along, got {mode!r}")
-    hint = None if up is None else check_vector("frames_along up", up)
+    hint = None if up is None else check_vector(up, "frames_along up")
     if hint is not None and not np.linalg.norm(hint) > 0.0:
         raise InputError("expected a non-zero up vector for frames_along, got (0, 0, 0)")
     if hasattr(points_or_curve, "sample") and hasattr(points_or_curve, "velocity"):

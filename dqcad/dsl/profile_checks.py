@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from dqcad.dsl.profiles import Profile
 
 
-def _check_size(name: str, value: object) -> float:
+def _check_size(value: object, name: str) -> float:
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):

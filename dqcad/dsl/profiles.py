@@ -442,7 +442,7 @@ def circle(r: float, segments: int | None = None) -> Profile:
     >>> round(dqcad.circle(2).area, 9)
     12.566370614
     """
-    r = _check_size("circle radius r", r)
+    r = _check_size(r, "circle radius r")
     return Profile._trusted((Loop((ArcEdge.circular((0.0, 0.0), r),)),), _check_segments(segments))
 
 
@@ -471,8 +471,8 @@ def ellipse(a: float, b: float, segments: int | None = None) -> Profile:
     >>> round(dqcad.ellipse(4, 2).area / 3.141592653589793, 9)
     8.0
     """
-    a = _check_size("ellipse semi-axis a", a)
-    b = _check_size("ellipse semi-axis b", b)
+    a = _check_size(a, "ellipse semi-axis a")
+    b = _check_size(b, "ellipse semi-axis b")
     edge = ArcEdge((0.0, 0.0), ((a, 0.0), (0.0, b)), 0.0, TAU)
     made = Profile._trusted((Loop((edge,)),), _check_segments(segments))
     return check_thickness(made, f"ellipse({a:g}, {b:g})")
@@ -506,8 +506,8 @@ def annulus(r_outer: float, r_inner: float, segments: int | None = None) -> Prof
     >>> len(ring.holes), round(ring.area / 3.141592653589793, 9)
     (1, 16.0)
     """
-    ro = _check_size("annulus r_outer", r_outer)
-    ri = _check_size("annulus r_inner", r_inner)
+    ro = _check_size(r_outer, "annulus r_outer")
+    ri = _check_size(r_inner, "annulus r_inner")
     if not ri < ro:
         raise GeometryError(f"expected r_inner < r_outer for an annulus, got {ri} >= {ro}")
     outer = Loop((ArcEdge.circular((0.0, 0.0), ro),))
@@ -549,8 +549,8 @@ def rect(w: float, h: float, radius: float = 0.0) -> Profile:
     >>> [e.kind for e in dqcad.rect(20, 10, radius=2).outer.edges][:2]
     ['line', 'arc']
     """
-    w = _check_size("rect width w", w)
-    h = _check_size("rect height h", h)
+    w = _check_size(w, "rect width w")
+    h = _check_size(h, "rect height h")
     try:
         r = float(radius)
     except (TypeError, ValueError):
@@ -615,7 +615,7 @@ def regular_polygon(n: int, r: float) -> Profile:
     """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
         raise InputError(f"expected an integer number of sides n >= 3, got {n!r}")
-    r = _check_size("regular_polygon radius r", r)
+    r = _check_size(r, "regular_polygon radius r")
     n = count("segments", int(n), f"regular_polygon(n={n})", "give fewer sides")
     a = np.arange(n) * (TAU / n)
     return Profile._trusted((polygon_loop(r * np.stack([np.cos(a), np.sin(a)], axis=1)),), None)

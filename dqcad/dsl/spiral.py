@@ -52,7 +52,7 @@ class SpiralEdge(Edge):
     kind = "smooth"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", check_finite_point("spiral centre", self.center))
+        object.__setattr__(self, "center", check_finite_point(self.center, "spiral centre"))
         a = np.asarray(self.axes, dtype=float)
         if a.shape != (2, 2) or not np.isfinite(a).all() or not abs(np.linalg.det(a)) > 1e-300:
             raise InputError(f"expected finite invertible (2, 2) spiral axes, got {self.axes!r}")
