@@ -4,24 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dqcad import DualQuaternion, InputError, dlb, lerp, sclerp
+from tests.test_algebra import screw_matrix
 
 METHODS = {"lerp": lerp, "dlb": dlb, "sclerp": sclerp}
 T = np.linspace(0.0, 1.0, 11)
-
-
-def screw_matrix(point, direction, angle, displacement) -> np.ndarray:
-    """Closed-form matrix of a screw motion about the line through ``point`` along ``direction``."""
-    u = np.asarray(direction, dtype=float)
-    u = u / np.linalg.norm(u)
-    rot = pr.matrix_from_axis_angle(np.r_[u, angle])
-    p = np.asarray(point, dtype=float)
-    return pt.transform_from(rot, p - rot @ p + displacement * u)
 
 
 def reference_dlb(a, b, t, normalize):

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+import tests.cli.conftest as cli_helpers
 
 REPO = Path(__file__).resolve().parents[2]
 SPRING = REPO / "gallery" / "spring.py"
@@ -47,14 +48,8 @@ def write_sets(path: Path, sets: dict) -> Path:
 
 
 def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
-    """Run ``python -m dqcad ARGS`` with output captured."""
-    return subprocess.run(
-        [sys.executable, "-m", "dqcad", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=timeout,
-    )
+    """Run ``python -m dqcad ARGS`` with output captured (batches get a longer timeout)."""
+    return cli_helpers.run_cli(*args, cwd=cwd, timeout=timeout)
 
 
 SLOW_CUBE = '''"""A cube that takes a while to build (time to kill a worker or press Ctrl-C)."""

@@ -60,3 +60,20 @@ def projection_gap(shape, points: np.ndarray) -> float:
                 best = min(best, projector.LowerDistance())
         worst = max(worst, best)
     return worst
+
+
+def read_one_solid(path):
+    """Read a STEP file back with OCCT: one solid, valid for BRepCheck, no argument faults.
+
+    Returns ``(shape, solid)``: the file's whole shape and its one solid.
+    """
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from dqcad.kernels import brep_occ
+
+    shape = brep_occ.read_step_file(path)
+    solids = brep_occ.subshapes(shape, "solid")
+    assert len(solids) == 1, f"expected one solid in {path}, got {len(solids)}"
+    assert BRepCheck_Analyzer(shape).IsValid()
+    assert not argument_faults(shape)
+    return shape, solids[0]

@@ -41,6 +41,22 @@ def straight_frames(length: float, count: int = 2) -> np.ndarray:
 
 
 # -- the geometric core ----------------------------------------------------------------------------
+def ring_curve(count: int, radius: float):
+    """A closed B-spline FrameCurve through ``count`` frames on a circle of ``radius`` about Z.
+
+    Each frame sits on the circle with its Z along the circle's tangent (clockwise seen from +Z)
+    and its Y along world Z, so a profile in its XY plane sweeps a torus-like ring.
+    """
+    angles = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
+    frames = np.tile(np.eye(4), (count, 1, 1))
+    c, s = np.cos(angles), np.sin(angles)
+    frames[:, :3, 0] = np.stack([c, s, 0 * c], axis=1)
+    frames[:, :3, 1] = [0.0, 0.0, 1.0]
+    frames[:, :3, 2] = np.stack([s, -c, 0 * c], axis=1)
+    frames[:, :3, 3] = radius * np.stack([c, s, 0 * c], axis=1)
+    return dqcad.FrameCurve(frames, kind="bspline", closed=True)
+
+
 def test_circle_sweep_is_three_faces_of_the_right_kinds(solid_checks):
     body = helix_sweep(dqcad.circle(RADIUS), solid_checks)
     shape = brep.shape_of(body)
@@ -98,16 +114,7 @@ def test_straight_sweep_volume_and_ruled_faces(solid_checks):
 
 @pytest.mark.parametrize(("profile", "faces"), [(dqcad.circle(RADIUS), 1), (dqcad.rect(4, 2), 4)])
 def test_closed_path_torus_has_no_seam_gap(solid_checks, profile, faces):
-    big = 20.0
-    count = 8
-    angles = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
-    frames = np.tile(np.eye(4), (count, 1, 1))
-    c, s = np.cos(angles), np.sin(angles)
-    frames[:, :3, 0] = np.stack([c, s, 0 * c], axis=1)
-    frames[:, :3, 1] = [0.0, 0.0, 1.0]
-    frames[:, :3, 2] = np.stack([s, -c, 0 * c], axis=1)
-    frames[:, :3, 3] = big * np.stack([c, s, 0 * c], axis=1)
-    path = dqcad.FrameCurve(frames, kind="bspline", closed=True)
+    path = ring_curve(8, 20.0)
     body = dqcad.sweep(profile, path)
     shape = brep.shape_of(body)
     measured = solid_checks.check_solid(shape, expect_faces=faces)
@@ -124,15 +131,7 @@ def test_closed_path_torus_has_no_seam_gap(solid_checks, profile, faces):
 
 
 def test_closed_path_with_a_hole_bounds_a_void(solid_checks):
-    count = 6
-    angles = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
-    frames = np.tile(np.eye(4), (count, 1, 1))
-    c, s = np.cos(angles), np.sin(angles)
-    frames[:, :3, 0] = np.stack([c, s, 0 * c], axis=1)
-    frames[:, :3, 1] = [0.0, 0.0, 1.0]
-    frames[:, :3, 2] = np.stack([s, -c, 0 * c], axis=1)
-    frames[:, :3, 3] = 20.0 * np.stack([c, s, 0 * c], axis=1)
-    path = dqcad.FrameCurve(frames, kind="bspline", closed=True)
+    path = ring_curve(6, 20.0)
     body = dqcad.sweep(dqcad.annulus(RADIUS, 1.5), path)
     shape = brep.shape_of(body)
     measured = solid_checks.check_solid(shape, expect_faces=2)

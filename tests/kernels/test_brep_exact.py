@@ -11,7 +11,7 @@ import dqcad
 from dqcad.kernels import brep_rational as rational
 from dqcad.kernels.brep_exact import curve_knots, exact_sweep, motion_of
 
-from .occ_checks import argument_faults, precise_volume, projection_gap
+from .occ_checks import argument_faults, precise_volume, projection_gap, read_one_solid
 
 
 def frames(count: int = 4) -> list:
@@ -136,16 +136,10 @@ def test_exact_sweep_solid_is_valid_exact_and_has_the_closed_form_volume(tmp_pat
     assert exact is not None
     step = tmp_path / "exact.step"
     body.export(step)
-    shape = brep_occ.read_step_file(step)
-    solids = brep_occ.subshapes(shape, "solid")
-    assert len(solids) == 1
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert not argument_faults(shape)
-    assert brep_occ.is_closed(solids[0])
+    shape, solid = read_one_solid(step)
+    assert brep_occ.is_closed(solid)
     scale = "scale" if path.attributes else None
-    assert precise_volume(solids[0]) == pytest.approx(swept_volume(path, area, scale), rel=1e-6)
+    assert precise_volume(solid) == pytest.approx(swept_volume(path, area, scale), rel=1e-6)
     # The side faces: one per edge span and C1 piece of the motion, with the formula's poles.
     edges = sum(len(rational.edge_spans(e)) for lp in make().loops for e in lp.edges)
     pieces = len(rational.split_at_c0(motion_of(path, scale, 5.0)))

@@ -14,7 +14,7 @@ import dqcad
 
 pytest.importorskip("OCP")
 
-from .occ_checks import argument_faults  # noqa: E402
+from .occ_checks import read_one_solid  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -44,24 +44,18 @@ def planes(shape) -> list:
 
 def check_vase(step: Path, wall: float, mesh_volume: float, rel: float) -> None:
     """One valid closed solid whose floor is there: two planes ``wall`` apart, material between."""
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
     from dqcad.kernels import brep_occ
 
-    shape = brep_occ.read_step_file(step)
-    solids = brep_occ.subshapes(shape, "solid")
-    assert len(solids) == 1
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert not argument_faults(shape)
-    assert brep_occ.is_closed(solids[0])
+    shape, solid = read_one_solid(step)
+    assert brep_occ.is_closed(solid)
     floor = sorted(planes(shape), key=lambda p: p.Location().Z())
     assert len(floor) == 2
     gap = floor[1].Location().Z() - floor[0].Location().Z()
     assert gap == pytest.approx(wall, abs=1e-6)
     # Material in the middle of the floor, air just above it.
-    assert inside(solids[0], (0.0, 0.0, floor[0].Location().Z() + 0.5 * wall))
-    assert not inside(solids[0], (0.0, 0.0, floor[1].Location().Z() + 0.5 * wall))
-    assert brep_occ.volume_of(solids[0]) == pytest.approx(mesh_volume, rel=rel)
+    assert inside(solid, (0.0, 0.0, floor[0].Location().Z() + 0.5 * wall))
+    assert not inside(solid, (0.0, 0.0, floor[1].Location().Z() + 0.5 * wall))
+    assert brep_occ.volume_of(solid) == pytest.approx(mesh_volume, rel=rel)
 
 
 @pytest.mark.parametrize("tolerance", ["0.15"])

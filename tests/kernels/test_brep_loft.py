@@ -83,11 +83,10 @@ def expected_along(curve) -> int:
 def test_exact_loft_is_valid_and_has_the_closed_form_volume(tmp_path, kind, curve):
     pytest.importorskip("OCP")
     from OCP.BRep import BRep_Tool
-    from OCP.BRepCheck import BRepCheck_Analyzer
 
     from dqcad.kernels import brep_occ
 
-    from .occ_checks import argument_faults, precise_volume, projection_gap
+    from .occ_checks import precise_volume, projection_gap, read_one_solid
 
     path = CURVES[curve]()
     profiles = PROFILES[kind](len(path))
@@ -95,10 +94,7 @@ def test_exact_loft_is_valid_and_has_the_closed_form_volume(tmp_path, kind, curv
     assert exact_loft(body) is not None
     step = tmp_path / "loft.step"
     body.export(step)
-    shape = brep_occ.read_step_file(step)
-    assert len(brep_occ.subshapes(shape, "solid")) == 1
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert not argument_faults(shape)
+    shape, _ = read_one_solid(step)
     assert precise_volume(shape) == pytest.approx(loft_volume(path, kind), rel=1e-6)
     # dqcad's points: frames at t carrying the blended section (corner and mid-edge points).
     t = np.array([0.13, 0.5, 0.77])

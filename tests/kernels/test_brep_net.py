@@ -199,22 +199,17 @@ def vase_step(tmp_path_factory):
 
 
 def test_exact_vase_is_one_valid_closed_solid_of_exact_faces(vase_step):
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
     from dqcad.kernels import brep_occ
 
-    from .occ_checks import argument_faults, precise_volume
+    from .occ_checks import precise_volume, read_one_solid
 
     net, body, path = vase_step
-    shape = brep_occ.read_step_file(path)
-    solids = brep_occ.subshapes(shape, "solid")
-    assert len(solids) == 1 and brep_occ.is_closed(solids[0])
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert not argument_faults(shape)
+    shape, solid = read_one_solid(path)
+    assert brep_occ.is_closed(solid)
     # Outside sheet, inside sheet (bounded by its cut), rim, two floor planes: 5 faces.
     assert len(brep_occ.subshapes(shape, "face")) == 5
     expected = quadrature_volume(net, -WALL, 0.0)
-    assert precise_volume(solids[0]) == pytest.approx(expected, rel=1e-7)
+    assert precise_volume(solid) == pytest.approx(expected, rel=1e-7)
     # The mesh of the same node agrees within its chordal tolerance.
     assert body.volume == pytest.approx(expected, rel=2e-3)
 
@@ -273,20 +268,13 @@ def test_wrong_weights_put_the_face_off_dqcads_points():
 @pytest.mark.parametrize("name", ["plate", "torus"])
 def test_exact_plates_and_closed_shells_are_valid(tmp_path, name):
     pytest.importorskip("OCP")
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
-    from dqcad.kernels import brep_occ
-
-    from .occ_checks import argument_faults, precise_volume
+    from .occ_checks import precise_volume, read_one_solid
 
     net = NETS[name]()
     body = dqcad.thicken(net, 1.0, along="z")
     path = tmp_path / f"{name}.step"
     body.export(path)
-    shape = brep_occ.read_step_file(path)
-    assert len(brep_occ.subshapes(shape, "solid")) == 1
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert not argument_faults(shape)
+    shape, _ = read_one_solid(path)
     expected = quadrature_volume(net, -0.5, 0.5, floor=False)
     assert precise_volume(shape) == pytest.approx(expected, rel=1e-7)
     assert body.volume == pytest.approx(expected, rel=5e-3)
@@ -362,11 +350,9 @@ def test_a_floor_on_a_tilted_start_is_refused_naming_the_node_and_the_fix():
 def test_a_start_slightly_out_of_plane_is_cut_just_above_its_highest_point(tmp_path):
     """0.05 mm up and down (0.12 mm allowed): both sheets cut by planes, all faces exact."""
     pytest.importorskip("OCP")
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
     from dqcad.kernels import brep_occ
 
-    from .occ_checks import argument_faults
+    from .occ_checks import read_one_solid
 
     grid = vase_grid(rows=8, columns=12)
     grid[0] = [dqcad.frame((0.0, 0.0, 0.05 * (j % 2))) * f for j, f in enumerate(grid[0])]
@@ -374,10 +360,7 @@ def test_a_start_slightly_out_of_plane_is_cut_just_above_its_highest_point(tmp_p
     body = dqcad.thicken(net, WALL, side="in", bottom=True, along="z")
     path = tmp_path / "tilted.step"
     body.export(path)
-    shape = brep_occ.read_step_file(path)
-    assert len(brep_occ.subshapes(shape, "solid")) == 1
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert not argument_faults(shape)
+    shape, _ = read_one_solid(path)
     assert brep_occ.volume_of(shape) == pytest.approx(body.volume, rel=2e-3)
     header = path.read_text(encoding="utf-8", errors="replace")[:4000]
     assert "exact_faces=5 fitted_faces=0 max_deviation_mm=0.0012" in header
