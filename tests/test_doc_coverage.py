@@ -16,9 +16,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "doc_coverage.py"
 
-#: The B-rep kernel modules are being rewritten with their own docstrings; until that lands
-#: they are counted and reported (``--only 'dqcad/kernels/brep*.py'``), not held to the rule.
-NOT_YET = ["dqcad/kernels/brep*.py"]
+#: The B-rep kernel modules, held to the rule like the rest and also counted on their own.
+BREP = "dqcad/kernels/brep*.py"
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +31,7 @@ def coverage():
 
 
 def test_every_public_name_has_numpydoc_sections(coverage):
-    found = coverage.all_definitions(exclude=NOT_YET)
+    found = coverage.all_definitions()
     assert len(found) > 400  # the walk reached the package
     missing = [f"{d.path}: {d.qualname} ({d.kind})" for d in coverage.lacking_sections(found)]
     assert not missing, "public names without numpydoc sections:\n" + "\n".join(missing)
@@ -94,15 +93,18 @@ class Thing:
     }
 
 
-def test_the_script_reports_the_brep_kernels_on_their_own():
+def test_the_script_reports_the_brep_kernels_on_their_own(coverage):
     done = subprocess.run(
-        [sys.executable, str(SCRIPT), "--only", NOT_YET[0], "--list"],
+        [sys.executable, str(SCRIPT), "--only", BREP, "--list"],
         capture_output=True,
         text=True,
         check=True,
     )
     lines = done.stdout.splitlines()
+    total = int(next(ln for ln in lines if "definitions:" in ln).rsplit(":", 1)[1])
     count = int(next(ln for ln in lines if "but without any" in ln).rsplit(":", 1)[1])
-    listed = [ln for ln in lines if ln.startswith("dqcad.")]
-    assert len(listed) == count
-    assert all(ln.startswith("dqcad.kernels.brep") for ln in listed)
+    brep = coverage.all_definitions(only=[BREP])
+    assert total == len(brep) > 100  # only the B-rep kernels, all of them
+    files = {p.relative_to(ROOT).as_posix() for p in ROOT.glob(BREP)}
+    assert {d.path for d in brep} <= files and len({d.path for d in brep}) >= 10
+    assert count == 0 and not [ln for ln in lines if ln.startswith("dqcad.")]

@@ -110,6 +110,24 @@ def from_build123d(shape: Any, tolerance: float | None = None) -> n.ShapeLeaf:
 
     The shape must hold at least one closed solid (checked here: a bare Face fails now, not
     at export); its mesh is its tessellation.
+
+    Parameters
+    ----------
+    shape : build123d.Shape or OCP TopoDS_Shape
+        Holding at least one closed solid.
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the leaf's tessellation; the tolerance in force by default.
+
+    Returns
+    -------
+    ShapeLeaf
+
+    Raises
+    ------
+    InputError
+        For an object that is not a shape.
+    GeometryError
+        For a shape without a solid, or one that is not a valid closed solid.
     """
     inner = occ_shape(shape, "Body.from_build123d")
     _check_leaf_solid(inner, "Body.from_build123d")
@@ -117,7 +135,26 @@ def from_build123d(shape: Any, tolerance: float | None = None) -> n.ShapeLeaf:
 
 
 def from_cadquery(workplane: Any, tolerance: float | None = None) -> n.ShapeLeaf:
-    """Return a dqcad ``ShapeLeaf`` for a CadQuery Workplane or Shape (through its OCP shape)."""
+    """Return a dqcad ``ShapeLeaf`` for a CadQuery Workplane or Shape (through its OCP shape).
+
+    Parameters
+    ----------
+    workplane : cadquery.Workplane or cadquery.Shape
+        Holding at least one closed solid.
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the leaf's tessellation; the tolerance in force by default.
+
+    Returns
+    -------
+    ShapeLeaf
+
+    Raises
+    ------
+    InputError
+        For an object that is not a CadQuery shape, or an empty Workplane.
+    GeometryError
+        For a shape without a solid, or one that is not a valid closed solid.
+    """
     inner = occ_shape(workplane, "Body.from_cadquery")
     _check_leaf_solid(inner, "Body.from_cadquery")
     return n.ShapeLeaf(inner, as_tolerance(tolerance, "Body.from_cadquery tolerance"))
@@ -319,6 +356,19 @@ def evaluate(body: n.Body, chordal: float, angular: float) -> Any:
 
     Handlers evaluate their children through this function, so every node is evaluated once
     per tolerance.
+
+    Parameters
+    ----------
+    body : Body
+    chordal : float, mm
+        Chordal tolerance of the fitted faces (part of the cache key).
+    angular : float, degrees
+        Angular tolerance.
+
+    Returns
+    -------
+    OCP TopoDS_Shape
+        A closed solid or a compound of them.
     """
     return body.cached(("brep", chordal), lambda: brep_handler(body, chordal, angular))
 
@@ -332,6 +382,21 @@ def brep_handler(node: Any, chordal: float, angular: float) -> Any:
     gets ``(node, chordal mm, angular degrees)`` and returns a ``TopoDS_Shape`` (a closed
     solid, or a compound of them), evaluating children through :func:`evaluate`.  Lookup
     follows the MRO.
+
+    Parameters
+    ----------
+    node : Body
+    chordal : float, mm
+    angular : float, degrees
+
+    Returns
+    -------
+    OCP TopoDS_Shape
+
+    Raises
+    ------
+    KernelError
+        For a node type without a registered handler (this default).
     """
     raise KernelError(f"the B-rep kernel cannot evaluate a {type(node).__name__} node")
 
@@ -569,7 +634,22 @@ def write_step(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
 
 
 def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -> None:
-    """Write a Body in OCCT's native ``.brep`` format, atomically (see :func:`write_step`)."""
+    """Write a Body in OCCT's native ``.brep`` format, atomically (see :func:`write_step`).
+
+    Parameters
+    ----------
+    body : Body
+    path : str or os.PathLike
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
+
+    Raises
+    ------
+    InputError
+        For a mesh-only leaf in the tree.
+    ExportError
+        When the file cannot be written.
+    """
     from dqcad.kernels import brep_occ as occ
 
     shape = shape_of(body, tolerance)
@@ -577,7 +657,26 @@ def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
 
 
 def read_step(path: str | os.PathLike[str], tolerance: float | None = None) -> Any:
-    """Read a STEP (or ``.brep``) file as a dqcad ``ShapeLeaf`` (a B-rep leaf of a CSG tree)."""
+    """Read a STEP (or ``.brep``) file as a dqcad ``ShapeLeaf`` (a B-rep leaf of a CSG tree).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.step``/``.stp`` file, or ``.brep`` (OCCT's native format) by suffix.
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the leaf's tessellation; the tolerance in force by default.
+
+    Returns
+    -------
+    ShapeLeaf
+
+    Raises
+    ------
+    InputError
+        For a missing or unreadable file, or one without a shape.
+    GeometryError
+        For a shape without a solid, or one that is not a valid closed solid.
+    """
     from dqcad.kernels import brep_occ as occ
 
     _ocp()
@@ -589,7 +688,25 @@ def read_step(path: str | os.PathLike[str], tolerance: float | None = None) -> A
 
 
 def to_build123d(body: Any, tolerance: Any = None) -> Any:
-    """Return a Body as a build123d ``Solid`` (a ``Compound`` when it has several solids)."""
+    """Return a Body as a build123d ``Solid`` (a ``Compound`` when it has several solids).
+
+    Parameters
+    ----------
+    body : Body
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
+
+    Returns
+    -------
+    build123d.Solid or build123d.Compound
+
+    Raises
+    ------
+    MissingDependencyError
+        Without build123d (the ``step`` extra).
+    InputError
+        For a mesh-only leaf in the tree.
+    """
     from dqcad.kernels import brep_occ as occ
 
     shape = shape_of(body, tolerance)
@@ -600,7 +717,26 @@ def to_build123d(body: Any, tolerance: Any = None) -> Any:
 
 
 def to_cadquery(body: Any, tolerance: Any = None) -> Any:
-    """Return a Body as a CadQuery ``Workplane`` holding its solid (the ``cadquery`` extra)."""
+    """Return a Body as a CadQuery ``Workplane`` holding its solid (the ``cadquery`` extra).
+
+    Parameters
+    ----------
+    body : Body
+    tolerance : float or Tolerance, optional
+        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
+
+    Returns
+    -------
+    cadquery.Workplane
+        On the XY plane, holding one ``Solid`` (or a ``Compound`` of several).
+
+    Raises
+    ------
+    MissingDependencyError
+        Without CadQuery (the ``cadquery`` extra).
+    InputError
+        For a mesh-only leaf in the tree.
+    """
     from dqcad.kernels import brep_occ as occ
 
     cadquery = _require("cadquery", CADQUERY_EXTRA, "Body.to_cadquery")

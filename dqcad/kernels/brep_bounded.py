@@ -83,7 +83,14 @@ class SpanFace:
         return len(self.weights)
 
     def u_axis(self) -> SplineAxis:
-        """The span's parameter direction: one Bézier span, or the fitted edge's own axis."""
+        """The span's parameter direction: one Bézier span, or the fitted edge's own axis.
+
+        Returns
+        -------
+        SplineAxis
+            :attr:`axis` when the edge was fitted, else the clamped Bézier axis of degree
+            ``count - 1`` on [0, 1].
+        """
         if self.axis is not None:
             return self.axis
         d = self.count - 1

@@ -42,7 +42,14 @@ class LoopGrid:
 
 @dataclass(frozen=True)
 class SweepSolid:
-    """The result of :func:`sweep_solid`: the OCP solid and its fitted faces."""
+    """The result of :func:`sweep_solid`: the OCP solid and its fitted faces.
+
+    Attributes
+    ----------
+    shape : OCP TopoDS_Solid
+    surfaces : tuple of SplineSurface
+        The fitted side faces, one per profile edge (or corner-cut piece of one).
+    """
 
     shape: object
     surfaces: tuple[SplineSurface, ...]
@@ -62,6 +69,26 @@ def split_loop(
     in some section: one smooth B-spline through a corner would overshoot it.
 
     Returns (grid (k, m, 3), periodic, parameters (m,) or None) per edge.
+
+    Parameters
+    ----------
+    loop : LoopGrid
+    where : str
+        What the loop belongs to, for messages.
+    corner_angle : float, degrees, optional
+        Also cut where the loop turns by more than this.
+
+    Returns
+    -------
+    list of (ndarray (k, m, 3), bool, ndarray (m,) or None)
+        Per piece: its points (mm), whether it is periodic (one closed edge without corners) and
+        its points' edge parameters.
+
+    Raises
+    ------
+    InputError
+        For points not shaped (k, n, 3), an edge index or edge parameters not one per point, or
+        an edge whose points are not consecutive.
     """
     points = np.asarray(loop.points, dtype=float)
     index = np.asarray(loop.edge_index)
@@ -276,7 +303,26 @@ def _caps(pieces, geoms, end_frames) -> list:
 
 
 def check_end_frames(end_frames: object, where: str) -> np.ndarray | None:
-    """Return end frames as (2, 4, 4) float64, or None."""
+    """Return end frames as (2, 4, 4) float64, or None.
+
+    Parameters
+    ----------
+    end_frames : array_like, shape (2, 4, 4), or None
+        The start and end frames of an open sweep (its caps' planes).
+    where : str
+        What they belong to, for messages.
+
+    Returns
+    -------
+    ndarray, shape (2, 4, 4), or None
+
+    Raises
+    ------
+    InputError
+        For another shape or non-finite values.
+    GeometryError
+        For a frame whose Z axis is zero.
+    """
     if end_frames is None:
         return None
     frames = np.asarray(end_frames, dtype=float)

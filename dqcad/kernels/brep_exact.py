@@ -33,7 +33,19 @@ class ExactSolid:
 
 
 def curve_knots(curve: Any) -> tuple[np.ndarray, np.ndarray]:
-    """A FrameCurve's distinct knots on [0, 1] and their multiplicities (ends clamped)."""
+    """A FrameCurve's distinct knots on [0, 1] and their multiplicities (ends clamped).
+
+    Parameters
+    ----------
+    curve : FrameCurve
+
+    Returns
+    -------
+    breaks : ndarray, shape (r,)
+        Distinct knots, increasing from 0 to 1.
+    multiplicities : ndarray of int, shape (r,)
+        ``degree + 1`` at both ends.
+    """
     from dqcad.curves import bspline_knots
 
     p = curve.degree
@@ -50,7 +62,22 @@ def curve_knots(curve: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def motion_of(curve: Any, scale: str | None, reach: float) -> rational.RationalMotion | None:
-    """The rational motion of a LERP FrameCurve (with its blended scale attribute), or None."""
+    """The rational motion of a LERP FrameCurve (with its blended scale attribute), or None.
+
+    Parameters
+    ----------
+    curve : FrameCurve
+    scale : str or None
+        ``"scale"`` to blend the curve's scale attributes into the motion, None for none.
+    reach : float, mm
+        Largest distance of a section point from the frame origin (the residual is measured
+        there).
+
+    Returns
+    -------
+    RationalMotion or None
+        None for a curve that is not a LERP FrameCurve.
+    """
     if getattr(curve, "method", None) != "lerp" or not hasattr(curve, "_raw"):
         return None
     breaks, mults = curve_knots(curve)
@@ -122,6 +149,21 @@ def exact_sweep(body: Any, where: str) -> ExactSolid | None:
     Rational: the path is a LERP FrameCurve used as it is (``align="frame"``), the profile is
     made of lines and arcs, the scale is constant or the curve's own blended attribute, and a
     closed path closes without a turned seam.
+
+    Parameters
+    ----------
+    body : Sweep
+    where : str
+        What is built, for messages.
+
+    Returns
+    -------
+    ExactSolid or None
+
+    Raises
+    ------
+    KernelError, GeometryError
+        When OCCT cannot sew the exact faces into one valid closed solid.
     """
     path = getattr(body, "path", None)
     if getattr(path, "method", None) != "lerp" or getattr(body, "align", None) != "frame":

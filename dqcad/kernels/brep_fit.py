@@ -45,7 +45,16 @@ class SplineAxis:
         return total - self.degree - 1
 
     def flat_knots(self) -> np.ndarray:
-        """Return the full knot vector (multiplicities expanded, periodic ones unwrapped)."""
+        """Return the full knot vector (multiplicities expanded, periodic ones unwrapped).
+
+        Returns
+        -------
+        ndarray
+            Clamped: the knots repeated by their multiplicities, ``pole_count + degree + 1``
+            of them. Periodic: the distinct knots of [0, 1) with the last ``degree`` of them
+            shifted by -1 before and the first ``degree + 1`` shifted by +1 after,
+            ``pole_count + 2 degree + 1`` of them.
+        """
         if not self.periodic:
             return np.repeat(self.knots, self.multiplicities)
         p = self.degree
@@ -55,7 +64,19 @@ class SplineAxis:
         return extended
 
     def basis(self, x: np.ndarray) -> np.ndarray:
-        """Return the basis matrix, shape (len(x), pole_count), for parameters x in [0, 1]."""
+        """Return the basis matrix, shape (len(x), pole_count), for parameters x in [0, 1].
+
+        Parameters
+        ----------
+        x : array_like, shape (k,)
+            Parameters in [0, 1].
+
+        Returns
+        -------
+        ndarray, shape (k, pole_count)
+            Row ``i`` holds the basis functions at ``x[i]`` (a periodic axis folds the wrapped
+            functions onto their poles).
+        """
         flat = self.flat_knots()
         raw = _basis_matrix(flat, self.degree, np.asarray(x, dtype=float), self.periodic)
         if not self.periodic:
@@ -90,7 +111,19 @@ class SplineSurface:
     v_data: np.ndarray | None = None
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Return surface points on the grid ``u x v``, shape (len(v), len(u), 3)."""
+        """Return surface points on the grid ``u x v``, shape (len(v), len(u), 3).
+
+        Parameters
+        ----------
+        u : array_like, shape (ku,)
+            Parameters in [0, 1] along the first axis.
+        v : array_like, shape (kv,)
+            Parameters in [0, 1] along the second axis.
+
+        Returns
+        -------
+        ndarray, shape (kv, ku, 3), mm
+        """
         bu = self.u.basis(u)
         bv = self.v.basis(v)
         # Contract one direction at a time (two matrix products): a three-operand einsum
@@ -169,6 +202,19 @@ def make_axis(params: np.ndarray, poles: int, degree: int, periodic: bool) -> Sp
     Knots follow the quantiles of the data parameters (Piegl and Tiller, The NURBS Book,
     eq. 9.69), so spans are short where the input sampling is dense, which is where the
     exact surface bends.
+
+    Parameters
+    ----------
+    params : ndarray, shape (n,)
+        Increasing data parameters in [0, 1] (in [0, 1) when periodic).
+    poles : int
+        Number of poles.
+    degree : int
+    periodic : bool
+
+    Returns
+    -------
+    SplineAxis
     """
     n = params.size
     if periodic:
@@ -311,7 +357,27 @@ def _check_u(u: np.ndarray, n: int, periodic: bool) -> np.ndarray:
 
 
 def check_grid(grid: np.ndarray, periodic_u: bool, periodic_v: bool, where: str) -> np.ndarray:
-    """Return the grid as float64 (k, n, 3), or raise naming ``where``."""
+    """Return the grid as float64 (k, n, 3), or raise naming ``where``.
+
+    Parameters
+    ----------
+    grid : array_like, shape (k, n, 3)
+        ``k`` sections of ``n`` points, mm.
+    periodic_u, periodic_v : bool
+        Whether the points (u) or the sections (v) close on themselves; a periodic direction
+        needs one more.
+    where : str
+        What the grid belongs to, for messages.
+
+    Returns
+    -------
+    ndarray, shape (k, n, 3), float64
+
+    Raises
+    ------
+    InputError
+        For another shape, NaN/inf, or fewer than 2 (3 when periodic) sections or points.
+    """
     grid = np.asarray(grid, dtype=float)
     if grid.ndim != 3 or grid.shape[2] != 3:
         raise InputError(

@@ -37,7 +37,18 @@ class FaceReport:
 
 
 def record(body: Any, chordal: float, exact: int, fitted: int, deviation: float) -> None:
-    """Keep a node's :class:`FaceReport` with the node, under the B-rep tolerance used."""
+    """Keep a node's :class:`FaceReport` with the node, under the B-rep tolerance used.
+
+    Parameters
+    ----------
+    body : Body
+    chordal : float, mm
+        The B-rep tolerance the faces were built for (the cache key).
+    exact, fitted : int
+        Numbers of exact and fitted faces.
+    deviation : float, mm
+        Largest distance measured between the faces and the exact evaluation.
+    """
     body.cached(("brep-report", chordal), lambda: FaceReport(exact, fitted, float(deviation)))
 
 
@@ -217,6 +228,21 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     A FrameNet's sheets are fitted to exact offsets of the net (see :mod:`brep_sheets`); a
     LERP FrameNet thickened along its frames' Z has exact rational sheets instead
     (:func:`brep_net.exact_thicken`).
+
+    Parameters
+    ----------
+    body : Thicken
+    chordal : float, mm
+        Chordal tolerance of the fitted faces.
+
+    Returns
+    -------
+    OCP TopoDS_Solid
+
+    Raises
+    ------
+    GeometryError
+        When the faces do not close up into one valid solid.
     """
     if body.frame_net is not None:
         from dqcad.kernels.brep_net import exact_thicken

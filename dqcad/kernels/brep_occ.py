@@ -22,6 +22,12 @@ def collections() -> SimpleNamespace:
 
     OCP 8 moved the NCollection instantiations to ``OCP.collections`` (``Array1_double``,
     ``Array2_gp_Pnt``); OCP 7.9 has them as ``TColStd_Array1OfReal``, ``TColgp_Array2OfPnt``.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``Array1_double``, ``Array1_gp_Pnt``, ``Array1_int``, ``Array2_double``,
+        ``Array2_gp_Pnt`` and ``ShapeMap`` (an indexed map of shapes).
     """
     try:
         from OCP.collections import (
@@ -73,7 +79,21 @@ def _int_array(values: np.ndarray):
 
 
 def bspline_surface(spline: SplineSurface):
-    """Return the ``Geom_BSplineSurface`` of a fitted spline (periodic flags kept)."""
+    """Return the ``Geom_BSplineSurface`` of a fitted spline (periodic flags kept).
+
+    Parameters
+    ----------
+    spline : SplineSurface
+
+    Returns
+    -------
+    OCP Geom_BSplineSurface
+
+    Raises
+    ------
+    KernelError
+        When OCCT refuses the poles, knots or multiplicities.
+    """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt
 
@@ -156,7 +176,18 @@ def rational_surface(poles: np.ndarray, weights: np.ndarray, u, v):
 
 
 def bspline_curve(points: np.ndarray, axis: SplineAxis):
-    """Return a ``Geom_BSplineCurve`` with poles (m, 3) on the given axis."""
+    """Return a ``Geom_BSplineCurve`` with poles (m, 3) on the given axis.
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, 3), mm
+        The poles.
+    axis : SplineAxis
+
+    Returns
+    -------
+    OCP Geom_BSplineCurve
+    """
     from OCP.Geom import Geom_BSplineCurve
     from OCP.gp import gp_Pnt
 
@@ -173,7 +204,21 @@ def bspline_curve(points: np.ndarray, axis: SplineAxis):
 
 
 def face_of_surface(surface):
-    """Return the face bounded by the natural bounds of a surface."""
+    """Return the face bounded by the natural bounds of a surface.
+
+    Parameters
+    ----------
+    surface : OCP Geom_Surface
+
+    Returns
+    -------
+    OCP TopoDS_Face
+
+    Raises
+    ------
+    KernelError
+        When OCCT cannot make the face.
+    """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.Precision import Precision
 
@@ -184,7 +229,21 @@ def face_of_surface(surface):
 
 
 def edge_of_curve(curve):
-    """Return an edge on a whole curve."""
+    """Return an edge on a whole curve.
+
+    Parameters
+    ----------
+    curve : OCP Geom_Curve
+
+    Returns
+    -------
+    OCP TopoDS_Edge
+
+    Raises
+    ------
+    KernelError
+        When OCCT cannot make the edge.
+    """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 
     maker = BRepBuilderAPI_MakeEdge(curve)
@@ -194,14 +253,40 @@ def edge_of_curve(curve):
 
 
 def ruled_face(first_curve, second_curve):
-    """Return the ruled face joining two curves point for point (a thickened net's wall)."""
+    """Return the ruled face joining two curves point for point (a thickened net's wall).
+
+    Parameters
+    ----------
+    first_curve, second_curve : OCP Geom_Curve
+        Over the same parameter range.
+
+    Returns
+    -------
+    OCP TopoDS_Face
+    """
     from OCP.BRepFill import BRepFill
 
     return BRepFill.Face_s(edge_of_curve(first_curve), edge_of_curve(second_curve))
 
 
 def prism(face, vector: np.ndarray):
-    """Return the solid swept by a face moved along a vector."""
+    """Return the solid swept by a face moved along a vector.
+
+    Parameters
+    ----------
+    face : OCP TopoDS_Face
+    vector : ndarray, shape (3,), mm
+
+    Returns
+    -------
+    OCP TopoDS_Shape
+        The solid.
+
+    Raises
+    ------
+    KernelError
+        When OCCT cannot sweep the face.
+    """
     from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
     from OCP.gp import gp_Vec
 
@@ -212,7 +297,22 @@ def prism(face, vector: np.ndarray):
 
 
 def wire_of_edges(edges: Sequence):
-    """Return a wire joining edges given in order along a closed loop."""
+    """Return a wire joining edges given in order along a closed loop.
+
+    Parameters
+    ----------
+    edges : sequence of OCP TopoDS_Edge
+        In order along the loop.
+
+    Returns
+    -------
+    OCP TopoDS_Wire
+
+    Raises
+    ------
+    KernelError
+        When an edge does not join the wire.
+    """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
 
     maker = BRepBuilderAPI_MakeWire()
@@ -229,6 +329,25 @@ def planar_face(origin: np.ndarray, normal: np.ndarray, outer, holes: Sequence =
 
     The wires' orientation is corrected by ShapeFix (outer counter-clockwise about the face
     normal, holes clockwise), so callers need not track it.
+
+    Parameters
+    ----------
+    origin : ndarray, shape (3,), mm
+        A point of the plane.
+    normal : ndarray, shape (3,)
+        The plane's normal.
+    outer : OCP TopoDS_Wire
+        The outer boundary.
+    holes : sequence of OCP TopoDS_Wire, optional
+
+    Returns
+    -------
+    OCP TopoDS_Face
+
+    Raises
+    ------
+    KernelError
+        When OCCT cannot make the face.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
@@ -325,7 +444,17 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
 
 
 def shape_list(shapes: Sequence):
-    """An OCCT list of shapes (for the Boolean algorithms' arguments and tools)."""
+    """An OCCT list of shapes (for the Boolean algorithms' arguments and tools).
+
+    Parameters
+    ----------
+    shapes : sequence of OCP TopoDS_Shape
+
+    Returns
+    -------
+    OCP list of shapes
+        ``List_TopoDS_Shape`` (OCP 8) or ``TopTools_ListOfShape`` (OCP 7.9).
+    """
     try:
         from OCP.collections import List_TopoDS_Shape as ShapeList
     except ImportError:
@@ -337,7 +466,17 @@ def shape_list(shapes: Sequence):
 
 
 def size_of(shape) -> float:
-    """The diagonal of a shape's bounding box, mm (at least 1)."""
+    """The diagonal of a shape's bounding box, mm (at least 1).
+
+    Parameters
+    ----------
+    shape : OCP TopoDS_Shape
+
+    Returns
+    -------
+    float, mm
+        1 for an empty shape.
+    """
     from OCP.Bnd import Bnd_Box
     from OCP.BRepBndLib import BRepBndLib
 
@@ -457,7 +596,16 @@ def volume_sign_of(shape) -> float:
 
 
 def area_of(shape) -> float:
-    """Return the surface area of a shape, in mm^2 (adaptive integration)."""
+    """Return the surface area of a shape, in mm^2 (adaptive integration).
+
+    Parameters
+    ----------
+    shape : OCP TopoDS_Shape
+
+    Returns
+    -------
+    float, mm^2
+    """
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
@@ -468,7 +616,18 @@ def area_of(shape) -> float:
 
 def subshapes(shape, kind: str) -> list:
     """Return the distinct sub-shapes of one kind ("face", "edge", "wire", "shell", "solid"),
-    downcast."""
+    downcast.
+
+    Parameters
+    ----------
+    shape : OCP TopoDS_Shape
+    kind : {"face", "edge", "wire", "shell", "solid"}
+
+    Returns
+    -------
+    list of OCP TopoDS_Face, TopoDS_Edge, ...
+        Each distinct sub-shape once, cast to its type.
+    """
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
     from OCP.TopExp import TopExp
     from OCP.TopoDS import TopoDS
@@ -486,7 +645,18 @@ def subshapes(shape, kind: str) -> list:
 
 
 def is_closed(shape) -> bool:
-    """Return whether every edge of the shape bounds exactly two faces (or is a seam)."""
+    """Return whether every edge of the shape bounds exactly two faces (or is a seam).
+
+    Parameters
+    ----------
+    shape : OCP TopoDS_Shape
+
+    Returns
+    -------
+    bool
+        True for a solid (or a shape holding solids) without free edges that BRepCheck finds
+        valid.
+    """
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
     from OCP.TopAbs import TopAbs_SOLID
@@ -508,13 +678,35 @@ def atomic_write(path: os.PathLike | str, write) -> None:
 
     The temporary comes from :func:`dqcad.files.atomic_path` (beside the target, the umask's
     mode; inside an enclosing atomic group it is that group's temporary itself).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target.
+    write : callable (str) -> None
+        Writes the file at the path it is given.
+
+    Raises
+    ------
+    ExportError
+        When the target cannot be written (from :func:`dqcad.files.atomic_path`).
     """
     with atomic_path(path) as temporary:
         write(str(temporary))
 
 
 def product_name(path: os.PathLike | str) -> str:
-    """The STEP product name for a file: its stem without hidden-file or temporary parts."""
+    """The STEP product name for a file: its stem without hidden-file or temporary parts.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    str
+        ``"dqcad"`` when nothing is left of the name.
+    """
     name = os.path.basename(os.fspath(path)).lstrip(".").split(".")[0]
     return name or "dqcad"
 
@@ -570,7 +762,18 @@ def write_step_file(
 
 
 def write_brep_file(shape, path: os.PathLike | str) -> None:
-    """Write a shape in OCCT's native .brep format, atomically."""
+    """Write a shape in OCCT's native .brep format, atomically.
+
+    Parameters
+    ----------
+    shape : OCP TopoDS_Shape
+    path : str or os.PathLike
+
+    Raises
+    ------
+    ExportError
+        When OCCT cannot write the file, or the target cannot be written.
+    """
     from OCP.BRepTools import BRepTools
 
     def write(temporary: str) -> None:
@@ -612,7 +815,21 @@ def _flush_c_streams() -> None:
 
 
 def read_step_file(path: os.PathLike | str):
-    """Read a STEP file and return its shape (one solid or a compound)."""
+    """Read a STEP file and return its shape (one solid or a compound).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    OCP TopoDS_Shape
+
+    Raises
+    ------
+    InputError
+        For a missing file, one OCCT cannot parse, or one without a shape.
+    """
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPControl import STEPControl_Reader
 
@@ -634,7 +851,21 @@ def read_step_file(path: os.PathLike | str):
 
 
 def read_brep_file(path: os.PathLike | str):
-    """Read an OCCT .brep file."""
+    """Read an OCCT .brep file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    OCP TopoDS_Shape
+
+    Raises
+    ------
+    InputError
+        For a missing file or one OCCT cannot parse.
+    """
     from OCP.BRep import BRep_Builder
     from OCP.BRepTools import BRepTools
     from OCP.TopoDS import TopoDS_Shape

@@ -103,6 +103,18 @@ def basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
     """Clamped B-spline basis (Cox-de Boor) on a full knot vector: (len(x), len(flat)-degree-1).
 
     The right end of the range belongs to the last non-empty span.
+
+    Parameters
+    ----------
+    flat : ndarray, shape (r,)
+        The full (clamped) knot vector.
+    degree : int
+    x : array_like, shape (k,)
+        Parameters; clipped to the knot range.
+
+    Returns
+    -------
+    ndarray, shape (k, r - degree - 1)
     """
     lo, hi = flat[degree], flat[-degree - 1]
     x = np.clip(np.asarray(x, dtype=float), lo, hi)
@@ -179,13 +191,36 @@ class RationalMotion:
     residual: float
 
     def points(self, local: np.ndarray) -> np.ndarray:
-        """Euclidean poles (m, n, 3) for section points ``local`` (n, 2)."""
+        """Euclidean poles (m, n, 3) for section points ``local`` (n, 2).
+
+        Parameters
+        ----------
+        local : ndarray, shape (n, 2), mm
+            Points of the section in the frame's XY plane.
+
+        Returns
+        -------
+        ndarray, shape (m, n, 3), mm
+            The poles of each point's trajectory (one per motion pole).
+        """
         homogeneous = np.einsum("mij,nj->mni", self.matrices[..., :2], local)
         homogeneous += self.matrices[:, None, :, 2]
         return homogeneous / self.weights[:, None, None]
 
     def evaluate(self, t: np.ndarray, local: np.ndarray) -> np.ndarray:
-        """Points (k, n, 3) of section points ``local`` (n, 2) at parameters ``t`` (k,)."""
+        """Points (k, n, 3) of section points ``local`` (n, 2) at parameters ``t`` (k,).
+
+        Parameters
+        ----------
+        t : array_like, shape (k,)
+            Curve parameters.
+        local : ndarray, shape (n, 2), mm
+            Points of the section in the frame's XY plane.
+
+        Returns
+        -------
+        ndarray, shape (k, n, 3), mm
+        """
         basis = self.axis.basis(t)
         matrices = np.einsum("km,mij->kij", basis, self.matrices)
         weights = basis @ self.weights
@@ -342,7 +377,17 @@ class EdgeSpan:
         return len(self.weights) - 1
 
     def evaluate(self, s: np.ndarray) -> np.ndarray:
-        """Points (len(s), 2) at Bézier parameters ``s`` in [0, 1]."""
+        """Points (len(s), 2) at Bézier parameters ``s`` in [0, 1].
+
+        Parameters
+        ----------
+        s : array_like, shape (k,)
+            Bézier parameters in [0, 1].
+
+        Returns
+        -------
+        ndarray, shape (k, 2), mm
+        """
         d = self.degree
         s = np.asarray(s, dtype=float)[:, None]
         basis = np.concatenate(
@@ -418,7 +463,19 @@ class RationalPatch:
     v: KnotAxis
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Points (len(v), len(u), 3) on the grid ``u x v``."""
+        """Points (len(v), len(u), 3) on the grid ``u x v``.
+
+        Parameters
+        ----------
+        u : array_like, shape (ku,)
+            Parameters across the profile, in [0, 1].
+        v : array_like, shape (kv,)
+            Parameters along the motion piece's axis.
+
+        Returns
+        -------
+        ndarray, shape (kv, ku, 3), mm
+        """
         bu = self.u.basis(u)
         bv = self.v.basis(v)
         homogeneous = self.poles * self.weights[..., None]
@@ -428,7 +485,18 @@ class RationalPatch:
 
 
 def swept_patch(span: EdgeSpan, motion: RationalMotion) -> RationalPatch:
-    """The exact face swept by one edge span under a rational motion piece."""
+    """The exact face swept by one edge span under a rational motion piece.
+
+    Parameters
+    ----------
+    span : EdgeSpan
+    motion : RationalMotion
+        One piece of the motion (no C0 knot inside).
+
+    Returns
+    -------
+    RationalPatch
+    """
     poles = np.moveaxis(motion.points(span.points), 0, 1)  # (d + 1, m, 3)
     weights = span.weights[:, None] * motion.weights[None, :]
     d = span.degree

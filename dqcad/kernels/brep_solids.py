@@ -63,7 +63,27 @@ def _edge(edge: Any, place: Any) -> Any:
 
 def profile_face(profile: Any, place: Any, origin: np.ndarray, normal: np.ndarray) -> Any:
     """The OCCT face of a profile mapped into 3D by ``place`` ((2,) -> (3,)), in the plane
-    (origin, normal)."""
+    (origin, normal).
+
+    Parameters
+    ----------
+    profile : Profile
+    place : callable (ndarray (2,)) -> ndarray (3,)
+        Maps a point of the profile's plane into 3D, mm.
+    origin : ndarray, shape (3,), mm
+    normal : ndarray, shape (3,)
+        The face's plane.
+
+    Returns
+    -------
+    OCP TopoDS_Face
+        Bounded by the outer loop's wire, with the holes' wires.
+
+    Raises
+    ------
+    KernelError
+        When OCCT cannot make the edges, wires or face.
+    """
     from dqcad.kernels import brep_occ as occ
 
     wires = [occ.wire_of_edges([_edge(e, place) for e in lp.edges]) for lp in profile.loops]
