@@ -114,20 +114,13 @@ def from_build123d(shape: Any, tolerance: float | None = None) -> n.ShapeLeaf:
     Parameters
     ----------
     shape : build123d.Shape or OCP TopoDS_Shape
-        Holding at least one closed solid.
     tolerance : float or Tolerance, optional
-        Chordal tolerance (mm) of the leaf's tessellation; the tolerance in force by default.
+        See :meth:`dqcad.Body.from_build123d`, which calls this.
 
     Returns
     -------
     ShapeLeaf
-
-    Raises
-    ------
-    InputError
-        For an object that is not a shape.
-    GeometryError
-        For a shape without a solid, or one that is not a valid closed solid.
+        Holding ``shape`` itself.
     """
     inner = occ_shape(shape, "Body.from_build123d")
     _check_leaf_solid(inner, "Body.from_build123d")
@@ -137,23 +130,11 @@ def from_build123d(shape: Any, tolerance: float | None = None) -> n.ShapeLeaf:
 def from_cadquery(workplane: Any, tolerance: float | None = None) -> n.ShapeLeaf:
     """Return a dqcad ``ShapeLeaf`` for a CadQuery Workplane or Shape (through its OCP shape).
 
-    Parameters
-    ----------
-    workplane : cadquery.Workplane or cadquery.Shape
-        Holding at least one closed solid.
-    tolerance : float or Tolerance, optional
-        Chordal tolerance (mm) of the leaf's tessellation; the tolerance in force by default.
-
     Returns
     -------
     ShapeLeaf
-
-    Raises
-    ------
-    InputError
-        For an object that is not a CadQuery shape, or an empty Workplane.
-    GeometryError
-        For a shape without a solid, or one that is not a valid closed solid.
+        Holding the OCP shape inside ``workplane``; the arguments and errors are those of
+        :meth:`dqcad.Body.from_cadquery`, which calls this.
     """
     inner = occ_shape(workplane, "Body.from_cadquery")
     _check_leaf_solid(inner, "Body.from_cadquery")
@@ -638,17 +619,8 @@ def write_brep(body: Any, path: str | os.PathLike[str], tolerance: Any = None) -
 
     Parameters
     ----------
-    body : Body
-    path : str or os.PathLike
-    tolerance : float or Tolerance, optional
-        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
-
-    Raises
-    ------
-    InputError
-        For a mesh-only leaf in the tree.
-    ExportError
-        When the file cannot be written.
+    body, path, tolerance
+        As for :func:`write_step`, which also names the errors.
     """
     from dqcad.kernels import brep_occ as occ
 
@@ -669,6 +641,7 @@ def read_step(path: str | os.PathLike[str], tolerance: float | None = None) -> A
     Returns
     -------
     ShapeLeaf
+        The file's shape as a B-rep leaf.
 
     Raises
     ------
@@ -694,18 +667,11 @@ def to_build123d(body: Any, tolerance: Any = None) -> Any:
     ----------
     body : Body
     tolerance : float or Tolerance, optional
-        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
+        See :meth:`dqcad.Body.to_build123d`, which calls this.
 
     Returns
     -------
     build123d.Solid or build123d.Compound
-
-    Raises
-    ------
-    MissingDependencyError
-        Without build123d (the ``step`` extra).
-    InputError
-        For a mesh-only leaf in the tree.
     """
     from dqcad.kernels import brep_occ as occ
 
@@ -719,23 +685,11 @@ def to_build123d(body: Any, tolerance: Any = None) -> Any:
 def to_cadquery(body: Any, tolerance: Any = None) -> Any:
     """Return a Body as a CadQuery ``Workplane`` holding its solid (the ``cadquery`` extra).
 
-    Parameters
-    ----------
-    body : Body
-    tolerance : float or Tolerance, optional
-        Chordal tolerance (mm) of the fitted faces; the tolerance in force by default.
-
     Returns
     -------
     cadquery.Workplane
-        On the XY plane, holding one ``Solid`` (or a ``Compound`` of several).
-
-    Raises
-    ------
-    MissingDependencyError
-        Without CadQuery (the ``cadquery`` extra).
-    InputError
-        For a mesh-only leaf in the tree.
+        On the XY plane, holding one ``Solid`` (or a ``Compound`` of several); the arguments and
+        errors are those of :meth:`dqcad.Body.to_cadquery`, which calls this.
     """
     from dqcad.kernels import brep_occ as occ
 

@@ -213,11 +213,12 @@ def face_of_surface(surface):
     Returns
     -------
     OCP TopoDS_Face
+        Over the surface's whole parameter range.
 
     Raises
     ------
     KernelError
-        When OCCT cannot make the face.
+        When OCCT cannot bound it.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.Precision import Precision
@@ -853,18 +854,11 @@ def read_step_file(path: os.PathLike | str):
 def read_brep_file(path: os.PathLike | str):
     """Read an OCCT .brep file.
 
-    Parameters
-    ----------
-    path : str or os.PathLike
-
     Returns
     -------
     OCP TopoDS_Shape
-
-    Raises
-    ------
-    InputError
-        For a missing file or one OCCT cannot parse.
+        Read from ``path`` (str or os.PathLike); a missing or unparsable file raises
+        InputError, as :func:`read_step_file` does.
     """
     from OCP.BRep import BRep_Builder
     from OCP.BRepTools import BRepTools

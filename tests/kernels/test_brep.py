@@ -41,8 +41,8 @@ def straight_frames(length: float, count: int = 2) -> np.ndarray:
 
 
 # -- the geometric core ----------------------------------------------------------------------------
-def ring_curve(count: int, radius: float):
-    """A closed B-spline FrameCurve through ``count`` frames on a circle of ``radius`` about Z.
+def ring_frames(count: int, radius: float) -> np.ndarray:
+    """``count`` frames (count, 4, 4) evenly on a circle of ``radius`` about Z.
 
     Each frame sits on the circle with its Z along the circle's tangent (clockwise seen from +Z)
     and its Y along world Z, so a profile in its XY plane sweeps a torus-like ring.
@@ -54,7 +54,12 @@ def ring_curve(count: int, radius: float):
     frames[:, :3, 1] = [0.0, 0.0, 1.0]
     frames[:, :3, 2] = np.stack([s, -c, 0 * c], axis=1)
     frames[:, :3, 3] = radius * np.stack([c, s, 0 * c], axis=1)
-    return dqcad.FrameCurve(frames, kind="bspline", closed=True)
+    return frames
+
+
+def ring_curve(count: int, radius: float):
+    """The closed B-spline FrameCurve through :func:`ring_frames`."""
+    return dqcad.FrameCurve(ring_frames(count, radius), kind="bspline", closed=True)
 
 
 def test_circle_sweep_is_three_faces_of_the_right_kinds(solid_checks):
@@ -539,14 +544,8 @@ def test_stl_path_never_reaches_the_brep_kernel(tmp_path):
 
 
 def test_closed_batch_of_dense_frames_is_one_smooth_periodic_face(solid_checks):
-    count, big = 96, 20.0
-    angles = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
-    frames = np.tile(np.eye(4), (count, 1, 1))
-    c, s = np.cos(angles), np.sin(angles)
-    frames[:, :3, 0] = np.stack([c, s, 0 * c], axis=1)
-    frames[:, :3, 1] = [0.0, 0.0, 1.0]
-    frames[:, :3, 2] = np.stack([s, -c, 0 * c], axis=1)
-    frames[:, :3, 3] = big * np.stack([c, s, 0 * c], axis=1)
+    big = 20.0
+    frames = ring_frames(96, big)
     body = dqcad.sweep(dqcad.circle(RADIUS), frames, closed=True)
     shape = brep.shape_of(body)
     measured = solid_checks.check_solid(shape, expect_faces=1)
