@@ -81,18 +81,10 @@ def _int_array(values: np.ndarray):
 def bspline_surface(spline: SplineSurface):
     """Return the ``Geom_BSplineSurface`` of a fitted spline (periodic flags kept).
 
-    Parameters
-    ----------
-    spline : SplineSurface
-
     Returns
     -------
     OCP Geom_BSplineSurface
-
-    Raises
-    ------
-    KernelError
-        When OCCT refuses the poles, knots or multiplicities.
+        Of ``spline`` (a SplineSurface); KernelError when OCCT refuses its layout.
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt
@@ -181,12 +173,7 @@ def bspline_curve(points: np.ndarray, axis: SplineAxis):
     Parameters
     ----------
     points : ndarray, shape (m, 3), mm
-        The poles.
     axis : SplineAxis
-
-    Returns
-    -------
-    OCP Geom_BSplineCurve
     """
     from OCP.Geom import Geom_BSplineCurve
     from OCP.gp import gp_Pnt
@@ -206,19 +193,10 @@ def bspline_curve(points: np.ndarray, axis: SplineAxis):
 def face_of_surface(surface):
     """Return the face bounded by the natural bounds of a surface.
 
-    Parameters
-    ----------
-    surface : OCP Geom_Surface
-
     Returns
     -------
     OCP TopoDS_Face
-        Over the surface's whole parameter range.
-
-    Raises
-    ------
-    KernelError
-        When OCCT cannot bound it.
+        On ``surface`` (a Geom_Surface); KernelError when OCCT cannot bound it.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.Precision import Precision
@@ -232,18 +210,10 @@ def face_of_surface(surface):
 def edge_of_curve(curve):
     """Return an edge on a whole curve.
 
-    Parameters
-    ----------
-    curve : OCP Geom_Curve
-
     Returns
     -------
     OCP TopoDS_Edge
-
-    Raises
-    ------
-    KernelError
-        When OCCT cannot make the edge.
+        On ``curve`` (a Geom_Curve); KernelError when OCCT cannot make it.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 
@@ -259,11 +229,6 @@ def ruled_face(first_curve, second_curve):
     Parameters
     ----------
     first_curve, second_curve : OCP Geom_Curve
-        Over the same parameter range.
-
-    Returns
-    -------
-    OCP TopoDS_Face
     """
     from OCP.BRepFill import BRepFill
 
@@ -277,16 +242,6 @@ def prism(face, vector: np.ndarray):
     ----------
     face : OCP TopoDS_Face
     vector : ndarray, shape (3,), mm
-
-    Returns
-    -------
-    OCP TopoDS_Shape
-        The solid.
-
-    Raises
-    ------
-    KernelError
-        When OCCT cannot sweep the face.
     """
     from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
     from OCP.gp import gp_Vec
@@ -300,19 +255,10 @@ def prism(face, vector: np.ndarray):
 def wire_of_edges(edges: Sequence):
     """Return a wire joining edges given in order along a closed loop.
 
-    Parameters
-    ----------
-    edges : sequence of OCP TopoDS_Edge
-        In order along the loop.
-
     Returns
     -------
     OCP TopoDS_Wire
-
-    Raises
-    ------
-    KernelError
-        When an edge does not join the wire.
+        Of ``edges`` (TopoDS_Edge, in order); KernelError when one does not join.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
 
@@ -334,21 +280,9 @@ def planar_face(origin: np.ndarray, normal: np.ndarray, outer, holes: Sequence =
     Parameters
     ----------
     origin : ndarray, shape (3,), mm
-        A point of the plane.
     normal : ndarray, shape (3,)
-        The plane's normal.
     outer : OCP TopoDS_Wire
-        The outer boundary.
     holes : sequence of OCP TopoDS_Wire, optional
-
-    Returns
-    -------
-    OCP TopoDS_Face
-
-    Raises
-    ------
-    KernelError
-        When OCCT cannot make the face.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
@@ -447,14 +381,9 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
 def shape_list(shapes: Sequence):
     """An OCCT list of shapes (for the Boolean algorithms' arguments and tools).
 
-    Parameters
-    ----------
-    shapes : sequence of OCP TopoDS_Shape
-
     Returns
     -------
-    OCP list of shapes
-        ``List_TopoDS_Shape`` (OCP 8) or ``TopTools_ListOfShape`` (OCP 7.9).
+    ``List_TopoDS_Shape`` (OCP 8) or ``TopTools_ListOfShape`` (OCP 7.9)
     """
     try:
         from OCP.collections import List_TopoDS_Shape as ShapeList
@@ -469,14 +398,9 @@ def shape_list(shapes: Sequence):
 def size_of(shape) -> float:
     """The diagonal of a shape's bounding box, mm (at least 1).
 
-    Parameters
-    ----------
-    shape : OCP TopoDS_Shape
-
     Returns
     -------
     float, mm
-        1 for an empty shape.
     """
     from OCP.Bnd import Bnd_Box
     from OCP.BRepBndLib import BRepBndLib
@@ -599,10 +523,6 @@ def volume_sign_of(shape) -> float:
 def area_of(shape) -> float:
     """Return the surface area of a shape, in mm^2 (adaptive integration).
 
-    Parameters
-    ----------
-    shape : OCP TopoDS_Shape
-
     Returns
     -------
     float, mm^2
@@ -623,11 +543,6 @@ def subshapes(shape, kind: str) -> list:
     ----------
     shape : OCP TopoDS_Shape
     kind : {"face", "edge", "wire", "shell", "solid"}
-
-    Returns
-    -------
-    list of OCP TopoDS_Face, TopoDS_Edge, ...
-        Each distinct sub-shape once, cast to its type.
     """
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
     from OCP.TopExp import TopExp
@@ -648,15 +563,9 @@ def subshapes(shape, kind: str) -> list:
 def is_closed(shape) -> bool:
     """Return whether every edge of the shape bounds exactly two faces (or is a seam).
 
-    Parameters
-    ----------
-    shape : OCP TopoDS_Shape
-
     Returns
     -------
     bool
-        True for a solid (or a shape holding solids) without free edges that BRepCheck finds
-        valid.
     """
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
@@ -683,14 +592,7 @@ def atomic_write(path: os.PathLike | str, write) -> None:
     Parameters
     ----------
     path : str or os.PathLike
-        The target.
     write : callable (str) -> None
-        Writes the file at the path it is given.
-
-    Raises
-    ------
-    ExportError
-        When the target cannot be written (from :func:`dqcad.files.atomic_path`).
     """
     with atomic_path(path) as temporary:
         write(str(temporary))
@@ -699,14 +601,9 @@ def atomic_write(path: os.PathLike | str, write) -> None:
 def product_name(path: os.PathLike | str) -> str:
     """The STEP product name for a file: its stem without hidden-file or temporary parts.
 
-    Parameters
-    ----------
-    path : str or os.PathLike
-
     Returns
     -------
     str
-        ``"dqcad"`` when nothing is left of the name.
     """
     name = os.path.basename(os.fspath(path)).lstrip(".").split(".")[0]
     return name or "dqcad"
@@ -765,15 +662,10 @@ def write_step_file(
 def write_brep_file(shape, path: os.PathLike | str) -> None:
     """Write a shape in OCCT's native .brep format, atomically.
 
-    Parameters
-    ----------
-    shape : OCP TopoDS_Shape
-    path : str or os.PathLike
-
     Raises
     ------
     ExportError
-        When OCCT cannot write the file, or the target cannot be written.
+        When the file cannot be written.
     """
     from OCP.BRepTools import BRepTools
 
@@ -818,14 +710,6 @@ def _flush_c_streams() -> None:
 def read_step_file(path: os.PathLike | str):
     """Read a STEP file and return its shape (one solid or a compound).
 
-    Parameters
-    ----------
-    path : str or os.PathLike
-
-    Returns
-    -------
-    OCP TopoDS_Shape
-
     Raises
     ------
     InputError
@@ -854,11 +738,10 @@ def read_step_file(path: os.PathLike | str):
 def read_brep_file(path: os.PathLike | str):
     """Read an OCCT .brep file.
 
-    Returns
-    -------
-    OCP TopoDS_Shape
-        Read from ``path`` (str or os.PathLike); a missing or unparsable file raises
-        InputError, as :func:`read_step_file` does.
+    Raises
+    ------
+    InputError
+        For a missing file or one OCCT cannot parse.
     """
     from OCP.BRep import BRep_Builder
     from OCP.BRepTools import BRepTools
