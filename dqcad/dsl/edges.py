@@ -1,4 +1,8 @@
-"""Profile edges (lines, circular and elliptic arcs) and closed loops in the XY plane."""
+"""Profile edges (lines, circular and elliptic arcs) and closed loops in the XY plane.
+
+The polygon predicates ``segments_intersect`` and ``point_in_polygon`` live in
+:mod:`dqcad.dsl.planar` and are re-exported here.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +12,7 @@ from typing import Literal
 
 import numpy as np
 
-from dqcad.dsl.planar import signed_area
+from dqcad.dsl.planar import _cross, point_in_polygon, segments_intersect, signed_area
 from dqcad.errors import GeometryError, InputError
 from dqcad.limits import count
 
@@ -83,10 +87,6 @@ def check_parameters(s: object) -> np.ndarray:
             f"index {first}"
         )
     return arr
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def _arc_step(radius: float, chordal: float, angular_rad: float) -> float:
@@ -748,81 +748,12 @@ def _end_points(edge: Edge) -> tuple[tuple[float, float], tuple[float, float]]:
     return tuple(edge.start.tolist()), tuple(edge.end.tolist())
 
 
-def segments_intersect(segments: np.ndarray, adjacent_ok: np.ndarray) -> tuple[int, int] | None:
-    """First pair of crossing or touching segments, or ``None``.
-
-    Parameters
-    ----------
-    segments : (N, 2, 2) float, segment ``k`` runs from ``segments[k, 0]`` to ``segments[k, 1]``.
-    adjacent_ok : (N,) int, for each segment the index of the segment that follows it in its loop
-        (their shared end point is not an intersection).
-    """
-    n = len(segments)
-    a, b = segments[:, 0], segments[:, 1]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    scale = max(1.0, float(np.abs(segments).max()))
-    slack = 1e-12 * scale
-    eps = slack * scale
-    # Sweep along x: in x-sorted order segment k can only meet the ones that start before it ends.
-    order = np.argsort(lo[:, 0], kind="stable")
-    x_start = lo[order, 0]
-    stop = np.searchsorted(x_start, hi[order, 0] + slack, side="right")
-    counts = np.maximum(stop - np.arange(n) - 1, 0)
-    budget = 2_000_000
-    first = 0
-    while first < n:
-        total = np.cumsum(counts[first:])
-        last = first + max(1, int(np.searchsorted(total, budget, side="right")))
-        c = counts[first:last]
-        if c.sum() == 0:
-            first = last
-            continue
-        owner = np.repeat(np.arange(first, last), c)
-        offset = np.arange(len(owner)) - np.repeat(np.cumsum(c) - c, c)
-        ii, jj = order[owner], order[owner + 1 + offset]
-        keep = np.all(lo[ii] <= hi[jj] + slack, axis=-1) & np.all(lo[jj] <= hi[ii] + slack, axis=-1)
-        keep &= (jj != adjacent_ok[ii]) & (ii != adjacent_ok[jj])
-        ii, jj = ii[keep], jj[keep]
-        pa, pb, qa, qb = a[ii], b[ii], a[jj], b[jj]
-        d1 = _cross(pb - pa, qa - pa)
-        d2 = _cross(pb - pa, qb - pa)
-        d3 = _cross(qb - qa, pa - qa)
-        d4 = _cross(qb - qa, pb - qa)
-        hit = (d1 * d2 <= eps) & (d3 * d4 <= eps)
-        if np.any(hit):
-            k = int(np.flatnonzero(hit)[0])
-            return (int(ii[k]), int(jj[k])) if ii[k] < jj[k] else (int(jj[k]), int(ii[k]))
-        first = last
-    return None
-
-
-def point_in_polygon(point: np.ndarray, polygon: np.ndarray) -> bool:
-    """Crossing-number test of one point (2,) against a polygon (n, 2).
-
-    Parameters
-    ----------
-    point : ndarray, shape (2,)
-    polygon : ndarray, shape (n, 2)
-        Corners in order (closed implicitly).
-
-    Returns
-    -------
-    bool
-        True when the point is inside.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from dqcad.dsl.edges import point_in_polygon
-    >>> square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
-    >>> point_in_polygon(np.array([0.5, 0.5]), square)
-    True
-    >>> point_in_polygon(np.array([2.0, 0.5]), square)
-    False
-    """
-    x, y = point
-    p, q = polygon, np.roll(polygon, -1, axis=0)
-    straddle = (p[:, 1] > y) != (q[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = p[:, 0] + (y - p[:, 1]) * (q[:, 0] - p[:, 0]) / (q[:, 1] - p[:, 1])
-    return bool(np.count_nonzero(straddle & (xs > x)) % 2)
+__all__ = [
+    "ArcEdge",
+    "Edge",
+    "LineEdge",
+    "Loop",
+    "point_in_polygon",
+    "polygon_loop",
+    "segments_intersect",
+]

@@ -11,7 +11,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dqcad.dsl.edges import ArcEdge, Loop, point_in_polygon, segments_intersect
+from dqcad.dsl.edges import ArcEdge, Loop
+from dqcad.dsl.planar import point_in_polygon, segments_intersect
 from dqcad.errors import GeometryError, InputError
 from dqcad.tolerances import check_segments
 

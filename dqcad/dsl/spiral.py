@@ -11,11 +11,11 @@ from dqcad.dsl.edges import (
     TAU,
     Edge,
     _arc_step,
-    _cross,
     check_finite_point,
     dense_points,
     mapped_frame,
 )
+from dqcad.dsl.planar import _cross
 from dqcad.errors import InputError
 from dqcad.limits import count
 
