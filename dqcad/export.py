@@ -56,7 +56,7 @@ def _write_stl(
 
 def _stl_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unit normals ``(3, m)`` of the stored (float32) triangles, zero for a triangle of no area."""
-    from dqcad.measures import triangle_geometry
+    from dqcad.measures import triangle_geometry  # with the judge, not at `import dqcad`
 
     return triangle_geometry(points, faces, normals=True)[3]
 

@@ -176,3 +176,15 @@ def test_the_convex_strip_is_a_triangulation_of_the_loop_and_refuses_others():
     clockwise = loop[::-1]
     for other in (twice_round, flat_strip, clockwise):
         assert _convex_strip(other) is None
+
+
+def test_each_lazy_name_of_the_dsl_comes_from_the_module_that_defines_it():
+    import importlib
+
+    import dqcad.dsl
+
+    assert set(dqcad.dsl._HOMES) | {"frames"} == set(dqcad.dsl.__all__)
+    for name, home in dqcad.dsl._HOMES.items():
+        value = getattr(importlib.import_module(f"dqcad.dsl.{home}"), name)
+        assert getattr(dqcad.dsl, name) is value
+        assert getattr(value, "__module__", f"dqcad.dsl.{home}") == f"dqcad.dsl.{home}", name

@@ -12,7 +12,9 @@ from dqcad.dsl.frames import frames
 
 if TYPE_CHECKING:
     from dqcad.dsl.edges import ArcEdge, Edge, LineEdge, Loop  # noqa: F401
-    from dqcad.dsl.framecurve import CurveSamples, FrameCurve, FrameNet, NetSamples  # noqa: F401
+    from dqcad.dsl.frameblend import CurveSamples, NetSamples  # noqa: F401
+    from dqcad.dsl.framecurve import FrameCurve  # noqa: F401
+    from dqcad.dsl.framenet import FrameNet  # noqa: F401
     from dqcad.dsl.frames import (  # noqa: F401
         frame,
         look_at,
@@ -40,7 +42,9 @@ if TYPE_CHECKING:
 #: The module of ``dqcad.dsl`` defining each lazily loaded public name.
 _HOMES: dict[str, str] = {
     **dict.fromkeys(["ArcEdge", "Edge", "LineEdge", "Loop"], "edges"),
-    **dict.fromkeys(["CurveSamples", "FrameCurve", "FrameNet", "NetSamples"], "framecurve"),
+    **dict.fromkeys(["CurveSamples", "NetSamples"], "frameblend"),
+    "FrameCurve": "framecurve",
+    "FrameNet": "framenet",
     **dict.fromkeys(
         ["frame", "look_at", "rotate_about", "rotate_x", "rotate_y", "rotate_z", "screw",
          "translate"],
