@@ -194,7 +194,7 @@ def _sweep_grid(
     if any((p > 1).any() for p in pieces):
         base, index, parameter = split_segments(section.points, index, parameter, pieces)
         local, loops, seam = _placed(base, s, frames, tol, where)
-    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+    extent = math.sqrt(max(float(np.einsum("kni,kni->kn", p, p).max()) for p in local))
     sign = check_folds(list(loops), frames.matrices, frames.t, frames.closed, extent, where, seam)
     check_overlaps(list(loops), list(local), frames.matrices, frames.t, frames.closed, where)
     return SectionGrid(
@@ -251,7 +251,9 @@ def _frames(
     ``extent`` the unscaled one (a change of scale moves section points by that much).
     """
     where = "the sweep path"
-    frames = path_samples(path, closed, samples, tol, where, extent=reach, seam_ok=seam_ok)
+    frames = path_samples(
+        path, closed, samples, tol, where, reach, seam_ok, velocity=align == "tangent"
+    )
     if samples is None and is_frame_curve(path):
         varying = callable(scale) or (
             scale is None and ({"scale_x", "scale_y"} & set(frames.attributes))
@@ -291,7 +293,7 @@ def _placed(
     """The scaled local loops, their world rings and the seam permutation (None: no seam)."""
     _limit_rings(where, len(frames.matrices), points)
     local = tuple(p[None] * scale[:, None, :] for p in points)
-    loops = tuple(place_rings(frames.matrices, p, np.ones_like(scale)) for p in local)
+    loops = tuple(place_rings(frames.matrices, p) for p in local)
     if frames.seam_turn == 0.0:
         return local, loops, None
     # The last ring joins the first ring's section turned by the seam: the section (as the
