@@ -189,3 +189,142 @@ def test_a_chamfer_that_folds_is_refused_naming_the_node(tmp_path):
     with pytest.raises(dqcad.GeometryError, match="chamfered or filleted extrusion.*stl"):
         clip.export(target)
     assert not target.exists()
+
+
+def swept_volume(curve, area, count: int = 20_000) -> float:
+    """Volume of a section of ``area(t)`` mm^2 (centroid on the frame's origin) carried by a
+    frame curve, by the midpoint rule on t in [0, 1]: dV = area * (dp/dt . Z) dt, the turn of
+    a section about its own centroid adding nothing.  dp/dt by central differences of the
+    curve's frames."""
+    t = (np.arange(count) + 0.5) / count
+    h = 1e-6
+    ahead = curve.evaluate(t + h).as_matrix()[:, :3, 3]
+    behind = curve.evaluate(t - h).as_matrix()[:, :3, 3]
+    z_axis = curve.evaluate(t).as_matrix()[:, :3, 2]
+    speed = np.einsum("ij,ij->i", (ahead - behind) / (2 * h), z_axis)
+    return float(np.mean(area(t) * speed))
+
+
+def loop_by_arc_length(pieces, count: int) -> np.ndarray:
+    """``count`` points (count, 2) equally spaced in arc length around a closed loop given as
+    dense point pieces, starting at the first point."""
+    points = np.concatenate(pieces)
+    closed = np.vstack([points, points[:1]])
+    run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+    s = np.arange(count) / count * run[-1]
+    return np.stack([np.interp(s, run, closed[:, 0]), np.interp(s, run, closed[:, 1])], axis=1)
+
+
+def circle_loop(r: float, count: int) -> np.ndarray:
+    a = 2 * np.pi * np.arange(count) / count
+    return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def rounded_rect_loop(w: float, h: float, rho: float, count: int) -> np.ndarray:
+    """A w x h rectangle with corner radius rho, anticlockwise from (w/2, 0) (where the ray
+    from its centre along +X leaves it), equally spaced in arc length."""
+    line = np.linspace(0.0, 1.0, 2000, endpoint=False)[:, None]
+    turn = np.linspace(0.0, np.pi / 2, 2000, endpoint=False)
+    x, y = w / 2 - rho, h / 2 - rho
+    pieces = []
+    corners = [(x, y), (-x, y), (-x, -y), (x, -y)]
+    starts = [(w / 2, 0.0), (x, h / 2), (-w / 2, y), (-x, -h / 2)]
+    for k, ((cx, cy), start) in enumerate(zip(corners, starts, strict=True)):
+        a = np.array(start)
+        b = np.array([cx + rho * np.cos(k * np.pi / 2), cy + rho * np.sin(k * np.pi / 2)])
+        pieces.append(a + line * (b - a))
+        angle = k * np.pi / 2 + turn
+        pieces.append(np.stack([cx + rho * np.cos(angle), cy + rho * np.sin(angle)], axis=1))
+    a = np.array([w / 2, -y])
+    pieces.append(a + line * (np.array([w / 2, 0.0]) - a))
+    return loop_by_arc_length(pieces, count)
+
+
+def shoelace(loops: np.ndarray) -> np.ndarray:
+    """Signed areas (...,) of closed point loops (..., count, 2)."""
+    x, y = loops[..., 0], loops[..., 1]
+    return 0.5 * np.sum(x * np.roll(y, -1, axis=-1) - np.roll(x, -1, axis=-1) * y, axis=-1)
+
+
+def blended_area(loops, weights):
+    """area(t) of sections blended point by point from matched loops with weights(t) (k, n)."""
+    stack = np.stack(loops)  # (n, count, 2)
+
+    def area(t):
+        blend = np.einsum("kn,npc->kpc", weights(t), stack)
+        return shoelace(blend)
+
+    return area
+
+
+def _bounded_volume_check(path, volume, expected):
+    """The B-rep's volume within the reported deviation of its faces (area times it) of the
+    expected one, and within 0.1 %."""
+    from dqcad.kernels import brep, brep_occ
+
+    report = brep.read_face_report(path)
+    area = brep_occ.area_of(reread(path))
+    assert abs(volume - expected) <= area * report["max_deviation_mm"] + 1e-6 * expected
+    assert volume == pytest.approx(expected, rel=1e-3)
+
+
+def test_a_bent_duct_with_walls(tmp_path):
+    # a hollow section along a LERP bend: its faces are exact rational B-splines
+    bend = dqcad.FrameCurve(
+        [
+            dqcad.frame((0, 0, 0)),
+            dqcad.frame((0, 0, 40)),
+            dqcad.frame((40, 0, 40), rotate=(0, 90, 0)),
+        ],
+        method="lerp",
+    )
+    duct = dqcad.sweep(dqcad.annulus(8, 6.5), bend)
+    path = tmp_path / "duct.step"
+    volume = _accepted_everywhere(duct, path)
+    expected = swept_volume(bend, lambda t: np.full_like(t, np.pi * (8**2 - 6.5**2)))
+    _bounded_volume_check(path, volume, expected)
+
+
+def test_a_rectangle_to_circle_duct_with_walls(tmp_path):
+    # a loft of two hollow sections whose edges differ: matched by arc length from +X
+    axis = dqcad.FrameCurve([dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, 40))], method="lerp")
+    square = dqcad.rect(20, 20, radius=3) - dqcad.rect(17, 17, radius=1.5)
+    duct = dqcad.loft([square, dqcad.annulus(10, 8.5)], axis)
+    path = tmp_path / "transition.step"
+    volume = _accepted_everywhere(duct, path)
+    count = 20_000
+    outer = blended_area(
+        [rounded_rect_loop(20, 20, 3, count), circle_loop(10, count)],
+        lambda t: np.stack([1 - t, t], axis=1),
+    )
+    inner = blended_area(
+        [rounded_rect_loop(17, 17, 1.5, count), circle_loop(8.5, count)],
+        lambda t: np.stack([1 - t, t], axis=1),
+    )
+    expected = swept_volume(axis, lambda t: outer(t) - inner(t), 2_000)
+    _bounded_volume_check(path, volume, expected)
+
+
+def test_a_circle_to_rounded_rectangle_handle(tmp_path):
+    # a round grip flattening into a blade along a bent LERP Bezier of three frames
+    path_curve = dqcad.FrameCurve(
+        [
+            dqcad.frame((0, 0, 0)),
+            dqcad.frame((0, 0, 30), rotate=(0, 30, 0)),
+            dqcad.frame((25, 0, 55), rotate=(0, 60, 0)),
+        ],
+        method="lerp",
+    )
+    sections = [dqcad.circle(6), dqcad.circle(6), dqcad.rect(16, 8, radius=2)]
+    handle = dqcad.loft(sections, path_curve)
+    path = tmp_path / "handle.step"
+    volume = _accepted_everywhere(handle, path)
+    count = 20_000
+    area = blended_area(
+        [circle_loop(6, count), circle_loop(6, count), rounded_rect_loop(16, 8, 2, count)],
+        lambda t: np.stack([(1 - t) ** 2, 2 * t * (1 - t), t**2], axis=1),
+    )
+    # the loft matches the two edge structures by a resampling of the loops to a common count,
+    # which this continuous arc-length model follows to within 0.1 % of the volume (the mesh
+    # volume converges to within 0.02 % of the B-rep's as its tolerance shrinks)
+    assert volume == pytest.approx(swept_volume(path_curve, area, 4_000), rel=2e-3)
