@@ -328,3 +328,36 @@ def test_a_circle_to_rounded_rectangle_handle(tmp_path):
     # which this continuous arc-length model follows to within 0.1 % of the volume (the mesh
     # volume converges to within 0.02 % of the B-rep's as its tolerance shrinks)
     assert volume == pytest.approx(swept_volume(path_curve, area, 4_000), rel=2e-3)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known bug: OCCT's solid classifier calls the infinite point IN for this solid, so "
+    "the STEP reader reverses its shell (negative volume after STEPControl_Reader)",
+)
+def test_an_internal_thread_reads_back_outside_out(tmp_path):
+    tap = dqcad.parts.thread("M6", 10, internal=True)  # no run-out: the basic profile throughout
+    path = tmp_path / "tap.step"
+    tap.export(path)
+    solids, closed, volume = judge(reread(path), THREAD_CHECKS)
+    assert solids == 1 and closed
+    assert volume == pytest.approx(iso_section_area(6, 1) * 10, rel=2e-3)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known bug: the Boolean's section edges lag their pcurves by up to 1.6e-7 mm; the "
+    "STEP reader gives them 1e-7 mm and the argument analyzer finds them off their faces",
+)
+def test_a_thick_saddle_panel_with_holes_cut(tmp_path):
+    side, thickness, r = 60.0, 2.0, 4.0
+    u = np.linspace(-side / 2, side / 2, 4)
+    grid = np.stack(np.broadcast_arrays(u[:, None], u[None, :], 0 * u[:, None]), axis=-1)
+    grid[..., 2] = (grid[..., 0] ** 2 - grid[..., 1] ** 2) / 80  # control points of a saddle
+    panel = dqcad.thicken(dqcad.FrameNet.from_points(grid), thickness)
+    centres = [(-15, -15), (15, 15), (-15, 15), (15, -15)]
+    for x, y in centres:
+        panel = panel - dqcad.cylinder(r, 40, center=True).moved(dqcad.translate(x, y, 0))
+    path = tmp_path / "panel.step"
+    volume = _accepted_everywhere(panel, path)
+    assert volume > 0
