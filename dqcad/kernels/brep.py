@@ -16,6 +16,7 @@ from dqcad.errors import (
     KernelError,
 )
 from dqcad.kernels.brep_nodes import sweep_shape, thicken_shape
+from dqcad.kernels.brep_sections import tighten_sections
 from dqcad.tolerances import Tolerance, as_tolerance, get_brep_tolerance, get_tolerance
 
 __all__ = [
@@ -478,6 +479,9 @@ def boolean(kind: str, parts: list) -> Any:
             )
         result = algorithm.Shape()
     result = _unify(result)
+    # the section edges, approximated to about the STEP reader's tolerance floor, rebuilt so
+    # that they stay on their faces when the file is read back
+    result, _ = tighten_sections(result)
     solids = occ.subshapes(result, "solid")
     if not solids or occ.volume_sign_of(result) <= 0.0:
         raise GeometryError(

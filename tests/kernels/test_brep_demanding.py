@@ -330,12 +330,9 @@ def test_a_circle_to_rounded_rectangle_handle(tmp_path):
     assert volume == pytest.approx(swept_volume(path_curve, area, 4_000), rel=2e-3)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug: OCCT's solid classifier calls the infinite point IN for this solid, so "
-    "the STEP reader reverses its shell (negative volume after STEPControl_Reader)",
-)
 def test_an_internal_thread_reads_back_outside_out(tmp_path):
+    # OCCT's reader orients a read shell by classifying the point at infinity from the shell's
+    # first face; from this thread's flank it read the solid inside out (negative volume)
     tap = dqcad.parts.thread("M6", 10, internal=True)  # no run-out: the basic profile throughout
     path = tmp_path / "tap.step"
     tap.export(path)
@@ -344,20 +341,42 @@ def test_an_internal_thread_reads_back_outside_out(tmp_path):
     assert volume == pytest.approx(iso_section_area(6, 1) * 10, rel=2e-3)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug: the Boolean's section edges lag their pcurves by up to 1.6e-7 mm; the "
-    "STEP reader gives them 1e-7 mm and the argument analyzer finds them off their faces",
-)
 def test_a_thick_saddle_panel_with_holes_cut(tmp_path):
+    # a LERP frame net of translations (a saddle), thickened 2 mm along Z, drilled 4 times: the
+    # Boolean's section edges must stay on the exact rational sheets after the round trip
     side, thickness, r = 60.0, 2.0, 4.0
-    u = np.linspace(-side / 2, side / 2, 4)
-    grid = np.stack(np.broadcast_arrays(u[:, None], u[None, :], 0 * u[:, None]), axis=-1)
-    grid[..., 2] = (grid[..., 0] ** 2 - grid[..., 1] ** 2) / 80  # control points of a saddle
-    panel = dqcad.thicken(dqcad.FrameNet.from_points(grid), thickness)
-    centres = [(-15, -15), (15, 15), (-15, 15), (15, -15)]
-    for x, y in centres:
+    xy = np.linspace(-side / 2, side / 2, 4)
+    rows = [[dqcad.frame((x, y, (x * x - y * y) / 80)) for y in xy] for x in xy]
+    panel = dqcad.thicken(dqcad.FrameNet(rows, method="lerp"), thickness, along="z")
+    for x, y in [(-15, -15), (15, 15), (-15, 15), (15, -15)]:
         panel = panel - dqcad.cylinder(r, 40, center=True).moved(dqcad.translate(x, y, 0))
-    path = tmp_path / "panel.step"
-    volume = _accepted_everywhere(panel, path)
-    assert volume > 0
+    volume = _accepted_everywhere(panel, tmp_path / "panel.step")
+    # the net's x and y are linear in (u, v) and the sheets are its points +-1 mm along Z:
+    # every vertical line through the square crosses 2 mm of material, none in a hole
+    assert volume == pytest.approx(thickness * (side**2 - 4 * np.pi * r**2), rel=1e-7)
+
+
+def _cross_bore(big: float, small: float, count: int = 200_000) -> float:
+    """Volume common to a solid cylinder of radius ``big`` and one of radius ``small`` whose
+    axes cross at right angles: the integral over y of 4 sqrt(big^2 - y^2) sqrt(small^2 - y^2),
+    by the midpoint rule."""
+    y = ((np.arange(count) + 0.5) / count * 2 - 1) * small
+    return float(np.mean(4 * np.sqrt(big**2 - y**2) * np.sqrt(small**2 - y**2)) * 2 * small)
+
+
+def test_an_exact_sweep_cut_by_a_box_and_a_cylinder(tmp_path):
+    # a twisted LERP sweep: exact rational faces of a straight tube, drilled across and notched
+    outer, inner, drill = 8.0, 6.5, 3.0
+    axis = dqcad.FrameCurve(
+        [dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, 40), rotate=(0, 0, 90))], method="lerp"
+    )
+    tube = dqcad.sweep(dqcad.annulus(outer, inner), axis)
+    bore = dqcad.cylinder(drill, 30, center=True).moved(
+        dqcad.translate(0, 0, 20) * dqcad.rotate_y(90)
+    )
+    notch = dqcad.box((20, 20, 20)).moved(dqcad.translate(0, -10, 30))  # x > 0 above z = 30
+    part = tube - bore - notch
+    volume = _accepted_everywhere(part, tmp_path / "tube.step")
+    ring = np.pi * (outer**2 - inner**2)
+    expected = ring * (40 - 10 / 2) - (_cross_bore(outer, drill) - _cross_bore(inner, drill))
+    assert volume == pytest.approx(expected, rel=1e-6)
