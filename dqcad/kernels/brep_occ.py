@@ -543,7 +543,8 @@ def readable_orientation(shape):
     Parameters
     ----------
     shape : TopoDS_Shape
-        A solid or a compound of solids (anything else is returned as it is).
+        A solid or a compound of solids (anything else is returned as it is; a solid with
+        voids too).
 
     Returns
     -------
@@ -554,7 +555,7 @@ def readable_orientation(shape):
     from OCP.GeomAbs import GeomAbs_SurfaceType
     from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_FACE, TopAbs_SOLID
     from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Shell, TopoDS_Solid
+    from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Iterator, TopoDS_Shell, TopoDS_Solid
 
     builder = BRep_Builder()
 
@@ -582,12 +583,18 @@ def readable_orientation(shape):
 
     if shape.ShapeType() == TopAbs_SOLID:
         return reordered(TopoDS.Solid(shape))
-    if shape.ShapeType() != TopAbs_COMPOUND or not subshapes(shape, "solid"):
+    if shape.ShapeType() != TopAbs_COMPOUND:
+        return shape
+    children, iterator = [], TopoDS_Iterator(shape)
+    while iterator.More():
+        children.append(iterator.Value())
+        iterator.Next()
+    if not children or any(child.ShapeType() != TopAbs_SOLID for child in children):
         return shape
     compound = TopoDS_Compound()
     builder.MakeCompound(compound)
-    for solid in subshapes(shape, "solid"):
-        builder.Add(compound, reordered(solid))
+    for child in children:
+        builder.Add(compound, reordered(TopoDS.Solid(child)))
     return compound
 
 

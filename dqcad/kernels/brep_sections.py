@@ -67,16 +67,14 @@ def _on_both(surfaces, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         surface.D1(float(u), float(v), point, du, dv)
         return np.array(point.Coord()), np.array([du.Coord(), dv.Coord()]).T
 
-    for _ in range(NEWTON_STEPS):
+    for step in range(NEWTON_STEPS + 1):
         p1, j1 = d1(surfaces[0], uv[0], uv[1])
         p2, j2 = d1(surfaces[1], uv[2], uv[3])
         gap = p1 - p2
-        if float(np.linalg.norm(gap)) < 1e-12:
+        if step == NEWTON_STEPS or float(np.linalg.norm(gap)) < 1e-11:
             break
-        jacobian = np.hstack([j1, -j2])  # (3, 4)
-        uv = uv - np.linalg.lstsq(jacobian, gap, rcond=None)[0]
-    p1, _ = d1(surfaces[0], uv[0], uv[1])
-    p2, _ = d1(surfaces[1], uv[2], uv[3])
+        jacobian = np.hstack([j1, -j2])  # (3, 4): the minimum-norm step J^T (J J^T)^-1 gap
+        uv = uv - jacobian.T @ np.linalg.solve(jacobian @ jacobian.T, gap)
     return uv, 0.5 * (p1 + p2)
 
 
@@ -176,7 +174,7 @@ def _section_edges(shape, samples: int) -> list:
     return edges
 
 
-def tighten_sections(shape, samples: int = 400) -> tuple:
+def tighten_sections(shape, samples: int = 200) -> tuple:
     """Rebuild every edge between two faces whose curves deviate by more than
     :data:`TIGHTEN_ABOVE` from each other, from points on both faces' surfaces.
 
@@ -200,23 +198,30 @@ def tighten_sections(shape, samples: int = 400) -> tuple:
         How many edges were rebuilt.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
+    from OCP.TopoDS import TopoDS
 
-    if not _section_edges(shape, samples):
+    found = _section_edges(shape, samples)
+    if not found:
         return shape, 0
-    shape = BRepBuilderAPI_Copy(shape, False, False).Shape()  # new topology, shared geometry
+    copy = BRepBuilderAPI_Copy(shape, False, False)  # new topology, shared geometry
     rebuilt = 0
-    for edge, faces, before in _section_edges(shape, samples):
-        kept, best = _current(edge, faces), before
-        for count in POINT_COUNTS:
+    for edge, faces, before in found:
+        edge = TopoDS.Edge(copy.ModifiedShape(edge))
+        faces = [TopoDS.Face(copy.ModifiedShape(face)) for face in faces]
+        kept, best, count = _current(edge, faces), before, POINT_COUNTS[0]
+        while count <= POINT_COUNTS[-1]:
             curves = _rebuild(edge, faces, count)
             if curves is None:
-                continue
+                break
             _install(edge, faces, curves)
             now = max(_deviation(edge, face, samples) for face in faces)
             if now < best:
                 kept, best = curves, now
             if best <= TIGHTEN_ABOVE:
                 break
+            # a cubic interpolant's error falls as the fourth power of its spacing
+            factor = (now / TIGHTEN_ABOVE) ** 0.25 * 1.2 if now < before else 2.0
+            count = next((c for c in POINT_COUNTS if c >= count * factor), POINT_COUNTS[-1] + 1)
         _install(edge, faces, kept)
         rebuilt += best < before
-    return shape, rebuilt
+    return copy.Shape(), rebuilt

@@ -380,3 +380,77 @@ def test_an_exact_sweep_cut_by_a_box_and_a_cylinder(tmp_path):
     ring = np.pi * (outer**2 - inner**2)
     expected = ring * (40 - 10 / 2) - (_cross_bore(outer, drill) - _cross_bore(inner, drill))
     assert volume == pytest.approx(expected, rel=1e-6)
+
+
+def _offset_sheet(net, u, v):
+    """Points P (ku, kv, 3) of a net's point surface, dP/du, dP/dv, its unit normal N and
+    dN/du, dN/dv, by central differences of the net's frames' origins."""
+    h = 1e-6
+
+    def at(du, dv):
+        return net.evaluate(np.clip(u + du, 0, 1), np.clip(v + dv, 0, 1)).as_matrix()[..., :3, 3]
+
+    def normal(du, dv):
+        pu = (at(du + h, dv) - at(du - h, dv)) / (2 * h)
+        pv = (at(du, dv + h) - at(du, dv - h)) / (2 * h)
+        n = np.cross(pu, pv)
+        return pu, pv, n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+    pu, pv, n = normal(0, 0)
+    nu = (normal(h, 0)[2] - normal(-h, 0)[2]) / (2 * h)
+    nv = (normal(0, h)[2] - normal(0, -h)[2]) / (2 * h)
+    return at(0, 0), pu, pv, n, nu, nv
+
+
+def _offset_jacobian(sheet, w):
+    """|det d(P + w N)/d(u, v, w)| (ku, kv) at offset w along the unit normal."""
+    _, pu, pv, n, nu, nv = sheet
+    return np.abs(np.einsum("...i,...i->...", np.cross(pu + w * nu, pv + w * nv), n))
+
+
+def test_a_dome_sheet_thickened_along_its_normals_and_drilled(tmp_path):
+    # a ScLERP net through a dome's points (fitted faces), 2 mm thick along its true normals,
+    # with three vertical holes: the section edges cross fitted faces
+    side, thickness, r = 50.0, 2.0, 3.0
+    xy = np.linspace(-side / 2, side / 2, 4)
+    grid = np.array([[(x, y, 12 - (x * x + y * y) / 60) for y in xy] for x in xy])
+    net = dqcad.FrameNet.from_points(grid)
+    dome = dqcad.thicken(net, thickness)
+    holes = [(-10.0, -8.0), (9.0, -6.0), (0.0, 11.0)]
+    for x, y in holes:
+        dome = dome - dqcad.cylinder(r, 60, center=True).moved(dqcad.translate(x, y, 0))
+    path = tmp_path / "dome.step"
+    volume = _accepted_everywhere(dome, path)
+    # the plate: Gauss-Legendre in u, v and w (the Jacobian is quadratic in w)
+    nodes, weights = np.polynomial.legendre.leggauss(48)
+    gu, gw = (nodes + 1) / 2, weights / 2
+    sheet = _offset_sheet(net, gu, gu)
+    wn, ww = np.polynomial.legendre.leggauss(2)
+    plate = sum(
+        c
+        * thickness
+        / 2
+        * np.einsum("i,j,ij->", gw, gw, _offset_jacobian(sheet, thickness / 2 * s))
+        for s, c in zip(wn, ww, strict=True)
+    )
+    # each hole: the midpoint rule over a patch of (u, v, w) around it, counting what lies in
+    # it; derivatives by central differences on the patch's own grid
+    removed = 0.0
+    count, layers = 160, 16
+    w = ((np.arange(layers) + 0.5) / layers - 0.5) * thickness
+    step = 4 * r / side / count
+    for x, y in holes:
+        lo = (np.array([x, y]) - 2 * r + side / 2) / side
+        u, v = lo[0] + step * (np.arange(count) + 0.5), lo[1] + step * (np.arange(count) + 0.5)
+        p = net.evaluate(u, v).as_matrix()[..., :3, 3]
+        pu, pv = np.gradient(p, u, v, axis=(0, 1))
+        n = np.cross(pu, pv)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        nu, nv = np.gradient(n, u, v, axis=(0, 1))
+        for offset in w:
+            point = p + offset * n
+            inside = np.hypot(point[..., 0] - x, point[..., 1] - y) < r
+            assert not inside[[0, -1]].any() and not inside[:, [0, -1]].any()  # patch holds it
+            jacobian = _offset_jacobian((p, pu, pv, n, nu, nv), offset)
+            removed += np.sum(jacobian * inside) * step**2 * thickness / layers
+    _bounded_volume_check(path, volume, plate - removed)
