@@ -240,19 +240,19 @@ def rounded_rect_loop(w: float, h: float, rho: float, count: int) -> np.ndarray:
     return loop_by_arc_length(pieces, count)
 
 
-def shoelace(loops: np.ndarray) -> np.ndarray:
-    """Signed areas (...,) of closed point loops (..., count, 2)."""
-    x, y = loops[..., 0], loops[..., 1]
-    return 0.5 * np.sum(x * np.roll(y, -1, axis=-1) - np.roll(x, -1, axis=-1) * y, axis=-1)
-
-
 def blended_area(loops, weights):
-    """area(t) of sections blended point by point from matched loops with weights(t) (k, n)."""
-    stack = np.stack(loops)  # (n, count, 2)
+    """area(t) of sections blended point by point from matched loops with weights(t) (k, n).
+
+    The shoelace area of a blend is a quadratic form in the weights: ``w M w`` with ``M`` the
+    symmetrised mixed shoelace areas of every pair of loops."""
+    x = np.stack([loop[:, 0] for loop in loops])  # (n, count)
+    y = np.stack([loop[:, 1] for loop in loops])
+    mixed = 0.5 * (x @ np.roll(y, -1, axis=1).T - y @ np.roll(x, -1, axis=1).T)
+    mixed = 0.5 * (mixed + mixed.T)
 
     def area(t):
-        blend = np.einsum("kn,npc->kpc", weights(t), stack)
-        return shoelace(blend)
+        w = weights(t)
+        return np.einsum("kn,nm,km->k", w, mixed, w)
 
     return area
 
