@@ -16,7 +16,7 @@ from dqcad.errors import (
     KernelError,
 )
 from dqcad.kernels.brep_nodes import sweep_shape, thicken_shape
-from dqcad.kernels.brep_sections import tighten_sections
+from dqcad.kernels.brep_readback import tighten_sections
 from dqcad.tolerances import Tolerance, as_tolerance, get_brep_tolerance, get_tolerance
 
 __all__ = [

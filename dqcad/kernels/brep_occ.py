@@ -609,85 +609,6 @@ def product_name(path: os.PathLike | str) -> str:
     return name or "dqcad"
 
 
-def _classified_outside(solid) -> bool:
-    """Whether OCCT's solid classifier puts the point at infinity outside the solid."""
-    from OCP.BRepClass3d import BRepClass3d_SolidClassifier
-    from OCP.TopAbs import TopAbs_OUT
-
-    classifier = BRepClass3d_SolidClassifier(solid)
-    classifier.PerformInfinitePoint(1e-7)
-    return classifier.State() == TopAbs_OUT
-
-
-def readable_orientation(shape):
-    """The shape with each one-shell solid's faces reordered so that a STEP reader keeps it.
-
-    OCCT's STEP reader (FreeCAD's too) orients every closed shell it reads by classifying the
-    point at infinity, which probes along the normal of the shell's first face; a probe that
-    grazes other faces (a thread's flank, whose normal ray crosses the next ridge) calls it
-    inside, and the reader turns a correct solid inside out.  A solid the classifier already
-    gets right is kept as it is; otherwise its shell is rebuilt starting from the first face,
-    planes tried first, whose probe gets it right.  The faces, their orientations and the
-    solid are unchanged.
-
-    Parameters
-    ----------
-    shape : TopoDS_Shape
-        A solid or a compound of solids (anything else is returned as it is; a solid with
-        voids too).
-
-    Returns
-    -------
-    TopoDS_Shape
-    """
-    from OCP.BRep import BRep_Builder
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_SurfaceType
-    from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_FACE, TopAbs_SOLID
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Iterator, TopoDS_Shell, TopoDS_Solid
-
-    builder = BRep_Builder()
-
-    def reordered(solid):
-        if len(subshapes(solid, "shell")) != 1 or _classified_outside(solid):
-            return solid
-        faces, explorer = [], TopExp_Explorer(solid, TopAbs_FACE)
-        while explorer.More():
-            faces.append(TopoDS.Face(explorer.Current()))
-            explorer.Next()
-        plane = GeomAbs_SurfaceType.GeomAbs_Plane
-        flat = [i for i, f in enumerate(faces) if BRepAdaptor_Surface(f).GetType() == plane]
-        for first in flat + [i for i in range(len(faces)) if i not in flat]:
-            shell = TopoDS_Shell()
-            builder.MakeShell(shell)
-            for face in [faces[first]] + faces[:first] + faces[first + 1 :]:
-                builder.Add(shell, face)
-            shell.Closed(True)
-            candidate = TopoDS_Solid()
-            builder.MakeSolid(candidate)
-            builder.Add(candidate, shell)
-            if _classified_outside(candidate):
-                return candidate
-        return solid
-
-    if shape.ShapeType() == TopAbs_SOLID:
-        return reordered(TopoDS.Solid(shape))
-    if shape.ShapeType() != TopAbs_COMPOUND:
-        return shape
-    children, iterator = [], TopoDS_Iterator(shape)
-    while iterator.More():
-        children.append(iterator.Value())
-        iterator.Next()
-    if not children or any(child.ShapeType() != TopAbs_SOLID for child in children):
-        return shape
-    compound = TopoDS_Compound()
-    builder.MakeCompound(compound)
-    for child in children:
-        builder.Add(compound, reordered(TopoDS.Solid(child)))
-    return compound
-
-
 def write_step_file(
     shape, path: os.PathLike | str, name: str = "dqcad", description: str | None = None
 ) -> None:
@@ -722,6 +643,8 @@ def write_step_file(
         # tolerance of the shape, not their average, or the section edges of a Boolean read
         # back as off their faces (FreeCAD's check: InvalidCurveOnSurface).
         Interface_Static.SetIVal_s("write.precision.mode", 1)
+        from dqcad.kernels.brep_readback import readable_orientation
+
         readable = readable_orientation(shape)
         status = writer.Transfer(readable, STEPControl_StepModelType.STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:

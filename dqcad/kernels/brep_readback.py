@@ -1,4 +1,5 @@
-"""Section edges of a Boolean that stay on their faces through a STEP round trip.
+"""What keeps a B-rep whole through OCCT's STEP reader (FreeCAD's too): section edges that stay
+on their faces, and shells that are not read inside out.
 
 A STEP file stores no edge tolerance.  OCCT's reader (FreeCAD's too) gives every edge the
 confusion tolerance, :data:`READER_TOLERANCE`, and raises it only to the deviation it samples
@@ -13,6 +14,10 @@ and the edges that survive the writer do not survive the reader.
 sample of the edge is moved onto both surfaces by Newton's method, and the 3D curve and the two
 pcurves interpolate those points at one set of chord-length parameters, densely enough that they
 agree within half the reader's floor.
+
+The reader also orients every closed shell by classifying the point at infinity, probing from
+the shell's first face; :func:`readable_orientation` starts a shell from a face whose probe
+gets it right.
 """
 
 from __future__ import annotations
@@ -225,3 +230,84 @@ def tighten_sections(shape, samples: int = 200) -> tuple:
         _install(edge, faces, kept)
         rebuilt += best < before
     return copy.Shape(), rebuilt
+
+
+def _classified_outside(solid) -> bool:
+    """Whether OCCT's solid classifier puts the point at infinity outside the solid."""
+    from OCP.BRepClass3d import BRepClass3d_SolidClassifier
+    from OCP.TopAbs import TopAbs_OUT
+
+    classifier = BRepClass3d_SolidClassifier(solid)
+    classifier.PerformInfinitePoint(1e-7)
+    return classifier.State() == TopAbs_OUT
+
+
+def readable_orientation(shape):
+    """The shape with each one-shell solid's faces reordered so that a STEP reader keeps it.
+
+    OCCT's STEP reader (FreeCAD's too) orients every closed shell it reads by classifying the
+    point at infinity, which probes along the normal of the shell's first face; a probe that
+    grazes other faces (a thread's flank, whose normal ray crosses the next ridge) calls it
+    inside, and the reader turns a correct solid inside out.  A solid the classifier already
+    gets right is kept as it is; otherwise its shell is rebuilt starting from the first face,
+    planes tried first, whose probe gets it right.  The faces, their orientations and the
+    solid are unchanged.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape
+        A solid or a compound of solids (anything else is returned as it is; a solid with
+        voids too).
+
+    Returns
+    -------
+    TopoDS_Shape
+    """
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+    from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_FACE, TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Iterator, TopoDS_Shell, TopoDS_Solid
+
+    from dqcad.kernels.brep_occ import subshapes
+
+    builder = BRep_Builder()
+
+    def reordered(solid):
+        if len(subshapes(solid, "shell")) != 1 or _classified_outside(solid):
+            return solid
+        faces, explorer = [], TopExp_Explorer(solid, TopAbs_FACE)
+        while explorer.More():
+            faces.append(TopoDS.Face(explorer.Current()))
+            explorer.Next()
+        plane = GeomAbs_SurfaceType.GeomAbs_Plane
+        flat = [i for i, f in enumerate(faces) if BRepAdaptor_Surface(f).GetType() == plane]
+        for first in flat + [i for i in range(len(faces)) if i not in flat]:
+            shell = TopoDS_Shell()
+            builder.MakeShell(shell)
+            for face in [faces[first]] + faces[:first] + faces[first + 1 :]:
+                builder.Add(shell, face)
+            shell.Closed(True)
+            candidate = TopoDS_Solid()
+            builder.MakeSolid(candidate)
+            builder.Add(candidate, shell)
+            if _classified_outside(candidate):
+                return candidate
+        return solid
+
+    if shape.ShapeType() == TopAbs_SOLID:
+        return reordered(TopoDS.Solid(shape))
+    if shape.ShapeType() != TopAbs_COMPOUND:
+        return shape
+    children, iterator = [], TopoDS_Iterator(shape)
+    while iterator.More():
+        children.append(iterator.Value())
+        iterator.Next()
+    if not children or any(child.ShapeType() != TopAbs_SOLID for child in children):
+        return shape
+    compound = TopoDS_Compound()
+    builder.MakeCompound(compound)
+    for child in children:
+        builder.Add(compound, reordered(TopoDS.Solid(child)))
+    return compound
