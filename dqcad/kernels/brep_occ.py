@@ -643,7 +643,10 @@ def write_step_file(
         # tolerance of the shape, not their average, or the section edges of a Boolean read
         # back as off their faces (FreeCAD's check: InvalidCurveOnSurface).
         Interface_Static.SetIVal_s("write.precision.mode", 1)
-        status = writer.Transfer(shape, STEPControl_StepModelType.STEPControl_AsIs)
+        from dqcad.kernels.brep_readback import readable_orientation
+
+        readable = readable_orientation(shape)
+        status = writer.Transfer(readable, STEPControl_StepModelType.STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelError(f"OCCT could not translate the shape to STEP (status {status})")
         if description:

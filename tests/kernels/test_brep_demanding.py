@@ -189,3 +189,268 @@ def test_a_chamfer_that_folds_is_refused_naming_the_node(tmp_path):
     with pytest.raises(dqcad.GeometryError, match="chamfered or filleted extrusion.*stl"):
         clip.export(target)
     assert not target.exists()
+
+
+def swept_volume(curve, area, count: int = 20_000) -> float:
+    """Volume of a section of ``area(t)`` mm^2 (centroid on the frame's origin) carried by a
+    frame curve, by the midpoint rule on t in [0, 1]: dV = area * (dp/dt . Z) dt, the turn of
+    a section about its own centroid adding nothing.  dp/dt by central differences of the
+    curve's frames."""
+    t = (np.arange(count) + 0.5) / count
+    h = 1e-6
+    ahead = curve.evaluate(t + h).as_matrix()[:, :3, 3]
+    behind = curve.evaluate(t - h).as_matrix()[:, :3, 3]
+    z_axis = curve.evaluate(t).as_matrix()[:, :3, 2]
+    speed = np.einsum("ij,ij->i", (ahead - behind) / (2 * h), z_axis)
+    return float(np.mean(area(t) * speed))
+
+
+def loop_by_arc_length(pieces, count: int) -> np.ndarray:
+    """``count`` points (count, 2) equally spaced in arc length around a closed loop given as
+    dense point pieces, starting at the first point."""
+    points = np.concatenate(pieces)
+    closed = np.vstack([points, points[:1]])
+    run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+    s = np.arange(count) / count * run[-1]
+    return np.stack([np.interp(s, run, closed[:, 0]), np.interp(s, run, closed[:, 1])], axis=1)
+
+
+def circle_loop(r: float, count: int) -> np.ndarray:
+    a = 2 * np.pi * np.arange(count) / count
+    return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def rounded_rect_loop(w: float, h: float, rho: float, count: int) -> np.ndarray:
+    """A w x h rectangle with corner radius rho, anticlockwise from (w/2, 0) (where the ray
+    from its centre along +X leaves it), equally spaced in arc length."""
+    line = np.linspace(0.0, 1.0, 2000, endpoint=False)[:, None]
+    turn = np.linspace(0.0, np.pi / 2, 2000, endpoint=False)
+    x, y = w / 2 - rho, h / 2 - rho
+    pieces = []
+    corners = [(x, y), (-x, y), (-x, -y), (x, -y)]
+    starts = [(w / 2, 0.0), (x, h / 2), (-w / 2, y), (-x, -h / 2)]
+    for k, ((cx, cy), start) in enumerate(zip(corners, starts, strict=True)):
+        a = np.array(start)
+        b = np.array([cx + rho * np.cos(k * np.pi / 2), cy + rho * np.sin(k * np.pi / 2)])
+        pieces.append(a + line * (b - a))
+        angle = k * np.pi / 2 + turn
+        pieces.append(np.stack([cx + rho * np.cos(angle), cy + rho * np.sin(angle)], axis=1))
+    a = np.array([w / 2, -y])
+    pieces.append(a + line * (np.array([w / 2, 0.0]) - a))
+    return loop_by_arc_length(pieces, count)
+
+
+def blended_area(loops, weights):
+    """area(t) of sections blended point by point from matched loops with weights(t) (k, n).
+
+    The shoelace area of a blend is a quadratic form in the weights: ``w M w`` with ``M`` the
+    symmetrised mixed shoelace areas of every pair of loops."""
+    x = np.stack([loop[:, 0] for loop in loops])  # (n, count)
+    y = np.stack([loop[:, 1] for loop in loops])
+    mixed = 0.5 * (x @ np.roll(y, -1, axis=1).T - y @ np.roll(x, -1, axis=1).T)
+    mixed = 0.5 * (mixed + mixed.T)
+
+    def area(t):
+        w = weights(t)
+        return np.einsum("kn,nm,km->k", w, mixed, w)
+
+    return area
+
+
+def _bounded_volume_check(path, volume, expected):
+    """The B-rep's volume within the reported deviation of its faces (area times it) of the
+    expected one, and within 0.1 %."""
+    from dqcad.kernels import brep, brep_occ
+
+    report = brep.read_face_report(path)
+    area = brep_occ.area_of(reread(path))
+    assert abs(volume - expected) <= area * report["max_deviation_mm"] + 1e-6 * expected
+    assert volume == pytest.approx(expected, rel=1e-3)
+
+
+def test_a_bent_duct_with_walls(tmp_path):
+    # a hollow section along a LERP bend: its faces are exact rational B-splines
+    bend = dqcad.FrameCurve(
+        [
+            dqcad.frame((0, 0, 0)),
+            dqcad.frame((0, 0, 40)),
+            dqcad.frame((40, 0, 40), rotate=(0, 90, 0)),
+        ],
+        method="lerp",
+    )
+    duct = dqcad.sweep(dqcad.annulus(8, 6.5), bend)
+    path = tmp_path / "duct.step"
+    volume = _accepted_everywhere(duct, path)
+    expected = swept_volume(bend, lambda t: np.full_like(t, np.pi * (8**2 - 6.5**2)))
+    _bounded_volume_check(path, volume, expected)
+
+
+def test_a_rectangle_to_circle_duct_with_walls(tmp_path):
+    # a loft of two hollow sections whose edges differ: matched by arc length from +X
+    axis = dqcad.FrameCurve([dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, 40))], method="lerp")
+    square = dqcad.rect(20, 20, radius=3) - dqcad.rect(17, 17, radius=1.5)
+    duct = dqcad.loft([square, dqcad.annulus(10, 8.5)], axis)
+    path = tmp_path / "transition.step"
+    volume = _accepted_everywhere(duct, path)
+    count = 20_000
+    outer = blended_area(
+        [rounded_rect_loop(20, 20, 3, count), circle_loop(10, count)],
+        lambda t: np.stack([1 - t, t], axis=1),
+    )
+    inner = blended_area(
+        [rounded_rect_loop(17, 17, 1.5, count), circle_loop(8.5, count)],
+        lambda t: np.stack([1 - t, t], axis=1),
+    )
+    expected = swept_volume(axis, lambda t: outer(t) - inner(t), 2_000)
+    _bounded_volume_check(path, volume, expected)
+
+
+def test_a_circle_to_rounded_rectangle_handle(tmp_path):
+    # a round grip flattening into a blade along a bent LERP Bezier of three frames
+    path_curve = dqcad.FrameCurve(
+        [
+            dqcad.frame((0, 0, 0)),
+            dqcad.frame((0, 0, 30), rotate=(0, 30, 0)),
+            dqcad.frame((25, 0, 55), rotate=(0, 60, 0)),
+        ],
+        method="lerp",
+    )
+    sections = [dqcad.circle(6), dqcad.circle(6), dqcad.rect(16, 8, radius=2)]
+    handle = dqcad.loft(sections, path_curve)
+    path = tmp_path / "handle.step"
+    volume = _accepted_everywhere(handle, path)
+    count = 20_000
+    area = blended_area(
+        [circle_loop(6, count), circle_loop(6, count), rounded_rect_loop(16, 8, 2, count)],
+        lambda t: np.stack([(1 - t) ** 2, 2 * t * (1 - t), t**2], axis=1),
+    )
+    # the loft matches the two edge structures by a resampling of the loops to a common count,
+    # which this continuous arc-length model follows to within 0.1 % of the volume (the mesh
+    # volume converges to within 0.02 % of the B-rep's as its tolerance shrinks)
+    assert volume == pytest.approx(swept_volume(path_curve, area, 4_000), rel=2e-3)
+
+
+def test_an_internal_thread_reads_back_outside_out(tmp_path):
+    # OCCT's reader orients a read shell by classifying the point at infinity from the shell's
+    # first face; from this thread's flank it read the solid inside out (negative volume)
+    tap = dqcad.parts.thread("M6", 10, internal=True)  # no run-out: the basic profile throughout
+    path = tmp_path / "tap.step"
+    tap.export(path)
+    solids, closed, volume = judge(reread(path), THREAD_CHECKS)
+    assert solids == 1 and closed
+    assert volume == pytest.approx(iso_section_area(6, 1) * 10, rel=2e-3)
+
+
+def test_a_thick_saddle_panel_with_holes_cut(tmp_path):
+    # a LERP frame net of translations (a saddle), thickened 2 mm along Z, drilled 4 times: the
+    # Boolean's section edges must stay on the exact rational sheets after the round trip
+    side, thickness, r = 60.0, 2.0, 4.0
+    xy = np.linspace(-side / 2, side / 2, 4)
+    rows = [[dqcad.frame((x, y, (x * x - y * y) / 80)) for y in xy] for x in xy]
+    panel = dqcad.thicken(dqcad.FrameNet(rows, method="lerp"), thickness, along="z")
+    for x, y in [(-15, -15), (15, 15), (-15, 15), (15, -15)]:
+        panel = panel - dqcad.cylinder(r, 40, center=True).moved(dqcad.translate(x, y, 0))
+    volume = _accepted_everywhere(panel, tmp_path / "panel.step")
+    # the net's x and y are linear in (u, v) and the sheets are its points +-1 mm along Z:
+    # every vertical line through the square crosses 2 mm of material, none in a hole
+    assert volume == pytest.approx(thickness * (side**2 - 4 * np.pi * r**2), rel=1e-7)
+
+
+def _cross_bore(big: float, small: float, count: int = 200_000) -> float:
+    """Volume common to a solid cylinder of radius ``big`` and one of radius ``small`` whose
+    axes cross at right angles: the integral over y of 4 sqrt(big^2 - y^2) sqrt(small^2 - y^2),
+    by the midpoint rule."""
+    y = ((np.arange(count) + 0.5) / count * 2 - 1) * small
+    return float(np.mean(4 * np.sqrt(big**2 - y**2) * np.sqrt(small**2 - y**2)) * 2 * small)
+
+
+def test_an_exact_sweep_cut_by_a_box_and_a_cylinder(tmp_path):
+    # a twisted LERP sweep: exact rational faces of a straight tube, drilled across and notched
+    outer, inner, drill = 8.0, 6.5, 3.0
+    axis = dqcad.FrameCurve(
+        [dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, 40), rotate=(0, 0, 90))], method="lerp"
+    )
+    tube = dqcad.sweep(dqcad.annulus(outer, inner), axis)
+    bore = dqcad.cylinder(drill, 30, center=True).moved(
+        dqcad.translate(0, 0, 20) * dqcad.rotate_y(90)
+    )
+    notch = dqcad.box((20, 20, 20)).moved(dqcad.translate(0, -10, 30))  # x > 0 above z = 30
+    part = tube - bore - notch
+    volume = _accepted_everywhere(part, tmp_path / "tube.step")
+    ring = np.pi * (outer**2 - inner**2)
+    expected = ring * (40 - 10 / 2) - (_cross_bore(outer, drill) - _cross_bore(inner, drill))
+    assert volume == pytest.approx(expected, rel=1e-6)
+
+
+def _offset_sheet(net, u, v):
+    """Points P (ku, kv, 3) of a net's point surface, dP/du, dP/dv, its unit normal N and
+    dN/du, dN/dv, by central differences of the net's frames' origins."""
+    h = 1e-6
+
+    def at(du, dv):
+        return net.evaluate(np.clip(u + du, 0, 1), np.clip(v + dv, 0, 1)).as_matrix()[..., :3, 3]
+
+    def normal(du, dv):
+        pu = (at(du + h, dv) - at(du - h, dv)) / (2 * h)
+        pv = (at(du, dv + h) - at(du, dv - h)) / (2 * h)
+        n = np.cross(pu, pv)
+        return pu, pv, n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+    pu, pv, n = normal(0, 0)
+    nu = (normal(h, 0)[2] - normal(-h, 0)[2]) / (2 * h)
+    nv = (normal(0, h)[2] - normal(0, -h)[2]) / (2 * h)
+    return at(0, 0), pu, pv, n, nu, nv
+
+
+def _offset_jacobian(sheet, w):
+    """|det d(P + w N)/d(u, v, w)| (ku, kv) at offset w along the unit normal."""
+    _, pu, pv, n, nu, nv = sheet
+    return np.abs(np.einsum("...i,...i->...", np.cross(pu + w * nu, pv + w * nv), n))
+
+
+def test_a_dome_sheet_thickened_along_its_normals_and_drilled(tmp_path):
+    # a ScLERP net through a dome's points (fitted faces), 2 mm thick along its true normals,
+    # with three vertical holes: the section edges cross fitted faces
+    side, thickness, r = 50.0, 2.0, 3.0
+    xy = np.linspace(-side / 2, side / 2, 4)
+    grid = np.array([[(x, y, 12 - (x * x + y * y) / 60) for y in xy] for x in xy])
+    net = dqcad.FrameNet.from_points(grid)
+    dome = dqcad.thicken(net, thickness)
+    holes = [(-10.0, -8.0), (9.0, -6.0), (0.0, 11.0)]
+    for x, y in holes:
+        dome = dome - dqcad.cylinder(r, 60, center=True).moved(dqcad.translate(x, y, 0))
+    path = tmp_path / "dome.step"
+    volume = _accepted_everywhere(dome, path)
+    # the plate: Gauss-Legendre in u, v and w (the Jacobian is quadratic in w)
+    nodes, weights = np.polynomial.legendre.leggauss(48)
+    gu, gw = (nodes + 1) / 2, weights / 2
+    sheet = _offset_sheet(net, gu, gu)
+    wn, ww = np.polynomial.legendre.leggauss(2)
+    plate = sum(
+        c
+        * thickness
+        / 2
+        * np.einsum("i,j,ij->", gw, gw, _offset_jacobian(sheet, thickness / 2 * s))
+        for s, c in zip(wn, ww, strict=True)
+    )
+    # each hole: the midpoint rule over a patch of (u, v, w) around it, counting what lies in
+    # it; derivatives by central differences on the patch's own grid
+    removed = 0.0
+    count, layers = 160, 16
+    w = ((np.arange(layers) + 0.5) / layers - 0.5) * thickness
+    step = 4 * r / side / count
+    for x, y in holes:
+        lo = (np.array([x, y]) - 2 * r + side / 2) / side
+        u, v = lo[0] + step * (np.arange(count) + 0.5), lo[1] + step * (np.arange(count) + 0.5)
+        p = net.evaluate(u, v).as_matrix()[..., :3, 3]
+        pu, pv = np.gradient(p, u, v, axis=(0, 1))
+        n = np.cross(pu, pv)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        nu, nv = np.gradient(n, u, v, axis=(0, 1))
+        for offset in w:
+            point = p + offset * n
+            inside = np.hypot(point[..., 0] - x, point[..., 1] - y) < r
+            assert not inside[[0, -1]].any() and not inside[:, [0, -1]].any()  # patch holds it
+            jacobian = _offset_jacobian((p, pu, pv, n, nu, nv), offset)
+            removed += np.sum(jacobian * inside) * step**2 * thickness / layers
+    _bounded_volume_check(path, volume, plate - removed)
