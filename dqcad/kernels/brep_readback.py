@@ -31,7 +31,7 @@ READER_TOLERANCE: float = 1e-7
 TIGHTEN_ABOVE: float = 0.5 * READER_TOLERANCE
 
 #: Points of a rebuilt edge: the first count, doubled until the curves agree.
-POINT_COUNTS: tuple[int, ...] = (65, 129, 257, 513)
+POINT_COUNTS: tuple[int, ...] = (65, 129, 257, 513, 1025, 2049, 4097)
 
 #: Newton steps that put a sample on both surfaces (it starts within about 1e-7 mm).
 NEWTON_STEPS: int = 6

@@ -305,6 +305,38 @@ def test_a_rectangle_to_circle_duct_with_walls(tmp_path):
     _bounded_volume_check(path, volume, expected)
 
 
+def test_a_duct_cut_from_two_lofts_keeps_its_cut_edges_on_their_faces(tmp_path):
+    # outer - inner, the inner loft longer: each cap plane cuts the inner loft's side along one
+    # edge that runs through two rounded corners (curvature jumps inside it), which a cubic
+    # through too few intersection points left 3.4e-7 mm off its face after the STEP reader
+    side, d, h, wall = 40.0, 30.0, 50.0, 1.6
+    outer = dqcad.loft(
+        [dqcad.rect(side, side, radius=3), dqcad.circle(d / 2)],
+        dqcad.frames([dqcad.frame((0, 0, 0)), dqcad.frame((0, 0, h))]),
+    )
+    inner = dqcad.loft(
+        [dqcad.rect(side - 2 * wall, side - 2 * wall, radius=3 - wall), dqcad.circle(d / 2 - wall)],
+        dqcad.frames([dqcad.frame((0, 0, -1)), dqcad.frame((0, 0, h + 1))]),
+    )
+    path = tmp_path / "cut_duct.step"
+    volume = _accepted_everywhere(outer - inner, path)
+    count = 20_000
+    blend = lambda t: np.stack([1 - t, t], axis=1)  # noqa: E731
+    outer_area = blended_area(
+        [rounded_rect_loop(side, side, 3, count), circle_loop(d / 2, count)], blend
+    )
+    inner_area = blended_area(
+        [
+            rounded_rect_loop(side - 2 * wall, side - 2 * wall, 3 - wall, count),
+            circle_loop(d / 2 - wall, count),
+        ],
+        blend,
+    )
+    z = (np.arange(2_000) + 0.5) / 2_000 * h  # midpoint rule along the straight axis
+    expected = float(np.mean(outer_area(z / h) - inner_area((z + 1) / (h + 2))) * h)
+    _bounded_volume_check(path, volume, expected)
+
+
 def test_a_circle_to_rounded_rectangle_handle(tmp_path):
     # a round grip flattening into a blade along a bent LERP Bezier of three frames
     path_curve = dqcad.FrameCurve(
