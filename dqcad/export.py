@@ -16,7 +16,13 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.errors import DqcadError, ExportError, InputError, MissingDependencyError
+from dqcad.errors import (
+    DqcadError,
+    ExportError,
+    GeometryError,
+    InputError,
+    MissingDependencyError,
+)
 from dqcad.files import atomic_path
 
 __all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
@@ -230,6 +236,32 @@ mesh_formats: dict[str, Callable[[np.ndarray, np.ndarray, io.BufferedWriter], No
 brep_formats: dict[str, str] = {".step": "write_step", ".stp": "write_step", ".brep": "write_brep"}
 
 
+def _unpinched(
+    vertices: np.ndarray, faces: np.ndarray, float32: bool, where: str, refused: GeometryError
+) -> tuple[np.ndarray, np.ndarray, None]:
+    """The mesh to store when, welded as a reader welds it, it is refused: one more try.
+
+    Where the surface touches itself in a point (two vertices at one position, apart in the
+    mesh, as a Boolean of faces that meet exactly can leave), welding pinches it. Collapsing
+    the edges shorter than 1e-9 of the part's reach (far below float32's 6e-8, above a
+    Boolean's float64 noise) removes the pinch; the result is judged again, and kept only if
+    it is a valid solid whose surface moved by no more than that length.
+    Otherwise ``refused`` is raised.
+    """
+    from dqcad.kernels.mesh import collapsed_short_edges
+    from dqcad.measures import judge_stored, measure_mesh
+
+    reach = float(np.abs(vertices).max()) if len(vertices) else 0.0
+    if not np.isfinite(reach) or not measure_mesh(vertices, faces)["valid"]:
+        raise refused
+    try:
+        v, f = collapsed_short_edges(vertices, faces, 1e-9 * max(reach, 1.0))
+        _, _, (v, f) = judge_stored(v, f, float32, where)
+    except DqcadError:
+        raise refused from None
+    return v, f, None
+
+
 def supported_suffixes() -> list[str]:
     """Return the file suffixes :func:`export` understands.
 
@@ -318,7 +350,12 @@ def export(
         vertices, faces = body._cached_triangles()
         float32 = suffix in (".stl", ".glb", ".3mf")
         edges = known_edge_defects(body, faces)
-        _, normals = judge_stored(vertices, faces, float32, str(target), edges=edges)
+        try:
+            _, normals, (vertices, faces) = judge_stored(
+                vertices, faces, float32, str(target), edges=edges
+            )
+        except GeometryError as refused:
+            vertices, faces, normals = _unpinched(vertices, faces, float32, str(target), refused)
         writer = mesh_formats[suffix]
         if suffix == ".stl" and normals is not None:  # the judgement's normals, in float64
             writer = functools.partial(_write_stl, normals=normals)

@@ -147,8 +147,13 @@ def judge_stored(
     where: str,
     *,
     edges: dict[str, int] | None = None,
-) -> tuple[dict[str, Any], np.ndarray | None]:
-    """:func:`check_exportable`, also handing back the stored triangles' unit normals.
+) -> tuple[dict[str, Any], np.ndarray | None, tuple[np.ndarray, np.ndarray]]:
+    """:func:`check_exportable`, also handing back the normals and the mesh to store.
+
+    A reader joins corners at one position (after float32 rounding for the float32 formats),
+    so the stored mesh is the welded one, less the triangles welding collapses (two corners at
+    one position: a sliver of no area). It is judged as such, and it is what a writer should
+    write.
 
     Parameters
     ----------
@@ -163,6 +168,9 @@ def judge_stored(
         Unit normals of ``faces`` at the stored (float32) positions, computed in float64 on
         the way (zero for a triangle of no area); None unless float32 rounding merged no
         vertex, so that the stored triangles are ``faces`` themselves.
+    stored : tuple of ndarray
+        ``(vertices, faces)`` to write: ``(n, 3)`` float64 positions (float32-exact for the
+        float32 formats) and ``(m, 3)`` int64 triangles, counter-clockwise from outside.
 
     Raises
     ------
@@ -173,6 +181,8 @@ def judge_stored(
 
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
+    merged, thin = "", False
+    own = _collapsed(faces)  # triangles with a repeated corner as given: counted, not dropped
     if float32 and len(faces):
         used = _used(faces, len(vertices))
         rounded = vertices.astype(np.float32)
@@ -189,40 +199,52 @@ def judge_stored(
                     f"cannot write {where}: the mesh is not a valid closed solid "
                     f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
                 )
-            return m, normals["unit"]
+            return m, normals["unit"], (vertices, faces)
         stored, stored_faces = weld_float32(vertices[faces].reshape(-1, 3))
         distinct = len(used)
         if len(stored) < distinct:  # some merged: were they distinct positions before?
             rows = np.ascontiguousarray(vertices[used]) + 0.0  # -0.0 -> 0.0
             distinct = len(np.unique(rows.view(np.dtype((np.void, 24))).ravel()))
         if len(stored) < distinct:
-            reach = float(np.abs(vertices).max())
-            step = float(np.spacing(np.float32(reach)))
             merged = f"{distinct - len(stored)} of {distinct} vertices would merge"
             centred = vertices - (vertices.min(axis=0) + vertices.max(axis=0)) / 2
-            if len(weld_float32(centred[faces].reshape(-1, 3))[0]) < distinct:
-                raise GeometryError(
-                    f"cannot write {where}: the part has features thinner than float32 (the "
-                    f"format's precision) resolves, so {merged}, wherever the part sits; make "
-                    "thin walls thicker (more than about 1e-6 of the part's size) or write STEP"
-                )
-            raise GeometryError(
-                f"cannot write {where}: coordinates reach {reach:.6g} mm from the origin, where "
-                f"float32 (the format's precision) resolves only {step:.3g} mm, so {merged}; "
-                "move the part nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) "
-                "or write STEP"
-            )
+            thin = len(weld_float32(centred[faces].reshape(-1, 3))[0]) < distinct
         vertices, faces = stored, stored_faces
     elif len(faces):  # a reader (and a slicer) joins vertices by position: so do we
         vertices, inverse = np.unique(vertices, axis=0, return_inverse=True)
         faces = inverse.reshape(-1)[faces]
+    faces = faces[~(_collapsed(faces) & ~own)]  # welding made these slivers of no area
     m = measure_mesh(vertices, faces)
-    if not m["valid"]:
+    if m["valid"]:
+        return m, None, (vertices, faces)
+    problems = ", ".join(_problems(m))
+    if merged:
+        reach = float(np.abs(vertices).max())
+        step = float(np.spacing(np.float32(reach)))
+        if thin:
+            raise GeometryError(
+                f"cannot write {where}: the part has features thinner than float32 (the "
+                f"format's precision) resolves, so {merged}, wherever the part sits, and the "
+                f"stored mesh is not a closed solid ({problems}); make thin walls thicker "
+                "(more than about 1e-6 of the part's size) or write STEP"
+            )
         raise GeometryError(
-            f"cannot write {where}: the mesh is not a valid closed solid "
-            f"({', '.join(_problems(m))}); as written, 'dqcad info' would reject it"
+            f"cannot write {where}: coordinates reach {reach:.6g} mm from the origin, where "
+            f"float32 (the format's precision) resolves only {step:.3g} mm, so {merged} and "
+            f"the stored mesh is not a closed solid ({problems}); move the part nearer the "
+            "origin (body.moved(dqcad.translate(-x, -y, -z))) or write STEP"
         )
-    return m, None
+    raise GeometryError(
+        f"cannot write {where}: the mesh is not a valid closed solid "
+        f"({problems}); as written, 'dqcad info' would reject it"
+    )
+
+
+def _collapsed(faces: np.ndarray) -> np.ndarray:
+    """Which triangles of an (m, 3) index array repeat a corner, (m,) bool."""
+    return (
+        (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 2] == faces[:, 0])
+    )
 
 
 #: Largest mesh ``measure_mesh(..., self_check=True)`` judges for self-intersection (seconds).

@@ -160,7 +160,8 @@ def test_a_part_far_from_the_origin_is_refused_with_the_reach_and_the_fix():
         check_exportable(v, f, True, "far.stl")
     assert str(e.value).startswith(
         "cannot write far.stl: coordinates reach 200000 mm from the origin, where float32 (the "
-        "format's precision) resolves only 0.0156 mm, so 4 of 8 vertices would merge; "
+        "format's precision) resolves only 0.0156 mm, so 4 of 8 vertices would merge and the "
+        "stored mesh is not a closed solid ("
     )
     assert str(e.value).endswith(
         "move the part nearer the origin (body.moved(dqcad.translate(-x, -y, -z))) or write STEP"
@@ -173,7 +174,8 @@ def test_a_part_far_from_the_origin_is_refused_with_the_reach_and_the_fix():
         check_exportable(*thin, True, "thin.stl")
     assert str(e.value).startswith(
         "cannot write thin.stl: the part has features thinner than float32 (the format's "
-        "precision) resolves, so 4 of 16 vertices would merge, wherever the part sits; "
+        "precision) resolves, so 4 of 16 vertices would merge, wherever the part sits, and the "
+        "stored mesh is not a closed solid ("
     )
 
 

@@ -124,6 +124,45 @@ def triangles_of(manifold: manifold3d.Manifold) -> tuple[np.ndarray, np.ndarray]
     return np.ascontiguousarray(vertices), faces
 
 
+def collapsed_short_edges(
+    vertices: np.ndarray, faces: np.ndarray, epsilon: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The same solid with edges shorter than ``epsilon`` collapsed (manifold3d's simplify).
+
+    A Boolean can leave two vertices at one position joined only through a short chain of
+    slivers (a surface that touches itself in a point). A file reader welds them, and the
+    welded mesh is not manifold there; collapsing edges below the file's resolution removes
+    the pinch and moves no point of the surface by more than ``epsilon``.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3), float
+        Vertex positions, mm.
+    faces : ndarray, shape (m, 3), int
+        Triangles, counter-clockwise seen from outside; a valid 2-manifold.
+    epsilon : float
+        Largest edge length to collapse, mm (> 0).
+
+    Returns
+    -------
+    vertices : ndarray, shape (n', 3), float64
+    faces : ndarray, shape (m', 3), int64
+
+    Raises
+    ------
+    KernelError
+        When manifold3d does not take the mesh, or the volume moves by more than ``epsilon``
+        times the area (the surface moved further than ``epsilon``).
+    """
+    solid = manifold_from_triangles(vertices, faces, "the mesh to write")
+    simpler = check_status(solid.simplify(float(epsilon)), "collapsing short edges")
+    if abs(simpler.volume() - solid.volume()) > epsilon * solid.surface_area():
+        raise KernelError(
+            f"collapsing edges shorter than {epsilon:.3g} mm moved the surface further than that"
+        )
+    return triangles_of(simpler)
+
+
 def check_manifold(manifold: Any, where: str) -> manifold3d.Manifold:
     """Return ``manifold`` if it is a manifold3d ``Manifold`` with a clean status, or raise.
 
