@@ -518,6 +518,60 @@ def check_folds(
     return sign
 
 
+def check_pinches(rings: list[np.ndarray], t: np.ndarray, closed: bool, where: str) -> None:
+    """Raise when a section, or the section halfway between two, collapses to zero area.
+
+    Consecutive rings are joined by straight rulings, point to point; when the rings turn
+    against each other (a section turned by 180 degrees between two frames) the rulings cross
+    and the section halfway along them has no area: an hourglass pinched to a point or a
+    line, which is no solid. Zero means below 1e-9 of the largest section's area.
+
+    Parameters
+    ----------
+    rings : list of ndarray, each (k, n_i, 3)
+        World points of every profile loop at every frame, mm.
+    t : ndarray, shape (k,)
+        The frames' path parameters, for the message.
+    closed : bool
+    where : str
+
+    Raises
+    ------
+    GeometryError
+        Naming the frames, the parameter and the point where the section collapses, and the
+        fix.
+    """
+
+    def area(loops: list[np.ndarray]) -> np.ndarray:  # vector areas (k, 3), holes subtract
+        return sum(0.5 * np.cross(p, np.roll(p, -1, axis=1)).sum(axis=1) for p in loops)
+
+    following = following_rings(rings, closed)
+    steps = len(following[0])
+    at_frames = np.linalg.norm(area(rings), axis=1)
+    middle = [0.5 * (r[:steps] + f) for r, f in zip(rings, following, strict=True)]
+    halfway = np.linalg.norm(area(middle), axis=1)
+    floor = 1e-9 * float(at_frames.max(initial=0.0))
+    for k in range(len(at_frames)):
+        if at_frames[k] <= floor:
+            centre = rings[0][k].mean(axis=0)
+            raise GeometryError(
+                f"the section of {where} at frame {k} (t = {t[k]:.6g}, near "
+                f"{np.round(centre, 6).tolist()}) has zero area; give each frame a section "
+                "with area"
+            )
+    for k in range(steps):
+        if halfway[k] <= floor:
+            centre = 0.5 * (rings[0][k] + following[0][k]).mean(axis=0)
+            raise GeometryError(
+                f"the section of {where} halfway between frames {k} and "
+                f"{(k + 1) % len(at_frames)} (t = {t[k]:.6g} to {_t_end(t, k, closed):.6g}) "
+                f"collapses to zero area near {np.round(centre, 6).tolist()}: the straight "
+                "rulings joining the two sections cross (the section turns by about 180 "
+                "degrees between them); add frames in between (or pass a dqcad.FrameCurve "
+                "through these frames), or turn the section less from one frame to the next"
+            )
+
+
 def _t_end(t: np.ndarray, i: int, closed: bool) -> float:
     return 1.0 if closed and i + 1 >= len(t) else float(t[i + 1])
 

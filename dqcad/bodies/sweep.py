@@ -17,6 +17,7 @@ from .paths import (
     align_to_tangent,
     check_folds,
     check_overlaps,
+    check_pinches,
     following_rings,
     is_frame_curve,
     path_samples,
@@ -838,6 +839,7 @@ def _loft_grid(
         local, index, parameter = split_segments(local, index, parameter, pieces)
         loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
     extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+    check_pinches(list(loops), path.t, path.closed, where)
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
     return SectionGrid(

@@ -293,9 +293,49 @@ def _thicken_grid(
     thick = _thickness_values(thickness, attrs, u, v)
     outer = points + a * thick[..., None] * unit
     inner = points - b * thick[..., None] * unit
+    _check_pinched(points, u, v, closed, tol)
     _check_offset_folds(points, outer, inner, u, v, closed, float(thick.max()), side)
     _check_sheet_overlaps(outer, inner, u, v, closed)
     return ThickenGrid(u, v, matrices, points, unit, outer, inner, closed, thick)
+
+
+def _check_pinched(
+    points: np.ndarray, u: np.ndarray, v: np.ndarray, closed: tuple[bool, bool], tol: Tolerance
+) -> None:
+    """Raise when the net's surface narrows to zero width along a row inside it.
+
+    Each row of samples (fixed u, or fixed v) spans a width, its length across the net. At a
+    row inside the net where the width has a local minimum, the parabola through that width
+    and its neighbours' gives the narrowest width between samples; at or below the chordal
+    tolerance the surface degenerates to a line there (two sheets joined along it), which no
+    thickness makes a solid. Rows at the net's edge may shrink to a point (a pole).
+    """
+    for axis, (name, params) in enumerate((("u", u), ("v", v))):
+        across = points if axis == 0 else np.swapaxes(points, 0, 1)
+        ring = np.concatenate([across, across[:, :1]], axis=1) if closed[1 - axis] else across
+        width = np.linalg.norm(np.diff(ring, axis=1), axis=2).sum(axis=1)
+        k = len(width)
+        for i in range(k) if closed[axis] else range(1, k - 1):
+            a, b, c = width[i - 1], width[i], width[(i + 1) % k]
+            if b > a or b > c:
+                continue
+            curve = a - 2 * b + c  # the parabola through the three, per sample squared
+            narrowest = b - (a - c) ** 2 / (8 * curve) if curve > 0 else b
+            if narrowest <= tol.chordal:
+                shift = 0.5 * (a - c) / curve if curve > 0 else 0.0
+                step = (
+                    params[min(i + 1, k - 1)] - params[i]
+                    if shift > 0
+                    else params[i] - params[i - 1]
+                )
+                at = params[i] + shift * step
+                raise GeometryError(
+                    f"the thickened net's surface narrows to zero width near {name} = "
+                    f"{at:.4g} (about {max(narrowest, 0.0):.3g} mm across, within the "
+                    f"chordal tolerance {tol.chordal:g} mm): the net's rows there fold back on "
+                    "each other, so the thickened part would be two plates joined along a "
+                    "line; reorder the frames so that every row of the net runs the same way"
+                )
 
 
 def _cell_normals(p: np.ndarray, closed: tuple[bool, bool]) -> np.ndarray:
