@@ -8,6 +8,8 @@ import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+import numpy as np
+
 from dqcad.errors import InputError
 
 #: Default chordal tolerance in millimetres: the largest distance allowed between the exact
@@ -79,6 +81,73 @@ def check_positive(value: object, name: str) -> float:
     if not math.isfinite(value) or value <= 0.0:
         raise InputError(f"expected a positive finite number for {name}, got {value!r}")
     return value
+
+
+#: Smallest size (edge, radius, height, thickness) a solid may have, mm: 1 nm, far below any
+#: printer or machine, and the floor below which the mesh kernel's own precision (relative to
+#: the part) would merge the solid away in a Boolean with a part of ordinary size.
+SMALLEST_LENGTH: float = 1e-6
+
+#: Largest size and largest coordinate, mm (1000 km): float32, which every mesh format stores,
+#: still represents it, and areas and volumes computed from it stay far from float64 overflow.
+#: How finely float32 resolves the part where it sits is judged when a mesh is written.
+LARGEST_LENGTH: float = 1e9
+
+
+def check_length(value: object, name: str) -> float:
+    """Return ``value`` as a float, or raise unless it is a size dqcad can build.
+
+    Parameters
+    ----------
+    value : object
+        A length in mm.
+    name : str
+        What it is, for the message.
+
+    Returns
+    -------
+    float, mm
+
+    Raises
+    ------
+    InputError
+        For anything that is not a finite number in [:data:`SMALLEST_LENGTH`,
+        :data:`LARGEST_LENGTH`] (the message names ``name`` and the range).
+    """
+    value = check_positive(value, name)
+    if not SMALLEST_LENGTH <= value <= LARGEST_LENGTH:
+        raise InputError(
+            f"expected {name} between {SMALLEST_LENGTH:g} mm and {LARGEST_LENGTH:g} mm (the "
+            f"sizes dqcad's kernels and mesh formats represent), got {value!r}"
+        )
+    return value
+
+
+def check_reach(point: np.ndarray, name: str) -> np.ndarray:
+    """Return ``point`` unchanged, or raise when a coordinate lies beyond :data:`LARGEST_LENGTH`.
+
+    Parameters
+    ----------
+    point : ndarray, shape (3,), mm
+        Finite coordinates.
+    name : str
+        What it is, for the message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+
+    Raises
+    ------
+    InputError
+        When ``|x|``, ``|y|`` or ``|z|`` exceeds :data:`LARGEST_LENGTH`.
+    """
+    if float(np.abs(point).max(initial=0.0)) > LARGEST_LENGTH:
+        raise InputError(
+            f"expected coordinates within +-{LARGEST_LENGTH:g} mm for {name} (what dqcad's "
+            f"kernels and mesh formats represent), got {np.asarray(point).tolist()}"
+        )
+    return point
 
 
 _current = Tolerance()

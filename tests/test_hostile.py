@@ -176,9 +176,11 @@ def library_cases() -> list[Case]:
          lambda: (D.from_translation((1.7e308, 0, 0)) * D.from_translation((1.7e308, 0, 0)))
          .translation, ("overflowed",)),
         ("overflow pow", lambda: D.from_translation((1e300, 0, 0)).pow(1e10), ("overflowed",)),
-        ("overflow screw pow", lambda: (dqcad.rotate_z(30) * T(1e300, 0, 0)).pow(1e300),
+        ("overflow screw pow",
+         lambda: (dqcad.rotate_z(30) * D.from_translation((1e300, 0, 0))).pow(1e300),
          ("overflowed",)),
-        ("overflow points", lambda: T(1e308, 0, 0).transform_points([1e308, 0, 0]),
+        ("overflow points",
+         lambda: D.from_translation((1e308, 0, 0)).transform_points([1e308, 0, 0]),
          ("overflowed",)),
         ("batch mismatch", lambda: D(np.tile([1.0, 0, 0, 0, 0, 0, 0, 0], (3, 1)))
          * D(np.tile([1.0, 0, 0, 0, 0, 0, 0, 0], (2, 1))), ("batch",)),
@@ -435,13 +437,14 @@ MODELS = {
                        ("x",)),
     "memory error": ("def build():\n    raise MemoryError\n", ("MemoryError",)),
     "keyboard-like": ("def build():\n    raise GeneratorExit\n", ("GeneratorExit",)),
-    "huge sphere": ("def build():\n    return dqcad.sphere(1e12)\n", ("segments", "limit")),
+    "huge sphere": ("def build():\n    return dqcad.sphere(1e9, tolerance=1e-6)\n",
+                    ("segments", "limit")),
     "huge samples": (
         "def build():\n    c = dqcad.FrameCurve([dqcad.translate(0,0,0), "
         "dqcad.translate(1,0,0)], kind='bspline')\n    return dqcad.sweep(dqcad.circle(1), c, "
         "samples=10**7)\n", ("samples", "limit")),
-    "overflow": ("def build():\n    return dqcad.box(1).moved(dqcad.translate(1e300, 0, 0)"
-                 ".pow(1e10))\n", ("overflowed",)),
+    "overflow": ("def build():\n    return dqcad.box(1).moved(dqcad.DualQuaternion"
+                 ".from_translation((1e300, 0, 0)).pow(1e10))\n", ("overflowed",)),
     "far away": ("def build():\n    return dqcad.cylinder(5, 20).moved(dqcad.translate(1e7, 0, "
                  "0))\n", ("move",)),
     "touching": ("def build():\n    return dqcad.box(10) + dqcad.box(10).moved("
@@ -686,7 +689,9 @@ def test_cli_corpus(tmp_path):
     )
     (tmp_path / "exit.py").write_text("import sys\ndef build():\n    sys.exit(0)\n")
     (tmp_path / "loop.py").write_text("def build():\n    while True:\n        pass\n")
-    (tmp_path / "big.py").write_text("import dqcad\ndef build():\n    return dqcad.sphere(1e12)\n")
+    (tmp_path / "big.py").write_text(
+        "import dqcad\ndef build():\n    return dqcad.sphere(1e9, tolerance=1e-6)\n"
+    )
     (tmp_path / "bad.json").write_bytes(b"\xff")
     (tmp_path / "deep.json").write_bytes(b"[" * 100_000)
     (tmp_path / "dots.json").write_text('{"parameterSets": {"..": {}}}')

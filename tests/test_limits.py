@@ -33,11 +33,11 @@ def capped_python(code: str, memory: int = 3 << 30) -> subprocess.CompletedProce
 def test_a_huge_sphere_is_refused_before_allocating_under_a_memory_cap():
     done = capped_python(
         "import dqcad\n"
-        "try:\n    dqcad.sphere(1e12).export('/dev/null.stl')\n"
+        "try:\n    dqcad.sphere(1e9, tolerance=1e-6).export('/dev/null.stl')\n"
         "except dqcad.InputError as e:\n    print('refused:', e)\n"
     )
     assert done.returncode == 0, done.stderr
-    assert "refused: a circle of radius 1e+12 mm" in done.stdout
+    assert "refused: a circle of radius 1e+09 mm" in done.stdout
     assert "segments" in done.stdout and "dqcad.limits(segments=" in done.stdout
 
 
@@ -47,7 +47,7 @@ def test_a_huge_sphere_is_refused_before_allocating_under_a_memory_cap():
         (lambda: dqcad.sphere(1, segments=10**7), "segments"),
         (lambda: dqcad.cylinder(1, 1, segments=10**9), "segments"),
         (lambda: dqcad.sphere(1, segments=40_000), "triangles"),
-        (lambda: dqcad.cylinder(1e13, 1), "segments"),
+        (lambda: dqcad.cylinder(1e9, 1, tolerance=1e-6), "segments"),
         (
             lambda: dqcad.pattern(dqcad.box(1), LINE, count=10**6),
             "count",
@@ -107,9 +107,9 @@ def test_limits_from_the_environment():
         ),
         lambda: D.from_translation((1.7e308, 0, 0)) * D.from_translation((1.7e308, 1, 0)).pow(2),
         lambda: D.from_translation((1e300, 0, 0)).pow(1e10),
-        lambda: (dqcad.rotate_z(30) * dqcad.translate(1e300, 0, 0)).pow(1e300),
+        lambda: (dqcad.rotate_z(30) * D.from_translation((1e300, 0, 0))).pow(1e300),
         lambda: D.from_translation((1e308, 1e308, 0)).transform_points([1e308, 1e308, 0]),
-        lambda: (dqcad.rotate_z(30) * dqcad.translate(1e307, 0, 0)).pow(1e5).log(),
+        lambda: (dqcad.rotate_z(30) * D.from_translation((1e307, 0, 0))).pow(1e5).log(),
     ],
 )
 def test_arithmetic_overflow_raises_instead_of_returning_inf(compute):

@@ -17,7 +17,12 @@ from dqcad.bodies.fields import (
 )
 from dqcad.bodies.tree import Body, Union, _set
 from dqcad.errors import InputError
-from dqcad.tolerances import Tolerance, as_tolerance, check_positive, check_segments
+from dqcad.tolerances import (
+    Tolerance,
+    as_tolerance,
+    check_length,
+    check_segments,
+)
 
 __all__ = ["Box", "Cylinder", "Sphere", "box", "cylinder", "pattern", "sphere"]
 
@@ -72,8 +77,8 @@ class Cylinder(Body):
     segments: int = 32
 
     def __post_init__(self) -> None:
-        _set(self, "r", check_positive(self.r, "cylinder radius r"))
-        _set(self, "h", check_positive(self.h, "cylinder height h"))
+        _set(self, "r", check_length(self.r, "cylinder radius r"))
+        _set(self, "h", check_length(self.h, "cylinder height h"))
         _set(self, "center", bool(self.center))
         _set(self, "segments", _segments(self.segments, "cylinder segments", 3))
 
@@ -102,7 +107,7 @@ class Sphere(Body):
     segments: int = 32
 
     def __post_init__(self) -> None:
-        _set(self, "r", check_positive(self.r, "sphere radius r"))
+        _set(self, "r", check_length(self.r, "sphere radius r"))
         _set(self, "segments", _segments(self.segments, "sphere segments", 4))
 
     def _sampling_info(self) -> dict[str, Any]:
@@ -126,7 +131,7 @@ def _size3(size: Any) -> tuple[float, float, float]:
         raise InputError(f"expected a size (x, y, z) or one number for box, got shape {a.shape}")
     if not np.isfinite(a).all() or (a <= 0).any():
         raise InputError(f"expected three positive finite sizes for box, got {a.tolist()}")
-    return (float(a[0]), float(a[1]), float(a[2]))
+    return tuple(check_length(x, f"box size {'xyz'[i]}") for i, x in enumerate(a.tolist()))
 
 
 def box(size: Any, center: bool = False) -> Box:
@@ -178,8 +183,8 @@ def cylinder(
     >>> float(rod.bounding_box[0][2]), float(rod.bounding_box[1][2])
     (0.0, 20.0)
     """
-    r = check_positive(r, "cylinder radius r")
-    h = check_positive(h, "cylinder height h")
+    r = check_length(r, "cylinder radius r")
+    h = check_length(h, "cylinder height h")
     n = check_segments(segments, "cylinder")
     if n is None:
         n = circle_segments(r, as_tolerance(tolerance))
@@ -217,7 +222,7 @@ def sphere(
     >>> abs(ball.volume - 4 / 3 * 3.141592653589793 * 1000) < 0.01 * 4189
     True
     """
-    r = check_positive(r, "sphere radius r")
+    r = check_length(r, "sphere radius r")
     n = check_segments(segments, "sphere", minimum=4)
     if n is None:
         n = circle_segments(r, as_tolerance(tolerance))

@@ -10,6 +10,7 @@ import numpy as np
 
 from dqcad.algebra import DualQuaternion, as_dual_quaternion_array
 from dqcad.errors import DqcadError, InputError
+from dqcad.tolerances import check_reach
 
 #: Direction and up vectors shorter than this (mm, or unitless) count as zero.
 ZERO_LENGTH = 1e-12
@@ -113,7 +114,7 @@ def frame(
     >>> f.transform_points([1.0, 0.0, 0.0]).round(12).tolist()
     [10.0, 1.0, 0.0]
     """
-    p = check_vector("frame position", position)
+    p = check_reach(check_vector("frame position", position), "the frame position")
     if rotate is not None and axis is not None:
         raise InputError("expected either rotate=(rx, ry, rz) or axis= with angle=, got both")
     if rotate is not None:
@@ -157,8 +158,11 @@ def translate(x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> DualQuaternion:
     if np.ndim(x) == 1:
         if y != 0.0 or z != 0.0:
             raise InputError("expected translate(x, y, z) or translate((x, y, z)), got both forms")
-        return DualQuaternion.from_translation(check_vector("translation", x))
-    return DualQuaternion.from_translation(check_vector("translation (x, y, z)", (x, y, z)))
+        return DualQuaternion.from_translation(
+            check_reach(check_vector("translation", x), "the translation")
+        )
+    offset = check_reach(check_vector("translation (x, y, z)", (x, y, z)), "the translation")
+    return DualQuaternion.from_translation(offset)
 
 
 def _rotation(axis: tuple[float, float, float], angle: Any, name: str) -> DualQuaternion:
