@@ -3,9 +3,10 @@
 Loading a compiled kernel (OCP's shared libraries take a second or more) must not be mistaken
 for a missing package when Ctrl-C arrives in the middle: an extension module whose
 initialisation is interrupted reports a bare ``ImportError("initialization failed")``. So
-:func:`require` holds SIGINT back while the import runs (in the main thread) and delivers it as
-``KeyboardInterrupt`` right after; and an import that fails although the package is installed
-is reported as a broken installation, not as a missing extra.
+:func:`require` holds SIGINT and SIGALRM (a build's ``--timeout``) back while the import runs
+(in the main thread) and delivers them to their handlers right after; and an import that
+fails although the package is installed is reported as a broken installation, not as a
+missing extra.
 """
 
 from __future__ import annotations
@@ -23,22 +24,31 @@ from dqcad.errors import KernelError, MissingDependencyError
 __all__ = ["require"]
 
 
+#: The signals held back during an import: Ctrl-C, and the alarm of a build's --timeout.
+_HELD = (signal.SIGINT, signal.SIGALRM)
+
+
 @contextlib.contextmanager
-def _interrupts_held() -> Iterator[list[int]]:
-    """Hold SIGINT back while the block runs; yields the list of signals that arrived."""
-    arrived: list[int] = []
+def _interrupts_held() -> Iterator[list[tuple[int, object]]]:
+    """Hold SIGINT and SIGALRM back while the block runs.
+
+    Yields the list of ``(signal, handler)`` that arrived, each with the handler it would have
+    run (the caller runs them once the block is over: Ctrl-C's ``KeyboardInterrupt``, the
+    deadline's expiry).
+    """
+    arrived: list[tuple[int, object]] = []
     if threading.current_thread() is not threading.main_thread():
         yield arrived
         return
-    previous = signal.getsignal(signal.SIGINT)
-    if previous is not signal.default_int_handler:
-        yield arrived
-        return
-    signal.signal(signal.SIGINT, lambda signum, frame: arrived.append(signum))
+    previous = {number: signal.getsignal(number) for number in _HELD}
+    held = [n for n, h in previous.items() if callable(h)]  # a Python handler would raise
+    for number in held:
+        signal.signal(number, lambda signum, frame: arrived.append((signum, previous[signum])))
     try:
         yield arrived
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for number in held:
+            signal.signal(number, previous[number])
 
 
 def _installed(module: str) -> bool:
@@ -72,6 +82,9 @@ def require(module: str, extra: str, what: str) -> ModuleType:
         When it is installed but fails to import (a broken or mismatched installation).
     KeyboardInterrupt
         When Ctrl-C arrived during the import (delivered after it finished).
+    ModelError
+        When a build's ``--timeout`` expired during the import (delivered after it finished,
+        by :func:`dqcad.workers.deadline`'s handler).
     """
     with _interrupts_held() as arrived:
         try:
@@ -80,8 +93,8 @@ def require(module: str, extra: str, what: str) -> ModuleType:
             failure: ImportError | None = error
         else:
             failure = None
-    if arrived:
-        raise KeyboardInterrupt
+    for number, handler in arrived:  # deliver what was held back (raises: Ctrl-C, timeout)
+        handler(number, None)  # type: ignore[operator]
     if failure is None:
         return loaded
     if not _installed(module):

@@ -4,8 +4,9 @@
 main thread, so every ``finally`` (the atomic writer's clean-up included) runs, and the block
 ends with a :class:`~dqcad.errors.ModelError` that says so. Code stuck inside a compiled kernel
 holds the GIL and does not see the signal until it returns; when the process is a dqcad
-command or worker (:func:`hard_deadlines`), a small watchdog process then kills it (SIGKILL) a
-few seconds past the deadline, removes its temporaries and prints why.
+command or worker (:func:`hard_deadlines`), faulthandler's timer thread ends it with status 1
+(the status of every timeout) a few seconds past the deadline, and a small watchdog process
+removes its temporaries and prints why (SIGKILL is its last resort).
 
 :func:`run_isolated` runs tasks in spawned worker processes, one task per worker at a time. A
 worker that dies (``os._exit``, a segfault, SIGKILL, out of memory) fails only the task it was
@@ -112,47 +113,75 @@ def deadline(seconds: float | None, what: str, folders: Iterable[str] = ()) -> I
 
 
 #: The watchdog: a tiny separate process, since code stuck in a kernel holds the GIL and no
-#: thread of ours would run. It waits for its stdin to close (the block ended in time); past
-#: the wait it kills the process, removes that process's temporaries and says why.
+#: thread of ours would run. Past the deadline plus the grace, faulthandler's own thread (C,
+#: no GIL needed) writes its report into the watchdog's stdin and ends the process with status
+#: 1, the documented status of a timeout; the watchdog, seeing the report, removes that
+#: process's temporaries and says why (the report itself, a traceback dump, is dropped). An
+#: end of its stdin with no report means the block ended (in time, or by a crash of its own):
+#: nothing to do. SIGKILL remains the last resort if no report comes at all.
 _WATCHER = """
-import os, select, signal, sys
+import os, select, signal, sys, time
 pid, wait, message, tag = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
 ready, _, _ = select.select([sys.stdin], [], [], wait)
-if not ready:
+if ready and not os.read(sys.stdin.fileno(), 65536):
+    sys.exit(0)
+if ready:
+    while select.select([sys.stdin], [], [], 5.0)[0] and os.read(sys.stdin.fileno(), 65536):
+        pass
+try:
+    os.kill(pid, signal.SIGKILL if not ready else 0)
+    for _ in range(100):
+        os.kill(pid, 0)
+        time.sleep(0.02)
+except OSError:
+    pass
+for folder in sys.argv[5:]:
     try:
-        os.kill(pid, signal.SIGKILL)
+        names = os.listdir(folder)
     except OSError:
-        sys.exit(0)
-    for folder in sys.argv[5:]:
-        try:
-            names = os.listdir(folder)
-        except OSError:
-            continue
-        for name in names:
-            if name.startswith(".") and tag in name:
-                try:
-                    os.unlink(os.path.join(folder, name))
-                except OSError:
-                    pass
-    sys.stderr.write(message + chr(10))
+        continue
+    for name in names:
+        if name.startswith(".") and tag in name:
+            try:
+                os.unlink(os.path.join(folder, name))
+            except OSError:
+                pass
+sys.stderr.write(message + chr(10))
 """
+
+_armed = False  # faulthandler's single timer is in use by an enclosing deadline
 
 
 class _Watchdog:
     def __init__(self, seconds: float, what: str, folders: Iterable[str]) -> None:
+        import faulthandler
         import subprocess
 
         from dqcad.files import TEMPORARY_MARK
 
-        message = f"dqcad: error: {_describe(seconds, what)} (stuck in compiled code: killed)"
+        global _armed
+        message = f"dqcad: error: {_describe(seconds, what)} (stuck in compiled code: stopped)"
         self.process = subprocess.Popen(
             [sys.executable, "-I", "-S", "-c", _WATCHER, str(os.getpid()),
-             str(seconds + _WATCHDOG_GRACE), message, f"{TEMPORARY_MARK}{os.getpid():x}-",
+             str(seconds + 2 * _WATCHDOG_GRACE), message, f"{TEMPORARY_MARK}{os.getpid():x}-",
              *sorted(set(folders))],
             stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
         )  # fmt: skip
+        self.armed = not _armed
+        if self.armed:
+            assert self.process.stdin is not None
+            faulthandler.dump_traceback_later(
+                seconds + _WATCHDOG_GRACE, exit=True, file=self.process.stdin
+            )
+            _armed = True
 
     def cancel(self) -> None:
+        import faulthandler
+
+        global _armed
+        if self.armed:
+            faulthandler.cancel_dump_traceback_later()
+            _armed = False
         assert self.process.stdin is not None
         with contextlib.suppress(OSError):
             self.process.stdin.close()

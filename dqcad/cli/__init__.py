@@ -92,15 +92,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         return report_error(args.command, UsageError(str(exc)), args.debug)
     hard_deadlines()  # a --timeout also stops a build stuck inside a kernel
+    status = 1
     try:
-        return args.run(args)
+        status = args.run(args)
+        return status
     except BrokenPipeError:
         # the reader of our stdout went away (e.g. `| head`): not an error of ours
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return 0
+        status = 0
+        return status
     except (Exception, KeyboardInterrupt, Terminated) as exc:
-        return report_error(args.command, exc, args.debug)
+        status = report_error(args.command, exc, args.debug)
+        return status
     finally:
         if argv is None:  # the whole process (console script, python -m dqcad), ending now:
-            gc.freeze()  # spare its exit the collector's passes over every object (~20 ms)
+            # An interrupted build (a timeout, Ctrl-C) leaves kernel objects in reference
+            # cycles of its traceback: collect them, or the kernel's bindings report them as
+            # leaked at exit. A clean run spares its exit the collector's passes (~20 ms).
+            if status:
+                gc.collect()
+            else:
+                gc.freeze()

@@ -90,8 +90,10 @@ LOOPS = {
 def test_timeout_stops_a_model_that_never_ends(tmp_path, name):
     model = write_model(tmp_path, f"{name}.py", LOOPS[name])
     done = run_cli("build", model, "-o", tmp_path / "out.stl", "--timeout", "1", timeout=60)
-    assert done.returncode != 0
+    assert done.returncode == 1  # the documented status, also when stuck in compiled code
     assert "did not finish within 1 s (--timeout)" in done.stderr
+    # one line, ours: no bindings' leak report, no traceback dump of the timer thread
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert files_in(tmp_path) == [f"{name}.py"]
 
 
