@@ -5,10 +5,12 @@ Every write goes through :func:`dqcad.files.atomic_path`.
 
 from __future__ import annotations
 
+import errno
 import functools
 import importlib
 import io
 import os
+import shutil
 import struct
 from collections.abc import Callable
 from pathlib import Path
@@ -23,7 +25,7 @@ from dqcad.errors import (
     InputError,
     MissingDependencyError,
 )
-from dqcad.files import atomic_path
+from dqcad.files import atomic_path, shown_name
 
 __all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
 
@@ -342,6 +344,7 @@ def export(
         )
     if target.is_dir():
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
+    shown = shown_name(target)  # the user's file, also when we write its temporary
 
     if suffix in mesh_formats:
         from dqcad.kernels.mesh import known_edge_defects
@@ -352,10 +355,10 @@ def export(
         edges = known_edge_defects(body, faces)
         try:
             _, normals, (vertices, faces) = judge_stored(
-                vertices, faces, float32, str(target), edges=edges
+                vertices, faces, float32, shown, edges=edges
             )
         except GeometryError as refused:
-            vertices, faces, normals = _unpinched(vertices, faces, float32, str(target), refused)
+            vertices, faces, normals = _unpinched(vertices, faces, float32, shown, refused)
         writer = mesh_formats[suffix]
         if suffix == ".stl" and normals is not None:  # the judgement's normals, in float64
             writer = functools.partial(_write_stl, normals=normals)
@@ -365,7 +368,7 @@ def export(
         except DqcadError:
             raise
         except OSError as exc:
-            raise ExportError(f"could not write {str(target)!r}: {exc}") from exc
+            raise ExportError(f"could not write {shown!r}: {_why(exc, target)}") from exc
         return target
 
     try:
@@ -377,7 +380,12 @@ def export(
     write = getattr(brep, brep_formats[suffix])
     try:
         with atomic_path(target) as temp:
-            write(body, temp, tolerance=tolerance)
+            try:
+                write(body, temp, tolerance=tolerance)
+            except ExportError as exc:  # the kernel names the temporary: name the target
+                full = _full_disk(target)
+                text = str(exc).replace(str(temp), shown) + (f"; {full}" if full else "")
+                raise ExportError(text) from exc
     except DqcadError:
         raise
     except ModuleNotFoundError as exc:
@@ -385,5 +393,32 @@ def export(
             f"writing {suffix} needs build123d: pip install dqcad[step] ({exc})"
         ) from exc
     except OSError as exc:
-        raise ExportError(f"could not write {str(target)!r}: {exc}") from exc
+        raise ExportError(f"could not write {shown!r}: {_why(exc, target)}") from exc
     return target
+
+
+#: Free bytes below which a failed write is put down to a full disk.
+_LOW_SPACE = 1 << 20
+
+
+def _full_disk(target: Path) -> str:
+    """A hint when the file system of ``target`` is (nearly) full, else ``""``."""
+    try:
+        free = shutil.disk_usage(target.parent).free
+    except OSError:
+        return ""
+    if free >= _LOW_SPACE:
+        return ""
+    return (
+        f"the disk holding {str(target.parent)!r} may be full ({free:,} bytes free): "
+        "check free space (df -h) and write again"
+    )
+
+
+def _why(exc: OSError, target: Path) -> str:
+    """An OSError in words, with the full-disk hint for ENOSPC/EDQUOT or a nearly full disk."""
+    text = exc.strerror or str(exc)
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return f"{text}: the disk is full; check free space (df -h) and write again"
+    full = _full_disk(target)
+    return f"{text}; {full}" if full else text

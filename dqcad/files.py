@@ -47,7 +47,7 @@ __all__ = [
 #: The marker in every temporary file name: ``.NAME.dqcad-tmp-XXXXXXXX``.
 TEMPORARY_MARK = ".dqcad-tmp-"
 
-_live: set[str] = set()  # temporaries of open groups, by absolute path
+_live: dict[str, Path] = {}  # temporaries of open groups, by absolute path: their targets
 _lock = threading.Lock()
 _NAME_BYTES = 255  # the longest file name (in bytes) of common file systems
 
@@ -167,6 +167,24 @@ def is_temporary(path: str | os.PathLike[str]) -> bool:
         return os.path.abspath(os.fspath(path)) in _live
 
 
+def shown_name(path: str | os.PathLike[str]) -> str:
+    """The name to show for ``path`` in a message: its target when it is a live temporary.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Any file path.
+
+    Returns
+    -------
+    str
+        The file the user asked for (``out.stl``, not ``.out.stl.dqcad-tmp-...``).
+    """
+    with _lock:
+        target = _live.get(os.path.abspath(os.fspath(path)))
+    return os.fspath(path) if target is None else str(target)
+
+
 def remove_open_temporaries() -> None:
     """Remove the temporaries of every open group of this process (before a hard exit)."""
     with _lock:
@@ -197,7 +215,12 @@ def remove_temporaries_of(folder: str | os.PathLike[str], pid: int) -> None:
 
 
 def _create(target: Path) -> Path:
-    """Create an empty temporary beside ``target`` with the umask's mode and register it."""
+    """Reserve a temporary name beside ``target`` and register it; the writer creates the file.
+
+    A file is created and removed at once, so that a folder that takes no file is refused
+    before anything is built; the temporary itself exists only from when its writer opens it
+    (the bytes ready) until it is renamed, so a process killed while it builds leaves none.
+    """
     folder = target.parent
     if not folder.is_dir():
         raise ExportError(
@@ -206,20 +229,21 @@ def _create(target: Path) -> Path:
     prefix = _prefix(target)
     _remove_stale(folder, prefix)
     temporary = folder / f"{prefix}{os.getpid():x}-{os.urandom(4).hex()}"
-    try:
+    try:  # the folder takes a file: know it now, but leave no file while the body is made
         os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+        os.unlink(temporary)
     except OSError as exc:
         raise ExportError(
             f"cannot write {target}: cannot create a file in {folder} ({exc.strerror or exc})"
         ) from None
     with _lock:
-        _live.add(os.path.abspath(temporary))
+        _live[os.path.abspath(temporary)] = target
     return temporary
 
 
 def _release(temporary: Path, remove: bool) -> None:
     with _lock:
-        _live.discard(os.path.abspath(temporary))
+        _live.pop(os.path.abspath(temporary), None)
     if remove:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
@@ -240,8 +264,8 @@ def _sync(temporary: Path, target: Path) -> None:
 def atomic_paths(targets: Sequence[str | os.PathLike[str]]) -> Iterator[list[Path]]:
     """Write several files all or none: yield one temporary path per target, rename at the end.
 
-    Each temporary exists (empty) when the block starts; write into it by path or with
-    ``open(temporary, "wb")``. When the block ends normally every temporary is synced to disk
+    Each temporary is a name reserved beside its target (its folder checked to take a file);
+    the writer creates it, by path or with ``open(temporary, "wb")``, once the bytes are ready. When the block ends normally every temporary is synced to disk
     and renamed onto its target; when it raises, every temporary is removed and the targets are
     left as they were. A target that is itself a live temporary of an enclosing group is passed
     through unchanged (no second temporary; the enclosing group renames it).

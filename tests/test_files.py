@@ -52,7 +52,8 @@ def test_write_atomic_replaces_and_names_its_temporary(tmp_path):
     with files.atomic_path(target) as temporary:
         assert temporary.parent == tmp_path
         assert temporary.name.startswith(".a.bin.dqcad-tmp-")
-        assert temporary.exists() and files.is_temporary(temporary)
+        # reserved, not created: the writer creates it when its bytes are ready
+        assert not temporary.exists() and files.is_temporary(temporary)
         temporary.write_bytes(b"new")
         assert target.read_bytes() == b"old"  # nothing visible before the end
     assert target.read_bytes() == b"new" and not files.is_temporary(temporary)
