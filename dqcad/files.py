@@ -265,9 +265,10 @@ def atomic_paths(targets: Sequence[str | os.PathLike[str]]) -> Iterator[list[Pat
     """Write several files all or none: yield one temporary path per target, rename at the end.
 
     Each temporary is a name reserved beside its target (its folder checked to take a file);
-    the writer creates it, by path or with ``open(temporary, "wb")``, once the bytes are ready. When the block ends normally every temporary is synced to disk
-    and renamed onto its target; when it raises, every temporary is removed and the targets are
-    left as they were. A target that is itself a live temporary of an enclosing group is passed
+    the writer creates it, by path or with ``open(temporary, "wb")``, once the bytes are ready.
+    When the block ends normally every temporary is synced to disk and renamed onto its target
+    (one never written is an error); when it raises, every temporary is removed and the targets
+    are left as they were. A target that is itself a live temporary of an enclosing group is passed
     through unchanged (no second temporary; the enclosing group renames it).
 
     Parameters

@@ -30,6 +30,40 @@ ANGULAR_TOLERANCE: float = 5.0
 BREP_TOLERANCE: float = 0.01
 
 
+#: Largest chordal or B-rep tolerance, mm. Facets 5 mm off the exact surface are no longer the
+#: part but a different, cruder shape (printers resolve a tenth of a millimetre); a larger
+#: value is almost always a typo or a unit slip (metres for millimetres).
+LARGEST_TOLERANCE: float = 5.0
+
+
+def check_tolerance(value: object, name: str) -> float:
+    """Return ``value`` as a float, or raise unless it is a tolerance in (0, 5] mm.
+
+    Parameters
+    ----------
+    value : object
+        A chordal or B-rep tolerance, mm.
+    name : str
+        What it is, for the message.
+
+    Returns
+    -------
+    float, mm
+
+    Raises
+    ------
+    InputError
+        For anything that is not a finite number in (0, :data:`LARGEST_TOLERANCE`].
+    """
+    value = check_positive(value, name)
+    if value > LARGEST_TOLERANCE:
+        raise InputError(
+            f"expected {name} at most {LARGEST_TOLERANCE:g} mm (facets further off the exact "
+            f"surface make a different shape), got {value!r} mm; tolerances are in mm"
+        )
+    return value
+
+
 @dataclass(frozen=True)
 class Tolerance:
     """A pair of sampling tolerances: ``chordal`` in mm and ``angular`` in degrees.
@@ -59,7 +93,7 @@ class Tolerance:
     angular: float = ANGULAR_TOLERANCE
 
     def __post_init__(self) -> None:
-        check_positive(self.chordal, "chordal tolerance")
+        check_tolerance(self.chordal, "chordal tolerance")
         check_positive(self.angular, "angular tolerance")
 
 
@@ -312,7 +346,7 @@ def tolerance(
     previous, previous_brep = _current, _brep_current
     _current = resolve(chordal, angular)
     if brep is not None:
-        _brep_current = check_positive(brep, "B-rep tolerance")
+        _brep_current = check_tolerance(brep, "B-rep tolerance")
     try:
         yield _current
     finally:

@@ -25,9 +25,9 @@ from dqcad.cli.common import (
     check_model_path,
     check_output_dir,
     format_number,
-    positive_float,
     positive_int,
     timeout_seconds,
+    tolerance_mm,
 )
 from dqcad.errors import DqcadError, InputError
 
@@ -94,7 +94,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--brep-tolerance",
         metavar="MM",
-        type=positive_float,
+        type=tolerance_mm,
         help="largest deviation in mm of approximated STEP/BREP faces from the exact surfaces, "
         "independent of --tolerance (default 0.01; LERP motions give exact faces)",
     )

@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
 
-from dqcad.errors import DqcadError, ModelError
+from dqcad.errors import DqcadError, InputError, ModelError
 from dqcad.files import Terminated
 from dqcad.tolerances import CHORDAL_TOLERANCE
 
@@ -166,7 +166,7 @@ def add_parameter_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--tolerance",
         metavar="MM",
-        type=positive_float,
+        type=tolerance_mm,
         help="chordal tolerance in mm for sampling curves and surfaces "
         f"(default {CHORDAL_TOLERANCE})",
     )
@@ -227,6 +227,32 @@ def positive_float(text: str) -> float:
     if not (value > 0 and value < float("inf")):
         raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
     return value
+
+
+def tolerance_mm(text: str) -> float:
+    """argparse type: a tolerance in mm, a finite number in (0, LARGEST_TOLERANCE].
+
+    Parameters
+    ----------
+    text : str
+        The option's value as typed.
+
+    Returns
+    -------
+    float, mm
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        As :func:`positive_float`, or past :data:`dqcad.tolerances.LARGEST_TOLERANCE`.
+    """
+    from dqcad.tolerances import check_tolerance
+
+    value = positive_float(text)
+    try:
+        return check_tolerance(value, "a tolerance")
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def positive_int(text: str) -> int:
