@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -160,7 +163,8 @@ def measure_step(path: Path) -> dict[str, Any]:
     from dqcad.kernels import brep, brep_occ
 
     reader = brep_occ.read_brep_file if path.suffix.lower() == ".brep" else brep_occ.read_step_file
-    shape = reader(path)
+    with _console_silenced():  # OCCT prints its own (coloured) parse errors: we raise ours
+        shape = reader(path)
     solids = brep_occ.subshapes(shape, "solid")
     shells = brep_occ.subshapes(shape, "shell")
     faces = brep_occ.subshapes(shape, "face")
@@ -190,6 +194,30 @@ def measure_step(path: Path) -> dict[str, Any]:
         if faces_report is not None:
             report["brep"] = faces_report
     return report
+
+
+@contextlib.contextmanager
+def _console_silenced() -> Iterator[None]:
+    """Send what compiled code prints on file descriptors 1 and 2 to /dev/null in the block."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        for fd, copy in zip((1, 2), saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
 
 
 def format_report(r: dict[str, Any]) -> str:

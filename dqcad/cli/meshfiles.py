@@ -123,6 +123,24 @@ def _weld(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return weld_float32(points)
 
 
+def _not_obj(path: Path) -> str:
+    """Why a file with no vertex or face lines is no OBJ, and what it may be instead."""
+    size = path.stat().st_size
+    with path.open("rb") as handle:
+        head = handle.read(84)
+    if size == 0:
+        return "the file is empty"
+    if len(head) == 84 and size == 84 + 50 * int.from_bytes(head[80:84], "little"):
+        return "it is a binary STL (its size matches its header's triangle count); name it .stl"
+    if head.lstrip().lower().startswith(b"solid"):
+        return "it looks like an ASCII STL (it starts with 'solid'); name it .stl"
+    if head.startswith(b"glTF"):
+        return "it is a GLB (glTF binary); name it .glb"
+    if head.startswith(b"PK"):
+        return "it is a zip archive (a 3MF?); name it .3mf"
+    return "it has no 'v' (vertex) or 'f' (face) lines"
+
+
 def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
     from dqcad.limits import check_limit
 
@@ -167,6 +185,8 @@ def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
                 faces.extend([index[0], index[k], index[k + 1]] for k in range(1, len(index) - 1))
                 if len(faces) % 65536 < len(index):
                     _limit_triangles(path, len(faces))
+    if not vertices and not faces:
+        raise InputError(f"{path} is not an OBJ file: {_not_obj(path)}")
     check_limit("vertices", len(vertices), f"reading {path}")
     _limit_triangles(path, len(faces))
     return np.array(vertices, dtype=np.float64).reshape(-1, 3), np.array(

@@ -277,7 +277,8 @@ class Parameter:
             and (self.lt is None or number < self.lt)
         )
         if not ok:
-            raise self._error(f"expected a {self.type_name} {self._bounds_text()}", shown)
+            article = "an" if self.type_name[:1].lower() in "aeiou" else "a"
+            raise self._error(f"expected {article} {self.type_name} {self._bounds_text()}", shown)
 
     def _parse_enum(self, text: str) -> Any:
         assert self.enum_type is not None
