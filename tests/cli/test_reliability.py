@@ -83,6 +83,9 @@ LOOPS = {
     # sum() over a range is one C call that holds the GIL: only the watchdog process stops it
     "compiled_loop": "def build(size: float = 1.0):\n    return sum(range(10**13))\n",
     "top_level_loop": "while True:\n    pass\ndef build(size: float = 1.0):\n    pass\n",
+    # kernel objects alive in the interrupted frame: their bindings must not report leaks
+    "loop_holding_kernel_objects": "import dqcad\ndef build(size: float = 1.0):\n"
+    "    b = dqcad.box(3) + dqcad.cylinder(1, 5)\n    b.volume\n    while True:\n        pass\n",
 }
 
 
