@@ -26,7 +26,6 @@ from dqcad.errors import (
     MissingDependencyError,
 )
 from dqcad.files import atomic_path, shown_name
-from dqcad.tolerances import check_tolerance
 
 __all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
 
@@ -336,6 +335,8 @@ def export(
     if target.is_dir():
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
     if tolerance is not None:
+        from dqcad.tolerances import check_tolerance
+
         tolerance = check_tolerance(tolerance, "the B-rep tolerance")
     shown = shown_name(target)  # the user's file, also when we write its temporary
 

@@ -182,6 +182,7 @@ def judge_stored(
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
     merged, thin = "", False
+    as_given: tuple[np.ndarray, np.ndarray] | None = None  # when welding joins nothing
     own = _collapsed(faces)  # triangles with a repeated corner as given: counted, not dropped
     if float32 and len(faces):
         used = _used(faces, len(vertices))
@@ -211,12 +212,15 @@ def judge_stored(
             thin = len(weld_float32(centred[faces].reshape(-1, 3))[0]) < distinct
         vertices, faces = stored, stored_faces
     elif len(faces):  # a reader (and a slicer) joins vertices by position: so do we
+        given = (vertices, faces)
         vertices, inverse = np.unique(vertices, axis=0, return_inverse=True)
         faces = inverse.reshape(-1)[faces]
+        if len(vertices) == len(given[0]):  # nothing joined: store the mesh in its own order
+            as_given = given
     faces = faces[~(_collapsed(faces) & ~own)]  # welding made these slivers of no area
     m = measure_mesh(vertices, faces)
     if m["valid"]:
-        return m, None, (vertices, faces)
+        return m, None, (vertices, faces) if as_given is None else as_given
     problems = ", ".join(_problems(m))
     if merged:
         reach = float(np.abs(vertices).max())

@@ -542,7 +542,7 @@ def info_inputs() -> list[tuple[str, str, bytes, tuple[str, ...]]]:
         ("stl open", ".stl", _stl(CUBE_V, open_f), ("valid",)),
         ("stl inverted", ".stl", _stl(CUBE_V, inverted), ("valid",)),
         ("stl two overlapping", ".stl", _stl(two, two_f), ("valid",)),
-        ("obj empty", ".obj", b"", ("valid",)),
+        ("obj empty", ".obj", b"", ("not an OBJ file", "empty")),
         ("obj nan", ".obj", _obj(nan_v, CUBE_F), ("NaN",)),
         ("obj inf", ".obj", _obj(inf_v, CUBE_F), ("NaN",)),
         ("obj open", ".obj", _obj(CUBE_V, open_f), ("valid",)),
@@ -1073,8 +1073,8 @@ def test_info_attacks_name_what_is_wrong(tmp_path):
             b"<item objectid='1'/>", b"<item objectid='1' transform='0 0 0 0 0 0 0 0 0 0 0 0'/>"
         )}), InputError, ("invertible",)),
         "vertices only.obj": (b"v 0 0 0\n" * 1000, GeometryError, ("no triangles",)),
-        "utf-16.obj": (_obj(CUBE_V, CUBE_F).decode().encode("utf-16"), GeometryError,
-                       ("no triangles",)),
+        "utf-16.obj": (_obj(CUBE_V, CUBE_F).decode().encode("utf-16"), InputError,
+                       ("not an OBJ file", "no 'v' (vertex) or 'f' (face) lines")),
     }  # fmt: skip
     cases = []
     for index, (name, (content, error, words)) in enumerate(files.items()):

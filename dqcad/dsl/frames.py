@@ -10,7 +10,6 @@ import numpy as np
 
 from dqcad.algebra import DualQuaternion, as_dual_quaternion_array
 from dqcad.errors import DqcadError, InputError
-from dqcad.tolerances import check_reach
 
 #: Direction and up vectors shorter than this (mm, or unitless) count as zero.
 ZERO_LENGTH = 1e-12
@@ -114,6 +113,8 @@ def frame(
     >>> f.transform_points([1.0, 0.0, 0.0]).round(12).tolist()
     [10.0, 1.0, 0.0]
     """
+    from dqcad.tolerances import check_reach  # not at import: `import dqcad` stays lean
+
     p = check_reach(check_vector(position, "frame position"), "the frame position")
     if rotate is not None and axis is not None:
         raise InputError("expected either rotate=(rx, ry, rz) or axis= with angle=, got both")
@@ -155,6 +156,8 @@ def translate(x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> DualQuaternion:
     >>> dqcad.translate(1, 2, 3).transform_points([0, 0, 0]).tolist()
     [1.0, 2.0, 3.0]
     """
+    from dqcad.tolerances import check_reach
+
     if np.ndim(x) == 1:
         if y != 0.0 or z != 0.0:
             raise InputError("expected translate(x, y, z) or translate((x, y, z)), got both forms")
