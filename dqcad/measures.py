@@ -22,7 +22,7 @@ __all__ = [
     "self_intersections",
     "signed_volume",
     "surface_area",
-    "triangle_cross",
+    "triangle_geometry",
     "weld_float32",
 ]
 
@@ -298,40 +298,82 @@ def measure_mesh(
         return _measure(vertices, faces, out, self_check=self_check)
 
 
-def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """First corners and edge cross products of triangles, coordinate-major.
+#: Triangles per block of :func:`triangle_geometry`: its dozen temporaries of this many
+#: coordinates stay in the L2 cache and are reused from block to block (no fresh pages).
+GEOMETRY_BLOCK = 16384
 
-    Coordinate-major arrays keep every operation on contiguous rows (about three times faster
-    than on ``(m, 3)`` rows for large meshes).
+
+def triangle_geometry(
+    vertices: np.ndarray, faces: np.ndarray, normals: bool = False
+) -> tuple[float, float, float, np.ndarray | None]:
+    """Signed volume, area, the smallest triangle and optionally unit normals, in one pass.
+
+    The edge cross products ``(p1 - p0) x (p2 - p0)`` are formed block by block of
+    :data:`GEOMETRY_BLOCK` triangles, coordinate-major (each operation on contiguous rows),
+    and reduced at once: about twice as fast as forming them for the whole mesh, and no
+    temporary larger than a block.
 
     Parameters
     ----------
     vertices : ndarray, shape (n, 3), float
         Vertex positions, mm.
     faces : ndarray, shape (m, 3), int
-        Triangles.
+        Triangles, counter-clockwise seen from outside.
+    normals : bool
+        Also return the unit normals (zero for a triangle of no area).
 
     Returns
     -------
-    p0 : ndarray, shape (3, m)
-        Each triangle's first corner, mm.
-    cross : ndarray, shape (3, m)
-        ``(p1 - p0) x (p2 - p0)``: twice the area times the unit normal, mm^2.
+    volume : float
+        Signed enclosed volume, mm^3 (negative when inside out; NaN with NaN vertices).
+    area : float
+        Total area, mm^2.
+    smallest : float
+        The smallest doubled triangle area ``|(p1 - p0) x (p2 - p0)|``, mm^2 (inf for no
+        triangles).
+    unit : ndarray, shape (3, m), float64, or None
+        The unit normals when ``normals``, coordinate-major.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.measures import triangle_geometry
+    >>> v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> volume, area, smallest, _ = triangle_geometry(v, f)
+    >>> round(volume * 6, 12), round(smallest, 12)
+    (1.0, 1.0)
     """
-    coords, corners = np.ascontiguousarray(vertices.T), np.ascontiguousarray(faces.T)
-    p0 = coords.take(corners[0], axis=1)
-    e1 = coords.take(corners[1], axis=1)
-    e1 -= p0
-    e2 = coords.take(corners[2], axis=1)
-    e2 -= p0
-    cross = np.empty_like(e1)
-    np.multiply(e1[1], e2[2], out=cross[0])
-    cross[0] -= e1[2] * e2[1]
-    np.multiply(e1[2], e2[0], out=cross[1])
-    cross[1] -= e1[0] * e2[2]
-    np.multiply(e1[0], e2[1], out=cross[2])
-    cross[2] -= e1[1] * e2[0]
-    return p0, cross
+    coords = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64).T)
+    faces = np.asarray(faces)
+    m = len(faces)
+    unit = np.empty((3, m)) if normals else None
+    step = min(GEOMETRY_BLOCK, max(m, 1))
+    cross = np.empty((3, step))
+    volume = area = 0.0
+    smallest = np.inf
+    for start in range(0, m, step):
+        corners = np.ascontiguousarray(faces[start : start + step].T)
+        size = corners.shape[1]
+        c = cross[:, :size] if unit is None else unit[:, start : start + size]
+        p0 = coords.take(corners[0], axis=1)
+        e1 = coords.take(corners[1], axis=1)
+        e1 -= p0
+        e2 = coords.take(corners[2], axis=1)
+        e2 -= p0
+        np.multiply(e1[1], e2[2], out=c[0])
+        c[0] -= e1[2] * e2[1]
+        np.multiply(e1[2], e2[0], out=c[1])
+        c[1] -= e1[0] * e2[2]
+        np.multiply(e1[0], e2[1], out=c[2])
+        c[2] -= e1[1] * e2[0]
+        volume += float(np.einsum("ij,ij->", p0, c))
+        length = np.sqrt(np.einsum("ij,ij->j", c, c))
+        area += float(length.sum())
+        smallest = min(smallest, float(length.min()))
+        if unit is not None:
+            np.divide(c, length, out=c, where=length > 0)
+    return volume / 6.0, area / 2.0, smallest, unit
 
 
 def _used(faces: np.ndarray, n: int) -> np.ndarray:
@@ -356,12 +398,9 @@ def _measure(
     lo, hi = coords.min(axis=1), coords.max(axis=1)  # NaN and inf show in the bounds
     finite = np.isfinite(lo).all() and np.isfinite(hi).all()
     out["nonfinite_vertices"] = 0 if finite else int((~np.isfinite(coords).all(axis=0)).sum())
-    p0, cross = triangle_cross(vertices, faces)
-    out["volume"] = float(np.einsum("ij,ij->", p0, cross) / 6.0)
-    length = np.sqrt(np.einsum("ij,ij->j", cross, cross))
-    out["area"] = float(length.sum() / 2.0)
-    if normals is not None:  # unit normals for a writer: the cross products scaled in place
-        normals["unit"] = np.divide(cross, length, out=cross, where=length > 0)
+    out["volume"], out["area"], _, unit = triangle_geometry(vertices, faces, normals is not None)
+    if normals is not None:  # unit normals for a writer
+        normals["unit"] = unit
     out["bounding_box"] = {"min": lo.tolist(), "max": hi.tolist()}
     out.update(edge_defects(faces, len(vertices)) if edges is None else edges)
     corner = faces[:, 0]  # two edges of each triangle join its three corners
@@ -499,15 +538,7 @@ def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
         (a repeated vertex index).
     """
     faces = np.asarray(faces, dtype=np.int64)
-    a = faces.ravel()
-    b = faces[:, [1, 2, 0]].ravel()
-    n = np.int64(max(int(vertex_count), 1))
-    # Undirected key and direction bit in one integer: the twins of an edge sort side by side.
-    keys = np.minimum(a, b)
-    keys *= n
-    keys += np.maximum(a, b)
-    keys <<= 1
-    keys += a > b
+    keys = _edge_keys(faces, max(int(vertex_count), 1))
     keys.sort()
     degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
     degenerate |= faces[:, 0] == faces[:, 2]
@@ -526,6 +557,39 @@ def edge_defects(faces: np.ndarray, vertex_count: int) -> dict[str, int]:
         "misoriented_edges": int(((counts == 2) & (forward != 1)).sum()),
         "degenerate_triangles": int(degenerate.sum()),
     }
+
+
+def _edge_keys(faces: np.ndarray, n: int) -> np.ndarray:
+    """Each triangle edge as one integer: its undirected edge, then its direction bit.
+
+    Twins sort side by side and distinct edges in increasing order. The key is ``(lo * n + hi)
+    * 2 + (a > b)`` for the edge ``a -> b`` with ``lo, hi = min, max``, or ``(lo * d + hi - lo)
+    * 2 + (a > b)`` in 32 bits when ``d``, one more than the largest ``hi - lo``, keeps it
+    below 2**32: a mesh numbered ring by ring joins nearby vertices, and numpy sorts 32-bit
+    integers about four times faster than 64-bit ones (the work is in 32 bits then, too).
+    """
+    small = n < 2**31
+    corners = faces.astype(np.int32) if small else faces
+    a = corners.ravel()
+    b = corners[:, [1, 2, 0]].ravel()
+    lo = np.minimum(a, b)
+    hi = np.maximum(a, b)
+    hi -= lo  # the spread of each edge's two vertices
+    d = int(hi.max(initial=0)) + 1
+    if small and 2 * n * d < 2**32:
+        keys = lo.view(np.uint32)  # indices are >= 0
+        keys *= np.uint32(d)
+        keys += hi.view(np.uint32)
+        keys <<= np.uint32(1)
+        keys += a > b
+        return keys
+    keys = lo.astype(np.int64)
+    keys *= np.int64(n)
+    keys += lo
+    keys += hi
+    keys <<= 1
+    keys += a > b
+    return keys
 
 
 def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:

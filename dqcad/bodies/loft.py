@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -52,7 +53,7 @@ def _refine_loft(
 
     def rings(tt: np.ndarray, mm: np.ndarray, ww: np.ndarray) -> np.ndarray:
         local = np.concatenate([np.einsum("ki,inj->knj", ww, p) for p in per_loop], axis=1)
-        return place_rings(mm, local, np.ones((len(tt), 2)))
+        return place_rings(mm, local)
 
     _, refuse = sample_budget(
         f"refining the loft's sections to chordal tolerance {tol.chordal:g} mm",
@@ -96,7 +97,8 @@ def _loft_rings(
     if isinstance(samples, int) and samples > 0:  # known before the path is sampled
         swept._limit_rings(where, samples, sections[0].points)
     with per_sample("triangles", 2 * around, f"{where} (sections of {around:,} points)"):
-        path = path_samples(frames, closed, samples, tol, f"{where} frames", extent=reach)
+        # velocity=False: a lofted FrameCurve's tangents are taken at the refined t below
+        path = path_samples(frames, closed, samples, tol, f"{where} frames", reach, velocity=False)
     per_loop = [np.stack([s.points[li] for s in sections]) for li in range(len(sections[0].points))]
     if is_frame_curve(frames):
         count = len(frames)
@@ -123,7 +125,7 @@ def _loft_rings(
         local = tuple(per_loop)
     if align == "tangent":
         path = align_to_tangent(path, where)
-    loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
+    loops = tuple(place_rings(path.matrices, p) for p in local)
     return sections, path, local, loops
 
 
@@ -158,8 +160,8 @@ def _loft_grid(
         pieces = tuple(np.maximum(a, b) for a, b in zip(pieces, own_pieces, strict=True))
     if any((p > 1).any() for p in pieces):
         local, index, parameter = split_segments(local, index, parameter, pieces)
-        loops = tuple(place_rings(path.matrices, p, np.ones((len(path.t), 2))) for p in local)
-    extent = max(float(np.linalg.norm(p, axis=-1).max()) for p in local)
+        loops = tuple(place_rings(path.matrices, p) for p in local)
+    extent = math.sqrt(max(float(np.einsum("kni,kni->kn", p, p).max()) for p in local))
     check_pinches(list(loops), path.t, path.closed, where)
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
