@@ -5,10 +5,12 @@ Every write goes through :func:`dqcad.files.atomic_path`.
 
 from __future__ import annotations
 
+import errno
 import functools
 import importlib
 import io
 import os
+import shutil
 import struct
 from collections.abc import Callable
 from pathlib import Path
@@ -16,8 +18,14 @@ from typing import Any
 
 import numpy as np
 
-from dqcad.errors import DqcadError, ExportError, InputError, MissingDependencyError
-from dqcad.files import atomic_path
+from dqcad.errors import (
+    DqcadError,
+    ExportError,
+    GeometryError,
+    InputError,
+    MissingDependencyError,
+)
+from dqcad.files import atomic_path, shown_name
 
 __all__ = ["export", "glb_bytes", "mesh_formats", "supported_suffixes"]
 
@@ -224,6 +232,32 @@ mesh_formats: dict[str, Callable[[np.ndarray, np.ndarray, io.BufferedWriter], No
 brep_formats: dict[str, str] = {".step": "write_step", ".stp": "write_step", ".brep": "write_brep"}
 
 
+def _unpinched(
+    vertices: np.ndarray, faces: np.ndarray, float32: bool, where: str, refused: GeometryError
+) -> tuple[np.ndarray, np.ndarray, None]:
+    """The mesh to store when, welded as a reader welds it, it is refused: one more try.
+
+    Where the surface touches itself in a point (two vertices at one position, apart in the
+    mesh, as a Boolean of faces that meet exactly can leave), welding pinches it. Collapsing
+    the edges shorter than 1e-9 of the part's reach (far below float32's 6e-8, above a
+    Boolean's float64 noise) removes the pinch; the result is judged again, and kept only if
+    it is a valid solid whose surface moved by no more than that length.
+    Otherwise ``refused`` is raised.
+    """
+    from dqcad.kernels.mesh import collapsed_short_edges
+    from dqcad.measures import judge_stored, measure_mesh
+
+    reach = float(np.abs(vertices).max()) if len(vertices) else 0.0
+    if not np.isfinite(reach) or not measure_mesh(vertices, faces)["valid"]:
+        raise refused
+    try:
+        v, f = collapsed_short_edges(vertices, faces, 1e-9 * max(reach, 1.0))
+        _, _, (v, f) = judge_stored(v, f, float32, where)
+    except DqcadError:
+        raise refused from None
+    return v, f, None
+
+
 def supported_suffixes() -> list[str]:
     """Return the file suffixes :func:`export` understands.
 
@@ -304,6 +338,11 @@ def export(
         )
     if target.is_dir():
         raise ExportError(f"expected a file path, got the directory {str(target)!r}")
+    if tolerance is not None:
+        from dqcad.tolerances import check_tolerance
+
+        tolerance = check_tolerance(tolerance, "the B-rep tolerance")
+    shown = shown_name(target)  # the user's file, also when we write its temporary
 
     if suffix in mesh_formats:
         from dqcad.kernels.mesh import known_edge_defects
@@ -312,7 +351,12 @@ def export(
         vertices, faces = body._cached_triangles()
         float32 = suffix in (".stl", ".glb", ".3mf")
         edges = known_edge_defects(body, faces)
-        _, normals = judge_stored(vertices, faces, float32, str(target), edges=edges)
+        try:
+            _, normals, (vertices, faces) = judge_stored(
+                vertices, faces, float32, shown, edges=edges
+            )
+        except GeometryError as refused:
+            vertices, faces, normals = _unpinched(vertices, faces, float32, shown, refused)
         writer = mesh_formats[suffix]
         if suffix == ".stl" and normals is not None:  # the judgement's normals, in float64
             writer = functools.partial(_write_stl, normals=normals)
@@ -322,7 +366,7 @@ def export(
         except DqcadError:
             raise
         except OSError as exc:
-            raise ExportError(f"could not write {str(target)!r}: {exc}") from exc
+            raise ExportError(f"could not write {shown!r}: {_why(exc, target)}") from exc
         return target
 
     try:
@@ -334,7 +378,12 @@ def export(
     write = getattr(brep, brep_formats[suffix])
     try:
         with atomic_path(target) as temp:
-            write(body, temp, tolerance=tolerance)
+            try:
+                write(body, temp, tolerance=tolerance)
+            except ExportError as exc:  # the kernel names the temporary: name the target
+                full = _full_disk(target)
+                text = str(exc).replace(str(temp), shown) + (f"; {full}" if full else "")
+                raise ExportError(text) from exc
     except DqcadError:
         raise
     except ModuleNotFoundError as exc:
@@ -342,5 +391,32 @@ def export(
             f"writing {suffix} needs build123d: pip install dqcad[step] ({exc})"
         ) from exc
     except OSError as exc:
-        raise ExportError(f"could not write {str(target)!r}: {exc}") from exc
+        raise ExportError(f"could not write {shown!r}: {_why(exc, target)}") from exc
     return target
+
+
+#: Free bytes below which a failed write is put down to a full disk.
+_LOW_SPACE = 1 << 20
+
+
+def _full_disk(target: Path) -> str:
+    """A hint when the file system of ``target`` is (nearly) full, else ``""``."""
+    try:
+        free = shutil.disk_usage(target.parent).free
+    except OSError:
+        return ""
+    if free >= _LOW_SPACE:
+        return ""
+    return (
+        f"the disk holding {str(target.parent)!r} may be full ({free:,} bytes free): "
+        "check free space (df -h) and write again"
+    )
+
+
+def _why(exc: OSError, target: Path) -> str:
+    """An OSError in words, with the full-disk hint for ENOSPC/EDQUOT or a nearly full disk."""
+    text = exc.strerror or str(exc)
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return f"{text}: the disk is full; check free space (df -h) and write again"
+    full = _full_disk(target)
+    return f"{text}; {full}" if full else text

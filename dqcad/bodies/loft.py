@@ -15,7 +15,14 @@ from dqcad.tolerances import Tolerance, as_tolerance, check_segments
 
 from . import swept
 from .fields import is_frame_curve
-from .paths import align_to_tangent, check_folds, check_overlaps, path_samples, place_rings
+from .paths import (
+    align_to_tangent,
+    check_folds,
+    check_overlaps,
+    check_pinches,
+    path_samples,
+    place_rings,
+)
 from .sections import Section, is_profile, matched_sections, split_segments
 from .swept import Align, SectionGrid, _Swept
 from .tree import NodeFrames, control_matrices
@@ -155,6 +162,7 @@ def _loft_grid(
         local, index, parameter = split_segments(local, index, parameter, pieces)
         loops = tuple(place_rings(path.matrices, p) for p in local)
     extent = math.sqrt(max(float(np.einsum("kni,kni->kn", p, p).max()) for p in local))
+    check_pinches(list(loops), path.t, path.closed, where)
     sign = check_folds(list(loops), path.matrices, path.t, path.closed, extent, where)
     check_overlaps(list(loops), list(local), path.matrices, path.t, path.closed, where)
     return SectionGrid(

@@ -113,7 +113,9 @@ def frame(
     >>> f.transform_points([1.0, 0.0, 0.0]).round(12).tolist()
     [10.0, 1.0, 0.0]
     """
-    p = check_vector(position, "frame position")
+    from dqcad.tolerances import check_reach  # not at import: `import dqcad` stays lean
+
+    p = check_reach(check_vector(position, "frame position"), "the frame position")
     if rotate is not None and axis is not None:
         raise InputError("expected either rotate=(rx, ry, rz) or axis= with angle=, got both")
     if rotate is not None:
@@ -154,11 +156,16 @@ def translate(x: Any = 0.0, y: float = 0.0, z: float = 0.0) -> DualQuaternion:
     >>> dqcad.translate(1, 2, 3).transform_points([0, 0, 0]).tolist()
     [1.0, 2.0, 3.0]
     """
+    from dqcad.tolerances import check_reach
+
     if np.ndim(x) == 1:
         if y != 0.0 or z != 0.0:
             raise InputError("expected translate(x, y, z) or translate((x, y, z)), got both forms")
-        return DualQuaternion.from_translation(check_vector(x, "translation"))
-    return DualQuaternion.from_translation(check_vector((x, y, z), "translation (x, y, z)"))
+        return DualQuaternion.from_translation(
+            check_reach(check_vector(x, "translation"), "the translation")
+        )
+    offset = check_reach(check_vector((x, y, z), "translation (x, y, z)"), "the translation")
+    return DualQuaternion.from_translation(offset)
 
 
 def _rotation(axis: tuple[float, float, float], angle: Any, name: str) -> DualQuaternion:

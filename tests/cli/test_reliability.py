@@ -83,6 +83,9 @@ LOOPS = {
     # sum() over a range is one C call that holds the GIL: only the watchdog process stops it
     "compiled_loop": "def build(size: float = 1.0):\n    return sum(range(10**13))\n",
     "top_level_loop": "while True:\n    pass\ndef build(size: float = 1.0):\n    pass\n",
+    # kernel objects alive in the interrupted frame: their bindings must not report leaks
+    "loop_holding_kernel_objects": "import dqcad\ndef build(size: float = 1.0):\n"
+    "    b = dqcad.box(3) + dqcad.cylinder(1, 5)\n    b.volume\n    while True:\n        pass\n",
 }
 
 
@@ -90,8 +93,10 @@ LOOPS = {
 def test_timeout_stops_a_model_that_never_ends(tmp_path, name):
     model = write_model(tmp_path, f"{name}.py", LOOPS[name])
     done = run_cli("build", model, "-o", tmp_path / "out.stl", "--timeout", "1", timeout=60)
-    assert done.returncode != 0
+    assert done.returncode == 1  # the documented status, also when stuck in compiled code
     assert "did not finish within 1 s (--timeout)" in done.stderr
+    # one line, ours: no bindings' leak report, no traceback dump of the timer thread
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert files_in(tmp_path) == [f"{name}.py"]
 
 
