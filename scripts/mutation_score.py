@@ -63,6 +63,14 @@ _CORE_TESTS = [
 #: mutated modules and cost seconds each.
 _CORE_SKIP = "not numba and not accel and not background and not forked and not import_"
 
+#: The tests of ``tests/test_hostile.py`` that judge ``measures.self_intersections`` (the rest of
+#: that file runs the CLI in subprocesses, which judge nothing under mutmut).
+_HOSTILE_SELF_CHECK = [
+    "tests/test_hostile.py::test_thin_and_crossing_corpus",
+    "tests/test_hostile.py::test_touching_is_not_crossing_and_neighbours_are_not_judged",
+    "tests/test_hostile.py::test_two_cubes_cross_exactly_when_their_insides_overlap",
+]
+
 #: name -> (paths to mutate, tests that judge them). A path is a module, a folder (all ``.py``
 #: under it) or a glob; a path that no longer exists (a module split into a package) falls back
 #: to the package of the same name.
@@ -95,8 +103,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/cli/test_info.py",
             "tests/test_validity_failing.py",
             "tests/test_export.py",
+            "tests/test_measures_fast.py",
             "tests/kernels/test_direct_mesh.py",
             "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_measures.py",
+            *_HOSTILE_SELF_CHECK,
         ],
     ),
     "meshfiles": (
@@ -147,8 +158,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/kernels/test_mesh.py",
             "tests/kernels/test_direct_mesh.py",
             "tests/bodies/test_csg.py",
+            "tests/bodies/test_thicken.py",
+            "tests/bodies/test_sweep_twist.py::test_a_mobius_band_has_a_step_and_an_stl",
             "tests/test_planted_kills.py",
             "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_mesh_kernel.py",
         ],
     ),
 }
@@ -183,7 +197,8 @@ def _target(args: argparse.Namespace, target: str) -> tuple[str, list[str], list
         tests = args.tests
     if not tests:
         raise SystemExit(f"{target}: say which tests judge it with --tests")
-    return name, _expand(files), [t for t in tests if (ROOT / t).exists()]
+    # A test is a file or a pytest node id (``file::test``), for a few tests of a large file.
+    return name, _expand(files), [t for t in tests if (ROOT / t.split("::")[0]).exists()]
 
 
 def _section(files: list[str], tests: list[str], keyword: str = "") -> str:
