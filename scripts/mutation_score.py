@@ -146,7 +146,26 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "thicken": (
         ["dqcad/bodies/thicken.py"],
-        ["tests/bodies/test_thicken.py"],
+        ["tests/bodies/test_thicken.py", "tests/test_mutation_kills_mesh.py"],
+    ),
+    "framenet": (
+        ["dqcad/dsl/framecurve.py"],
+        [
+            "tests/dsl/test_framenet.py",
+            "tests/dsl/test_framecurve.py",
+            "tests/dsl/test_moving_frames.py",
+            "tests/test_mutation_kills.py",
+            "tests/test_kill_framenet.py",
+        ],
+    ),
+    "brep-rational": (
+        ["dqcad/kernels/brep_rational.py"],
+        [
+            "tests/kernels/test_brep_exact.py",
+            "tests/kernels/test_brep_net.py",
+            "tests/kernels/test_brep_bounded.py",
+            "tests/test_kill_brep_rational.py",
+        ],
     ),
     "mesh-kernel": (
         [
@@ -213,6 +232,10 @@ def _section(files: list[str], tests: list[str], keyword: str = "") -> str:
         f"only_mutate = {quoted(files)}\n"
         f"pytest_add_cli_args_test_selection = {quoted(tests)}\n"
         f"pytest_add_cli_args = {quoted(['-q', '-x', '-p', 'no:cacheprovider', *extra])}\n"
+        # Workers forked from a process that ran the tests inherit manifold3d's thread pool
+        # without its threads, and its next parallel call waits for ever (each such mutant
+        # would count as killed by timeout): fork them from a server that only collected.
+        'process_isolation = "forkserver"\n'
         "\n"
     )
 
