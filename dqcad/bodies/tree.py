@@ -390,7 +390,8 @@ class Body:
             Arrays of the wrong shape or type, non-finite vertices, indices out of range.
         GeometryError
             When the triangles do not close into a consistently oriented solid (the message
-            gives manifold3d's status).
+            gives manifold3d's status), or when closed shells cross or one is wound inside out
+            outside any other.
 
         Examples
         --------

@@ -249,7 +249,6 @@ def _bottom_plate(grid: ThickenGrid, thickness: float) -> Triangles:
     faces = [cap[:, ::-1], cap + k]
     bottom = np.arange(k)
     faces.append(_strip(bottom, bottom + k, True))
-    tri = np.concatenate(faces).astype(np.int64)
-    if _signed_volume(vertices, tri) < 0.0:
-        tri = tri[:, ::-1]
-    return vertices, tri
+    # Outward by construction: the ring runs counter-clockwise about the axis the plate grows
+    # along, so the lower cap (reversed) faces -axis, the upper +axis and the strip outward.
+    return vertices, np.concatenate(faces).astype(np.int64)
