@@ -119,3 +119,75 @@ def test_a_vase_floor_is_the_same_whichever_way_its_net_runs(reverse_columns, re
     z = h - t / 2 if reverse_rows else t / 2
     probe = dqcad.box((1.0, 1.0, 0.5), center=True).moved(dqcad.translate(0, 0, z))
     assert (vase & probe).volume == pytest.approx(0.5, rel=1e-9)
+
+
+def _manifold(vertices, faces):
+    import manifold3d
+
+    mesh = manifold3d.Mesh64(vert_properties=vertices.copy(), tri_verts=faces.astype(np.uint32))
+    return manifold3d.Manifold(mesh)
+
+
+def test_a_manifold_inside_out_or_with_a_free_inward_shell_is_refused():
+    # manifold3d builds both with a clean status: an inward unit cube (volume -1) and a 2 mm
+    # cube beside an inward unit cube (volume 8 - 1).
+    inward = _manifold(*cubes(((0, 0, 0), 1.0), inverted=(0,)))
+    assert inward.volume() == pytest.approx(-1.0)
+    with pytest.raises(GeometryError, match="^expected a solid with positive volume"):
+        dqcad.Body.from_manifold(inward)
+    free = _manifold(*cubes(((0, 0, 0), 2.0), ((3, 0, 0), 1.0), inverted=(1,)))
+    assert free.volume() == pytest.approx(7.0)
+    with pytest.raises(GeometryError) as e:
+        dqcad.Body.from_manifold(free)
+    assert str(e.value).startswith(
+        "expected a mesh whose closed shells neither cross nor nest inside out for "
+        "Body.from_manifold, got 1 overlapping or wrongly nested shell(s)"
+    )
+
+
+def test_a_sweep_whose_frames_face_backwards_is_a_closed_outward_box():
+    # Frames turned half a turn about X: their Z points down the path (orientation -1). The
+    # 4 x 2 section at y in [0, 2] lands at y in [-2, 0]; the box is 4 x 2 x 10.
+    from dqcad.kernels.mesh import closed_triangles
+    from dqcad.measures import measure_mesh
+
+    path = dqcad.FrameCurve(
+        [dqcad.translate(0, 0, z) * dqcad.rotate_x(180) for z in (0.0, 10.0)], method="lerp"
+    )
+    body = dqcad.sweep(dqcad.polygon([(0, 0), (4, 0), (4, 2), (0, 2)]), path)
+    assert body.grid.orientation == -1
+    m = measure_mesh(*closed_triangles(body))
+    assert m["valid"] and (m["boundary_edges"], m["misoriented_edges"]) == (0, 0)
+    assert m["volume"] == pytest.approx(80.0, rel=1e-12)
+    assert m["area"] == pytest.approx(2 * 8 + 10 * 12, rel=1e-12)
+    assert np.allclose(m["bounding_box"]["min"], [0, -2, 0], atol=1e-12)
+    assert np.allclose(m["bounding_box"]["max"], [4, 0, 10], atol=1e-12)
+
+
+def test_a_net_closed_along_u_meshes_as_its_transpose_closed_along_v():
+    # A sheared tube whose section is the limacon r = 10 - 7 cos(phi), concave about phi = 0
+    # where the net closes: the cells are twisted, so the diagonal chosen in each (the
+    # wrap-around cells included, whose parameter step ends at 1) changes the volume. Closing
+    # the net along u instead of v, rows and columns swapped, must give the same solid.
+    kv = 24
+    rows = []
+    for i, z in enumerate(np.linspace(0.0, 12.0, 4)):
+        phi = np.linspace(0, 2 * np.pi, kv, endpoint=False) + 0.3 * i
+        rad, drad = 10 - 7 * np.cos(phi), 7 * np.sin(phi)
+        tangent = np.stack([drad * np.cos(phi) - rad * np.sin(phi),
+                            drad * np.sin(phi) + rad * np.cos(phi)], axis=-1)  # fmt: skip
+        tx, ty = (tangent / np.linalg.norm(tangent, axis=1, keepdims=True)).T
+        m = np.zeros((kv, 4, 4))
+        m[:, :3, 0] = np.stack([tx, ty, 0 * tx], axis=-1)
+        m[:, :3, 1] = (0.0, 0.0, 1.0)
+        m[:, :3, 2] = np.stack([ty, -tx, 0 * tx], axis=-1)  # outward
+        m[:, :3, 3] = np.stack([rad * np.cos(phi), rad * np.sin(phi), np.full(kv, z)], axis=-1)
+        m[:, 3, 3] = 1.0
+        rows.append(m)
+    frames = np.stack(rows)  # (4, kv, 4, 4): closed along v
+    along_v = dqcad.thicken(frames, 1.0, closed=(False, True))
+    along_u = dqcad.thicken(np.ascontiguousarray(frames.transpose(1, 0, 2, 3)), 1.0,
+                            closed=(True, False))  # fmt: skip
+    assert along_u.triangle_count == along_v.triangle_count
+    assert along_u.volume == pytest.approx(along_v.volume, rel=1e-12)
+    assert along_u.area == pytest.approx(along_v.area, rel=1e-12)

@@ -424,7 +424,8 @@ class Body:
         KernelError
             For a Manifold whose status reports a failure.
         GeometryError
-            For an empty Manifold.
+            For an empty Manifold, one of no positive volume, or one whose closed shells cross
+            or have one wound inside out outside any other.
         """
         leaf = MeshLeaf(None, None, kernel("mesh").check_manifold(manifold, "Body.from_manifold"))
         leaf.mesh()

@@ -216,16 +216,18 @@ def _moved(node: n.Moved) -> manifold3d.Manifold:
 @mesh_handler.register(n.MeshLeaf)
 def _mesh_leaf(node: n.MeshLeaf) -> manifold3d.Manifold:
     if node.manifold is not None:
-        return node.manifold
-    solid = manifold_from_triangles(node.vertices, node.faces, "Body.from_mesh", user_input=True)
+        solid, where = node.manifold, "Body.from_manifold"
+    else:
+        where = "Body.from_mesh"
+        solid = manifold_from_triangles(node.vertices, node.faces, where, user_input=True)
     # manifold3d takes each closed shell as wound, so a shell wound inside out outside any
     # other (or two shells crossing) passes its status check and its volume is subtracted.
     crossing = measure_mesh(*triangles_of(solid))["overlapping_shells"]
     if crossing:
         raise GeometryError(
             f"expected a mesh whose closed shells neither cross nor nest inside out for "
-            f"Body.from_mesh, got {crossing} overlapping or wrongly nested shell(s) (a cavity "
-            "must lie inside a solid and be wound the other way); wind every separate shell "
+            f"{where}, got {crossing} overlapping or wrongly nested shell(s) (a cavity must "
+            "lie inside a solid and be wound the other way); wind every separate shell "
             "outward, or pass each solid as its own mesh and join them with +"
         )
     return solid
