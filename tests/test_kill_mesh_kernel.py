@@ -191,3 +191,38 @@ def test_a_net_closed_along_u_meshes_as_its_transpose_closed_along_v():
     assert along_u.triangle_count == along_v.triangle_count
     assert along_u.volume == pytest.approx(along_v.volume, rel=1e-12)
     assert along_u.area == pytest.approx(along_v.area, rel=1e-12)
+
+
+def _loop_frames(turn_degrees, count, radius):
+    """(count + 1, 4, 4) frames round a circle, rolling ``turn_degrees`` about their own Z."""
+    out = []
+    for s in np.arange(count + 1) / count:
+        a, roll = 2 * np.pi * s, np.radians(turn_degrees) * s
+        outward = np.array([np.cos(a), np.sin(a), 0.0])
+        along = np.array([-np.sin(a), np.cos(a), 0.0])
+        down = np.array([0.0, 0.0, -1.0])  # outward x down = along: right-handed
+        m = np.eye(4)
+        m[:3, 0] = np.cos(roll) * outward + np.sin(roll) * down
+        m[:3, 1] = -np.sin(roll) * outward + np.cos(roll) * down
+        m[:3, 2], m[:3, 3] = along, radius * outward
+        out.append(m)
+    return np.array(out)
+
+
+def test_a_twisted_closed_sweep_of_a_holed_section_joins_each_loop_at_its_seam():
+    # A Moebius band of a 10 x 4 rectangle with a 6 x 2 hole: the last ring joins the first
+    # turned half a turn, loop by loop. Without caps, the mesh's volume is the outer band's
+    # minus the hole's (the same side triangles); by Pappus each band is a little less than
+    # area * 2 pi R (chords of a 48-gon).
+    from dqcad.kernels.mesh import closed_triangles
+    from dqcad.measures import measure_mesh
+
+    frames = _loop_frames(180.0, 48, 30.0)
+    holed = dqcad.sweep(dqcad.rect(10.0, 4.0) - dqcad.rect(6.0, 2.0), frames, closed=True)
+    outer = dqcad.sweep(dqcad.rect(10.0, 4.0), frames, closed=True)
+    hole = dqcad.sweep(dqcad.rect(6.0, 2.0), frames, closed=True)
+    m = measure_mesh(*closed_triangles(holed))
+    assert m["valid"] and (m["shells"], m["overlapping_shells"]) == (2, 0)  # the hole: a cavity
+    assert m["volume"] == pytest.approx(outer.volume - hole.volume, rel=1e-12)
+    exact = (40.0 - 12.0) * 2 * np.pi * 30.0
+    assert 0.99 * exact < m["volume"] < exact
