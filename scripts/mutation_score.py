@@ -383,6 +383,48 @@ def report(args: argparse.Namespace) -> int:
     return 0
 
 
+def verify(args: argparse.Namespace) -> int:
+    """Run each survivor of a target's last run against the present tests (kill tests added).
+
+    The tests are copied afresh into the scratch copy's ``mutants/`` and every surviving
+    mutant not judged equivalent is switched on (``MUTANT_UNDER_TEST``) for one pytest run of
+    ``--tests`` (default: the target's subset). Valid while the mutated sources are unchanged
+    since the run; after a source change, run the target again with ``--fresh``.
+    """
+    name, _, tests = _target(args, args.target)
+    workdir = Path(args.workdir) / name
+    mutants = workdir / "mutants"
+    statuses = _results(workdir)
+    if not statuses:
+        raise SystemExit(f"{name}: no results in {workdir}; run it first")
+    shutil.rmtree(mutants / "tests")
+    shutil.copytree(ROOT / "tests", mutants / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    equivalent = set(args.equivalent or [])
+    survivors = sorted(m for m, s in statuses.items() if s in ("survived", "no tests"))
+    killed_now = 0
+    for mutant in survivors:
+        if mutant in equivalent:
+            print(f"    equivalent {mutant}")
+            continue
+        env = dict(os.environ, MUTANT_UNDER_TEST=mutant, DQCAD_ACCEL="numpy")
+        command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+        result = subprocess.run(command, cwd=mutants, env=env, capture_output=True)
+        killed = result.returncode != 0
+        killed_now += killed
+        print(f"    {'killed  ' if killed else 'SURVIVES'} {mutant}", flush=True)
+    counts = [s for s in statuses.values() if s != "not checked"]
+    before = sum(s in ("killed", "timeout", "segfault") for s in counts)
+    judged = sum(s in ("killed", "timeout", "segfault", "survived", "no tests") for s in counts)
+    marked = sum(m in equivalent for m in survivors)
+    after = before + killed_now
+    print(
+        f"{name}: {before}/{judged} killed in the run, {after}/{judged} "
+        f"({100 * after / judged:.1f} %) with the present tests, "
+        f"{100 * after / (judged - marked):.1f} % without {marked} judged equivalent"
+    )
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", default="/tmp/dqcad-mutation", help="scratch root")
@@ -406,7 +448,12 @@ def main() -> int:
     p_report = sub.add_parser("report", help="print the score per target")
     p_report.add_argument("targets", nargs="*", help=f"among {known}, or paths")
     p_report.set_defaults(func=report)
-    for p in (p_run, p_report):
+    p_verify = sub.add_parser(
+        "verify", help="run the survivors of a target's last run against the present tests"
+    )
+    p_verify.add_argument("target", help=f"among {known}, or a path")
+    p_verify.set_defaults(func=verify)
+    for p in (p_run, p_report, p_verify):
         p.add_argument("--tests", nargs="+", help="the test subset for a path target")
         p.add_argument("--survivors", action="store_true", help="list surviving mutants")
         p.add_argument(

@@ -174,3 +174,52 @@ def test_far_apart_triangles_of_very_different_sizes_are_judged_in_one_grid():
     f = np.arange(9).reshape(-1, 3)
     assert self_intersections(v, f) == 1
     assert self_intersections(v, f[[0, 2]]) == 0
+
+
+def test_each_wrongly_nested_shell_is_counted():
+    # Two outward unit cubes inside an outward 4 mm cube (not cavities): both are at depth 1
+    # with the outward orientation, so two shells are wrongly nested; no pair crosses.
+    v, f = cubes((0, 0, 0), (0.5, 0.5, 0.5), (2.5, 2.5, 2.5), sizes=(4, 1, 1))
+    m = measure_mesh(v, f)
+    assert (m["shells"], m["overlapping_shells"], m["valid"]) == (3, 2, False)
+    v, f = cubes((0, 0, 0), (0.5, 0.5, 0.5), (2.5, 2.5, 2.5), sizes=(4, 1, 1), inverted=(1, 2))
+    m = measure_mesh(v, f)  # as cavities they are right
+    assert (m["shells"], m["overlapping_shells"], m["valid"]) == (3, 0, True)
+    assert m["volume"] == pytest.approx(64.0 - 2.0, rel=1e-12)
+
+
+def _stands(xs, depth=1.0, low=0.5):
+    """Vertical triangles in the planes x = xs, from ``depth`` below z = 0 to 1 above; their
+    piece of z = 0 runs along y from ``low`` for a length of about ``depth``/(1 + depth)."""
+    return [[(x, low, -depth), (x, low, 1.0), (x, low + 1.0, 1.0)] for x in xs]
+
+
+#: Ten triangles crossing FLOOR squarely (their planes x = const, normals across the floor's).
+SQUARE = _stands(0.2 + 0.25 * np.arange(10))
+
+
+@pytest.mark.parametrize(
+    ("special", "why"),
+    [
+        # across the plane by a whole millimetre, overlapping the floor along 1e-8 mm only:
+        # from y = 3 - 1e-8 at x = 1, where the floor ends at its hypotenuse y = 3
+        ([(1.0, 3.0 - 1e-8, -1.0), (1.0, 3.0 - 1e-8, 1.0), (1.0, 4.0, 1.0)], "short overlap"),
+        # 1e-8 mm below the plane (2.5 times "on the plane" at this size, 4e-9 mm)
+        (_stands([1.0], depth=1e-8)[0], "shallow"),
+    ],
+)
+def test_a_crossing_just_beyond_the_tolerance_counts_among_many(special, why):
+    # Each of the eleven pairs is judged on its own scale: one short or shallow crossing among
+    # ten square ones is still a crossing (per-pair unit normals and lines, not batch-wide).
+    v = np.array([*FLOOR, *[p for tri in [*SQUARE, special] for p in tri]], dtype=float)
+    f = np.arange(len(v)).reshape(-1, 3)
+    assert self_intersections(v, f) == 11, why
+
+
+@pytest.mark.parametrize("shift", [(0.0, 0.0, 0.0), (100.0, -50.0, 30.0), (-1e3, 0.0, 0.0)])
+def test_on_the_plane_means_within_1e_9_of_the_mesh_size_wherever_it_sits(shift):
+    # The mesh spans 4 mm, so "on the plane" is within 4e-9 mm: a corner 2e-9 below the floor
+    # only touches it, one 1e-8 below crosses; the same wherever the pair is placed.
+    for depth, crossing in ((2e-9, 0), (1e-8, 1)):
+        v = np.array([*FLOOR, *_stands([1.0], depth=depth)[0]], dtype=float) + shift
+        assert self_intersections(v, np.array([[0, 1, 2], [3, 4, 5]])) == crossing, depth
