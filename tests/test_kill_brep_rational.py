@@ -262,3 +262,16 @@ def test_split_motion_pieces_and_the_swept_patch_lie_on_the_posed_circle():
         assert angles[0] == pytest.approx(0.0, abs=1e-10)
         assert angles[-1] == pytest.approx(2 * math.pi / 3, abs=1e-10)
         assert np.all(np.diff(angles) > 0)
+
+
+def test_the_residual_is_measured_at_the_reach_asked_for():
+    # Probe points at the section's reach (default 1 mm): the residual of an exact motion is
+    # rounding at that radius, and the default is the 1 mm one.
+    raw = _lerp_raw(FRAMES)
+    args = (raw, np.array([0.0, 1.0]), np.array([3, 3]), 2)
+    default = rational.rational_motion(*args)
+    one = rational.rational_motion(*args, reach=1.0)
+    assert default.residual == one.residual
+    assert np.array_equal(default.matrices, one.matrices)
+    far = rational.rational_motion(*args, reach=1e3)
+    assert far.residual != one.residual and far.residual < 1e-10 * 1e3
