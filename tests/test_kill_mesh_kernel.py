@@ -128,13 +128,16 @@ def _manifold(vertices, faces):
     return manifold3d.Manifold(mesh)
 
 
-def test_a_manifold_inside_out_or_with_a_free_inward_shell_is_refused():
-    # manifold3d builds both with a clean status: an inward unit cube (volume -1) and a 2 mm
-    # cube beside an inward unit cube (volume 8 - 1).
+def test_an_inside_out_manifold_is_refused():
+    # manifold3d builds an inward unit cube with a clean status and volume -1
     inward = _manifold(*cubes(((0, 0, 0), 1.0), inverted=(0,)))
-    assert inward.volume() == pytest.approx(-1.0)
+    assert inward.status() == inward.status().NoError and inward.volume() == pytest.approx(-1.0)
     with pytest.raises(GeometryError, match="^expected a solid with positive volume"):
         dqcad.Body.from_manifold(inward)
+
+
+def test_a_manifold_with_a_free_inward_shell_is_refused():
+    # a 2 mm cube beside an inward unit cube: manifold3d's volume is 8 - 1
     free = _manifold(*cubes(((0, 0, 0), 2.0), ((3, 0, 0), 1.0), inverted=(1,)))
     assert free.volume() == pytest.approx(7.0)
     with pytest.raises(GeometryError) as e:
@@ -226,3 +229,39 @@ def test_a_twisted_closed_sweep_of_a_holed_section_joins_each_loop_at_its_seam()
     assert m["volume"] == pytest.approx(outer.volume - hole.volume, rel=1e-12)
     exact = (40.0 - 12.0) * 2 * np.pi * 30.0
     assert 0.99 * exact < m["volume"] < exact
+
+
+def test_a_mesh_built_by_construction_with_a_defect_is_refused_as_a_kernel_bug():
+    # closed_triangles judges what a direct handler builds: a box node whose direct mesh has
+    # one triangle flipped (three misoriented edges), or is wound inward throughout.
+    import dataclasses
+
+    from dqcad.errors import KernelError
+    from dqcad.kernels.mesh import closed_triangles, direct_handler
+
+    @dataclasses.dataclass(frozen=True, eq=False)
+    class Misbuilt(dqcad.bodies.nodes.Box):
+        flip: str = "one"
+
+    @direct_handler.register(Misbuilt)
+    def _misbuilt(node):
+        v, f = cubes(((0, 0, 0), 2.0))
+        f = f.copy()
+        if node.flip == "one":
+            f[0] = f[0][::-1]
+        else:
+            f = f[:, ::-1]
+        return v, f
+
+    with pytest.raises(KernelError) as e:
+        closed_triangles(Misbuilt((2.0, 2.0, 2.0), flip="one"))
+    assert str(e.value) == (
+        "expected a closed, consistently oriented 2-manifold for the Misbuilt mesh, got "
+        "3 misoriented edges"
+    )
+    with pytest.raises(GeometryError) as e:
+        closed_triangles(Misbuilt((2.0, 2.0, 2.0), flip="all"))
+    assert str(e.value) == (
+        "expected a solid with positive volume for the Misbuilt mesh, got an empty or "
+        "inside-out mesh (volume -8 mm^3)"
+    )
