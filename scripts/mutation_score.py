@@ -95,6 +95,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/test_formats_readback.py",
             "tests/test_planted_kills.py",
             "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_export.py",
         ],
     ),
     "measures": (
