@@ -122,7 +122,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "cli-args": (
         ["dqcad/cli/common.py", "dqcad/cli/build.py"],
-        ["tests/cli/test_arguments.py"],
+        ["tests/cli/test_arguments.py", "tests/cli/test_kill_progress.py"],
     ),
     "sections": (
         ["dqcad/bodies/sections.py"],
