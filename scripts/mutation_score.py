@@ -143,6 +143,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/bodies/test_loft.py",
             "tests/test_validity_failing.py",
             "tests/test_mutation_kills.py",
+            "tests/bodies/test_kill_sweep.py",
         ],
     ),
     "thicken": (
