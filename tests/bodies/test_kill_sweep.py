@@ -49,3 +49,18 @@ def test_chamfered_and_filleted_ends_remove_their_closed_form_volumes():
     # pi / 2 mm) times the tolerance bound the difference from the smooth fillet.
     slack = 2 * 32 * math.pi / 2 * dqcad.get_tolerance().chordal
     assert plain.volume - filleted.volume == pytest.approx(2 * rounds, abs=slack)
+
+
+def test_an_end_treated_sweep_follows_the_alignment_asked_for():
+    # Frames tilted 20 degrees about X along a straight 20 mm path: aligned to the tangent the
+    # chamfered prism stands upright (10 x 6 x 20, the chamfer's closed form as above).
+    tilted = dqcad.FrameCurve(
+        [dqcad.frame((0, 0, z), rotate=(20, 0, 0)) for z in (0.0, 20.0)], method="lerp"
+    )
+    upright = dqcad.sweep(dqcad.rect(10.0, 6.0), tilted, chamfer=1.0, align="tangent")
+    assert upright.volume == pytest.approx(1200.0 - 2 * (32 * 0.5 - 4 / 3), rel=1e-9)
+    lo, hi = upright.bounding_box
+    assert [float(x) for x in (*lo, *hi)] == pytest.approx([-5, -3, 0, 5, 3, 20], abs=1e-9)
+    # as the frames stand, the sections are tilted: a shorter reach across y
+    leaning = dqcad.sweep(dqcad.rect(10.0, 6.0), tilted, chamfer=1.0, align="frame")
+    assert float(leaning.bounding_box[1][1]) == pytest.approx(3 * math.cos(math.radians(20)))
