@@ -64,3 +64,17 @@ def test_an_end_treated_sweep_follows_the_alignment_asked_for():
     # as the frames stand, the sections are tilted: a shorter reach across y
     leaning = dqcad.sweep(dqcad.rect(10.0, 6.0), tilted, chamfer=1.0, align="frame")
     assert float(leaning.bounding_box[1][1]) == pytest.approx(3 * math.cos(math.radians(20)))
+
+
+def test_a_node_stores_its_checked_segment_count():
+    # The node's own check (run again by dataclasses.replace) stores the checked int, so a
+    # numpy integer does not leak into the node's fields (its repr, equality and cache keys).
+    import dataclasses
+
+    import numpy as np
+
+    body = dqcad.sweep(dqcad.circle(3.0), straight(), segments=16)
+    again = dataclasses.replace(body, segments=np.int64(24))
+    assert type(again.segments) is int and again.segments == 24
+    with pytest.raises(dqcad.InputError, match="expected an integer segments >= 3"):
+        dataclasses.replace(body, segments=2)
