@@ -148,7 +148,12 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "thicken": (
         ["dqcad/bodies/thicken.py"],
-        ["tests/bodies/test_thicken.py", "tests/test_mutation_kills_mesh.py"],
+        [
+            "tests/bodies/test_thicken.py",
+            "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_mesh_kernel.py",
+            "tests/bodies/test_kill_thicken.py",
+        ],
     ),
     "framenet": (
         ["dqcad/dsl/framecurve.py"],
