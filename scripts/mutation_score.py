@@ -53,6 +53,7 @@ _CORE_TESTS = [
     "tests/test_mutation_kills.py",
     "tests/test_mutation_kills_algebra.py",
     "tests/test_mutation_kills_curves.py",
+    "tests/test_kill_interpolation.py",
     "tests/dsl/test_frames.py",
     "tests/dsl/test_framecurve.py",
     "tests/dsl/test_interpolate.py",
