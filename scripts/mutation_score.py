@@ -163,7 +163,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/dsl/test_framecurve.py",
             "tests/dsl/test_moving_frames.py",
             "tests/test_mutation_kills.py",
-            "tests/test_kill_framenet.py",
+            "tests/dsl/test_kill_framenet.py",
         ],
     ),
     "brep-rational": (
