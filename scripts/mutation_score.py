@@ -157,7 +157,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "framenet": (
-        ["dqcad/dsl/framecurve.py"],
+        ["dqcad/dsl/framecurve.py", "dqcad/dsl/framenet.py", "dqcad/dsl/frameblend.py"],
         [
             "tests/dsl/test_framenet.py",
             "tests/dsl/test_framecurve.py",
