@@ -14,14 +14,8 @@ import pytest
 
 from dqcad import measures
 from dqcad.measures import check_exportable, edge_defects, measure_mesh, self_intersections
+from tests.test_mutation_kills_mesh import CUBE_FACES
 
-#: Outward triangles of the unit cube's corners ``(i, j, k) -> 4 i + 2 j + k``.
-CUBE_FACES = np.array(
-    [
-        [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-        [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
-    ]
-)  # fmt: skip
 UNIT = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=float)
 
 

@@ -13,14 +13,9 @@ import pytest
 import dqcad
 from dqcad.errors import GeometryError, InputError
 from dqcad.kernels.mesh import solid_of
+from tests.bodies.test_sweep_twist import loop_frames
+from tests.test_mutation_kills_mesh import CUBE_FACES, tube_frames
 
-#: Outward triangles of the unit cube's corners ``(i, j, k) -> 4 i + 2 j + k``.
-CUBE_FACES = np.array(
-    [
-        [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-        [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
-    ]
-)  # fmt: skip
 UNIT = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=float)
 
 
@@ -84,16 +79,7 @@ def test_solid_of_names_what_it_got_instead_of_a_body():
 
 def _tube(radius, height, kv, reverse_columns, reverse_rows):
     """(3, kv, 4, 4) frames on a cylinder, Z outward, in the order asked for."""
-    phi = np.linspace(0, 2 * np.pi, kv, endpoint=False)
-    c, s = np.cos(phi), np.sin(phi)
-    m = np.zeros((3, kv, 4, 4))
-    m[..., :3, 0] = np.stack([-s, c, 0 * c], axis=-1)
-    m[..., :3, 1] = (0.0, 0.0, 1.0)
-    m[..., :3, 2] = np.stack([c, s, 0 * c], axis=-1)
-    m[..., 0, 3] = radius * c
-    m[..., 1, 3] = radius * s
-    m[..., 2, 3] = np.linspace(0, height, 3)[:, None]
-    m[..., 3, 3] = 1.0
+    m = tube_frames(radius, height, kv=kv)
     if reverse_columns:
         m = m[:, ::-1]
     if reverse_rows:
@@ -196,22 +182,6 @@ def test_a_net_closed_along_u_meshes_as_its_transpose_closed_along_v():
     assert along_u.area == pytest.approx(along_v.area, rel=1e-12)
 
 
-def _loop_frames(turn_degrees, count, radius):
-    """(count + 1, 4, 4) frames round a circle, rolling ``turn_degrees`` about their own Z."""
-    out = []
-    for s in np.arange(count + 1) / count:
-        a, roll = 2 * np.pi * s, np.radians(turn_degrees) * s
-        outward = np.array([np.cos(a), np.sin(a), 0.0])
-        along = np.array([-np.sin(a), np.cos(a), 0.0])
-        down = np.array([0.0, 0.0, -1.0])  # outward x down = along: right-handed
-        m = np.eye(4)
-        m[:3, 0] = np.cos(roll) * outward + np.sin(roll) * down
-        m[:3, 1] = -np.sin(roll) * outward + np.cos(roll) * down
-        m[:3, 2], m[:3, 3] = along, radius * outward
-        out.append(m)
-    return np.array(out)
-
-
 def test_a_twisted_closed_sweep_of_a_holed_section_joins_each_loop_at_its_seam():
     # A Moebius band of a 10 x 4 rectangle with a 6 x 2 hole: the last ring joins the first
     # turned half a turn, loop by loop. Without caps, the mesh's volume is the outer band's
@@ -220,7 +190,7 @@ def test_a_twisted_closed_sweep_of_a_holed_section_joins_each_loop_at_its_seam()
     from dqcad.kernels.mesh import closed_triangles
     from dqcad.measures import measure_mesh
 
-    frames = _loop_frames(180.0, 48, 30.0)
+    frames = loop_frames(180.0, 48)  # round a circle of radius R = 30
     holed = dqcad.sweep(dqcad.rect(10.0, 4.0) - dqcad.rect(6.0, 2.0), frames, closed=True)
     outer = dqcad.sweep(dqcad.rect(10.0, 4.0), frames, closed=True)
     hole = dqcad.sweep(dqcad.rect(6.0, 2.0), frames, closed=True)

@@ -14,20 +14,12 @@ import pytest
 
 import dqcad
 from dqcad.errors import GeometryError, InputError
+from tests.test_mutation_kills_mesh import tube_frames
 
 
-def tube(radius=10.0, height=12.0, ku=3, kv=48):
-    """(ku, kv, 4, 4) frames on a cylinder about Z, Z outward, X along the circle."""
-    phi = np.linspace(0, 2 * np.pi, kv, endpoint=False)
-    c, s = np.cos(phi), np.sin(phi)
-    m = np.zeros((ku, kv, 4, 4))
-    m[..., :3, 0] = np.stack([-s, c, 0 * c], axis=-1)
-    m[..., :3, 1] = (0.0, 0.0, 1.0)
-    m[..., :3, 2] = np.stack([c, s, 0 * c], axis=-1)
-    m[..., 0, 3], m[..., 1, 3] = radius * c, radius * s
-    m[..., 2, 3] = np.linspace(0, height, ku)[:, None]
-    m[..., 3, 3] = 1.0
-    return m
+def tube(radius=10.0, height=12.0):
+    """(3, 48, 4, 4) frames on a cylinder about Z, Z outward (the mesh kill tests' tube)."""
+    return tube_frames(radius, height)
 
 
 def ngon(radius, n=48):
