@@ -56,3 +56,15 @@ def test_a_net_attribute_outside_the_domain_is_refused_naming_the_parameter():
     with pytest.raises(InputError) as e:
         net.attribute("thickness", [-0.5], [0.5])
     assert str(e.value) == "expected u parameters in [0, 1], got -0.5 at index 0"
+
+
+@pytest.mark.parametrize(
+    ("closed", "where"), [(True, "3 control frames on a closed curve"), (False, "3 control frames")]
+)
+def test_a_degree_too_high_is_refused_saying_whether_the_curve_is_closed(closed, where):
+    frames = [dqcad.frame((10.0 * i, 0.0, 0.0)) for i in range(3)]
+    with pytest.raises(InputError) as e:
+        dqcad.FrameCurve(frames, kind="bspline", degree=3, closed=closed)
+    assert str(e.value) == (
+        f"expected degree <= 2 for {where}, got 3; add frames or lower the degree"
+    )
