@@ -53,6 +53,7 @@ _CORE_TESTS = [
     "tests/test_mutation_kills.py",
     "tests/test_mutation_kills_algebra.py",
     "tests/test_mutation_kills_curves.py",
+    "tests/test_kill_interpolation.py",
     "tests/dsl/test_frames.py",
     "tests/dsl/test_framecurve.py",
     "tests/dsl/test_interpolate.py",
@@ -62,6 +63,14 @@ _CORE_TESTS = [
 #: numpy, ``DQCAD_ACCEL=numpy``) and the loader's subprocess tests, which judge no result of the
 #: mutated modules and cost seconds each.
 _CORE_SKIP = "not numba and not accel and not background and not forked and not import_"
+
+#: The tests of ``tests/test_hostile.py`` that judge ``measures.self_intersections`` (the rest of
+#: that file runs the CLI in subprocesses, which judge nothing under mutmut).
+_HOSTILE_SELF_CHECK = [
+    "tests/test_hostile.py::test_thin_and_crossing_corpus",
+    "tests/test_hostile.py::test_touching_is_not_crossing_and_neighbours_are_not_judged",
+    "tests/test_hostile.py::test_two_cubes_cross_exactly_when_their_insides_overlap",
+]
 
 #: name -> (paths to mutate, tests that judge them). A path is a module, a folder (all ``.py``
 #: under it) or a glob; a path that no longer exists (a module split into a package) falls back
@@ -87,6 +96,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/test_formats_readback.py",
             "tests/test_planted_kills.py",
             "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_export.py",
         ],
     ),
     "measures": (
@@ -95,8 +105,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/cli/test_info.py",
             "tests/test_validity_failing.py",
             "tests/test_export.py",
+            "tests/test_measures_fast.py",
             "tests/kernels/test_direct_mesh.py",
             "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_measures.py",
+            *_HOSTILE_SELF_CHECK,
         ],
     ),
     "meshfiles": (
@@ -110,7 +123,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "cli-args": (
         ["dqcad/cli/common.py", "dqcad/cli/build.py"],
-        ["tests/cli/test_arguments.py"],
+        ["tests/cli/test_arguments.py", "tests/cli/test_kill_progress.py"],
     ),
     "sections": (
         ["dqcad/bodies/sections.py"],
@@ -131,11 +144,36 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/bodies/test_loft.py",
             "tests/test_validity_failing.py",
             "tests/test_mutation_kills.py",
+            "tests/bodies/test_kill_sweep.py",
         ],
     ),
     "thicken": (
         ["dqcad/bodies/thicken.py"],
-        ["tests/bodies/test_thicken.py"],
+        [
+            "tests/bodies/test_thicken.py",
+            "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_mesh_kernel.py",
+            "tests/bodies/test_kill_thicken.py",
+        ],
+    ),
+    "framenet": (
+        ["dqcad/dsl/framecurve.py", "dqcad/dsl/framenet.py", "dqcad/dsl/frameblend.py"],
+        [
+            "tests/dsl/test_framenet.py",
+            "tests/dsl/test_framecurve.py",
+            "tests/dsl/test_moving_frames.py",
+            "tests/test_mutation_kills.py",
+            "tests/dsl/test_kill_framenet.py",
+        ],
+    ),
+    "brep-rational": (
+        ["dqcad/kernels/brep_rational.py"],
+        [
+            "tests/kernels/test_brep_exact.py",
+            "tests/kernels/test_brep_net.py",
+            "tests/kernels/test_brep_bounded.py",
+            "tests/test_kill_brep_rational.py",
+        ],
     ),
     "mesh-kernel": (
         [
@@ -147,8 +185,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/kernels/test_mesh.py",
             "tests/kernels/test_direct_mesh.py",
             "tests/bodies/test_csg.py",
+            "tests/bodies/test_thicken.py",
+            "tests/bodies/test_sweep_twist.py::test_a_mobius_band_has_a_step_and_an_stl",
             "tests/test_planted_kills.py",
             "tests/test_mutation_kills_mesh.py",
+            "tests/test_kill_mesh_kernel.py",
         ],
     ),
 }
@@ -183,7 +224,8 @@ def _target(args: argparse.Namespace, target: str) -> tuple[str, list[str], list
         tests = args.tests
     if not tests:
         raise SystemExit(f"{target}: say which tests judge it with --tests")
-    return name, _expand(files), [t for t in tests if (ROOT / t).exists()]
+    # A test is a file or a pytest node id (``file::test``), for a few tests of a large file.
+    return name, _expand(files), [t for t in tests if (ROOT / t.split("::")[0]).exists()]
 
 
 def _section(files: list[str], tests: list[str], keyword: str = "") -> str:
@@ -198,6 +240,10 @@ def _section(files: list[str], tests: list[str], keyword: str = "") -> str:
         f"only_mutate = {quoted(files)}\n"
         f"pytest_add_cli_args_test_selection = {quoted(tests)}\n"
         f"pytest_add_cli_args = {quoted(['-q', '-x', '-p', 'no:cacheprovider', *extra])}\n"
+        # Workers forked from a process that ran the tests inherit manifold3d's thread pool
+        # without its threads, and its next parallel call waits for ever (each such mutant
+        # would count as killed by timeout): fork them from a server that only collected.
+        'process_isolation = "forkserver"\n'
         "\n"
     )
 
@@ -345,6 +391,48 @@ def report(args: argparse.Namespace) -> int:
     return 0
 
 
+def verify(args: argparse.Namespace) -> int:
+    """Run each survivor of a target's last run against the present tests (kill tests added).
+
+    The tests are copied afresh into the scratch copy's ``mutants/`` and every surviving
+    mutant not judged equivalent is switched on (``MUTANT_UNDER_TEST``) for one pytest run of
+    ``--tests`` (default: the target's subset). Valid while the mutated sources are unchanged
+    since the run; after a source change, run the target again with ``--fresh``.
+    """
+    name, _, tests = _target(args, args.target)
+    workdir = Path(args.workdir) / name
+    mutants = workdir / "mutants"
+    statuses = _results(workdir)
+    if not statuses:
+        raise SystemExit(f"{name}: no results in {workdir}; run it first")
+    shutil.rmtree(mutants / "tests")
+    shutil.copytree(ROOT / "tests", mutants / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    equivalent = set(args.equivalent or [])
+    survivors = sorted(m for m, s in statuses.items() if s in ("survived", "no tests"))
+    killed_now = 0
+    for mutant in survivors:
+        if mutant in equivalent:
+            print(f"    equivalent {mutant}")
+            continue
+        env = dict(os.environ, MUTANT_UNDER_TEST=mutant, DQCAD_ACCEL="numpy")
+        command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+        result = subprocess.run(command, cwd=mutants, env=env, capture_output=True)
+        killed = result.returncode != 0
+        killed_now += killed
+        print(f"    {'killed  ' if killed else 'SURVIVES'} {mutant}", flush=True)
+    counts = [s for s in statuses.values() if s != "not checked"]
+    before = sum(s in ("killed", "timeout", "segfault") for s in counts)
+    judged = sum(s in ("killed", "timeout", "segfault", "survived", "no tests") for s in counts)
+    marked = sum(m in equivalent for m in survivors)
+    after = before + killed_now
+    print(
+        f"{name}: {before}/{judged} killed in the run, {after}/{judged} "
+        f"({100 * after / judged:.1f} %) with the present tests, "
+        f"{100 * after / (judged - marked):.1f} % without {marked} judged equivalent"
+    )
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", default="/tmp/dqcad-mutation", help="scratch root")
@@ -368,7 +456,12 @@ def main() -> int:
     p_report = sub.add_parser("report", help="print the score per target")
     p_report.add_argument("targets", nargs="*", help=f"among {known}, or paths")
     p_report.set_defaults(func=report)
-    for p in (p_run, p_report):
+    p_verify = sub.add_parser(
+        "verify", help="run the survivors of a target's last run against the present tests"
+    )
+    p_verify.add_argument("target", help=f"among {known}, or a path")
+    p_verify.set_defaults(func=verify)
+    for p in (p_run, p_report, p_verify):
         p.add_argument("--tests", nargs="+", help="the test subset for a path target")
         p.add_argument("--survivors", action="store_true", help="list surviving mutants")
         p.add_argument(

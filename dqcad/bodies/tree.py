@@ -390,7 +390,8 @@ class Body:
             Arrays of the wrong shape or type, non-finite vertices, indices out of range.
         GeometryError
             When the triangles do not close into a consistently oriented solid (the message
-            gives manifold3d's status).
+            gives manifold3d's status), or when closed shells cross or one is wound inside out
+            outside any other.
 
         Examples
         --------
@@ -423,7 +424,8 @@ class Body:
         KernelError
             For a Manifold whose status reports a failure.
         GeometryError
-            For an empty Manifold.
+            For an empty Manifold, one of no positive volume, or one whose closed shells cross
+            or have one wound inside out outside any other.
         """
         leaf = MeshLeaf(None, None, kernel("mesh").check_manifold(manifold, "Body.from_manifold"))
         leaf.mesh()
