@@ -639,8 +639,10 @@ def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Litera
         return "vanished"
     if collapsed_first:
         moved[-1][4] = True
-    out: list[Edge] = []
-    joins: list[Edge | None] = []
+    # The offset's generators in order (the moved edges and the round joins between them) and,
+    # for each and the next, the corner their carriers must cross near (None: they already meet).
+    gens: list[list] = []
+    meets: list[np.ndarray | None] = []
     m = len(moved)
     size = max(1.0, float(np.max(np.abs(np.concatenate(loop.bounds())))))
     for i in range(m):
@@ -654,7 +656,8 @@ def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Litera
         dot = float(t1 @ t2)
         end_a = a[2] if a[0] == "line" else a[1].end
         start_b = b[1] if b[0] == "line" else b[1].start
-        joins.append(None)
+        gens.append(a)
+        meets.append(None)
         if abs(cross) < 1e-9 and dot > 0 and not a[4]:
             if np.linalg.norm(end_a - start_b) > 1e-9 * size:
                 return None
@@ -669,26 +672,51 @@ def _offset_loop(loop: Loop, d: float, join: Join) -> list[Edge] | None | Litera
         if gap:
             u0, u1 = _unit(end_a - vertex), _unit(start_b - vertex)
             sweep = math.atan2(u0[0] * u1[1] - u0[1] * u1[0], float(u0 @ u1))
-            joins[-1] = ArcEdge.circular(vertex, abs(d), math.atan2(u0[1], u0[0]), sweep)
+            arc = ArcEdge.circular(vertex, abs(d), math.atan2(u0[1], u0[0]), sweep)
+            gens.append(["arc", arc, None, None, False])
+            meets.append(None)
             continue
-        # The offset edges overlap (or meet beyond the corner): both end at their crossing.
-        meet = _crossing(a, b, vertex)
-        if meet is None:
-            return None
-        if not (_trim(a, meet, end=True) and _trim(b, meet, end=False)):
-            return None
-    for i, item in enumerate(moved):
-        if item[0] == "line":
-            orig = np.subtract(item[3].p1, item[3].p0)
-            new = item[2] - item[1]
-            if float(new @ orig) <= 1e-9 * float(orig @ orig):
-                return None  # the edge vanished or turned round: not a local offset
-            out.append(LineEdge(item[1], item[2]))
-        else:
-            out.append(item[1])
-        if joins[i] is not None:
-            out.append(joins[i])
-    return out
+        meets[-1] = vertex  # the offset edges overlap (or meet beyond the corner)
+    return _trimmed(gens, meets)
+
+
+def _trimmed(gens: list[list], meets: list) -> list[Edge] | None:
+    """The offset loop's edges: each generator trimmed to where it crosses its neighbours.
+
+    A generator that the trimming turns round (it vanished at a smaller offset, as a short
+    edge between two others does) is dropped and its neighbours are crossed instead, near
+    where it vanished. None when a crossing does not exist or too little is left.
+    """
+    gens, meets = list(gens), list(meets)
+    while len(gens) >= 2:
+        work = [list(g) for g in gens]
+        n = len(work)
+        failed, where = None, None
+        for k, vertex in enumerate(meets):
+            if vertex is None:
+                continue
+            a, b = work[k], work[(k + 1) % n]
+            meet = _crossing(a, b, vertex)
+            if meet is None:
+                return None
+            if not _trim(a, meet, end=True):
+                failed, where = k, meet
+                break
+            if not _trim(b, meet, end=False):
+                failed, where = (k + 1) % n, meet
+                break
+        for k, item in enumerate(work if failed is None else ()):
+            if item[0] == "line":
+                orig = np.subtract(item[3].p1, item[3].p0)
+                new = item[2] - item[1]
+                if float(new @ orig) <= 1e-9 * float(orig @ orig):
+                    failed, where = k, 0.5 * (item[1] + item[2])  # it turned round
+                    break
+        if failed is None:
+            return [LineEdge(g[1], g[2]) if g[0] == "line" else g[1] for g in work]
+        meets[(failed - 1) % n] = where
+        del gens[failed], meets[failed]
+    return None
 
 
 def _carrier(item: list) -> tuple[str, np.ndarray, np.ndarray | float]:
