@@ -352,7 +352,9 @@ class EdgeSpan:
         return (weighted @ self.points) / weighted.sum(axis=1, keepdims=True)
 
 
-def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
+def edge_spans(
+    edge, scale: np.ndarray | None = None, count: int | None = None
+) -> list[EdgeSpan] | None:
     """The rational spans of a dqcad profile edge, or None for an edge of another kind.
 
     Lines are one degree-1 span; arcs (circular or elliptic, any turn) are split into equal
@@ -362,6 +364,9 @@ def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
     ----------
     edge : Edge
     scale : ndarray, shape (2,), optional
+    count : int, optional
+        Split an arc into exactly this many spans (each must turn less than 180 degrees)
+        instead of the fewest within :data:`ARC_SPAN`.
 
     Returns
     -------
@@ -378,7 +383,8 @@ def edge_spans(edge, scale: np.ndarray | None = None) -> list[EdgeSpan] | None:
     if not all(hasattr(edge, a) for a in ("center", "axes", "start_angle", "sweep")):
         return None
     sweep = float(edge.sweep)
-    count = max(1, math.ceil(abs(sweep) / ARC_SPAN - 1e-9))
+    if count is None:
+        count = max(1, math.ceil(abs(sweep) / ARC_SPAN - 1e-9))
     half = sweep / count / 2.0
     centre = np.asarray(edge.center, dtype=float)
     axes = np.asarray(edge.axes, dtype=float)

@@ -137,91 +137,30 @@ def _polyhedron(node: Polyhedron, chordal: float, angular: float) -> Any:
     return solid
 
 
-def _end_face_edges(shape: Any, z: float) -> list:
-    """The edges of the planar faces of ``shape`` that lie in the plane at height ``z``."""
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_Plane
-
-    from dqcad.kernels import brep_occ as occ
-
-    edges = []
-    for face in occ.subshapes(shape, "face"):
-        surface = BRepAdaptor_Surface(face)
-        if surface.GetType() != GeomAbs_Plane:
-            continue
-        plane = surface.Plane()
-        if abs(abs(plane.Axis().Direction().Z()) - 1.0) > 1e-12:
-            continue
-        if abs(plane.Location().Z() - z) > 1e-9 * max(1.0, abs(z)):
-            continue
-        edges += [e for e in occ.subshapes(face, "edge") if not BRep_Tool.Degenerated_s(e)]
-    return edges
-
-
-def _treated_prism(node: EndTreatedExtrusion) -> Any:
-    """The exact prism of the untreated profile with OCCT's chamfer or fillet on its end edges.
-
-    A 45 degree chamfer of size c and a fillet of radius r are the surfaces the inward-offset
-    sections trace (planes and cones at the edges, tori where a fillet meets an arc).  Returns
-    None when OCCT cannot make them.
-    """
-    from OCP.BRepFilletAPI import BRepFilletAPI_MakeChamfer, BRepFilletAPI_MakeFillet
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
-    from OCP.gp import gp_Vec
-    from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
-
-    z0, z1 = float(node.z[0]), float(node.z[-1])
-
-    def place(p: np.ndarray) -> np.ndarray:
-        return np.array([p[0], p[1], z0])
-
-    face = profile_face(node.base, place, np.array([0.0, 0.0, z0]), np.array([0.0, 0.0, 1.0]))
-    shape = BRepPrimAPI_MakePrism(face, gp_Vec(0.0, 0.0, z1 - z0)).Shape()
-    # arcs of one circle split by the profile's Booleans are one face for the treatment
-    unify = ShapeUpgrade_UnifySameDomain(shape, True, True, False)
-    unify.Build()
-    shape = unify.Shape()
-    for kind in ("chamfer", "fillet"):
-        if kind == "chamfer":
-            maker = BRepFilletAPI_MakeChamfer(shape)
-        else:
-            maker = BRepFilletAPI_MakeFillet(shape)
-        count = 0
-        for (what, size), z in zip(node.ends, (z0, z1), strict=True):
-            if what != kind or size <= 0.0:
-                continue
-            for edge in _end_face_edges(shape, z):
-                if maker.Contour(edge) == 0:  # Add takes the whole tangent chain
-                    maker.Add(float(size), edge)
-                    count += 1
-        if not count:
-            continue
-        try:
-            maker.Build()
-        except Exception:  # noqa: BLE001 - OCCT's Standard_Failure: no exact treatment
-            return None
-        if not maker.IsDone():
-            return None
-        shape = maker.Shape()
-    return shape
-
-
 @brep_handler.register(EndTreatedExtrusion)
 def _end_treated(node: EndTreatedExtrusion, chordal: float, angular: float) -> Any:
-    """A chamfered or filleted extrusion: OCCT's exact treatment of the prism when straight.
+    """A chamfered or filleted extrusion, sewn from the faces its offset sections trace.
 
-    Otherwise (twisted or scaled) the fitted loft through the offset sections; its faces are
-    checked for self-intersection, since sections whose edges differ are matched by
-    resampling, and a folded result is refused rather than written.
+    Straight ones are built by :func:`dqcad.kernels.brep_treated.treated_extrusion` (exact
+    planes, cones, cylinders and tori where the offset is affine in the inset, fits within the
+    B-rep tolerance elsewhere). Otherwise (twisted or scaled, or a profile whose offsets are
+    not exact) the fitted loft through the offset sections; its faces are checked for
+    self-intersection, since sections whose edges differ are matched by resampling, and a
+    folded result is refused rather than written.
     """
     from dqcad.errors import GeometryError
     from dqcad.kernels import brep_occ as occ
+    from dqcad.kernels.brep_nodes import record
+    from dqcad.kernels.brep_treated import treated_extrusion
+    from dqcad.tolerances import get_brep_tolerance
 
     if node.straight and node.base is not None and len(node.ends) == 2:
-        shape = _treated_prism(node)
-        if shape is not None and _agrees(shape, node):
-            return shape
+        z0, z1 = float(node.z[0]), float(node.z[-1])
+        where = "the chamfered or filleted extrusion"
+        made = treated_extrusion(node.base, node.ends, z0, z1, get_brep_tolerance(), where)
+        if made is not None and _agrees(made.shape, node):
+            record(node, chordal, made.exact, made.fitted, made.deviation)
+            return made.shape
     shape = brep_handler.dispatch(Loft)(node, chordal, angular)
     fault = occ.argument_fault(shape, ("SelfInterMode",))
     if fault:
