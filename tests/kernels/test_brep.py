@@ -665,20 +665,24 @@ def test_loft_from_a_square_keeps_its_corners_sharp(tmp_path, solid_checks):
     assert measured["volume"] == pytest.approx(fine.volume, rel=5e-4)
 
 
-def test_the_cable_clip_is_refused_at_its_folded_chamfer_not_written(tmp_path):
-    # OCCT's difference for the gallery cable clip came back 6 % light because its chamfered
-    # extrusion was already wrong: OCCT cannot chamfer the line-arc inner corner, and the fitted
-    # loft of its offset sections folds (self-intersections).  That node is refused now, naming
-    # the fix, before any Boolean; no file is written.
+def test_the_cable_clip_step_is_sewn_from_its_offset_sections(tmp_path):
+    # OCCT could not chamfer the clip's line-arc inner corner and the fitted loft of its offset
+    # sections folded, so the STEP was refused.  The treatment's faces are now built from the
+    # offset sections themselves and sewn with the walls and caps: one valid solid whose
+    # volume is the mesh's, with OCCT's Boolean only for the screw hole the model subtracts.
     from pathlib import Path
 
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from dqcad.kernels import brep_occ as occ
     from dqcad.models import load_model
 
     gallery = Path(__file__).resolve().parents[2] / "gallery"
     parts = load_model(gallery / "cable_clip.py").build().parts
     body = next(iter(parts.values())) if isinstance(parts, dict) else parts
     out = tmp_path / "cable_clip.step"
-    with pytest.raises(GeometryError, match="chamfered or filleted extrusion.*stl"):
-        body.export(out)
-    assert not out.exists()
-    assert list(tmp_path.iterdir()) == []
+    body.export(out)
+    shape = occ.read_step_file(out)
+    assert BRepCheck_Analyzer(shape).IsValid() and occ.argument_fault(shape) is None
+    assert len(occ.subshapes(shape, "solid")) == 1 and occ.is_closed(shape)
+    assert occ.volume_of(shape) == pytest.approx(body.volume, rel=2e-3)

@@ -177,14 +177,14 @@ def test_a_bolt_and_its_nut_are_one_shell_each(tmp_path):
 
 
 def test_a_chamfer_that_folds_is_refused_naming_the_node(tmp_path):
-    # a 0.5 mm chamfer on a clip whose inner corner joins a line to an arc: OCCT's chamfer
-    # cannot make that corner, and the offset sections change their edges there
+    # a 0.5 mm chamfer on a *twisted* clip is not a straight prism: it takes the fitted loft of
+    # its offset sections, whose edges change where the short inner edge vanishes; that folds
     r = 6.0
     ring = (
         dqcad.circle(r) - dqcad.circle(4) - dqcad.rect(6, r).transformed([[1, 0], [0, 1]], (0, r))
     )
     plate = dqcad.rect(r + 12, 2).transformed([[1, 0], [0, 1]], ((r + 12) / 2, -r + 1))
-    clip = dqcad.extrude(ring + plate, 10, chamfer=0.5)
+    clip = dqcad.extrude(ring + plate, 10, twist=1, chamfer=0.5)
     target = tmp_path / "clip.step"
     with pytest.raises(dqcad.GeometryError, match="chamfered or filleted extrusion.*stl"):
         clip.export(target)

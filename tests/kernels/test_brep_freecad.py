@@ -23,10 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 #: Gallery models whose STEP does not pass yet, and why (open work, listed so it stays visible):
 #: they are not built here, to keep the test's time bounded.
-NOT_YET = {
-    "cable_clip": "OCCT cannot chamfer its profile's line-arc inner corner; the fitted loft of "
-    "its offset sections folds, and the build refuses it",
-}
+NOT_YET: dict[str, str] = {}
 GALLERY = sorted(
     p
     for p in (ROOT / "gallery").glob("*.py")
