@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from dqcad.dsl.basis import bernstein_matrix
 from dqcad.dsl.edges import ArcEdge, LineEdge
 from dqcad.kernels import brep_rational as rational
 
@@ -106,7 +107,7 @@ class EndProfile:
         (ndarray, ndarray, ndarray), each of shape (degree + 1,)
         """
         d, z, w = self.piece(u0, u1)
-        basis = _bernstein(len(w) - 1, np.linspace(0.0, 1.0, degree + 1)) * w
+        basis = bernstein_matrix(len(w), np.linspace(0.0, 1.0, degree + 1)) * w
         weight = basis.sum(axis=1)
         return basis @ d / weight, basis @ z / weight, weight
 
@@ -380,14 +381,6 @@ def _spans(member: _Member, count: int, line: bool) -> list[tuple[np.ndarray, np
     return [(np.array([p, p, p]), np.array([1.0, w, 1.0]))] * count
 
 
-def _bernstein(degree: int, t: np.ndarray) -> np.ndarray:
-    """Bernstein basis of ``degree`` at ``t`` (k,): shape (k, degree + 1)."""
-    t = np.asarray(t, dtype=float)[:, None]
-    i = np.arange(degree + 1)[None, :]
-    comb = np.array([math.comb(degree, k) for k in range(degree + 1)])
-    return comb * t**i * (1.0 - t) ** (degree - i)
-
-
 def _patch(rows: list, z: np.ndarray, w: np.ndarray) -> rational.RationalPatch | None:
     """The patch interpolating span rows (one ``(points, weights)`` per sampled inset).
 
@@ -404,7 +397,7 @@ def _patch(rows: list, z: np.ndarray, w: np.ndarray) -> rational.RationalPatch |
     )  # (Q + 1, poles, 4)
     q = len(rows) - 1
     coeffs = np.linalg.solve(
-        _bernstein(q, np.linspace(0.0, 1.0, q + 1)), homogeneous.reshape(q + 1, -1)
+        bernstein_matrix(q + 1, np.linspace(0.0, 1.0, q + 1)), homogeneous.reshape(q + 1, -1)
     )
     coeffs = np.moveaxis(coeffs.reshape(homogeneous.shape), 0, 1)  # (poles, Q + 1, 4)
     weights = coeffs[..., 3]

@@ -70,13 +70,13 @@ def inset_profile(kind: str, size: float, s: np.ndarray) -> np.ndarray:
 def cavalieri(profile: dqcad.Profile, chamfer, fillet, height: float) -> float:
     """The volume as the integral of the exact offset areas over the height (Gauss-Legendre
     on many small intervals: the area is smooth between the insets where edges vanish)."""
-    x, w = np.polynomial.legendre.leggauss(12)
+    x, w = np.polynomial.legendre.leggauss(10)
     total = profile.area * height
     for end in range(2):
         kind, size = ("chamfer", chamfer[end]) if chamfer[end] else ("fillet", fillet[end])
         if size <= 0.0:
             continue
-        edges = np.linspace(0.0, size, 65)
+        edges = np.linspace(0.0, size, 17)
         for a, b in zip(edges[:-1], edges[1:], strict=True):
             s = 0.5 * (a + b) + 0.5 * (b - a) * x
             d = inset_profile(kind, size, s)
@@ -154,18 +154,18 @@ def test_the_closed_forms_are_not_vacuous():
         assert exact < PROFILES[name]().area * HEIGHT - 1.0
 
 
-def faces_of(shape):
+def planes_of(shape) -> list:
+    """The planar faces of a shape with their unit normals and the heights of their origins."""
     from OCP.BRepAdaptor import BRepAdaptor_Surface
     from OCP.GeomAbs import GeomAbs_Plane
 
     out = []
     for face in occ.subshapes(shape, "face"):
         surface = BRepAdaptor_Surface(face)
-        normal = None
         if surface.GetType() == GeomAbs_Plane:
-            d = surface.Plane().Axis().Direction()
-            normal = np.array([d.X(), d.Y(), d.Z()])
-        out.append((face, normal))
+            plane = surface.Plane()
+            d = plane.Axis().Direction()
+            out.append((face, np.array([d.X(), d.Y(), d.Z()]), plane.Location().Z()))
     return out
 
 
@@ -174,22 +174,13 @@ def test_the_chamfer_has_its_width_and_45_degrees(tmp_path):
     # stations mis-scaled) changes the end face's area and the bevels' slope
     c = 1.5
     shape = reread(dqcad.extrude(dqcad.rect(20, 10), HEIGHT, chamfer=(c, 0)), tmp_path / "c.step")
-    planes = [(f, n) for f, n in faces_of(shape) if n is not None]
-    bottom = []
-    for face, n in planes:
-        if abs(abs(n[2]) - 1.0) < 1e-12 and {round(z, 9) for z in _vertex_z(face)} == {0.0}:
-            bottom.append(face)
+    planes = planes_of(shape)
+    bottom = [f for f, n, z in planes if abs(abs(n[2]) - 1.0) < 1e-12 and abs(z) < 1e-9]
     assert len(bottom) == 1
     assert occ.area_of(bottom[0]) == pytest.approx((20 - 2 * c) * (10 - 2 * c), rel=1e-12)
-    bevels = [n for _, n in planes if 1e-6 < abs(n[2]) < 1 - 1e-6]
+    bevels = [n for _, n, _ in planes if 1e-6 < abs(n[2]) < 1 - 1e-6]
     assert len(bevels) == 4
     assert all(abs(abs(n[2]) - math.sqrt(0.5)) < 1e-12 for n in bevels)
-
-
-def _vertex_z(face):
-    from OCP.BRep import BRep_Tool
-
-    return [BRep_Tool.Pnt_s(v).Z() for v in occ.subshapes(face, "vertex")]
 
 
 def test_the_fillet_faces_are_the_exact_surfaces(tmp_path):
@@ -241,7 +232,7 @@ def test_freecad_accepts_treated_extrusions(tmp_path):
             ("holed", "chamfer_bottom"),
         ]
     }
-    judged = judge_bodies(bodies, tmp_path / "freecad")
+    judged = judge_bodies(bodies, tmp_path)
     assert set(judged) == set(bodies)
     for name, (record, mesh_volume) in judged.items():
         assert record["solids"] == 1 and record["closed"] and record["valid"], (name, record)
