@@ -184,8 +184,8 @@ class Extrusion(Sweep):
 @dataclass(frozen=True, eq=False)
 class EndTreatedExtrusion(Loft):
     """A chamfered or filleted straight extrusion: a Loft of inward-offset sections at heights
-    ``z`` (one per profile). Without twist or scale (``straight``) its B-rep is OCCT's ruled
-    loft through the sections' exact wires; otherwise the fitted loft.
+    ``z`` (one per profile). Without twist or scale (``straight``) its B-rep is sewn from the
+    faces the offset sections trace (``dqcad.kernels.brep_treated``); otherwise the fitted loft.
 
     Parameters
     ----------
@@ -194,7 +194,7 @@ class EndTreatedExtrusion(Loft):
     z : tuple of float, mm
         Height of each section.
     straight : bool
-        No twist or scale: the B-rep is OCCT's chamfer or fillet of the exact prism.
+        No twist or scale: the B-rep is built from the offset sections of ``base``.
     ends : tuple of (kind, size)
         The treatment at the bottom and the top: ``("chamfer" | "fillet", mm)``, size 0 for none.
     base : Profile or None

@@ -260,6 +260,41 @@ def test_offset_fallback_merges_prongs(helpers):
     assert grown.area > (3 + 2) * (5 + 2) - 1.0
 
 
+def test_offset_drops_an_edge_that_vanishes_and_stays_exact():
+    # A 10 x 6 rectangle with one corner cut by 0.3 mm: shrunk by more than
+    # 0.3 / (2 - sqrt 2) the cut's offset turns round; its neighbours meet at the plain corner.
+    cut = dqcad.polygon([(-5, -3), (5, -3), (5, 2.7), (4.7, 3), (-5, 3)])
+    shrunk = cut.offset(-1.0)
+    (loop,) = shrunk.loops
+    assert len(loop.edges) == 4 and all(isinstance(e, LineEdge) for e in loop.edges)
+    assert shrunk.area == pytest.approx(8.0 * 4.0, rel=1e-12)
+    # below the event the cut is still there, shorter
+    assert len(cut.offset(-0.4).loops[0].edges) == 5
+
+
+def test_offset_of_the_cable_clip_section_keeps_its_lines_and_arcs():
+    # a ring open at the top on a tab: the short edge where the opening meets the inner circle
+    # vanishes at an inset of 1/7 mm; past it the round join meets the circle directly
+    from dqcad.dsl.profiles import _offset_polygonal
+    from dqcad.tolerances import as_tolerance
+
+    r = 6.0
+    ring = (
+        dqcad.circle(r) - dqcad.circle(4) - dqcad.rect(6, r).transformed([[1, 0], [0, 1]], (0, r))
+    )
+    plate = dqcad.rect(r + 12, 2).transformed([[1, 0], [0, 1]], ((r + 12) / 2, -r + 1))
+    clip = ring + plate
+    for d in (0.1, 0.5):
+        exact = clip.offset(-d)
+        edges = [e for lp in exact.loops for e in lp.edges]
+        assert all(
+            isinstance(e, LineEdge) or (isinstance(e, ArcEdge) and e.is_circular) for e in edges
+        )
+        fine = _offset_polygonal(clip, -d, "round", as_tolerance(1e-4))
+        assert exact.area == pytest.approx(fine.area, rel=2e-5)
+    assert len(clip.offset(-0.1).loops[0].edges) == len(clip.offset(-0.5).loops[0].edges) + 2
+
+
 def test_offset_errors_when_region_vanishes_or_splits():
     with pytest.raises(GeometryError, match="consumes"):
         dqcad.circle(5).offset(-5)
