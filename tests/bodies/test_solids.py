@@ -39,9 +39,9 @@ def valid_step(body, path):
     shape = reader.OneShape()
     assert BRepCheck_Analyzer(shape).IsValid()
     props = GProp_GProps()
-    # adaptive integration to 1e-9: OCCT's default fixed Gauss rule is off by up to 1 % on
-    # B-spline faces
-    BRepGProp.VolumeProperties_s(shape, props, 1e-9, False)
+    # adaptive integration to 1e-12: OCCT's default fixed Gauss rule is off by up to 1 % on
+    # B-spline faces, and 1e-9 leaves ~1e-8 on rational cones
+    BRepGProp.VolumeProperties_s(shape, props, 1e-12, False)
     return props.Mass()
 
 
@@ -262,7 +262,7 @@ def test_prisms_and_revolutions_are_exact_in_the_brep(tmp_path):
     )
 
 
-def test_chamfered_extrusion_is_a_ruled_loft_in_the_brep(tmp_path):
+def test_chamfered_extrusion_brep_has_the_exact_volume(tmp_path):
     body = dqcad.extrude(dqcad.rect(10, 10), 5, chamfer=1)
     end = 100 - (64 + 100 + 80) / 3
     assert valid_step(body, tmp_path / "sq.step") == pytest.approx(500 - 2 * end, rel=1e-9)
