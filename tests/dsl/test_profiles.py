@@ -275,7 +275,7 @@ def test_offset_drops_an_edge_that_vanishes_and_stays_exact():
 def test_offset_of_the_cable_clip_section_keeps_its_lines_and_arcs():
     # a ring open at the top on a tab: the short edge where the opening meets the inner circle
     # vanishes at an inset of 1/7 mm; past it the round join meets the circle directly
-    from dqcad.dsl.profiles import _offset_polygonal
+    from dqcad.dsl.profile_offset import _offset_polygonal
     from dqcad.tolerances import as_tolerance
 
     r = 6.0
