@@ -20,6 +20,8 @@ pytest.importorskip("OCP")
 
 from dqcad.kernels import brep_occ as occ  # noqa: E402
 
+from .occ_checks import argument_faults  # noqa: E402
+
 SPANDREL = 1.0 - math.pi / 4.0  # area of the corner a fillet of radius 1 removes
 #: Distance of that corner's centroid from each of its straight sides, per unit radius.
 SPANDREL_CENTROID = (10.0 - 3.0 * math.pi) / (12.0 - 3.0 * math.pi)
@@ -127,6 +129,7 @@ def test_a_treated_extrusion_is_one_clean_solid_of_the_right_volume(tmp_path, pr
     shape = reread(body, tmp_path / "treated.step")
     assert BRepCheck_Analyzer(shape).IsValid()
     assert occ.argument_fault(shape) is None
+    assert not argument_faults(shape)  # every mode FreeCAD's check(True) runs, at once
     assert len(occ.subshapes(shape, "solid")) == 1 and occ.is_closed(shape)
     volume = occ.volume_of(shape, 1e-12)  # adaptive integration tight enough for 1e-9
     chamfer, fillet = ENDS[ends]
