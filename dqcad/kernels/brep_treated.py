@@ -603,8 +603,10 @@ def treated_extrusion(
         pieces = treated[k]
         if pieces is not None:
             rows, v = pieces[0], 0.0
-        else:
+        elif walls is not None:
             rows, v = walls, float(k)
+        else:  # the other end's treatment spans the whole height: its full section
+            rows, v = treated[1 - k][-1], 1.0
         loops = []
         for row in rows:
             curves = []

@@ -241,3 +241,14 @@ def test_freecad_accepts_treated_extrusions(tmp_path):
         assert record["solids"] == 1 and record["closed"] and record["valid"], (name, record)
         assert record["bop"] == "ok", (name, record)
         assert record["volume"] == pytest.approx(mesh_volume, rel=0.01)
+
+
+def test_treatments_that_span_the_whole_height(tmp_path):
+    # a chamfer as tall as the plate (no wall, the bottom cap is the full section) and two
+    # fillets that meet half way up (no wall between them)
+    plate = reread(dqcad.extrude(dqcad.rect(10, 10), 1.0, chamfer=(0, 1.0)), tmp_path / "a.step")
+    assert occ.volume_of(plate, 1e-12) == pytest.approx(100 - (20 - 4 / 3), rel=1e-12)
+    pillow = reread(dqcad.extrude(dqcad.rect(10, 10), 2.0, fillet=1.0), tmp_path / "b.step")
+    end = 2 * 20 * SPANDREL - 4 * (5 / 3 - math.pi / 2)
+    assert occ.volume_of(pillow, 1e-12) == pytest.approx(200 - 2 * end, rel=1e-9)
+    assert not argument_faults(plate) and not argument_faults(pillow)
