@@ -47,6 +47,9 @@ EVENT_SAMPLES: int = 16
 #: closer to it (its vanishing edge is then a few rounding errors long).
 EVENT_RELATIVE: float = 1e-6
 
+#: Fraction of the B-rep tolerance the pieces next to an event are fitted to.
+EVENT_FIT: float = 1e-4
+
 Label = tuple[str, int]
 
 
@@ -469,6 +472,7 @@ def _end_patches(
     # beyond the tolerance is halved (all faces of a piece share its breaks, so they still meet)
     breaks = sorted({end.u_of_inset(d) for lo, hi, _ in intervals for d in (lo, hi)})
     sigs = [sig for *_, sig in reversed(intervals)]
+    events = breaks[1:-1]
     pieces, worst = [], 0.0
     for (u_lo, u_hi), sig in zip(zip(breaks[:-1], breaks[1:], strict=True), sigs, strict=True):
         found = piece_at(u_lo, u_hi, sig, native)
@@ -479,7 +483,10 @@ def _end_patches(
         while todo:
             u0, u1, depth = todo.pop(0)
             found = piece_at(u0, u1, sig, degree)
-            if found is not None and found[1] <= tolerance:
+            # next to an event a vanishing edge's face narrows to a point: its two corner
+            # traces must be fitted much closer than the face is wide, or they cross there
+            near = any(min(abs(u0 - e), abs(u1 - e)) <= 1e-12 for e in events)
+            if found is not None and found[1] <= tolerance * (EVENT_FIT if near else 1.0):
                 pieces.append(found[0])
                 worst = max(worst, found[1])
             elif depth < MAX_REFINEMENTS:
