@@ -472,9 +472,15 @@ def _end_patches(
     # beyond the tolerance is halved (all faces of a piece share its breaks, so they still meet)
     breaks = sorted({end.u_of_inset(d) for lo, hi, _ in intervals for d in (lo, hi)})
     sigs = [sig for *_, sig in reversed(intervals)]
-    events = breaks[1:-1]
     pieces, worst = [], 0.0
-    for (u_lo, u_hi), sig in zip(zip(breaks[:-1], breaks[1:], strict=True), sigs, strict=True):
+    spans = list(zip(breaks[:-1], breaks[1:], strict=True))
+    for j, ((u_lo, u_hi), sig) in enumerate(zip(spans, sigs, strict=True)):
+        # the breaks where one of this interval's edges ends in a point (vanishes beyond)
+        ends = [
+            u
+            for u, other in ((u_lo, j - 1), (u_hi, j + 1))
+            if 0 <= other < len(sigs) and _loses(sig, sigs[other])
+        ]
         found = piece_at(u_lo, u_hi, sig, native)
         degree = native
         if found is None or found[1] > EXACT_RELATIVE * sections.scale:
@@ -485,7 +491,7 @@ def _end_patches(
             found = piece_at(u0, u1, sig, degree)
             # next to an event a vanishing edge's face narrows to a point: its two corner
             # traces must be fitted much closer than the face is wide, or they cross there
-            near = any(min(abs(u0 - e), abs(u1 - e)) <= 1e-12 for e in events)
+            near = any(min(abs(u0 - e), abs(u1 - e)) <= 1e-12 for e in ends)
             if found is not None and found[1] <= tolerance * (EVENT_FIT if near else 1.0):
                 pieces.append(found[0])
                 worst = max(worst, found[1])
@@ -495,6 +501,11 @@ def _end_patches(
             else:
                 return None
     return pieces, worst
+
+
+def _loses(sig: tuple, other: tuple) -> bool:
+    """Whether labels of ``sig`` are missing from the neighbouring interval's ``other``."""
+    return any(set(a) - set(b) for a, b in zip(sig, other, strict=True))
 
 
 def _plane_of(points: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray] | None:
