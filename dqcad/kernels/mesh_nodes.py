@@ -3,12 +3,12 @@
 The mesh kernel's handlers for ``Sweep``, ``Loft`` and ``Thicken`` build their meshes here from
 the grids the nodes sample (:class:`~dqcad.bodies.nodes.SectionGrid`,
 :class:`~dqcad.bodies.nodes.ThickenGrid`); planar caps and a vase's bottom plate are
-triangulated with manifold3d.
+triangulated with manifold3d, except a convex one-loop cap (a circle, a rectangle), which is
+stripped directly (manifold3d, imported only when needed, is then never loaded).
 """
 
 from __future__ import annotations
 
-import manifold3d
 import numpy as np
 
 from dqcad.bodies.nodes import Loft, SectionGrid, Sweep, Thicken, ThickenGrid
@@ -39,10 +39,59 @@ def triangulate(polygons: list[np.ndarray]) -> np.ndarray:
         When the loops enclose no area.
     """
     loops = [np.ascontiguousarray(p, dtype=np.float64) for p in polygons]
-    triangles = np.asarray(manifold3d.triangulate(loops), dtype=np.int64).reshape(-1, 3)
+    triangles = _convex_strip(loops[0]) if len(loops) == 1 else None
+    if triangles is None:
+        import manifold3d
+
+        triangles = np.asarray(manifold3d.triangulate(loops), dtype=np.int64).reshape(-1, 3)
     if len(triangles) == 0:
         raise GeometryError("expected a profile with positive area, got one with no triangles")
     return triangles
+
+
+#: Smallest doubled area of a strip triangle, relative to the loop's squared size, that
+#: :func:`_convex_strip` accepts (below it the loop goes to manifold3d's triangulation).
+_STRIP_AREA = 1e-9
+
+
+def _convex_strip(loop: np.ndarray) -> np.ndarray | None:
+    """Triangles of a convex counter-clockwise loop, or None for any other loop.
+
+    The loop is convex and simple when it never turns right and turns once around in all
+    (points along a straight side, as a subdivided rectangle has, are allowed). Its triangles
+    zig-zag from both ends of the point numbering, ``(0, 1, n-1), (1, n-2, n-1), (1, 2, n-2),
+    ...``, as manifold3d's triangulation of a regular polygon does, without its import; a strip
+    with a triangle of (almost) no area, which points along a side can give, is refused too.
+
+    Parameters
+    ----------
+    loop : ndarray, shape (n, 2), mm
+
+    Returns
+    -------
+    ndarray, shape (n - 2, 3), int64, or None
+    """
+    n = len(loop)
+    if n < 3:
+        return None
+    edge = np.roll(loop, -1, axis=0) - loop
+    after = np.roll(edge, -1, axis=0)
+    cross = edge[:, 0] * after[:, 1] - edge[:, 1] * after[:, 0]
+    size2 = float(np.einsum("ij,ij->", edge, edge))  # >= the squared longest edge
+    if not (cross >= -_STRIP_AREA * size2).all():
+        return None
+    turning = float(np.arctan2(cross, np.einsum("ij,ij->i", edge, after)).sum())
+    if abs(turning - 2.0 * np.pi) > 1e-6:  # winds more than once
+        return None
+    m = np.arange(n - 2)
+    half = m // 2
+    odd = m % 2 == 1
+    lo = half + odd
+    hi = n - 1 - half
+    tri = np.stack([lo, np.where(odd, hi - 1, lo + 1), hi], axis=1).astype(np.int64)
+    a, b, c = loop[tri[:, 0]], loop[tri[:, 1]], loop[tri[:, 2]]
+    doubled = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+    return tri if (doubled > _STRIP_AREA * size2).all() else None
 
 
 def swept_mesh(node: Sweep | Loft) -> Triangles:
