@@ -438,11 +438,100 @@ def bspline_knots(n: int, degree: int, knots: Any = None, closed: bool = False) 
     return k
 
 
+def bspline_basis_local(
+    knots: np.ndarray, degree: int, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ``degree + 1`` non-zero B-spline basis functions at each parameter, by Cox-de Boor.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (n + degree + 1,)
+        A full non-decreasing knot vector (multiplicities written out, a periodic one
+        unwrapped); interior multiplicities at most ``degree + 1``.
+    degree : int
+        ``>= 0``.
+    x : ndarray, shape (k,)
+        Parameters in the knot domain ``[knots[degree], knots[n]]`` (clipped onto it); the
+        right end belongs to the last non-empty span.
+
+    Returns
+    -------
+    first : ndarray of int, shape (k,)
+        Index of the first non-zero function at each parameter (``span - degree``).
+    values : ndarray, shape (k, degree + 1)
+        Functions ``first .. first + degree`` there; each row sums to 1.
+    """
+    p = degree
+    n = len(knots) - p - 1
+    u = np.clip(np.asarray(x, dtype=float), knots[p], knots[n])
+    # The last knot <= u starts a non-empty span; the right end is clipped into the last one.
+    span = np.clip(np.searchsorted(knots, u, side="right") - 1, p, n - 1)
+    k = len(u)
+    values = np.empty((k, p + 1))
+    values[:, 0] = 1.0
+    left = np.empty((k, p + 1))
+    right = np.empty((k, p + 1))
+    for j in range(1, p + 1):
+        left[:, j] = u - knots[span + 1 - j]
+        right[:, j] = knots[span + j] - u
+        saved = np.zeros(k)
+        for r in range(j):
+            den = right[:, r + 1] + left[:, j - r]
+            temp = values[:, r] / np.where(den != 0.0, den, 1.0)
+            temp[den == 0.0] = 0.0
+            values[:, r] = saved + right[:, r + 1] * temp
+            saved = left[:, j - r] * temp
+        values[:, j] = saved
+    return span - p, values
+
+
+def bspline_basis(knots: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
+    """The B-spline basis matrix on a full knot vector (see :func:`bspline_basis_local`).
+
+    Parameters
+    ----------
+    knots : ndarray, shape (n + degree + 1,)
+    degree : int
+    x : ndarray, shape (k,)
+        Parameters in the knot domain (clipped onto it).
+
+    Returns
+    -------
+    ndarray, shape (k, n)
+        Row ``i`` holds the ``n`` basis functions at ``x[i]``; rows sum to 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dqcad.curves import bspline_basis
+    >>> bspline_basis(np.array([0, 0, 0, 1, 1, 1.0]), 2, np.array([0.5])).tolist()
+    [[0.25, 0.5, 0.25]]
+    """
+    first, values = bspline_basis_local(knots, degree, x)
+    out = np.zeros((len(first), len(knots) - degree - 1))
+    out[np.arange(len(first))[:, None], first[:, None] + np.arange(degree + 1)] = values
+    return out
+
+
 def _de_boor(
     p: np.ndarray, knots: np.ndarray, degree: int, t: np.ndarray, method: str
 ) -> np.ndarray:
-    """Reduce control axis 0 of ``p`` (n_ext, *B, 8) at ``t`` (k,) in [0, 1]: (k, *B, 8)."""
-    return de_boor(p, knots, degree, t, method)
+    """Reduce control axis 0 of ``p`` (n_ext, *B, 8) at ``t`` (k,) in [0, 1]: (k, *B, 8).
+
+    LERP's de Boor is linear in the control frames: it is evaluated as ``sum_i N_i(t) p_i``
+    with the ``degree + 1`` non-zero basis values per sample (one product per basis function
+    for all samples at once); ScLERP and DLB run de Boor's triangle.
+    """
+    if method != "lerp":
+        return de_boor(p, knots, degree, t, method)
+    n_ext, k = p.shape[0], len(t)
+    lo, hi = knots[degree], knots[n_ext]
+    first, values = bspline_basis_local(knots, degree, lo + t * (hi - lo))
+    flat = p.reshape(n_ext, -1)
+    out = values[:, :1] * flat[first]
+    for j in range(1, degree + 1):
+        out += values[:, j : j + 1] * flat[first + j]
+    return out.reshape(k, *p.shape[1:])
 
 
 def _periodic_extension(q: np.ndarray, degree: int, method: str) -> np.ndarray:

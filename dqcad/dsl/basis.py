@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from dqcad.curves import bspline_knots
+from dqcad.curves import bspline_basis, bspline_knots
 
 
 def bernstein_matrix(n: int, t: np.ndarray) -> np.ndarray:
@@ -71,27 +71,7 @@ def bspline_matrix(
     n_ext = n + p if closed else n
     lo, hi = full[p], full[n_ext]
     u = lo + (np.mod(t, 1.0) if closed else t) * (hi - lo)
-    span = np.clip(np.searchsorted(full, u, side="right") - 1, p, n_ext - 1)
-    k = len(t)
-    # Cox-de Boor on the p + 1 non-zero functions of each span (the triangular scheme).
-    basis = np.zeros((k, p + 1))
-    basis[:, 0] = 1.0
-    left = np.zeros((k, p + 1))
-    right = np.zeros((k, p + 1))
-    rows = np.arange(k)
-    for j in range(1, p + 1):
-        left[:, j] = u - full[span + 1 - j]
-        right[:, j] = full[span + j] - u
-        saved = np.zeros(k)
-        for r in range(j):
-            den = right[:, r + 1] + left[:, j - r]
-            temp = np.where(den != 0.0, basis[:, r] / np.where(den != 0.0, den, 1.0), 0.0)
-            basis[:, r] = saved + right[:, r + 1] * temp
-            saved = left[:, j - r] * temp
-        basis[:, j] = saved
-    out = np.zeros((k, n_ext))
-    cols = span[:, None] - p + np.arange(p + 1)
-    out[rows[:, None], cols] = basis
+    out = bspline_basis(full, p, u)
     if closed:
         folded = out[:, :n].copy()
         folded[:, :p] += out[:, n:]

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dqcad.curves import bspline_basis
 from dqcad.errors import GeometryError, InputError
 
 #: Degree of the fitted B-spline faces in both directions (cubic: C2, and what every CAD system
@@ -57,7 +58,7 @@ class SplineAxis:
     def basis(self, x: np.ndarray) -> np.ndarray:
         """Return the basis matrix, shape (len(x), pole_count), for parameters x in [0, 1]."""
         flat = self.flat_knots()
-        raw = _basis_matrix(flat, self.degree, np.asarray(x, dtype=float), self.periodic)
+        raw = bspline_basis(flat, self.degree, np.asarray(x, dtype=float))
         if not self.periodic:
             return raw
         m = self.pole_count
@@ -99,35 +100,6 @@ class SplineSurface:
         across = (bu @ self.poles.reshape(mu, mv * 3)).reshape(len(bu), mv, 3)
         along = bv @ across.transpose(1, 0, 2).reshape(mv, len(bu) * 3)
         return along.reshape(len(bv), len(bu), 3)
-
-
-def _basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray, periodic: bool) -> np.ndarray:
-    """Cox-de Boor recursion for all basis functions at once: (len(x), len(flat) - degree - 1)."""
-    if periodic:
-        lo, hi = flat[degree], flat[-degree - 1]
-    else:
-        lo, hi = flat[0], flat[-1]
-    x = np.clip(x, lo, hi)
-    left = flat[:-1][None, :]
-    right = flat[1:][None, :]
-    xs = x[:, None]
-    n = ((xs >= left) & (xs < right)).astype(float)
-    # The right end of the domain belongs to the last non-empty span.
-    at_end = x >= hi
-    if np.any(at_end):
-        span = np.nonzero((flat[:-1] < hi) & (flat[1:] >= hi))[0][-1]
-        n[at_end, :] = 0.0
-        n[at_end, span] = 1.0
-    for d in range(1, degree + 1):
-        t0 = flat[: -d - 1]
-        t1 = flat[d:-1]
-        t2 = flat[1:-d]
-        t3 = flat[d + 1 :]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = np.where(t1 > t0, (xs - t0) / np.where(t1 > t0, t1 - t0, 1.0), 0.0)
-            b = np.where(t3 > t2, (t3 - xs) / np.where(t3 > t2, t3 - t2, 1.0), 0.0)
-        n = a * n[:, :-1] + b * n[:, 1:]
-    return n
 
 
 def chord_parameters(points: np.ndarray, periodic: bool) -> np.ndarray:

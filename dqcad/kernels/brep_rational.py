@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dqcad.algebra._kernels import _qmul
+from dqcad.curves import bspline_basis
 
 #: Largest relative residual (to the motion's size) at which a collocated motion counts as exact.
 EXACT_RELATIVE: float = 1e-10
@@ -89,7 +90,7 @@ class KnotAxis:
         ndarray, shape (k, pole_count)
             A periodic axis folds the unwrapped functions onto their poles, in OCCT's order.
         """
-        raw = basis_matrix(self.flat, self.degree, np.asarray(x, dtype=float))
+        raw = bspline_basis(self.flat, self.degree, np.asarray(x, dtype=float))
         if not self.periodic:
             return raw
         m = self.pole_count
@@ -97,29 +98,6 @@ class KnotAxis:
         np.add.at(folded.T, np.arange(raw.shape[1]) % m, raw.T)
         # OCCT numbers a periodic direction's poles from the last copy of its first knot.
         return np.roll(folded, 1 - int(self.multiplicities[0]), axis=1)
-
-
-def basis_matrix(flat: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
-    """Clamped B-spline basis (Cox-de Boor) on a full knot vector: (len(x), len(flat)-degree-1).
-
-    The right end of the range belongs to the last non-empty span.
-    """
-    lo, hi = flat[degree], flat[-degree - 1]
-    x = np.clip(np.asarray(x, dtype=float), lo, hi)
-    xs = x[:, None]
-    n = ((xs >= flat[:-1][None]) & (xs < flat[1:][None])).astype(float)
-    at_end = x >= hi
-    if np.any(at_end):
-        span = np.nonzero((flat[:-1] < hi) & (flat[1:] >= hi))[0][-1]
-        n[at_end] = 0.0
-        n[at_end, span] = 1.0
-    for d in range(1, degree + 1):
-        t0, t1, t2, t3 = flat[: -d - 1], flat[d:-1], flat[1:-d], flat[d + 1 :]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = np.where(t1 > t0, (xs - t0) / np.where(t1 > t0, t1 - t0, 1.0), 0.0)
-            b = np.where(t3 > t2, (t3 - xs) / np.where(t3 > t2, t3 - t2, 1.0), 0.0)
-        n = a * n[:, :-1] + b * n[:, 1:]
-    return n
 
 
 # -- the quadratic pose map -----------------------------------------------------------------------
