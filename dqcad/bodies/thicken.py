@@ -164,7 +164,8 @@ def _net_samples(
         closed = tuple(bool(c) for c in s.closed)
         attrs = {k: np.asarray(a, dtype=np.float64) for k, a in dict(s.attributes).items()}
         u, v = np.asarray(s.u, float), np.asarray(s.v, float)
-        return _join_meeting_ends(u, v, matrices, closed, attrs, uniform=False)
+        join = _net_wraps(net, samples)
+        return _join_meeting_ends(u, v, matrices, closed, attrs, uniform=False, join=join)
     if samples is not None:
         raise InputError(f"samples= applies to FrameNet surfaces, got samples={samples!r}")
     expected = "a FrameNet, a (ku, kv) DualQuaternion grid or (ku, kv, 4, 4) matrices"
@@ -195,6 +196,57 @@ def _net_samples(
     return u, v, matrices, closed, {}
 
 
+def _ends_meet(matrices: np.ndarray, axis: int, size: float) -> bool:
+    """True when the last row of frames along ``axis`` is the first one (within rounding)."""
+    first = np.take(matrices, 0, axis=axis)
+    last = np.take(matrices, matrices.shape[axis] - 1, axis=axis)
+    return bool(np.abs(last - first).max() <= MEET_RELATIVE * size)
+
+
+#: How close (relative to the net's size) the last row of frames must come to the first for an
+#: open direction to wrap.
+MEET_RELATIVE: float = 1e-9
+
+
+def _net_wraps(net: FrameNet, samples: Any) -> tuple[bool, bool]:
+    """Which directions a thickened FrameNet wraps in, decided from the net, not its samples.
+
+    A closed direction wraps; so does an open one whose end frames coincide along the other
+    direction (checked at the start grid of that direction's adaptive sampling) when more
+    than 3 samples are taken along it.
+
+    Parameters
+    ----------
+    net : FrameNet
+    samples : int, (int, int) or None
+        As given to :func:`thicken`.
+
+    Returns
+    -------
+    (bool, bool)
+    """
+    from dqcad.dsl.sampling import initial_grid
+
+    counts = (None, None) if samples is None else _pair(samples)
+    closed = tuple(bool(c) for c in net.closed)
+    size = max(1.0, float(np.abs(np.asarray(net.control.translation)).max()))
+    out = []
+    for axis in (0, 1):
+        if closed[axis] or (counts[axis] is not None and int(counts[axis]) <= 3):
+            out.append(closed[axis])
+            continue
+        other = 1 - axis
+        across = initial_grid(net.shape[other], closed[other])
+        ends = np.array([0.0, 1.0])
+        frames = net.evaluate(ends, across) if axis == 0 else net.evaluate(across, ends)
+        out.append(_ends_meet(np.asarray(frames.as_matrix()), axis, size))
+    return out[0], out[1]
+
+
+def _pair(value: Any) -> tuple[Any, Any]:
+    return (value[0], value[1]) if isinstance(value, tuple | list) else (value, value)
+
+
 def _join_meeting_ends(
     u: np.ndarray,
     v: np.ndarray,
@@ -202,12 +254,14 @@ def _join_meeting_ends(
     closed: tuple[bool, ...],
     attrs: dict[str, np.ndarray],
     uniform: bool,
+    join: tuple[bool, bool] | None = None,
 ) -> tuple[Any, ...]:
     """Close an open direction whose last row of frames is its first one, as sweeps do.
 
     Two coincident end walls would be one wall on another (the overlap check refuses them):
     the repeated row is dropped and the direction wraps. ``uniform`` re-spaces a frame grid's
-    parameters; a FrameNet's sampled ones are kept.
+    parameters; a FrameNet's sampled ones are kept. ``join`` says which directions wrap (a
+    FrameNet decides it from the net, see :func:`_net_wraps`); by default the rows are compared.
     """
     size = max(1.0, float(np.abs(matrices[..., :3, 3]).max()))
     params = [u, v]
@@ -216,9 +270,7 @@ def _join_meeting_ends(
         k = matrices.shape[axis]
         if closed[axis] or k <= 3:
             continue
-        first = np.take(matrices, 0, axis=axis)
-        last = np.take(matrices, k - 1, axis=axis)
-        if np.abs(last - first).max() > 1e-9 * size:
+        if not (_ends_meet(matrices, axis, size) if join is None else join[axis]):
             continue
         keep = np.arange(k - 1)
         matrices = np.take(matrices, keep, axis=axis)
@@ -407,17 +459,21 @@ class Thicken(Body):
     samples : int, (int, int) or None
     closed : bool, (bool, bool) or None
     tolerance : Tolerance
-    grid : ThickenGrid
-        The sampled net with its offset sheets.
+    wraps : (bool, bool)
+        Whether the solid wraps in u and in v (the net's closedness, or an open direction
+        whose ends meet).
     varying : bool
         True when the thickness comes from the net's ``"thickness"`` attribute.
     along : {"normal", "z"}
         Offset along the surface normal, or along the frames' own Z axes.
+    sampled : ThickenGrid or None
+        The sampled net, when it is already known (a frame grid's); otherwise :attr:`grid`
+        samples the FrameNet on first use.
 
     Raises
     ------
     InputError
-        A non-positive thickness, an unknown side, or a ``grid`` that is not a ThickenGrid.
+        A non-positive thickness, an unknown side, or ``sampled`` that is not a ThickenGrid.
     """
 
     net: Any
@@ -427,9 +483,10 @@ class Thicken(Body):
     samples: Any
     closed: Any
     tolerance: Tolerance
-    grid: ThickenGrid = field(repr=False)
+    wraps: tuple[bool, bool]
     varying: bool = False
     along: str = "normal"
+    sampled: ThickenGrid | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "along", _check_along(self.along))
@@ -438,12 +495,35 @@ class Thicken(Body):
         object.__setattr__(self, "bottom", bool(self.bottom))
         object.__setattr__(self, "varying", bool(self.varying))
         object.__setattr__(self, "tolerance", as_tolerance(self.tolerance))
+        object.__setattr__(self, "wraps", (bool(self.wraps[0]), bool(self.wraps[1])))
         if isinstance(self.net, np.ndarray) and self.net.flags.writeable:
             object.__setattr__(self, "net", frozen_array(self.net))
-        if not isinstance(self.grid, ThickenGrid):
+        if self.sampled is not None and not isinstance(self.sampled, ThickenGrid):
             raise InputError(
-                f"expected a ThickenGrid as the grid of thicken, got {type(self.grid).__name__}"
+                f"expected a ThickenGrid as the grid of thicken, got {type(self.sampled).__name__}"
             )
+
+    @property
+    def grid(self) -> ThickenGrid:
+        """The sampled net with its offset sheets, sampled on first use and kept.
+
+        A FrameNet is sampled (adaptively, for the node's tolerance) when something asks for
+        its samples, the mesh above all; the exact B-rep of a LERP net does not, and checks
+        its sheets on a grid of its own (:meth:`section_grid` with ``samples``).
+
+        Raises
+        ------
+        GeometryError
+            The offset folds, far parts of the wall run into each other, or the net has no
+            area (see :func:`thicken`).
+        """
+        if self.sampled is None:
+            thickness = None if self.varying else self.thickness
+            grid = _thicken_grid(
+                self.net, thickness, self.side, self.samples, self.tolerance, None, self.along
+            )
+            object.__setattr__(self, "sampled", grid)
+        return self.sampled  # type: ignore[return-value]
 
     def section_grid(
         self, tolerance: float | Tolerance | None = None, samples: Any = None
@@ -571,17 +651,69 @@ def thicken(
     if isinstance(net, np.ndarray):
         net = frozen_array(net)
     tol = as_tolerance(tolerance)
-    grid = _thicken_grid(net, thickness, side, samples, tol, closed, along)
     varying = thickness is None
-    if varying:
-        # The node's scalar thickness is the bottom plate's: the mean along the open start.
-        rim = grid.thickness[:, 0] if grid.closed[0] else grid.thickness[0]
-        thickness = float(rim.mean())
-    if bottom and sum(grid.closed) != 1:
+    if _is_frame_net(net) and samples is None:
+        # Sampled adaptively when first asked for (Thicken.grid); checked here is what needs
+        # no samples.
+        grid = None
+        wraps = _check_frame_net(net, thickness, closed)
+        if varying:
+            thickness = _rim_thickness(net, wraps)
+    else:
+        grid = _thicken_grid(net, thickness, side, samples, tol, closed, along)
+        wraps = grid.closed
+        if varying:
+            # The node's scalar thickness is the bottom plate's: the mean along the open start.
+            rim = grid.thickness[:, 0] if grid.closed[0] else grid.thickness[0]
+            thickness = float(rim.mean())
+    if bottom and sum(wraps) != 1:
         raise InputError(
-            f"bottom=True needs a net closed in exactly one direction (a tube), got "
-            f"closed={grid.closed}"
+            f"bottom=True needs a net closed in exactly one direction (a tube), got closed={wraps}"
         )
     return Thicken(
-        net, thickness, str(side), bool(bottom), samples, closed, tol, grid, varying, along
+        net, thickness, str(side), bool(bottom), samples, closed, tol, wraps, varying, along, grid
     )
+
+
+def _check_frame_net(net: FrameNet, thickness: float | None, closed: Any) -> tuple[bool, bool]:
+    """What :func:`thicken` checks of a FrameNet before it is sampled; returns its wraps.
+
+    Raises
+    ------
+    InputError
+        ``closed=`` given, or (with ``thickness=None``) a thickness attribute that is missing
+        or not positive on the start grid of the adaptive sampling.
+    """
+    from dqcad.dsl.sampling import initial_grid
+
+    if closed is not None:
+        raise InputError("closed= applies to frame grids; a FrameNet knows if it is closed")
+    if thickness is None:
+        u = initial_grid(net.shape[0], net.closed[0])
+        v = initial_grid(net.shape[1], net.closed[1])
+        known = "thickness" in net.attributes
+        _thickness_values(
+            None, {"thickness": net.attribute("thickness", u, v)} if known else {}, u, v
+        )
+    return _net_wraps(net, None)
+
+
+def _rim_thickness(net: FrameNet, wraps: tuple[bool, bool]) -> float:
+    """Mean of the blended thickness along the open start of a FrameNet (a vase's floor).
+
+    Averaged over :data:`RIM_SAMPLES` uniform parameters along the start: the ``v = 0`` ring
+    of a net that wraps in u, else the ``u = 0`` row.
+    """
+    axis = 0 if wraps[0] else 1
+    ring = np.linspace(0.0, 1.0, RIM_SAMPLES, endpoint=not wraps[axis])
+    start = np.zeros(1)
+    values = (
+        net.attribute("thickness", ring, start)
+        if axis == 0
+        else net.attribute("thickness", start, ring)
+    )
+    return float(np.mean(values))
+
+
+#: Parameters along the open start at which a varying wall's floor thickness is averaged.
+RIM_SAMPLES: int = 256

@@ -502,11 +502,7 @@ def _cut_face(
     poles, stray = _level_curve(form, height, direction, origin, axis)
     if direction == 1:
         poles = poles[:, ::-1]
-    try:
-        from OCP.collections import Array1_gp_Pnt2d
-    except ImportError:
-        from OCP.TColgp import TColgp_Array1OfPnt2d as Array1_gp_Pnt2d
-    array = Array1_gp_Pnt2d(1, len(poles))
+    array = occ.collections().Array1_gp_Pnt2d(1, len(poles))
     for i, (a, b) in enumerate(poles, start=1):
         array.SetValue(i, gp_Pnt2d(float(a), float(b)))
     knots = _cut_axis(len(poles) - 3)
@@ -611,7 +607,7 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
     net = getattr(body, "frame_net", None)
     if net is None or getattr(body, "along", "normal") != "z":
         return None
-    closed = tuple(bool(c) for c in body.grid.closed)
+    closed = tuple(bool(c) for c in body.wraps)
     if closed != tuple(bool(c) for c in net.closed):
         return None  # an open net whose ends meet: the fitted path joins them
     a, b = {"both": (0.5, 0.5), "out": (1.0, 0.0), "in": (0.0, 1.0)}[body.side]
@@ -624,6 +620,7 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
     if form is None or _has_c0_knots(form.u) or _has_c0_knots(form.v):
         # A degree-1 direction makes C0 knots inside the sheets: left to the fitted path.
         return None
+    _check_sheets(body, net)
     sheets = [form.sheet(h) for h in heights]
     size = max(1.0, max(float(np.abs(p).max()) for p, _ in sheets))
     geoms = [occ.rational_surface(p, w, form.u, form.v) for p, w in sheets]
@@ -653,6 +650,30 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
         ) from None
     count = len(occ.subshapes(shape, "face"))
     return ExactSolid(shape, count, max(form.residual, stray), poles)
+
+
+#: Uniform samples per control frame (in each direction) of the grid on which the exact sheets
+#: are checked for folds and for far parts of the wall running into each other.
+CHECK_PER_CONTROL: int = 4
+
+
+def _check_sheets(body: Any, net: Any) -> None:
+    """Run the thickened net's fold and overlap checks on a uniform grid of the exact net.
+
+    The mesh checks its own adaptive samples; the exact B-rep does not sample for the mesh,
+    so the same checks (:meth:`Thicken.section_grid`) run on :data:`CHECK_PER_CONTROL`
+    samples per control frame in each direction.
+
+    Raises
+    ------
+    GeometryError
+        As :func:`dqcad.thicken` describes (folds, overlaps, no area).
+    """
+    counts = [
+        CHECK_PER_CONTROL * count + (0 if closed else 1)
+        for count, closed in zip(net.shape, net.closed, strict=True)
+    ]
+    body.section_grid(samples=(counts[0], counts[1]))
 
 
 def _floor(faces, geoms, form, closed, heights, thickness, size, where) -> tuple[list, float]:

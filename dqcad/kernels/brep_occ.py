@@ -22,30 +22,37 @@ def collections() -> SimpleNamespace:
 
     OCP 8 moved the NCollection instantiations to ``OCP.collections`` (``Array1_double``,
     ``Array2_gp_Pnt``); OCP 7.9 has them as ``TColStd_Array1OfReal``, ``TColgp_Array2OfPnt``.
+    Looked up once: a failed import of ``OCP.collections`` costs about 0.2 s every time.
     """
     try:
         from OCP.collections import (
             Array1_double,
             Array1_gp_Pnt,
+            Array1_gp_Pnt2d,
             Array1_int,
             Array2_double,
             Array2_gp_Pnt,
         )
         from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
+        from OCP.collections import List_TopoDS_Shape as ShapeList
     except ImportError:
         from OCP.TColgp import TColgp_Array1OfPnt as Array1_gp_Pnt
+        from OCP.TColgp import TColgp_Array1OfPnt2d as Array1_gp_Pnt2d
         from OCP.TColgp import TColgp_Array2OfPnt as Array2_gp_Pnt
         from OCP.TColStd import TColStd_Array1OfInteger as Array1_int
         from OCP.TColStd import TColStd_Array1OfReal as Array1_double
         from OCP.TColStd import TColStd_Array2OfReal as Array2_double
         from OCP.TopTools import TopTools_IndexedMapOfShape as ShapeMap
+        from OCP.TopTools import TopTools_ListOfShape as ShapeList
     return SimpleNamespace(
         Array1_double=Array1_double,
         Array1_int=Array1_int,
         Array1_gp_Pnt=Array1_gp_Pnt,
+        Array1_gp_Pnt2d=Array1_gp_Pnt2d,
         Array2_gp_Pnt=Array2_gp_Pnt,
         Array2_double=Array2_double,
         ShapeMap=ShapeMap,
+        ShapeList=ShapeList,
     )
 
 
@@ -326,11 +333,7 @@ def sew_solid(groups: Sequence[Sequence], tolerance: float, where: str):
 
 def shape_list(shapes: Sequence):
     """An OCCT list of shapes (for the Boolean algorithms' arguments and tools)."""
-    try:
-        from OCP.collections import List_TopoDS_Shape as ShapeList
-    except ImportError:
-        from OCP.TopTools import TopTools_ListOfShape as ShapeList
-    out = ShapeList()
+    out = collections().ShapeList()
     for shape in shapes:
         out.Append(shape)
     return out

@@ -293,6 +293,52 @@ def test_frame_net_returning_onto_its_first_row_is_joined(valid_solid):
         for h in (0, 10)
     ]
     body = dqcad.thicken(dqcad.FrameNet(rows, kind="bspline", degree=(1, 1)), 1.0)
+    assert body.wraps == (False, True) and body.sampled is None  # decided from the net
     valid_solid(body)
     assert body.grid.closed == (False, True)
     assert body.volume == pytest.approx(np.pi * (10.5**2 - 9.5**2) * 10, rel=2e-3)
+
+
+def test_an_adaptive_frame_net_is_sampled_when_first_asked_for():
+    net = dqcad.FrameNet(tube_grid(10.0, 10.0), kind="bspline", closed=(False, True))
+    body = dqcad.thicken(net, 1.0, tolerance=0.05)
+    assert body.sampled is None and body.wraps == (False, True)
+    grid = body.grid
+    assert body.sampled is grid and body.grid is grid
+    # The samples of the net's own adaptive scheme (for half the wall, as thicken asks).
+    expected = net.sample(tolerance=0.05, extent=0.5)
+    np.testing.assert_array_equal(grid.u, expected.u)
+    np.testing.assert_array_equal(grid.v, expected.v)
+    # A fold of a lazily sampled net is found when the net is first evaluated.
+    folded = dqcad.thicken(
+        dqcad.FrameNet(tube_grid(2.0, 5.0), kind="bspline", closed=(False, True)), 3.0, side="in"
+    )
+    with pytest.raises(GeometryError, match=r"folds over itself for u in \["):
+        folded.mesh()
+    # What needs no samples is still checked when the node is made.
+    with pytest.raises(InputError, match="closed in exactly one"):
+        dqcad.thicken(dqcad.FrameNet(tube_grid(2.0, 5.0)[:, :4], kind="bspline"), 1.0, bottom=True)
+
+
+def test_a_varying_floor_of_an_adaptive_net_is_the_mean_along_its_start():
+    phi = np.linspace(0.0, 2.0 * np.pi, 48, endpoint=False)
+    # Along u the wall goes 1 -> 3; around the start ring it is 1 + 0.5 cos: mean 1.
+    ring = 1.0 + 0.5 * np.cos(phi)
+    thickness = [ring, np.full(48, 2.0), np.full(48, 3.0)]
+    net = dqcad.FrameNet(
+        tube_grid(10.0, 10.0),
+        kind="bspline",
+        closed=(False, True),
+        attributes={"thickness": thickness},
+    )
+    vase = dqcad.thicken(net, None, side="out", bottom=True)
+    assert vase.varying and vase.sampled is None
+    assert vase.thickness == pytest.approx(1.0, abs=1e-9)
+    bad = dqcad.FrameNet(
+        tube_grid(10.0, 10.0),
+        kind="bspline",
+        closed=(False, True),
+        attributes={"thickness": [ring - 1.2, ring, ring]},
+    )
+    with pytest.raises(InputError, match="positive 'thickness' attribute"):
+        dqcad.thicken(bad, None)

@@ -289,7 +289,9 @@ def test_exact_plates_and_closed_shells_are_valid(tmp_path, name):
     assert not argument_faults(shape)
     expected = quadrature_volume(net, -0.5, 0.5, floor=False)
     assert precise_volume(shape) == pytest.approx(expected, rel=1e-7)
+    assert body.sampled is None  # the exact STEP did not sample the net for a mesh
     assert body.volume == pytest.approx(expected, rel=5e-3)
+    assert body.sampled is body.grid
 
 
 def test_the_step_header_and_info_call_every_face_exact(vase_step, capsys):
@@ -452,3 +454,22 @@ def test_open_tubes_of_each_side_are_exact_solids(side, low, high):
     assert BRepCheck_Analyzer(exact.shape).IsValid() and not argument_faults(exact.shape)
     expected = quadrature_volume(net, low, high, floor=False)
     assert precise_volume(exact.shape) == pytest.approx(expected, rel=1e-7)
+
+
+def test_an_exact_wall_that_folds_is_refused_without_a_mesh_and_leaves_no_file(tmp_path):
+    """The exact path checks its sheets for folds itself (the mesh's samples are not made)."""
+    pytest.importorskip("OCP")
+    phi = np.linspace(0.0, 360.0, 24, endpoint=False)
+    rows = [
+        [dqcad.rotate_z(a) * dqcad.frame((2.0, 0.0, h), rotate=(0, 90, 0)) for a in phi]
+        for h in (0.0, 2.5, 5.0)
+    ]
+    net = dqcad.FrameNet(rows, method="lerp", kind="bspline", closed=(False, True))
+    body = dqcad.thicken(net, 3.0, side="in", along="z")  # 3 mm inwards on a 2 mm radius
+    assert body.sampled is None
+    path = tmp_path / "folded.step"
+    with pytest.raises(dqcad.GeometryError, match=r"folds over itself for u in \["):
+        body.export(path)
+    assert not path.exists() and body.sampled is None
+    with pytest.raises(dqcad.GeometryError, match="folds over itself"):
+        body.mesh()
