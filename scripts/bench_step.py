@@ -5,7 +5,8 @@ curve.  dqcad writes it as one fitted B-spline side face plus two planar caps; b
 lofts the same 128 circles with ``Solid.make_loft``.  Each side runs as a whole process
 (interpreter start and imports included), one after the other, in this run.
 
-    python scripts/bench_step.py [--repeat N] [--keep DIR] [--warm-only | --exact-vase-only]
+    python scripts/bench_step.py [--repeat N] [--keep DIR]
+                                 [--warm-only | --exact-vase-only | --gallery [--models a,b]]
 
 Then, warm (one process, imports done, best of N): the same tube as an exact LERP sweep and as
 the ScLERP fit against ``Solid.make_loft`` + ``export_step``; a twisted thickened hexagonal vase
@@ -118,16 +119,26 @@ def main() -> None:
         action="store_true",
         help="only the exact LERP vase against build123d's loft + offset",
     )
+    parser.add_argument(
+        "--gallery",
+        action="store_true",
+        help="only the whole gallery to STEP at defaults (and the build123d versions in "
+        "gallery/compare)",
+    )
+    parser.add_argument("--models", default="", help="with --gallery: comma-separated names")
     args = parser.parse_args()
     directory = args.keep or tempfile.mkdtemp(prefix="bench-step-")
     os.makedirs(directory, exist_ok=True)
-    if args.warm_only:
-        warm_report(args.repeat, directory)
-        return
     if args.exact_vase_only:
         theirs = warm("vase_b123d", args.repeat, directory)
         print(f"warm, best of {args.repeat} (imports done):")
         exact_vase_report(warm("vase_lerp", args.repeat, directory), theirs)
+        return
+    if args.gallery:
+        gallery_report(directory, args.models)
+        return
+    if args.warm_only:
+        warm_report(args.repeat, directory)
         return
     ours_path = os.path.join(directory, "tube_dqcad.step")
     loft_path = os.path.join(directory, "tube_loft.step")
@@ -258,33 +269,52 @@ elif what in ("vase", "vase_lerp", "vase_b123d"):
         out["s"], out["cpu_s"] = best_both(theirs)
         out["bytes"] = os.path.getsize(os.path.join(folder, "vase_b123d.step"))
 elif what == "gallery":
+    # Every gallery model with a build() at its defaults, built and written to STEP; the
+    # kernels are imported first (the tube above is swept to STEP once) so that no model
+    # pays for them. `only` (argv[5], comma separated) picks models.
+    only = set(filter(None, sys.argv[5].split(","))) if len(sys.argv) > 5 else set()
+    dqcad.sweep(dqcad.circle(1.0), dqcad.FrameCurve(control, method="lerp")).export(
+        os.path.join(folder, "warmup.step"))
     scripts = [p for p in sorted(glob.glob(os.path.join(sys.argv[4], "*.py")))
-               if "\\ndef build(" in open(p).read()]
+               if "\\ndef build(" in open(p).read()
+               and (not only or os.path.splitext(os.path.basename(p))[0] in only)]
     start, cpu = time.perf_counter(), time.process_time()
-    each, failed = {{}}, {{}}
+    each, failed, theirs = {{}}, {{}}, {{}}
     for p in scripts:
         t0 = time.process_time()
         name = os.path.splitext(os.path.basename(p))[0]
         try:
             runpy.run_path(p)["build"]().export(os.path.join(folder, name + ".step"))
         except Exception as error:
-            failed[name] = type(error).__name__
-        each[name] = round(time.process_time() - t0, 2)
+            failed[name] = f"{{type(error).__name__}}: {{str(error)[:160]}}"
+        each[name] = round(time.process_time() - t0, 3)
     out["s"] = time.perf_counter() - start
     out["cpu_s"] = time.process_time() - cpu
+    # The same models in plain build123d (gallery/compare), built and written to STEP.
+    for p in sorted(glob.glob(os.path.join(sys.argv[4], "compare", "*_build123d.py"))):
+        name = os.path.basename(p)[: -len("_build123d.py")]
+        if only and name not in only:
+            continue
+        t0 = time.process_time()
+        space = runpy.run_path(p)
+        part = [v for k, v in space.items() if isinstance(v, bd.BuildPart)]
+        shape = part[-1].part if part else space.get("result")
+        bd.export_step(shape, os.path.join(folder, name + "_build123d.step"))
+        theirs[name] = round(time.process_time() - t0, 3)
     out["each"] = each
     out["failed"] = failed
+    out["build123d"] = theirs
 out["peak_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(json.dumps(out))
 """
 )
 
 
-def warm(what: str, repeat: int, folder: str) -> dict:
+def warm(what: str, repeat: int, folder: str, *extra: str) -> dict:
     """Run one warm measurement in its own process (so peak memory is its own)."""
     gallery = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "gallery")
     done = subprocess.run(
-        [sys.executable, "-c", WARM_CODE, str(repeat), folder, what, gallery],
+        [sys.executable, "-c", WARM_CODE, str(repeat), folder, what, gallery, *extra],
         capture_output=True,
         text=True,
         check=False,
@@ -318,11 +348,29 @@ def warm_report(repeat: int, folder: str) -> None:
         f"{theirs['bytes'] / 1024:.0f} KiB); ratio time {ours['s'] / theirs['s']:.2f}x"
     )
     exact_vase_report(warm("vase_lerp", repeat, folder), theirs)
-    gallery = warm("gallery", 1, folder)
+    gallery_report(folder)
+
+
+def gallery_report(folder: str, models: str = "") -> None:
+    """Print every gallery model's CPU time to STEP, the total, and build123d's where it has one.
+
+    One process, kernels imported before the first model; each model built at its defaults and
+    written to STEP once (CPU time of the process: the machine is shared).
+    """
+    gallery = warm("gallery", 1, folder, models)
+    print("whole gallery to STEP at defaults, CPU s per model (one process, kernels imported):")
+    for name, cpu in gallery["each"].items():
+        line = f"  {name:16s} {cpu:7.2f} s"
+        if name in gallery["build123d"]:
+            theirs = gallery["build123d"][name]
+            line += f"   build123d (gallery/compare) {theirs:.2f} s, ratio {cpu / theirs:.2f}x"
+        if name in gallery["failed"]:
+            line += f"   FAILED: {gallery['failed'][name]}"
+        print(line)
     print(
-        f"whole gallery to STEP at defaults: {gallery['cpu_s']:.1f} s CPU, {gallery['s']:.1f} s "
-        f"wall (target <= 30 s); CPU s per model (imports in the first): {gallery['each']}; "
-        f"failed: {gallery['failed'] or 'none'}"
+        f"  total {gallery['cpu_s']:.1f} s CPU, {gallery['s']:.1f} s wall (target <= 30 s: "
+        f"{'met' if gallery['cpu_s'] <= 30.0 else 'missed'}); peak {gallery['peak_mib']:.0f} MiB;"
+        f" failed: {', '.join(gallery['failed']) or 'none'}"
     )
 
 

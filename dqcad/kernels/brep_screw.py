@@ -23,7 +23,7 @@ import numpy as np
 
 from dqcad.errors import GeometryError
 from dqcad.kernels import brep_occ as occ
-from dqcad.kernels.brep_fit import SplineAxis, SplineSurface
+from dqcad.kernels.brep_fit import SplineAxis, SplineSurface, _least_squares
 
 __all__ = ["ScrewFaces", "screw_thread_solid"]
 
@@ -79,10 +79,7 @@ def _axis(degree: int, spans: int) -> SplineAxis:
 
 
 def _basis(axis: SplineAxis, t: np.ndarray) -> np.ndarray:
-    from scipy.interpolate import BSpline
-
-    full = np.repeat(axis.knots, axis.multiplicities)
-    return BSpline.design_matrix(np.clip(t, 0.0, 1.0), full, axis.degree).toarray()
+    return axis.basis(np.clip(t, 0.0, 1.0))
 
 
 def _fit_curve(points: np.ndarray, t: np.ndarray, axis: SplineAxis) -> np.ndarray:
@@ -91,7 +88,7 @@ def _fit_curve(points: np.ndarray, t: np.ndarray, axis: SplineAxis) -> np.ndarra
     poles = np.zeros((b.shape[1], 3))
     poles[0], poles[-1] = points[0], points[-1]
     rest = points - b[:, [0]] * poles[0] - b[:, [-1]] * poles[-1]
-    poles[1:-1] = np.linalg.lstsq(b[:, 1:-1], rest, rcond=None)[0]
+    poles[1:-1] = _least_squares(b[:, 1:-1], rest)
     return poles
 
 
@@ -105,17 +102,24 @@ def _fit_patch(grid: np.ndarray, bu: np.ndarray, bv: np.ndarray, edges: dict) ->
     poles[:, 0], poles[:, -1] = edges["v0"], edges["v1"]
     inner = poles.copy()
     inner[1:-1, 1:-1] = 0.0
-    rest = grid - np.einsum("ia,abk,jb->ijk", bu, inner, bv)
+    rest = grid - _grid_points(bu, inner, bv)
     # separable least squares for the inner poles: pinv(Bu) R pinv(Bv)^T
-    inner_u = np.linalg.lstsq(bu[:, 1:-1], rest.reshape(len(bu), -1), rcond=None)[0]
+    inner_u = _least_squares(bu[:, 1:-1], rest.reshape(len(bu), -1))
     inner_u = inner_u.reshape(-1, rest.shape[1], 3).transpose(1, 0, 2)
-    solved = np.linalg.lstsq(bv[:, 1:-1], inner_u.reshape(len(bv), -1), rcond=None)[0]
+    solved = _least_squares(bv[:, 1:-1], inner_u.reshape(len(bv), -1))
     poles[1:-1, 1:-1] = solved.reshape(-1, inner_u.shape[1], 3).transpose(1, 0, 2)
     return poles
 
 
+def _grid_points(bu: np.ndarray, poles: np.ndarray, bv: np.ndarray) -> np.ndarray:
+    """``sum_ab bu[i, a] poles[a, b] bv[j, b]``: (ku, kv, 3), one direction at a time."""
+    mu, mv, _ = poles.shape
+    across = (bu @ poles.reshape(mu, mv * 3)).reshape(len(bu), mv, 3)
+    return np.einsum("jb,ibk->ijk", bv, across)
+
+
 def _evaluate(poles: np.ndarray, au: SplineAxis, av: SplineAxis, s, t) -> np.ndarray:
-    return np.einsum("ia,abk,jb->ijk", _basis(au, s), poles, _basis(av, t))
+    return _grid_points(_basis(au, s), poles, _basis(av, t))
 
 
 class _Thread:
@@ -447,8 +451,10 @@ def joined_solid(body: Any, screw: ScrewFaces, holes: dict, where: str) -> Any:
 def _checked(node: Any, shape: Any, chordal: float) -> Any:
     """Refuse a solid whose volume the mesh kernel contradicts (as for Booleans)."""
     from dqcad.errors import KernelError
+    from dqcad.kernels.brep import CROSS_CHECK_EPS
 
-    exact, mesh = occ.volume_of(shape), node.volume
+    # A 0.5 % comparison: the integration needs a few digits, not nine.
+    exact, mesh = occ.volume_of(shape, CROSS_CHECK_EPS), node.volume
     bound = max(3.0 * node.area * chordal, 0.005 * abs(mesh))
     if abs(exact - mesh) > bound:
         raise KernelError(
