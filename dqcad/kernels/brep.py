@@ -417,9 +417,42 @@ _BOOLEAN_NAMES = {n.Union: "Union", n.Difference: "Difference", n.Intersection: 
 def _csg(body: n.Union | n.Difference | n.Intersection, chordal: float, angular: float) -> Any:
     kind = _BOOLEAN_NAMES[type(body)]
     parts = [evaluate(child, chordal, angular) for child in body.children]
+    if kind == "Union" and _apart(parts):
+        # Solids whose boxes do not meet: their union is their compound, exactly, with no
+        # Boolean to run (OCCT's fuse would intersect every pair of faces) or to cross-check.
+        return _compound(parts)
     result = boolean(kind, parts)
     _check_against_mesh(body, result, kind, chordal)
     return result
+
+
+def _apart(parts: list) -> bool:
+    """True when the operands' bounding boxes are pairwise further apart than the fuzzy value.
+
+    The boxes hold the faces' poles (no triangulation is used), so boxes apart mean solids
+    apart.
+
+    Parameters
+    ----------
+    parts : list of TopoDS_Shape
+
+    Returns
+    -------
+    bool
+    """
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    from dqcad.kernels import brep_occ as occ
+
+    gap = FUZZY_RELATIVE * max(occ.size_of(part) for part in parts)
+    boxes = []
+    for part in parts:
+        box = Bnd_Box()
+        BRepBndLib.Add_s(part, box, False)
+        box.Enlarge(gap)
+        boxes.append(box)
+    return all(a.IsOut(b) for i, a in enumerate(boxes) for b in boxes[i + 1 :])
 
 
 #: OCCT's fuzzy value for Booleans, relative to the operands' size: touching faces that the
