@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -230,14 +231,16 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     # The fit aims at 80 % of its share at the samples, so that between them, where the stray
     # is checked against exact points, it keeps to its share.
     share = chordal / 2.0 if bottom else chordal
-    raw = _grid_for(body, chordal)
-    transpose = bottom and bool(raw.closed[0])
-    grid = _transposed(raw) if transpose else raw
+    transpose = bottom and bool(body.wraps[0])
     if body.frame_net is not None:
         from dqcad.kernels.brep_sheets import fit_net_sheets
 
+        # Fitted from the net itself: the mesh's samples are not needed.
         surfaces, deviation = fit_net_sheets(body, share, transpose)
+        grid = SimpleNamespace(closed=body.wraps[::-1] if transpose else body.wraps)
     else:
+        raw = _grid_for(body, chordal)
+        grid = _transposed(raw) if transpose else raw
         surfaces = _fit_sheets(grid, 0.8 * share)
         deviation = max(s.max_error for s in surfaces)
     if bottom:
@@ -248,8 +251,6 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
         record(body, chordal, 2, 3, max(floor.deviation, deviation))
         return floor.shape
     closed_u, closed_v = (bool(c) for c in grid.closed)
-    outer = np.asarray(grid.outer, dtype=float)
-    inner = np.asarray(grid.inner, dtype=float)
     geoms = [occ.bspline_surface(s) for s in surfaces]
     sheets = [occ.face_of_surface(g) for g in geoms]
     walls = []
@@ -257,7 +258,8 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
         walls += [occ.ruled_face(geoms[0].VIso(v), geoms[1].VIso(v)) for v in (0.0, 1.0)]
     if not closed_v:
         walls += [occ.ruled_face(geoms[0].UIso(u), geoms[1].UIso(u)) for u in (0.0, 1.0)]
-    size = max(1.0, float(np.abs(outer).max()), float(np.abs(inner).max()))
+    # The faces' poles hold them (a B-spline lies in their convex hull).
+    size = max(1.0, max(float(np.abs(s.poles).max()) for s in surfaces))
     tolerance = 1e-7 * size
     groups = [sheets + walls] if walls else [[sheets[0]], [sheets[1]]]
     record(body, chordal, 0, len(sheets) + len(walls), deviation)
@@ -266,8 +268,6 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
 
 def _transposed(grid: Any) -> Any:
     """The same thickened grid with its two net directions swapped (the closed one second)."""
-    from types import SimpleNamespace
-
     return SimpleNamespace(
         u=grid.v,
         v=grid.u,

@@ -42,7 +42,7 @@ def exact_sheets(body: Any, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, n
     ----------
     body : Thicken
         A thickened FrameNet (its ``net``, ``side``, ``thickness``, ``along`` and
-        ``grid.closed``).
+        ``wraps``).
     u, v : ndarray
         Net parameters.
 
@@ -52,7 +52,7 @@ def exact_sheets(body: Any, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, n
         Offset along the net's unit normal, or along the frames' Z with ``along="z"``.
     """
     net = body.net
-    closed = tuple(bool(c) for c in body.grid.closed)
+    closed = tuple(bool(c) for c in body.wraps)
     points, z = _origins(net, u, v)
     u1, hu = _shifted(u, closed[0])
     v1, hv = _shifted(v, closed[1])
@@ -83,8 +83,9 @@ def _refined(t: np.ndarray, closed: bool) -> np.ndarray:
 def fit_net_sheets(body: Any, share: float, transpose: bool) -> tuple[list, float]:
     """Fit the two sheets of a thickened FrameNet within ``share`` mm of the exact offsets.
 
-    Fitted on the body's own sample parameters at 80 % of ``share``, checked against exact
-    offsets at the midpoints of the samples, refined there while the fit strays.
+    Fitted at 80 % of ``share`` on :data:`dqcad.dsl.sampling.INITIAL_DENSITY` samples per
+    control span of the net, checked against exact offsets at the midpoints of the samples,
+    refined there while the fit strays.
 
     Parameters
     ----------
@@ -100,11 +101,17 @@ def fit_net_sheets(body: Any, share: float, transpose: bool) -> tuple[list, floa
     deviation : float
         The largest distance measured between the sheets and exact offset points, mm.
     """
+    from dqcad.dsl.sampling import initial_grid
     from dqcad.kernels.brep_nodes import _fit_sheets, _sheet_stray
 
-    grid = body.grid
-    closed = tuple(bool(c) for c in grid.closed)
-    u, v = np.asarray(grid.u, dtype=float), np.asarray(grid.v, dtype=float)
+    # Start from the net's structure (a fixed number of samples per control span), not from
+    # the mesh's samples: the fit is checked between its samples and refined where it strays.
+    closed = tuple(bool(c) for c in body.wraps)
+    net = body.net
+    u, v = (
+        initial_grid(count, bool(own))[: -1 if wraps else None]
+        for count, own, wraps in zip(net.shape, net.closed, closed, strict=True)
+    )
 
     def sampled(uu: np.ndarray, vv: np.ndarray) -> SimpleNamespace:
         outer, inner = exact_sheets(body, uu, vv)
