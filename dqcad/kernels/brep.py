@@ -523,8 +523,9 @@ def boolean(kind: str, parts: list) -> Any:
     return result
 
 
-#: Relative accuracy of the B-rep volume in the mesh cross-check of a Boolean result.
-CROSS_CHECK_EPS: float = 1e-5
+#: Relative accuracy of the B-rep volume in the mesh cross-check of a Boolean result (a
+#: twentieth of the 0.5 % the check allows at least; 1e-5 cost 0.2 s on a tapped handle).
+CROSS_CHECK_EPS: float = 1e-4
 
 
 def _check_against_mesh(body: Any, shape: Any, kind: str, chordal: float) -> None:

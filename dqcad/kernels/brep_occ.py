@@ -436,11 +436,12 @@ def volume_of(shape, eps: float = INTEGRATION_EPS) -> float:
 
 
 def volume_sign_of(shape) -> float:
-    """Return the volume of a shape by OCCT's fixed Gauss rule, mm^3: fast, for its sign.
+    """Return the volume of a shape to :data:`SIGN_EPS`, mm^3: fast, for its sign.
 
-    The fixed rule is off by a few tenths of a percent on high-degree faces (see
-    :data:`INTEGRATION_EPS`), far too little to change the sign of a solid's volume, and many
-    times faster than the adaptive integration on fitted faces.
+    OCCT's adaptive integration asked for three digits is many times faster than its fixed
+    Gauss rule on high-degree faces (0.02 s against 0.2 s on a thread) and more accurate (the
+    fixed rule is off by a few tenths of a percent there, 0.6 % on a lofted duct); either is
+    far too close to change the sign of a solid's volume.
 
     Parameters
     ----------
@@ -451,12 +452,11 @@ def volume_sign_of(shape) -> float:
     float
         Signed volume, mm^3 (negative for an inside-out solid).
     """
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
+    return volume_of(shape, SIGN_EPS)
 
-    props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props)
-    return float(props.Mass())
+
+#: Relative accuracy of the volume that :func:`volume_sign_of` (and so every solid check) asks.
+SIGN_EPS: float = 1e-3
 
 
 def area_of(shape) -> float:
