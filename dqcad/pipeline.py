@@ -455,6 +455,10 @@ def _run(
         )  # fmt: skip
 
 
+#: Output suffixes written from the B-rep (the mesh is not built for them).
+BREP_SUFFIXES = (".step", ".stp", ".brep")
+
+
 def _run_in_time(
     model: ModelSource,
     params: Mapping[str, Any] | None,
@@ -492,8 +496,10 @@ def _run_in_time(
             for temporary, (name, part, body) in zip(temporaries, targets, strict=True):
                 began = time.perf_counter()
                 suffix = _suffix(name)
-                with reporter.stage(f"meshing {part}"), _failure(loaded, part, "meshed"):
-                    body._cached_triangles()
+                if suffix not in BREP_SUFFIXES:
+                    # A B-rep output is built from the exact surfaces: it needs no mesh.
+                    with reporter.stage(f"meshing {part}"), _failure(loaded, part, "meshed"):
+                        body._cached_triangles()
                 with (
                     reporter.stage(f"writing {name}"),
                     _failure(loaded, part, f"written as {suffix}"),
@@ -501,7 +507,7 @@ def _run_in_time(
                     # The B-rep keeps its own tolerance in force (not the mesh's chordal one).
                     export(body, temporary, format=suffix)
                 figures = _measure(body) if measure else {}
-                if suffix in (".step", ".stp", ".brep"):
+                if suffix in BREP_SUFFIXES:
                     figures["brep"] = _face_report(body)
                 records.append(
                     OutputRecord(name, part, suffix[1:], time.perf_counter() - began, **figures)

@@ -145,3 +145,25 @@ def test_build_sets_checks_every_set_first(tmp_path):
     with pytest.raises(InputError, match="2 parameter sets would all write"):
         build_sets(TUBE, {"a": {}, "b": {}}, [tmp_path / "x.stl"])
     assert names(tmp_path) == []
+
+
+def test_a_step_output_is_built_from_the_b_rep_without_a_mesh(tmp_path):
+    """Only mesh outputs mesh: an exact LERP net to STEP neither samples nor meshes it."""
+    pytest.importorskip("OCP")
+    model = tmp_path / "plate.py"
+    model.write_text(
+        "import dqcad\n\n\n"
+        "def build(wall: float = 1.0):\n"
+        "    grid = [[dqcad.frame((12.0 * i, 10.0 * j, (i - 1) * j), rotate=(6 * j, -5 * i, 0))\n"
+        "             for j in range(3)] for i in range(3)]\n"
+        "    return dqcad.thicken(dqcad.FrameNet(grid, method='lerp'), wall, along='z')\n"
+    )
+    record = dqcad.build_model(model, outputs=[tmp_path / "plate.step"], measure=False)
+    (body,) = record.bodies.values()
+    assert (tmp_path / "plate.step").stat().st_size > 0
+    assert body.sampled is None
+    assert not any(key[0] == "mesh" for key in body.__dict__.get("_kernel_results", {}))
+    assert record.outputs[0].brep["exact_faces"] == 6  # two sheets, four ruled walls
+    # An STL of the same model meshes it, from the net's own samples.
+    record = dqcad.build_model(model, outputs=[tmp_path / "plate.stl"], measure=False)
+    assert next(iter(record.bodies.values())).sampled is not None

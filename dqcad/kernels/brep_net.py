@@ -620,7 +620,7 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
     if form is None or _has_c0_knots(form.u) or _has_c0_knots(form.v):
         # A degree-1 direction makes C0 knots inside the sheets: left to the fitted path.
         return None
-    _check_sheets(body, net)
+    check_sheets(body)
     sheets = [form.sheet(h) for h in heights]
     size = max(1.0, max(float(np.abs(p).max()) for p, _ in sheets))
     geoms = [occ.rational_surface(p, w, form.u, form.v) for p, w in sheets]
@@ -657,18 +657,24 @@ def exact_thicken(body: Any, where: str = "the thickened net") -> ExactSolid | N
 CHECK_PER_CONTROL: int = 4
 
 
-def _check_sheets(body: Any, net: Any) -> None:
-    """Run the thickened net's fold and overlap checks on a uniform grid of the exact net.
+def check_sheets(body: Any) -> None:
+    """Run a thickened FrameNet's fold and overlap checks on a uniform grid of the net.
 
-    The mesh checks its own adaptive samples; the exact B-rep does not sample for the mesh,
-    so the same checks (:meth:`Thicken.section_grid`) run on :data:`CHECK_PER_CONTROL`
-    samples per control frame in each direction.
+    The mesh checks its own adaptive samples; the B-rep does not sample for the mesh, so the
+    same checks (:meth:`Thicken.section_grid`) run on :data:`CHECK_PER_CONTROL` samples per
+    control frame in each direction.
+
+    Parameters
+    ----------
+    body : Thicken
+        A thickened FrameNet.
 
     Raises
     ------
     GeometryError
         As :func:`dqcad.thicken` describes (folds, overlaps, no area).
     """
+    net = body.frame_net
     counts = [
         CHECK_PER_CONTROL * count + (0 if closed else 1)
         for count, closed in zip(net.shape, net.closed, strict=True)

@@ -233,9 +233,12 @@ def thicken_shape(body: Thicken, chordal: float) -> Any:
     share = chordal / 2.0 if bottom else chordal
     transpose = bottom and bool(body.wraps[0])
     if body.frame_net is not None:
+        from dqcad.kernels.brep_net import check_sheets
         from dqcad.kernels.brep_sheets import fit_net_sheets
 
-        # Fitted from the net itself: the mesh's samples are not needed.
+        # Fitted from the net itself: the mesh's samples are not needed (nor made), so the
+        # wall is checked for folds and overlaps on a grid of its own.
+        check_sheets(body)
         surfaces, deviation = fit_net_sheets(body, share, transpose)
         grid = SimpleNamespace(closed=body.wraps[::-1] if transpose else body.wraps)
     else:

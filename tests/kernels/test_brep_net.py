@@ -456,16 +456,17 @@ def test_open_tubes_of_each_side_are_exact_solids(side, low, high):
     assert precise_volume(exact.shape) == pytest.approx(expected, rel=1e-7)
 
 
-def test_an_exact_wall_that_folds_is_refused_without_a_mesh_and_leaves_no_file(tmp_path):
-    """The exact path checks its sheets for folds itself (the mesh's samples are not made)."""
+@pytest.mark.parametrize(("method", "along"), [("lerp", "z"), ("sclerp", "normal")])
+def test_a_wall_that_folds_is_refused_without_a_mesh_and_leaves_no_file(tmp_path, method, along):
+    """Exact and fitted sheets are checked for folds by the B-rep (no mesh samples are made)."""
     pytest.importorskip("OCP")
     phi = np.linspace(0.0, 360.0, 24, endpoint=False)
     rows = [
         [dqcad.rotate_z(a) * dqcad.frame((2.0, 0.0, h), rotate=(0, 90, 0)) for a in phi]
         for h in (0.0, 2.5, 5.0)
     ]
-    net = dqcad.FrameNet(rows, method="lerp", kind="bspline", closed=(False, True))
-    body = dqcad.thicken(net, 3.0, side="in", along="z")  # 3 mm inwards on a 2 mm radius
+    net = dqcad.FrameNet(rows, method=method, kind="bspline", closed=(False, True))
+    body = dqcad.thicken(net, 3.0, side="in", along=along)  # 3 mm inwards on a 2 mm radius
     assert body.sampled is None
     path = tmp_path / "folded.step"
     with pytest.raises(dqcad.GeometryError, match=r"folds over itself for u in \["):
