@@ -625,7 +625,9 @@ def thicken(
     GeometryError
         The offset folds (thickness beyond the local radius of curvature; the message names the
         u, v range), parts of the wall far apart on the net run into each other (the legs of a
-        thick U, an arc of more than a turn), or the net has no area.
+        thick U, an arc of more than a turn), or the net has no area. A FrameNet sampled
+        adaptively (no ``samples``) is sampled when the body is first evaluated, so these come
+        from its mesh or its STEP export (which checks its own grid of the net), not from here.
     InputError
         Negative or zero thickness, an unknown side, ``bottom`` on a net that is not a tube.
 
