@@ -501,11 +501,16 @@ def volume_of(shape, eps: float = INTEGRATION_EPS) -> float:
 
 
 def volume_sign_of(shape) -> float:
-    """Signed volume (mm^3, negative inside out) of a TopoDS_Shape to :data:`SIGN_EPS`.
+    """The volume of a shape to :data:`SIGN_EPS`, fast, for its sign.
 
     OCCT's adaptive integration at three digits is many times faster than its fixed Gauss rule
     on high-degree faces (0.02 s against 0.2 s on a thread), and more accurate (that rule is
     0.6 % off on a lofted duct); either is far too close to change a solid's sign.
+
+    Returns
+    -------
+    float
+        Signed volume of the TopoDS_Shape, mm^3 (negative for an inside-out solid).
     """
     return volume_of(shape, SIGN_EPS)
 
