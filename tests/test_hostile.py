@@ -807,7 +807,7 @@ BUDGET_CASES = [
      ("segments",)),
     ("sweep samples=1e6",
      "dqcad.sweep(dqcad.circle(1), [T(0, 0, 0), T(0, 0, 1)], samples=10**6)", ("triangles",)),
-    ("thicken net at 1e-9", NET + "dqcad.thicken(net, 1, tolerance=1e-9)", ("net", "triangles")),
+    ("thicken net at 1e-9", NET + "dqcad.thicken(net, 1, tolerance=1e-9).mesh()", ("net", "triangles")),
     ("net sample at 1e-12", NET + "net.sample(tolerance=1e-12)", ("net", LIMIT)),
     ("curve under a small samples limit",
      BEND + "with dqcad.limits(samples=50):\n    c.sample(tolerance=1e-6)",
