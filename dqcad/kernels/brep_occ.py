@@ -22,36 +22,44 @@ def collections() -> SimpleNamespace:
 
     OCP 8 moved the NCollection instantiations to ``OCP.collections`` (``Array1_double``,
     ``Array2_gp_Pnt``); OCP 7.9 has them as ``TColStd_Array1OfReal``, ``TColgp_Array2OfPnt``.
+    Looked up once: a failed import of ``OCP.collections`` costs about 0.2 s every time.
 
     Returns
     -------
     types.SimpleNamespace
-        ``Array1_double``, ``Array1_gp_Pnt``, ``Array1_int``, ``Array2_double``,
-        ``Array2_gp_Pnt`` and ``ShapeMap`` (an indexed map of shapes).
+        ``Array1_double``, ``Array1_gp_Pnt``, ``Array1_gp_Pnt2d``, ``Array1_int``,
+        ``Array2_double``, ``Array2_gp_Pnt``, ``ShapeMap`` (an indexed map of shapes) and
+        ``ShapeList`` (a list of shapes).
     """
     try:
         from OCP.collections import (
             Array1_double,
             Array1_gp_Pnt,
+            Array1_gp_Pnt2d,
             Array1_int,
             Array2_double,
             Array2_gp_Pnt,
         )
         from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
+        from OCP.collections import List_TopoDS_Shape as ShapeList
     except ImportError:
         from OCP.TColgp import TColgp_Array1OfPnt as Array1_gp_Pnt
+        from OCP.TColgp import TColgp_Array1OfPnt2d as Array1_gp_Pnt2d
         from OCP.TColgp import TColgp_Array2OfPnt as Array2_gp_Pnt
         from OCP.TColStd import TColStd_Array1OfInteger as Array1_int
         from OCP.TColStd import TColStd_Array1OfReal as Array1_double
         from OCP.TColStd import TColStd_Array2OfReal as Array2_double
         from OCP.TopTools import TopTools_IndexedMapOfShape as ShapeMap
+        from OCP.TopTools import TopTools_ListOfShape as ShapeList
     return SimpleNamespace(
         Array1_double=Array1_double,
         Array1_int=Array1_int,
         Array1_gp_Pnt=Array1_gp_Pnt,
+        Array1_gp_Pnt2d=Array1_gp_Pnt2d,
         Array2_gp_Pnt=Array2_gp_Pnt,
         Array2_double=Array2_double,
         ShapeMap=ShapeMap,
+        ShapeList=ShapeList,
     )
 
 
@@ -385,11 +393,7 @@ def shape_list(shapes: Sequence):
     -------
     ``List_TopoDS_Shape`` (OCP 8) or ``TopTools_ListOfShape`` (OCP 7.9)
     """
-    try:
-        from OCP.collections import List_TopoDS_Shape as ShapeList
-    except ImportError:
-        from OCP.TopTools import TopTools_ListOfShape as ShapeList
-    out = ShapeList()
+    out = collections().ShapeList()
     for shape in shapes:
         out.Append(shape)
     return out
@@ -497,27 +501,22 @@ def volume_of(shape, eps: float = INTEGRATION_EPS) -> float:
 
 
 def volume_sign_of(shape) -> float:
-    """Return the volume of a shape by OCCT's fixed Gauss rule, mm^3: fast, for its sign.
+    """The volume of a shape to :data:`SIGN_EPS`, fast, for its sign.
 
-    The fixed rule is off by a few tenths of a percent on high-degree faces (see
-    :data:`INTEGRATION_EPS`), far too little to change the sign of a solid's volume, and many
-    times faster than the adaptive integration on fitted faces.
-
-    Parameters
-    ----------
-    shape : TopoDS_Shape
+    OCCT's adaptive integration at three digits is many times faster than its fixed Gauss rule
+    on high-degree faces (0.02 s against 0.2 s on a thread), and more accurate (that rule is
+    0.6 % off on a lofted duct); either is far too close to change a solid's sign.
 
     Returns
     -------
     float
-        Signed volume, mm^3 (negative for an inside-out solid).
+        Signed volume of the TopoDS_Shape, mm^3 (negative for an inside-out solid).
     """
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
+    return volume_of(shape, SIGN_EPS)
 
-    props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props)
-    return float(props.Mass())
+
+#: Relative accuracy of the volume that :func:`volume_sign_of` (every solid check) asks for.
+SIGN_EPS: float = 1e-3
 
 
 def area_of(shape) -> float:
