@@ -10,7 +10,6 @@ import functools
 import importlib
 import io
 import os
-import shutil
 import struct
 from collections.abc import Callable
 from pathlib import Path
@@ -401,6 +400,8 @@ _LOW_SPACE = 1 << 20
 
 def _full_disk(target: Path) -> str:
     """A hint when the file system of ``target`` is (nearly) full, else ``""``."""
+    import shutil  # only on a failed write: the STL path does not load it
+
     try:
         free = shutil.disk_usage(target.parent).free
     except OSError:

@@ -16,6 +16,7 @@ import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 from scipy.interpolate import BSpline
 
+from dqcad.curves import bspline_basis
 from dqcad.dsl.edges import ArcEdge, LineEdge
 from dqcad.kernels import brep_rational as rational
 
@@ -36,7 +37,7 @@ def test_clamped_basis_is_scipys_design_matrix(degree, knots, mults):
     x = np.r_[np.linspace(0.0, 1.0, 41), knots]  # every knot, both ends included
     reference = BSpline.design_matrix(x, flat, degree).toarray()
     assert np.abs(axis.basis(x) - reference).max() < 1e-14
-    assert np.abs(rational.basis_matrix(flat, degree, x) - reference).max() < 1e-14
+    assert np.abs(bspline_basis(flat, degree, x) - reference).max() < 1e-14
     # outside [0, 1] the basis is clamped to the ends
     assert np.abs(axis.basis(np.array([-0.5, 1.5])) - reference[[0, 40]]).max() < 1e-14
 

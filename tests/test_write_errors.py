@@ -62,7 +62,7 @@ class _Lister:
 
 
 @pytest.mark.parametrize("suffix", [".stl", ".step"])
-def test_no_temporary_exists_while_the_body_is_meshed(tmp_path, suffix):
+def test_no_temporary_exists_while_the_body_is_built(tmp_path, suffix):
     model = tmp_path / "m.py"
     model.write_text("import dqcad\n\n\ndef build():\n    return dqcad.cylinder(5, 10)\n")
     out = tmp_path / "out"
@@ -70,9 +70,9 @@ def test_no_temporary_exists_while_the_body_is_meshed(tmp_path, suffix):
     lister = _Lister(out)
     build_model(model, outputs=[out / f"a{suffix}"], reporter=lister)
     stages = [text for text, _ in lister.seen]
-    assert any(t.startswith("meshing") for t in stages) and any(
-        t.startswith("writing") for t in stages
-    )
+    # a mesh output is meshed first; a STEP is written from the B-rep without a mesh
+    assert any(t.startswith("meshing") for t in stages) == (suffix == ".stl")
+    assert any(t.startswith("writing") for t in stages)
     assert all(names == [] for _, names in lister.seen), lister.seen
     assert sorted(p.name for p in out.iterdir()) == [f"a{suffix}"]
 

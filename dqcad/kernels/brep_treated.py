@@ -115,12 +115,35 @@ class EndProfile:
         return basis @ d / weight, basis @ z / weight, weight
 
     def u_of_inset(self, d: float) -> float:
-        """The section-curve parameter where the inset is ``d`` mm."""
+        """The section-curve parameter where the inset is ``d`` mm.
+
+        Parameters
+        ----------
+        d : float, mm
+            An inset from the full section, clipped to [0, size].
+
+        Returns
+        -------
+        float
+            The parameter in [0, 1] along the end's section curve (0 at the end face).
+        """
         x = min(max(d / self.size, 0.0), 1.0)
         return 1.0 - x if self.kind == "chamfer" else math.asin(1.0 - x) / (0.5 * math.pi)
 
     def inset_at(self, z: np.ndarray) -> np.ndarray:
-        """The exact treatment's inset (mm) at heights ``z`` (mm), shape as ``z``."""
+        """The exact treatment's inset at heights along the extrusion.
+
+        Parameters
+        ----------
+        z : array_like, mm
+            Heights, any shape.
+
+        Returns
+        -------
+        ndarray, mm
+            The inset at each height, shape as ``z``: ``size`` at the end face, 0 where the
+            treatment meets the full section and beyond it.
+        """
         c = self.size
         s = np.clip(self.up * (np.asarray(z, dtype=float) - self.z_end), 0.0, c)
         if self.kind == "chamfer":

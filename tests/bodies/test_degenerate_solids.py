@@ -33,13 +33,17 @@ def test_a_loft_turned_less_keeps_its_closed_form_volume():
         assert body.volume == pytest.approx(10 / 6 * (100 + 4 * mid + 100), rel=1e-9)
 
 
-def test_a_net_whose_rows_fold_back_is_refused_at_thicken():
+def test_a_net_whose_rows_fold_back_is_refused_when_first_evaluated(tmp_path):
     rows = [[dqcad.frame((10 * i, 10 * j if i != 1 else 20 - 10 * j, 0)) for j in range(3)]
             for i in range(3)]  # fmt: skip
+    # a FrameNet is sampled on first use: the mesh and the B-rep both run the check
     with pytest.raises(GeometryError) as e:
-        dqcad.thicken(dqcad.FrameNet(rows), 1)
+        dqcad.thicken(dqcad.FrameNet(rows), 1).mesh()
     text = str(e.value)
     assert "narrows to zero width near u = 0.5 " in text and "two plates joined" in text
+    with pytest.raises(GeometryError, match="narrows to zero width"):
+        dqcad.thicken(dqcad.FrameNet(rows), 1).export(tmp_path / "pinched.step")
+    assert list(tmp_path.iterdir()) == []
     # the same net with every row the same way is a plate of 20 x 20 x 1
     rows = [[dqcad.frame((10 * i, 10 * j, 0)) for j in range(3)] for i in range(3)]
     assert dqcad.thicken(dqcad.FrameNet(rows), 1).volume == pytest.approx(400.0, rel=1e-9)
