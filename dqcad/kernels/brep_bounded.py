@@ -375,10 +375,19 @@ def fit_piece(
             if not bad.any():
                 deviation = _face_deviation(motion, axis, poles, final_exact, final, lo, hi)
                 return BoundedFace(axis, poles, deviation)
+        fitted_knots = knots
         knots = np.sort(np.concatenate([knots, 0.5 * (a[bad] + b[bad])]))
+    # The refinement stalled short of its margin (FIT_SHARE of the tolerance): the last fit
+    # still stands when the final test points, which it never saw, find it within the
+    # tolerance itself; its deviation is measured and reported as any other's.
+    error = _span_error(axis, poles, final_exact, final, lo, hi)
+    worst = _worst_per_span(fitted_knots, final, error)
+    if not (worst > tolerance).any():
+        deviation = _face_deviation(motion, axis, poles, final_exact, final, lo, hi)
+        return BoundedFace(axis, poles, deviation)
     raise GeometryError(
         f"expected the B-rep faces of {where} within {tolerance:g} mm of the exact motion, got "
-        f"{float(worst.max()):.3g} mm after {ROUNDS} refinements ({len(knots) - 1} spans on "
+        f"{float(worst.max()):.3g} mm after {ROUNDS} refinements ({len(fitted_knots) - 1} spans on "
         f"t in [{lo:g}, {hi:g}]); use a coarser B-rep tolerance (--brep-tolerance) or export "
         ".stl/.3mf"
     )

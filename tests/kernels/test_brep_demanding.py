@@ -362,15 +362,18 @@ def test_a_circle_to_rounded_rectangle_handle(tmp_path):
     assert volume == pytest.approx(swept_volume(path_curve, area, 4_000), rel=2e-3)
 
 
-def test_an_internal_thread_reads_back_outside_out(tmp_path):
+@pytest.mark.parametrize(("size", "d", "p", "length"), [("M6", 6, 1.0, 10), ("M12", 12, 1.75, 15)])
+def test_an_internal_thread_reads_back_outside_out(tmp_path, size, d, p, length):
     # OCCT's reader orients a read shell by classifying the point at infinity from the shell's
-    # first face; from this thread's flank it read the solid inside out (negative volume)
-    tap = dqcad.parts.thread("M6", 10, internal=True)  # no run-out: the basic profile throughout
+    # first face; from this thread's flank it read the solid inside out (negative volume).
+    # M12's fit stalls just above the refinement's margin (half the tolerance) but within the
+    # tolerance itself at points it never saw: it is written, not refused.
+    tap = dqcad.parts.thread(size, length, internal=True)  # no run-out: the basic profile
     path = tmp_path / "tap.step"
     tap.export(path)
     solids, closed, volume = judge(reread(path), THREAD_CHECKS)
     assert solids == 1 and closed
-    assert volume == pytest.approx(iso_section_area(6, 1) * 10, rel=2e-3)
+    assert volume == pytest.approx(iso_section_area(d, p) * length, rel=2e-3)
 
 
 def test_a_thick_saddle_panel_with_holes_cut(tmp_path):
