@@ -369,28 +369,61 @@ def fit_piece(
         worst = _worst_per_span(knots, test, error)
         bad = worst > FIT_SHARE * tolerance
         if not bad.any():
-            error = _span_error(axis, poles, final_exact, final, lo, hi)
-            worst = _worst_per_span(knots, final, error)
+            face, worst = _judged(
+                motion, axis, poles, knots, final_exact, final, (lo, hi), tolerance
+            )
+            if face is not None:
+                return face
             bad = worst > tolerance
-            if not bad.any():
-                deviation = _face_deviation(motion, axis, poles, final_exact, final, lo, hi)
-                return BoundedFace(axis, poles, deviation)
         fitted_knots = knots
         knots = np.sort(np.concatenate([knots, 0.5 * (a[bad] + b[bad])]))
     # The refinement stalled short of its margin (FIT_SHARE of the tolerance): the last fit
-    # still stands when the final test points, which it never saw, find it within the
-    # tolerance itself; its deviation is measured and reported as any other's.
-    error = _span_error(axis, poles, final_exact, final, lo, hi)
-    worst = _worst_per_span(fitted_knots, final, error)
-    if not (worst > tolerance).any():
-        deviation = _face_deviation(motion, axis, poles, final_exact, final, lo, hi)
-        return BoundedFace(axis, poles, deviation)
+    # still stands when the final test points find it within the tolerance itself; its
+    # deviation is measured and reported as any other's.
+    face, worst = _judged(
+        motion, axis, poles, fitted_knots, final_exact, final, (lo, hi), tolerance
+    )
+    if face is not None:
+        return face
     raise GeometryError(
         f"expected the B-rep faces of {where} within {tolerance:g} mm of the exact motion, got "
         f"{float(worst.max()):.3g} mm after {ROUNDS} refinements ({len(fitted_knots) - 1} spans on "
         f"t in [{lo:g}, {hi:g}]); use a coarser B-rep tolerance (--brep-tolerance) or export "
         ".stl/.3mf"
     )
+
+
+def _judged(motion, axis, poles, knots, exact, t, bounds, tolerance):
+    """A fit judged at final test points it never saw: (the face or None, worst per span).
+
+    Parameters
+    ----------
+    motion : BoundedMotion
+    axis : SplineAxis
+    poles : ndarray
+        The fit's poles.
+    knots : ndarray, shape (r,)
+        The fit's span ends.
+    exact : ndarray
+        The exact motion's points at ``t``.
+    t : ndarray, shape (k,)
+        The final test parameters.
+    bounds : (float, float)
+        The piece's parameter range.
+    tolerance : float, mm
+
+    Returns
+    -------
+    face : BoundedFace or None
+        The fit with its measured deviation, when every span is within ``tolerance``.
+    worst : ndarray, shape (r - 1,), mm
+        The largest deviation found in each span.
+    """
+    lo, hi = bounds
+    worst = _worst_per_span(knots, t, _span_error(axis, poles, exact, t, lo, hi))
+    if (worst > tolerance).any():
+        return None, worst
+    return BoundedFace(axis, poles, _face_deviation(motion, axis, poles, exact, t, lo, hi)), worst
 
 
 def _face_deviation(
