@@ -307,8 +307,11 @@ def test_an_adaptive_frame_net_is_sampled_when_first_asked_for():
     assert body.sampled is grid and body.grid is grid
     # The samples of the net's own adaptive scheme (for half the wall, as thicken asks).
     expected = net.sample(tolerance=0.05, extent=0.5)
-    np.testing.assert_array_equal(grid.u, expected.u)
-    np.testing.assert_array_equal(grid.v, expected.v)
+    # The same samples: equal counts; the values agree to rounding, since one sampling may take
+    # the compiled evaluation (loaded in the background) and the other numpy's (2e-14 apart).
+    assert grid.u.shape == expected.u.shape and grid.v.shape == expected.v.shape
+    np.testing.assert_allclose(grid.u, expected.u, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(grid.v, expected.v, rtol=0, atol=1e-12)
     # A fold of a lazily sampled net is found when the net is first evaluated.
     folded = dqcad.thicken(
         dqcad.FrameNet(tube_grid(2.0, 5.0), kind="bspline", closed=(False, True)), 3.0, side="in"
